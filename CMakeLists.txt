@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(sins-imu VERSION 0.1.0 LANGUAGES C)
+
+# Layers: sins_core (firmware/, portable, every target), the HAL ports
+# (hal/), the simulation HAL and tools (host-sim/), the Eigen tools
+# (calib/) and the tests (tests/). The toolchain comes from the preset
+# (CMakePresets.json), never from here.
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SINS_SANITIZE "Build host code with ASan and UBSan" OFF)
+
+include(cmake/warnings.cmake)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  enable_language(CXX)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(SINS_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                        -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+  endif()
+endif()
+
+# IEEE double without fused multiply-add everywhere, so that calibration
+# loading gives bit-identical coefficients on the host and the Cortex-M.
+add_compile_options(-ffp-contract=off)
+
+add_subdirectory(firmware)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(host-sim)
+  add_subdirectory(calib)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,70 @@
+/*
+ * cal.h - calibration in double precision (the sins-cal/1 content) and its
+ * conversion into the fixed-point coefficient set of a quad.
+ *
+ * Not on the per-sample path: may use double. Deterministic: IEEE double
+ * with no fused multiply-add (-ffp-contract=off), so the host and the
+ * Cortex-M build derive bit-identical coefficients.
+ */
+#ifndef SINS_CAL_H
+#define SINS_CAL_H
+
+#include "quad.h"
+#include "sins_types.h"
+
+/* Nominal description of one quad, from the board or the recording. */
+typedef struct {
+    double scale_nom;  /* counts per m/s^2 (accel) or per rad/s (gyro), > 0 */
+    int32_t fs_counts; /* largest magnitude the sensors output, counts */
+    uint8_t present;   /* bit j set: sensor j (x, y, z, 0) exists */
+} cal_nominal_t;
+
+/* One quad's calibration, as in sins-cal/1 (index order x, y, z, 0). */
+typedef struct {
+    double K[3][3];     /* rows: unit axis vectors u_x, u_y, u_z */
+    double Kp[3];       /* u_0 */
+    double K0[3];       /* Kp K^-1 */
+    double scale[4];    /* counts per unit, > 0 */
+    double bias[4];     /* counts */
+    double pos_m[4][3]; /* sensor positions, m (accel only) */
+    double noise[4];    /* one-sample noise, counts (1 sigma) */
+    bool has_pos;
+    bool has_noise;
+} cal_quad_t;
+
+typedef struct {
+    double g_mps2;
+    bool has_accel;
+    bool has_gyro;
+    cal_quad_t accel;
+    cal_quad_t gyro;
+} sins_cal_t;
+
+#define SINS_G_DEFAULT 9.80665
+#define CAL_SCALE_RATIO_MAX 2.0   /* scale within [nominal/2, 2 nominal] */
+#define CAL_COND_MAX 20.0         /* Frobenius condition number of K, max */
+#define CAL_K0_TOL 1e-9           /* |K0 - Kp K^-1| per element, max */
+#define CAL_UNIT_TOL 1e-6         /* | |u_i| - 1 |, max */
+#define CAL_POS_MAX_M 1.0
+
+/* The ideal quad: K = I, Kp = K0 = (1,1,1)/sqrt(3), nominal scale, zero bias. */
+void cal_quad_nominal(cal_quad_t *q, const cal_nominal_t *nom);
+
+/*
+ * Check one quad's calibration against its nominal description.
+ * Returns 0 or -SINS_ECAL_*. O(1), no allocation.
+ */
+int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom);
+
+/*
+ * Convert a checked calibration into the coefficient set for output fraction
+ * bits frac (SINS_ACCEL_FRAC or SINS_GYRO_FRAC). On error (-SINS_ECAL_*),
+ * *out is left untouched, so the previous coefficients stay in force.
+ */
+int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
+                         quad_coef_t *out);
+
+/* 3x3 inverse by cofactors; returns the determinant (0: singular, inv untouched). */
+double cal_inv3(const double (*a)[3], double (*inv)[3]);
+
+#endif /* SINS_CAL_H */

@@ -1,0 +1,25 @@
+/*
+ * flags.h - the output flag word. Bits 0-15 are fixed by the interface
+ * (shared INTERFACES.md section 5); bits 16 and up are this project's own,
+ * documented in docs/flags.md.
+ */
+#ifndef SINS_FLAGS_H
+#define SINS_FLAGS_H
+
+#define SINS_F_ACCEL_PARITY (1u << 0)   /* accel parity fault detected */
+#define SINS_F_GYRO_PARITY (1u << 1)    /* gyro parity fault detected */
+#define SINS_F_ACCEL_SAT (1u << 2)      /* accel input saturated (any of four) */
+#define SINS_F_GYRO_SAT (1u << 3)       /* gyro input saturated */
+#define SINS_F_ACCEL_ISO_SHIFT 4u       /* bits 4-7: accel x, y, z, 0 isolated */
+#define SINS_F_GYRO_ISO_SHIFT 8u        /* bits 8-11: gyro x, y, z, 0 isolated */
+#define SINS_F_ACCEL_RECONF (1u << 12)  /* accel output without the isolated sensor */
+#define SINS_F_GYRO_RECONF (1u << 13)   /* gyro output without the isolated sensor */
+#define SINS_F_CAL_MODE (1u << 14)      /* calibration mode active */
+#define SINS_F_NO_CAL (1u << 15)        /* no valid calibration: defaults in use */
+
+/* Project bits (16+). */
+#define SINS_F_ACCEL_OUT_SAT (1u << 16) /* accel output or residual clipped to its Q range */
+#define SINS_F_GYRO_OUT_SAT (1u << 17)  /* gyro output or residual clipped to its Q range */
+#define SINS_F_READ_ERROR (1u << 18)    /* a sensor read failed this sample (its value was 0) */
+
+#endif /* SINS_FLAGS_H */

@@ -1,0 +1,26 @@
+/*
+ * fmt.h - the replay output row (shared INTERFACES.md section 4), formatted
+ * from the fixed-point values with integer arithmetic only, so the host and
+ * the emulated Cortex-M print the same bytes.
+ *
+ *   t_us,ax,ay,az,gx,gy,gz,ra,rg,flags
+ *
+ * Values: the exact Q value rounded to 9 decimal places, half away from
+ * zero, in fixed notation ("-0.000000954"); empty when not available;
+ * flags as 0x%08x. Rows end with LF.
+ */
+#ifndef SINS_FMT_H
+#define SINS_FMT_H
+
+#include "app.h"
+
+#define SINS_FMT_ROW_MAX 192u /* longest row, with its LF */
+#define SINS_FMT_HEADER "t_us,ax,ay,az,gx,gy,gz,ra,rg,flags\n"
+
+/* Write one row into buf (at least SINS_FMT_ROW_MAX bytes); returns its length. */
+size_t sins_fmt_row(char *buf, const sins_output_t *o);
+
+/* v / 2^frac, frac 20 or 21, as fixed notation with 9 decimals; returns length. */
+size_t sins_fmt_q(char *buf, q31_t v, uint32_t frac);
+
+#endif /* SINS_FMT_H */

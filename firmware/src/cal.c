@@ -1,0 +1,187 @@
+/*
+ * cal.c - calibration checks and conversion into fixed-point coefficients.
+ * Runs when a calibration is loaded, never per sample; uses double.
+ */
+#include "sins/cal.h"
+
+#include <math.h>
+
+static bool cal_finite_n(const double *v, size_t n)
+{
+    for (size_t i = 0u; i < n; i++) {
+        if (!isfinite(v[i])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+static double cal_norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+double cal_inv3(const double (*a)[3], double (*inv)[3])
+{
+    const double c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+    const double c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+    const double c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+    const double det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+    if (!(fabs(det) > 1e-12)) {
+        return 0.0;
+    }
+    const double r = 1.0 / det;
+    inv[0][0] = c00 * r;
+    inv[1][0] = c01 * r;
+    inv[2][0] = c02 * r;
+    inv[0][1] = (a[0][2] * a[2][1] - a[0][1] * a[2][2]) * r;
+    inv[1][1] = (a[0][0] * a[2][2] - a[0][2] * a[2][0]) * r;
+    inv[2][1] = (a[0][1] * a[2][0] - a[0][0] * a[2][1]) * r;
+    inv[0][2] = (a[0][1] * a[1][2] - a[0][2] * a[1][1]) * r;
+    inv[1][2] = (a[0][2] * a[1][0] - a[0][0] * a[1][2]) * r;
+    inv[2][2] = (a[0][0] * a[1][1] - a[0][1] * a[1][0]) * r;
+    return det;
+}
+
+void cal_quad_nominal(cal_quad_t *q, const cal_nominal_t *nom)
+{
+    const double d = 1.0 / sqrt(3.0);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            q->K[i][j] = (i == j) ? 1.0 : 0.0;
+        }
+        q->Kp[i] = d;
+        q->K0[i] = d;
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->scale[i] = nom->scale_nom;
+        q->bias[i] = 0.0;
+        q->noise[i] = 0.0;
+        for (uint32_t j = 0u; j < 3u; j++) {
+            q->pos_m[i][j] = 0.0;
+        }
+    }
+    q->has_pos = false;
+    q->has_noise = false;
+}
+
+int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom)
+{
+    if (!cal_finite_n(&q->K[0][0], 9u) || !cal_finite_n(q->Kp, 3u) || !cal_finite_n(q->K0, 3u) ||
+        !cal_finite_n(q->scale, 4u) || !cal_finite_n(q->bias, 4u) ||
+        (q->has_pos && !cal_finite_n(&q->pos_m[0][0], 12u)) ||
+        (q->has_noise && !cal_finite_n(q->noise, 4u))) {
+        return -SINS_ECAL_NAN;
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        if (fabs(cal_norm3(q->K[i]) - 1.0) > CAL_UNIT_TOL) {
+            return -SINS_ECAL_AXIS;
+        }
+    }
+    if (fabs(cal_norm3(q->Kp) - 1.0) > CAL_UNIT_TOL) {
+        return -SINS_ECAL_AXIS;
+    }
+    double inv[3][3] = {{0.0}};
+    if (cal_inv3(q->K, inv) == 0.0) {
+        return -SINS_ECAL_SINGULAR;
+    }
+    double fk = 0.0;
+    double fi = 0.0;
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            fk += q->K[i][j] * q->K[i][j];
+            fi += inv[i][j] * inv[i][j];
+        }
+    }
+    if (!(sqrt(fk * fi) <= CAL_COND_MAX)) {
+        return -SINS_ECAL_ILLCOND;
+    }
+    for (uint32_t j = 0u; j < 3u; j++) {
+        const double k0 = q->Kp[0] * inv[0][j] + q->Kp[1] * inv[1][j] + q->Kp[2] * inv[2][j];
+        if (!(fabs(k0 - q->K0[j]) <= CAL_K0_TOL)) {
+            return -SINS_ECAL_K0;
+        }
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        const double s = q->scale[i];
+        if (!(s > 0.0) || s < nom->scale_nom / CAL_SCALE_RATIO_MAX ||
+            s > nom->scale_nom * CAL_SCALE_RATIO_MAX) {
+            return -SINS_ECAL_SCALE;
+        }
+        if (!(fabs(q->bias[i]) < (double)nom->fs_counts)) {
+            return -SINS_ECAL_BIAS;
+        }
+        if (q->has_pos && !(cal_norm3(q->pos_m[i]) <= CAL_POS_MAX_M)) {
+            return -SINS_ECAL_POS;
+        }
+        if (q->has_noise && (!(q->noise[i] > 0.0) || !(q->noise[i] < (double)nom->fs_counts))) {
+            return -SINS_ECAL_NOISE;
+        }
+    }
+    return SINS_OK;
+}
+
+int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
+                         quad_coef_t *out)
+{
+    if (nom->fs_counts < 1 || nom->fs_counts > QUAD_FS_MAX || !(nom->scale_nom > 0.0)) {
+        return -SINS_EINVAL;
+    }
+    int32_t rc = cal_quad_check(q, nom);
+    if (rc < 0) {
+        return rc;
+    }
+    double inv[3][3] = {{0.0}};
+    (void)cal_inv3(q->K, inv);
+
+    /* Real-valued rows: out = o + sum_j c[j] m[j]. */
+    double c[QUAD_N][QUAD_N] = {{0.0}};
+    double o[QUAD_N] = {0.0};
+    const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            c[i][j] = inv[i][j] / q->scale[j];
+            o[i] -= c[i][j] * q->bias[j];
+        }
+    }
+    if (diag) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            c[QUAD_ROW_R][j] = -q->K0[j] / q->scale[j];
+            o[QUAD_ROW_R] -= c[QUAD_ROW_R][j] * q->bias[j];
+        }
+        c[QUAD_ROW_R][QUAD_D] = 1.0 / q->scale[QUAD_D];
+        o[QUAD_ROW_R] -= q->bias[QUAD_D] / q->scale[QUAD_D];
+    }
+
+    /* One binary point n per quad: the largest |c| lands in [2^29, 2^30). */
+    double maxabs = 0.0;
+    for (uint32_t i = 0u; i < QUAD_N; i++) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            maxabs = fmax(maxabs, fabs(c[i][j]));
+        }
+    }
+    int e = 0;
+    (void)frexp(maxabs, &e);
+    const int n = 30 - e;
+    const int shift = n - (int)frac;
+    if (shift < 1 || shift > 61) {
+        return -SINS_ECAL_FIXED;
+    }
+    quad_coef_t t;
+    for (uint32_t i = 0u; i < QUAD_N; i++) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            t.c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
+        }
+        const double ov = ldexp(o[i], n);
+        if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
+            return -SINS_ECAL_FIXED;
+        }
+        t.o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
+                 (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
+    }
+    t.shift = (uint32_t)shift;
+    t.fs_counts = nom->fs_counts;
+    t.has_resid = diag;
+    *out = t;
+    return SINS_OK;
+}

@@ -1,0 +1,120 @@
+/*
+ * sins_hal.h - the hardware abstraction layer of sins-imu.
+ *
+ * The application (firmware/app.c) is written against this header only.
+ * Each target links exactly one implementation:
+ *   hal/mcu/stm32f4/   the SINS board (STM32F4, SPI sensors, bxCAN, flash)
+ *   hal/linux/         a Linux process (SocketCAN, libgpiod, a store file)
+ *   host-sim/          the simulation HAL (a recording in, rows out)
+ *
+ * Threading: all calls come from the one application thread. No call
+ * allocates. Errors are negated SINS_E codes (sins/sins_types.h).
+ */
+#ifndef SINS_HAL_H
+#define SINS_HAL_H
+
+#include "sins/sins_types.h"
+
+/* ---- sensors ---------------------------------------------------------- */
+
+/* The eight sensors, in the order of the recording's columns. */
+typedef enum {
+    SINS_SENSOR_AX = 0,
+    SINS_SENSOR_AY,
+    SINS_SENSOR_AZ,
+    SINS_SENSOR_A0,
+    SINS_SENSOR_GX,
+    SINS_SENSOR_GY,
+    SINS_SENSOR_GZ,
+    SINS_SENSOR_G0,
+    SINS_SENSOR_COUNT
+} sins_sensor_id_t;
+
+/* Operations of one single-axis sensor. */
+typedef struct {
+    /* The sample latched at the last data-ready event, raw counts.
+     * Returns 0, or -SINS_EIO when the device did not answer. O(1). */
+    int32_t (*read)(void *ctx, int32_t *counts);
+} sins_sensor_ops_t;
+
+typedef struct {
+    const sins_sensor_ops_t *ops;
+    void *ctx;
+} sins_sensor_t;
+
+/* What the board or the recording says about its sensors. */
+typedef struct {
+    uint32_t rate_hz;          /* nominal sample rate */
+    double accel_lsb_per_g;    /* nominal accel scale */
+    double gyro_lsb_per_dps;   /* nominal gyro scale */
+    double g_mps2;             /* local gravity used for the nominal scale */
+    int32_t accel_fs_counts;   /* accel saturation magnitude, counts */
+    int32_t gyro_fs_counts;    /* gyro saturation magnitude, counts */
+} sins_board_info_t;
+
+/* Board description; valid after hal_init. */
+const sins_board_info_t *hal_board_info(void);
+
+/* The sensor with this id, or NULL when the board or recording lacks it. */
+const sins_sensor_t *hal_sensor(sins_sensor_id_t id);
+
+/* ---- life cycle and time ---------------------------------------------- */
+
+/* Bring up clocks, buses and devices. 0 or a negated error. */
+int32_t hal_init(void);
+
+/* Block until the next data-ready event and latch its samples.
+ * Returns 0, -SINS_EEND when the sample source has ended (replay), or
+ * another negated error. */
+int32_t hal_wait_sample(void);
+
+/* Time of the latched sample, microseconds (monotonic). */
+uint64_t hal_time_us(void);
+
+/* Kick the watchdog (no-op where there is none). */
+void hal_watchdog_kick(void);
+
+/* ---- CAN (classic frames, 11-bit identifiers) ------------------------- */
+
+typedef struct {
+    uint32_t id;     /* 11-bit identifier */
+    uint8_t dlc;     /* 0..8 */
+    uint8_t data[8];
+} sins_can_frame_t;
+
+/* Queue a frame for sending. 0, or -SINS_EBUSY when the queue is full. */
+int32_t hal_can_send(const sins_can_frame_t *f);
+
+/* Take one received frame: 1 when *f holds one, 0 when none is waiting. */
+int32_t hal_can_recv(sins_can_frame_t *f);
+
+/* ---- GPIO --------------------------------------------------------------- */
+
+typedef enum { SINS_GPIO_FAULT = 0, SINS_GPIO_STATUS, SINS_GPIO_COUNT } sins_gpio_t;
+
+void hal_gpio_write(sins_gpio_t pin, bool level);
+
+/* ---- non-volatile storage ---------------------------------------------- */
+
+/* Size in bytes of the calibration store; 0 when there is none. The store
+ * is split into two equal slots of hal_nvm_size()/2 bytes. */
+uint32_t hal_nvm_size(void);
+
+/* Erase the slot that starts at addr (all bytes read 0xFF afterwards). */
+int32_t hal_nvm_erase(uint32_t addr, uint32_t len);
+
+/* Program len bytes at addr (erased before). 0 or -SINS_EIO. */
+int32_t hal_nvm_write(uint32_t addr, const void *src, uint32_t len);
+
+int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len);
+
+/* ---- output ------------------------------------------------------------ */
+
+struct sins_output; /* firmware/include/sins/app.h */
+
+/* Hand one processed sample to the target's sink: a CSV row in simulation,
+ * semihosting on the emulated Cortex-M, nothing on the board (there the
+ * output is the CAN frames). */
+void hal_output(const struct sins_output *o);
+
+#endif /* SINS_HAL_H */

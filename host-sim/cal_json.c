@@ -1,0 +1,349 @@
+/*
+ * cal_json.c - sins-cal/1 through jansson (see cal_json.h).
+ */
+#include "cal_json.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CAL_JSON_MAX_BYTES (1u << 20)
+
+/* ---- locating a key's line (jansson keeps no positions per value) ---- */
+
+static char *cal_slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (f == NULL) {
+        return NULL;
+    }
+    char *buf = malloc(CAL_JSON_MAX_BYTES + 1u);
+    size_t n = (buf != NULL) ? fread(buf, 1u, CAL_JSON_MAX_BYTES + 1u, f) : 0u;
+    (void)fclose(f);
+    if (buf == NULL) {
+        return NULL;
+    }
+    buf[n > CAL_JSON_MAX_BYTES ? CAL_JSON_MAX_BYTES : n] = '\0';
+    *len = n;
+    return buf;
+}
+
+unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
+{
+    size_t len = 0u;
+    char *s = cal_slurp(path, &len);
+    if (s == NULL) {
+        return 1u;
+    }
+    unsigned line = 1u;
+    unsigned found = 1u;
+    int depth = 0;
+    bool in_k1 = false; /* inside the object that is the value of k1 at depth 1 */
+    int k1_depth = -1;
+    const char *want = k1;
+    int want_depth = 1;
+    for (size_t i = 0u; s[i] != '\0'; i++) {
+        const char ch = s[i];
+        if (ch == '\n') {
+            line++;
+        } else if (ch == '{' || ch == '[') {
+            depth++;
+        } else if (ch == '}' || ch == ']') {
+            if (in_k1 && depth == k1_depth) {
+                in_k1 = false;
+                want = k1;
+                want_depth = 1;
+            }
+            depth--;
+        } else if (ch == '"') {
+            size_t j = i + 1u;
+            while (s[j] != '\0' && s[j] != '"') {
+                j += (s[j] == '\\' && s[j + 1u] != '\0') ? 2u : 1u;
+            }
+            const size_t klen = j - i - 1u;
+            size_t k = j + 1u;
+            while (s[k] == ' ' || s[k] == '\t' || s[k] == '\r' || s[k] == '\n') {
+                k++;
+            }
+            const bool is_key = s[k] == ':';
+            if (is_key && depth == want_depth && strlen(want) == klen &&
+                memcmp(s + i + 1u, want, klen) == 0) {
+                found = line;
+                if (k2 == NULL || want == k2) {
+                    break;
+                }
+                in_k1 = true;
+                k1_depth = depth + 1;
+                want = k2;
+                want_depth = depth + 1;
+            }
+            if (s[j] == '\0') {
+                break;
+            }
+            i = j;
+        }
+    }
+    free(s);
+    return found;
+}
+
+/* ---- reading ---- */
+
+typedef struct {
+    const char *path;
+    char *err;
+    size_t errlen;
+} cal_ctx_t;
+
+static int cal_err(const cal_ctx_t *c, const char *k1, const char *k2, const char *what)
+{
+    (void)snprintf(c->err, c->errlen, "%s:%u: %s%s%s: %s", c->path,
+                   cal_json_line_of(c->path, k1, k2), k1, k2 ? "." : "", k2 ? k2 : "", what);
+    return -1;
+}
+
+/* Fill n doubles from a JSON array of n numbers. */
+static int cal_vec(const cal_ctx_t *c, json_t *obj, const char *k1, const char *k2, double *dst,
+                   size_t n, bool required, bool *present)
+{
+    json_t *a = json_object_get(obj, k2);
+    if (present != NULL) {
+        *present = (a != NULL);
+    }
+    if (a == NULL) {
+        return required ? cal_err(c, k1, k2, "missing field") : 0;
+    }
+    if (!json_is_array(a) || json_array_size(a) != n) {
+        char what[64];
+        (void)snprintf(what, sizeof what, "must be an array of %zu numbers", n);
+        return cal_err(c, k1, k2, what);
+    }
+    for (size_t i = 0u; i < n; i++) {
+        json_t *v = json_array_get(a, i);
+        if (!json_is_number(v)) {
+            return cal_err(c, k1, k2, "holds a value that is not a number");
+        }
+        dst[i] = json_number_value(v);
+    }
+    return 0;
+}
+
+static int cal_mat(const cal_ctx_t *c, json_t *obj, const char *k1, const char *k2, double *dst,
+                   size_t rows, bool required, bool *present)
+{
+    json_t *a = json_object_get(obj, k2);
+    if (present != NULL) {
+        *present = (a != NULL);
+    }
+    if (a == NULL) {
+        return required ? cal_err(c, k1, k2, "missing field") : 0;
+    }
+    if (!json_is_array(a) || json_array_size(a) != rows) {
+        return cal_err(c, k1, k2, rows == 3u ? "must be 3 rows of 3 numbers"
+                                             : "must be 4 rows of 3 numbers");
+    }
+    for (size_t r = 0u; r < rows; r++) {
+        json_t *row = json_array_get(a, r);
+        if (!json_is_array(row) || json_array_size(row) != 3u) {
+            return cal_err(c, k1, k2, "a row is not an array of 3 numbers");
+        }
+        for (size_t i = 0u; i < 3u; i++) {
+            json_t *v = json_array_get(row, i);
+            if (!json_is_number(v)) {
+                return cal_err(c, k1, k2, "holds a value that is not a number");
+            }
+            dst[r * 3u + i] = json_number_value(v);
+        }
+    }
+    return 0;
+}
+
+static int cal_quad(const cal_ctx_t *c, json_t *root, const char *name, cal_quad_t *q,
+                    bool *has)
+{
+    json_t *o = json_object_get(root, name);
+    *has = (o != NULL);
+    if (o == NULL) {
+        return 0;
+    }
+    if (!json_is_object(o)) {
+        (void)snprintf(c->err, c->errlen, "%s:%u: %s: must be an object", c->path,
+                       cal_json_line_of(c->path, name, NULL), name);
+        return -1;
+    }
+    memset(q, 0, sizeof *q);
+    if (cal_mat(c, o, name, "K", &q->K[0][0], 3u, true, NULL) < 0 ||
+        cal_vec(c, o, name, "Kp", q->Kp, 3u, true, NULL) < 0 ||
+        cal_vec(c, o, name, "K0", q->K0, 3u, true, NULL) < 0 ||
+        cal_vec(c, o, name, "scale", q->scale, 4u, true, NULL) < 0 ||
+        cal_vec(c, o, name, "bias", q->bias, 4u, true, NULL) < 0 ||
+        cal_mat(c, o, name, "pos_m", &q->pos_m[0][0], 4u, false, &q->has_pos) < 0 ||
+        cal_vec(c, o, name, "noise", q->noise, 4u, false, &q->has_noise) < 0) {
+        return -1;
+    }
+    return 0;
+}
+
+int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen)
+{
+    const cal_ctx_t c = {path, err, errlen};
+    json_error_t je;
+    json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je);
+    if (root == NULL) {
+        (void)snprintf(err, errlen, "%s:%d: %s", path, je.line > 0 ? je.line : 1, je.text);
+        return -1;
+    }
+    int rc = -1;
+    memset(cal, 0, sizeof *cal);
+    if (!json_is_object(root)) {
+        (void)snprintf(err, errlen, "%s:1: top level is not a JSON object", path);
+        goto out;
+    }
+    json_t *fmt = json_object_get(root, "format");
+    if (fmt == NULL) {
+        (void)snprintf(err, errlen, "%s:1: missing field 'format'", path);
+        goto out;
+    }
+    if (!json_is_string(fmt) || strcmp(json_string_value(fmt), "sins-cal/1") != 0) {
+        (void)snprintf(err, errlen, "%s:%u: format: expected \"sins-cal/1\"", path,
+                       cal_json_line_of(path, "format", NULL));
+        goto out;
+    }
+    json_t *g = json_object_get(root, "g_mps2");
+    if (g == NULL || !json_is_number(g)) {
+        (void)snprintf(err, errlen, "%s:%u: g_mps2: %s", path,
+                       cal_json_line_of(path, "g_mps2", NULL),
+                       g == NULL ? "missing field" : "is not a number");
+        goto out;
+    }
+    cal->g_mps2 = json_number_value(g);
+    if (cal_quad(&c, root, "accel", &cal->accel, &cal->has_accel) < 0 ||
+        cal_quad(&c, root, "gyro", &cal->gyro, &cal->has_gyro) < 0) {
+        goto out;
+    }
+    rc = 0;
+out:
+    json_decref(root);
+    return rc;
+}
+
+static const char *cal_field_of(int32_t rc)
+{
+    switch (-rc) {
+    case SINS_ECAL_AXIS:
+    case SINS_ECAL_SINGULAR:
+    case SINS_ECAL_ILLCOND: return "K";
+    case SINS_ECAL_K0: return "K0";
+    case SINS_ECAL_SCALE:
+    case SINS_ECAL_FIXED: return "scale";
+    case SINS_ECAL_BIAS: return "bias";
+    case SINS_ECAL_POS: return "pos_m";
+    case SINS_ECAL_NOISE: return "noise";
+    default: return NULL;
+    }
+}
+
+int cal_json_check(const char *path, const sins_cal_t *cal, const sins_app_t *app, char *err,
+                   size_t errlen)
+{
+    if (!(cal->g_mps2 > 9.7 && cal->g_mps2 < 9.9)) {
+        (void)snprintf(err, errlen, "%s:%u: g_mps2: %s", path,
+                       cal_json_line_of(path, "g_mps2", NULL), sins_strerror(SINS_ECAL_G));
+        return -1;
+    }
+    const struct {
+        const char *name;
+        bool has;
+        const cal_quad_t *q;
+        const cal_nominal_t *nom;
+        uint32_t frac;
+    } quads[2] = {{"accel", cal->has_accel, &cal->accel, &app->nom_accel, SINS_ACCEL_FRAC},
+                  {"gyro", cal->has_gyro, &cal->gyro, &app->nom_gyro, SINS_GYRO_FRAC}};
+    for (size_t i = 0u; i < 2u; i++) {
+        if (!quads[i].has) {
+            continue;
+        }
+        quad_coef_t tmp;
+        const int32_t rc = cal_quad_to_coef(quads[i].q, quads[i].nom, quads[i].frac, &tmp);
+        if (rc < 0) {
+            const char *field = cal_field_of(rc);
+            (void)snprintf(err, errlen, "%s:%u: %s%s%s: %s", path,
+                           cal_json_line_of(path, quads[i].name, field), quads[i].name,
+                           field ? "." : "", field ? field : "", sins_strerror(rc));
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* ---- writing ---- */
+
+static json_t *cal_jvec(const double *v, size_t n)
+{
+    json_t *a = json_array();
+    for (size_t i = 0u; i < n; i++) {
+        json_array_append_new(a, json_real(v[i]));
+    }
+    return a;
+}
+
+static json_t *cal_jmat(const double *v, size_t rows)
+{
+    json_t *a = json_array();
+    for (size_t r = 0u; r < rows; r++) {
+        json_array_append_new(a, cal_jvec(v + 3u * r, 3u));
+    }
+    return a;
+}
+
+static json_t *cal_jquad(const cal_quad_t *q)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "K", cal_jmat(&q->K[0][0], 3u));
+    json_object_set_new(o, "Kp", cal_jvec(q->Kp, 3u));
+    json_object_set_new(o, "K0", cal_jvec(q->K0, 3u));
+    json_object_set_new(o, "scale", cal_jvec(q->scale, 4u));
+    json_object_set_new(o, "bias", cal_jvec(q->bias, 4u));
+    if (q->has_pos) {
+        json_object_set_new(o, "pos_m", cal_jmat(&q->pos_m[0][0], 4u));
+    }
+    if (q->has_noise) {
+        json_object_set_new(o, "noise", cal_jvec(q->noise, 4u));
+    }
+    return o;
+}
+
+int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, char *err,
+                  size_t errlen)
+{
+    json_t *root = json_object();
+    json_object_set_new(root, "format", json_string("sins-cal/1"));
+    json_object_set_new(root, "g_mps2", json_real(cal->g_mps2));
+    if (cal->has_accel) {
+        json_object_set_new(root, "accel", cal_jquad(&cal->accel));
+    }
+    if (cal->has_gyro) {
+        json_object_set_new(root, "gyro", cal_jquad(&cal->gyro));
+    }
+    if (extra != NULL) {
+        json_error_t je;
+        json_t *x = json_loads(extra, 0, &je);
+        if (x == NULL || !json_is_object(x)) {
+            (void)snprintf(err, errlen, "internal: report is not a JSON object: %s", je.text);
+            json_decref(x);
+            json_decref(root);
+            return -1;
+        }
+        json_object_update_missing(root, x);
+        json_decref(x);
+    }
+    const int rc = json_dump_file(root, path, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    if (rc != 0) {
+        (void)snprintf(err, errlen, "%s: cannot write", path);
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,41 @@
+/*
+ * cal_json.h - reading and writing sins-cal/1 (shared INTERFACES.md
+ * section 3) with jansson. Host side only.
+ */
+#ifndef SINS_CAL_JSON_H
+#define SINS_CAL_JSON_H
+
+#include <stddef.h>
+
+#include "sins/app.h"
+#include "sins/cal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Parse path into *cal (structure and types only; the numeric checks are
+ * cal_json_check's). Returns 0, or -1 with "FILE:LINE: reason" in err. */
+int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen);
+
+/* Check a parsed calibration against the app's nominal description, as
+ * app_load_cal will (g range, each quad); on failure writes
+ * "FILE:LINE: reason" with the line of the offending field. */
+int cal_json_check(const char *path, const sins_cal_t *cal, const sins_app_t *app, char *err,
+                   size_t errlen);
+
+/* Write *cal as sins-cal/1 (17 significant digits, so it reads back exactly).
+ * extra: a JSON object text merged in at the top level (a report), or NULL.
+ * Returns 0 or -1 with err set. */
+int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, char *err,
+                  size_t errlen);
+
+/* Line (from 1) of the value of key path k1[.k2] in the JSON text of path;
+ * 1 when it cannot be found. */
+unsigned cal_json_line_of(const char *path, const char *k1, const char *k2);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SINS_CAL_JSON_H */

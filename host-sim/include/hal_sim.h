@@ -1,0 +1,46 @@
+/*
+ * hal_sim.h - the simulation HAL: sensors from a recording v1, output rows
+ * to a CSV sink, CAN frames from and to candump logs, NVM in memory.
+ * Host only; implements hal/sins_hal.h.
+ */
+#ifndef SINS_HAL_SIM_H
+#define SINS_HAL_SIM_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "sins/app.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HAL_SIM_NVM_SIZE 4096u
+
+/* Open the recording (the board info comes from its metadata) and set the
+ * row sink: out may be NULL (no rows written). 0, or -1 with the
+ * "FILE:LINE: reason" in hal_sim_error(). */
+int hal_sim_open(const char *rec_path, FILE *out);
+
+/* The reader's error after app_run returned -SINS_EIO, or after open. */
+const char *hal_sim_error(void);
+
+/* Close the recording. Returns 0, or -1 when the output could not be written. */
+int hal_sim_close(void);
+
+/* Power-cut model for storage tests: after n more programmed bytes the
+ * store stops writing (silently, like a board losing power). UINT32_MAX: never. */
+void hal_sim_nvm_cut_after(uint32_t n);
+
+/* Direct access to the simulated store (tests). */
+uint8_t *hal_sim_nvm(void);
+
+/* Rows written, and the output callback used instead of CSV when set. */
+typedef void (*hal_sim_sink_t)(const sins_output_t *o, void *ctx);
+void hal_sim_set_sink(hal_sim_sink_t sink, void *ctx);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SINS_HAL_SIM_H */

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages a make target needs, only those missing.
+#   scripts/install-deps.sh TARGET...   (TARGET: test demo bench firmware vm)
+# Non-interactive; needs root when something is missing.
+set -euo pipefail
+
+declare -A PKGS
+PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen3-dev libjansson-dev bc"
+PKGS[lint]="cppcheck clang-tidy"
+PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
+PKGS[fuzz]="clang libclang-rt-14-dev"
+PKGS[py]="python3 python3-numpy python3-matplotlib"
+PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod"
+
+want=""
+for t in "$@"; do
+    case "$t" in
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]}" ;;
+    demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
+    bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]}" ;;
+    firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
+    vm) want+=" ${PKGS[vm]}" ;;
+    *) echo "install-deps: unknown target '$t'" >&2; exit 2 ;;
+    esac
+done
+
+missing=()
+for p in $(printf '%s\n' $want | sort -u); do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+        missing+=("$p")
+    fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+if [ "$(id -u)" -ne 0 ]; then
+    echo "install-deps: these Debian packages are missing: ${missing[*]}" >&2
+    echo "install-deps: run as root, or: sudo apt-get install ${missing[*]}" >&2
+    exit 1
+fi
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-apt.log 2>&1; then
+    apt-get update -q >/tmp/sins-apt-update.log 2>&1
+    apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-apt.log 2>&1 || {
+        echo "install-deps: apt-get install failed; see /tmp/sins-apt.log" >&2
+        tail -20 /tmp/sins-apt.log >&2
+        exit 1
+    }
+fi

@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+
+add_executable(test_core unit/test_quad_ref.cpp unit/test_cal.cpp unit/test_fmt.cpp)
+target_link_libraries(test_core PRIVATE sins_core sins_ref GTest::gtest_main)
+sins_cxx_warnings(test_core)
+
+add_executable(test_rec unit/test_rec.cpp)
+target_link_libraries(test_rec PRIVATE sins_rec GTest::gtest_main)
+sins_cxx_warnings(test_rec)
+
+include(GoogleTest)
+gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_rec DISCOVERY_TIMEOUT 60)
+
+add_test(NAME replay.end_to_end
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/test_replay.sh ${CMAKE_BINARY_DIR}/bin
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_test(NAME lint.cppcheck COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh cppcheck ${CMAKE_BINARY_DIR})
+add_test(NAME lint.clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh clang-tidy ${CMAKE_BINARY_DIR})
+
+# The banned-token scan must catch what it bans (a test that can fail).
+add_test(NAME lint.per_sample_scan_catches_float
+         COMMAND ${CMAKE_COMMAND} -E env bash -c
+                 "printf 'int f(void) { float x = 1; return (int)x; }\\n' > per_sample_probe.c && ! ${PROJECT_SOURCE_DIR}/scripts/check-per-sample.sh per_sample_probe.c")
+
+add_executable(bench_core bench/bench_core.cpp)
+target_link_libraries(bench_core PRIVATE sins_core sins_ref)
+sins_cxx_warnings(bench_core)
