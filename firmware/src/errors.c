@@ -22,6 +22,7 @@ const char *sins_strerror(int32_t err)
     case SINS_ECAL_NOISE: return "calibration noise is not within (0, full scale)";
     case SINS_ECAL_FIXED: return "calibration does not fit the fixed-point formats";
     case SINS_ECAL_G: return "calibration g_mps2 is out of range";
+    case SINS_ECAL_EQ9: return "calibration fails the |a| = g check (eq. 9) in a pose";
     default: return "unknown error";
     }
 }

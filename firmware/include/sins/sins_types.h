@@ -37,6 +37,7 @@ typedef int64_t q63_t;
 #define SINS_ECAL_NOISE 18  /* a noise figure is <= 0 or out of range */
 #define SINS_ECAL_FIXED 19  /* coefficients do not fit the fixed-point formats */
 #define SINS_ECAL_G 20      /* g_mps2 out of range */
+#define SINS_ECAL_EQ9 21    /* |a| = g check (eq. 9) fails in a pose */
 
 /* Human-readable name of a (positive or negated) SINS_E code. */
 const char *sins_strerror(int32_t err);

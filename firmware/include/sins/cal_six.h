@@ -1,0 +1,53 @@
+/*
+ * cal_six.h - the six-position calibration of one board (the method of this
+ * project): on a level surface each body axis points up, then down. Pose
+ * order: +x, -x, +y, -y, +z, -z (the named axis up; its accelerometer reads
+ * +g when up). From the six pose means (raw counts):
+ *   axis sensor i:   s_i = (m_i(+i) - m_i(-i)) / 2g,  b_i = (m_i(+i) + m_i(-i)) / 2
+ *                    u_ij = (m_i(+j) - m_i(-j)) / (2 g s_i) for j != i
+ *                    (sin alpha = delta / g), u_ii = sqrt(1 - sum_j u_ij^2)
+ *   diagonal 0:      w_j = (m_0(+j) - m_0(-j)) / 2g;  s_0 = |w|, u_0 = w / |w|,
+ *                    b_0 = mean of m_0 over the six poses
+ *   K = rows u_x, u_y, u_z; K' = u_0; K0 = K' K^-1
+ *   gyros:           bias = mean over the six still periods (axes, scale
+ *                    and K0 of the gyros stay as they were: gravity cannot
+ *                    see them)
+ * and the check of eq. 9 in every pose: |a| = g within tol_mps2, a being the
+ * corrected triad of that pose's mean.
+ *
+ * Not per sample: uses double. Cost: O(1), no allocation.
+ */
+#ifndef SINS_CAL_SIX_H
+#define SINS_CAL_SIX_H
+
+#include "cal.h"
+#include "sins_types.h"
+
+#define CAL_SIX_POSES 6u
+
+typedef struct {
+    double mean_a[4]; /* accel x, y, z, 0 mean over the still window, counts */
+    double mean_g[4]; /* gyro x, y, z, 0 mean, counts */
+    double var_a[4];  /* one-sample variance, counts^2 (gives the noise) */
+    double var_g[4];
+    uint32_t n;       /* samples averaged */
+} cal_pose_t;
+
+typedef struct {
+    double norm_err_mps2[CAL_SIX_POSES]; /* |a| - g per pose with the new calibration */
+    double max_abs_err_mps2;
+    int32_t worst_pose;                  /* index of the largest |err| */
+} cal_six_report_t;
+
+/*
+ * Compute a calibration from the six poses (order above). prev: the
+ * calibration in force (its gyro axes and scale are kept; NULL: nominal).
+ * Writes *out (has_accel and has_gyro set, noise from the variances) and
+ * *rep. Returns 0, -SINS_ECAL_* when the result fails cal_quad_check, or
+ * -SINS_ECAL_EQ9 when |a| - g exceeds tol_mps2 in some pose.
+ */
+int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
+                        const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                        const sins_cal_t *prev, sins_cal_t *out, cal_six_report_t *rep);
+
+#endif /* SINS_CAL_SIX_H */
