@@ -60,7 +60,13 @@ else
     fail "python-can" "$out"
 fi
 
-# 3. gpiofind finds IMU_DRDY by name on the sim chip.
+# 3. The sim chip carries its label, and gpiofind finds IMU_DRDY by name.
+det=$(gpiodetect 2>&1)
+if grep -q "^$SINS_GPIOCHIP_NAME \[imu-sim\] (8 lines)" <<<"$det"; then
+    pass "gpiodetect: $SINS_GPIOCHIP_NAME [imu-sim] (8 lines)"
+else
+    fail "gpiodetect" "got '$det'"
+fi
 found=$(gpiofind IMU_DRDY 2>&1)
 if [[ $found == "$SINS_GPIOCHIP_NAME 0" ]]; then
     pass "gpiofind IMU_DRDY -> $found"
