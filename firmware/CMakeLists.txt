@@ -10,14 +10,20 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/flags.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/canp.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/canp.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/app_can.c
     CACHE INTERNAL "per-sample sources")
 
 add_library(sins_core STATIC
     src/quad.c
     src/fmt.c
     src/cal.c
-    src/errors.c)
-target_include_directories(sins_core PUBLIC include)
+    src/errors.c
+    src/cal_six.c)
+# app.h (used by fmt.c) includes canp.h, which needs sins_can_frame_t.
+target_include_directories(sins_core PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 sins_c_warnings(sins_core)
 if(NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(sins_core PUBLIC m)
@@ -25,7 +31,9 @@ endif()
 
 # The application: core + HAL header; the HAL implementation is linked by
 # the executable.
-add_library(sins_app STATIC src/app.c src/app_cal.c)
+add_library(sins_app STATIC src/app.c src/app_cal.c
+    src/canp.c src/calmode.c src/calmode_cal.c src/app_can.c src/app_can_boot.c src/store.c
+)
 target_include_directories(sins_app PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 target_link_libraries(sins_app PUBLIC sins_core)
 sins_c_warnings(sins_app)

@@ -3,6 +3,8 @@
  */
 #include "hal_sim.h"
 
+#include <ctype.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rec.h"
@@ -23,6 +25,15 @@ static struct {
     char obuf[SIM_OUTBUF];
     uint8_t nvm[HAL_SIM_NVM_SIZE];
     uint32_t nvm_budget;
+    /* CAN */
+    struct sim_can_rx {
+        uint64_t t_us;
+        sins_can_frame_t f;
+    } *can_rx;
+    size_t can_n;
+    size_t can_next;
+    FILE *can_out;
+    bool can_out_failed;
 } sim;
 
 static int32_t sim_read(void *ctx, int32_t *counts)
@@ -140,15 +151,223 @@ void hal_watchdog_kick(void)
 {
 }
 
+static int sim_hex(int c)
+{
+    if (c >= '0' && c <= '9') {
+        return c - '0';
+    }
+    c = tolower(c);
+    if (c >= 'a' && c <= 'f') {
+        return c - 'a' + 10;
+    }
+    return -1;
+}
+
+int hal_sim_can_parse(const char *line, uint64_t *t_us, sins_can_frame_t *f, const char **why)
+{
+    const char *p = line;
+    uint64_t sec = 0u;
+    uint64_t usec = 0u;
+    int nd = 0;
+    if (*p++ != '(') {
+        *why = "expected '(' and a timestamp";
+        return -1;
+    }
+    for (; isdigit((unsigned char)*p); p++, nd++) {
+        if (sec > (UINT64_MAX / 1000000u - 9u) / 10u) {
+            *why = "timestamp out of range";
+            return -1;
+        }
+        sec = sec * 10u + (uint64_t)(*p - '0');
+    }
+    if (nd == 0 || *p++ != '.') {
+        *why = "timestamp is not SECONDS.USEC";
+        return -1;
+    }
+    for (nd = 0; isdigit((unsigned char)*p); p++, nd++) {
+        usec = usec * 10u + (uint64_t)(*p - '0');
+        if (nd >= 6) {
+            break;
+        }
+    }
+    if (nd != 6 || *p++ != ')') {
+        *why = "timestamp needs exactly 6 digits of microseconds and ')'";
+        return -1;
+    }
+    if (*p++ != ' ') {
+        *why = "expected a space after the timestamp";
+        return -1;
+    }
+    const char *iface = p;
+    while (*p != '\0' && *p != ' ' && *p != '#') {
+        p++;
+    }
+    if (p == iface || *p++ != ' ') {
+        *why = "expected an interface name and a space";
+        return -1;
+    }
+    const char *id = p;
+    uint32_t v = 0u;
+    for (; sim_hex((unsigned char)*p) >= 0; p++) {
+        v = (v << 4u) | (uint32_t)sim_hex((unsigned char)*p);
+        if (p - id >= 8) {
+            break;
+        }
+    }
+    if (*p != '#' || p == id) {
+        *why = "expected ID#DATA";
+        return -1;
+    }
+    if (p - id != 3) {
+        *why = "identifier is not 3 hex digits (only 11-bit identifiers)";
+        return -1;
+    }
+    if (v > 0x7FFu) {
+        *why = "identifier beyond 0x7FF";
+        return -1;
+    }
+    p++;
+    if (*p == '#') {
+        *why = "CAN FD frames are not supported";
+        return -1;
+    }
+    if (*p == 'R' || *p == 'r') {
+        *why = "remote frames are not supported";
+        return -1;
+    }
+    uint8_t n = 0u;
+    while (*p != '\0') {
+        const int hi = sim_hex((unsigned char)p[0]);
+        const int lo = hi >= 0 ? sim_hex((unsigned char)p[1]) : -1;
+        if (hi < 0 || lo < 0) {
+            *why = "data is not pairs of hex digits";
+            return -1;
+        }
+        if (n >= 8u) {
+            *why = "more than 8 data bytes";
+            return -1;
+        }
+        f->data[n++] = (uint8_t)((hi << 4) | lo);
+        p += 2;
+    }
+    for (uint8_t i = n; i < 8u; i++) {
+        f->data[i] = 0u;
+    }
+    f->id = v;
+    f->dlc = n;
+    *t_us = sec * 1000000u + usec;
+    return 0;
+}
+
+int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen)
+{
+    sim.can_out = out;
+    sim.can_out_failed = false;
+    sim.can_n = 0u;
+    sim.can_next = 0u;
+    free(sim.can_rx);
+    sim.can_rx = NULL;
+    if (in_path == NULL) {
+        return 0;
+    }
+    FILE *fp = fopen(in_path, "rb");
+    if (fp == NULL) {
+        snprintf(err, errlen, "%s: cannot open", in_path);
+        return -1;
+    }
+    size_t cap = 0u;
+    char line[512];
+    unsigned long lineno = 0u;
+    uint64_t last = 0u;
+    int rc = 0;
+    while (fgets(line, sizeof line, fp) != NULL) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len + 1u == sizeof line && line[len - 1u] != '\n') {
+            snprintf(err, errlen, "%s:%lu: line too long", in_path, lineno);
+            rc = -1;
+            break;
+        }
+        while (len > 0u && (line[len - 1u] == '\n' || line[len - 1u] == '\r' ||
+                            line[len - 1u] == ' ' || line[len - 1u] == '\t')) {
+            line[--len] = '\0';
+        }
+        if (len == 0u) {
+            continue;
+        }
+        if (memchr(line, '\0', len) != NULL) {
+            snprintf(err, errlen, "%s:%lu: NUL byte in line", in_path, lineno);
+            rc = -1;
+            break;
+        }
+        struct sim_can_rx r;
+        const char *why = NULL;
+        if (hal_sim_can_parse(line, &r.t_us, &r.f, &why) < 0) {
+            snprintf(err, errlen, "%s:%lu: %s", in_path, lineno, why);
+            rc = -1;
+            break;
+        }
+        if (r.t_us < last) {
+            snprintf(err, errlen, "%s:%lu: timestamp goes backwards", in_path, lineno);
+            rc = -1;
+            break;
+        }
+        last = r.t_us;
+        if (sim.can_n == cap) {
+            cap = cap ? 2u * cap : 64u;
+            void *nb = realloc(sim.can_rx, cap * sizeof *sim.can_rx);
+            if (nb == NULL) {
+                snprintf(err, errlen, "%s:%lu: out of memory", in_path, lineno);
+                rc = -1;
+                break;
+            }
+            sim.can_rx = nb;
+        }
+        sim.can_rx[sim.can_n++] = r;
+    }
+    if (rc == 0 && ferror(fp)) {
+        snprintf(err, errlen, "%s:%lu: read error", in_path, lineno + 1u);
+        rc = -1;
+    }
+    fclose(fp);
+    return rc;
+}
+
+int hal_sim_can_close(void)
+{
+    free(sim.can_rx);
+    sim.can_rx = NULL;
+    sim.can_n = 0u;
+    sim.can_next = 0u;
+    sim.can_out = NULL;
+    return sim.can_out_failed ? -1 : 0;
+}
+
 int32_t hal_can_send(const sins_can_frame_t *f)
 {
-    (void)f;
+    if (sim.can_out == NULL) {
+        return SINS_OK;
+    }
+    char buf[64];
+    int n = snprintf(buf, sizeof buf, "(%llu.%06llu) can0 %03X#",
+                     (unsigned long long)(sim.row.t_us / 1000000u),
+                     (unsigned long long)(sim.row.t_us % 1000000u), (unsigned)(f->id & 0x7FFu));
+    for (uint8_t i = 0u; i < f->dlc && i < 8u; i++) {
+        n += snprintf(buf + n, sizeof buf - (size_t)n, "%02X", f->data[i]);
+    }
+    buf[n++] = '\n';
+    if (fwrite(buf, 1u, (size_t)n, sim.can_out) != (size_t)n) {
+        sim.can_out_failed = true;
+    }
     return SINS_OK;
 }
 
 int32_t hal_can_recv(sins_can_frame_t *f)
 {
-    (void)f;
+    if (sim.can_next < sim.can_n && sim.can_rx[sim.can_next].t_us <= sim.row.t_us) {
+        *f = sim.can_rx[sim.can_next++].f;
+        return 1;
+    }
     return 0;
 }
 

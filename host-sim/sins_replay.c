@@ -70,9 +70,6 @@ int main(int argc, char **argv)
     if (in_path == NULL || out_path == NULL) {
         return usage("IN.csv and -o OUT.csv are required");
     }
-    if (can_in != NULL || can_out != NULL) {
-        return usage("--can-in/--can-out need the CAN protocol, which this build lacks");
-    }
 
     char err[1024];
     sins_cal_t cal;
@@ -96,8 +93,20 @@ int main(int argc, char **argv)
         }
     }
     int status = 2;
+    FILE *can_fp = NULL;
     if (hal_sim_open(in_path, out) < 0 || hal_init() < 0) {
         fprintf(stderr, "sins-replay: %s\n", hal_sim_error());
+        goto done;
+    }
+    if (can_out != NULL) {
+        can_fp = fopen(can_out, "wb");
+        if (can_fp == NULL) {
+            fprintf(stderr, "sins-replay: %s: cannot create: %s\n", can_out, strerror(errno));
+            goto done;
+        }
+    }
+    if (hal_sim_can_open(can_in, can_fp, err, sizeof err) < 0) {
+        fprintf(stderr, "sins-replay: %s\n", err);
         goto done;
     }
     int32_t rc = app_init(&app);
@@ -124,6 +133,14 @@ int main(int argc, char **argv)
     }
     status = 0;
 done:
+    if (hal_sim_can_close() < 0 && status == 0) {
+        fprintf(stderr, "sins-replay: %s: write error\n", can_out);
+        status = 2;
+    }
+    if (can_fp != NULL && fclose(can_fp) != 0 && status == 0) {
+        fprintf(stderr, "sins-replay: %s: write error\n", can_out);
+        status = 2;
+    }
     if (hal_sim_close() < 0 && status == 0) {
         fprintf(stderr, "sins-replay: %s: write error\n", out_path);
         status = 2;

@@ -26,14 +26,15 @@ static uint32_t app_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
 void app_step(sins_app_t *app, sins_output_t *out)
 {
     int32_t raw[QUAD_N];
+    int32_t raw_g[QUAD_N];
     quad_out_t qa;
     quad_out_t qg;
     uint32_t flags = app->flags_extra | (app->cal_valid ? 0u : SINS_F_NO_CAL);
 
     flags |= app_read_quad(SINS_SENSOR_AX, raw);
     const uint32_t sa = quad_run(&app->accel, raw, &qa);
-    flags |= app_read_quad(SINS_SENSOR_GX, raw);
-    const uint32_t sg = quad_run(&app->gyro, raw, &qg);
+    flags |= app_read_quad(SINS_SENSOR_GX, raw_g);
+    const uint32_t sg = quad_run(&app->gyro, raw_g, &qg);
     if ((sa & QUAD_IN_SAT) != 0u) {
         flags |= SINS_F_ACCEL_SAT;
     }
@@ -59,6 +60,7 @@ void app_step(sins_app_t *app, sins_output_t *out)
     out->flags = flags;
     out->avail = app->avail;
     app->samples++;
+    app_can_step(app, raw, raw_g, out);
     hal_output(out);
 }
 

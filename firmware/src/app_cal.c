@@ -63,6 +63,9 @@ int32_t app_init(sins_app_t *app)
     if (rc >= 0) {
         rc = app_quad_coef(NULL, false, &app->nom_gyro, SINS_GYRO_FRAC, &app->gyro);
     }
+    if (rc >= 0) {
+        app_can_init(app); /* CAN side; loads the stored calibration */
+    }
     return rc;
 }
 

@@ -10,6 +10,7 @@
 #include <stdio.h>
 
 #include "sins/app.h"
+#include "sins_hal.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -34,6 +35,21 @@ void hal_sim_nvm_cut_after(uint32_t n);
 
 /* Direct access to the simulated store (tests). */
 uint8_t *hal_sim_nvm(void);
+
+/* CAN from and to candump logs (`(SECONDS.USEC) IFACE ID#HEXDATA`, SECONDS
+ * being the recording's t_us / 1e6). in_path (may be NULL) is read whole
+ * now: each frame is delivered by hal_can_recv once the replay reaches its
+ * time. Sent frames are written to out (may be NULL) stamped with the
+ * current sample's time. Returns 0, or -1 with "FILE:LINE: reason" in err.
+ * Call after hal_sim_open. */
+int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen);
+
+/* Release the CAN log; -1 when writing the output failed. */
+int hal_sim_can_close(void);
+
+/* Parse one candump line (no line end): 0 with *t_us and *f, or -1 with the
+ * reason in why. */
+int hal_sim_can_parse(const char *line, uint64_t *t_us, sins_can_frame_t *f, const char **why);
 
 /* Rows written, and the output callback used instead of CSV when set. */
 typedef void (*hal_sim_sink_t)(const sins_output_t *o, void *ctx);

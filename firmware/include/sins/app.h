@@ -8,6 +8,7 @@
 #ifndef SINS_APP_H
 #define SINS_APP_H
 
+#include "app_can.h"
 #include "cal.h"
 #include "quad.h"
 #include "sins_types.h"
@@ -37,6 +38,7 @@ typedef struct sins_app {
     uint8_t avail;           /* SINS_OUT_* that this board can produce */
     uint32_t flags_extra;    /* flags set by the modes (e.g. SINS_F_CAL_MODE) */
     uint64_t samples;        /* samples processed */
+    app_can_t ext;           /* CAN, calibration mode, store (app_can.h) */
 } sins_app_t;
 
 /*

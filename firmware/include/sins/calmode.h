@@ -1,0 +1,119 @@
+/*
+ * calmode.h - the board's calibration mode (six-position method, entered
+ * over CAN; docs/calmode.md).
+ *
+ * Per sample (calmode_sample, integer only): a block stillness test
+ * (variance of each accel count over blocks of cfg.win samples, compared
+ * with cfg.var_max counts^2), the averaging of a pose (sums of deviations
+ * from the pose's first sample, clipped to +-2^15 counts, in int64) and the
+ * recognition of the vertical axis. On command (calmode_compute, double):
+ * the pose means go to cal_six_compute.
+ *
+ * States: IDLE -> (ENTER) READY -> (CAPTURE) WAIT_STILL -> AVERAGING ->
+ * READY (pose in or refused) ... -> (COMPUTE, six poses in) COMPUTED ->
+ * (COMMIT) IDLE. ABORT: any -> IDLE. The calibration in force changes
+ * only on COMMIT (the caller's job: store_write, then app_load_cal).
+ *
+ * Memory: one calmode_t (about 1.7 KB); no allocation.
+ */
+#ifndef SINS_CALMODE_H
+#define SINS_CALMODE_H
+
+#include "cal.h"
+#include "cal_six.h"
+#include "canp.h"
+#include "sins_types.h"
+
+#define CALMODE_IDLE 0u
+#define CALMODE_READY 1u
+#define CALMODE_WAIT_STILL 2u
+#define CALMODE_AVERAGING 3u
+#define CALMODE_COMPUTED 4u
+
+#define CALMODE_WIN_MAX 4096u       /* largest stillness block, samples */
+#define CALMODE_DEV_MAX 32767       /* deviation clip of the accumulators, counts */
+#define CALMODE_PHASE_WAIT 0u       /* EV_PROGRESS aux */
+#define CALMODE_PHASE_AVG 1u
+#define CALMODE_NS 8u               /* accel x,y,z,0 then gyro x,y,z,0 */
+
+typedef struct {
+    uint32_t win;          /* stillness block, samples (1..CALMODE_WIN_MAX) */
+    uint32_t avg_n;        /* samples averaged per pose */
+    uint32_t timeout_n;    /* samples to wait for stillness before TIMEOUT */
+    int64_t var_max;       /* still: per-block variance <= var_max, counts^2 */
+    int32_t up_min;        /* vertical axis: up_min <= |mean| <= up_max, counts */
+    int32_t up_max;
+    int32_t side_max;      /* the other two axes: |mean| <= side_max, counts */
+    uint32_t eq9_tol_um;   /* eq. 9 tolerance, 1e-6 m/s^2 */
+    uint32_t progress_step; /* EV_PROGRESS every this many percent (1..100) */
+} calmode_cfg_t;
+
+typedef struct {
+    int32_t ref[CALMODE_NS];   /* first sample of the pose, counts */
+    int64_t sum[CALMODE_NS];   /* sum of (m - ref) */
+    int64_t sumsq[CALMODE_NS]; /* sum of (m - ref)^2 */
+    uint32_t n;
+} calmode_acc_t;
+
+typedef struct {
+    calmode_cfg_t cfg;
+    uint32_t state;     /* CALMODE_* */
+    uint32_t mask;      /* poses in: bit p for pose p (+x,-x,+y,-y,+z,-z) */
+    uint32_t percent;   /* progress of the running capture */
+    uint32_t next_pct;  /* next progress report */
+    uint32_t wait_n;    /* samples waited for stillness */
+    uint8_t present_a;  /* accel sensors present (bit j) */
+    uint8_t present_g;
+    /* stillness block */
+    int32_t blk_ref[4];
+    int64_t blk_sum[4];
+    int64_t blk_sq[4];
+    uint32_t blk_n;
+    calmode_acc_t cur;
+    calmode_acc_t pose[CAL_SIX_POSES];
+    sins_cal_t result;  /* valid in CALMODE_COMPUTED */
+    cal_six_report_t rep;
+} calmode_t;
+
+/* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
+ * 100 counts^2, up within +-10 % of g, sides within sin(10 deg) g, eq. 9
+ * within 0.02 m/s^2. Not per sample (double). */
+void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g);
+
+/* Initialise in IDLE. cfg is copied (win clipped to 1..CALMODE_WIN_MAX). */
+void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, uint8_t present_g);
+
+/*
+ * Handle ENTER, CAPTURE, ABORT and STATUS (the commands that need no double
+ * and no storage): fills *rep (code = cmd). Returns 1 when handled, 0 for
+ * the others (COMPUTE, COMMIT, READ_CAL: the caller's). O(1).
+ */
+int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep);
+
+/*
+ * One sample: raw_a, raw_g the raw counts (x, y, z, 0). Returns 1 and fills
+ * *ev (EV_PROGRESS or EV_POSE) when there is something to report, else 0.
+ * Integer only, O(1).
+ */
+int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_g[4],
+                       canp_reply_t *ev);
+
+/* True while in calibration mode (flag bit 14). */
+bool calmode_active(const calmode_t *cm);
+
+/*
+ * COMPUTE: the six poses through cal_six_compute (g and the nominal
+ * descriptions of the board; prev: calibration in force or NULL). Fills
+ * *rep (err CANP_OK, _STATE, _INCOMPLETE, _EQ9 or _CALCHECK; aux worst pose;
+ * payload max | |a| - g | in 1e-6 m/s^2, saturated). On success the state
+ * is COMPUTED and cm->result holds the calibration. Not per sample (double),
+ * O(1).
+ */
+void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
+                     const cal_nominal_t *nom_g, const sins_cal_t *prev, canp_reply_t *rep);
+
+/* The READ_CAL page value of cal as float32 bits (page < CANP_CAL_PAGES;
+ * docs/can.md). Not per sample. */
+uint32_t calmode_cal_page(const sins_cal_t *cal, uint32_t page);
+
+#endif /* SINS_CALMODE_H */

@@ -1,0 +1,169 @@
+/*
+ * canp.h - the sins-imu CAN protocol (docs/can.md, docs/can/sins.dbc):
+ * encoder of the output frames and replies, decoder of the commands.
+ * Classic CAN, DLC 8, 11-bit identifiers at base + offset.
+ *
+ * Frames (offset from cfg.base):
+ *   0x00 ACCEL_XY  ax, ay  int26 Q11.14 m/s^2 (6.1e-5 m/s^2, +-2048 m/s^2)
+ *   0x01 ACCEL_Z   az, ra  int26 Q11.14 m/s^2
+ *   0x02 RATE_XY   gx, gy  int26 Q10.15 rad/s (3.05e-5 rad/s, +-1024 rad/s)
+ *   0x03 RATE_Z    gz, rg  int26 Q10.15 rad/s
+ *   0x04 STATUS    flags u32, cal state u4, pose mask u6, progress u7 (%)
+ *   0x10 CMD       host -> board
+ *   0x11 REPLY     board -> host (replies and calibration events)
+ * Every frame: a 4-bit rolling counter in the high nibble of byte 1 (CMD,
+ * REPLY) or of byte 6 (outputs) and CRC-8 SAE J1850 (poly 0x1D, init 0xFF,
+ * xor-out 0xFF) in byte 7 over id low byte, id high byte, data[0..6].
+ *
+ * Integer only, no allocation, every function O(1). Part of the per-sample
+ * path. Values beyond a field's range are clipped to it (never wrapped).
+ */
+#ifndef SINS_CANP_H
+#define SINS_CANP_H
+
+#include "sins_hal.h"
+#include "sins_types.h"
+
+#define CANP_BASE_DEFAULT 0x100u
+#define CANP_DECIM_DEFAULT 10u
+
+#define CANP_OFF_ACCEL_XY 0x00u
+#define CANP_OFF_ACCEL_Z 0x01u
+#define CANP_OFF_RATE_XY 0x02u
+#define CANP_OFF_RATE_Z 0x03u
+#define CANP_OFF_STATUS 0x04u
+#define CANP_OFF_CMD 0x10u
+#define CANP_OFF_REPLY 0x11u
+#define CANP_N_OUT 5u /* output frame kinds (offsets 0..4) */
+
+/* Commands (CMD byte 0; the reply echoes it in REPLY byte 0). */
+#define CANP_CMD_ENTER 1u
+#define CANP_CMD_CAPTURE 2u
+#define CANP_CMD_COMPUTE 3u
+#define CANP_CMD_COMMIT 4u
+#define CANP_CMD_ABORT 5u
+#define CANP_CMD_STATUS 6u
+#define CANP_CMD_READ_CAL 7u
+/* Events (REPLY byte 0, sent by the board on its own). */
+#define CANP_EV_PROGRESS 0x40u
+#define CANP_EV_POSE 0x41u
+
+/* Reply / event error codes (REPLY byte 1, low nibble). */
+#define CANP_OK 0u
+#define CANP_ERR_STATE 1u      /* command not allowed in this state */
+#define CANP_ERR_MOVING 2u     /* pose refused: moved while averaging */
+#define CANP_ERR_REPEATED 3u   /* pose refused: already captured */
+#define CANP_ERR_TILTED 4u     /* pose refused: no axis within tolerance of vertical */
+#define CANP_ERR_TIMEOUT 5u    /* pose refused: never still within the timeout */
+#define CANP_ERR_INCOMPLETE 6u /* compute before all six poses are in */
+#define CANP_ERR_EQ9 7u        /* compute refused: |a| = g check fails in a pose */
+#define CANP_ERR_CALCHECK 8u   /* compute refused: result fails the calibration checks */
+#define CANP_ERR_NVM 9u        /* commit: storage write failed */
+#define CANP_ERR_NO_CAL 10u    /* read: no calibration in force */
+#define CANP_ERR_BUSY 11u      /* a capture is running */
+
+/* READ_CAL pages: one float32 each (docs/can.md lists them). */
+#define CANP_CAL_PAGES 47u
+
+/* Reject reasons, returned negated by canp_rx. */
+#define CANP_REJ_DLC 1u
+#define CANP_REJ_CRC 2u
+#define CANP_REJ_CMD 3u
+#define CANP_REJ_COUNTER 4u
+#define CANP_REJ_ARG 5u
+
+typedef struct {
+    uint32_t base;  /* first identifier; base + 0x11 must be <= 0x7FF */
+    uint32_t decim; /* publish outputs every decim samples; 0: never */
+} canp_cfg_t;
+
+typedef struct {
+    uint32_t rx_cmd;      /* commands accepted */
+    uint32_t rx_other;    /* frames with another identifier (ignored, not an error) */
+    uint32_t rej_dlc;     /* DLC != 8 */
+    uint32_t rej_crc;     /* checksum wrong */
+    uint32_t rej_cmd;     /* unknown command code */
+    uint32_t rej_counter; /* counter equal to the last accepted one (duplicate) */
+    uint32_t rej_arg;     /* reserved bits set or argument out of range */
+    uint32_t tx;          /* frames queued */
+    uint32_t tx_drop;     /* frames the HAL queue refused */
+} canp_stats_t;
+
+typedef struct {
+    canp_cfg_t cfg;
+    canp_stats_t st;
+    uint8_t ctr_out[CANP_N_OUT]; /* rolling counters of the output frames */
+    uint8_t ctr_reply;
+    uint8_t last_cmd_ctr;
+    bool have_cmd_ctr;
+    uint32_t decim_left;
+} canp_t;
+
+/* A decoded command (host -> board). */
+typedef struct {
+    uint8_t cmd;     /* CANP_CMD_* */
+    uint8_t counter; /* 0..15 */
+    uint8_t aux;     /* READ_CAL: page; otherwise 0 */
+    uint32_t arg;    /* reserved: 0 */
+} canp_cmd_t;
+
+/* A reply or event (board -> host). */
+typedef struct {
+    uint8_t code;     /* CANP_CMD_* echoed, or CANP_EV_* */
+    uint8_t err;      /* CANP_OK or CANP_ERR_* (0..15) */
+    uint8_t aux;      /* per code: page, pose, state, phase */
+    uint32_t payload; /* per code (docs/can.md) */
+} canp_reply_t;
+
+/* CRC-8 SAE J1850 of n bytes. O(n). */
+uint8_t canp_crc8(const uint8_t *d, uint32_t n);
+
+/* Initialise (counters 0, statistics cleared). cfg NULL: defaults. */
+void canp_init(canp_t *c, const canp_cfg_t *cfg);
+
+/*
+ * Decode one received frame. Returns 1 with *cmd filled for a valid command,
+ * 0 for a frame with another identifier, or -CANP_REJ_* for a malformed
+ * command (counted in c->st, never to be acted on). Checks in this order:
+ * DLC, CRC, command code, counter, arguments.
+ */
+int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd);
+
+/* Encode a reply (advances the reply counter). */
+void canp_encode_reply(canp_t *c, const canp_reply_t *r, sins_can_frame_t *f);
+
+/* Encode a command (host side and tests); counter taken from cmd. */
+void canp_encode_cmd(const canp_cfg_t *cfg, const canp_cmd_t *cmd, sins_can_frame_t *f);
+
+/* Decode a reply (host side and tests). 0, or -CANP_REJ_DLC / -CANP_REJ_CRC
+ * (also for a frame with another identifier: -SINS_ENOENT). *ctr gets the counter. */
+int32_t canp_decode_reply(const canp_cfg_t *cfg, const sins_can_frame_t *f, canp_reply_t *r,
+                          uint8_t *ctr);
+
+/*
+ * Encode one pair frame (offsets 0..3): a and b in the output Q format
+ * (Q11.20 accel, Q10.21 gyro) are rounded to 6 fewer fraction bits and
+ * clipped to int26. Advances that frame's counter.
+ */
+void canp_encode_pair(canp_t *c, uint32_t off, q31_t a, q31_t b, sins_can_frame_t *f);
+
+/* Decode a pair frame: a, b in the frame's units (Q11.14 / Q10.15). 0 or
+ * -CANP_REJ_DLC / -CANP_REJ_CRC. */
+int32_t canp_decode_pair(const canp_cfg_t *cfg, const sins_can_frame_t *f, int32_t *a, int32_t *b,
+                         uint8_t *ctr);
+
+/* Encode STATUS: flags, calibration state (0..15), pose mask (6 bits),
+ * progress percent (0..100). Advances its counter. */
+void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t pose_mask,
+                        uint32_t percent, sins_can_frame_t *f);
+
+/*
+ * Per sample: count down the decimation; when it expires queue the output
+ * frames (the pairs whose data are available: avail is SINS_OUT_* of app.h,
+ * then STATUS) through hal_can_send. Returns the frames queued.
+ */
+struct sins_output;
+uint32_t canp_publish(canp_t *c, const struct sins_output *o, uint32_t cal_state,
+                      uint32_t pose_mask, uint32_t percent);
+
+#endif /* SINS_CANP_H */

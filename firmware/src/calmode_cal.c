@@ -1,0 +1,120 @@
+/*
+ * calmode_cal.c - the parts of calibration mode that use double: defaults,
+ * COMPUTE (through cal_six_compute) and the READ_CAL pages. Never per sample.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "sins/calmode.h"
+
+void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g)
+{
+    const uint32_t r = rate_hz > 0u ? rate_hz : 1u;
+    cfg->win = r / 10u > 0u ? r / 10u : 1u;
+    cfg->avg_n = 2u * r;
+    cfg->timeout_n = 30u * r;
+    cfg->var_max = 100;
+    cfg->up_min = (int32_t)lround(0.9 * accel_counts_per_g);
+    cfg->up_max = (int32_t)lround(1.1 * accel_counts_per_g);
+    cfg->side_max = (int32_t)lround(sin(10.0 * 3.14159265358979323846 / 180.0) * accel_counts_per_g);
+    cfg->eq9_tol_um = 20000u;
+    cfg->progress_step = 25u;
+}
+
+static void calmode_to_pose(const calmode_acc_t *a, cal_pose_t *p)
+{
+    const double n = (double)a->n;
+    for (uint32_t j = 0u; j < CALMODE_NS; j++) {
+        const double mean_d = (double)a->sum[j] / n;
+        double var = (double)a->sumsq[j] / n - mean_d * mean_d;
+        if (var < 0.0) {
+            var = 0.0;
+        }
+        if (j < 4u) {
+            p->mean_a[j] = (double)a->ref[j] + mean_d;
+            p->var_a[j] = var;
+        } else {
+            p->mean_g[j - 4u] = (double)a->ref[j] + mean_d;
+            p->var_g[j - 4u] = var;
+        }
+    }
+    p->n = a->n;
+}
+
+void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
+                     const cal_nominal_t *nom_g, const sins_cal_t *prev, canp_reply_t *rep)
+{
+    rep->code = CANP_CMD_COMPUTE;
+    rep->err = CANP_OK;
+    rep->aux = 0xFFu;
+    rep->payload = 0u;
+    if (cm->state != CALMODE_READY && cm->state != CALMODE_COMPUTED) {
+        rep->err = CANP_ERR_STATE;
+        return;
+    }
+    if ((cm->mask & 0x3Fu) != 0x3Fu) {
+        rep->err = CANP_ERR_INCOMPLETE;
+        return;
+    }
+    cal_pose_t poses[CAL_SIX_POSES];
+    for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+        calmode_to_pose(&cm->pose[p], &poses[p]);
+    }
+    sins_cal_t out;
+    memset(&out, 0, sizeof out);
+    memset(&cm->rep, 0, sizeof cm->rep);
+    const int32_t rc = cal_six_compute(poses, g_mps2, (double)cm->cfg.eq9_tol_um * 1e-6, nom_a,
+                                       nom_g, prev, &out, &cm->rep);
+    const double e = cm->rep.max_abs_err_mps2 * 1e6;
+    rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)lround(e) : UINT32_MAX;
+    if (cm->rep.worst_pose >= 0 && cm->rep.worst_pose < (int32_t)CAL_SIX_POSES) {
+        rep->aux = (uint8_t)cm->rep.worst_pose;
+    }
+    if (rc == -SINS_ECAL_EQ9) {
+        rep->err = CANP_ERR_EQ9;
+        cm->state = CALMODE_READY;
+        return;
+    }
+    if (rc < 0) {
+        rep->err = CANP_ERR_CALCHECK;
+        cm->state = CALMODE_READY;
+        return;
+    }
+    cm->result = out;
+    cm->state = CALMODE_COMPUTED;
+}
+
+/* Page order per quad (23 pages): K row-major (9), Kp (3), K0 (3), scale (4),
+ * bias (4). Page 0: g; 1..23 accel; 24..46 gyro. */
+static double calmode_quad_page(const cal_quad_t *q, uint32_t k)
+{
+    if (k < 9u) {
+        return q->K[k / 3u][k % 3u];
+    }
+    if (k < 12u) {
+        return q->Kp[k - 9u];
+    }
+    if (k < 15u) {
+        return q->K0[k - 12u];
+    }
+    if (k < 19u) {
+        return q->scale[k - 15u];
+    }
+    return q->bias[k - 19u];
+}
+
+uint32_t calmode_cal_page(const sins_cal_t *cal, uint32_t page)
+{
+    double v = 0.0;
+    if (page == 0u) {
+        v = cal->g_mps2;
+    } else if (page < 24u) {
+        v = calmode_quad_page(&cal->accel, page - 1u);
+    } else if (page < CANP_CAL_PAGES) {
+        v = calmode_quad_page(&cal->gyro, page - 24u);
+    }
+    const float f = (float)v;
+    uint32_t bits;
+    memcpy(&bits, &f, sizeof bits);
+    return bits;
+}

@@ -1,0 +1,281 @@
+/*
+ * canp.c - CAN protocol encoder/decoder (see canp.h). Per-sample path:
+ * integer only, no allocation, O(1).
+ */
+#include "sins/canp.h"
+
+#include "sins/app.h"
+
+#define CANP_I26_MAX ((int32_t)((1u << 25) - 1u))
+#define CANP_I26_MASK ((uint64_t)((1u << 26) - 1u))
+
+uint8_t canp_crc8(const uint8_t *d, uint32_t n)
+{
+    uint8_t crc = 0xFFu;
+    for (uint32_t i = 0u; i < n; i++) {
+        crc = (uint8_t)(crc ^ d[i]);
+        for (uint32_t b = 0u; b < 8u; b++) {
+            const uint32_t sh = (uint32_t)crc << 1u;
+            crc = (uint8_t)(((crc & 0x80u) != 0u ? (sh ^ 0x1Du) : sh) & 0xFFu);
+        }
+    }
+    return (uint8_t)(crc ^ 0xFFu);
+}
+
+/* CRC over id (2 bytes, little-endian) and data[0..6]. */
+static uint8_t canp_frame_crc(const sins_can_frame_t *f)
+{
+    uint8_t b[9];
+    b[0] = (uint8_t)(f->id & 0xFFu);
+    b[1] = (uint8_t)((f->id >> 8u) & 0x07u);
+    for (uint32_t i = 0u; i < 7u; i++) {
+        b[2u + i] = f->data[i];
+    }
+    return canp_crc8(b, 9u);
+}
+
+static void canp_put_u32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)((v >> 8u) & 0xFFu);
+    p[2] = (uint8_t)((v >> 16u) & 0xFFu);
+    p[3] = (uint8_t)((v >> 24u) & 0xFFu);
+}
+
+static uint32_t canp_get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8u) | ((uint32_t)p[2] << 16u) |
+           ((uint32_t)p[3] << 24u);
+}
+
+void canp_init(canp_t *c, const canp_cfg_t *cfg)
+{
+    c->cfg.base = CANP_BASE_DEFAULT;
+    c->cfg.decim = CANP_DECIM_DEFAULT;
+    if (cfg != NULL) {
+        c->cfg = *cfg;
+    }
+    c->cfg.base &= 0x7FFu;
+    if (c->cfg.base > 0x7FFu - CANP_OFF_REPLY) {
+        c->cfg.base = CANP_BASE_DEFAULT;
+    }
+    const canp_stats_t zero = {0};
+    c->st = zero;
+    for (uint32_t i = 0u; i < CANP_N_OUT; i++) {
+        c->ctr_out[i] = 0u;
+    }
+    c->ctr_reply = 0u;
+    c->last_cmd_ctr = 0u;
+    c->have_cmd_ctr = false;
+    c->decim_left = c->cfg.decim;
+}
+
+static bool canp_cmd_known(uint8_t cmd)
+{
+    return cmd >= CANP_CMD_ENTER && cmd <= CANP_CMD_READ_CAL;
+}
+
+int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
+{
+    if (f->id != c->cfg.base + CANP_OFF_CMD) {
+        c->st.rx_other++;
+        return 0;
+    }
+    if (f->dlc != 8u) {
+        c->st.rej_dlc++;
+        return -(int32_t)CANP_REJ_DLC;
+    }
+    if (canp_frame_crc(f) != f->data[7]) {
+        c->st.rej_crc++;
+        return -(int32_t)CANP_REJ_CRC;
+    }
+    const uint8_t code = f->data[0];
+    if (!canp_cmd_known(code)) {
+        c->st.rej_cmd++;
+        return -(int32_t)CANP_REJ_CMD;
+    }
+    const uint8_t ctr = (uint8_t)(f->data[1] >> 4u);
+    if (c->have_cmd_ctr && ctr == c->last_cmd_ctr) {
+        c->st.rej_counter++;
+        return -(int32_t)CANP_REJ_COUNTER;
+    }
+    const uint8_t aux = f->data[2];
+    const uint32_t arg = canp_get_u32(&f->data[3]);
+    const bool aux_ok = (code == CANP_CMD_READ_CAL) ? (aux < CANP_CAL_PAGES) : (aux == 0u);
+    if ((f->data[1] & 0x0Fu) != 0u || arg != 0u || !aux_ok) {
+        c->st.rej_arg++;
+        return -(int32_t)CANP_REJ_ARG;
+    }
+    c->last_cmd_ctr = ctr;
+    c->have_cmd_ctr = true;
+    c->st.rx_cmd++;
+    cmd->cmd = code;
+    cmd->counter = ctr;
+    cmd->aux = aux;
+    cmd->arg = arg;
+    return 1;
+}
+
+void canp_encode_reply(canp_t *c, const canp_reply_t *r, sins_can_frame_t *f)
+{
+    f->id = c->cfg.base + CANP_OFF_REPLY;
+    f->dlc = 8u;
+    f->data[0] = r->code;
+    f->data[1] = (uint8_t)((uint32_t)(r->err & 0x0Fu) | ((uint32_t)c->ctr_reply << 4u));
+    f->data[2] = r->aux;
+    canp_put_u32(&f->data[3], r->payload);
+    f->data[7] = canp_frame_crc(f);
+    c->ctr_reply = (uint8_t)((c->ctr_reply + 1u) & 0x0Fu);
+}
+
+void canp_encode_cmd(const canp_cfg_t *cfg, const canp_cmd_t *cmd, sins_can_frame_t *f)
+{
+    f->id = cfg->base + CANP_OFF_CMD;
+    f->dlc = 8u;
+    f->data[0] = cmd->cmd;
+    f->data[1] = (uint8_t)((uint32_t)(cmd->counter & 0x0Fu) << 4u);
+    f->data[2] = cmd->aux;
+    canp_put_u32(&f->data[3], cmd->arg);
+    f->data[7] = canp_frame_crc(f);
+}
+
+static int32_t canp_check(const sins_can_frame_t *f, uint32_t id)
+{
+    if (f->id != id) {
+        return -SINS_ENOENT;
+    }
+    if (f->dlc != 8u) {
+        return -(int32_t)CANP_REJ_DLC;
+    }
+    if (canp_frame_crc(f) != f->data[7]) {
+        return -(int32_t)CANP_REJ_CRC;
+    }
+    return SINS_OK;
+}
+
+int32_t canp_decode_reply(const canp_cfg_t *cfg, const sins_can_frame_t *f, canp_reply_t *r,
+                          uint8_t *ctr)
+{
+    const int32_t rc = canp_check(f, cfg->base + CANP_OFF_REPLY);
+    if (rc < 0) {
+        return rc;
+    }
+    r->code = f->data[0];
+    r->err = (uint8_t)(f->data[1] & 0x0Fu);
+    *ctr = (uint8_t)(f->data[1] >> 4u);
+    r->aux = f->data[2];
+    r->payload = canp_get_u32(&f->data[3]);
+    return SINS_OK;
+}
+
+/* Q(F) -> Q(F-6), rounded to nearest (ties up), clipped to int26, as the
+ * 26-bit two's-complement field. Done on a biased unsigned value: no signed
+ * shift. */
+static uint64_t canp_to_i26(q31_t v)
+{
+    const uint64_t u = (uint64_t)((int64_t)v + INT64_C(2147483648)) + 32u; /* v + 2^31 + 1/2 LSB */
+    int64_t y = (int64_t)(u >> 6u) - (INT64_C(1) << 25u);
+    if (y > CANP_I26_MAX) {
+        y = CANP_I26_MAX;
+    }
+    return (uint64_t)y & CANP_I26_MASK;
+}
+
+static int32_t canp_from_i26(uint64_t field)
+{
+    const int64_t v = (int64_t)(field & CANP_I26_MASK);
+    return (int32_t)(v >= (INT64_C(1) << 25u) ? v - (INT64_C(1) << 26u) : v);
+}
+
+static void canp_put_u56(sins_can_frame_t *f, uint64_t w)
+{
+    for (uint32_t i = 0u; i < 7u; i++) {
+        f->data[i] = (uint8_t)((w >> (8u * i)) & 0xFFu);
+    }
+}
+
+void canp_encode_pair(canp_t *c, uint32_t off, q31_t a, q31_t b, sins_can_frame_t *f)
+{
+    const uint32_t k = off < CANP_N_OUT ? off : 0u;
+    const uint64_t w = canp_to_i26(a) | (canp_to_i26(b) << 26u) | ((uint64_t)c->ctr_out[k] << 52u);
+    f->id = c->cfg.base + k;
+    f->dlc = 8u;
+    canp_put_u56(f, w);
+    f->data[7] = canp_frame_crc(f);
+    c->ctr_out[k] = (uint8_t)((c->ctr_out[k] + 1u) & 0x0Fu);
+}
+
+int32_t canp_decode_pair(const canp_cfg_t *cfg, const sins_can_frame_t *f, int32_t *a, int32_t *b,
+                         uint8_t *ctr)
+{
+    if (f->id < cfg->base || f->id > cfg->base + CANP_OFF_RATE_Z) {
+        return -SINS_ENOENT;
+    }
+    const int32_t rc = canp_check(f, f->id);
+    if (rc < 0) {
+        return rc;
+    }
+    uint64_t w = 0u;
+    for (uint32_t i = 0u; i < 7u; i++) {
+        w |= (uint64_t)f->data[i] << (8u * i);
+    }
+    *a = canp_from_i26(w);
+    *b = canp_from_i26(w >> 26u);
+    *ctr = (uint8_t)((w >> 52u) & 0x0Fu);
+    return SINS_OK;
+}
+
+void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t pose_mask,
+                        uint32_t percent, sins_can_frame_t *f)
+{
+    const uint32_t pct = percent > 100u ? 100u : percent;
+    const uint64_t w = (uint64_t)flags | ((uint64_t)(cal_state & 0x0Fu) << 32u) |
+                       ((uint64_t)(pose_mask & 0x3Fu) << 36u) | ((uint64_t)pct << 42u) |
+                       ((uint64_t)c->ctr_out[CANP_OFF_STATUS] << 52u);
+    f->id = c->cfg.base + CANP_OFF_STATUS;
+    f->dlc = 8u;
+    canp_put_u56(f, w);
+    f->data[7] = canp_frame_crc(f);
+    c->ctr_out[CANP_OFF_STATUS] = (uint8_t)((c->ctr_out[CANP_OFF_STATUS] + 1u) & 0x0Fu);
+}
+
+static void canp_send(canp_t *c, const sins_can_frame_t *f)
+{
+    if (hal_can_send(f) < 0) {
+        c->st.tx_drop++;
+    } else {
+        c->st.tx++;
+    }
+}
+
+uint32_t canp_publish(canp_t *c, const struct sins_output *o, uint32_t cal_state,
+                      uint32_t pose_mask, uint32_t percent)
+{
+    if (c->cfg.decim == 0u) {
+        return 0u;
+    }
+    if (c->decim_left > 1u) {
+        c->decim_left--;
+        return 0u;
+    }
+    c->decim_left = c->cfg.decim;
+    sins_can_frame_t f;
+    uint32_t n = 0u;
+    if ((o->avail & SINS_OUT_ACCEL) != 0u) {
+        canp_encode_pair(c, CANP_OFF_ACCEL_XY, o->accel_q11_20[0], o->accel_q11_20[1], &f);
+        canp_send(c, &f);
+        canp_encode_pair(c, CANP_OFF_ACCEL_Z, o->accel_q11_20[2], o->ra_q11_20, &f);
+        canp_send(c, &f);
+        n += 2u;
+    }
+    if ((o->avail & SINS_OUT_GYRO) != 0u) {
+        canp_encode_pair(c, CANP_OFF_RATE_XY, o->gyro_q10_21[0], o->gyro_q10_21[1], &f);
+        canp_send(c, &f);
+        canp_encode_pair(c, CANP_OFF_RATE_Z, o->gyro_q10_21[2], o->rg_q10_21, &f);
+        canp_send(c, &f);
+        n += 2u;
+    }
+    canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f);
+    canp_send(c, &f);
+    return n + 1u;
+}

@@ -1,0 +1,253 @@
+/*
+ * store.c - two-slot calibration store over the HAL NVM (see store.h).
+ */
+#include "sins/store.h"
+
+#include <string.h>
+
+#include "sins_hal.h"
+
+uint32_t store_crc32(uint32_t crc, const uint8_t *d, uint32_t n)
+{
+    uint32_t c = ~crc;
+    for (uint32_t i = 0u; i < n; i++) {
+        c ^= d[i];
+        for (uint32_t b = 0u; b < 8u; b++) {
+            c = ((c & 1u) != 0u) ? (c >> 1u) ^ 0xEDB88320u : c >> 1u;
+        }
+    }
+    return ~c;
+}
+
+static void store_put_u32(uint8_t *p, uint32_t v)
+{
+    for (uint32_t i = 0u; i < 4u; i++) {
+        p[i] = (uint8_t)((v >> (8u * i)) & 0xFFu);
+    }
+}
+
+static uint32_t store_get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8u) | ((uint32_t)p[2] << 16u) |
+           ((uint32_t)p[3] << 24u);
+}
+
+typedef struct {
+    uint8_t *p;
+    const uint8_t *q;
+    uint32_t off;
+} store_cur_t;
+
+static void store_put_d(store_cur_t *c, double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, sizeof u);
+    for (uint32_t i = 0u; i < 8u; i++) {
+        c->p[c->off + i] = (uint8_t)((u >> (8u * i)) & 0xFFu);
+    }
+    c->off += 8u;
+}
+
+static double store_get_d(store_cur_t *c)
+{
+    uint64_t u = 0u;
+    for (uint32_t i = 0u; i < 8u; i++) {
+        u |= (uint64_t)c->q[c->off + i] << (8u * i);
+    }
+    c->off += 8u;
+    double v;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
+
+static void store_put_quad(store_cur_t *c, const cal_quad_t *q)
+{
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            store_put_d(c, q->K[i][j]);
+        }
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        store_put_d(c, q->Kp[i]);
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        store_put_d(c, q->K0[i]);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        store_put_d(c, q->scale[i]);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        store_put_d(c, q->bias[i]);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            store_put_d(c, q->pos_m[i][j]);
+        }
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        store_put_d(c, q->noise[i]);
+    }
+    c->p[c->off++] = q->has_pos ? 1u : 0u;
+    c->p[c->off++] = q->has_noise ? 1u : 0u;
+}
+
+static void store_get_quad(store_cur_t *c, cal_quad_t *q)
+{
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            q->K[i][j] = store_get_d(c);
+        }
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        q->Kp[i] = store_get_d(c);
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        q->K0[i] = store_get_d(c);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->scale[i] = store_get_d(c);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->bias[i] = store_get_d(c);
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            q->pos_m[i][j] = store_get_d(c);
+        }
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->noise[i] = store_get_d(c);
+    }
+    q->has_pos = c->q[c->off++] != 0u;
+    q->has_noise = c->q[c->off++] != 0u;
+}
+
+void store_pack(const sins_cal_t *cal, uint8_t *buf)
+{
+    store_cur_t c = {buf, buf, 0u};
+    store_put_d(&c, cal->g_mps2);
+    c.p[c.off++] = cal->has_accel ? 1u : 0u;
+    c.p[c.off++] = cal->has_gyro ? 1u : 0u;
+    store_put_quad(&c, &cal->accel);
+    store_put_quad(&c, &cal->gyro);
+    SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
+}
+
+void store_unpack(const uint8_t *buf, sins_cal_t *cal)
+{
+    store_cur_t c = {NULL, buf, 0u};
+    cal->g_mps2 = store_get_d(&c);
+    cal->has_accel = c.q[c.off++] != 0u;
+    cal->has_gyro = c.q[c.off++] != 0u;
+    store_get_quad(&c, &cal->accel);
+    store_get_quad(&c, &cal->gyro);
+    SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
+}
+
+static uint32_t store_slot_len(void)
+{
+    return hal_nvm_size() / 2u;
+}
+
+/* Read and check one slot: 0 with *seq and buf (the payload), or -SINS_ENOENT. */
+static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint8_t *buf)
+{
+    uint8_t hdr[STORE_HDR_LEN];
+    const uint32_t base = slot * store_slot_len();
+    if (hal_nvm_read(base, hdr, STORE_HDR_LEN) < 0 ||
+        hal_nvm_read(base + STORE_HDR_LEN, buf, STORE_PAYLOAD_LEN) < 0) {
+        return -SINS_EIO;
+    }
+    if (store_get_u32(hdr) != STORE_MAGIC || hdr[4] != (uint8_t)STORE_VERSION || hdr[5] != 0u ||
+        store_get_u32(&hdr[12]) != STORE_PAYLOAD_LEN) {
+        return -SINS_ENOENT;
+    }
+    uint32_t crc = store_crc32(0u, hdr, 16u);
+    crc = store_crc32(crc, buf, STORE_PAYLOAD_LEN);
+    if (crc != store_get_u32(&hdr[16])) {
+        return -SINS_ENOENT;
+    }
+    *seq = store_get_u32(&hdr[8]);
+    return SINS_OK;
+}
+
+/* The slot in force: fills info; buf gets its payload. */
+static int32_t store_find(store_info_t *info, uint8_t *buf)
+{
+    info->slot = -1;
+    info->seq = 0u;
+    if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
+        return -SINS_ENOSPC;
+    }
+    uint8_t other[STORE_PAYLOAD_LEN];
+    uint32_t s0 = 0u;
+    uint32_t s1 = 0u;
+    const bool v0 = store_read_slot(0u, &s0, buf) == SINS_OK;
+    const bool v1 = store_read_slot(1u, &s1, other) == SINS_OK;
+    if (!v0 && !v1) {
+        return -SINS_ENOENT;
+    }
+    if (v1 && (!v0 || (int32_t)(s1 - s0) > 0)) {
+        memcpy(buf, other, STORE_PAYLOAD_LEN);
+        info->slot = 1;
+        info->seq = s1;
+    } else {
+        info->slot = 0;
+        info->seq = s0;
+    }
+    return SINS_OK;
+}
+
+int32_t store_load(sins_cal_t *cal, store_info_t *info)
+{
+    uint8_t buf[STORE_PAYLOAD_LEN];
+    const int32_t rc = store_find(info, buf);
+    if (rc < 0) {
+        return rc;
+    }
+    store_unpack(buf, cal);
+    return SINS_OK;
+}
+
+int32_t store_write(const sins_cal_t *cal, store_info_t *info)
+{
+    uint8_t buf[STORE_PAYLOAD_LEN];
+    store_info_t cur;
+    int32_t rc = store_find(&cur, buf);
+    if (rc == -SINS_ENOSPC || rc == -SINS_EIO) {
+        return rc;
+    }
+    const uint32_t slot = cur.slot == 0 ? 1u : 0u;
+    const uint32_t seq = cur.slot < 0 ? 1u : cur.seq + 1u;
+    const uint32_t base = slot * store_slot_len();
+    uint8_t hdr[STORE_HDR_LEN];
+    store_pack(cal, buf);
+    store_put_u32(hdr, STORE_MAGIC);
+    hdr[4] = (uint8_t)STORE_VERSION;
+    hdr[5] = 0u;
+    hdr[6] = 0xFFu;
+    hdr[7] = 0xFFu;
+    store_put_u32(&hdr[8], seq);
+    store_put_u32(&hdr[12], STORE_PAYLOAD_LEN);
+    uint32_t crc = store_crc32(0u, hdr, 16u);
+    crc = store_crc32(crc, buf, STORE_PAYLOAD_LEN);
+    store_put_u32(&hdr[16], crc);
+    rc = hal_nvm_erase(base, store_slot_len());
+    if (rc >= 0) {
+        rc = hal_nvm_write(base + STORE_HDR_LEN, buf, STORE_PAYLOAD_LEN);
+    }
+    if (rc >= 0) {
+        rc = hal_nvm_write(base, hdr, STORE_HDR_LEN);
+    }
+    if (rc < 0) {
+        return -SINS_EIO;
+    }
+    /* verify what the store now holds */
+    uint32_t got = 0u;
+    if (store_read_slot(slot, &got, buf) != SINS_OK || got != seq) {
+        return -SINS_EIO;
+    }
+    info->slot = (int32_t)slot;
+    info->seq = seq;
+    return SINS_OK;
+}

@@ -1,0 +1,276 @@
+#!/usr/bin/python3
+"""End to end over CAN: a simulated recording with seven still poses (the six
+of the method, then a tilted one) and moves between them, candump logs of
+commands encoded from docs/can/sins.dbc, through sins-replay --can-in/--can-out.
+Checks the replies (decoded with the DBC), the rows, and that every output
+frame the C encoder produced decodes through the DBC to the row's values.
+  test_can_e2e.py BIN_DIR DATA_DIR DBC"""
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from canlib import load_dbc, frame_crc, read_candump, candump_line  # noqa: E402
+
+bin_dir, data_dir, dbc_path = sys.argv[1:4]
+replay = os.path.join(bin_dir, 'sins-replay')
+dbc = load_dbc(dbc_path)
+CMD, REPLY = dbc['SINS_CMD'], dbc['SINS_REPLY']
+G = 9.80665
+RATE = 200
+POSE_S, MOVE_S = 6.0, 2.0
+fails = 0
+
+
+def check(cond, what):
+    global fails
+    print(('ok   ' if cond else 'FAIL ') + what)
+    if not cond:
+        fails += 1
+
+
+# ---- the recording: true parameters of the demo board --------------------
+truth = json.load(open(os.path.join(data_dir, 'demo_poses.cal.json')))
+ta, tg = truth['accel'], truth['gyro']
+Ua = ta['K'] + [ta['Kp']]
+Ug = tg['K'] + [tg['Kp']]
+rng = random.Random(4242)
+dirs = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1),
+        (math.sin(math.radians(30)), 0, math.cos(math.radians(30)))]  # the last: tilted
+segments = []  # (kind, t0_us, t1_us, index)
+rows = []
+t = 0
+dt = 1000000 // RATE
+
+
+def sample(f, w):
+    ma = [round(ta['scale'][i] * sum(Ua[i][k] * f[k] for k in range(3)) + ta['bias'][i]
+                + rng.gauss(0, 3.0)) for i in range(4)]
+    mg = [round(tg['scale'][i] * sum(Ug[i][k] * w[k] for k in range(3)) + tg['bias'][i]
+                + rng.gauss(0, 2.5)) for i in range(4)]
+    return ma + mg
+
+
+for p, d in enumerate(dirs):
+    if p > 0:  # move from the previous pose: through a third direction
+        a, b = dirs[p - 1], d
+        c = [1 - abs(a[k]) - abs(b[k]) for k in range(3)]
+        c = [max(v, 0) for v in c]
+        if not any(c):
+            c = [0, 1, 0]
+        t0 = t
+        for i in range(int(MOVE_S * RATE)):
+            s = (i + 1) / (MOVE_S * RATE)
+            v = [(1 - s) * a[k] + s * b[k] + math.sin(math.pi * s) * c[k] for k in range(3)]
+            n = math.sqrt(sum(x * x for x in v))
+            rows.append([t] + sample([G * x / n for x in v], [0.3, -0.2, 0.5]))
+            t += dt
+        segments.append(('move', t0, t, p))
+    t0 = t
+    for i in range(int(POSE_S * RATE)):
+        rows.append([t] + sample([G * x for x in d], [0, 0, 0]))
+        t += dt
+    segments.append(('pose', t0, t, p))
+pose_t0 = {s[3]: s[1] for s in segments if s[0] == 'pose'}
+
+tmp = tempfile.mkdtemp()
+rec = os.path.join(tmp, 'rec.csv')
+with open(rec, 'w') as fh:
+    fh.write('# sins-recording v1\n# rate_hz=%d\n# accel_lsb_per_g=4096\n'
+             '# gyro_lsb_per_dps=16.4\nt_us,ax,ay,az,a0,gx,gy,gz,g0\n' % RATE)
+    for r in rows:
+        fh.write(','.join(str(v) for v in r) + '\n')
+
+
+# ---- commands ------------------------------------------------------------
+def cmd_frame(code, ctr, aux=0, arg=0, dlc=8, bad_crc=False):
+    data = CMD.encode(Command=code, Counter=ctr & 15, Aux=aux, Arg=arg)
+    data[7] = frame_crc(CMD.id, data) ^ (0x55 if bad_crc else 0)
+    return CMD.id, bytes(data[:dlc])
+
+
+ENTER, CAPTURE, COMPUTE, COMMIT, ABORT, STATUS, READ_CAL = range(1, 8)
+EV_PROGRESS, EV_POSE = 0x40, 0x41
+ERR = {0: 'OK', 1: 'STATE', 2: 'MOVING', 3: 'REPEATED', 4: 'TILTED', 5: 'TIMEOUT',
+       6: 'INCOMPLETE', 7: 'EQ9', 8: 'CALCHECK', 9: 'NVM', 10: 'NO_CAL', 11: 'BUSY'}
+
+
+def write_log(path, cmds):
+    with open(path, 'w') as fh:
+        for i, (t_s, code, kw) in enumerate(cmds):
+            cid, data = cmd_frame(code, i, **kw)
+            fh.write(candump_line(int(round(t_s * 1e6)), cid, data))
+
+
+def run(name, cmds, cal=None):
+    log_in = os.path.join(tmp, name + '.in.log')
+    log_out = os.path.join(tmp, name + '.out.log')
+    csv_out = os.path.join(tmp, name + '.csv')
+    write_log(log_in, cmds)
+    args = [replay] + (['--cal', cal] if cal else []) + ['--can-in', log_in, '--can-out',
+                                                         log_out, rec, '-o', csv_out]
+    p = subprocess.run(args, capture_output=True, text=True)
+    check(p.returncode == 0, '%s: sins-replay exit 0 (%s)' % (name, p.stderr.strip()))
+    frames = read_candump(log_out)
+    out_rows = {}
+    with open(csv_out) as fh:
+        next(fh)
+        for line in fh:
+            f = line.rstrip('\n').split(',')
+            out_rows[int(f[0])] = f
+    replies = [(t_us, REPLY.decode(d)) for t_us, cid, d in frames if cid == REPLY.id]
+    return frames, replies, out_rows
+
+
+def T(p, dt_s):
+    return pose_t0[p] / 1e6 + dt_s
+
+
+# ---- 1. the whole calibration over CAN -------------------------------------
+last_pose_end = T(5, POSE_S)
+good = [(0.05, ENTER, {})]
+for p in range(6):
+    good.append((T(p, 0.3), CAPTURE, {}))
+good += [(last_pose_end - 0.5, COMPUTE, {}), (last_pose_end - 0.45, COMMIT, {}),
+         (last_pose_end - 0.4, READ_CAL, {'aux': 0}), (last_pose_end - 0.35, READ_CAL, {'aux': 16}),
+         (last_pose_end - 0.3, STATUS, {})]
+frames, replies, out_rows = run('good', good)
+cmd_replies = [r for _, r in replies if r['Code'] < 0x40]
+pose_ev = [r for _, r in replies if r['Code'] == EV_POSE]
+check([r['Code'] for r in cmd_replies] == [c for _, c, _ in good],
+      'every command answered once, in order')
+check(all(r['Error'] == 0 for r in cmd_replies),
+      'every reply OK: %s' % [ERR[r['Error']] for r in cmd_replies])
+check([(r['Error'], r['Aux']) for r in pose_ev] == [(0, p) for p in range(6)],
+      'six poses accepted and recognised +x,-x,+y,-y,+z,-z: %s' % [(ERR[r['Error']], r['Aux']) for r in pose_ev])
+check(pose_ev and pose_ev[-1]['Payload'] == 0x3F, 'pose mask complete')
+prog = [r['Payload'] for _, r in replies if r['Code'] == EV_PROGRESS]
+check(prog == [0, 25, 50, 75] * 6, 'progress 0/25/50/75 %% per pose, then the pose result: %s' % prog[:5])
+comp = [r for r in cmd_replies if r['Code'] == COMPUTE][0]
+check(comp['Payload'] < 5000, 'compute: max | |a|-g | = %d um/s^2 < 5000' % comp['Payload'])
+commit = [r for r in cmd_replies if r['Code'] == COMMIT][0]
+check(commit['Payload'] == 1, 'commit: sequence number 1 (slot %d)' % commit['Aux'])
+import struct  # noqa: E402
+pages = {r['Aux']: struct.unpack('<f', struct.pack('<I', r['Payload']))[0]
+         for r in cmd_replies if r['Code'] == READ_CAL}
+check(abs(pages[0] - G) < 1e-5, 'READ_CAL page 0 is g: %r' % pages[0])
+check(abs(pages[16] / ta['scale'][0] - 1) < 1e-3, 'READ_CAL page 16 is accel scale x: %r vs %r'
+      % (pages[16], ta['scale'][0]))
+t_commit = int(round((last_pose_end - 0.45) * 1e6))
+t_enter = 50000
+before = [r for t_, r in out_rows.items() if t_ < t_enter]
+during = [r for t_, r in out_rows.items() if t_enter < t_ < t_commit]
+after = [r for t_, r in out_rows.items() if t_ > t_commit]
+check(all(int(r[9], 16) == 0x8000 for r in before), 'before ENTER: flag 15 only')
+check(all(int(r[9], 16) & 0xC000 == 0xC000 for r in during), 'in calibration mode: flags 14 and 15')
+check(after and all(int(r[9], 16) == 0 for r in after), 'after COMMIT: flags clear (no 14, no 15)')
+def mean_norm_err(rows_by_t):
+    still = [r for t_, r in rows_by_t.items() if t_ > pose_t0[6] + 100000]
+    return sum(math.sqrt(sum(float(x) ** 2 for x in r[1:4])) for r in still) / len(still) - G
+
+
+raw_csv = os.path.join(tmp, 'raw.csv')
+subprocess.run([replay, rec, '-o', raw_csv], check=True)
+raw_rows = {int(line.split(',')[0]): line.split(',') for line in open(raw_csv).read().splitlines()[1:]}
+err, err0 = mean_norm_err(out_rows), mean_norm_err(raw_rows)
+check(abs(err) < 0.005 and abs(err0) > 0.05,
+      'after COMMIT, tilted still pose (not one of the six): mean |a| - g = %.5f m/s^2 '
+      '(uncalibrated %.5f)' % (err, err0))
+
+# the DBC against the C encoder: every output frame decodes to its row
+bad_crc = 0
+mism = 0
+ctr_gaps = 0
+last_ctr = {}
+scale = {'AccelX': 1, 'AccelY': 2, 'AccelZ': 3, 'AccelResidual': 7, 'RateX': 4, 'RateY': 5,
+         'RateZ': 6, 'RateResidual': 8}
+n_out = 0
+for t_us, cid, d in frames:
+    if frame_crc(cid, d) != d[7] or len(d) != 8:
+        bad_crc += 1
+    msg = [m for m in dbc.values() if m.id == cid][0]
+    vals = msg.phys(d)
+    c = int(vals['Counter'])
+    if cid in last_ctr and c != (last_ctr[cid] + 1) % 16:
+        ctr_gaps += 1
+    last_ctr[cid] = c
+    row = out_rows[t_us]
+    for name, col in scale.items():
+        if name in vals:
+            n_out += 1
+            lsb = msg.signals[name].factor
+            if abs(vals[name] - float(row[col])) > lsb / 2 + 1e-9:
+                mism += 1
+    if 'Flags' in vals:
+        n_out += 1
+        if int(vals['Flags']) != int(row[9], 16):
+            mism += 1
+check(bad_crc == 0, 'every frame sent has DLC 8 and a valid CRC-8 (%d frames)' % len(frames))
+check(ctr_gaps == 0, 'rolling counters advance by one per identifier')
+check(n_out > 5000 and mism == 0,
+      'DBC decode of %d output signals equals the CSV rows within half an LSB (%d mismatches)'
+      % (n_out, mism))
+n_status = sum(1 for _, cid, _ in frames if cid == dbc['SINS_STATUS'].id)
+check(n_status == len(out_rows) // 10, 'outputs at 1/10 of the sample rate (%d status frames)' % n_status)
+
+# ---- 2. refusals: the calibration in force stays -----------------------------
+cal = os.path.join(data_dir, 'demo_poses.cal.json')
+bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
+       (0.03, ENTER, {'dlc': 7}),              # rejected
+       (0.04, 9, {}),                          # unknown command: rejected
+       (0.05, ENTER, {}),
+       (0.051, COMMIT, {}),                    # STATE: nothing computed
+       (T(0, 0.3), CAPTURE, {}),               # +x OK
+       (T(0, 0.31), CAPTURE, {}),              # BUSY
+       (T(0, 4.5), CAPTURE, {}),               # averaging runs into the move: MOVING
+       (T(1, 0.3), CAPTURE, {}),               # -x OK
+       (T(1, 2.8), CAPTURE, {}),               # -x again: REPEATED
+       (T(6, 0.3), CAPTURE, {}),               # tilted: TILTED
+       (T(6, 3.0), COMPUTE, {}),               # INCOMPLETE
+       (T(6, 3.1), READ_CAL, {'aux': 47}),     # out of range: rejected
+       (T(6, 3.2), ABORT, {})]
+# the duplicate-counter case: same counter as the accepted frame before it
+frames2, replies2, rows2 = run('bad', bad, cal)
+log = open(os.path.join(tmp, 'bad.in.log')).read().splitlines()
+cmd_replies = [r for _, r in replies2 if r['Code'] < 0x40]
+check([(r['Code'], ERR[r['Error']]) for r in cmd_replies] ==
+      [(ENTER, 'OK'), (COMMIT, 'STATE'), (CAPTURE, 'OK'), (CAPTURE, 'BUSY'), (CAPTURE, 'OK'),
+       (CAPTURE, 'OK'), (CAPTURE, 'OK'), (CAPTURE, 'OK'), (COMPUTE, 'INCOMPLETE'), (ABORT, 'OK')],
+      'malformed frames get no reply; replies: %s' % [(r['Code'], ERR[r['Error']]) for r in cmd_replies])
+pose_ev = [(ERR[r['Error']], r['Aux']) for _, r in replies2 if r['Code'] == EV_POSE]
+check(pose_ev == [('OK', 0), ('MOVING', 255), ('OK', 1), ('REPEATED', 1), ('TILTED', 255)],
+      'pose results: +x ok, moving, -x ok, repeated, tilted: %s' % pose_ev)
+ref = os.path.join(tmp, 'ref.csv')
+subprocess.run([replay, '--cal', cal, rec, '-o', ref], check=True)
+same = True
+for line in open(ref).read().splitlines()[1:]:
+    f = line.split(',')
+    g = rows2[int(f[0])]
+    if f[:9] != g[:9] or (int(f[9], 16) | 0x4000) != (int(g[9], 16) | 0x4000):
+        same = False
+check(same, 'refusals and ABORT: outputs identical to the run without CAN except flag 14')
+t_abort = int(round(T(6, 3.2) * 1e6))
+check(all(int(r[9], 16) & 0x4000 == 0 for t_, r in rows2.items() if t_ > t_abort or t_ < 50000),
+      'flag 14 only between ENTER and ABORT')
+
+# ---- 3. bad logs: FILE:LINE: reason, exit 2 -------------------------------------
+for text, why in [('(0.000100) can0 110#0102\n(x) can0 1#00\n', 'timestamp'),
+                  ('(0.000100) can0 110#0102\n(0.000050) can0 110#00\n', 'backwards'),
+                  ('(0.000100) can0 110#010\n', 'hex'),
+                  ('(0.000100) can0 12345678#00\n', '11-bit'),
+                  ('(0.000100) can0 110#000102030405060708\n', '8 data bytes')]:
+    p = os.path.join(tmp, 'badlog.log')
+    open(p, 'w').write(text)
+    r = subprocess.run([replay, '--can-in', p, rec, '-o', os.path.join(tmp, 'x.csv')],
+                       capture_output=True, text=True)
+    line = text.count('\n') if why in ('timestamp', 'backwards') else 1
+    check(r.returncode == 2 and ('%s:%d:' % (p, line)) in r.stderr and why in r.stderr
+          and not os.path.exists(os.path.join(tmp, 'x.csv')),
+          'bad candump (%s): exit 2 with FILE:LINE: reason: %s' % (why, r.stderr.strip()))
+
+print('%d failed' % fails)
+sys.exit(1 if fails else 0)
