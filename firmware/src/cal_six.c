@@ -17,12 +17,12 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     out->g_mps2 = g_mps2;
     cal_quad_t *a = &out->accel;
     cal_quad_nominal(a, nom_a);
-    for (uint32_t i = 0u; i < 3u; i++) {
+    for (size_t i = 0u; i < 3u; i++) {
         const double s = (poses[2u * i].mean_a[i] - poses[2u * i + 1u].mean_a[i]) / (2.0 * g_mps2);
         a->scale[i] = s;
         a->bias[i] = (poses[2u * i].mean_a[i] + poses[2u * i + 1u].mean_a[i]) / 2.0;
         double ss = 0.0;
-        for (uint32_t j = 0u; j < 3u; j++) {
+        for (size_t j = 0u; j < 3u; j++) {
             if (j != i) {
                 const double u =
                     (poses[2u * j].mean_a[i] - poses[2u * j + 1u].mean_a[i]) / (2.0 * g_mps2 * s);
@@ -35,16 +35,16 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     if ((nom_a->present & 8u) != 0u) {
         double w[3];
         double b0 = 0.0;
-        for (uint32_t j = 0u; j < 3u; j++) {
+        for (size_t j = 0u; j < 3u; j++) {
             w[j] = (poses[2u * j].mean_a[3] - poses[2u * j + 1u].mean_a[3]) / (2.0 * g_mps2);
         }
-        for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+        for (size_t p = 0u; p < CAL_SIX_POSES; p++) {
             b0 += poses[p].mean_a[3] / (double)CAL_SIX_POSES;
         }
         const double s0 = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
         a->scale[3] = s0;
         a->bias[3] = b0;
-        for (uint32_t j = 0u; j < 3u; j++) {
+        for (size_t j = 0u; j < 3u; j++) {
             a->Kp[j] = w[j] / s0;
         }
     }
@@ -52,12 +52,12 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     if (cal_inv3((const double(*)[3])a->K, inv) == 0.0) {
         return -SINS_ECAL_SINGULAR;
     }
-    for (uint32_t j = 0u; j < 3u; j++) {
+    for (size_t j = 0u; j < 3u; j++) {
         a->K0[j] = a->Kp[0] * inv[0][j] + a->Kp[1] * inv[1][j] + a->Kp[2] * inv[2][j];
     }
-    for (uint32_t j = 0u; j < 4u; j++) {
+    for (size_t j = 0u; j < 4u; j++) {
         double v = 0.0;
-        for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+        for (size_t p = 0u; p < CAL_SIX_POSES; p++) {
             v += poses[p].var_a[j] / (double)CAL_SIX_POSES;
         }
         a->noise[j] = v > 0.0 ? sqrt(v) : 1.0;
@@ -73,10 +73,10 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
         } else {
             cal_quad_nominal(q, nom_g);
         }
-        for (uint32_t j = 0u; j < 4u; j++) {
+        for (size_t j = 0u; j < 4u; j++) {
             double b = 0.0;
             double v = 0.0;
-            for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+            for (size_t p = 0u; p < CAL_SIX_POSES; p++) {
                 b += poses[p].mean_g[j] / (double)CAL_SIX_POSES;
                 v += poses[p].var_g[j] / (double)CAL_SIX_POSES;
             }
@@ -96,13 +96,13 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     /* eq. 9 per pose: x = K^-1 D^-1 (m - b) */
     rep->max_abs_err_mps2 = 0.0;
     rep->worst_pose = 0;
-    for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+    for (size_t p = 0u; p < CAL_SIX_POSES; p++) {
         double d[3];
-        for (uint32_t j = 0u; j < 3u; j++) {
+        for (size_t j = 0u; j < 3u; j++) {
             d[j] = (poses[p].mean_a[j] - a->bias[j]) / a->scale[j];
         }
         double n2 = 0.0;
-        for (uint32_t i = 0u; i < 3u; i++) {
+        for (size_t i = 0u; i < 3u; i++) {
             const double x = inv[i][0] * d[0] + inv[i][1] * d[1] + inv[i][2] * d[2];
             n2 += x * x;
         }

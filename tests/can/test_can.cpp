@@ -1,0 +1,524 @@
+// The CAN protocol codec (every reject reason counted, round trips), the
+// calibration-mode state machine on synthetic samples, and the two-slot store
+// (power cut at every byte of a commit, corrupt slots).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+extern "C" {
+#include "sins/app.h"
+#include "sins/calmode.h"
+#include "sins/canp.h"
+#include "sins/flags.h"
+#include "sins/store.h"
+#include "sins_hal.h"
+}
+
+#include "cal_json.h"
+#include "hal_sim.h"
+
+#ifndef SINS_TEST_DATA
+#error "SINS_TEST_DATA must name tests/data"
+#endif
+
+namespace {
+
+// ---- canp -------------------------------------------------------------------
+
+canp_t fresh()
+{
+    canp_t c;
+    canp_init(&c, nullptr);
+    return c;
+}
+
+sins_can_frame_t cmd_frame(uint8_t code, uint8_t ctr, uint8_t aux = 0, uint32_t arg = 0)
+{
+    canp_cfg_t cfg{CANP_BASE_DEFAULT, 1};
+    canp_cmd_t cmd{code, ctr, aux, arg};
+    sins_can_frame_t f;
+    canp_encode_cmd(&cfg, &cmd, &f);
+    return f;
+}
+
+TEST(Canp, Crc8IsSaeJ1850)
+{
+    const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+    EXPECT_EQ(canp_crc8(check, 9), 0x4B); // the catalogued check value
+    const uint8_t zeros[4] = {0, 0, 0, 0};
+    EXPECT_EQ(canp_crc8(zeros, 4), 0x59);
+}
+
+TEST(Canp, EveryCommandRoundTrips)
+{
+    canp_t c = fresh();
+    for (uint8_t code = CANP_CMD_ENTER; code <= CANP_CMD_READ_CAL; code++) {
+        const uint8_t aux = code == CANP_CMD_READ_CAL ? 46 : 0;
+        sins_can_frame_t f = cmd_frame(code, code, aux);
+        EXPECT_EQ(f.id, CANP_BASE_DEFAULT + CANP_OFF_CMD);
+        canp_cmd_t got{};
+        ASSERT_EQ(canp_rx(&c, &f, &got), 1) << int(code);
+        EXPECT_EQ(got.cmd, code);
+        EXPECT_EQ(got.counter, code);
+        EXPECT_EQ(got.aux, aux);
+    }
+    EXPECT_EQ(c.st.rx_cmd, 7u);
+}
+
+TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
+{
+    canp_t c = fresh();
+    canp_cmd_t got{};
+    got.cmd = 0xEE;
+    sins_can_frame_t f = cmd_frame(CANP_CMD_ENTER, 3);
+    f.dlc = 7;
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_DLC));
+    f.dlc = 0;
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_DLC));
+    f = cmd_frame(CANP_CMD_ENTER, 3);
+    f.data[2] ^= 0x10; // any bit flip breaks the CRC
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CRC));
+    f = cmd_frame(CANP_CMD_ENTER, 3);
+    f.data[7] ^= 1;
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CRC));
+    for (uint8_t bad : {0, 8, 0x40, 0xFF}) {
+        f = cmd_frame(bad, 3);
+        EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CMD));
+    }
+    f = cmd_frame(CANP_CMD_READ_CAL, 3, CANP_CAL_PAGES); // page out of range
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    f = cmd_frame(CANP_CMD_ENTER, 3, 1); // aux must be 0
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    f = cmd_frame(CANP_CMD_CAPTURE, 3, 0, 5); // reserved argument
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(got.cmd, 0xEE) << "a rejected frame never reaches the caller";
+    // counter: the same value as the last accepted command is a duplicate
+    f = cmd_frame(CANP_CMD_STATUS, 3);
+    EXPECT_EQ(canp_rx(&c, &f, &got), 1);
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_COUNTER));
+    f = cmd_frame(CANP_CMD_STATUS, 9); // any other value resynchronises
+    EXPECT_EQ(canp_rx(&c, &f, &got), 1);
+    // another identifier is not ours: ignored, counted apart
+    f.id = 0x123;
+    EXPECT_EQ(canp_rx(&c, &f, &got), 0);
+    EXPECT_EQ(c.st.rej_dlc, 2u);
+    EXPECT_EQ(c.st.rej_crc, 2u);
+    EXPECT_EQ(c.st.rej_cmd, 4u);
+    EXPECT_EQ(c.st.rej_arg, 3u);
+    EXPECT_EQ(c.st.rej_counter, 1u);
+    EXPECT_EQ(c.st.rx_cmd, 2u);
+    EXPECT_EQ(c.st.rx_other, 1u);
+}
+
+TEST(Canp, ReservedNibbleIsAnArgumentError)
+{
+    canp_t c = fresh();
+    sins_can_frame_t f = cmd_frame(CANP_CMD_ENTER, 2);
+    f.data[1] |= 1;
+    f.data[7] = 0;
+    // recompute the CRC over id and data[0..6]
+    uint8_t b[9] = {uint8_t(f.id & 0xFF), uint8_t(f.id >> 8)};
+    std::memcpy(b + 2, f.data, 7);
+    f.data[7] = canp_crc8(b, 9);
+    canp_cmd_t got{};
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(c.st.rej_arg, 1u);
+}
+
+TEST(Canp, PairsRoundTripWithRoundingAndClipping)
+{
+    canp_t c = fresh();
+    const int32_t vals[] = {0, 1, 31, 32, 33, -32, -33, 1 << 20, -(1 << 20), 123456789,
+                            -987654321, INT32_MAX, -INT32_MAX, INT32_MIN};
+    for (int32_t a : vals) {
+        for (int32_t b : {int32_t(5), a == INT32_MIN ? INT32_MAX : -a}) {
+            sins_can_frame_t f;
+            canp_encode_pair(&c, CANP_OFF_ACCEL_Z, a, b, &f);
+            int32_t ga = 0;
+            int32_t gb = 0;
+            uint8_t ctr = 0;
+            ASSERT_EQ(canp_decode_pair(&c.cfg, &f, &ga, &gb, &ctr), 0);
+            auto expect = [](int32_t v) {
+                double q = std::floor(double(v) / 64.0 + 0.5);
+                return int32_t(std::fmin(q, double((1 << 25) - 1)));
+            };
+            EXPECT_EQ(ga, expect(a)) << a;
+            EXPECT_EQ(gb, expect(b)) << b;
+            EXPECT_LE(std::fabs(ga * 64.0 - a), a >= INT32_MAX - 32 ? 64.0 : 32.0);
+        }
+    }
+    EXPECT_EQ(c.ctr_out[CANP_OFF_ACCEL_Z], (2 * 14) % 16);
+}
+
+TEST(Canp, StatusAndReplyFields)
+{
+    canp_t c = fresh();
+    sins_can_frame_t f;
+    canp_encode_status(&c, 0xDEADBEEFu, 3, 0x2A, 150, &f);
+    uint64_t w = 0;
+    for (int i = 0; i < 8; i++) {
+        w |= uint64_t(f.data[i]) << (8 * i);
+    }
+    EXPECT_EQ(f.id, CANP_BASE_DEFAULT + CANP_OFF_STATUS);
+    EXPECT_EQ(uint32_t(w), 0xDEADBEEFu);
+    EXPECT_EQ((w >> 32) & 15, 3u);
+    EXPECT_EQ((w >> 36) & 63, 0x2Au);
+    EXPECT_EQ((w >> 42) & 127, 100u) << "progress clipped to 100";
+    canp_reply_t r{CANP_CMD_COMMIT, CANP_ERR_NVM, 1, 0x01020304u};
+    canp_encode_reply(&c, &r, &f);
+    canp_encode_reply(&c, &r, &f);
+    canp_reply_t got{};
+    uint8_t ctr = 0;
+    ASSERT_EQ(canp_decode_reply(&c.cfg, &f, &got, &ctr), 0);
+    EXPECT_EQ(got.code, r.code);
+    EXPECT_EQ(got.err, r.err);
+    EXPECT_EQ(got.aux, r.aux);
+    EXPECT_EQ(got.payload, r.payload);
+    EXPECT_EQ(ctr, 1);
+    f.data[4] ^= 0x80;
+    EXPECT_EQ(canp_decode_reply(&c.cfg, &f, &got, &ctr), -int32_t(CANP_REJ_CRC));
+}
+
+TEST(Canp, ConfigurableBase)
+{
+    canp_cfg_t cfg{0x600, 1};
+    canp_t c;
+    canp_init(&c, &cfg);
+    canp_cmd_t cmd{CANP_CMD_STATUS, 1, 0, 0};
+    sins_can_frame_t f;
+    canp_encode_cmd(&cfg, &cmd, &f);
+    EXPECT_EQ(f.id, 0x610u);
+    canp_cmd_t got{};
+    EXPECT_EQ(canp_rx(&c, &f, &got), 1);
+    canp_t d = fresh(); // base 0x100 does not take it
+    EXPECT_EQ(canp_rx(&d, &f, &got), 0);
+}
+
+// ---- calmode ------------------------------------------------------------------
+
+calmode_cfg_t small_cfg()
+{
+    calmode_cfg_t cfg;
+    calmode_cfg_default(&cfg, 200, 4096.0);
+    cfg.win = 10;
+    cfg.avg_n = 100;
+    cfg.timeout_n = 60;
+    return cfg;
+}
+
+struct Feeder {
+    calmode_t cm;
+    std::vector<canp_reply_t> ev;
+    uint32_t k = 0;
+    Feeder()
+    {
+        const calmode_cfg_t cfg = small_cfg();
+        calmode_init(&cm, &cfg, 0xF, 0xF);
+    }
+    uint8_t cmd(uint8_t code)
+    {
+        canp_cmd_t c{code, 0, 0, 0};
+        canp_reply_t r{};
+        EXPECT_EQ(calmode_command(&cm, &c, &r), 1);
+        return r.err;
+    }
+    // n samples of (x, y, z) counts plus +-2 counts of deterministic noise;
+    // amp > 0 adds a large oscillation (motion)
+    void feed(int32_t x, int32_t y, int32_t z, uint32_t n, int32_t amp = 0)
+    {
+        for (uint32_t i = 0; i < n; i++, k++) {
+            const int32_t e = int32_t(k * 7 % 5) - 2;
+            const int32_t m = amp != 0 ? int32_t(amp * std::sin(k * 0.7)) : 0;
+            const int32_t a[4] = {x + e + m, y - e, z + e - m, (x + y + z) / 2 + e};
+            const int32_t g[4] = {3 + e, -2, 1, 0};
+            canp_reply_t r;
+            if (calmode_sample(&cm, a, g, &r) == 1) {
+                ev.push_back(r);
+            }
+        }
+    }
+    canp_reply_t last_pose() const
+    {
+        for (auto it = ev.rbegin(); it != ev.rend(); ++it) {
+            if (it->code == CANP_EV_POSE) {
+                return *it;
+            }
+        }
+        return canp_reply_t{0, 0xF, 0, 0};
+    }
+};
+
+TEST(Calmode, StateErrors)
+{
+    Feeder f;
+    EXPECT_FALSE(calmode_active(&f.cm));
+    EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_ERR_STATE);
+    EXPECT_EQ(f.cmd(CANP_CMD_ENTER), CANP_OK);
+    EXPECT_TRUE(calmode_active(&f.cm));
+    EXPECT_EQ(f.cmd(CANP_CMD_ENTER), CANP_ERR_STATE);
+    EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_OK);
+    EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_ERR_BUSY);
+    canp_reply_t r{};
+    calmode_compute(&f.cm, 9.80665, nullptr, nullptr, nullptr, &r);
+    EXPECT_EQ(r.err, CANP_ERR_STATE) << "not while capturing";
+    EXPECT_EQ(f.cmd(CANP_CMD_ABORT), CANP_OK);
+    EXPECT_FALSE(calmode_active(&f.cm));
+    EXPECT_EQ(f.cmd(CANP_CMD_ENTER), CANP_OK);
+    calmode_compute(&f.cm, 9.80665, nullptr, nullptr, nullptr, &r);
+    EXPECT_EQ(r.err, CANP_ERR_INCOMPLETE);
+}
+
+TEST(Calmode, StillPoseIsAveragedAndRecognised)
+{
+    Feeder f;
+    f.cmd(CANP_CMD_ENTER);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(-4100, 60, -30, 200);
+    const canp_reply_t p = f.last_pose();
+    EXPECT_EQ(p.err, CANP_OK);
+    EXPECT_EQ(p.aux, 1) << "-x up";
+    EXPECT_EQ(p.payload, 2u);
+    EXPECT_EQ(f.cm.pose[1].n, 100u);
+    const double mean = f.cm.pose[1].ref[0] + double(f.cm.pose[1].sum[0]) / 100.0;
+    EXPECT_NEAR(mean, -4100.0, 0.5);
+    // progress: 0, 25, 50, 75 % then the result
+    std::vector<uint32_t> prog;
+    for (const auto &e : f.ev) {
+        if (e.code == CANP_EV_PROGRESS) {
+            prog.push_back(e.payload);
+        }
+    }
+    EXPECT_EQ(prog, (std::vector<uint32_t>{0, 25, 50, 75}));
+    EXPECT_EQ(f.cm.state, CALMODE_READY);
+    // the same pose again
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(-4080, 10, 40, 200);
+    EXPECT_EQ(f.last_pose().err, CANP_ERR_REPEATED);
+    EXPECT_EQ(f.cm.mask, 2u);
+}
+
+TEST(Calmode, MovingTiltedAndTimeoutAreRefused)
+{
+    Feeder f;
+    f.cmd(CANP_CMD_ENTER);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(4096, 0, 0, 40);            // still: averaging starts
+    f.feed(4096, 0, 0, 40, 300);       // then it moves
+    EXPECT_EQ(f.last_pose().err, CANP_ERR_MOVING);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(2896, 0, 2896, 200);        // 45 degrees: no axis vertical
+    EXPECT_EQ(f.last_pose().err, CANP_ERR_TILTED);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(4096, 0, 0, 59, 300);       // moving: never still
+    EXPECT_EQ(f.cm.state, CALMODE_WAIT_STILL);
+    f.feed(4096, 0, 0, 1, 300);
+    EXPECT_EQ(f.last_pose().err, CANP_ERR_TIMEOUT);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(4096, 0, 0, 40, 20000000); // full-scale motion: clipped, no overflow
+    f.feed(0, 0, 4096, 150);
+    EXPECT_EQ(f.last_pose().err, CANP_OK);
+    EXPECT_EQ(f.last_pose().aux, 4) << "+z up";
+    EXPECT_EQ(f.cm.mask, 1u << 4);
+}
+
+TEST(Calmode, SixPosesComputeAndEq9Refusal)
+{
+    Feeder f;
+    f.cmd(CANP_CMD_ENTER);
+    const int32_t g = 4096;
+    const int32_t d[6][3] = {{g, 20, -30}, {-g, -10, 35}, {15, g, 0},
+                             {-5, -g, 8}, {0, 12, g}, {10, -3, -g}};
+    for (const auto &p : d) {
+        f.cmd(CANP_CMD_CAPTURE);
+        f.feed(p[0] + 40, p[1] + 40, p[2] - 25, 150);
+        ASSERT_EQ(f.last_pose().err, CANP_OK);
+    }
+    EXPECT_EQ(f.cm.mask, 0x3Fu);
+    const cal_nominal_t na{4096.0 / 9.80665, 32767, 0xF};
+    const cal_nominal_t ng{16.4 * 180.0 / M_PI, 32767, 0xF};
+    canp_reply_t r{};
+    calmode_compute(&f.cm, 9.80665, &na, &ng, nullptr, &r);
+    ASSERT_EQ(r.err, CANP_OK);
+    EXPECT_EQ(f.cm.state, CALMODE_COMPUTED);
+    EXPECT_NEAR(f.cm.result.accel.bias[0], 40.0, 1.0);
+    EXPECT_NEAR(f.cm.result.accel.bias[2], -25.0, 1.0);
+    EXPECT_NEAR(f.cm.result.accel.scale[1], na.scale_nom, 0.05);
+    EXPECT_NEAR(f.cm.result.gyro.bias[1], -2.0, 1e-9);
+    EXPECT_LT(r.payload, 20000u);
+    // the same poses with a tolerance of zero fail eq. 9
+    f.cm.cfg.eq9_tol_um = 0;
+    calmode_compute(&f.cm, 9.80665, &na, &ng, nullptr, &r);
+    EXPECT_EQ(r.err, CANP_ERR_EQ9);
+    EXPECT_EQ(f.cm.state, CALMODE_READY);
+}
+
+// ---- store ----------------------------------------------------------------------
+
+struct Board {
+    sins_app_t app{};
+    Board()
+    {
+        EXPECT_EQ(hal_sim_open(SINS_TEST_DATA "/demo_poses.csv", nullptr), 0);
+        EXPECT_EQ(hal_init(), 0);
+    }
+    ~Board() { hal_sim_close(); }
+    // reboot: the RAM state is gone, the store stays
+    void boot()
+    {
+        std::memset(&app, 0xA5, sizeof app);
+        ASSERT_EQ(app_init(&app), 0);
+    }
+};
+
+sins_cal_t demo_cal()
+{
+    sins_cal_t cal{};
+    char err[512];
+    EXPECT_EQ(cal_json_load(SINS_TEST_DATA "/demo_poses.cal.json", &cal, err, sizeof err), 0) << err;
+    return cal;
+}
+
+std::vector<uint8_t> packed(const sins_cal_t &c)
+{
+    std::vector<uint8_t> b(STORE_PAYLOAD_LEN);
+    store_pack(&c, b.data());
+    return b;
+}
+
+TEST(Store, PackUnpackIsExactAndLittleEndian)
+{
+    sins_cal_t a = demo_cal();
+    std::vector<uint8_t> b = packed(a);
+    sins_cal_t back{};
+    store_unpack(b.data(), &back);
+    EXPECT_EQ(packed(back), b);
+    uint64_t u = 0;
+    for (int i = 0; i < 8; i++) {
+        u |= uint64_t(b[i]) << (8 * i);
+    }
+    double g;
+    std::memcpy(&g, &u, 8);
+    EXPECT_EQ(g, 9.80665);
+    EXPECT_EQ(store_crc32(0, reinterpret_cast<const uint8_t *>("123456789"), 9), 0xCBF43926u);
+}
+
+TEST(Store, PowerCutAtEveryByteOfACommitLeavesOldOrNew)
+{
+    Board b;
+    const sins_cal_t c0 = demo_cal();
+    sins_cal_t c1 = c0;
+    c1.accel.bias[0] += 1.5;
+    c1.gyro.bias[3] -= 0.25;
+    sins_cal_t c2 = c1;
+    c2.accel.scale[2] *= 1.001;
+    store_info_t info;
+    ASSERT_EQ(store_write(&c0, &info), 0);
+    EXPECT_EQ(info.slot, 0);
+    EXPECT_EQ(info.seq, 1u);
+    // generation 1 -> 2 (slot 1 is written) and then 2 -> 3 (slot 0 again)
+    const sins_cal_t *gens[3] = {&c0, &c1, &c2};
+    for (int gen = 1; gen <= 2; gen++) {
+        std::vector<uint8_t> before(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE);
+        const auto old_b = packed(*gens[gen - 1]);
+        const auto new_b = packed(*gens[gen]);
+        const uint32_t total = STORE_HDR_LEN + STORE_PAYLOAD_LEN;
+        uint32_t n_old = 0;
+        uint32_t n_new = 0;
+        bool seen_new = false;
+        for (uint32_t n = 0; n <= total; n++) {
+            std::memcpy(hal_sim_nvm(), before.data(), HAL_SIM_NVM_SIZE);
+            hal_sim_nvm_cut_after(n);
+            const int32_t rc = store_write(gens[gen], &info);
+            hal_sim_nvm_cut_after(UINT32_MAX);
+            b.boot();
+            ASSERT_TRUE(b.app.cal_valid) << "no calibration after a cut at byte " << n;
+            const auto got = packed(b.app.cal);
+            const bool is_old = got == old_b;
+            const bool is_new = got == new_b;
+            ASSERT_TRUE(is_old || is_new) << "a mix after a cut at byte " << n;
+            ASSERT_FALSE(seen_new && is_old) << "went back to the old one at byte " << n;
+            seen_new = seen_new || is_new;
+            n_old += is_old;
+            n_new += is_new;
+            if (n < total) {
+                EXPECT_LT(rc, 0) << "an interrupted write reports an error (byte " << n << ")";
+            } else {
+                EXPECT_EQ(rc, 0);
+                EXPECT_EQ(info.seq, uint32_t(gen + 1));
+                EXPECT_EQ(info.slot, gen % 2);
+            }
+        }
+        EXPECT_GE(n_old, total - 2u) << "only the last header bytes can complete a slot";
+        EXPECT_GE(n_new, 1u);
+    }
+}
+
+TEST(Store, CorruptSlotIsIgnoredAndBothBadMeansNoCalibration)
+{
+    Board b;
+    sins_cal_t c0 = demo_cal();
+    sins_cal_t c1 = c0;
+    c1.accel.bias[1] += 2.0;
+    store_info_t info;
+    ASSERT_EQ(store_write(&c0, &info), 0);
+    ASSERT_EQ(store_write(&c1, &info), 0);
+    EXPECT_EQ(info.slot, 1);
+    b.boot();
+    EXPECT_EQ(packed(b.app.cal), packed(c1)) << "the newest slot wins";
+    uint8_t *nvm = hal_sim_nvm();
+    const uint32_t half = HAL_SIM_NVM_SIZE / 2;
+    nvm[half + STORE_HDR_LEN + 100] ^= 0x04; // one bit of slot 1's payload
+    b.boot();
+    EXPECT_TRUE(b.app.cal_valid);
+    EXPECT_EQ(packed(b.app.cal), packed(c0)) << "bad CRC: the other slot";
+    EXPECT_EQ(b.app.ext.store.slot, 0);
+    nvm[0] ^= 0x01; // slot 0's magic
+    b.boot();
+    EXPECT_FALSE(b.app.cal_valid);
+    EXPECT_EQ(b.app.ext.boot_rc, -SINS_ENOENT);
+    ASSERT_EQ(hal_wait_sample(), 0);
+    sins_output_t out;
+    app_step(&b.app, &out);
+    EXPECT_NE(out.flags & SINS_F_NO_CAL, 0u) << "flag 15 without a valid slot";
+    // the next write goes to slot 0 again (none in force) with sequence 1
+    ASSERT_EQ(store_write(&c1, &info), 0);
+    EXPECT_EQ(info.seq, 1u);
+    b.boot();
+    EXPECT_TRUE(b.app.cal_valid);
+}
+
+TEST(Store, SequenceComparisonWrapsAround)
+{
+    Board b;
+    sins_cal_t c0 = demo_cal();
+    sins_cal_t c1 = c0;
+    c1.accel.bias[0] -= 3.0;
+    store_info_t info;
+    ASSERT_EQ(store_write(&c0, &info), 0);
+    // rewrite slot 0's sequence as 0xFFFFFFFF (CRC fixed up), then write once more
+    uint8_t *nvm = hal_sim_nvm();
+    for (int i = 8; i < 12; i++) {
+        nvm[i] = 0xFF;
+    }
+    uint32_t crc = store_crc32(0, nvm, 16);
+    crc = store_crc32(crc, nvm + STORE_HDR_LEN, STORE_PAYLOAD_LEN);
+    std::vector<uint8_t> keep(nvm, nvm + 16);
+    std::memset(nvm, 0xFF, HAL_SIM_NVM_SIZE / 2);
+    std::memcpy(nvm, keep.data(), 16);
+    for (int i = 0; i < 4; i++) {
+        nvm[16 + i] = uint8_t(crc >> (8 * i));
+    }
+    std::vector<uint8_t> pl = packed(c0);
+    std::memcpy(nvm + STORE_HDR_LEN, pl.data(), pl.size());
+    b.boot();
+    ASSERT_TRUE(b.app.cal_valid);
+    EXPECT_EQ(b.app.ext.store.seq, 0xFFFFFFFFu);
+    ASSERT_EQ(store_write(&c1, &info), 0);
+    EXPECT_EQ(info.seq, 0u);
+    b.boot();
+    EXPECT_EQ(packed(b.app.cal), packed(c1)) << "sequence 0 is newer than 0xFFFFFFFF";
+}
+
+} // namespace
