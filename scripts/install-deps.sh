@@ -9,7 +9,7 @@ PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen
 PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
-PKGS[py]="python3 python3-numpy python3-matplotlib"
+PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod"
 
 want=""

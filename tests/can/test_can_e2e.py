@@ -209,6 +209,11 @@ for t_us, cid, d in frames:
         n_out += 1
         if int(vals['Flags']) != int(row[9], 16):
             mism += 1
+# a real candump reader (python-can) reads OUT.log the same way
+import can  # noqa: E402
+pc = [(round(m.timestamp * 1e6), m.arbitration_id, bytes(m.data))
+      for m in can.io.CanutilsLogReader(os.path.join(tmp, 'good.out.log'))]
+check(pc == frames, 'python-can reads OUT.log as the same %d frames' % len(pc))
 check(bad_crc == 0, 'every frame sent has DLC 8 and a valid CRC-8 (%d frames)' % len(frames))
 check(ctr_gaps == 0, 'rolling counters advance by one per identifier')
 check(n_out > 5000 and mism == 0,
