@@ -75,7 +75,16 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         cm->state = CALMODE_READY;
         return;
     }
-    if (rc < 0) {
+    /* what app_load_cal will do at COMMIT: it must not fail there */
+    quad_coef_t qc;
+    int32_t rc2 = rc;
+    if (rc2 >= 0 && out.has_accel) {
+        rc2 = cal_quad_to_coef(&out.accel, nom_a, SINS_ACCEL_FRAC, &qc);
+    }
+    if (rc2 >= 0 && out.has_gyro) {
+        rc2 = cal_quad_to_coef(&out.gyro, nom_g, SINS_GYRO_FRAC, &qc);
+    }
+    if (rc2 < 0 || !(out.g_mps2 > 9.7 && out.g_mps2 < 9.9)) {
         rep->err = CANP_ERR_CALCHECK;
         cm->state = CALMODE_READY;
         return;

@@ -181,6 +181,45 @@ TEST(Canp, StatusAndReplyFields)
     EXPECT_EQ(canp_decode_reply(&c.cfg, &f, &got, &ctr), -int32_t(CANP_REJ_CRC));
 }
 
+TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
+{
+    canp_t c = fresh();
+    uint32_t x = 12345u;
+    auto rnd = [&x]() {
+        x = x * 1664525u + 1013904223u;
+        return x >> 24;
+    };
+    const uint32_t n = 200000;
+    uint32_t ok = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 9), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
+        if (rnd() % 4 == 0) {
+            f.dlc = uint8_t(rnd() % 9);
+        }
+        if (rnd() % 4 == 0) {
+            f.data[rnd() % 8] ^= uint8_t(1u << (rnd() % 8));
+        }
+        canp_cmd_t got{};
+        const int32_t rc = canp_rx(&c, &f, &got);
+        ASSERT_NE(rc, 0);
+        if (rc == 1) {
+            ok++;
+            ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_READ_CAL);
+            ASSERT_EQ(f.dlc, 8);
+            ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
+        }
+    }
+    const canp_stats_t &s = c.st;
+    EXPECT_EQ(s.rx_cmd, ok);
+    EXPECT_EQ(s.rx_cmd + s.rej_dlc + s.rej_crc + s.rej_cmd + s.rej_counter + s.rej_arg, n);
+    EXPECT_GT(s.rej_dlc, 0u);
+    EXPECT_GT(s.rej_crc, 0u);
+    EXPECT_GT(s.rej_cmd, 0u);
+    EXPECT_GT(s.rej_counter, 0u);
+    EXPECT_GT(s.rej_arg, 0u);
+    EXPECT_GT(ok, n / 10);
+}
+
 TEST(Canp, ConfigurableBase)
 {
     canp_cfg_t cfg{0x600, 1};

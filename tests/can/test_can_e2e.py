@@ -277,5 +277,34 @@ for text, why in [('(0.000100) can0 110#0102\n(x) can0 1#00\n', 'timestamp'),
           and not os.path.exists(os.path.join(tmp, 'x.csv')),
           'bad candump (%s): exit 2 with FILE:LINE: reason: %s' % (why, r.stderr.strip()))
 
+# mutated candump lines: exit 0 or 2 (with FILE:LINE:), never a crash
+tiny = os.path.join(tmp, 'tiny.csv')
+open(tiny, 'w').write('# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az\n10,0,0,4096\n20,0,0,4096\n')
+base_line = candump_line(10, *cmd_frame(ENTER, 1)).rstrip('\n')
+alphabet = '()#. 0123456789ABCDEFabcdefRxyz\t\r'
+frng = random.Random(7)
+crashes, unclear = 0, 0
+for i in range(150):
+    ln = list(base_line)
+    for _ in range(frng.randint(1, 4)):
+        op, k = frng.randint(0, 2), frng.randrange(len(ln) + 1)
+        if op == 0 and ln:
+            del ln[min(k, len(ln) - 1)]
+        elif op == 1:
+            ln.insert(k, frng.choice(alphabet))
+        elif ln:
+            ln[min(k, len(ln) - 1)] = frng.choice(alphabet)
+    p = os.path.join(tmp, 'fz.log')
+    open(p, 'w').write(''.join(ln) + '\n')
+    r = subprocess.run([replay, '--can-in', p, '--can-out', os.path.join(tmp, 'fz.out'), tiny, '-o',
+                        os.path.join(tmp, 'fz.csv')], capture_output=True, text=True)
+    if r.returncode not in (0, 2):
+        crashes += 1
+    elif r.returncode == 2 and (p + ':1: ') not in r.stderr:
+        unclear += 1
+check(crashes == 0 and unclear == 0,
+      '150 mutated candump lines: exit 0 or 2 with FILE:LINE: reason (%d crashes, %d unclear)'
+      % (crashes, unclear))
+
 print('%d failed' % fails)
 sys.exit(1 if fails else 0)
