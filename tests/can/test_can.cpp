@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <unistd.h>
 #include <vector>
 
 extern "C" {
@@ -558,6 +560,117 @@ TEST(Store, SequenceComparisonWrapsAround)
     EXPECT_EQ(info.seq, 0u);
     b.boot();
     EXPECT_EQ(packed(b.app.cal), packed(c1)) << "sequence 0 is newer than 0xFFFFFFFF";
+}
+
+// ---- the whole session through app_run: CAN in, replies out, reboot -------------
+
+struct Session {
+    sins_app_t app{};
+    std::vector<canp_reply_t> replies;
+    std::string in_path;
+    // commands at sample indices of demo_poses.csv (200 Hz, six 2-s poses)
+    explicit Session(const std::vector<std::pair<uint32_t, uint8_t>> &cmds, uint32_t nvm_cut)
+    {
+        char tmpl[] = "/tmp/sins_can_XXXXXX";
+        const int fd = mkstemp(tmpl);
+        EXPECT_GE(fd, 0);
+        in_path = tmpl;
+        FILE *in = fdopen(fd, "w");
+        canp_cfg_t cfg{CANP_BASE_DEFAULT, 0};
+        uint8_t ctr = 0;
+        for (const auto &c : cmds) {
+            canp_cmd_t cmd{c.second, uint8_t(ctr++ & 15u), 0, 0};
+            sins_can_frame_t f;
+            canp_encode_cmd(&cfg, &cmd, &f);
+            const uint64_t t = uint64_t(c.first) * 5000u;
+            fprintf(in, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
+                    (unsigned long long)(t % 1000000u), unsigned(f.id));
+            for (int i = 0; i < 8; i++) {
+                fprintf(in, "%02X", f.data[i]);
+            }
+            fprintf(in, "\n");
+        }
+        fclose(in);
+        EXPECT_EQ(hal_sim_open(SINS_TEST_DATA "/demo_poses.csv", nullptr), 0);
+        EXPECT_EQ(hal_init(), 0);
+        FILE *out = tmpfile();
+        char err[256];
+        EXPECT_EQ(hal_sim_can_open(in_path.c_str(), out, err, sizeof err), 0) << err;
+        EXPECT_EQ(app_init(&app), 0);
+        app.ext.cal.cfg.avg_n = 200; // 1 s: the demo poses last 2 s
+        app.ext.can.cfg.decim = 0;   // replies only
+        hal_sim_nvm_cut_after(nvm_cut);
+        EXPECT_EQ(app_run(&app), 0);
+        hal_sim_nvm_cut_after(UINT32_MAX);
+        EXPECT_EQ(hal_sim_can_close(), 0);
+        rewind(out);
+        char line[128];
+        while (fgets(line, sizeof line, out) != nullptr) {
+            line[strcspn(line, "\n")] = '\0';
+            uint64_t t = 0;
+            sins_can_frame_t f;
+            const char *why = nullptr;
+            EXPECT_EQ(hal_sim_can_parse(line, &t, &f, &why), 0) << line;
+            canp_reply_t r{};
+            uint8_t c = 0;
+            EXPECT_EQ(canp_decode_reply(&cfg, &f, &r, &c), 0);
+            if (r.code != CANP_EV_PROGRESS) {
+                replies.push_back(r);
+            }
+        }
+        fclose(out);
+    }
+    ~Session()
+    {
+        hal_sim_close();
+        unlink(in_path.c_str());
+    }
+};
+
+std::vector<std::pair<uint32_t, uint8_t>> full_session()
+{
+    std::vector<std::pair<uint32_t, uint8_t>> c{{1, CANP_CMD_ENTER}};
+    for (uint32_t p = 0; p < 6; p++) {
+        c.push_back({400 * p + 10, CANP_CMD_CAPTURE});
+    }
+    c.push_back({2360, CANP_CMD_COMPUTE});
+    c.push_back({2370, CANP_CMD_COMMIT});
+    return c;
+}
+
+TEST(Session, CommitOverCanIsStoredAndLoadedAtTheNextBoot)
+{
+    Session s(full_session(), UINT32_MAX);
+    ASSERT_EQ(s.replies.size(), 15u);
+    for (const auto &r : s.replies) {
+        EXPECT_EQ(r.err, CANP_OK) << int(r.code);
+    }
+    EXPECT_EQ(s.replies.back().code, CANP_CMD_COMMIT);
+    EXPECT_EQ(s.replies.back().payload, 1u) << "sequence 1";
+    ASSERT_TRUE(s.app.cal_valid);
+    const auto committed = packed(s.app.cal);
+    // reboot: the stored calibration comes back exactly
+    sins_app_t again{};
+    ASSERT_EQ(app_init(&again), 0);
+    ASSERT_TRUE(again.cal_valid);
+    EXPECT_EQ(packed(again.cal), committed);
+    // and it is close to the truth of the demo board
+    const sins_cal_t truth = demo_cal();
+    for (int i = 0; i < 4; i++) {
+        EXPECT_NEAR(again.cal.accel.scale[i] / truth.accel.scale[i], 1.0, 1e-3) << i;
+        EXPECT_NEAR(again.cal.accel.bias[i], truth.accel.bias[i], 1.0) << i;
+        EXPECT_NEAR(again.cal.gyro.bias[i], truth.gyro.bias[i], 0.5) << i;
+    }
+}
+
+TEST(Session, StorageFailureAtCommitKeepsThePreviousCalibration)
+{
+    Session s(full_session(), 0); // the store writes nothing
+    ASSERT_FALSE(s.replies.empty());
+    EXPECT_EQ(s.replies.back().code, CANP_CMD_COMMIT);
+    EXPECT_EQ(s.replies.back().err, CANP_ERR_NVM);
+    EXPECT_FALSE(s.app.cal_valid) << "not put in force without being stored";
+    EXPECT_TRUE(calmode_active(&s.app.ext.cal)) << "still COMPUTED: COMMIT may be retried";
 }
 
 } // namespace
