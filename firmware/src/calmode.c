@@ -58,6 +58,7 @@ void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, ui
     cm->percent = 0u;
     cm->next_pct = 0u;
     cm->wait_n = 0u;
+    cm->have_blk0 = false;
     calmode_blk_reset(cm);
     calmode_acc_reset(&cm->cur);
 }
@@ -110,8 +111,9 @@ int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
 }
 
 /* Feed one sample into the stillness block; returns 1 when a block just
- * completed still, -1 when it completed moving, 0 otherwise. */
-static int32_t calmode_block(calmode_t *cm, const int32_t raw_a[4])
+ * completed still, -1 when it completed moving, 0 otherwise. On completion
+ * sums[j] is the block's sum of counts (|m| < 2^24, n <= 2^12: < 2^36). */
+static int32_t calmode_block(calmode_t *cm, const int32_t raw_a[4], int64_t sums[4])
 {
     if (cm->blk_n == 0u) {
         for (uint32_t j = 0u; j < 4u; j++) {
@@ -135,6 +137,7 @@ static int32_t calmode_block(calmode_t *cm, const int32_t raw_a[4])
             n * cm->blk_sq[j] - cm->blk_sum[j] * cm->blk_sum[j] > cm->cfg.var_max * n * n) {
             still = false;
         }
+        sums[j] = cm->blk_sum[j] + n * cm->blk_ref[j];
     }
     calmode_blk_reset(cm);
     return still ? 1 : -1;
@@ -188,9 +191,11 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
 {
     if (cm->state == CALMODE_WAIT_STILL) {
         cm->wait_n++;
-        const int32_t b = calmode_block(cm, raw_a);
+        int64_t sums[4];
+        const int32_t b = calmode_block(cm, raw_a, sums);
         if (b > 0) {
             cm->state = CALMODE_AVERAGING;
+            cm->have_blk0 = false;
             calmode_acc_reset(&cm->cur);
             cm->percent = 0u;
             cm->next_pct = cm->cfg.progress_step;
@@ -204,9 +209,24 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
     if (cm->state != CALMODE_AVERAGING) {
         return 0;
     }
-    const int32_t b = calmode_block(cm, raw_a);
+    int64_t sums[4];
+    const int32_t b = calmode_block(cm, raw_a, sums);
     if (b < 0) {
         return calmode_pose_done(cm, CANP_ERR_MOVING, -1, ev);
+    }
+    if (b > 0 && !cm->have_blk0) {
+        for (uint32_t j = 0u; j < 4u; j++) {
+            cm->blk0_sum[j] = sums[j];
+        }
+        cm->have_blk0 = true;
+    } else if (b > 0) {
+        const int64_t lim = (int64_t)cm->cfg.drift_max * (int64_t)cm->cfg.win;
+        for (uint32_t j = 0u; j < 4u; j++) {
+            const int64_t dd = sums[j] - cm->blk0_sum[j];
+            if ((cm->present_a & (1u << j)) != 0u && (dd > lim || dd < -lim)) {
+                return calmode_pose_done(cm, CANP_ERR_MOVING, -1, ev);
+            }
+        }
     }
     calmode_acc_t *a = &cm->cur;
     if (a->n == 0u) {

@@ -17,6 +17,10 @@ void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_coun
     cfg->up_min = (int32_t)lround(0.9 * accel_counts_per_g);
     cfg->up_max = (int32_t)lround(1.1 * accel_counts_per_g);
     cfg->side_max = (int32_t)lround(sin(10.0 * 3.14159265358979323846 / 180.0) * accel_counts_per_g);
+    cfg->drift_max = (int32_t)lround(0.002 * accel_counts_per_g);
+    if (cfg->drift_max < 2) {
+        cfg->drift_max = 2;
+    }
     cfg->eq9_tol_um = 20000u;
     cfg->progress_step = 25u;
 }

@@ -267,11 +267,11 @@ struct Feeder {
     }
     // n samples of (x, y, z) counts plus +-2 counts of deterministic noise;
     // amp > 0 adds a large oscillation (motion)
-    void feed(int32_t x, int32_t y, int32_t z, uint32_t n, int32_t amp = 0)
+    void feed(int32_t x, int32_t y, int32_t z, uint32_t n, int32_t amp = 0, double ramp = 0)
     {
         for (uint32_t i = 0; i < n; i++, k++) {
             const int32_t e = int32_t(k * 7 % 5) - 2;
-            const int32_t m = amp != 0 ? int32_t(amp * std::sin(k * 0.7)) : 0;
+            const int32_t m = int32_t(amp != 0 ? amp * std::sin(k * 0.7) : ramp * i);
             const int32_t a[4] = {x + e + m, y - e, z + e - m, (x + y + z) / 2 + e};
             const int32_t g[4] = {3 + e, -2, 1, 0};
             canp_reply_t r;
@@ -348,6 +348,10 @@ TEST(Calmode, MovingTiltedAndTimeoutAreRefused)
     f.feed(4096, 0, 0, 40);            // still: averaging starts
     f.feed(4096, 0, 0, 40, 300);       // then it moves
     EXPECT_EQ(f.last_pose().err, CANP_ERR_MOVING);
+    f.cmd(CANP_CMD_CAPTURE);
+    f.feed(0, 4096, 0, 200, 0, 0.3);   // slow turn: each block still, the mean drifts
+    EXPECT_EQ(f.last_pose().err, CANP_ERR_MOVING);
+    EXPECT_EQ(f.cm.mask, 0u);
     f.cmd(CANP_CMD_CAPTURE);
     f.feed(2896, 0, 2896, 200);        // 45 degrees: no axis vertical
     EXPECT_EQ(f.last_pose().err, CANP_ERR_TILTED);

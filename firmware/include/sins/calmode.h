@@ -4,7 +4,8 @@
  *
  * Per sample (calmode_sample, integer only): a block stillness test
  * (variance of each accel count over blocks of cfg.win samples, compared
- * with cfg.var_max counts^2), the averaging of a pose (sums of deviations
+ * with cfg.var_max counts^2, and the drift of each block's mean from the
+ * pose's first block, against cfg.drift_max: slow motion), the averaging of a pose (sums of deviations
  * from the pose's first sample, clipped to +-2^15 counts, in int64) and the
  * recognition of the vertical axis. On command (calmode_compute, double):
  * the pose means go to cal_six_compute.
@@ -44,6 +45,7 @@ typedef struct {
     int32_t up_min;        /* vertical axis: up_min <= |mean| <= up_max, counts */
     int32_t up_max;
     int32_t side_max;      /* the other two axes: |mean| <= side_max, counts */
+    int32_t drift_max;     /* a block mean may differ from the pose's first by this, counts */
     uint32_t eq9_tol_um;   /* eq. 9 tolerance, 1e-6 m/s^2 */
     uint32_t progress_step; /* EV_PROGRESS every this many percent (1..100) */
 } calmode_cfg_t;
@@ -69,6 +71,8 @@ typedef struct {
     int64_t blk_sum[4];
     int64_t blk_sq[4];
     uint32_t blk_n;
+    int64_t blk0_sum[4];   /* sum over the first block of the averaging, counts */
+    bool have_blk0;
     calmode_acc_t cur;
     calmode_acc_t pose[CAL_SIX_POSES];
     sins_cal_t result;  /* valid in CALMODE_COMPUTED */
@@ -76,7 +80,8 @@ typedef struct {
 } calmode_t;
 
 /* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
- * 100 counts^2, up within +-10 % of g, sides within sin(10 deg) g, eq. 9
+ * 100 counts^2, drift 2 mg (at least 2 counts), up within +-10 % of g,
+ * sides within sin(10 deg) g, eq. 9
  * within 0.02 m/s^2. Not per sample (double). */
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g);
 
