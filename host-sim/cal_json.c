@@ -3,6 +3,7 @@
  */
 #include "cal_json.h"
 
+#include <errno.h>
 #include <jansson.h>
 #include <math.h>
 #include <stdio.h>
@@ -190,7 +191,23 @@ int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen)
 {
     const cal_ctx_t c = {path, err, errlen};
     json_error_t je;
-    json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je);
+    size_t len = 0u;
+    char *text = cal_slurp(path, &len);
+    if (text == NULL) {
+        (void)snprintf(err, errlen, "%s:0: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    if (len > CAL_JSON_MAX_BYTES) {
+        free(text);
+        (void)snprintf(err, errlen, "%s:1: file is larger than %u bytes", path,
+                       CAL_JSON_MAX_BYTES);
+        return -1;
+    }
+    /* a UTF-8 byte-order mark is accepted (RFC 8259 section 8.1) */
+    const size_t skip = (len >= 3u && memcmp(text, "\xEF\xBB\xBF", 3u) == 0) ? 3u : 0u;
+    json_t *root =
+        json_loadb(text + skip, len - skip, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je);
+    free(text);
     if (root == NULL) {
         (void)snprintf(err, errlen, "%s:%d: %s", path, je.line > 0 ? je.line : 1, je.text);
         return -1;
