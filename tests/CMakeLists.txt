@@ -29,3 +29,8 @@ target_link_libraries(bench_core PRIVATE sins_core sins_ref)
 sins_cxx_warnings(bench_core)
 add_subdirectory(import)
 add_subdirectory(corpus)
+
+# libFuzzer targets of the recording and calibration readers (clang, own
+# configure in build/host/fuzz; about 20 s each, see tests/fuzz/run.sh).
+add_test(NAME fuzz.readers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.readers PROPERTIES TIMEOUT 300 ENVIRONMENT "FUZZ_SECONDS=20")

@@ -1,0 +1,23 @@
+# libFuzzer targets of the readers: a separate configure with clang (the
+# main build uses gcc), driven by run.sh. Not part of the main tree.
+cmake_minimum_required(VERSION 3.25)
+project(sins_fuzz C)
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+
+set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+    -g -O1 -ffp-contract=off)
+add_compile_options(${FUZZ_FLAGS} -Wall -Wextra -Werror)
+add_compile_definitions(_GNU_SOURCE)
+include_directories(${ROOT}/host-sim/include ${ROOT}/firmware/include ${ROOT}/hal)
+
+add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/rec.c)
+target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
+
+add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${ROOT}/firmware/src/cal.c
+               ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/errors.c)
+target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
+target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
