@@ -179,6 +179,17 @@ static int rec_metadata(rec_reader_t *r, const char *s, size_t n, bool *have_rat
     const char *key = tmp;
     const char *val = eq + 1;
     uint64_t u = 0u;
+    /* a known key given twice is ambiguous: refused (unknown keys may repeat) */
+    static const char *const known[] = {"rate_hz", "accel_lsb_per_g", "gyro_lsb_per_dps",
+                                        "g_mps2", "accel_fs_counts", "gyro_fs_counts"};
+    for (unsigned k = 0u; k < sizeof known / sizeof known[0]; k++) {
+        if (strcmp(key, known[k]) == 0) {
+            if ((r->meta_seen & (1u << k)) != 0u) {
+                return rec_fail(r, r->line, "metadata '%s' is given twice", key);
+            }
+            r->meta_seen |= 1u << k;
+        }
+    }
     if (strcmp(key, "rate_hz") == 0) {
         if (rec_meta_int(r, key, val, 1u, 1000000u, &u) < 0) {
             return -1;
@@ -264,6 +275,7 @@ int rec_open(rec_reader_t *r, const char *path)
     r->pos = r->len = 0u;
     r->eof = false;
     r->ncols = 0u;
+    r->meta_seen = 0u;
     r->hdr.accel_lsb_per_g = 4096.0;
     r->hdr.gyro_lsb_per_dps = 16.4;
     r->hdr.g_mps2 = 9.80665;

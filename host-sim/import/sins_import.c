@@ -371,7 +371,7 @@ static int convert_src(imp_src_t *src, double g_mps2)
             case U_RADS: c = v * (180.0 / IMP_PI) * src->lsb; break;
             default: return fail(src->path, 0u, "internal: bad units");
             }
-            c = nearbyint(c) - (double)src->offset[k];
+            c = round(c) - (double)src->offset[k]; /* half away from zero */
             if (!(c >= -2147483648.0 && c <= 2147483647.0)) {
                 return fail(src->path, src->rows[i].line,
                             "%s value %.17g gives %.17g counts, outside signed 32-bit",

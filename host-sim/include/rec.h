@@ -50,6 +50,7 @@ typedef struct {
     /* column map: for each field of a row, -1 (ignored), -2 (t_us) or REC_* */
     int16_t map[REC_MAX_COLS];
     uint32_t ncols;
+    uint32_t meta_seen; /* bit k: known metadata key k already given */
     uint64_t line;      /* physical lines consumed */
     uint64_t rows;      /* data rows returned */
     uint64_t prev_t;

@@ -71,6 +71,9 @@ put(R, "bad_g_out_of_range.csv", good.replace("# gyro_lsb", "# g_mps2=1.5\n# gyr
 put(R, "bad_fs_zero.csv", good.replace("# gyro_lsb", "# accel_fs_counts=0\n# gyro_lsb"), "4: metadata accel_fs_counts='0'")
 put(R, "bad_metadata_no_equals.csv", good.replace("# gyro_lsb", "# just a comment\n# gyro_lsb"), "4: metadata line is not '# key=value'")
 put(R, "bad_metadata_long.csv", good.replace("# gyro_lsb", "# note=" + "n" * 600 + "\n# gyro_lsb"), "4: metadata line is too long")
+put(R, "bad_rate_twice.csv", good.replace("# gyro_lsb", "# rate_hz=100\n# gyro_lsb"), "4: metadata 'rate_hz' is given twice")
+put(R, "bad_lsb_twice.csv", good.replace("# gyro_lsb_per_dps=16.4\n", "# gyro_lsb_per_dps=16.4\n# note=1\n# gyro_lsb_per_dps=131\n"), "6: metadata 'gyro_lsb_per_dps' is given twice")
+put(R, "good_unknown_key_twice.csv", good.replace("# gyro_lsb", "# note=a\n# note=b\n# gyro_lsb"))
 put(R, "bad_missing_column_ay.csv", good.replace(HDR, "t_us,ax,az,a0,temp_c,gx,gy,gz,g0\n"), "5: header lacks the required column 'ay'")
 put(R, "bad_missing_column_t.csv", good.replace(HDR, "time,ax,ay,az,a0,temp_c,gx,gy,gz,g0\n"), "5: header lacks the required column 't_us'")
 put(R, "bad_duplicated_column.csv", good.replace(HDR, "t_us,ax,ay,az,a0,temp_c,gx,gy,gx,g0\n"), "5: duplicated column 'gx'")
@@ -190,6 +193,7 @@ bad("bad_scale_huge.json", mod(lambda d: d["accel"]["scale"].__setitem__(3, 1e30
 bad("bad_bias_huge.json", mod(lambda d: d["accel"]["bias"].__setitem__(1, 1e300)), '"bias"', "accel.bias: ")
 bad("bad_pos_far.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(0, [5.0, 0, 0])), '"pos_m"', "accel.pos_m: ")
 bad("bad_noise_negative.json", mod(lambda d: d["accel"]["noise"].__setitem__(0, -1.0)), '"noise"', "accel.noise: ")
+bad("bad_huge_integer.json", good_cal.replace('"g_mps2": 9.80665', '"g_mps2": 1' + '0' * 400), '"g_mps2"', "")
 put(C, "bad_nul_byte.json", good_cal.replace('"gyro"', '"gy\x00ro"'), "")
 with open(os.path.join(C, "bad_nul_byte.json.expect"), "w") as f:
     f.write("%d: \n" % line_of(good_cal, '"gyro"'))
