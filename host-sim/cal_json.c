@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define CAL_JSON_MAX_BYTES (1u << 20)
 
@@ -20,13 +21,20 @@ static char *cal_slurp(const char *path, size_t *len)
     if (f == NULL) {
         return NULL;
     }
-    char *buf = malloc(CAL_JSON_MAX_BYTES + 1u);
-    size_t n = (buf != NULL) ? fread(buf, 1u, CAL_JSON_MAX_BYTES + 1u, f) : 0u;
+    /* a regular file gets a buffer of its size (bounded), anything else the maximum */
+    struct stat st;
+    size_t cap = CAL_JSON_MAX_BYTES + 1u;
+    if (fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0 &&
+        (uint64_t)st.st_size < (uint64_t)CAL_JSON_MAX_BYTES) {
+        cap = (size_t)st.st_size + 1u;
+    }
+    char *buf = malloc(cap + 1u);
+    size_t n = (buf != NULL) ? fread(buf, 1u, cap, f) : 0u;
     (void)fclose(f);
     if (buf == NULL) {
         return NULL;
     }
-    buf[n > CAL_JSON_MAX_BYTES ? CAL_JSON_MAX_BYTES : n] = '\0';
+    buf[n] = '\0'; /* n <= cap: the buffer has cap + 1 bytes */
     *len = n;
     return buf;
 }
@@ -63,6 +71,9 @@ unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
             while (s[j] != '\0' && s[j] != '"') {
                 j += (s[j] == '\\' && s[j + 1u] != '\0') ? 2u : 1u;
             }
+            if (s[j] == '\0') {
+                break; /* unterminated string: do not look past the terminator */
+            }
             const size_t klen = j - i - 1u;
             size_t k = j + 1u;
             while (s[k] == ' ' || s[k] == '\t' || s[k] == '\r' || s[k] == '\n') {
@@ -79,9 +90,6 @@ unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
                 k1_depth = depth + 1;
                 want = k2;
                 want_depth = depth + 1;
-            }
-            if (s[j] == '\0') {
-                break;
             }
             i = j;
         }

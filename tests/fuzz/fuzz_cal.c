@@ -52,6 +52,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     app.nom_gyro.scale_nom = 16.4 * 180.0 / 3.14159265358979323846;
     app.nom_gyro.fs_counts = 32767;
     app.nom_gyro.present = 0xFu;
+    /* the line finder runs on any text, not only on JSON that parsed */
+    static const char *const keys[][2] = {{"format", NULL}, {"accel", "K"}, {"gyro", "scale"},
+                                          {"accel", "pos_m"}, {"g_mps2", NULL}};
+    for (size_t k = 0u; k < sizeof keys / sizeof keys[0]; k++) {
+        if (cal_json_line_of(path, keys[k][0], keys[k][1]) > nl) {
+            abort();
+        }
+    }
     static sins_cal_t cal;
     if (cal_json_load(path, &cal, err, sizeof err) < 0) {
         fuzz_check_err(err, path, nl);
