@@ -351,6 +351,7 @@ static int convert_src(imp_src_t *src, double g_mps2)
         const int32_t o = (u16 && high) ? 32768 : 0;
         src->offset[0] = src->offset[1] = src->offset[2] = o;
     }
+    uint64_t over = 0u, over_line = 0u;
     for (size_t i = 0u; i < src->n; i++) {
         for (size_t k = 0u; k < 3u; k++) {
             const double v = src->rows[i].v[k];
@@ -378,7 +379,17 @@ static int convert_src(imp_src_t *src, double g_mps2)
                             col_names[k], v, c);
             }
             src->counts[i * 3u + k] = (int32_t)c;
+            if (fabs(c) >= 32767.0 && over++ == 0u) {
+                over_line = src->rows[i].line;
+            }
         }
+    }
+    if (over > 0u) {
+        fprintf(stderr,
+                "sins-import: %s:%llu: warning: %llu values at or beyond +-32767 counts (the "
+                "default full scale: read as saturated)%s\n",
+                src->path, (unsigned long long)over_line, (unsigned long long)over,
+                src->units == U_COUNTS ? "" : "; a smaller --lsb avoids it");
     }
     return 0;
 }

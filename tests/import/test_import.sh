@@ -75,13 +75,13 @@ fi
 
 # 2. T265: m/s^2 and rad/s, repeated 2-decimal times
 A=$D/t265_acc.mat G=$D/t265_gyr.mat
-"$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 131 -o "$tmp/t265.csv" 2> "$tmp/err"
+"$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 65.5 -o "$tmp/t265.csv" 2> "$tmp/err"
 rc=$?
 want=$(awk 'NR>1 && $1+0 <= p { print NR; exit } { p = $1 + 0 }' "$A")
 [ $rc -eq 2 ] && grep -q "^sins-import: $A:$want: timestamp .* is not after the previous" "$tmp/err" &&
     [ ! -e "$tmp/t265.csv" ] && ok "t265 without --retime: refused at line $want, no output" ||
     ko "t265 reject rc=$rc: $(head -2 "$tmp/err")"
-if "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 131 --retime \
+if "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 65.5 --retime \
     -o "$tmp/t265.csv" 2> "$tmp/err"; then
     n=$(wc -l < "$A")
     nwarn=$(grep -c ': warning: timestamp' "$tmp/err")
@@ -90,13 +90,28 @@ if "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 
         grep -qx "# import_retimed_rows=$nwarn" "$tmp/t265.csv" &&
         ok "t265 --retime: $nwarn rows re-timed, each reported with its line" ||
         ko "t265 retime warnings: $nwarn vs $nrep"
-    # accel m/s^2 -> counts: v / 9.80665 * 8192; gyro rad/s -> v * 180/pi * 131
-    sa=$(echo "8192 / 9.80665" | bc -l); sg=$(echo "131 * 45 / a(1)" | bc -l)
+    # accel m/s^2 -> counts: v / 9.80665 * 8192; gyro rad/s -> v * 180/pi * 65.5
+    sa=$(echo "8192 / 9.80665" | bc -l); sg=$(echo "65.5 * 45 / a(1)" | bc -l)
     fa=$(exp_row "$A" 1 ' ' "$sa" 0); fg=$(exp_row "$G" 1 ' ' "$sg" 0 | cut -d, -f2-)
     # the last row keeps its time only if the source's last time is new; take it from the output
     lt=$(tail -1 "$tmp/t265.csv" | cut -d, -f1)
     la=$(exp_row "$A" "$n" ' ' "$sa" 0 | cut -d, -f2-); lg=$(exp_row "$G" "$n" ' ' "$sg" 0 | cut -d, -f2-)
     check_probe "t265 acc+gyro --retime" "$tmp/t265.csv" 200 "$n" "$fa,0,$fg,0" "$lt,$la,0,$lg,0"
+    # end to end: sins-replay's nominal-scale output equals the source's physical
+    # values within half an LSB (accel 9.80665/8192/2, gyro pi/180/65.5/2) plus
+    # the fixed-point rounding
+    if "$bin/sins-replay" "$tmp/t265.csv" -o "$tmp/t265.out"; then
+        paste -d' ' "$A" "$G" <(tail -n +2 "$tmp/t265.out" | tr , ' ') | awk '
+            function d(a, b) { return a > b ? a - b : b - a }
+            { for (k = 2; k <= 4; k++) { e = d($k, $(k + 8)); if (e > ma) ma = e
+                                          e = d($(k + 4), $(k + 11)); if (e > mg) mg = e } }
+            END { printf "max |error| accel %.6f m/s^2, gyro %.7f rad/s\n", ma, mg
+                  exit !(ma <= 0.0006 && mg <= 0.000134) }' > "$tmp/cmp" &&
+            ok "t265 replayed at the nominal scale matches the source: $(cat "$tmp/cmp")" ||
+            ko "t265 replay vs source: $(cat "$tmp/cmp")"
+    else
+        ko "t265 replay"
+    fi
 else
     ko "t265 retime import: $(tail -2 "$tmp/err")"
 fi
@@ -107,6 +122,13 @@ if "$imp" --format mpu-csv --lsb 16384 "$M" -o "$tmp/mpu.csv" 2> "$tmp/err"; the
     n=$(wc -l < "$M")
     check_probe "mpu9250 csv" "$tmp/mpu.csv" 179 $((n - 2)) "$(exp_row "$M" 3 , 16384 0),0,0,0,0,0" \
         "$(exp_row "$M" "$n" , 16384 0),0,0,0,0,0"
+    "$bin/sins-replay" "$tmp/mpu.csv" -o "$tmp/mpu.out" &&
+        paste -d, <(tail -n +3 "$M") <(tail -n +2 "$tmp/mpu.out") | awk -F, '
+            function d(a, b) { return a > b ? a - b : b - a }
+            { for (k = 2; k <= 4; k++) { e = d($k * 9.80665, $(k + 4)); if (e > m) m = e } }
+            END { printf "max |error| %.6f m/s^2\n", m; exit !(NR > 10000 && m <= 0.0003) }' > "$tmp/cmp" &&
+        ok "mpu9250 replayed at the nominal scale matches the source in g: $(cat "$tmp/cmp")" ||
+        ko "mpu9250 replay vs source: $(cat "$tmp/cmp")"
     "$imp" --format mpu-csv --lsb 16384 --rate 180 "$M" -o "$tmp/mpu180.csv" &&
         grep -qx '# rate_hz=180' "$tmp/mpu180.csv" && grep -qx '# import_rate=given' "$tmp/mpu180.csv" &&
         ok "--rate overrides the estimate" || ko "--rate"
@@ -131,6 +153,13 @@ printf '\xef\xbb\xbf0.5\t1  2 3\r\n0.6 4 5 6\r\n\r\n\n' > "$tmp/crlf.mat"
     [ "$(grep -v '^#' "$tmp/crlf.csv" | tr '\n' ' ')" = "t_us,ax,ay,az 500000,1,2,3 600000,4,5,6 " ] &&
     grep -qx '# rate_hz=10' "$tmp/crlf.csv" && ok "BOM, CRLF, tabs and trailing blank lines accepted" ||
     ko "crlf: $(cat "$tmp/err")"
+
+# a float value beyond the 16-bit full scale: a warning with its line, the count kept
+printf '0 0 0 1\n0.01 0 2.5 1\n0.02 0 -3 1\n' > "$tmp/fs.mat"
+"$imp" "$tmp/fs.mat" --units g --lsb 16384 -o "$tmp/fs.csv" 2> "$tmp/err" &&
+    grep -q "fs.mat:2: warning: 2 values at or beyond +-32767 counts" "$tmp/err" &&
+    [ "$(tail -2 "$tmp/fs.csv" | tr '\n' ' ')" = "10000,0,40960,16384 20000,0,-49152,16384 " ] &&
+    ok "values beyond full scale: warning at the first line, counts kept" || ko "full scale: $(cat "$tmp/err")"
 
 bad() { # name content expected-line expected-reason [options]
     printf "$2" > "$tmp/bad.in"
