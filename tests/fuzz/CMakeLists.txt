@@ -21,3 +21,7 @@ add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${ROOT}/firmware/
                ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/errors.c)
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
+
+add_executable(fuzz_import fuzz_import.c)
+target_link_libraries(fuzz_import PRIVATE m)
+target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)
