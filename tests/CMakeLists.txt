@@ -1,5 +1,13 @@
 find_package(GTest REQUIRED)
 
+# The shared real IMU recordings (read-only): beside the clone in CI.
+if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/real)
+  get_filename_component(_sins_real ${PROJECT_SOURCE_DIR}/../shared/data/real ABSOLUTE)
+else()
+  set(_sins_real /work/shared/data/real)
+endif()
+set(SINS_REAL_DATA ${_sins_real} CACHE PATH "shared real IMU recordings (read-only)")
+
 add_executable(test_core unit/test_quad_ref.cpp unit/test_cal.cpp unit/test_fmt.cpp)
 target_link_libraries(test_core PRIVATE sins_core sins_ref GTest::gtest_main)
 sins_cxx_warnings(test_core)
@@ -28,3 +36,10 @@ add_executable(bench_core bench/bench_core.cpp)
 target_link_libraries(bench_core PRIVATE sins_core sins_ref)
 sins_cxx_warnings(bench_core)
 add_subdirectory(can)
+add_subdirectory(import)
+add_subdirectory(corpus)
+
+# libFuzzer targets of the recording and calibration readers (clang, own
+# configure in build/host/fuzz; about 20 s each, see tests/fuzz/run.sh).
+add_test(NAME fuzz.readers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.readers PROPERTIES TIMEOUT 300 ENVIRONMENT "FUZZ_SECONDS=20")
