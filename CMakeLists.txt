@@ -34,6 +34,10 @@ add_compile_options(-ffp-contract=off)
 
 add_subdirectory(firmware)
 
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(hal) # the MCU images (hal/CMakeLists.txt)
+endif()
+
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(host-sim)
   add_subdirectory(calib)

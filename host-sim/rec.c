@@ -217,7 +217,7 @@ static int rec_header_line(rec_reader_t *r, const char *s, size_t n)
             return rec_fail(r, r->line, "header has more than %u columns", REC_MAX_COLS);
         }
         if (fl == 0u) {
-            return rec_fail(r, r->line, "header column %u has an empty name", col + 1u);
+            return rec_fail(r, r->line, "header column %u has an empty name", (unsigned)(col + 1u));
         }
         int16_t m = -1;
         if (rec_field_is(f, fl, "t_us")) {
@@ -363,7 +363,7 @@ int rec_next(rec_reader_t *r, rec_row_t *row)
         const char *c = memchr(f, ',', n - i);
         const size_t fl = (c != NULL) ? (size_t)(c - f) : n - i;
         if (col >= r->ncols) {
-            return rec_fail(r, r->line, "row has more fields than the header's %u", r->ncols);
+            return rec_fail(r, r->line, "row has more fields than the header's %u", (unsigned)r->ncols);
         }
         const int16_t m = r->map[col];
         if (m == -2) {
@@ -387,7 +387,7 @@ int rec_next(rec_reader_t *r, rec_row_t *row)
         i += fl + 1u;
     }
     if (col != r->ncols) {
-        return rec_fail(r, r->line, "row has %u fields, the header has %u", col, r->ncols);
+        return rec_fail(r, r->line, "row has %u fields, the header has %u", (unsigned)col, (unsigned)r->ncols);
     }
     if (have_t && r->rows > 0u && row->t_us <= r->prev_t) {
         return rec_fail(r, r->line, "t_us %llu is not greater than the previous row's %llu",

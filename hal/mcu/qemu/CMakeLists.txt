@@ -1,0 +1,20 @@
+# sins-qemu.elf: the core and application on QEMU's mps2-an386 (Cortex-M4)
+# with the semihosting HAL. Test harness: newlib + rdimon (stdio, heap) are
+# allowed here, never in sins-fw.elf.
+add_executable(sins-qemu.elf
+    startup_qemu.c
+    main_qemu.c
+    hal_qemu.c
+    ${PROJECT_SOURCE_DIR}/host-sim/rec.c
+    ${PROJECT_SOURCE_DIR}/tests/qemu/step_f32.c)
+target_include_directories(sins-qemu.elf PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host-sim/include
+    ${PROJECT_SOURCE_DIR}/tests/qemu)
+target_compile_definitions(sins-qemu.elf PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(sins-qemu.elf PRIVATE sins_app sins_core m)
+target_link_options(sins-qemu.elf PRIVATE
+    -nostartfiles --specs=rdimon.specs
+    -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+    -Wl,-Map=${CMAKE_BINARY_DIR}/bin/sins-qemu.map)
+set_target_properties(sins-qemu.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+sins_c_warnings(sins-qemu.elf)

@@ -1,0 +1,32 @@
+/*
+ * hal_qemu.h - the HAL of the emulated Cortex-M4 test image (mps2-an386):
+ * sensors from a recording v1 read through semihosting (host-sim/rec.c over
+ * newlib + rdimon), output rows (firmware/src/fmt.c) written through
+ * semihosting. Test harness only: newlib stdio and its heap are used here,
+ * never in the board image.
+ */
+#ifndef SINS_HAL_QEMU_H
+#define SINS_HAL_QEMU_H
+
+#include "sins/cal.h"
+
+/* Open the recording and the output file (out_path NULL: rows discarded).
+ * 0, or -1 with the reason in hal_qemu_error(). */
+int32_t hal_qemu_open(const char *rec_path, const char *out_path);
+const char *hal_qemu_error(void);
+/* Flush and close; 0 or -1 on a write error. */
+int32_t hal_qemu_close(void);
+/* Write raw bytes to the output (the header line). */
+void hal_qemu_puts(const char *s);
+
+/*
+ * Calibration text (sins-caltxt/1), prepared on the host by
+ * sins-cal2txt from a sins-cal/1 file: the token "sins-caltxt/1", then
+ * whitespace-separated numbers (doubles as %.17g, flags as 0/1) in this
+ * order: g_mps2 has_accel has_gyro, then for accel and then gyro:
+ * K[3][3] Kp[3] K0[3] scale[4] bias[4] pos_m[4][3] noise[4] has_pos has_noise.
+ * 0, or -1 with the reason in hal_qemu_error().
+ */
+int32_t hal_qemu_load_cal(const char *path, sins_cal_t *cal);
+
+#endif

@@ -1,0 +1,12 @@
+# The MCU image checks (issue 6): the core on an emulated Cortex-M4 against
+# the host, and the budgets of the board image. They use the cross build
+# (build/cross, made by `make test` before ctest).
+set(SINS_CROSS_BIN ${PROJECT_SOURCE_DIR}/build/cross/bin CACHE PATH "bin dir of the cross build")
+
+add_executable(sins-cal2txt cal2txt.c)
+target_link_libraries(sins-cal2txt PRIVATE sins_caljson)
+sins_c_warnings(sins-cal2txt)
+
+add_test(NAME qemu.replay_matches_host
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_qemu.sh ${CMAKE_BINARY_DIR}/bin ${SINS_CROSS_BIN}
+                 ${PROJECT_SOURCE_DIR})

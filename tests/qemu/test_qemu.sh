@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# The same core on an emulated Cortex-M4: every recording v1 under
+# tests/data/ and tests/golden/ (found by its first line, with its
+# calibration R.cal.json or cal.json beside it when there is one), plus
+# generated edge cases, run through sins-replay (host) and sins-qemu.elf
+# (mps2-an386, semihosting); the outputs must be byte-identical.
+#   test_qemu.sh HOST_BIN CROSS_BIN SRC_ROOT
+set -uo pipefail
+hbin=$1
+xbin=$2
+root=$3
+elf=$(cd "$xbin" 2>/dev/null && pwd)/sins-qemu.elf
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "ok   $1"; }
+ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+[ -f "$elf" ] || { echo "FAIL $elf missing (make cross)"; exit 1; }
+
+qemu() { # args... (run from $tmp: semihosting paths are relative to it)
+    (cd "$tmp" && timeout 120 qemu-system-arm -M mps2-an386 -nographic -monitor none \
+        -serial none -semihosting-config enable=on,target=native -kernel "$elf" -append "$*")
+}
+
+# compare NAME REC [CAL.json]
+compare() {
+    local name=$1 rec=$2 cal=${3:-}
+    cp "$rec" "$tmp/in.csv"
+    local hargs=() qcal=""
+    if [ -n "$cal" ]; then
+        "$hbin/sins-cal2txt" "$cal" "$tmp/cal.txt" || { ko "$name: sins-cal2txt"; return; }
+        hargs=(--cal "$cal")
+        qcal=cal.txt
+    fi
+    "$hbin/sins-replay" "${hargs[@]}" "$tmp/in.csv" -o "$tmp/host.csv" 2> "$tmp/herr"
+    local hrc=$?
+    rm -f "$tmp/qemu.csv"
+    qemu in.csv qemu.csv $qcal 2> "$tmp/qerr"
+    local qrc=$?
+    if [ $hrc -ne 0 ]; then
+        # host refused the input: the target must refuse it too, same reason
+        if [ $qrc -eq 2 ] && grep -q "$(sed 's/.*: //' "$tmp/herr" | head -1)" "$tmp/qerr"; then
+            ok "$name: refused on both ($(head -1 "$tmp/herr"))"
+        else
+            ko "$name: host rc=$hrc, qemu rc=$qrc: $(cat "$tmp/herr" "$tmp/qerr")"
+        fi
+        return
+    fi
+    if [ $qrc -eq 0 ] && [ -s "$tmp/host.csv" ] && cmp -s "$tmp/host.csv" "$tmp/qemu.csv"; then
+        ok "$name: $(($(wc -l < "$tmp/host.csv") - 1)) rows byte-identical"
+    else
+        ko "$name: qemu rc=$qrc $(cat "$tmp/qerr"); $(cmp "$tmp/host.csv" "$tmp/qemu.csv" 2>&1 | head -1)"
+    fi
+}
+
+found=0
+while IFS= read -r rec; do
+    [ "$(head -c 19 "$rec")" = "# sins-recording v1" ] || continue
+    found=$((found + 1))
+    base=${rec%.csv}
+    cal=""
+    if [ -f "$base.cal.json" ]; then cal=$base.cal.json
+    elif [ -f "$(dirname "$rec")/cal.json" ]; then cal=$(dirname "$rec")/cal.json; fi
+    rel=${rec#"$root"/}
+    compare "$rel (no cal)" "$rec"
+    [ -n "$cal" ] && compare "$rel (cal ${cal#"$root"/})" "$rec" "$cal"
+done < <(find "$root/tests/data" "$root/tests/golden" -name '*.csv' 2>/dev/null | sort)
+[ $found -gt 0 ] && ok "$found recordings found" || ko "no recordings found"
+
+# generated edge cases: saturation in and out, missing sensors, large times
+demo=$root/tests/data/demo_poses.cal.json
+printf '# sins-recording v1\n# rate_hz=1000\n# accel_fs_counts=4000\n# gyro_fs_counts=30000\nt_us,ax,ay,az,a0,gx,gy,gz,g0\n' > "$tmp/sat.csv"
+awk 'BEGIN { srand(7); for (i = 0; i < 2000; i++) { printf "18446744073709%06d", i;
+     for (j = 0; j < 8; j++) printf ",%d", int((rand() - 0.5) * 70000); printf "\n" } }' >> "$tmp/sat.csv"
+compare "generated: saturation, 64-bit times" "$tmp/sat.csv" "$demo"
+printf '# sins-recording v1\n# rate_hz=100\nt_us,az,ay,ax,gx,gy,gz\n10,4096,0,0,1,2,3\n20,0,4096,0,-4,5,6\n' > "$tmp/nodiag.csv"
+compare "generated: no diagonal sensors" "$tmp/nodiag.csv" "$demo"
+compare "generated: no diagonal sensors, no cal" "$tmp/nodiag.csv"
+printf '# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az\n10,1,2,3\n20,1,2\n' > "$tmp/bad.csv"
+compare "generated: bad row" "$tmp/bad.csv"
+
+# the target refuses a malformed calibration text
+printf 'sins-caltxt/1\n 9.8 1 1\n 1 2\n' > "$tmp/badcal.txt"
+cp "$root/tests/data/demo_poses.csv" "$tmp/in.csv"
+qemu in.csv q.csv badcal.txt 2> "$tmp/qerr"
+rc=$?
+[ $rc -eq 2 ] && grep -q 'badcal.txt:1: malformed' "$tmp/qerr" && ok "malformed calibration text: exit 2" ||
+    ko "malformed calibration text rc=$rc $(cat "$tmp/qerr")"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
