@@ -3,3 +3,11 @@
 # same cross flags (cmake/cpu/cortex-m4.cmake, the cross preset).
 add_subdirectory(mcu/stm32f4)
 add_subdirectory(mcu/qemu)
+
+# The per-sample path is optimised for speed on the MCU (-O2 after the
+# preset's -Os; docs/performance.md); everything else stays -Os. Both
+# images link the same sins_core / sins_app objects, so they share flags.
+set_source_files_properties(
+    ${PROJECT_SOURCE_DIR}/firmware/src/quad.c ${PROJECT_SOURCE_DIR}/firmware/src/app.c
+    DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
+    PROPERTIES COMPILE_OPTIONS "-O2")

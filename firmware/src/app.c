@@ -4,16 +4,29 @@
  */
 #include "sins/app.h"
 
+#include "app_priv.h"
+
 #include "sins/flags.h"
 #include "sins_hal.h"
 
+/* hal_sensor() of every id, looked up once by app_init (app_sensors_bind)
+ * rather than per sample; NULL for an absent sensor. One HAL per image. */
+static const sins_sensor_t *app_sensors[SINS_SENSOR_COUNT];
+
+void app_sensors_bind(void)
+{
+    for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+        app_sensors[i] = hal_sensor((sins_sensor_id_t)i);
+    }
+}
+
 /* Read one quad's four sensors (ids first..first+3); a missing or failing
  * sensor reads 0 and a failure raises SINS_F_READ_ERROR. */
-static uint32_t app_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
+static inline uint32_t app_read_quad(uint32_t first, int32_t raw[QUAD_N])
 {
     uint32_t flags = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const sins_sensor_t *s = hal_sensor((sins_sensor_id_t)((uint32_t)first + j));
+        const sins_sensor_t *s = app_sensors[first + j];
         raw[j] = 0;
         if (s != NULL && s->ops->read(s->ctx, &raw[j]) < 0) {
             raw[j] = 0;
@@ -30,9 +43,9 @@ void app_step(sins_app_t *app, sins_output_t *out)
     quad_out_t qg;
     uint32_t flags = app->flags_extra | (app->cal_valid ? 0u : SINS_F_NO_CAL);
 
-    flags |= app_read_quad(SINS_SENSOR_AX, raw);
+    flags |= app_read_quad((uint32_t)SINS_SENSOR_AX, raw);
     const uint32_t sa = quad_run(&app->accel, raw, &qa);
-    flags |= app_read_quad(SINS_SENSOR_GX, raw);
+    flags |= app_read_quad((uint32_t)SINS_SENSOR_GX, raw);
     const uint32_t sg = quad_run(&app->gyro, raw, &qg);
     if ((sa & QUAD_IN_SAT) != 0u) {
         flags |= SINS_F_ACCEL_SAT;

@@ -4,6 +4,8 @@
 #include <math.h>
 
 #include "sins/app.h"
+
+#include "app_priv.h"
 #include "sins_hal.h"
 
 #define APP_PI 3.14159265358979323846
@@ -23,7 +25,7 @@ static uint8_t app_present(sins_sensor_id_t first)
 static int32_t app_quad_coef(const cal_quad_t *q, bool has, const cal_nominal_t *nom,
                              uint32_t frac, quad_coef_t *out)
 {
-    cal_quad_t ideal;
+    static cal_quad_t ideal; /* static: off the stack (docs/mcu.md, stack budget) */
     if (!has) {
         cal_quad_nominal(&ideal, nom);
         q = &ideal;
@@ -34,6 +36,7 @@ static int32_t app_quad_coef(const cal_quad_t *q, bool has, const cal_nominal_t 
 int32_t app_init(sins_app_t *app)
 {
     const sins_board_info_t *bi = hal_board_info();
+    app_sensors_bind();
     app->nom_accel.present = app_present(SINS_SENSOR_AX);
     app->nom_gyro.present = app_present(SINS_SENSOR_GX);
     if ((app->nom_accel.present & 7u) != 7u) {
@@ -71,8 +74,8 @@ int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal)
     if (!(cal->g_mps2 > 9.7 && cal->g_mps2 < 9.9)) {
         return -SINS_ECAL_G;
     }
-    quad_coef_t a;
-    quad_coef_t g;
+    static quad_coef_t a; /* static: off the stack (docs/mcu.md) */
+    static quad_coef_t g;
     int32_t rc = app_quad_coef(&cal->accel, cal->has_accel, &app->nom_accel, SINS_ACCEL_FRAC, &a);
     if (rc < 0) {
         return rc;

@@ -69,11 +69,20 @@ uint32_t quad_run_f32(const quad_f32_t *qf, const int32_t raw[QUAD_N], quad_f32_
     return st;
 }
 
-static uint32_t f32_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
+static const sins_sensor_t *f32_sensors[SINS_SENSOR_COUNT];
+
+void f32_sensors_bind(void)
+{
+    for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+        f32_sensors[i] = hal_sensor((sins_sensor_id_t)i);
+    }
+}
+
+static inline uint32_t f32_read_quad(uint32_t first, int32_t raw[QUAD_N])
 {
     uint32_t flags = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const sins_sensor_t *s = hal_sensor((sins_sensor_id_t)((uint32_t)first + j));
+        const sins_sensor_t *s = f32_sensors[first + j];
         raw[j] = 0;
         if (s != NULL && s->ops->read(s->ctx, &raw[j]) < 0) {
             raw[j] = 0;
@@ -83,15 +92,17 @@ static uint32_t f32_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
     return flags;
 }
 
-void app_step_f32(const sins_app_t *app, const quad_f32_t *fa, const quad_f32_t *fg,
-                  quad_f32_out_t *xa, quad_f32_out_t *xg, uint32_t *flags_out)
+void app_step_f32(sins_app_t *app, const quad_f32_t *fa, const quad_f32_t *fg,
+                  sins_output_f32_t *out)
 {
     int32_t raw[QUAD_N];
+    quad_f32_out_t xa;
+    quad_f32_out_t xg;
     uint32_t flags = app->flags_extra | (app->cal_valid ? 0u : SINS_F_NO_CAL);
-    flags |= f32_read_quad(SINS_SENSOR_AX, raw);
-    const uint32_t sa = quad_run_f32(fa, raw, xa);
-    flags |= f32_read_quad(SINS_SENSOR_GX, raw);
-    const uint32_t sg = quad_run_f32(fg, raw, xg);
+    flags |= f32_read_quad((uint32_t)SINS_SENSOR_AX, raw);
+    const uint32_t sa = quad_run_f32(fa, raw, &xa);
+    flags |= f32_read_quad((uint32_t)SINS_SENSOR_GX, raw);
+    const uint32_t sg = quad_run_f32(fg, raw, &xg);
     if ((sa & QUAD_IN_SAT) != 0u) {
         flags |= SINS_F_ACCEL_SAT;
     }
@@ -106,5 +117,14 @@ void app_step_f32(const sins_app_t *app, const quad_f32_t *fa, const quad_f32_t 
             flags |= SINS_F_GYRO_SAT | SINS_F_GYRO_OUT_SAT;
         }
     }
-    *flags_out = flags;
+    out->t_us = hal_time_us();
+    for (uint32_t i = 0u; i < 3u; i++) {
+        out->accel[i] = xa.x[i];
+        out->gyro[i] = xg.x[i];
+    }
+    out->ra = xa.r;
+    out->rg = xg.r;
+    out->flags = flags;
+    out->avail = app->avail;
+    app->samples++;
 }

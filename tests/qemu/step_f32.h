@@ -26,8 +26,22 @@ void quad_f32_from_coef(const quad_coef_t *qc, uint32_t frac, quad_f32_t *qf);
 
 uint32_t quad_run_f32(const quad_f32_t *qf, const int32_t raw[QUAD_N], quad_f32_out_t *out);
 
-/* app_step with quad_run_f32 for both quads; the outputs go to *xa, *xg. */
-void app_step_f32(const sins_app_t *app, const quad_f32_t *fa, const quad_f32_t *fg,
-                  quad_f32_out_t *xa, quad_f32_out_t *xg, uint32_t *flags);
+typedef struct {
+    uint64_t t_us;
+    float accel[3]; /* m/s^2 */
+    float gyro[3];  /* rad/s */
+    float ra;
+    float rg;
+    uint32_t flags;
+    uint8_t avail;
+} sins_output_f32_t;
+
+/* Look up the sensors once (as app_init does for app_step). */
+void f32_sensors_bind(void);
+
+/* app_step with quad_run_f32 for both quads: same reads, flags, output
+ * fields and sample count; no hal_output (excluded from the count anyway). */
+void app_step_f32(sins_app_t *app, const quad_f32_t *fa, const quad_f32_t *fg,
+                  sins_output_f32_t *out);
 
 #endif

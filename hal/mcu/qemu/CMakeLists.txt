@@ -18,3 +18,5 @@ target_link_options(sins-qemu.elf PRIVATE
     -Wl,-Map=${CMAKE_BINARY_DIR}/bin/sins-qemu.map)
 set_target_properties(sins-qemu.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
 sins_c_warnings(sins-qemu.elf)
+# The float32 comparison path gets the per-sample path's flags (hal/CMakeLists.txt).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/qemu/step_f32.c PROPERTIES COMPILE_OPTIONS "-O2")

@@ -53,9 +53,7 @@ static int count(bool f32)
         ovh = d < ovh ? d : ovh;
     }
     sins_output_t out;
-    quad_f32_out_t xa;
-    quad_f32_out_t xg;
-    uint32_t fl = 0u;
+    sins_output_f32_t outf;
     uint32_t lo = UINT32_MAX;
     uint32_t hi = 0u;
     uint64_t sum = 0u;
@@ -64,7 +62,7 @@ static int count(bool f32)
     while ((rc = hal_wait_sample()) == SINS_OK) {
         const uint32_t t0 = ticks();
         if (f32) {
-            app_step_f32(&app, &fa, &fg, &xa, &xg, &fl);
+            app_step_f32(&app, &fa, &fg, &outf);
         } else {
             app_step(&app, &out);
         }
@@ -123,6 +121,7 @@ int qemu_main(int argc, char **argv)
     if (mode != 0) {
         quad_f32_from_coef(&app.accel, SINS_ACCEL_FRAC, &fa);
         quad_f32_from_coef(&app.gyro, SINS_GYRO_FRAC, &fg);
+        f32_sensors_bind();
         status = count(mode == 2);
     } else {
         hal_qemu_puts(SINS_FMT_HEADER);
