@@ -38,6 +38,8 @@ bench:
 firmware:
 	scripts/install-deps.sh firmware
 	$(MAKE) --no-print-directory cross
+	arm-none-eabi-size build/cross/bin/sins-fw.elf
+	@ls -l build/cross/bin/sins-fw.elf build/cross/bin/sins-fw.bin
 
 clean:
 	rm -rf build

@@ -20,3 +20,8 @@ for _ in 1 2 3; do
 done
 printf 'sins-replay: %.2f M rows/s (best of 3: %.3f s for 10^6 rows; target >= 1 M rows/s)\n' \
     "$(echo "1 / $best" | bc -l)" "$best"
+
+echo
+echo "== MCU image: heap, flash, RAM, stack, instructions per sample (QEMU mps2-an386)"
+cmake --preset cross >/dev/null && cmake --build --preset cross >/dev/null
+"$root/scripts/mcu_budgets.sh" all "$root/build/cross" "$bin" || true

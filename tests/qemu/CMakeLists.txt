@@ -10,3 +10,10 @@ sins_c_warnings(sins-cal2txt)
 add_test(NAME qemu.replay_matches_host
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_qemu.sh ${CMAKE_BINARY_DIR}/bin ${SINS_CROSS_BIN}
                  ${PROJECT_SOURCE_DIR})
+
+# Budgets of the board image and the per-sample cost (scripts/mcu_budgets.sh).
+foreach(check heap heap-detects stack size icount)
+  add_test(NAME mcu.budget_${check}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/mcu_budgets.sh ${check}
+                   ${SINS_CROSS_BIN}/.. ${CMAKE_BINARY_DIR}/bin)
+endforeach()

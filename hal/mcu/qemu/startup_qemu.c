@@ -7,7 +7,7 @@
 
 #include <stdint.h>
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[]; /* linker script */
 extern void initialise_monitor_handles(void);
 int qemu_main(int argc, char **argv);
 void qemu_reset(void);
@@ -45,12 +45,17 @@ void qemu_reset(void)
 {
     QEMU_CPACR |= 0xFu << 20; /* CP10, CP11 full access */
     __asm__ volatile("dsb\n\tisb" ::: "memory");
-    const uint32_t *src = &_sidata;
-    for (uint32_t *p = &_sdata; p < &_edata;) {
-        *p++ = *src++;
+    /* word loops over linker-script addresses (not C objects) */
+    const uintptr_t data_len = (uintptr_t)_edata - (uintptr_t)_sdata;
+    const uintptr_t bss_len = (uintptr_t)_ebss - (uintptr_t)_sbss;
+    volatile uint32_t *dst = _sdata;
+    const volatile uint32_t *src = _sidata;
+    for (uintptr_t i = 0u; i < data_len / 4u; i++) {
+        dst[i] = src[i];
     }
-    for (uint32_t *p = &_sbss; p < &_ebss;) {
-        *p++ = 0u;
+    volatile uint32_t *bss = _sbss;
+    for (uintptr_t i = 0u; i < bss_len / 4u; i++) {
+        bss[i] = 0u;
     }
     initialise_monitor_handles();
     uint32_t blk[2] = {(uint32_t)(uintptr_t)qemu_cmdline, sizeof qemu_cmdline - 1u};
@@ -78,6 +83,6 @@ void qemu_reset(void)
 typedef void (*qemu_vector_t)(void);
 
 __attribute__((section(".isr_vector"), used)) static const qemu_vector_t qemu_vectors[16] = {
-    (qemu_vector_t)(uintptr_t)&_estack, qemu_reset, qemu_fault, qemu_fault, qemu_fault,
+    (qemu_vector_t)(uintptr_t)_estack, qemu_reset, qemu_fault, qemu_fault, qemu_fault,
     qemu_fault, qemu_fault, 0, 0, 0, 0, qemu_fault, qemu_fault, 0, qemu_fault, qemu_fault,
 };

@@ -122,7 +122,7 @@ static int32_t clock_init(void)
         }
     }
     /* HSE 8 MHz / M 8 = 1 MHz; x N 336 = 336 MHz VCO; / P 2 = 168 MHz; / Q 7 = 48 MHz */
-    RCC_PLLCFGR = 8u | (336u << 6) | (0u << 16) | RCC_PLLCFGR_SRC_HSE | (7u << 24);
+    RCC_PLLCFGR = 8u | (336u << 6) | RCC_PLLCFGR_SRC_HSE | (7u << 24); /* PLLP = 0: / 2 */
     RCC_CR |= RCC_CR_PLLON;
     n = 0u;
     while ((RCC_CR & RCC_CR_PLLRDY) == 0u) {
@@ -352,7 +352,7 @@ static int32_t can_init(void)
     }
     CAN_MCR |= CAN_MCR_ABOM | CAN_MCR_TXFP;
     /* 42 MHz / BRP 3 = 14 MHz: 1 + TS1 11 + TS2 2 = 14 tq = 1 Mbit/s, sample at 85.7 % */
-    CAN_BTR = (0u << 24) | (1u << 20) | (10u << 16) | (3u - 1u);
+    CAN_BTR = (1u << 20) | (10u << 16) | (3u - 1u); /* SJW = 0: 1 tq */
     CAN_FMR |= CAN_FMR_FINIT;
     CAN_FA1R &= ~1u;
     CAN_FM1R &= ~1u;  /* bank 0: mask mode */

@@ -11,19 +11,24 @@
 #include "stm32f4_irq.h"
 #include "stm32f4_regs.h"
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[]; /* linker script */
 int main(void);
 
 void stm32_reset_handler(void)
 {
     SCB_CPACR |= 0xFu << 20;
     __asm__ volatile("dsb\n\tisb" ::: "memory");
-    const uint32_t *src = &_sidata;
-    for (uint32_t *p = &_sdata; p < &_edata;) {
-        *p++ = *src++;
+    /* word loops over linker-script addresses (not C objects) */
+    const uintptr_t data_len = (uintptr_t)_edata - (uintptr_t)_sdata;
+    const uintptr_t bss_len = (uintptr_t)_ebss - (uintptr_t)_sbss;
+    volatile uint32_t *dst = _sdata;
+    const volatile uint32_t *src = _sidata;
+    for (uintptr_t i = 0u; i < data_len / 4u; i++) {
+        dst[i] = src[i];
     }
-    for (uint32_t *p = &_sbss; p < &_ebss;) {
-        *p++ = 0u;
+    volatile uint32_t *bss = _sbss;
+    for (uintptr_t i = 0u; i < bss_len / 4u; i++) {
+        bss[i] = 0u;
     }
     (void)main();
     for (;;) {
@@ -55,7 +60,7 @@ void stm32_fault_handler(void)
 typedef void (*stm32_vector_t)(void);
 
 __attribute__((section(".isr_vector"), used)) static const stm32_vector_t stm32_vectors[16u + IRQ_COUNT] = {
-    (stm32_vector_t)(uintptr_t)&_estack,
+    (stm32_vector_t)(uintptr_t)_estack,
     stm32_reset_handler,
     stm32_nmi_handler,
     stm32_hardfault_handler,

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Budgets of the MCU images (issue 6, docs/mcu.md, docs/performance.md).
+#   mcu_budgets.sh CHECK [CROSS_BUILD_DIR [HOST_BIN]]
+# CHECK: heap | heap-detects | stack | size | icount | all (all prints every
+# figure, for make bench). Exit 0 when the budget holds, 1 when it is
+# exceeded, 2 on missing inputs.
+set -uo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+xb=${2:-$root/build/cross}
+hb=${3:-$root/build/host/bin}
+fw=$xb/bin/sins-fw.elf
+qe=$xb/bin/sins-qemu.elf
+
+# The budgets (docs/mcu.md).
+FLASH_MAX=24576       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image
+RAM_MAX=8192          # bytes: .data + .bss + the reserved stack
+STACK_SAMPLE_MAX=256  # bytes: app_step and everything it calls
+STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame
+ICOUNT_MAX=520        # instructions per sample, app_step, both quads with diagonals
+
+for f in "$fw" "$qe"; do
+    [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }
+done
+
+HEAP_SYMS='malloc|free|calloc|realloc|_sbrk|_sbrk_r|_malloc_r|_free_r|_calloc_r|_realloc_r|__malloc_av_|_malloc_r'
+heap_syms() { arm-none-eabi-nm "$1" | awk '{print $NF}' | grep -E "^($HEAP_SYMS)$" | sort -u | tr '\n' ' '; }
+
+check_heap() {
+    local s
+    s=$(heap_syms "$fw")
+    if [ -n "$s" ]; then echo "heap: sins-fw.elf links $s: EXCEEDED"; return 1; fi
+    echo "heap: sins-fw.elf links no malloc, free, calloc, realloc or _sbrk: ok"
+}
+
+# The check must see an allocator where there is one: the QEMU test image
+# uses newlib stdio, which allocates.
+check_heap_detects() {
+    local s
+    s=$(heap_syms "$qe")
+    if [ -z "$s" ]; then echo "heap-detects: no allocator found in sins-qemu.elf: check broken"; return 1; fi
+    echo "heap-detects: sins-qemu.elf (test image) links $s: detected, as it should"
+}
+
+check_stack() {
+    (cd "$xb" && /usr/bin/python3 "$root/scripts/mcu_stack.py" --elf "$fw" \
+        --objs firmware hal/mcu/stm32f4 \
+        --root app_step --root stm32_reset_handler \
+        --isr stm32_exti4_handler --isr stm32_dma2_s0_handler --isr stm32_systick_handler \
+        --isr stm32_default_handler --isr stm32_hardfault_handler --isr stm32_nmi_handler \
+        --isr stm32_fault_handler \
+        --indirect app_step=stm32_sensor_read --indirect app_read_quad=stm32_sensor_read \
+        --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
+}
+
+check_size() {
+    local flash ram
+    read -r flash ram < <(arm-none-eabi-size -A "$fw" | awk '
+        $1 == ".isr_vector" || $1 == ".text" || $1 == ".ARM.exidx" { f += $2 }
+        $1 == ".data" { f += $2; r += $2 }
+        $1 == ".bss" || $1 == ".stack" { r += $2 }
+        END { print f + 0, r + 0 }')
+    local st=0
+    printf 'size: flash %d bytes (budget %d) %s\n' "$flash" "$FLASH_MAX" \
+        "$([ "$flash" -le $FLASH_MAX ] && echo ok || echo EXCEEDED)"
+    printf 'size: ram %d bytes incl. %d of stack (budget %d) %s\n' "$ram" \
+        "$(arm-none-eabi-size -A "$fw" | awk '$1 == ".stack" { print $2 }')" "$RAM_MAX" \
+        "$([ "$ram" -le $RAM_MAX ] && echo ok || echo EXCEEDED)"
+    [ "$flash" -le $FLASH_MAX ] && [ "$ram" -le $RAM_MAX ] || st=1
+    return $st
+}
+
+check_icount() {
+    local tmp
+    tmp=$(mktemp -d)
+    trap 'rm -rf "$tmp"' RETURN
+    head -205 "$root/tests/data/demo_poses.csv" > "$tmp/rec.csv"
+    "$hb/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/cal.txt" || return 2
+    local fx f32 mix="${MCU_MIX:-}"
+    fx=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" $mix) || return 2
+    f32=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" --f32 $mix) || return 2
+    echo "$fx"
+    echo "$f32"
+    local a b
+    a=$(echo "$fx" | awk '/instructions\/sample/ { print $3 }')
+    b=$(echo "$f32" | awk '/instructions\/sample/ { print $3 }')
+    local ok1 ok2
+    ok1=$(echo "$a <= $ICOUNT_MAX" | bc -l)
+    ok2=$(echo "$a <= $b" | bc -l)
+    echo "icount: fixed $a per sample (budget $ICOUNT_MAX) $([ "$ok1" = 1 ] && echo ok || echo EXCEEDED)"
+    echo "icount: fixed $a <= float32 $b $([ "$ok2" = 1 ] && echo ok || echo EXCEEDED)"
+    echo "icount: (QEMU counts instructions, not cycles; cycle estimate in docs/performance.md)"
+    [ "$ok1" = 1 ] && [ "$ok2" = 1 ]
+}
+
+case "${1:-}" in
+heap) check_heap ;;
+heap-detects) check_heap_detects ;;
+stack) check_stack ;;
+size) check_size ;;
+icount) check_icount ;;
+all)
+    st=0
+    check_heap || st=1
+    check_size || st=1
+    check_stack || st=1
+    MCU_MIX=--mix check_icount || st=1
+    exit $st
+    ;;
+*) echo "usage: mcu_budgets.sh heap|heap-detects|stack|size|icount|all [CROSS_DIR [HOST_BIN]]" >&2; exit 2 ;;
+esac
