@@ -45,6 +45,7 @@ check_stack() {
     (cd "$xb" && /usr/bin/python3 "$root/scripts/mcu_stack.py" --elf "$fw" \
         --objs firmware hal/mcu/stm32f4 \
         --root app_step --root stm32_reset_handler \
+        --root hal_nvm_erase --root hal_nvm_write --root hal_can_send --root hal_can_recv \
         --isr stm32_exti4_handler --isr stm32_dma2_s0_handler --isr stm32_systick_handler \
         --isr stm32_default_handler --isr stm32_hardfault_handler --isr stm32_nmi_handler \
         --isr stm32_fault_handler \

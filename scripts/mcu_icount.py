@@ -89,6 +89,40 @@ def classify(mn):
     return "alu"
 
 
+def cycles(pcs, insn):
+    """Cortex-M4 cycles of the executed trace at zero wait states (Cortex-M4
+    TRM r0p1, 3.3): ALU, multiply and SMLAL/UMLAL 1; LDR/STR 2, or 1 when
+    pipelined behind another load/store; LDM/STM/PUSH/POP 1+N; taken branch
+    1+P with P = 2 (pipeline refill); UDIV/SDIV 12 (worst); VLDR/VSTR 2;
+    other FP 1 (VDIV 14). IT instructions counted 1 (not folded)."""
+    total = 0
+    prev_mem = False
+    for i, pc in enumerate(pcs):
+        mn, ops = insn.get(pc, ("?", ""))
+        c = classify(mn)
+        m = mn.split(".")[0]
+        nxt = pcs[i + 1] if i + 1 < len(pcs) else None
+        taken = nxt is not None and (nxt < pc or nxt > pc + 4)
+        cyc = 1
+        if c in ("load", "store"):
+            cyc = 1 if prev_mem else 2
+            if m in ("ldrd", "strd"):
+                cyc += 1
+        elif c in ("load-multiple", "store-multiple"):
+            cyc = 1 + max(1, len(re.findall(r'r\d+|lr|pc|ip|fp|sl', ops)))
+            if "pc" in ops:
+                cyc += 2
+        elif m in ("udiv", "sdiv"):
+            cyc = 12
+        elif m in ("vdiv",):
+            cyc = 14
+        elif c == "branch" and taken:
+            cyc = 3
+        total += cyc
+        prev_mem = c in ("load", "store")
+    return total
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     f32 = "--f32" in sys.argv
@@ -157,6 +191,11 @@ def main():
         print("mix %-20s %7.1f" % ("flash-lines-nonseq", lines_nonseq / rows))
         code = sum(funcs[f]["end"] - funcs[f]["start"] for f in fs)
         print("mix %-20s %7d" % ("code-bytes", code))
+        base = cycles(pcs, insn) / rows
+        ns, sq = lines_nonseq / rows, lines_seq / rows
+        print("cycles 0ws (or 5ws, ART hit) %7.0f" % base)
+        print("cycles 5ws, prefetch, no cache %7.0f  (+5 per non-sequential fetch)" % (base + 5 * ns))
+        print("cycles 5ws, no prefetch, no cache %7.0f  (+5 per 16-byte line)" % (base + 5 * (ns + sq)))
     return 0
 
 
