@@ -5,8 +5,8 @@
  *   sins-qemu --count IN.csv [CAL.txt]        instructions per app_step
  *   sins-qemu --count-f32 IN.csv [CAL.txt]    the same for the float32 build
  * Exit 0, or 2 on bad input (reason on stderr, "FILE:LINE: reason").
- * --count needs QEMU's -icount shift=0: SysTick then counts one per
- * executed instruction (instructions, not cycles).
+ * --count runs the step only; the instructions are counted from QEMU's
+ * -d exec log (scripts/mcu_icount.py): QEMU gives instructions, not cycles.
  */
 #include <stdio.h>
 #include <string.h>
@@ -19,11 +19,6 @@
 
 int qemu_main(int argc, char **argv);
 
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u) /* ARMv7-M ARM B3.3 */
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define SYST_MASK 0x00FFFFFFu
-
 static sins_app_t app;
 static quad_f32_t fa;
 static quad_f32_t fg;
@@ -34,51 +29,27 @@ static int fail(const char *msg)
     return 2;
 }
 
-static inline uint32_t ticks(void)
-{
-    return SYST_CVR;
-}
-
+/* app_step (or app_step_f32) once per row, nothing written: the
+ * instructions are counted outside, from QEMU's execution log
+ * (scripts/mcu_icount.py). */
 static int count(bool f32)
 {
-    SYST_RVR = SYST_MASK;
-    SYST_CVR = 0u;
-    SYST_CSR = 5u; /* enable, processor clock, no interrupt */
-    /* Overhead of the two reads around an empty region. */
-    uint32_t ovh = UINT32_MAX;
-    for (int i = 0; i < 16; i++) {
-        const uint32_t t0 = ticks();
-        const uint32_t t1 = ticks();
-        const uint32_t d = (t0 - t1) & SYST_MASK;
-        ovh = d < ovh ? d : ovh;
-    }
     sins_output_t out;
     sins_output_f32_t outf;
-    uint32_t lo = UINT32_MAX;
-    uint32_t hi = 0u;
-    uint64_t sum = 0u;
     uint64_t n = 0u;
     int32_t rc;
     while ((rc = hal_wait_sample()) == SINS_OK) {
-        const uint32_t t0 = ticks();
         if (f32) {
             app_step_f32(&app, &fa, &fg, &outf);
         } else {
             app_step(&app, &out);
         }
-        const uint32_t t1 = ticks();
-        const uint32_t d = ((t0 - t1) & SYST_MASK) - ovh;
-        lo = d < lo ? d : lo;
-        hi = d > hi ? d : hi;
-        sum += d;
         n++;
     }
     if (rc != -SINS_EEND || n == 0u) {
         return fail(hal_qemu_error());
     }
-    printf("%s instructions per sample: min %lu max %lu mean %lu (%lu samples)\n",
-           f32 ? "float32" : "fixed", (unsigned long)lo, (unsigned long)hi,
-           (unsigned long)(sum / n), (unsigned long)n);
+    printf("%s: %lu samples\n", f32 ? "float32" : "fixed", (unsigned long)n);
     return 0;
 }
 
