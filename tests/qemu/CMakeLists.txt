@@ -17,3 +17,9 @@ foreach(check heap heap-detects stack size icount)
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/mcu_budgets.sh ${check}
                    ${SINS_CROSS_BIN}/.. ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+
+# The tuned quad_run against an exact 128-bit model (host, ASan+UBSan).
+add_executable(test_quad_exact test_quad_exact.cpp)
+target_link_libraries(test_quad_exact PRIVATE sins_core GTest::gtest_main)
+sins_cxx_warnings(test_quad_exact)
+gtest_discover_tests(test_quad_exact DISCOVERY_TIMEOUT 60)
