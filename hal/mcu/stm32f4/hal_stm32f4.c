@@ -58,6 +58,7 @@ static struct {
     uint64_t t_us;
     int32_t latched[SINS_SENSOR_COUNT];
     bool chip_ok[CHIP_N];
+    bool can_ok;
     bool running;
 } st;
 
@@ -79,6 +80,7 @@ static void delay_us(uint32_t us)
 {
     const uint32_t t0 = DWT_CYCCNT;
     while (DWT_CYCCNT - t0 < us * CYC_PER_US) {
+        IWDG_KR = IWDG_KEY_RELOAD; /* start-up waits exceed the 100 ms watchdog */
     }
 }
 
@@ -383,6 +385,9 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     if (f->id > 0x7FFu || f->dlc > 8u) {
         return -SINS_EINVAL;
     }
+    if (!st.can_ok) {
+        return -SINS_EIO;
+    }
     const uint32_t tsr = CAN_TSR;
     for (uint32_t m = 0u; m < 3u; m++) {
         if ((tsr & (CAN_TSR_TME0 << m)) != 0u) {
@@ -398,7 +403,7 @@ int32_t hal_can_send(const sins_can_frame_t *f)
 
 int32_t hal_can_recv(sins_can_frame_t *f)
 {
-    if ((CAN_RF0R & CAN_RF0R_FMP0) == 0u) {
+    if (!st.can_ok || (CAN_RF0R & CAN_RF0R_FMP0) == 0u) {
         return 0;
     }
     const uint32_t rir = CAN_RI0R;
@@ -464,9 +469,15 @@ static void flash_unlock(void)
     FLASH_SR = FLASH_SR_ERRORS | FLASH_SR_EOP;
 }
 
+/* Lock, and reset the ART data cache, which may hold the old contents of
+ * the lines just erased or programmed (RM0090 3.5.2). */
 static void flash_lock(void)
 {
     FLASH_CR = FLASH_CR_LOCK;
+    FLASH_ACR &= ~FLASH_ACR_DCEN;
+    FLASH_ACR |= FLASH_ACR_DCRST;
+    FLASH_ACR &= ~FLASH_ACR_DCRST;
+    FLASH_ACR |= FLASH_ACR_DCEN;
 }
 
 uint32_t hal_nvm_size(void)
@@ -549,10 +560,12 @@ int32_t hal_init(void)
     }
     dma_init();
     exti_init();
-    rc = can_init();
+    /* Without CAN the IMU still runs (outputs unsent, commands unheard);
+     * sends then fail with -SINS_EIO. */
+    st.can_ok = can_init() == SINS_OK;
     st.t_cyc_last = DWT_CYCCNT;
     st.running = true;
-    return rc;
+    return SINS_OK;
 }
 
 int32_t hal_wait_sample(void)
