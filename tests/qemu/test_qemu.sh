@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The same core on an emulated Cortex-M4: every recording v1 under
 # tests/data/ and tests/golden/ (found by its first line, with its
-# calibration R.cal.json or cal.json beside it when there is one), plus
+# calibration R.cal.json, or X.cal.json for X.rec.csv, or cal.json beside
+# it when there is one), plus
 # generated edge cases, run through sins-replay (host) and sins-qemu.elf
 # (mps2-an386, semihosting); the outputs must be byte-identical.
 #   test_qemu.sh HOST_BIN CROSS_BIN SRC_ROOT
@@ -58,10 +59,10 @@ found=0
 while IFS= read -r rec; do
     [ "$(head -c 19 "$rec")" = "# sins-recording v1" ] || continue
     found=$((found + 1))
-    base=${rec%.csv}
     cal=""
-    if [ -f "$base.cal.json" ]; then cal=$base.cal.json
-    elif [ -f "$(dirname "$rec")/cal.json" ]; then cal=$(dirname "$rec")/cal.json; fi
+    for c in "${rec%.csv}.cal.json" "${rec%.rec.csv}.cal.json" "$(dirname "$rec")/cal.json"; do
+        if [ -f "$c" ]; then cal=$c; break; fi
+    done
     rel=${rec#"$root"/}
     compare "$rel (no cal)" "$rec"
     [ -n "$cal" ] && compare "$rel (cal ${cal#"$root"/})" "$rec" "$cal"
