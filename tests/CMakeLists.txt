@@ -43,3 +43,4 @@ add_subdirectory(corpus)
 # configure in build/host/fuzz; about 20 s each, see tests/fuzz/run.sh).
 add_test(NAME fuzz.readers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz.readers PROPERTIES TIMEOUT 300 ENVIRONMENT "FUZZ_SECONDS=20")
+add_subdirectory(qemu)

@@ -1,0 +1,108 @@
+/*
+ * main_qemu.c - the mps2-an386 test image: the unchanged application over
+ * the semihosting HAL.
+ *   sins-qemu IN.csv OUT.csv [CAL.txt]        replay, like sins-replay
+ *   sins-qemu --count IN.csv [CAL.txt]        instructions per app_step
+ *   sins-qemu --count-f32 IN.csv [CAL.txt]    the same for the float32 build
+ * Exit 0, or 2 on bad input (reason on stderr, "FILE:LINE: reason").
+ * --count runs the step only; the instructions are counted from QEMU's
+ * -d exec log (scripts/mcu_icount.py): QEMU gives instructions, not cycles.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "hal_qemu.h"
+#include "sins/app.h"
+#include "sins/fmt.h"
+#include "sins_hal.h"
+#include "step_f32.h"
+
+int qemu_main(int argc, char **argv);
+
+static sins_app_t app;
+static quad_f32_t fa;
+static quad_f32_t fg;
+
+static int fail(const char *msg)
+{
+    fprintf(stderr, "sins-qemu: %s\n", msg);
+    return 2;
+}
+
+/* app_step (or app_step_f32) once per row, nothing written: the
+ * instructions are counted outside, from QEMU's execution log
+ * (scripts/mcu_icount.py). */
+static int count(bool f32)
+{
+    sins_output_t out;
+    sins_output_f32_t outf;
+    uint64_t n = 0u;
+    int32_t rc;
+    while ((rc = hal_wait_sample()) == SINS_OK) {
+        if (f32) {
+            app_step_f32(&app, &fa, &fg, &outf);
+        } else {
+            app_step(&app, &out);
+        }
+        n++;
+    }
+    if (rc != -SINS_EEND || n == 0u) {
+        return fail(hal_qemu_error());
+    }
+    printf("%s: %lu samples\n", f32 ? "float32" : "fixed", (unsigned long)n);
+    return 0;
+}
+
+int qemu_main(int argc, char **argv)
+{
+    int a = 1;
+    int mode = 0;
+    if (argc > 1 && strcmp(argv[1], "--count") == 0) {
+        mode = 1;
+        a = 2;
+    } else if (argc > 1 && strcmp(argv[1], "--count-f32") == 0) {
+        mode = 2;
+        a = 2;
+    }
+    const int need = mode == 0 ? 2 : 1;
+    if (argc - a < need || argc - a > need + 1) {
+        return fail("usage: sins-qemu IN.csv OUT.csv [CAL.txt] | --count[-f32] IN.csv [CAL.txt]");
+    }
+    const char *in = argv[a];
+    const char *outp = mode == 0 ? argv[a + 1] : NULL;
+    const char *calp = argc - a > need ? argv[a + need] : NULL;
+    sins_cal_t cal;
+    if (calp != NULL && hal_qemu_load_cal(calp, &cal) < 0) {
+        return fail(hal_qemu_error());
+    }
+    if (hal_qemu_open(in, outp) < 0 || hal_init() < 0) {
+        return fail(hal_qemu_error());
+    }
+    int32_t rc = app_init(&app);
+    if (rc < 0) {
+        return fail(sins_strerror(rc));
+    }
+    if (calp != NULL) {
+        rc = app_load_cal(&app, &cal);
+        if (rc < 0) {
+            return fail(sins_strerror(rc));
+        }
+    }
+    int status = 0;
+    if (mode != 0) {
+        quad_f32_from_coef(&app.accel, SINS_ACCEL_FRAC, &fa);
+        quad_f32_from_coef(&app.gyro, SINS_GYRO_FRAC, &fg);
+        f32_sensors_bind();
+        status = count(mode == 2);
+    } else {
+        hal_qemu_puts(SINS_FMT_HEADER);
+        rc = app_run(&app);
+        if (rc < 0) {
+            status = fail(hal_qemu_error());
+        }
+    }
+    if (hal_qemu_close() < 0 && status == 0) {
+        status = fail("write error");
+    }
+    return status;
+}

@@ -1,0 +1,25 @@
+# The MCU image checks (issue 6): the core on an emulated Cortex-M4 against
+# the host, and the budgets of the board image. They use the cross build
+# (build/cross, made by `make test` before ctest).
+set(SINS_CROSS_BIN ${PROJECT_SOURCE_DIR}/build/cross/bin CACHE PATH "bin dir of the cross build")
+
+add_executable(sins-cal2txt cal2txt.c)
+target_link_libraries(sins-cal2txt PRIVATE sins_caljson)
+sins_c_warnings(sins-cal2txt)
+
+add_test(NAME qemu.replay_matches_host
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_qemu.sh ${CMAKE_BINARY_DIR}/bin ${SINS_CROSS_BIN}
+                 ${PROJECT_SOURCE_DIR})
+
+# Budgets of the board image and the per-sample cost (scripts/mcu_budgets.sh).
+foreach(check heap heap-detects stack size icount)
+  add_test(NAME mcu.budget_${check}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/mcu_budgets.sh ${check}
+                   ${SINS_CROSS_BIN}/.. ${CMAKE_BINARY_DIR}/bin)
+endforeach()
+
+# The tuned quad_run against an exact 128-bit model (host, ASan+UBSan).
+add_executable(test_quad_exact test_quad_exact.cpp)
+target_link_libraries(test_quad_exact PRIVATE sins_core GTest::gtest_main)
+sins_cxx_warnings(test_quad_exact)
+gtest_discover_tests(test_quad_exact DISCOVERY_TIMEOUT 60)
