@@ -1,0 +1,314 @@
+/*
+ * simulator.cpp - see simulator.hpp and docs/scenario.md.
+ */
+#include "simulator.hpp"
+
+extern "C" {
+#include "cal_json.h"
+}
+
+#include <cmath>
+
+namespace sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+uint64_t splitmix64(uint64_t x)
+{
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+/* Quaternion of rotation vector v (rad). */
+Eigen::Quaterniond expq(const Eigen::Vector3d &v)
+{
+    const double a = v.norm();
+    if (a < 1e-300) {
+        return Eigen::Quaterniond(1, 0, 0, 0);
+    }
+    const double h = 0.5 * a;
+    const double k = std::sin(h) / a;
+    return Eigen::Quaterniond(std::cos(h), v.x() * k, v.y() * k, v.z() * k);
+}
+
+/* Rotation vector of q (rad), shortest way. */
+Eigen::Vector3d logq(Eigen::Quaterniond q)
+{
+    if (q.w() < 0.0) {
+        q.coeffs() = -q.coeffs();
+    }
+    const Eigen::Vector3d v = q.vec();
+    const double s = v.norm();
+    if (s < 1e-300) {
+        return Eigen::Vector3d::Zero();
+    }
+    return v * (2.0 * std::atan2(s, q.w()) / s);
+}
+
+/* The flight-like profile at tau: body rate, its derivative, navigation acceleration. */
+void flight_at(double tau, double amp, Eigen::Vector3d &w, Eigen::Vector3d &wd, Eigen::Vector3d &a)
+{
+    constexpr double d = kPi / 180.0;
+    const double wx[3] = {2 * kPi * 0.5, 2 * kPi * 0.3, 2 * kPi * 0.15}; /* rad/s */
+    const double aw[3] = {40 * d, 15 * d, 20 * d};                         /* roll, pitch, yaw */
+    for (int k = 0; k < 3; k++) {
+        w[k] = amp * aw[k] * std::sin(wx[k] * tau);
+        wd[k] = amp * aw[k] * wx[k] * std::cos(wx[k] * tau);
+    }
+    a = amp * Eigen::Vector3d(3.0 * std::sin(2 * kPi * 0.1 * tau), 1.5 * std::sin(2 * kPi * 0.2 * tau),
+                              2.0 * std::sin(2 * kPi * 0.4 * tau));
+}
+
+/* Minimum-jerk profile s(x), x in [0, 1], and its first two derivatives. */
+void min_jerk(double x, double &s, double &s1, double &s2)
+{
+    const double x2 = x * x;
+    s = x2 * x * (10.0 - 15.0 * x + 6.0 * x2);
+    s1 = 30.0 * x2 * (1.0 - x) * (1.0 - x);
+    s2 = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
+}
+
+} // namespace
+
+double normal_gen::next()
+{
+    if (have_) {
+        have_ = false;
+        return spare_;
+    }
+    double u, v, s;
+    do {
+        u = static_cast<double>(eng_() >> 11) * 0x1p-52 - 1.0;
+        v = static_cast<double>(eng_() >> 11) * 0x1p-52 - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * m;
+    have_ = true;
+    return u * m;
+}
+
+simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
+{
+    n_ = static_cast<uint64_t>(std::llround(sc.duration_s() * static_cast<double>(sc.rate_hz)));
+    q_start_ = sc.q_init;
+    q_flight_ = sc.q_init;
+    for (int t = 0; t < 2; t++) {
+        for (int i = 0; i < 4; i++) {
+            const uint64_t k = static_cast<uint64_t>(t * 4 + i);
+            white_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u));
+            walk_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 1u));
+            burst_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 2u));
+        }
+    }
+}
+
+/* Orientation at the end of segment s started at q0. */
+static Eigen::Quaterniond seg_end(const segment_t &s, const Eigen::Quaterniond &q0)
+{
+    switch (s.kind) {
+    case seg_kind::static_pose: return s.q;
+    case seg_kind::rotate: return (q0 * expq(s.rate * s.duration_s)).normalized();
+    case seg_kind::sine: {
+        const double om = 2 * kPi * s.freq_hz;
+        return (q0 * expq(s.rate * ((1.0 - std::cos(om * s.duration_s)) / om))).normalized();
+    }
+    case seg_kind::flight: break;
+    }
+    return q0;
+}
+
+void simulator::motion(double t, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
+                       Eigen::Vector3d &a_nav)
+{
+    /* advance to the segment holding t */
+    while (seg_ + 1u < sc_.seg.size() &&
+           t >= seg_t0_ + sc_.seg[seg_].move_s + sc_.seg[seg_].duration_s) {
+        const segment_t &s = sc_.seg[seg_];
+        if (s.kind == seg_kind::flight) {
+            /* finish the integration up to the segment end */
+            Eigen::Vector3d fw, fwd, fa;
+            const double tend = s.duration_s;
+            flight_at(0.5 * (flight_tau_ + tend), s.amp, fw, fwd, fa);
+            q_start_ = (q_flight_ * expq(fw * (tend - flight_tau_))).normalized();
+        } else {
+            q_start_ = seg_end(s, q_start_);
+        }
+        seg_t0_ += s.move_s + s.duration_s;
+        seg_++;
+        q_flight_ = q_start_;
+        flight_tau_ = 0.0;
+    }
+    const segment_t &s = sc_.seg[seg_];
+    const double tau = t - seg_t0_;
+    a_nav.setZero();
+    wd.setZero();
+    w.setZero();
+    switch (s.kind) {
+    case seg_kind::static_pose:
+        if (tau < s.move_s) {
+            const Eigen::Vector3d v = logq(q_start_.conjugate() * s.q);
+            double m, m1, m2;
+            min_jerk(tau / s.move_s, m, m1, m2);
+            q = q_start_ * expq(v * m);
+            w = v * (m1 / s.move_s);
+            wd = v * (m2 / (s.move_s * s.move_s));
+        } else {
+            q = s.q;
+        }
+        break;
+    case seg_kind::rotate:
+        q = q_start_ * expq(s.rate * tau);
+        w = s.rate;
+        break;
+    case seg_kind::sine: {
+        const double om = 2 * kPi * s.freq_hz;
+        q = q_start_ * expq(s.rate * ((1.0 - std::cos(om * tau)) / om));
+        w = s.rate * std::sin(om * tau);
+        wd = s.rate * (om * std::cos(om * tau));
+        break;
+    }
+    case seg_kind::flight: {
+        Eigen::Vector3d fw, fwd, fa;
+        if (tau > flight_tau_) { /* midpoint step from the previous sample */
+            flight_at(0.5 * (flight_tau_ + tau), s.amp, fw, fwd, fa);
+            q_flight_ = (q_flight_ * expq(fw * (tau - flight_tau_))).normalized();
+            flight_tau_ = tau;
+        }
+        q = q_flight_;
+        flight_at(tau, s.amp, w, wd, a_nav);
+        break;
+    }
+    }
+}
+
+void simulator::next(sample_t &out)
+{
+    const double rate = static_cast<double>(sc_.rate_hz);
+    const double t = static_cast<double>(i_) / rate;
+    out.t_us = i_ * 1000000u / sc_.rate_hz;
+    i_++;
+    Eigen::Quaterniond q;
+    Eigen::Vector3d w, wd, a_nav;
+    motion(t, q, w, wd, a_nav);
+    const Eigen::Vector3d f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
+    out.f = f;
+    out.w = w;
+    out.missing = false;
+    out.active = 0u;
+
+    double scale_k[2][4] = {{1, 1, 1, 1}, {1, 1, 1, 1}};
+    double add[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
+    int over[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}}; /* 0 none, 1 stuck, 2 zero, 3 sat+, 4 sat- */
+    for (size_t k = 0u; k < sc_.faults.size(); k++) {
+        const fault_t &fl = sc_.faults[k];
+        if (!(t >= fl.t0 && t < fl.t1)) {
+            continue;
+        }
+        if (k < 32u) {
+            out.active |= 1u << k;
+        }
+        const int a = fl.triad, b = fl.idx;
+        switch (fl.kind) {
+        case fault_kind::bias_step: add[a][b] += fl.value; break;
+        case fault_kind::drift: add[a][b] += fl.value * (t - fl.t0); break;
+        case fault_kind::noise_burst: add[a][b] += fl.value * burst_[a][b].next(); break;
+        case fault_kind::scale_change: scale_k[a][b] *= fl.value; break;
+        case fault_kind::stuck: over[a][b] = 1; break;
+        case fault_kind::zero: over[a][b] = 2; break;
+        case fault_kind::saturation: over[a][b] = fl.value > 0.0 ? 3 : 4; break;
+        case fault_kind::missing: out.missing = true; break;
+        }
+    }
+    const double sqdt = std::sqrt(1.0 / rate);
+    for (int a = 0; a < 2; a++) {
+        const double fs = static_cast<double>(sc_.fs[a]);
+        for (int b = 0; b < 4; b++) {
+            const sensor_t &s = sc_.s[a][b];
+            Eigen::Vector3d fi;
+            if (a == 0) {
+                fi = f;
+                if (sc_.has_pos) {
+                    fi += wd.cross(s.pos) + w.cross(w.cross(s.pos));
+                }
+            } else {
+                fi = w;
+            }
+            double v = s.scale * scale_k[a][b] * s.u.dot(fi) + s.bias;
+            if (s.rw > 0.0) {
+                v += rw_[a][b];
+                rw_[a][b] += s.rw * sqdt * walk_[a][b].next();
+            }
+            if (s.sigma > 0.0) {
+                v += s.sigma * white_[a][b].next();
+            }
+            v += add[a][b];
+            v = v > fs ? fs : (v < -fs ? -fs : v);
+            int32_t c = static_cast<int32_t>(std::llround(v));
+            switch (over[a][b]) {
+            case 1: c = have_prev_ ? prev_[a][b] : c; break;
+            case 2: c = 0; break;
+            case 3: c = sc_.fs[a]; break;
+            case 4: c = -sc_.fs[a]; break;
+            default: break;
+            }
+            out.m[a][b] = c;
+            prev_[a][b] = c;
+        }
+    }
+    have_prev_ = true;
+}
+
+bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::string &err)
+{
+    sins_cal_t cal{};
+    cal.g_mps2 = sc.g;
+    cal.has_accel = true;
+    cal.has_gyro = true;
+    for (int a = 0; a < 2; a++) {
+        cal_quad_t &q = a == 0 ? cal.accel : cal.gyro;
+        for (int r = 0; r < 3; r++) {
+            for (int c = 0; c < 3; c++) {
+                q.K[r][c] = sc.s[a][r].u[c];
+            }
+        }
+        for (int c = 0; c < 3; c++) {
+            q.Kp[c] = sc.s[a][3].u[c];
+        }
+        double inv[3][3];
+        if (cal_inv3(q.K, inv) == 0.0) {
+            err = path + ":1: the scenario's axes are singular";
+            return false;
+        }
+        for (int c = 0; c < 3; c++) {
+            q.K0[c] = q.Kp[0] * inv[0][c] + q.Kp[1] * inv[1][c] + q.Kp[2] * inv[2][c];
+        }
+        for (int i = 0; i < 4; i++) {
+            q.scale[i] = sc.s[a][i].scale;
+            q.bias[i] = sc.s[a][i].bias;
+            q.noise[i] = std::sqrt(sc.s[a][i].sigma * sc.s[a][i].sigma + 1.0 / 12.0);
+            for (int c = 0; c < 3; c++) {
+                q.pos_m[i][c] = a == 0 ? sc.s[a][i].pos[c] : 0.0;
+            }
+        }
+        q.has_noise = true;
+        q.has_pos = a == 0 && sc.has_pos;
+    }
+    char ebuf[512];
+    std::string name;
+    for (char ch : sc.name) {
+        name += (ch == '"' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20u) ? '_' : ch;
+    }
+    const std::string extra = "{\"note\": \"true calibration of sins-sim scenario '" + name + "'\"}";
+    if (cal_json_save(path.c_str(), &cal, extra.c_str(), ebuf, sizeof ebuf) != 0) {
+        err = ebuf;
+        return false;
+    }
+    return true;
+}
+
+} // namespace sim
