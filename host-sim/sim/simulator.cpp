@@ -94,7 +94,19 @@ double normal_gen::next()
 
 simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
 {
-    n_ = static_cast<uint64_t>(std::llround(sc.duration_s() * static_cast<double>(sc.rate_hz)));
+    const double rate = static_cast<double>(sc.rate_hz);
+    double cum = 0.0;
+    for (const segment_t &sg : sc.seg) {
+        cum += sg.move_s + sg.duration_s;
+        seg_end_.push_back(static_cast<uint64_t>(std::llround(cum * rate)));
+    }
+    n_ = seg_end_.empty() ? 0u : seg_end_.back();
+    for (const fault_t &fl : sc.faults) {
+        /* the first sample at or after the time (1 us tolerance) */
+        f0_.push_back(static_cast<uint64_t>(std::ceil(fl.t0 * rate - 1e-6)));
+        f1_.push_back(std::isinf(fl.t1) ? UINT64_MAX
+                                        : static_cast<uint64_t>(std::ceil(fl.t1 * rate - 1e-6)));
+    }
     q_start_ = sc.q_init;
     q_flight_ = sc.q_init;
     for (int t = 0; t < 2; t++) {
@@ -122,12 +134,11 @@ static Eigen::Quaterniond seg_end(const segment_t &s, const Eigen::Quaterniond &
     return q0;
 }
 
-void simulator::motion(double t, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
+void simulator::motion(uint64_t i, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
                        Eigen::Vector3d &a_nav)
 {
     /* advance to the segment holding t */
-    while (seg_ + 1u < sc_.seg.size() &&
-           t >= seg_t0_ + sc_.seg[seg_].move_s + sc_.seg[seg_].duration_s) {
+    while (seg_ + 1u < sc_.seg.size() && i >= seg_end_[seg_]) {
         const segment_t &s = sc_.seg[seg_];
         if (s.kind == seg_kind::flight) {
             /* finish the integration up to the segment end */
@@ -138,13 +149,13 @@ void simulator::motion(double t, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eige
         } else {
             q_start_ = seg_end(s, q_start_);
         }
-        seg_t0_ += s.move_s + s.duration_s;
         seg_++;
         q_flight_ = q_start_;
         flight_tau_ = 0.0;
     }
     const segment_t &s = sc_.seg[seg_];
-    const double tau = t - seg_t0_;
+    const uint64_t i0 = seg_ == 0u ? 0u : seg_end_[seg_ - 1u];
+    const double tau = static_cast<double>(i - i0) / static_cast<double>(sc_.rate_hz);
     a_nav.setZero();
     wd.setZero();
     w.setZero();
@@ -191,10 +202,9 @@ void simulator::next(sample_t &out)
     const double rate = static_cast<double>(sc_.rate_hz);
     const double t = static_cast<double>(i_) / rate;
     out.t_us = i_ * 1000000u / sc_.rate_hz;
-    i_++;
     Eigen::Quaterniond q;
     Eigen::Vector3d w, wd, a_nav;
-    motion(t, q, w, wd, a_nav);
+    motion(i_, q, w, wd, a_nav);
     const Eigen::Vector3d f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
     out.f = f;
     out.w = w;
@@ -206,7 +216,7 @@ void simulator::next(sample_t &out)
     int over[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}}; /* 0 none, 1 stuck, 2 zero, 3 sat+, 4 sat- */
     for (size_t k = 0u; k < sc_.faults.size(); k++) {
         const fault_t &fl = sc_.faults[k];
-        if (!(t >= fl.t0 && t < fl.t1)) {
+        if (!(i_ >= f0_[k] && i_ < f1_[k])) {
             continue;
         }
         if (k < 32u) {
@@ -261,6 +271,7 @@ void simulator::next(sample_t &out)
         }
     }
     have_prev_ = true;
+    i_++;
 }
 
 bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::string &err)

@@ -45,13 +45,14 @@ class simulator {
     void next(sample_t &out);
 
   private:
-    void motion(double t, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
+    void motion(uint64_t i, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
                 Eigen::Vector3d &a_nav);
     const scenario_t &sc_;
     uint64_t n_ = 0u;
     uint64_t i_ = 0u;
     size_t seg_ = 0u;
-    double seg_t0_ = 0.0;
+    std::vector<uint64_t> seg_end_; /* first sample after each segment */
+    std::vector<uint64_t> f0_, f1_;  /* fault windows in samples [f0, f1) */
     Eigen::Quaterniond q_start_;
     Eigen::Quaterniond q_flight_;
     double flight_tau_ = 0.0;

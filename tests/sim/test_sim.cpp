@@ -1,0 +1,270 @@
+// sins-sim engine and scenario reader: determinism, the sensor model, noise,
+// lever arm and each fault kind (docs/scenario.md).
+#include "scenario.hpp"
+#include "simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+sim::scenario_t parse(const std::string &json)
+{
+    sim::scenario_t sc;
+    std::string err;
+    EXPECT_TRUE(sim::scenario_parse(json.data(), json.size(), "t.json", sc, err)) << err;
+    return sc;
+}
+
+std::vector<sim::sample_t> run(const sim::scenario_t &sc, uint64_t seed)
+{
+    sim::simulator s(sc, seed);
+    std::vector<sim::sample_t> v(static_cast<size_t>(s.count()));
+    for (auto &x : v) {
+        s.next(x);
+    }
+    return v;
+}
+
+const std::string kNoisy = R"({"format": "sins-scenario/1", "rate_hz": 500, "board_radius_m": 0.02,
+  "accel": {"all": {"noise_density": 70, "bias": 15, "bias_rw": 0.2}},
+  "gyro": {"all": {"noise_density": 2.8, "bias": -4}},
+  "segments": [{"type": "static", "face_up": "+z", "duration_s": 1},
+               {"type": "static", "face_up": "+y", "move_s": 0.5, "duration_s": 0.5},
+               {"type": "flight", "duration_s": 1}]})";
+
+TEST(Sim, SameSeedSameSamplesOtherSeedDiffers)
+{
+    const sim::scenario_t sc = parse(kNoisy);
+    const auto a = run(sc, 3), b = run(sc, 3), c = run(sc, 4);
+    ASSERT_EQ(a.size(), 1500u);
+    size_t differ = 0;
+    for (size_t k = 0; k < a.size(); k++) {
+        for (int t = 0; t < 2; t++) {
+            for (int i = 0; i < 4; i++) {
+                ASSERT_EQ(a[k].m[t][i], b[k].m[t][i]);
+                differ += a[k].m[t][i] != c[k].m[t][i] ? 1u : 0u;
+            }
+        }
+        ASSERT_EQ(a[k].t_us, k * 2000u);
+    }
+    EXPECT_GT(differ, a.size() * 8 / 2); // noise of 6 counts: most readings differ
+}
+
+// Zero noise, static poses: m = round(s * dot(u, f) + b) exactly, f = +g along the up axis.
+TEST(Sim, StaticPoseReproducesTheModelExactly)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+      "accel": {"x": {"axis": [1, 0.01, -0.02], "scale_err": 0.013, "bias": 37.3},
+                "y": {"axis": [-0.015, 1, 0.004], "scale_err": -0.021, "bias": -81.6},
+                "z": {"axis": [0.002, 0.03, 1], "scale_err": 0.007, "bias": 5.5},
+                "0": {"axis": [1, 1.02, 0.97], "scale_err": 0.03, "bias": -12.25}},
+      "gyro": {"all": {"bias": 3.2}},
+      "segments": [{"type": "static", "face_up": "+x", "duration_s": 0.1},
+                   {"type": "static", "face_up": "-x", "duration_s": 0.1},
+                   {"type": "static", "face_up": "+y", "duration_s": 0.1},
+                   {"type": "static", "face_up": "-y", "duration_s": 0.1},
+                   {"type": "static", "face_up": "+z", "duration_s": 0.1},
+                   {"type": "static", "face_up": "-z", "duration_s": 0.1}]})");
+    const double g = 9.80665, s_nom = 4096.0 / g;
+    const double ax[4][3] = {{1, 0.01, -0.02}, {-0.015, 1, 0.004}, {0.002, 0.03, 1}, {1, 1.02, 0.97}};
+    const double se[4] = {0.013, -0.021, 0.007, 0.03}, bias[4] = {37.3, -81.6, 5.5, -12.25};
+    const auto v = run(sc, 1);
+    ASSERT_EQ(v.size(), 60u);
+    for (size_t k = 0; k < v.size(); k++) {
+        const int pose = static_cast<int>(k / 10);
+        double f[3] = {0, 0, 0};
+        f[pose / 2] = pose % 2 == 0 ? g : -g;
+        for (int i = 0; i < 4; i++) {
+            const double n = std::sqrt(ax[i][0] * ax[i][0] + ax[i][1] * ax[i][1] + ax[i][2] * ax[i][2]);
+            const double dot = (ax[i][0] * f[0] + ax[i][1] * f[1] + ax[i][2] * f[2]) / n;
+            const double m = s_nom * (1 + se[i]) * dot + bias[i];
+            EXPECT_EQ(v[k].m[0][i], static_cast<int32_t>(std::llround(m))) << "row " << k << " sensor " << i;
+            EXPECT_EQ(v[k].m[1][i], 3) << "gyro bias 3.2 rounds to 3";
+        }
+    }
+}
+
+double stddev(const std::vector<double> &x)
+{
+    double s = 0, ss = 0;
+    for (double v : x) {
+        s += v;
+    }
+    const double m = s / static_cast<double>(x.size());
+    for (double v : x) {
+        ss += (v - m) * (v - m);
+    }
+    return std::sqrt(ss / static_cast<double>(x.size() - 1));
+}
+
+TEST(Sim, NoiseMatchesTheConfiguredDensity)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 1000,
+      "accel": {"all": {"noise_density": 70}}, "gyro": {"all": {"noise_density": 12}, "0": {"noise_counts": 2.5}},
+      "segments": [{"type": "static", "face_up": "+z", "duration_s": 100}]})");
+    const auto v = run(sc, 11);
+    const double g = 9.80665;
+    // sigma = density * sqrt(rate / 2) in counts, plus the rounding's 1/12 count^2
+    const double sa = 70e-6 * g * std::sqrt(500.0) * 4096.0 / g;
+    const double sg = 12e-3 * std::sqrt(500.0) * 16.4;
+    for (int t = 0; t < 2; t++) {
+        for (int i = 0; i < 4; i++) {
+            std::vector<double> x;
+            for (const auto &s : v) {
+                x.push_back(s.m[t][i]);
+            }
+            const double want = std::sqrt(std::pow(t == 0 ? sa : (i == 3 ? 2.5 : sg), 2) + 1.0 / 12.0);
+            EXPECT_NEAR(stddev(x), want, 0.03 * want) << "triad " << t << " sensor " << i;
+        }
+    }
+}
+
+// Constant rotation: centripetal -w^2 R on the radial sensors; sinusoidal rate:
+// the tangential term cross(omegadot, r) on a sensor placed off its axis.
+TEST(Sim, LeverArmMatchesClosedForm)
+{
+    const double R = 0.05, w = 2 * kPi, g = 9.80665, s = 4096.0 / g;
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 1000,
+      "accel_fs_counts": 100000, "board_radius_m": 0.05,
+      "segments": [{"type": "rotate", "rate_dps": [0, 0, 360], "duration_s": 1}]})");
+    const auto v = run(sc, 1);
+    for (const auto &x : v) {
+        EXPECT_NEAR(x.m[0][0], s * (-w * w * R), 0.5 + 1e-9);
+        EXPECT_NEAR(x.m[0][1], s * (-w * w * R), 0.5 + 1e-9);
+        EXPECT_NEAR(x.m[0][2], s * g, 0.5 + 1e-9);
+        EXPECT_NEAR(x.m[0][3], s * (g - 2 * w * w * R) / std::sqrt(3.0), 0.5 + 1e-9);
+    }
+    const double A = 200 * kPi / 180, f = 1.5;
+    const sim::scenario_t sc2 = parse(R"({"format": "sins-scenario/1", "rate_hz": 1000,
+      "accel": {"x": {"pos_m": [0, 0.05, 0]}},
+      "segments": [{"type": "sine", "amp_dps": [0, 0, 200], "freq_hz": 1.5, "duration_s": 1}]})");
+    const auto v2 = run(sc2, 1);
+    for (const auto &x : v2) {
+        const double t = static_cast<double>(x.t_us) * 1e-6;
+        const double wd = A * 2 * kPi * f * std::cos(2 * kPi * f * t);
+        EXPECT_NEAR(x.m[0][0], s * (-wd * R), 0.5 + 1e-9) << "t " << t;
+        EXPECT_NEAR(x.w.z(), A * std::sin(2 * kPi * f * t), 1e-12);
+    }
+}
+
+struct fault_case {
+    const char *json;  // the fault object
+    int triad, idx;
+    double t0, t1;
+    const char *name;
+};
+
+class SimFault : public ::testing::TestWithParam<fault_case> {};
+
+std::string with_fault(const char *fault)
+{
+    std::string s = kNoisy;
+    s.insert(s.rfind('}'), std::string(", \"faults\": [") + fault + "]");
+    return s;
+}
+
+TEST_P(SimFault, ChangesExactlyItsSensorAndTime)
+{
+    const fault_case fc = GetParam();
+    const sim::scenario_t base = parse(kNoisy);
+    const sim::scenario_t faulty = parse(with_fault(fc.json));
+    const auto a = run(base, 5), b = run(faulty, 5);
+    ASSERT_EQ(a.size(), b.size());
+    const sim::fault_t &fl = faulty.faults.at(0);
+    size_t changed = 0, window = 0;
+    int32_t before = 0;
+    for (size_t k = 0; k < a.size(); k++) {
+        const double t = static_cast<double>(a[k].t_us) * 1e-6;
+        const bool in = t >= fc.t0 - 1e-9 && t < fc.t1 - 1e-9;
+        window += in ? 1u : 0u;
+        EXPECT_EQ(b[k].active != 0u, in) << "truth fault state at t " << t;
+        EXPECT_EQ(b[k].missing, in && fl.kind == sim::fault_kind::missing);
+        for (int tr = 0; tr < 2; tr++) {
+            for (int i = 0; i < 4; i++) {
+                const bool mine = tr == fc.triad && i == fc.idx;
+                const int32_t ma = a[k].m[tr][i], mb = b[k].m[tr][i];
+                if (!(in && mine)) {
+                    ASSERT_EQ(ma, mb) << "sensor " << tr << "." << i << " changed at t " << t;
+                    continue;
+                }
+                changed += ma != mb ? 1u : 0u;
+                const double dt = t - fc.t0;
+                switch (fl.kind) {
+                case sim::fault_kind::bias_step: EXPECT_EQ(mb - ma, 100); break;
+                case sim::fault_kind::drift: EXPECT_NEAR(mb - ma, 400.0 * dt, 1.0); break;
+                case sim::fault_kind::zero: EXPECT_EQ(mb, 0); break;
+                case sim::fault_kind::saturation: EXPECT_EQ(mb, -32767); break;
+                case sim::fault_kind::stuck: EXPECT_EQ(mb, before); break;
+                case sim::fault_kind::scale_change:
+                    // accel.z reads s g in the first pose (+z up): the extra 20 % of it
+                    EXPECT_NEAR(mb - ma, 0.2 * 4096.0, 1.0);
+                    break;
+                default: break;
+                }
+            }
+        }
+        if (!in && fc.triad >= 0) {
+            before = b[k].m[fc.triad][fc.idx];
+        }
+    }
+    ASSERT_GT(window, 50u);
+    if (fl.kind == sim::fault_kind::missing) {
+        EXPECT_EQ(changed, 0u); // the values are there; the row is what goes
+    } else if (fl.kind == sim::fault_kind::drift) {
+        EXPECT_GT(changed, window * 9 / 10);
+    } else {
+        EXPECT_GT(changed, window * 8 / 10);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, SimFault,
+    ::testing::Values(
+        fault_case{R"({"sensor": "accel.y", "kind": "bias_step", "t_s": 0.3, "duration_s": 0.4, "value": 100})", 0, 1, 0.3, 0.7, "bias_step"},
+        fault_case{R"({"sensor": "gyro.0", "kind": "drift", "t_s": 1.2, "value": 400})", 1, 3, 1.2, 9.0, "drift"},
+        fault_case{R"({"sensor": "accel.z", "kind": "stuck", "t_s": 0.5, "duration_s": 0.3})", 0, 2, 0.5, 0.8, "stuck"},
+        fault_case{R"({"sensor": "gyro.x", "kind": "zero", "t_s": 1.1, "duration_s": 0.2})", 1, 0, 1.1, 1.3, "zero"},
+        fault_case{R"({"sensor": "accel.0", "kind": "noise_burst", "t_s": 0.2, "duration_s": 0.2, "value": 50})", 0, 3, 0.2, 0.4, "noise_burst"},
+        fault_case{R"({"sensor": "accel.z", "kind": "scale_change", "t_s": 0.1, "duration_s": 0.5, "value": 1.2})", 0, 2, 0.1, 0.6, "scale_change"},
+        fault_case{R"({"sensor": "gyro.y", "kind": "saturation", "t_s": 0.6, "duration_s": 0.2, "value": -1})", 1, 1, 0.6, 0.8, "saturation"},
+        fault_case{R"({"kind": "missing", "t_s": 0.9, "duration_s": 0.2})", -1, -1, 0.9, 1.1, "missing"}),
+    [](const ::testing::TestParamInfo<fault_case> &i) { return std::string(i.param.name); });
+
+TEST(Sim, NoiseBurstHasItsSigma)
+{
+    const sim::scenario_t base = parse(kNoisy);
+    const sim::scenario_t f = parse(with_fault(
+        R"({"sensor": "gyro.z", "kind": "noise_burst", "t_s": 0.0, "duration_s": 1.0, "value": 40})"));
+    const auto a = run(base, 9), b = run(f, 9);
+    std::vector<double> d;
+    for (size_t k = 0; k < 500; k++) {
+        d.push_back(b[k].m[1][2] - a[k].m[1][2]);
+    }
+    EXPECT_NEAR(stddev(d), 40.0, 4.0);
+}
+
+TEST(Sim, TruthIsGravityAndRateOfTheMotion)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 200,
+      "initial": {"rpy_deg": [0, 0, 0]},
+      "segments": [{"type": "static", "face_up": "-y", "move_s": 1, "duration_s": 0.5}]})");
+    const auto v = run(sc, 1);
+    ASSERT_EQ(v.size(), 300u);
+    EXPECT_NEAR(v[0].f.z(), 9.80665, 1e-12);
+    // minimum-jerk move of 90 degrees about x in 1 s: peak rate 1.875 * pi/2 at 0.5 s
+    EXPECT_NEAR(v[100].w.norm(), 1.875 * kPi / 2, 1e-9);
+    EXPECT_NEAR(v[250].f.y(), -9.80665, 1e-9);
+    EXPECT_NEAR(v[250].w.norm(), 0.0, 1e-15);
+    // |f| stays g during the move (no linear acceleration at the origin)
+    for (const auto &x : v) {
+        EXPECT_NEAR(x.f.norm(), 9.80665, 1e-9);
+    }
+}
+
+} // namespace
