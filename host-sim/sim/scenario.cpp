@@ -189,14 +189,10 @@ double get_num(json_t *obj, const std::string &base, const char *key, double def
     }
     const double d = json_number_value(v);
     if (!std::isfinite(d) || d < lo || d > hi || (lo_open && d == lo)) {
-        char buf[128];
-        std::snprintf(buf, sizeof buf, "%.17g is out of range (%s%g .. %g]", d, lo_open ? "" : "[",
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%.15g is out of range %s%.15g, %.15g]", d, lo_open ? "(" : "[",
                       lo, hi);
-        std::string w(buf);
-        if (!lo_open) {
-            w.back() = ']';
-        }
-        fail(path, w);
+        fail(path, buf);
     }
     return d;
 }
@@ -369,9 +365,19 @@ void parse_segments(json_t *root, scenario_t &sc)
         json_t *o = want_object(json_array_get(a, k), p);
         segment_t s;
         const std::string type = get_str(o, p, "type", true);
-        s.duration_s = get_num(o, p, "duration_s", 0.0, true, 0.0, 1e6, type != "static");
         if (type == "static") {
             check_keys(o, p, {"type", "duration_s", "move_s", "face_up", "rpy_deg"});
+        } else if (type == "rotate") {
+            check_keys(o, p, {"type", "duration_s", "rate_dps"});
+        } else if (type == "sine") {
+            check_keys(o, p, {"type", "duration_s", "amp_dps", "freq_hz"});
+        } else if (type == "flight") {
+            check_keys(o, p, {"type", "duration_s", "intensity"});
+        }
+        if (type == "static" || type == "rotate" || type == "sine" || type == "flight") {
+            s.duration_s = get_num(o, p, "duration_s", 0.0, true, 0.0, 1e6, type != "static");
+        }
+        if (type == "static") {
             s.kind = seg_kind::static_pose;
             s.move_s = get_num(o, p, "move_s", 0.0, false, 0.0, 1e5);
             if (!get_pose(o, p, s.q)) {
@@ -381,14 +387,12 @@ void parse_segments(json_t *root, scenario_t &sc)
                 fail(join(p, "duration_s"), "static segment of zero length");
             }
         } else if (type == "rotate") {
-            check_keys(o, p, {"type", "duration_s", "rate_dps"});
             s.kind = seg_kind::rotate;
             if (!get_vec3(o, p, "rate_dps", s.rate, 1e5)) {
                 fail(p, "missing field 'rate_dps'");
             }
             s.rate *= kDeg;
         } else if (type == "sine") {
-            check_keys(o, p, {"type", "duration_s", "amp_dps", "freq_hz"});
             s.kind = seg_kind::sine;
             if (!get_vec3(o, p, "amp_dps", s.rate, 1e5)) {
                 fail(p, "missing field 'amp_dps'");
@@ -396,7 +400,6 @@ void parse_segments(json_t *root, scenario_t &sc)
             s.rate *= kDeg;
             s.freq_hz = get_num(o, p, "freq_hz", 0.0, true, 0.0, 1e4, true);
         } else if (type == "flight") {
-            check_keys(o, p, {"type", "duration_s", "intensity"});
             s.kind = seg_kind::flight;
             s.amp = get_num(o, p, "intensity", 1.0, false, 0.0, 10.0);
         } else {

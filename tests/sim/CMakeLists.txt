@@ -4,3 +4,6 @@ add_executable(test_sim test_sim.cpp)
 target_link_libraries(test_sim PRIVATE sins_simlib GTest::gtest_main)
 sins_cxx_warnings(test_sim)
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
+
+add_test(NAME sim.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_cli.sh ${CMAKE_BINARY_DIR}/bin
+                              ${CMAKE_CURRENT_SOURCE_DIR})
