@@ -7,3 +7,8 @@ gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 
 add_test(NAME sim.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_cli.sh ${CMAKE_BINARY_DIR}/bin
                               ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Bounded fuzzing of the scenario reader (clang libFuzzer + ASan + UBSan), 20 s.
+add_test(NAME fuzz.scenario COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
+                                    ${CMAKE_BINARY_DIR}/fuzz/scenario 20)
+set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 300)
