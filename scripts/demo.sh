@@ -1,57 +1,90 @@
 #!/usr/bin/env bash
-# make demo: replay the committed six-pose recording with and without its
-# calibration through the unchanged firmware, and report |a| - g per pose
-# and the parity residual statistics. Output in build/demo/.
+# make demo: simulate a board with realistic errors (sins-sim), take it
+# through the six calibration poses, calibrate, fly a profile with rotation
+# in which one sensor fails, replay both through the unchanged firmware
+# (sins-replay), and write build/demo/report.txt and PNG plots.
+# The scenarios are embedded below (one board, two motions).
+#   DEMO_OUT=dir  output directory (default build/demo)
+#   DEMO_SEED=n   noise seed (default 2026)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$root/build/host/bin
-out=$root/build/demo
+out=${DEMO_OUT:-$root/build/demo}
+seed=${DEMO_SEED:-2026}
 mkdir -p "$out"
-rec=$root/tests/data/demo_poses.csv
-cal=$root/tests/data/demo_poses.cal.json
 
-echo "demo: replaying $(basename "$rec") without calibration" >&2
-"$bin/sins-replay" "$rec" -o "$out/uncalibrated.csv"
-echo "demo: replaying it with $(basename "$cal")" >&2
-"$bin/sins-replay" --cal "$cal" "$rec" -o "$out/calibrated.csv"
-
-report() { # csv label
-    awk -F, -v label="$2" '
-    NR == 1 { next }
-    {
-        a = sqrt($2^2 + $3^2 + $4^2); d = a - 9.80665
-        # the pose: the axis nearest to vertical and its sign
-        p = 1; m = $2; if ($3^2 > m^2) { p = 2; m = $3 } if ($4^2 > m^2) { p = 3; m = $4 }
-        k = (m > 0 ? "+" : "-") substr("xyz", p, 1)
-        n[k]++; s[k] += d; ss[k] += d * d
-        ra += $8; ra2 += $8 * $8; if ($8^2 > ramax^2) ramax = $8
-        rg += $9; rg2 += $9 * $9; if ($9^2 > rgmax^2) rgmax = $9
-        rows++; if (flags == "") flags = $10; else if (flags != $10) flags = "mixed"
-    }
-    END {
-        printf "%s (%d rows, flags %s)\n", label, rows, flags
-        printf "  pose   |a|-g mean [m/s^2]   rms [m/s^2]\n"
-        split("+x -x +y -y +z -z", order, " ")
-        for (i = 1; i <= 6; i++) { k = order[i]; if (n[k] == 0) continue
-            printf "  %-4s   %+18.6f   %11.6f\n", k, s[k] / n[k], sqrt(ss[k] / n[k]) }
-        printf "  accel residual ra: mean %+.6f  std %.6f  max|.| %.6f m/s^2\n", ra / rows,
-            sqrt(ra2 / rows - (ra / rows)^2), (ramax < 0 ? -ramax : ramax)
-        printf "  gyro  residual rg: mean %+.6f  std %.6f  max|.| %.6f rad/s\n", rg / rows,
-            sqrt(rg2 / rows - (rg / rows)^2), (rgmax < 0 ? -rgmax : rgmax)
-    }' "$1"
-}
-
+# The board: every sensor with its own axis error, scale error and bias;
+# noise densities of a consumer MEMS IMU; accelerometers 2 cm off the centre.
+board='"rate_hz": 500,
+  "accel_lsb_per_g": 4096, "gyro_lsb_per_dps": 16.4,
+  "board_radius_m": 0.02,
+  "accel": {"all": {"noise_density": 120, "bias_rw": 0.2},
+            "x": {"misalign_deg": [0, 0.8, -0.5], "scale_err": 0.018, "bias": 62},
+            "y": {"misalign_deg": [0.6, 0, 0.9], "scale_err": -0.012, "bias": -85},
+            "z": {"misalign_deg": [-0.7, 0.4, 0], "scale_err": 0.009, "bias": 40},
+            "0": {"misalign_deg": [1.1, -0.6, 0.3], "scale_err": -0.021, "bias": -55}},
+  "gyro": {"all": {"noise_density": 5},
+           "x": {"misalign_deg": [0, 0.5, 0.3], "scale_err": 0.011, "bias": 14},
+           "y": {"misalign_deg": [0.4, 0, -0.6], "scale_err": -0.007, "bias": -22},
+           "z": {"misalign_deg": [0.2, -0.5, 0], "scale_err": 0.006, "bias": 9},
+           "0": {"misalign_deg": [-0.5, 0.3, 0.6], "scale_err": 0.014, "bias": -12}}'
+fault_t=12
+cat > "$out/poses.scenario.json" <<JSON
 {
-    echo "sins-imu demo: six static poses (+-x, +-y, +-z up), 2 s each at 200 Hz"
-    echo "recording: tests/data/demo_poses.csv; calibration: tests/data/demo_poses.cal.json"
-    echo
-    report "$out/uncalibrated.csv" "without calibration (nominal scale, ideal axes; flag 15)"
-    echo
-    report "$out/calibrated.csv" "with the calibration in force"
-    echo
-    echo "first corrected rows (t_us,ax,ay,az,gx,gy,gz,ra,rg,flags):"
-    sed -n 2,4p "$out/calibrated.csv"
-    echo
-    echo "not there yet: the simulator, on-board calibration and fault isolation (issues 3, 4, 7)."
-} | tee "$out/report.txt"
-echo "demo: report in build/demo/report.txt" >&2
+  "format": "sins-scenario/1",
+  "name": "demo: six calibration poses",
+  "seed": $seed,
+  $board,
+  "initial": {"face_up": "+z"},
+  "segments": [
+    {"type": "static", "face_up": "+x", "move_s": 2, "duration_s": 4},
+    {"type": "static", "face_up": "-x", "move_s": 2, "duration_s": 4},
+    {"type": "static", "face_up": "+y", "move_s": 2, "duration_s": 4},
+    {"type": "static", "face_up": "-y", "move_s": 2, "duration_s": 4},
+    {"type": "static", "face_up": "+z", "move_s": 2, "duration_s": 4},
+    {"type": "static", "face_up": "-z", "move_s": 2, "duration_s": 4}
+  ]
+}
+JSON
+cat > "$out/flight.scenario.json" <<JSON
+{
+  "format": "sins-scenario/1",
+  "name": "demo: flight with a failing accelerometer",
+  "seed": $((seed + 1)),
+  $board,
+  "segments": [
+    {"type": "static", "face_up": "+z", "duration_s": 2},
+    {"type": "flight", "duration_s": 20}
+  ],
+  "faults": [{"sensor": "accel.y", "kind": "bias_step", "t_s": $fault_t, "value": 150}]
+}
+JSON
+
+echo "demo: simulating the six calibration poses (36 s at 500 Hz)" >&2
+"$bin/sins-sim" "$out/poses.scenario.json" -o "$out/poses.csv" --truth "$out/poses.truth.csv" \
+    --cal-out "$out/true.cal.json"
+echo "demo: simulating the flight, accel.y bias step of 150 counts at ${fault_t} s (22 s)" >&2
+"$bin/sins-sim" "$out/flight.scenario.json" -o "$out/flight.csv" --truth "$out/flight.truth.csv"
+
+cal_source=""
+if [ -x "$bin/sins-calib" ]; then
+    echo "demo: calibrating with sins-calib --method six-position" >&2
+    "$bin/sins-calib" "$out/poses.csv" --method six-position -o "$out/found.cal.json" > "$out/calib.txt"
+    cal_source="sins-calib --method six-position (report in calib.txt)"
+else
+    echo "demo: sins-calib is not there yet: using the true calibration (sins-sim --cal-out)" >&2
+    cp "$out/true.cal.json" "$out/found.cal.json"
+    cal_source="NOT THERE YET: sins-calib (issue 4) is missing in this build; the replay uses the TRUE calibration written by sins-sim --cal-out"
+fi
+
+echo "demo: replaying the poses without and with the calibration" >&2
+"$bin/sins-replay" "$out/poses.csv" -o "$out/poses.uncal.out.csv"
+"$bin/sins-replay" --cal "$out/found.cal.json" "$out/poses.csv" -o "$out/poses.cal.out.csv"
+echo "demo: replaying the flight with the calibration" >&2
+"$bin/sins-replay" --cal "$out/found.cal.json" "$out/flight.csv" -o "$out/flight.out.csv"
+
+echo "demo: report and plots" >&2
+/usr/bin/python3 "$root/scripts/demo_report.py" "$out" "$fault_t" "accel.y" "bias_step of 150 counts" \
+    "$cal_source" > "$out/report.txt"
+cat "$out/report.txt"
+echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png" >&2
