@@ -72,9 +72,9 @@ if [ -x "$bin/sins-calib" ]; then
     "$bin/sins-calib" "$out/poses.csv" --method six-position -o "$out/found.cal.json" > "$out/calib.txt"
     cal_source="sins-calib --method six-position (report in calib.txt)"
 else
-    echo "demo: sins-calib is not there yet: using the true calibration (sins-sim --cal-out)" >&2
-    cp "$out/true.cal.json" "$out/found.cal.json"
-    cal_source="NOT THERE YET: sins-calib (issue 4) is missing in this build; the replay uses the TRUE calibration written by sins-sim --cal-out"
+    echo "demo: sins-calib is not there yet: six-position calibration on the demo side (demo_six.py)" >&2
+    /usr/bin/python3 "$root/scripts/demo_six.py" "$out/poses.csv" "$out/poses.truth.csv" "$out/found.cal.json"
+    cal_source="NOT THERE YET: sins-calib (issue 4) is missing in this build; the six-position calibration is computed on the demo side by scripts/demo_six.py from the pose means, with the formulas of firmware/include/sins/cal_six.h"
 fi
 
 echo "demo: replaying the poses without and with the calibration" >&2

@@ -66,6 +66,8 @@ for triad, unit in (("accel", "cnt/(m/s^2)"), ("gyro", "cnt/(rad/s)")):
         print(f"   {triad}.{NAMES[i]:<5} {f['scale'][i]:12.4f}  {t['scale'][i]:12.4f}  {ppm:10.1f}"
               f"  {f['bias'][i]:10.2f} {t['bias'][i]:10.2f}   {ang:10.5f}")
     print(f"   ({triad} scale unit: {unit}; bias: counts)")
+print("   (the six-position method sees the gyro biases only: their axes and scales stay as they")
+print("   were, nominal here, and their errors show in the gyro residual rg during rotation)")
 print()
 
 # --- 2. |a| - g per pose, before and after

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# make demo's script end to end (about 5 s): the report has its sections and
+# sane numbers, the plots are PNG files.
+#   test_demo.sh SOURCE_DIR
+set -uo pipefail
+src=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); echo "ok   $1"; }
+ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+DEMO_OUT=$tmp "$src/scripts/demo.sh" > "$tmp/stdout" 2> "$tmp/stderr"
+rc=$?
+[ $rc -eq 0 ] && ok "demo.sh exits 0" || { ko "demo.sh rc=$rc: $(tail -5 "$tmp/stderr")"; }
+r=$tmp/report.txt
+cmp -s "$r" "$tmp/stdout" && ok "report on stdout and in report.txt" || ko "report.txt vs stdout"
+for s in "1. Calibration" "2. |a| - g per pose" "3. Flight" "flagged:" "isolated:" "threshold k*sigma"; do
+    grep -qF -- "$s" "$r" && ok "section '$s'" || ko "section '$s' missing"
+done
+grep -q '^demo: ' "$tmp/stderr" && ! grep -q '^demo: ' "$tmp/stdout" && ok "progress on stderr only" ||
+    ko "progress messages"
+# |a| - g: worst pose mean before calibration > 0.1, after < 0.005 m/s^2
+awk '/worst \|mean\|/ { b = $4 + 0; a = $6 + 0 } END { exit !(b > 0.1 && a < 0.005) }' "$r" &&
+    ok "|a| - g: worst before > 0.1, after < 0.005 m/s^2" || ko "|a| - g: $(grep worst "$r")"
+# accel scale found within 0.1 % and biases within 3 counts of the truth
+awk '/^   accel\.[xyz0] / { p = $4 < 0 ? -$4 : $4; d = $5 - $6; d = d < 0 ? -d : d;
+     n++; if (p > 1000 || d > 3) bad = 1 } END { exit !(n == 4 && !bad) }' "$r" &&
+    ok "accel scales within 1000 ppm, biases within 3 counts" || ko "calibration table"
+# the fault shifts ra by the expected amount (within 5 %), and not before it
+awk '/expected shift of ra/ { e = $(NF-1) + 0 } /^   ra .* before/ { b = $4 + 0 } /^   ra .* after/ { a = $4 + 0 }
+     END { d = a - e; d = d < 0 ? -d : d; bb = b < 0 ? -b : b; exit !(e < -0.1 && d < 0.05 * -e && bb < 0.02) }' "$r" &&
+    ok "ra moves by the fault's expected shift after it, ~0 before" || ko "ra shift: $(grep '^   ra' "$r")"
+for p in poses residual; do
+    [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
+        [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
+done
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
