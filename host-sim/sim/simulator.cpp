@@ -11,9 +11,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+/* The splitmix64 output function (its state increment is the caller's). */
 uint64_t splitmix64(uint64_t x)
 {
-    x += 0x9E3779B97F4A7C15ull;
     x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
     x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
     return x ^ (x >> 31);
@@ -70,6 +70,14 @@ void min_jerk(double x, double &s, double &s1, double &s2)
 
 } // namespace
 
+xoshiro256::xoshiro256(uint64_t seed)
+{
+    for (uint64_t &w : s_) {
+        seed += 0x9E3779B97F4A7C15ull;
+        w = splitmix64(seed);
+    }
+}
+
 double normal_gen::next()
 {
     if (have_) {
@@ -78,8 +86,8 @@ double normal_gen::next()
     }
     double u, v, s;
     do {
-        u = static_cast<double>(eng_() >> 11) * 0x1p-52 - 1.0;
-        v = static_cast<double>(eng_() >> 11) * 0x1p-52 - 1.0;
+        u = static_cast<double>(eng_.next() >> 11) * 0x1p-52 - 1.0;
+        v = static_cast<double>(eng_.next() >> 11) * 0x1p-52 - 1.0;
         s = u * u + v * v;
     } while (s >= 1.0 || s == 0.0);
     const double m = std::sqrt(-2.0 * std::log(s) / s);
@@ -108,9 +116,9 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
     for (int t = 0; t < 2; t++) {
         for (int i = 0; i < 4; i++) {
             const uint64_t k = static_cast<uint64_t>(t * 4 + i);
-            white_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u));
-            walk_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 1u));
-            burst_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 2u));
+            white_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 0x9E3779B97F4A7C15ull));
+            walk_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 1u + 0x9E3779B97F4A7C15ull));
+            burst_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 2u + 0x9E3779B97F4A7C15ull));
         }
     }
 }
@@ -140,14 +148,15 @@ void simulator::motion(uint64_t i, Eigen::Quaterniond &q, Eigen::Vector3d &w, Ei
             /* finish the integration up to the segment end */
             Eigen::Vector3d fw, fwd, fa;
             const double tend = s.duration_s;
-            flight_at(0.5 * (flight_tau_ + tend), s.amp, fw, fwd, fa);
-            q_start_ = (q_flight_ * expq(fw * (tend - flight_tau_))).normalized();
+            flight_at(tend, s.amp, fw, fwd, fa);
+            q_start_ = (q_flight_ * expq((fw + flight_w_) * (0.5 * (tend - flight_tau_)))).normalized();
         } else {
             q_start_ = seg_end(s, q_start_);
         }
         seg_++;
         q_flight_ = q_start_;
         flight_tau_ = 0.0;
+        flight_w_.setZero();
     }
     const segment_t &s = sc_.seg[seg_];
     const uint64_t i0 = seg_ == 0u ? 0u : seg_end_[seg_ - 1u];
@@ -180,14 +189,13 @@ void simulator::motion(uint64_t i, Eigen::Quaterniond &q, Eigen::Vector3d &w, Ei
         break;
     }
     case seg_kind::flight: {
-        Eigen::Vector3d fw, fwd, fa;
-        if (tau > flight_tau_) { /* midpoint step from the previous sample */
-            flight_at(0.5 * (flight_tau_ + tau), s.amp, fw, fwd, fa);
-            q_flight_ = (q_flight_ * expq(fw * (tau - flight_tau_))).normalized();
+        flight_at(tau, s.amp, w, wd, a_nav);
+        if (tau > flight_tau_) { /* trapezoidal step from the previous sample */
+            q_flight_ = (q_flight_ * expq((w + flight_w_) * (0.5 * (tau - flight_tau_)))).normalized();
             flight_tau_ = tau;
         }
+        flight_w_ = w;
         q = q_flight_;
-        flight_at(tau, s.amp, w, wd, a_nav);
         break;
     }
     }
@@ -254,7 +262,8 @@ void simulator::next(sample_t &out)
             }
             v += add[a][b];
             v = v > fs ? fs : (v < -fs ? -fs : v);
-            int32_t c = static_cast<int32_t>(std::llround(v));
+            /* round half away from zero (as llround), |v| <= fs < 2^31 */
+            int32_t c = static_cast<int32_t>(v >= 0.0 ? v + 0.5 : v - 0.5);
             switch (over[a][b]) {
             case 1: c = have_prev_ ? prev_[a][b] : c; break;
             case 2: c = 0; break;

@@ -2,7 +2,8 @@
  * simulator.hpp - the sins-sim engine: per sample, the true motion (specific
  * force at the origin, rate), each sensor's reading in counts with its errors,
  * noise and faults (docs/scenario.md, the model of INTERFACES.md section 1).
- * Deterministic: mt19937_64 raw output and our own polar normal generator.
+ * Deterministic: our own xoshiro256** generator (seeded by splitmix64) and
+ * our own polar normal generator, so no library's distribution is involved.
  * Host side only (double).
  */
 #ifndef SINS_SIM_SIMULATOR_HPP
@@ -10,19 +11,40 @@
 
 #include "scenario.hpp"
 
-#include <random>
 
 namespace sim {
 
-/* Normal deviates from mt19937_64 raw output (Marsaglia's polar method):
- * the same sequence on every platform. */
+/* xoshiro256** (Blackman and Vigna), state from splitmix64 of the seed. */
+class xoshiro256 {
+  public:
+    explicit xoshiro256(uint64_t seed);
+    uint64_t next()
+    {
+        const uint64_t r = rotl(s_[1] * 5u, 7) * 9u;
+        const uint64_t t = s_[1] << 17;
+        s_[2] ^= s_[0];
+        s_[3] ^= s_[1];
+        s_[1] ^= s_[2];
+        s_[0] ^= s_[3];
+        s_[2] ^= t;
+        s_[3] = rotl(s_[3], 45);
+        return r;
+    }
+
+  private:
+    static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+    uint64_t s_[4];
+};
+
+/* Normal deviates (Marsaglia's polar method) on xoshiro256**: the same
+ * sequence on every platform with IEEE double and the same libm log/sqrt. */
 class normal_gen {
   public:
     explicit normal_gen(uint64_t seed = 1u) : eng_(seed) {}
     double next();
 
   private:
-    std::mt19937_64 eng_;
+    xoshiro256 eng_;
     bool have_ = false;
     double spare_ = 0.0;
 };
@@ -56,6 +78,7 @@ class simulator {
     Eigen::Quaterniond q_start_;
     Eigen::Quaterniond q_flight_;
     double flight_tau_ = 0.0;
+    Eigen::Vector3d flight_w_{0, 0, 0}; /* flight rate at flight_tau_ */
     normal_gen white_[2][4];
     normal_gen walk_[2][4];
     normal_gen burst_[2][4];
