@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -159,6 +160,11 @@ struct fault_case {
     double t0, t1;
     const char *name;
 };
+
+void PrintTo(const fault_case &c, std::ostream *os)
+{
+    *os << c.name;
+}
 
 class SimFault : public ::testing::TestWithParam<fault_case> {};
 
