@@ -154,6 +154,38 @@ TEST(Sim, LeverArmMatchesClosedForm)
     }
 }
 
+TEST(Sim, BiasRandomWalkIncrementsHaveTheirSigma)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+      "gyro": {"y": {"bias_rw": 100}},
+      "segments": [{"type": "static", "face_up": "+z", "duration_s": 500}]})");
+    const auto v = run(sc, 21);
+    std::vector<double> d;
+    for (size_t k = 1; k < v.size(); k++) {
+        d.push_back(v[k].m[1][1] - v[k - 1].m[1][1]);
+        ASSERT_EQ(v[k].m[1][0], 0); // the others have no walk
+    }
+    // 100 counts/sqrt(s) over 10 ms: 10 counts per step, plus two roundings
+    EXPECT_NEAR(stddev(d), std::sqrt(100.0 + 2.0 / 12.0), 0.3);
+}
+
+TEST(Sim, ReadingsClipAtFullScale)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+      "accel_fs_counts": 3000, "gyro_fs_counts": 500,
+      "accel": {"all": {"noise_counts": 5}},
+      "segments": [{"type": "static", "face_up": "-z", "duration_s": 0.5},
+                   {"type": "rotate", "rate_dps": [100, 0, 0], "duration_s": 0.5}]})");
+    const auto v = run(sc, 2);
+    for (size_t k = 0; k < v.size(); k++) {
+        if (k < 50) {
+            EXPECT_EQ(v[k].m[0][2], -3000) << "az clipped at -fs, -z up reads -4096 nominally";
+        } else {
+            EXPECT_EQ(v[k].m[1][0], 500) << "gyro x 100 dps = 1640 counts clips at 500";
+        }
+    }
+}
+
 struct fault_case {
     const char *json;  // the fault object
     int triad, idx;
