@@ -1,0 +1,282 @@
+/*
+ * simulator.cpp - see simulator.hpp and docs/scenario.md.
+ */
+#include "simulator.hpp"
+
+#include <cmath>
+
+namespace sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/* The splitmix64 output function (its state increment is the caller's). */
+uint64_t splitmix64(uint64_t x)
+{
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+}
+
+/* Quaternion of rotation vector v (rad). */
+Eigen::Quaterniond expq(const Eigen::Vector3d &v)
+{
+    const double a = v.norm();
+    if (a < 1e-300) {
+        return Eigen::Quaterniond(1, 0, 0, 0);
+    }
+    const double h = 0.5 * a;
+    const double k = std::sin(h) / a;
+    return Eigen::Quaterniond(std::cos(h), v.x() * k, v.y() * k, v.z() * k);
+}
+
+/* Rotation vector of q (rad), shortest way. */
+Eigen::Vector3d logq(Eigen::Quaterniond q)
+{
+    if (q.w() < 0.0) {
+        q.coeffs() = -q.coeffs();
+    }
+    const Eigen::Vector3d v = q.vec();
+    const double s = v.norm();
+    if (s < 1e-300) {
+        return Eigen::Vector3d::Zero();
+    }
+    return v * (2.0 * std::atan2(s, q.w()) / s);
+}
+
+/* The flight-like profile at tau: body rate, its derivative, navigation acceleration. */
+void flight_at(double tau, double amp, Eigen::Vector3d &w, Eigen::Vector3d &wd, Eigen::Vector3d &a)
+{
+    constexpr double d = kPi / 180.0;
+    const double wx[3] = {2 * kPi * 0.5, 2 * kPi * 0.3, 2 * kPi * 0.15}; /* rad/s */
+    const double aw[3] = {40 * d, 15 * d, 20 * d};                         /* roll, pitch, yaw */
+    for (int k = 0; k < 3; k++) {
+        w[k] = amp * aw[k] * std::sin(wx[k] * tau);
+        wd[k] = amp * aw[k] * wx[k] * std::cos(wx[k] * tau);
+    }
+    a = amp * Eigen::Vector3d(3.0 * std::sin(2 * kPi * 0.1 * tau), 1.5 * std::sin(2 * kPi * 0.2 * tau),
+                              2.0 * std::sin(2 * kPi * 0.4 * tau));
+}
+
+/* Minimum-jerk profile s(x), x in [0, 1], and its first two derivatives. */
+void min_jerk(double x, double &s, double &s1, double &s2)
+{
+    const double x2 = x * x;
+    s = x2 * x * (10.0 - 15.0 * x + 6.0 * x2);
+    s1 = 30.0 * x2 * (1.0 - x) * (1.0 - x);
+    s2 = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
+}
+
+} // namespace
+
+xoshiro256::xoshiro256(uint64_t seed)
+{
+    for (uint64_t &w : s_) {
+        seed += 0x9E3779B97F4A7C15ull;
+        w = splitmix64(seed);
+    }
+}
+
+double normal_gen::next()
+{
+    if (have_) {
+        have_ = false;
+        return spare_;
+    }
+    double u, v, s;
+    do {
+        u = static_cast<double>(eng_.next() >> 11) * 0x1p-52 - 1.0;
+        v = static_cast<double>(eng_.next() >> 11) * 0x1p-52 - 1.0;
+        s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double m = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * m;
+    have_ = true;
+    return u * m;
+}
+
+simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
+{
+    const double rate = static_cast<double>(sc.rate_hz);
+    double cum = 0.0;
+    for (const segment_t &sg : sc.seg) {
+        cum += sg.move_s + sg.duration_s;
+        seg_end_.push_back(static_cast<uint64_t>(std::llround(cum * rate)));
+    }
+    n_ = seg_end_.empty() ? 0u : seg_end_.back();
+    for (const fault_t &fl : sc.faults) {
+        /* the first sample at or after the time (1 us tolerance) */
+        f0_.push_back(static_cast<uint64_t>(std::ceil(fl.t0 * rate - 1e-6)));
+        f1_.push_back(std::isinf(fl.t1) ? UINT64_MAX
+                                        : static_cast<uint64_t>(std::ceil(fl.t1 * rate - 1e-6)));
+    }
+    q_start_ = sc.q_init;
+    q_flight_ = sc.q_init;
+    for (int t = 0; t < 2; t++) {
+        for (int i = 0; i < 4; i++) {
+            const uint64_t k = static_cast<uint64_t>(t * 4 + i);
+            white_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 0x9E3779B97F4A7C15ull));
+            walk_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 1u + 0x9E3779B97F4A7C15ull));
+            burst_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 2u + 0x9E3779B97F4A7C15ull));
+        }
+    }
+}
+
+/* Orientation at the end of segment s started at q0. */
+static Eigen::Quaterniond seg_end(const segment_t &s, const Eigen::Quaterniond &q0)
+{
+    switch (s.kind) {
+    case seg_kind::static_pose: return s.q;
+    case seg_kind::rotate: return (q0 * expq(s.rate * s.duration_s)).normalized();
+    case seg_kind::sine: {
+        const double om = 2 * kPi * s.freq_hz;
+        return (q0 * expq(s.rate * ((1.0 - std::cos(om * s.duration_s)) / om))).normalized();
+    }
+    case seg_kind::flight: break;
+    }
+    return q0;
+}
+
+void simulator::motion(uint64_t i, Eigen::Quaterniond &q, Eigen::Vector3d &w, Eigen::Vector3d &wd,
+                       Eigen::Vector3d &a_nav)
+{
+    /* advance to the segment holding t */
+    while (seg_ + 1u < sc_.seg.size() && i >= seg_end_[seg_]) {
+        const segment_t &s = sc_.seg[seg_];
+        if (s.kind == seg_kind::flight) {
+            /* finish the integration up to the segment end */
+            Eigen::Vector3d fw, fwd, fa;
+            const double tend = s.duration_s;
+            flight_at(tend, s.amp, fw, fwd, fa);
+            q_start_ = (q_flight_ * expq((fw + flight_w_) * (0.5 * (tend - flight_tau_)))).normalized();
+        } else {
+            q_start_ = seg_end(s, q_start_);
+        }
+        seg_++;
+        q_flight_ = q_start_;
+        flight_tau_ = 0.0;
+        flight_w_.setZero();
+    }
+    const segment_t &s = sc_.seg[seg_];
+    const uint64_t i0 = seg_ == 0u ? 0u : seg_end_[seg_ - 1u];
+    const double tau = static_cast<double>(i - i0) / static_cast<double>(sc_.rate_hz);
+    a_nav.setZero();
+    wd.setZero();
+    w.setZero();
+    switch (s.kind) {
+    case seg_kind::static_pose:
+        if (tau < s.move_s) {
+            const Eigen::Vector3d v = logq(q_start_.conjugate() * s.q);
+            double m, m1, m2;
+            min_jerk(tau / s.move_s, m, m1, m2);
+            q = q_start_ * expq(v * m);
+            w = v * (m1 / s.move_s);
+            wd = v * (m2 / (s.move_s * s.move_s));
+        } else {
+            q = s.q;
+        }
+        break;
+    case seg_kind::rotate:
+        q = q_start_ * expq(s.rate * tau);
+        w = s.rate;
+        break;
+    case seg_kind::sine: {
+        const double om = 2 * kPi * s.freq_hz;
+        q = q_start_ * expq(s.rate * ((1.0 - std::cos(om * tau)) / om));
+        w = s.rate * std::sin(om * tau);
+        wd = s.rate * (om * std::cos(om * tau));
+        break;
+    }
+    case seg_kind::flight: {
+        flight_at(tau, s.amp, w, wd, a_nav);
+        if (tau > flight_tau_) { /* trapezoidal step from the previous sample */
+            q_flight_ = (q_flight_ * expq((w + flight_w_) * (0.5 * (tau - flight_tau_)))).normalized();
+            flight_tau_ = tau;
+        }
+        flight_w_ = w;
+        q = q_flight_;
+        break;
+    }
+    }
+}
+
+void simulator::next(sample_t &out)
+{
+    const double rate = static_cast<double>(sc_.rate_hz);
+    const double t = static_cast<double>(i_) / rate;
+    out.t_us = i_ * 1000000u / sc_.rate_hz;
+    Eigen::Quaterniond q;
+    Eigen::Vector3d w, wd, a_nav;
+    motion(i_, q, w, wd, a_nav);
+    const Eigen::Vector3d f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
+    out.f = f;
+    out.w = w;
+    out.missing = false;
+    out.active = 0u;
+
+    double scale_k[2][4] = {{1, 1, 1, 1}, {1, 1, 1, 1}};
+    double add[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
+    int over[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}}; /* 0 none, 1 stuck, 2 zero, 3 sat+, 4 sat- */
+    for (size_t k = 0u; k < sc_.faults.size(); k++) {
+        const fault_t &fl = sc_.faults[k];
+        if (!(i_ >= f0_[k] && i_ < f1_[k])) {
+            continue;
+        }
+        if (k < 32u) {
+            out.active |= 1u << k;
+        }
+        const int a = fl.triad, b = fl.idx;
+        switch (fl.kind) {
+        case fault_kind::bias_step: add[a][b] += fl.value; break;
+        case fault_kind::drift: add[a][b] += fl.value * (t - fl.t0); break;
+        case fault_kind::noise_burst: add[a][b] += fl.value * burst_[a][b].next(); break;
+        case fault_kind::scale_change: scale_k[a][b] *= fl.value; break;
+        case fault_kind::stuck: over[a][b] = 1; break;
+        case fault_kind::zero: over[a][b] = 2; break;
+        case fault_kind::saturation: over[a][b] = fl.value > 0.0 ? 3 : 4; break;
+        case fault_kind::missing: out.missing = true; break;
+        }
+    }
+    const double sqdt = std::sqrt(1.0 / rate);
+    for (int a = 0; a < 2; a++) {
+        const double fs = static_cast<double>(sc_.fs[a]);
+        for (int b = 0; b < 4; b++) {
+            const sensor_t &s = sc_.s[a][b];
+            Eigen::Vector3d fi;
+            if (a == 0) {
+                fi = f;
+                if (sc_.has_pos) {
+                    fi += wd.cross(s.pos) + w.cross(w.cross(s.pos));
+                }
+            } else {
+                fi = w;
+            }
+            double v = s.scale * scale_k[a][b] * s.u.dot(fi) + s.bias;
+            if (s.rw > 0.0) {
+                v += rw_[a][b];
+                rw_[a][b] += s.rw * sqdt * walk_[a][b].next();
+            }
+            if (s.sigma > 0.0) {
+                v += s.sigma * white_[a][b].next();
+            }
+            v += add[a][b];
+            v = v > fs ? fs : (v < -fs ? -fs : v);
+            /* round half away from zero (as llround), |v| <= fs < 2^31 */
+            int32_t c = static_cast<int32_t>(v >= 0.0 ? v + 0.5 : v - 0.5);
+            switch (over[a][b]) {
+            case 1: c = have_prev_ ? prev_[a][b] : c; break;
+            case 2: c = 0; break;
+            case 3: c = sc_.fs[a]; break;
+            case 4: c = -sc_.fs[a]; break;
+            default: break;
+            }
+            out.m[a][b] = c;
+            prev_[a][b] = c;
+        }
+    }
+    have_prev_ = true;
+    i_++;
+}
+
+} // namespace sim
