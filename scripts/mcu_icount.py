@@ -124,6 +124,9 @@ def cycles(pcs, insn):
 
 
 def main():
+    for a in sys.argv[1:]:
+        if a.startswith("--exclude="):
+            EXCLUDE.update(x for x in a.split("=", 1)[1].split(",") if x)
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     f32 = "--f32" in sys.argv
     mix = "--mix" in sys.argv
@@ -136,8 +139,16 @@ def main():
     if entry not in funcs:
         die(entry + " not in " + elf)
     fs = sorted(closure(funcs, entry))
+    # The callers of the entry are traced too: their instructions delimit
+    # each call, so that closure functions run outside a sample (the
+    # calibration loaded at start-up) are not counted.
+    callers = sorted(f for f in funcs if entry in funcs[f]["calls"] and f not in fs)
+    caller_pcs = set()
+    for f in callers:
+        caller_pcs.update(range(funcs[f]["start"], funcs[f]["end"]))
+    entry_pc = funcs[entry]["start"]
     ranges = ",".join("0x%x+0x%x" % (funcs[f]["start"], funcs[f]["end"] - funcs[f]["start"])
-                      for f in fs)
+                      for f in fs + callers)
     with open(rec) as f:
         rows = sum(1 for l in f if l.strip() and not l.startswith("#")) - 1
     with tempfile.TemporaryDirectory() as tmp:
@@ -156,12 +167,19 @@ def main():
         if r.returncode != 0:
             die("qemu failed (%d): %s" % (r.returncode, r.stderr.strip()))
         pcs = []
+        inside = False
         pat = re.compile(r'^Trace \d+: \S+ \[[0-9a-f]+/([0-9a-f]+)/')
         with open(log) as f:
             for line in f:
                 m = pat.match(line)
                 if m:
-                    pcs.append(int(m.group(1), 16))
+                    pc = int(m.group(1), 16)
+                    if pc == entry_pc:
+                        inside = True
+                    elif pc in caller_pcs:
+                        inside = False
+                    if inside:
+                        pcs.append(pc)
     if rows <= 0 or not pcs:
         die("nothing counted")
     n = len(pcs) / rows

@@ -89,6 +89,7 @@ int32_t app_run(sins_app_t *app)
             return rc;
         }
         app_step(app, &out);
+        (void)app_can_idle(app);
         hal_watchdog_kick();
     }
 }

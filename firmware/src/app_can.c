@@ -53,12 +53,17 @@ static void app_can_command(sins_app_t *app, const canp_cmd_t *cmd)
     if (calmode_command(&x->cal, cmd, &rep) == 0) {
         switch (cmd->cmd) {
         case CANP_CMD_COMPUTE:
-            calmode_compute(&x->cal, hal_board_info()->g_mps2, &app->nom_accel, &app->nom_gyro,
-                            app->cal_valid ? &app->cal : NULL, &rep);
-            break;
         case CANP_CMD_COMMIT:
-            app_can_commit(app, &rep);
-            break;
+            if (x->has_pending) {
+                rep.code = cmd->cmd;
+                rep.aux = 0u;
+                rep.payload = 0u;
+                rep.err = CANP_ERR_STATE;
+                break;
+            }
+            x->pending = *cmd; /* runs between samples: app_can_idle */
+            x->has_pending = true;
+            return;
         default: /* CANP_CMD_READ_CAL */
             rep.code = cmd->cmd;
             rep.aux = cmd->aux;
@@ -91,4 +96,22 @@ void app_can_step(sins_app_t *app, const int32_t raw_a[4], const int32_t raw_g[4
         app->flags_extra &= ~SINS_F_CAL_MODE;
     }
     (void)canp_publish(&x->can, out, x->cal.state, x->cal.mask, x->cal.percent);
+}
+
+bool app_can_idle(sins_app_t *app)
+{
+    app_can_t *x = &app->ext;
+    if (!x->has_pending) {
+        return false;
+    }
+    canp_reply_t rep;
+    if (x->pending.cmd == CANP_CMD_COMPUTE) {
+        calmode_compute(&x->cal, hal_board_info()->g_mps2, &app->nom_accel, &app->nom_gyro,
+                        app->cal_valid ? &app->cal : NULL, &rep);
+    } else {
+        app_can_commit(app, &rep);
+    }
+    x->has_pending = false;
+    app_can_reply(x, &rep);
+    return true;
 }

@@ -5,6 +5,7 @@
 #include "sins/cal.h"
 
 #include <math.h>
+#include <string.h>
 
 static bool cal_finite_n(const double *v, size_t n)
 {
@@ -134,9 +135,12 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     double inv[3][3] = {{0.0}};
     (void)cal_inv3(q->K, inv);
 
-    /* Real-valued rows: out = o + sum_j c[j] m[j]. */
-    double c[QUAD_N][QUAD_N] = {{0.0}};
-    double o[QUAD_N] = {0.0};
+    /* Real-valued rows: out = o + sum_j c[j] m[j]. Static scratch: off the
+     * stack (1 KiB image budget); not reentrant (one application thread). */
+    static double c[QUAD_N][QUAD_N];
+    static double o[QUAD_N];
+    memset(c, 0, sizeof c);
+    memset(o, 0, sizeof o);
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
@@ -167,7 +171,7 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     if (shift < 1 || shift > 61) {
         return -SINS_ECAL_FIXED;
     }
-    quad_coef_t t;
+    static quad_coef_t t;
     for (uint32_t i = 0u; i < QUAD_N; i++) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
             t.c[i][j] = (q31_t)llround(ldexp(c[i][j], n));

@@ -60,15 +60,20 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         rep->err = CANP_ERR_INCOMPLETE;
         return;
     }
-    cal_pose_t poses[CAL_SIX_POSES];
+    /* Scratch kept off the stack (the image budget is 1 KiB); calmode_compute
+     * is not reentrant: it runs in the one application thread. */
+    static cal_pose_t poses[CAL_SIX_POSES];
+    static quad_coef_t qc;
+    /* The result is computed in place: cm->result is used only in state
+     * CALMODE_COMPUTED, which a failed compute does not reach. */
+    sins_cal_t *out = &cm->result;
     for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
         calmode_to_pose(&cm->pose[p], &poses[p]);
     }
-    sins_cal_t out;
-    memset(&out, 0, sizeof out);
+    memset(out, 0, sizeof *out);
     memset(&cm->rep, 0, sizeof cm->rep);
     const int32_t rc = cal_six_compute(poses, g_mps2, (double)cm->cfg.eq9_tol_um * 1e-6, nom_a,
-                                       nom_g, prev, &out, &cm->rep);
+                                       nom_g, prev, out, &cm->rep);
     const double e = cm->rep.max_abs_err_mps2 * 1e6;
     rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)lround(e) : UINT32_MAX;
     if (cm->rep.worst_pose >= 0 && cm->rep.worst_pose < (int32_t)CAL_SIX_POSES) {
@@ -80,20 +85,18 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         return;
     }
     /* what app_load_cal will do at COMMIT: it must not fail there */
-    quad_coef_t qc;
     int32_t rc2 = rc;
-    if (rc2 >= 0 && out.has_accel) {
-        rc2 = cal_quad_to_coef(&out.accel, nom_a, SINS_ACCEL_FRAC, &qc);
+    if (rc2 >= 0 && out->has_accel) {
+        rc2 = cal_quad_to_coef(&out->accel, nom_a, SINS_ACCEL_FRAC, &qc);
     }
-    if (rc2 >= 0 && out.has_gyro) {
-        rc2 = cal_quad_to_coef(&out.gyro, nom_g, SINS_GYRO_FRAC, &qc);
+    if (rc2 >= 0 && out->has_gyro) {
+        rc2 = cal_quad_to_coef(&out->gyro, nom_g, SINS_GYRO_FRAC, &qc);
     }
-    if (rc2 < 0 || !(out.g_mps2 > 9.7 && out.g_mps2 < 9.9)) {
+    if (rc2 < 0 || !(out->g_mps2 > 9.7 && out->g_mps2 < 9.9)) {
         rep->err = CANP_ERR_CALCHECK;
         cm->state = CALMODE_READY;
         return;
     }
-    cm->result = out;
     cm->state = CALMODE_COMPUTED;
 }
 

@@ -172,6 +172,10 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint8_t *buf)
 }
 
 /* The slot in force: fills info; buf gets its payload. */
+/* Payload scratch, off the stack (1 KiB image budget); the store is used
+ * from the one application thread only. [0]: the caller's, [1]: store_find's. */
+static uint8_t store_scratch[2][STORE_PAYLOAD_LEN];
+
 static int32_t store_find(store_info_t *info, uint8_t *buf)
 {
     info->slot = -1;
@@ -179,7 +183,7 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
         return -SINS_ENOSPC;
     }
-    uint8_t other[STORE_PAYLOAD_LEN];
+    uint8_t *other = store_scratch[1];
     uint32_t s0 = 0u;
     uint32_t s1 = 0u;
     const bool v0 = store_read_slot(0u, &s0, buf) == SINS_OK;
@@ -200,7 +204,7 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
 
 int32_t store_load(sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t buf[STORE_PAYLOAD_LEN];
+    uint8_t *buf = store_scratch[0];
     const int32_t rc = store_find(info, buf);
     if (rc < 0) {
         return rc;
@@ -211,7 +215,7 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
 
 int32_t store_write(const sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t buf[STORE_PAYLOAD_LEN];
+    uint8_t *buf = store_scratch[0];
     store_info_t cur;
     int32_t rc = store_find(&cur, buf);
     if (rc == -SINS_ENOSPC || rc == -SINS_EIO) {

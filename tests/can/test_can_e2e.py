@@ -164,7 +164,9 @@ t_commit = int(round((last_pose_end - 0.45) * 1e6))
 t_enter = 50000
 before = [r for t_, r in out_rows.items() if t_ < t_enter]
 during = [r for t_, r in out_rows.items() if t_enter < t_ < t_commit]
-after = [r for t_, r in out_rows.items() if t_ > t_commit]
+# COMMIT runs between samples (app_can_idle): the sample that received it
+# still shows the old state, the next one the new.
+after = [r for t_, r in out_rows.items() if t_ > t_commit + dt]
 check(all(int(r[9], 16) == 0x8000 for r in before), 'before ENTER: flag 15 only')
 check(all(int(r[9], 16) & 0xC000 == 0xC000 for r in during), 'in calibration mode: flags 14 and 15')
 check(after and all(int(r[9], 16) == 0 for r in after), 'after COMMIT: flags clear (no 14, no 15)')

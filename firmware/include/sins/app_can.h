@@ -17,6 +17,8 @@ typedef struct {
     calmode_t cal;
     store_info_t store;
     int32_t boot_rc; /* store_load / app_load_cal result at boot */
+    canp_cmd_t pending; /* COMPUTE or COMMIT waiting for app_can_idle */
+    bool has_pending;
 } app_can_t;
 
 struct sins_app;
@@ -29,10 +31,14 @@ void app_can_init(struct sins_app *app);
 
 /* Per sample, from app_step with both quads' raw counts: up to
  * APP_CAN_RX_MAX received frames decoded and acted on, calibration mode
- * fed, output frames published. Integer only except COMPUTE / COMMIT /
- * READ_CAL, which run on their command (calmode_compute, store_write,
- * app_load_cal: bounded, not every sample). */
+ * fed, output frames published. Integer only. COMPUTE and COMMIT are not
+ * run here: they are queued for app_can_idle. */
 void app_can_step(struct sins_app *app, const int32_t raw_a[4], const int32_t raw_g[4],
                   const struct sins_output *out);
+
+/* Between samples (app_run, after app_step): runs a queued COMPUTE
+ * (calmode_compute, double) or COMMIT (store_write, app_load_cal) and sends
+ * its reply. Bounded; off the per-sample path. Returns true when it ran one. */
+bool app_can_idle(struct sins_app *app);
 
 #endif /* SINS_APP_CAN_H */
