@@ -16,6 +16,7 @@ add_library(sins_core STATIC
     src/quad.c
     src/fmt.c
     src/cal.c
+    src/cal_six.c
     src/errors.c)
 target_include_directories(sins_core PUBLIC include)
 sins_c_warnings(sins_core)

@@ -3,9 +3,12 @@
  * project): on a level surface each body axis points up, then down. Pose
  * order: +x, -x, +y, -y, +z, -z (the named axis up; its accelerometer reads
  * +g when up). From the six pose means (raw counts):
- *   axis sensor i:   s_i = (m_i(+i) - m_i(-i)) / 2g,  b_i = (m_i(+i) + m_i(-i)) / 2
- *                    u_ij = (m_i(+j) - m_i(-j)) / (2 g s_i) for j != i
- *                    (sin alpha = delta / g), u_ii = sqrt(1 - sum_j u_ij^2)
+ *   axis sensor i:   w_ij = (m_i(+j) - m_i(-j)) / 2g for j = x, y, z
+ *                    s_i = |w_i|, u_i = w_i / |w_i|  (so u_ij = delta / g
+ *                    / s_i = sin alpha for j != i, u_ii = sqrt(1 - sum u_ij^2),
+ *                    and s_i = (m_i(+i) - m_i(-i)) / 2g / u_ii: exact under
+ *                    the model, not only to first order)
+ *                    b_i = (m_i(+i) + m_i(-i)) / 2
  *   diagonal 0:      w_j = (m_0(+j) - m_0(-j)) / 2g;  s_0 = |w|, u_0 = w / |w|,
  *                    b_0 = mean of m_0 over the six poses
  *   K = rows u_x, u_y, u_z; K' = u_0; K0 = K' K^-1
@@ -15,7 +18,16 @@
  * and the check of eq. 9 in every pose: |a| = g within tol_mps2, a being the
  * corrected triad of that pose's mean.
  *
- * Not per sample: uses double. Cost: O(1), no allocation.
+ * Refused: an axis more than 60 degrees from nominal (-SINS_ECAL_AXIS), a
+ * pose with n = 0 or a missing axis accelerometer (-SINS_EINVAL), g outside
+ * [9.7, 9.9] (-SINS_ECAL_G). *out is written only on success; *rep whenever
+ * the eq. 9 check ran. A sensor absent from nom->present keeps its nominal
+ * values (noise 1 count). nom_g NULL or no gyro present: has_gyro = false.
+ *
+ * Not per sample: uses double (only + - * / sqrt, correctly rounded, so
+ * bit-identical on host and Cortex-M with -ffp-contract=off). Cost: O(1),
+ * about 700 double operations and 20 sqrt (docs/calibration.md), no
+ * allocation, no recursion.
  */
 #ifndef SINS_CAL_SIX_H
 #define SINS_CAL_SIX_H
