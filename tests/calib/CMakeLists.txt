@@ -6,3 +6,13 @@ add_executable(test_cal_six test_cal_six.cpp)
 target_link_libraries(test_cal_six PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_cal_six)
 gtest_discover_tests(test_cal_six DISCOVERY_TIMEOUT 60)
+
+# Accuracy and behaviour of the sins-calib tool (runs the binary).
+add_executable(test_calib_tool test_calib_tool.cpp)
+target_link_libraries(test_calib_tool PRIVATE sins_core sins_caljson Eigen3::Eigen GTest::gtest_main)
+target_compile_definitions(test_calib_tool PRIVATE
+    SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
+    SINS_XSENS_ACC="/work/shared/data/real/xsens_acc.mat")
+add_dependencies(test_calib_tool sins-calib)
+sins_cxx_warnings(test_calib_tool)
+gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
