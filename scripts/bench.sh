@@ -20,3 +20,16 @@ for _ in 1 2 3; do
 done
 printf 'sins-replay: %.2f M rows/s (best of 3: %.3f s for 10^6 rows; target >= 1 M rows/s)\n' \
     "$(echo "1 / $best" | bc -l)" "$best"
+echo
+echo "== sins-calib on a one-hour 1 kHz recording (300 static poses, lsq)"
+[ -s "$tmp/calib_1h.csv" ] || "$bin/bench_calib_gen" "$tmp/calib_1h.csv" 3600
+best=""
+for _ in 1 2 3; do
+    t0=$(date +%s.%N)
+    "$bin/sins-calib" "$tmp/calib_1h.csv" -o "$tmp/calib_1h.json" >"$tmp/calib_1h.txt"
+    t1=$(date +%s.%N)
+    t=$(echo "$t1 - $t0" | bc -l)
+    if [ -z "$best" ] || [ "$(echo "$t < $best" | bc -l)" = 1 ]; then best=$t; fi
+done
+printf 'sins-calib: %.2f s for %s rows (best of 3; target < 5 s)\n' "$best" \
+    "$(grep -c -v -e '^#' -e '^t_us' "$tmp/calib_1h.csv")"

@@ -16,3 +16,8 @@ target_compile_definitions(test_calib_tool PRIVATE
 add_dependencies(test_calib_tool sins-calib)
 sins_cxx_warnings(test_calib_tool)
 gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Benchmark input: make bench times sins-calib on a one-hour 1 kHz recording.
+add_executable(bench_calib_gen bench_calib_gen.cpp)
+target_link_libraries(bench_calib_gen PRIVATE Eigen3::Eigen)
+sins_cxx_warnings(bench_calib_gen)

@@ -26,7 +26,7 @@
  *
  * Not per sample: uses double (only + - * / sqrt, correctly rounded, so
  * bit-identical on host and Cortex-M with -ffp-contract=off). Cost: O(1),
- * about 700 double operations and 20 sqrt (docs/calibration.md), no
+ * about 800 double operations and 40 sqrt (docs/calibration.md), no
  * allocation, no recursion.
  */
 #ifndef SINS_CAL_SIX_H
