@@ -33,3 +33,30 @@ for _ in 1 2 3; do
 done
 printf 'sins-calib: %.2f s for %s rows (best of 3; target < 5 s)\n' "$best" \
     "$(grep -c -v -e '^#' -e '^t_us' "$tmp/calib_1h.csv")"
+echo
+echo "== cal_six_compute on a Cortex-M4F image under qemu (mps2-an386, -icount shift=0)"
+m4=$root/tests/calib/m4
+m4f=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -ffp-contract=off -std=c11
+     -I"$root/firmware/include" -nostartfiles --specs=nano.specs -T "$m4/m4.ld")
+m4src=("$m4/m4_bench.c" "$root/firmware/src/cal_six.c" "$root/firmware/src/cal.c")
+arm-none-eabi-gcc "${m4f[@]}" "${m4src[@]}" -lm -o "$tmp/m4_bench.elf"
+arm-none-eabi-gcc "${m4f[@]}" -DM4_COUNT \
+    -Wl,--wrap=__aeabi_dadd,--wrap=__aeabi_dsub,--wrap=__aeabi_dmul,--wrap=__aeabi_ddiv,--wrap=sqrt \
+    "${m4src[@]}" -lm -o "$tmp/m4_count.elf"
+m4run() {
+    rm -f "$tmp/m4_semi.txt"
+    timeout 60 qemu-system-arm -M mps2-an386 -nographic -icount shift=0 -kernel "$1" \
+        -semihosting-config enable=on,target=native,chardev=semi \
+        -chardev file,id=semi,path="$tmp/m4_semi.txt" </dev/null >/dev/null
+    cat "$tmp/m4_semi.txt"
+}
+out=$(m4run "$tmp/m4_bench.elf")
+ticks=$(printf '%s\n' "$out" | sed -n 's/^systicks=//p')
+loop=$(printf '%s\n' "$out" | sed -n 's/^loop_200000_insn_systicks=//p')
+insn=$(echo "$ticks * 200000 / $loop" | bc)
+printf 'cal_six_compute: %s instructions (SysTick %s ticks; scale: 200000 instructions = %s ticks)\n' \
+    "$insn" "$ticks" "$loop"
+printf 'at 168 MHz: %.3f ms at 1 cycle/instruction, %.3f ms at 1.5, %.3f ms at 2 (target < 2 ms)\n' \
+    "$(echo "$insn / 168000" | bc -l)" "$(echo "1.5 * $insn / 168000" | bc -l)" \
+    "$(echo "2 * $insn / 168000" | bc -l)"
+printf 'soft-double calls: %s\n' "$(m4run "$tmp/m4_count.elf" | grep -E '^(dadd|dsub|dmul|ddiv|sqrt)=' | tr '\n' ' ')"

@@ -21,3 +21,13 @@ gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
 add_executable(bench_calib_gen bench_calib_gen.cpp)
 target_link_libraries(bench_calib_gen PRIVATE Eigen3::Eigen)
 sins_cxx_warnings(bench_calib_gen)
+
+# The same six-position case on the host and on a Cortex-M4F under qemu:
+# bit-identical results (soft double vs SSE2, -ffp-contract=off).
+add_executable(m4_case_host m4/m4_case_host.c)
+target_link_libraries(m4_case_host PRIVATE sins_core)
+target_include_directories(m4_case_host PRIVATE m4)
+sins_c_warnings(m4_case_host)
+add_test(NAME calib.cal_six_bit_identical_on_cortex_m4
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/m4/test_m4_bitexact.sh $<TARGET_FILE:m4_case_host>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/m4)
