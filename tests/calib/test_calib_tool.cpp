@@ -99,7 +99,7 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
         EXPECT_NEAR(c.accel.bias[i], s.qa.b[i], 0.1 * kMg) << i;
         EXPECT_NEAR(c.gyro.bias[i], s.qg.b[i], 0.1) << i;
         // sigma = 70 ug/sqrt(Hz) * sqrt(500 Hz) = 1.565 mg
-        EXPECT_NEAR(c.accel.noise[i], 1.565 * kMg * s.qa.s[i] / truth::accel_s_nom(s.sp), 0.3);
+        EXPECT_NEAR(c.accel.noise[i], 1.565 * kMg, 0.1);  // noise is added in counts
     }
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], s.qa.k0()[j], 150e-6);
 
@@ -197,6 +197,10 @@ void check_lsq(unsigned seed, size_t npose)
         EXPECT_NEAR(c.accel.scale[i] / s.qa.s[i] - 1.0, 0.0, 100e-6) << i;
         EXPECT_NEAR(c.accel.bias[i], s.qa.b[i], 0.1 * kMg) << i;
         EXPECT_NEAR(c.gyro.bias[i], s.qg.b[i], 0.1) << i;
+    }
+    for (int i = 0; i < 4; i++) {
+        EXPECT_NEAR(c.accel.noise[i], 1.565 * kMg, 0.1) << i;
+        EXPECT_NEAR(c.gyro.noise[i], 2.8e-3 * std::sqrt(500.0) * 16.4, 0.05) << i;
     }
     // K0 is frame-free.
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], s.qa.k0()[j], 100e-6);
@@ -317,4 +321,27 @@ TEST(CalibTool, RealXsensLsqLeavesAtMost0p15MgRms)
     json_decref(root);
     EXPECT_LE(after, 0.15e-3 * truth::kG);
     EXPECT_GT(before, 100 * after);
+}
+
+TEST(CalibTool, LsqWithoutDiagonalSensorsKeepsTheNominalDiagonal)
+{
+    Sim s(41);
+    s.sp.diag = false;
+    s.sp.pose_s = 4.0;
+    std::vector<Eigen::Matrix3d> rots;
+    for (int k = 0; k < 12; k++) rots.push_back(truth::random_rotation(s.rng));
+    truth::write_rec("lsq_nodiag.csv", s.sp, s.qa, s.qg, rots);
+    const ToolRun r = calib("lsq_nodiag.csv -o lsq_nodiag.json", "lsq_nodiag");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_EQ(r.out.find("gyro K0 from"), std::string::npos);
+    EXPECT_EQ(r.out.find("A_0:"), std::string::npos);
+    const sins_cal_t c = load("lsq_nodiag.json");
+    for (int j = 0; j < 3; j++) {
+        EXPECT_EQ(c.accel.Kp[j], 1.0 / std::sqrt(3.0));
+        EXPECT_EQ(c.gyro.Kp[j], 1.0 / std::sqrt(3.0));
+    }
+    EXPECT_EQ(c.accel.bias[3], 0.0);
+    const Eigen::Matrix3d R = truth::lsq_frame(s.qa);
+    for (int i = 0; i < 3; i++)
+        EXPECT_LT(truth::angle(row(c.accel.K, i), R * s.qa.K.row(i).transpose()), 100e-6) << i;
 }
