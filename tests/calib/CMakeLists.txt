@@ -1,0 +1,33 @@
+# Calibration: cal_six_compute unit tests, sins-calib accuracy on simulated
+# truth (generator in truth.hpp), on the real Xsens data, and bad input.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_executable(test_cal_six test_cal_six.cpp)
+target_link_libraries(test_cal_six PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
+sins_cxx_warnings(test_cal_six)
+gtest_discover_tests(test_cal_six DISCOVERY_TIMEOUT 60)
+
+# Accuracy and behaviour of the sins-calib tool (runs the binary).
+add_executable(test_calib_tool test_calib_tool.cpp)
+target_link_libraries(test_calib_tool PRIVATE sins_core sins_caljson Eigen3::Eigen GTest::gtest_main)
+target_compile_definitions(test_calib_tool PRIVATE
+    SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
+    SINS_XSENS_ACC="/work/shared/data/real/xsens_acc.mat")
+add_dependencies(test_calib_tool sins-calib)
+sins_cxx_warnings(test_calib_tool)
+gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Benchmark input: make bench times sins-calib on a one-hour 1 kHz recording.
+add_executable(bench_calib_gen bench_calib_gen.cpp)
+target_link_libraries(bench_calib_gen PRIVATE Eigen3::Eigen)
+sins_cxx_warnings(bench_calib_gen)
+
+# The same six-position case on the host and on a Cortex-M4F under qemu:
+# bit-identical results (soft double vs SSE2, -ffp-contract=off).
+add_executable(m4_case_host m4/m4_case_host.c)
+target_link_libraries(m4_case_host PRIVATE sins_core)
+target_include_directories(m4_case_host PRIVATE m4)
+sins_c_warnings(m4_case_host)
+add_test(NAME calib.cal_six_bit_identical_on_cortex_m4
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/m4/test_m4_bitexact.sh $<TARGET_FILE:m4_case_host>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/m4)
