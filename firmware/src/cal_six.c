@@ -189,7 +189,9 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
         }
     }
 
-    sins_cal_t c;
+    /* Static scratch, off the stack (the board image's stack budget is 1 KiB);
+     * not reentrant: calibration runs in the one application thread. */
+    static sins_cal_t c;
     if (prev != NULL) {
         c = *prev;
     } else {

@@ -171,11 +171,13 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint8_t *buf)
     return SINS_OK;
 }
 
-/* The slot in force: fills info; buf gets its payload. */
 /* Payload scratch, off the stack (1 KiB image budget); the store is used
- * from the one application thread only. [0]: the caller's, [1]: store_find's. */
-static uint8_t store_scratch[2][STORE_PAYLOAD_LEN];
+ * from the one application thread only. */
+static uint8_t store_scratch[STORE_PAYLOAD_LEN];
 
+/* The slot in force: fills info; buf gets its payload. Both slots are
+ * checked through buf, then the winner is read again (one buffer of RAM
+ * instead of two, for one more read). */
 static int32_t store_find(store_info_t *info, uint8_t *buf)
 {
     info->slot = -1;
@@ -183,28 +185,29 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
         return -SINS_ENOSPC;
     }
-    uint8_t *other = store_scratch[1];
     uint32_t s0 = 0u;
     uint32_t s1 = 0u;
     const bool v0 = store_read_slot(0u, &s0, buf) == SINS_OK;
-    const bool v1 = store_read_slot(1u, &s1, other) == SINS_OK;
+    const bool v1 = store_read_slot(1u, &s1, buf) == SINS_OK;
     if (!v0 && !v1) {
         return -SINS_ENOENT;
     }
     if (v1 && (!v0 || (int32_t)(s1 - s0) > 0)) {
-        memcpy(buf, other, STORE_PAYLOAD_LEN);
-        info->slot = 1;
+        info->slot = 1; /* buf holds slot 1 already */
         info->seq = s1;
-    } else {
-        info->slot = 0;
-        info->seq = s0;
+        return SINS_OK;
     }
+    if (store_read_slot(0u, &s0, buf) != SINS_OK) {
+        return -SINS_EIO; /* slot 0 changed under us */
+    }
+    info->slot = 0;
+    info->seq = s0;
     return SINS_OK;
 }
 
 int32_t store_load(sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t *buf = store_scratch[0];
+    uint8_t *buf = store_scratch;
     const int32_t rc = store_find(info, buf);
     if (rc < 0) {
         return rc;
@@ -215,7 +218,7 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
 
 int32_t store_write(const sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t *buf = store_scratch[0];
+    uint8_t *buf = store_scratch;
     store_info_t cur;
     int32_t rc = store_find(&cur, buf);
     if (rc == -SINS_ENOSPC || rc == -SINS_EIO) {

@@ -392,8 +392,8 @@ TEST(Calmode, SixPosesComputeAndEq9Refusal)
     EXPECT_NEAR(f.cm.result.accel.scale[1], na.scale_nom, 0.05);
     EXPECT_NEAR(f.cm.result.gyro.bias[1], -2.0, 1e-9);
     EXPECT_LT(r.payload, 20000u);
-    // the same poses with a tolerance of zero fail eq. 9
-    f.cm.cfg.eq9_tol_um = 0;
+    // the same poses with a tolerance of 1 um/s^2 fail eq. 9
+    f.cm.cfg.eq9_tol_um = 1;
     calmode_compute(&f.cm, 9.80665, &na, &ng, nullptr, &r);
     EXPECT_EQ(r.err, CANP_ERR_EQ9);
     EXPECT_EQ(f.cm.state, CALMODE_READY);
