@@ -7,6 +7,8 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/quad.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/app.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/fdi.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/flags.h
@@ -16,6 +18,8 @@ add_library(sins_core STATIC
     src/quad.c
     src/fmt.c
     src/cal.c
+    src/fdi.c
+    src/fdi_cal.c
     src/errors.c)
 target_include_directories(sins_core PUBLIC include)
 sins_c_warnings(sins_core)

@@ -8,16 +8,18 @@
 #include "sins_hal.h"
 
 /* Read one quad's four sensors (ids first..first+3); a missing or failing
- * sensor reads 0 and a failure raises SINS_F_READ_ERROR. */
-static uint32_t app_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
+ * sensor reads 0 and a failure raises SINS_F_READ_ERROR and bit j of *err. */
+static uint32_t app_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N], uint32_t *err)
 {
     uint32_t flags = 0u;
+    *err = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         const sins_sensor_t *s = hal_sensor((sins_sensor_id_t)((uint32_t)first + j));
         raw[j] = 0;
         if (s != NULL && s->ops->read(s->ctx, &raw[j]) < 0) {
             raw[j] = 0;
             flags |= SINS_F_READ_ERROR;
+            *err |= 1u << j;
         }
     }
     return flags;
@@ -25,15 +27,19 @@ static uint32_t app_read_quad(sins_sensor_id_t first, int32_t raw[QUAD_N])
 
 void app_step(sins_app_t *app, sins_output_t *out)
 {
-    int32_t raw[QUAD_N];
+    int32_t raw_a[QUAD_N];
+    int32_t raw_g[QUAD_N];
+    uint32_t err_a;
+    uint32_t err_g;
     quad_out_t qa;
     quad_out_t qg;
     uint32_t flags = app->flags_extra | (app->cal_valid ? 0u : SINS_F_NO_CAL);
 
-    flags |= app_read_quad(SINS_SENSOR_AX, raw);
-    const uint32_t sa = quad_run(&app->accel, raw, &qa);
-    flags |= app_read_quad(SINS_SENSOR_GX, raw);
-    const uint32_t sg = quad_run(&app->gyro, raw, &qg);
+    /* FDI picks the coefficient set (normal, or without an isolated sensor). */
+    flags |= app_read_quad(SINS_SENSOR_AX, raw_a, &err_a);
+    const uint32_t sa = quad_run(fdi_coef(&app->fdi, FDI_ACCEL, &app->accel), raw_a, &qa);
+    flags |= app_read_quad(SINS_SENSOR_GX, raw_g, &err_g);
+    const uint32_t sg = quad_run(fdi_coef(&app->fdi, FDI_GYRO, &app->gyro), raw_g, &qg);
     if ((sa & QUAD_IN_SAT) != 0u) {
         flags |= SINS_F_ACCEL_SAT;
     }
@@ -50,6 +56,21 @@ void app_step(sins_app_t *app, sins_output_t *out)
     }
 
     out->t_us = hal_time_us();
+    /* Lever arm (qa in place), detection, isolation; reconfigured quads have
+     * no parity left: their residual is not published. */
+    flags |= fdi_step(&app->fdi, out->t_us, raw_a, raw_g, err_a | (err_g << 4), &qa, &qg);
+    uint8_t avail = app->avail;
+    if ((flags & SINS_F_ACCEL_RECONF) != 0u) {
+        avail = (uint8_t)(avail & ~SINS_OUT_RA);
+    }
+    if ((flags & SINS_F_GYRO_RECONF) != 0u) {
+        avail = (uint8_t)(avail & ~SINS_OUT_RG);
+    }
+    const bool fault = (flags & SINS_F_FDI_FAULT_MASK) != 0u;
+    if (fault != app->fault_gpio) {
+        hal_gpio_write(SINS_GPIO_FAULT, fault);
+        app->fault_gpio = fault;
+    }
     for (uint32_t i = 0u; i < 3u; i++) {
         out->accel_q11_20[i] = qa.x[i];
         out->gyro_q10_21[i] = qg.x[i];
@@ -57,7 +78,7 @@ void app_step(sins_app_t *app, sins_output_t *out)
     out->ra_q11_20 = qa.r;
     out->rg_q10_21 = qg.r;
     out->flags = flags;
-    out->avail = app->avail;
+    out->avail = avail;
     app->samples++;
     hal_output(out);
 }

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "sins/app.h"
+#include "sins/fdi_cal.h"
 #include "sins_hal.h"
 
 #define APP_PI 3.14159265358979323846
@@ -59,6 +60,9 @@ int32_t app_init(sins_app_t *app)
     app->cal_valid = false;
     app->flags_extra = 0u;
     app->samples = 0u;
+    app->fault_gpio = false;
+    fdi_reset(&app->fdi); /* FDI needs a calibration: off until one is loaded */
+    hal_gpio_write(SINS_GPIO_FAULT, false);
     int32_t rc = app_quad_coef(NULL, false, &app->nom_accel, SINS_ACCEL_FRAC, &app->accel);
     if (rc >= 0) {
         rc = app_quad_coef(NULL, false, &app->nom_gyro, SINS_GYRO_FRAC, &app->gyro);
@@ -79,6 +83,15 @@ int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal)
     }
     rc = app_quad_coef(&cal->gyro, cal->has_gyro, &app->nom_gyro, SINS_GYRO_FRAC, &g);
     if (rc < 0) {
+        return rc;
+    }
+    rc = fdi_load(&app->fdi, cal, &app->nom_accel, &app->nom_gyro, hal_board_info()->rate_hz);
+    if (rc < 0) {
+        /* keep the previous state: rebuild FDI for the calibration in force */
+        if (app->cal_valid) {
+            (void)fdi_load(&app->fdi, &app->cal, &app->nom_accel, &app->nom_gyro,
+                           hal_board_info()->rate_hz);
+        }
         return rc;
     }
     app->accel = a;

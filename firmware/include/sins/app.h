@@ -9,6 +9,7 @@
 #define SINS_APP_H
 
 #include "cal.h"
+#include "fdi.h"
 #include "quad.h"
 #include "sins_types.h"
 
@@ -37,6 +38,9 @@ typedef struct sins_app {
     uint8_t avail;           /* SINS_OUT_* that this board can produce */
     uint32_t flags_extra;    /* flags set by the modes (e.g. SINS_F_CAL_MODE) */
     uint64_t samples;        /* samples processed */
+    fdi_t fdi;               /* fault detection / isolation; app->fdi.st is the
+                                status for CAN (sins/fdi.h) */
+    bool fault_gpio;         /* level last written to SINS_GPIO_FAULT */
 } sins_app_t;
 
 /*

@@ -22,4 +22,16 @@
 #define SINS_F_GYRO_OUT_SAT (1u << 17)  /* gyro output or residual clipped to its Q range */
 #define SINS_F_READ_ERROR (1u << 18)    /* a sensor read failed this sample (its value was 0) */
 
+/* Fault detection and isolation (docs/fdi.md). */
+#define SINS_F_ACCEL_UNTRUSTED (1u << 19) /* accel fault detected, not isolated: output not trusted */
+#define SINS_F_GYRO_UNTRUSTED (1u << 20)  /* gyro fault detected, not isolated: output not trusted */
+#define SINS_F_LATE (1u << 21)            /* this sample came late: t_us jumped (samples missing) */
+#define SINS_F_ACCEL_KIND_SHIFT 22u       /* bits 22-24: accel fault kind, FDI_KIND_* (sins/fdi.h) */
+#define SINS_F_GYRO_KIND_SHIFT 25u        /* bits 25-27: gyro fault kind */
+#define SINS_F_KIND_MASK 7u
+/* The FAULT GPIO is high while any of these is set. */
+#define SINS_F_FDI_FAULT_MASK                                                                 \
+    (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |          \
+     SINS_F_ACCEL_UNTRUSTED | SINS_F_GYRO_UNTRUSTED)
+
 #endif /* SINS_FLAGS_H */

@@ -1,0 +1,168 @@
+/*
+ * fdi.h - fault detection, isolation and reconfiguration (FDI) of the two
+ * sensor quads, with lever-arm compensation of the accelerometers.
+ * Design, thresholds, isolability and measured figures: docs/fdi.md.
+ *
+ * Per sample (fdi_step, integer only, bounded time, no allocation):
+ *   1. lever arm: subtract from the accel triad and residual the
+ *      centripetal and tangential terms of every accelerometer, computed
+ *      from the gyro quad's corrected rate w (Q10.21 rad/s) and its filtered
+ *      derivative (Q16 rad/s^2), through precomputed coefficients (Q24 m);
+ *   2. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
+ *      two-sided CUSUM on z = r / sigma_r (Q16), with a clear-hold;
+ *   3. per-sensor checks on the raw counts: stuck (FDI "equal to the last
+ *      count" run length), zero, rail, read errors, noise far above the
+ *      calibrated level (second-difference outlier count per block);
+ *   4. block sums for the decimated tests, which run once every
+ *      2^FDI_BLOCK_LOG2 samples: gravity test on the leave-one-out accel
+ *      triads, Earth-rate test per gyro, noise decision;
+ *   5. the state machine: isolation, reconfiguration, readmission.
+ * Cost: ~150 Cortex-M4 instructions for both quads with lever arms
+ * (see docs/fdi.md); the block-end work (~2000 instructions) runs once per
+ * block.
+ *
+ * Overflow: every intermediate is bounded and documented at its use;
+ * outputs and accumulators saturate (never wrap).
+ */
+#ifndef SINS_FDI_H
+#define SINS_FDI_H
+
+#include "quad.h"
+#include "sins_types.h"
+
+#define FDI_ACCEL 0u
+#define FDI_GYRO 1u
+#define FDI_NONE 0xFFu /* no sensor isolated */
+
+/* Fault kinds (3-bit code, flag bits 22-24 accel, 25-27 gyro). */
+#define FDI_KIND_NONE 0u
+#define FDI_KIND_STUCK 1u   /* output constant (run of equal counts) */
+#define FDI_KIND_ZERO 2u    /* output stuck at 0 */
+#define FDI_KIND_RAIL 3u    /* output stuck at +-full scale */
+#define FDI_KIND_MISSING 4u /* reads fail (no sample from the sensor) */
+#define FDI_KIND_NOISY 5u   /* noise far above its calibrated level */
+#define FDI_KIND_BIAS 6u    /* bias step or drift: isolated by gravity / Earth rate */
+
+/* Quad state (fdi_quad_status_t.state). */
+#define FDI_ST_OK 0u        /* no fault */
+#define FDI_ST_DETECTED 1u  /* fault detected, not isolated: output not trusted */
+#define FDI_ST_ISOLATED 2u  /* one sensor isolated, output reconfigured */
+
+/* Tuning (documented in docs/fdi.md). */
+#define FDI_K_THR_X100 536     /* single-sample threshold k = 5.36: 8.3e-8 two-sided */
+#define FDI_CUSUM_K_Q16 26214  /* CUSUM reference 0.4 sigma */
+#define FDI_CUSUM_H_Q16 1638400 /* CUSUM threshold 25 (sigma units) */
+#define FDI_Z_CLIP_Q16 1048576 /* |z| clipped to 16 sigma */
+#define FDI_CLEAR_N 64u        /* parity flag clears after 64 quiet samples */
+#define FDI_BLOCK_LOG2 8u      /* decimated tests every 256 samples */
+#define FDI_MISSING_N 3u       /* consecutive read errors -> MISSING */
+#define FDI_NOISY_COUNT 32u    /* outliers (|d2| > 3 sigma_d2) per block -> NOISY */
+#define FDI_ISO_CONFIRM 2u     /* gravity / Earth-rate decision: same winner twice */
+#define FDI_READMIT_S 10u      /* healthy seconds before a sensor is readmitted */
+
+/* What the CAN status frame reads (per quad). */
+typedef struct {
+    uint8_t state;    /* FDI_ST_* */
+    uint8_t sensor;   /* isolated sensor 0..3 (x, y, z, 0) or FDI_NONE */
+    uint8_t kind;     /* FDI_KIND_* of the isolated (or suspected) sensor */
+    uint8_t parity;   /* 1: parity alarm (threshold or CUSUM) this sample */
+    q31_t r;          /* parity residual with all four sensors, lever compensated,
+                         Q11.20 m/s^2 (accel) or Q10.21 rad/s (gyro) */
+    int32_t z_q16;    /* r / sigma_r, Q16, clipped to +-16 */
+    uint32_t alarms;  /* parity alarms (rising edges) since the calibration load */
+} fdi_quad_status_t;
+
+typedef struct {
+    fdi_quad_status_t q[2]; /* [FDI_ACCEL], [FDI_GYRO] */
+    uint32_t flags;         /* the flag bits fdi_step returned last */
+    uint32_t late;          /* late or missing samples (t_us jumps) since load */
+} fdi_state_t;
+
+/* One quad: configuration (load time) and state (per sample). */
+typedef struct {
+    /* configuration */
+    quad_coef_t alt[4];       /* set without sensor k (rows x,y,z); row r = full residual */
+    bool alt_ok[4];           /* k can be reconfigured around */
+    int32_t lev[5][4][9];     /* lever coefs, Q24 m: set 0 normal, 1+k alt k;
+                                 [row x,y,z,r][wxx wyy wzz wxy wxz wyz dx dy dz] */
+    int32_t gk_q16[4][3];     /* leave-k-out triad = x + g_k r, Q16 */
+    int64_t cov_q40[4][3][3]; /* covariance of the block mean of that triad, Q40 */
+    int64_t bsum_q4[4];       /* 16 * 2^B * bias, counts */
+    int64_t tol_lo_q4[4];     /* Earth-rate test quiet bound, same units */
+    int64_t tol_still_q4[4];  /* still-board bound (0.02 rad/s), same units */
+    int32_t d2_thr[4];        /* 3 sigma of the second difference, counts */
+    uint16_t stuck_n[4];      /* run of equal counts that means "stuck" */
+    int32_t thr_q;            /* k sigma_r, Q(F) */
+    int32_t isig_m;           /* z_q16 = r * isig_m >> isig_sh */
+    uint32_t isig_sh;
+    int32_t fs;               /* full scale, counts */
+    uint8_t present;          /* sensors j present */
+    bool has_resid;           /* diagonal present: parity and reconfiguration */
+    bool enabled;
+    /* state */
+    int32_t prev1[4];
+    int32_t prev2[4];
+    uint16_t eq_n[4];
+    uint16_t err_n[4];
+    uint16_t out_n[4];
+    bool noisy[4];
+    int32_t cus_p;
+    int32_t cus_n;
+    uint32_t quiet_n;
+    bool parity;
+    bool second;              /* a second sensor failed while one is isolated */
+    int64_t sum_x[3];
+    int64_t sum_r;
+    int64_t sum_raw[4];
+    int32_t last_x[3];        /* previous block mean, Q(F) */
+    bool last_ok;
+    bool still;               /* the last block was quasi-static */
+    uint8_t cand;
+    uint8_t cand_n;
+    uint8_t iso;
+    uint8_t kind;
+    uint32_t readmit_n;
+} fdi_quad_t;
+
+typedef struct {
+    fdi_quad_t q[2];
+    bool enabled;        /* a calibration is in force */
+    bool has_lev;        /* lever-arm compensation active */
+    bool lev_off;        /* test switch: compensation disabled by the caller */
+    bool w_ok;
+    int32_t w_prev[3];   /* last gyro rate, Q21 */
+    int32_t wdot_q16[3]; /* filtered rate derivative, Q16 rad/s^2 */
+    int32_t g_q20;       /* local gravity, Q20 m/s^2 */
+    uint32_t rate_hz;
+    uint32_t period_us;
+    uint32_t readmit_samples;
+    uint32_t blk_n;
+    uint64_t t_prev;
+    bool t_ok;
+    fdi_state_t st;
+} fdi_t;
+
+/*
+ * Disable FDI (no calibration in force): fdi_step only passes data through.
+ */
+void fdi_reset(fdi_t *f);
+
+/*
+ * The coefficient set to run quad q (FDI_ACCEL / FDI_GYRO) with: normal
+ * when no sensor is isolated, else the set without the isolated sensor.
+ * O(1).
+ */
+const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal);
+
+/*
+ * One sample, after both quads ran with fdi_coef's sets. raw_a, raw_g: the
+ * raw counts; read_err: bit j accel sensor j, bit 4+j gyro sensor j failed
+ * to read; qa, qg: the quads' outputs (qa is lever-compensated in place).
+ * Returns the flag bits (0, 1, 4-13, 19-27) to OR into the output flags.
+ * Integer only, bounded time.
+ */
+uint32_t fdi_step(fdi_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
+                  const int32_t raw_g[QUAD_N], uint32_t read_err, quad_out_t *qa,
+                  const quad_out_t *qg);
+
+#endif /* SINS_FDI_H */

@@ -1,0 +1,490 @@
+/*
+ * fdi.c - per-sample fault detection, isolation and reconfiguration, and the
+ * lever-arm compensation (per-sample path: integer only, checked by the
+ * build). Design and Q formats: sins/fdi.h and docs/fdi.md.
+ */
+#include "sins/fdi.h"
+
+#include "sins/flags.h"
+
+#define FDI_W_MAX_Q21 83886080 /* |w| per axis clipped to 40 rad/s for the lever terms */
+#define FDI_STILL_DA_Q20 52429 /* block-to-block change of the accel mean, 0.05 m/s^2 */
+#define FDI_F_MAX_Q20 268435456 /* |f| of a leave-one-out triad clipped to 256 m/s^2 */
+
+/* Arithmetic shift right (floor) without a right shift of a negative value. */
+static inline int64_t fdi_asr(int64_t x, uint32_t s)
+{
+    return (x < 0) ? ~(~x >> s) : (x >> s);
+}
+
+static inline int32_t fdi_sat32(int64_t v)
+{
+    if (v > INT32_MAX) {
+        return INT32_MAX;
+    }
+    if (v < -INT32_MAX) {
+        return -INT32_MAX;
+    }
+    return (int32_t)v;
+}
+
+static inline int32_t fdi_clip(int32_t v, int32_t lim)
+{
+    if (v > lim) {
+        return lim;
+    }
+    if (v < -lim) {
+        return -lim;
+    }
+    return v;
+}
+
+/* |v| for v > INT32_MIN (all callers pass clipped values). */
+static inline int32_t fdi_abs32(int32_t v)
+{
+    return (v < 0) ? -v : v;
+}
+
+static inline int64_t fdi_abs64(int64_t v)
+{
+    return (v < 0) ? -v : v;
+}
+
+static inline uint16_t fdi_inc16(uint16_t n)
+{
+    return (n < UINT16_MAX) ? (uint16_t)(n + 1u) : n;
+}
+
+/* floor(sqrt(v)), bit by bit: at most 32 iterations. */
+static uint32_t fdi_isqrt(uint64_t v)
+{
+    uint64_t res = 0u;
+    uint64_t bit = UINT64_C(1) << 62;
+    while (bit > v) {
+        bit >>= 2;
+    }
+    while (bit != 0u) {
+        if (v >= res + bit) {
+            v -= res + bit;
+            res = (res >> 1) + bit;
+        } else {
+            res >>= 1;
+        }
+        bit >>= 2;
+    }
+    return (uint32_t)res;
+}
+
+void fdi_reset(fdi_t *f)
+{
+    f->enabled = false;
+    f->has_lev = false;
+    f->q[FDI_ACCEL].enabled = false;
+    f->q[FDI_GYRO].enabled = false;
+    f->q[FDI_ACCEL].iso = FDI_NONE;
+    f->q[FDI_GYRO].iso = FDI_NONE;
+    f->st.flags = 0u;
+    f->st.late = 0u;
+    for (uint32_t i = 0u; i < 2u; i++) {
+        f->st.q[i].state = FDI_ST_OK;
+        f->st.q[i].sensor = FDI_NONE;
+        f->st.q[i].kind = FDI_KIND_NONE;
+        f->st.q[i].parity = 0u;
+        f->st.q[i].r = 0;
+        f->st.q[i].z_q16 = 0;
+        f->st.q[i].alarms = 0u;
+    }
+}
+
+const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal)
+{
+    const fdi_quad_t *d = &f->q[q & 1u];
+    if (!f->enabled || !d->enabled || d->iso == FDI_NONE) {
+        return normal;
+    }
+    return &d->alt[d->iso & 3u];
+}
+
+/* Lever arm: subtract the centripetal and tangential terms from the accel
+ * triad and residual. w: gyro rate Q21, clipped to 40 rad/s; products
+ * w_a w_b >> 22: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31; wdot: Q16 rad/s^2,
+ * (w - w_prev) * rate >> 5, saturated to int32, low-passed with gain 1/4.
+ * Coefficients Q24 m, |c| < 2^27: each product < 2^58, six of them < 2^61. */
+static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
+{
+    int32_t w[3];
+    for (uint32_t i = 0u; i < 3u; i++) {
+        w[i] = fdi_clip(qg->x[i], FDI_W_MAX_Q21);
+    }
+    if (!f->w_ok) {
+        for (uint32_t i = 0u; i < 3u; i++) {
+            f->w_prev[i] = w[i];
+            f->wdot_q16[i] = 0;
+        }
+        f->w_ok = true;
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        const int64_t d = (int64_t)w[i] - f->w_prev[i]; /* |d| < 2^28 */
+        const int32_t x = fdi_sat32(fdi_asr(d * (int64_t)f->rate_hz, 5u));
+        f->wdot_q16[i] = fdi_sat32((int64_t)f->wdot_q16[i] + fdi_asr((int64_t)x - f->wdot_q16[i], 2u));
+        f->w_prev[i] = w[i];
+    }
+    const int32_t p[6] = {
+        (int32_t)fdi_asr((int64_t)w[0] * w[0], 22u), (int32_t)fdi_asr((int64_t)w[1] * w[1], 22u),
+        (int32_t)fdi_asr((int64_t)w[2] * w[2], 22u), (int32_t)fdi_asr((int64_t)w[0] * w[1], 22u),
+        (int32_t)fdi_asr((int64_t)w[0] * w[2], 22u), (int32_t)fdi_asr((int64_t)w[1] * w[2], 22u),
+    };
+    const uint8_t iso = f->q[FDI_ACCEL].iso;
+    const uint32_t set = (iso == FDI_NONE) ? 0u : 1u + (iso & 3u);
+    for (uint32_t row = 0u; row < QUAD_N; row++) {
+        const int32_t *c = f->q[FDI_ACCEL].lev[set][row];
+        int64_t acc = 0;
+        for (uint32_t m = 0u; m < 6u; m++) {
+            acc += (int64_t)c[m] * p[m];
+        }
+        int64_t acc2 = 0;
+        for (uint32_t m = 0u; m < 3u; m++) {
+            acc2 += (int64_t)c[6u + m] * f->wdot_q16[m];
+        }
+        const int64_t corr = fdi_asr(acc, 24u) + fdi_asr(acc2, 20u); /* Q20 m/s^2 */
+        if (row < 3u) {
+            qa->x[row] = fdi_sat32((int64_t)qa->x[row] - corr);
+        } else {
+            qa->r = fdi_sat32((int64_t)qa->r - corr);
+        }
+    }
+}
+
+/* Per-sensor checks on one raw count. Returns the kind the sensor shows now
+ * (FDI_KIND_NONE when healthy). Counts are clipped to +-fs (< 2^24), so the
+ * second difference is < 2^26. */
+static uint8_t fdi_sensor(fdi_quad_t *q, uint32_t j, int32_t raw, bool err)
+{
+    const int32_t v = fdi_clip(raw, q->fs);
+    q->err_n[j] = err ? fdi_inc16(q->err_n[j]) : 0u;
+    q->eq_n[j] = (v == q->prev1[j]) ? fdi_inc16(q->eq_n[j]) : 0u;
+    const int32_t d2 = v - 2 * q->prev1[j] + q->prev2[j];
+    if (fdi_abs32(d2) > q->d2_thr[j]) {
+        q->out_n[j] = fdi_inc16(q->out_n[j]);
+    }
+    q->prev2[j] = q->prev1[j];
+    q->prev1[j] = v;
+    q->sum_raw[j] += v;
+    if (q->err_n[j] >= FDI_MISSING_N) {
+        return FDI_KIND_MISSING;
+    }
+    if (q->eq_n[j] >= q->stuck_n[j]) {
+        if (v == 0) {
+            return FDI_KIND_ZERO;
+        }
+        return (v >= q->fs || v <= -q->fs) ? FDI_KIND_RAIL : FDI_KIND_STUCK;
+    }
+    return q->noisy[j] ? FDI_KIND_NOISY : FDI_KIND_NONE;
+}
+
+/* Threshold and CUSUM on the residual. z = r * isig_m >> isig_sh (Q16 sigma,
+ * product < 2^61), clipped to 16 sigma; the CUSUM sums stay in [0, 2h]. */
+static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
+{
+    bool trig = fdi_abs32(r) > q->thr_q;
+    int64_t z = fdi_asr((int64_t)r * q->isig_m, q->isig_sh);
+    if (z > FDI_Z_CLIP_Q16) {
+        z = FDI_Z_CLIP_Q16;
+    } else if (z < -FDI_Z_CLIP_Q16) {
+        z = -FDI_Z_CLIP_Q16;
+    }
+    int64_t p = (int64_t)q->cus_p + z - FDI_CUSUM_K_Q16;
+    int64_t n = (int64_t)q->cus_n - z - FDI_CUSUM_K_Q16;
+    p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
+    n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
+    q->cus_p = (int32_t)p;
+    q->cus_n = (int32_t)n;
+    trig = trig || p > FDI_CUSUM_H_Q16 || n > FDI_CUSUM_H_Q16;
+    st->r = r;
+    st->z_q16 = (int32_t)z;
+    return trig;
+}
+
+/* Flag bits of quad qi from its state. */
+static uint32_t fdi_flags(const fdi_quad_t *q, uint32_t qi, bool untrusted, uint8_t kind)
+{
+    uint32_t fl = 0u;
+    if (q->parity && q->iso == FDI_NONE) {
+        fl |= (qi == FDI_ACCEL) ? SINS_F_ACCEL_PARITY : SINS_F_GYRO_PARITY;
+    }
+    if (q->iso != FDI_NONE) {
+        fl |= 1u << (((qi == FDI_ACCEL) ? SINS_F_ACCEL_ISO_SHIFT : SINS_F_GYRO_ISO_SHIFT) + (q->iso & 3u));
+        fl |= (qi == FDI_ACCEL) ? SINS_F_ACCEL_RECONF : SINS_F_GYRO_RECONF;
+    }
+    if (untrusted) {
+        fl |= (qi == FDI_ACCEL) ? SINS_F_ACCEL_UNTRUSTED : SINS_F_GYRO_UNTRUSTED;
+    }
+    fl |= ((uint32_t)kind & SINS_F_KIND_MASK)
+          << ((qi == FDI_ACCEL) ? SINS_F_ACCEL_KIND_SHIFT : SINS_F_GYRO_KIND_SHIFT);
+    return fl;
+}
+
+static void fdi_clear_detect(fdi_quad_t *q)
+{
+    q->cus_p = 0;
+    q->cus_n = 0;
+    q->parity = false;
+    q->quiet_n = 0u;
+}
+
+/* One quad, one sample: checks, detection, sums and the state machine. */
+static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, const int32_t raw[QUAD_N],
+                              uint32_t err4, const quad_out_t *o, fdi_quad_status_t *st)
+{
+    uint8_t hit = FDI_NONE;
+    uint8_t hit_kind = FDI_KIND_NONE;
+    bool hit_iso = false;
+    bool hit_many = false;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        if ((q->present & (1u << j)) == 0u) {
+            continue;
+        }
+        const uint8_t k = fdi_sensor(q, j, raw[j], (err4 & (1u << j)) != 0u);
+        if (k == FDI_KIND_NONE) {
+            continue;
+        }
+        if (j == q->iso) {
+            hit_iso = true;
+        } else if (hit == FDI_NONE) {
+            hit = (uint8_t)j;
+            hit_kind = k;
+        } else {
+            hit_many = true;
+        }
+    }
+    const bool trig = q->has_resid && fdi_detect(q, o->r, st);
+    if (trig) {
+        if (!q->parity) {
+            st->alarms++;
+        }
+        q->parity = true;
+        q->quiet_n = 0u;
+    } else if (q->parity) {
+        q->quiet_n++;
+        if (q->quiet_n >= FDI_CLEAR_N) {
+            q->parity = false;
+        }
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        q->sum_x[i] += o->x[i];
+    }
+    q->sum_r += o->r;
+
+    bool untrusted;
+    uint8_t kind;
+    if (q->iso == FDI_NONE) {
+        if (hit != FDI_NONE && !hit_many && q->alt_ok[hit]) {
+            q->iso = hit;
+            q->kind = hit_kind;
+            q->readmit_n = 0u;
+            q->cand = FDI_NONE;
+            q->cand_n = 0u;
+        }
+    } else {
+        /* Readmission: the isolated sensor passes its own checks and the
+         * four-sensor residual (which still contains it) stays quiet. */
+        q->readmit_n = (!hit_iso && !trig) ? q->readmit_n + 1u : 0u;
+        if (q->readmit_n >= readmit) {
+            q->iso = FDI_NONE;
+            q->kind = FDI_KIND_NONE;
+            q->readmit_n = 0u;
+            fdi_clear_detect(q);
+        }
+    }
+    if (q->iso == FDI_NONE) {
+        untrusted = q->parity || hit != FDI_NONE;
+        kind = hit_kind;
+    } else {
+        untrusted = hit != FDI_NONE; /* a second sensor fails: no parity left to tell */
+        kind = q->kind;
+    }
+    st->state = (q->iso != FDI_NONE) ? FDI_ST_ISOLATED : (untrusted ? FDI_ST_DETECTED : FDI_ST_OK);
+    st->sensor = q->iso;
+    st->kind = kind;
+    st->parity = trig ? 1u : 0u;
+    return fdi_flags(q, qi, untrusted, kind);
+}
+
+/* Gravity test on the block means (xm Q20, rm Q20): the unique k whose
+ * leave-k-out triad keeps |f| = g (|d| <= 3 sigma) while every other triad
+ * is off by more than 4 sigma; FDI_NONE otherwise. Bounds: f clipped to
+ * 2^28, |f|^2 < 2^58; cov < 2^40 (load time), n Q15. */
+static uint8_t fdi_gravity(const fdi_quad_t *q, const int32_t xm[3], int32_t rm, int32_t g_q20)
+{
+    bool in[4];
+    bool out[4];
+    for (uint32_t k = 0u; k < QUAD_N; k++) {
+        if (!q->alt_ok[k]) {
+            return FDI_NONE;
+        }
+        int64_t fv[3];
+        uint64_t n2 = 0u;
+        for (uint32_t a = 0u; a < 3u; a++) {
+            int64_t v = (int64_t)xm[a] + fdi_asr((int64_t)q->gk_q16[k][a] * rm, 16u);
+            v = (v > FDI_F_MAX_Q20) ? FDI_F_MAX_Q20 : ((v < -FDI_F_MAX_Q20) ? -FDI_F_MAX_Q20 : v);
+            fv[a] = v;
+            n2 += (uint64_t)(v * v);
+        }
+        const int64_t norm = (int64_t)fdi_isqrt(n2);
+        if (norm == 0) {
+            return FDI_NONE;
+        }
+        int64_t nq[3];
+        for (uint32_t a = 0u; a < 3u; a++) {
+            nq[a] = (fv[a] * 32768) / norm;
+        }
+        int64_t s2 = 0;
+        for (uint32_t a = 0u; a < 3u; a++) {
+            int64_t t = 0;
+            for (uint32_t b = 0u; b < 3u; b++) {
+                t += q->cov_q40[k][a][b] * nq[b];
+            }
+            s2 += nq[a] * fdi_asr(t, 15u);
+        }
+        s2 = fdi_asr(s2, 15u); /* Q40 variance of the block-mean norm */
+        const int64_t d = norm - g_q20;
+        const int64_t d2 = d * d;
+        in[k] = d2 <= 9 * s2;
+        out[k] = d2 > 16 * s2;
+    }
+    uint8_t win = FDI_NONE;
+    for (uint32_t k = 0u; k < QUAD_N; k++) {
+        bool others = true;
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            if (j != k && !out[j]) {
+                others = false;
+            }
+        }
+        if (in[k] && others) {
+            win = (uint8_t)k;
+        }
+    }
+    return win;
+}
+
+/* Earth-rate test: the unique gyro reading more than twice the quiet bound
+ * while the other three are within it. Sums in Q4 counts (|.| < 2^37). */
+static uint8_t fdi_earth(const fdi_quad_t *q)
+{
+    uint8_t win = FDI_NONE;
+    uint32_t nhi = 0u;
+    uint32_t nlo = 0u;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        const int64_t e = fdi_abs64(q->sum_raw[j] * 16 - q->bsum_q4[j]);
+        if (e <= q->tol_lo_q4[j]) {
+            nlo++;
+        } else if (e > 2 * q->tol_lo_q4[j]) {
+            nhi++;
+            win = (uint8_t)j;
+        }
+    }
+    return (nhi == 1u && nlo == 3u) ? win : FDI_NONE;
+}
+
+/* Confirm a winner over FDI_ISO_CONFIRM consecutive blocks, then isolate. */
+static void fdi_decide(fdi_quad_t *q, uint8_t c)
+{
+    if (c != FDI_NONE && c == q->cand) {
+        q->cand_n++;
+    } else {
+        q->cand = c;
+        q->cand_n = (c != FDI_NONE) ? 1u : 0u;
+    }
+    if (q->cand != FDI_NONE && q->cand_n >= FDI_ISO_CONFIRM && q->alt_ok[q->cand]) {
+        q->iso = q->cand;
+        q->kind = FDI_KIND_BIAS;
+        q->readmit_n = 0u;
+        q->cand = FDI_NONE;
+        q->cand_n = 0u;
+    }
+}
+
+/* Block end: noise decisions, stillness, gravity and Earth-rate tests. */
+static void fdi_block(fdi_t *f)
+{
+    fdi_quad_t *a = &f->q[FDI_ACCEL];
+    fdi_quad_t *g = &f->q[FDI_GYRO];
+    int32_t xm[3];
+    bool moved = !a->last_ok;
+    for (uint32_t i = 0u; i < 3u; i++) {
+        xm[i] = fdi_sat32(fdi_asr(a->sum_x[i], FDI_BLOCK_LOG2));
+        if (fdi_abs64((int64_t)xm[i] - a->last_x[i]) > FDI_STILL_DA_Q20) {
+            moved = true;
+        }
+        a->last_x[i] = xm[i];
+    }
+    a->last_ok = true;
+    const int32_t rm = fdi_sat32(fdi_asr(a->sum_r, FDI_BLOCK_LOG2));
+    bool gyro_quiet = true;
+    if (g->enabled) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            if ((g->present & (1u << j)) != 0u && j != g->iso &&
+                fdi_abs64(g->sum_raw[j] * 16 - g->bsum_q4[j]) > g->tol_still_q4[j]) {
+                gyro_quiet = false;
+            }
+        }
+    }
+    a->still = !moved && gyro_quiet;
+    g->still = !moved;
+    if (a->has_resid && a->parity && a->iso == FDI_NONE && a->still) {
+        fdi_decide(a, fdi_gravity(a, xm, rm, f->g_q20));
+    } else {
+        a->cand = FDI_NONE;
+        a->cand_n = 0u;
+    }
+    if (g->enabled && g->has_resid && g->parity && g->iso == FDI_NONE && g->still) {
+        fdi_decide(g, fdi_earth(g));
+    } else {
+        g->cand = FDI_NONE;
+        g->cand_n = 0u;
+    }
+    for (uint32_t qi = 0u; qi < 2u; qi++) {
+        fdi_quad_t *q = &f->q[qi];
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            q->noisy[j] = q->out_n[j] >= FDI_NOISY_COUNT;
+            q->out_n[j] = 0u;
+            q->sum_raw[j] = 0;
+        }
+        for (uint32_t i = 0u; i < 3u; i++) {
+            q->sum_x[i] = 0;
+        }
+        q->sum_r = 0;
+    }
+}
+
+uint32_t fdi_step(fdi_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
+                  const int32_t raw_g[QUAD_N], uint32_t read_err, quad_out_t *qa,
+                  const quad_out_t *qg)
+{
+    if (!f->enabled) {
+        return 0u;
+    }
+    uint32_t flags = 0u;
+    if (f->t_ok && t_us - f->t_prev > (uint64_t)f->period_us + f->period_us / 2u) {
+        flags |= SINS_F_LATE;
+        f->st.late++;
+    }
+    f->t_prev = t_us;
+    f->t_ok = true;
+    if (f->has_lev && !f->lev_off) {
+        fdi_lever(f, qa, qg);
+    }
+    flags |= fdi_quad_step(&f->q[FDI_ACCEL], FDI_ACCEL, f->readmit_samples, raw_a, read_err & 15u,
+                           qa, &f->st.q[FDI_ACCEL]);
+    if (f->q[FDI_GYRO].enabled) {
+        flags |= fdi_quad_step(&f->q[FDI_GYRO], FDI_GYRO, f->readmit_samples, raw_g,
+                               (read_err >> 4) & 15u, qg, &f->st.q[FDI_GYRO]);
+    }
+    f->blk_n++;
+    if (f->blk_n >= (1u << FDI_BLOCK_LOG2)) {
+        f->blk_n = 0u;
+        fdi_block(f);
+    }
+    f->st.flags = flags;
+    return flags;
+}

@@ -1,0 +1,317 @@
+/*
+ * fdi_cal.c - the FDI configuration, built when a calibration is loaded
+ * (never per sample; uses double): thresholds from the calibrated noise,
+ * reconstruction sets without each sensor, leave-one-out gains and
+ * covariances for the gravity test, Earth-rate bounds, lever-arm
+ * coefficients. Formats: sins/fdi.h, docs/fdi.md.
+ */
+#include "sins/fdi_cal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Real-valued rows of the normal set (as cal_quad_to_coef). */
+static void fdi_rows_normal(const cal_quad_t *q, bool diag, double c[QUAD_N][QUAD_N],
+                            double o[QUAD_N])
+{
+    double inv[3][3] = {{0.0}};
+    (void)cal_inv3(q->K, inv);
+    memset(c, 0, sizeof(double) * QUAD_N * QUAD_N);
+    memset(o, 0, sizeof(double) * QUAD_N);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            c[i][j] = inv[i][j] / q->scale[j];
+            o[i] -= c[i][j] * q->bias[j];
+        }
+    }
+    if (diag) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            c[QUAD_ROW_R][j] = -q->K0[j] / q->scale[j];
+            o[QUAD_ROW_R] -= c[QUAD_ROW_R][j] * q->bias[j];
+        }
+        c[QUAD_ROW_R][QUAD_D] = 1.0 / q->scale[QUAD_D];
+        o[QUAD_ROW_R] -= q->bias[QUAD_D] / q->scale[QUAD_D];
+    }
+}
+
+static void fdi_axis(const cal_quad_t *q, uint32_t j, double u[3])
+{
+    for (uint32_t a = 0u; a < 3u; a++) {
+        u[a] = (j < 3u) ? q->K[j][a] : q->Kp[a];
+    }
+}
+
+/* Rows without sensor k: the triad from the other three (column k zero),
+ * the residual row kept (all four sensors). Returns false when the three
+ * remaining axes are (nearly) coplanar. */
+static bool fdi_rows_alt(const cal_quad_t *q, uint32_t k, double cn[QUAD_N][QUAD_N],
+                         const double on[QUAD_N], double c[QUAD_N][QUAD_N], double o[QUAD_N])
+{
+    memcpy(c, cn, sizeof(double) * QUAD_N * QUAD_N);
+    memcpy(o, on, sizeof(double) * QUAD_N);
+    if (k == QUAD_D) {
+        return true; /* the normal triad does not use the diagonal sensor */
+    }
+    uint32_t rem[3];
+    uint32_t n = 0u;
+    double h[3][3];
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        if (j != k) {
+            rem[n] = j;
+            fdi_axis(q, j, h[n]);
+            n++;
+        }
+    }
+    double hinv[3][3] = {{0.0}};
+    if (!(fabs(cal_inv3((const double(*)[3])h, hinv)) > 1e-3)) {
+        return false;
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        o[i] = 0.0;
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            c[i][j] = 0.0;
+        }
+        for (uint32_t m = 0u; m < 3u; m++) {
+            const uint32_t j = rem[m];
+            c[i][j] = hinv[i][m] / q->scale[j];
+            o[i] -= c[i][j] * q->bias[j];
+        }
+    }
+    return true;
+}
+
+/* Fixed-point set from real rows (the conversion of cal_quad_to_coef). */
+static int32_t fdi_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint32_t frac,
+                           int32_t fs, quad_coef_t *out)
+{
+    double maxabs = 0.0;
+    for (uint32_t i = 0u; i < QUAD_N; i++) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            maxabs = fmax(maxabs, fabs(c[i][j]));
+        }
+    }
+    int e = 0;
+    (void)frexp(maxabs, &e);
+    const int n = 30 - e;
+    const int shift = n - (int)frac;
+    if (shift < 1 || shift > 61) {
+        return -SINS_ECAL_FIXED;
+    }
+    for (uint32_t i = 0u; i < QUAD_N; i++) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            out->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
+        }
+        const double ov = ldexp(o[i], n);
+        if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
+            return -SINS_ECAL_FIXED;
+        }
+        out->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
+                    (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
+    }
+    out->shift = (uint32_t)shift;
+    out->fs_counts = fs;
+    out->has_resid = true;
+    return SINS_OK;
+}
+
+double fdi_noise_counts(const cal_quad_t *q, uint32_t j, bool gyro)
+{
+    if (q->has_noise) {
+        return q->noise[j];
+    }
+    return (gyro ? FDI_NOISE_DEFAULT_GYRO_RADS : FDI_NOISE_DEFAULT_ACCEL_MPS2) * q->scale[j];
+}
+
+static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
+{
+    const double x = ldexp(v, bits);
+    if (!(fabs(x) < lim)) {
+        return -SINS_ECAL_FIXED;
+    }
+    *out = (int32_t)llround(x);
+    return SINS_OK;
+}
+
+/* Lever coefficients of one set of rows: Q24 m, |.| < 2^27. */
+static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N],
+                             int32_t lev[QUAD_N][9])
+{
+    double mv[QUAD_N][9];
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        double u[3];
+        fdi_axis(q, j, u);
+        const double *r = q->pos_m[j];
+        const double ur = u[0] * r[0] + u[1] * r[1] + u[2] * r[2];
+        /* u.(w x (w x r)) = w^T (sym(u r^T) - (u.r) I) w; u.(wdot x r) = wdot.(r x u) */
+        mv[j][0] = u[0] * r[0] - ur;
+        mv[j][1] = u[1] * r[1] - ur;
+        mv[j][2] = u[2] * r[2] - ur;
+        mv[j][3] = u[0] * r[1] + u[1] * r[0];
+        mv[j][4] = u[0] * r[2] + u[2] * r[0];
+        mv[j][5] = u[1] * r[2] + u[2] * r[1];
+        mv[j][6] = r[1] * u[2] - r[2] * u[1];
+        mv[j][7] = r[2] * u[0] - r[0] * u[2];
+        mv[j][8] = r[0] * u[1] - r[1] * u[0];
+    }
+    for (uint32_t i = 0u; i < QUAD_N; i++) {
+        for (uint32_t m = 0u; m < 9u; m++) {
+            double v = 0.0;
+            for (uint32_t j = 0u; j < QUAD_N; j++) {
+                v += c[i][j] * q->scale[j] * mv[j][m];
+            }
+            const int32_t rc = fdi_q(v, 24, 134217728.0, &lev[i][m]);
+            if (rc < 0) {
+                return rc;
+            }
+        }
+    }
+    return SINS_OK;
+}
+
+static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nominal_t *nom,
+                             uint32_t frac, bool gyro, bool lever)
+{
+    const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
+    double cn[QUAD_N][QUAD_N];
+    double on[QUAD_N];
+    fdi_rows_normal(q, diag, cn, on);
+    double sig[QUAD_N];
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        sig[j] = fdi_noise_counts(q, j, gyro);
+        if (!(sig[j] > 0.0)) {
+            return -SINS_ECAL_NOISE;
+        }
+    }
+    d->enabled = true;
+    d->present = nom->present;
+    d->has_resid = diag;
+    d->fs = nom->fs_counts;
+    d->iso = FDI_NONE;
+    d->cand = FDI_NONE;
+    const double blk = ldexp(1.0, (int)FDI_BLOCK_LOG2);
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        d->d2_thr[j] = (int32_t)ceil(3.0 * sqrt(6.0) * sig[j]);
+        double p = 1.0 / (2.0 * sig[j] * sqrt(3.14159265358979323846));
+        p = fmin(p, 0.9);
+        double n = ceil(12.0 * log(10.0) / -log(p));
+        n = fmax(8.0, fmin(96.0, n));
+        d->stuck_n[j] = (uint16_t)n;
+        const double sm = sig[j] / sqrt(blk);
+        d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
+        d->tol_lo_q4[j] = (int64_t)llround(16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm));
+        d->tol_still_q4[j] = (int64_t)llround(16.0 * blk * FDI_STILL_RATE_RADS * q->scale[j]);
+    }
+    if (!diag) {
+        for (uint32_t k = 0u; k < QUAD_N; k++) {
+            d->alt_ok[k] = false;
+        }
+        return SINS_OK;
+    }
+    /* Residual noise: sigma_r^2 = sum_j (c_rj sigma_j)^2, in output units. */
+    double s2 = 0.0;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        s2 += (cn[QUAD_ROW_R][j] * sig[j]) * (cn[QUAD_ROW_R][j] * sig[j]);
+    }
+    const double sq = ldexp(sqrt(s2), (int)frac);
+    if (!(sq >= 1.0) || !(sq * FDI_K_THR_X100 / 100.0 < 2147483647.0)) {
+        return -SINS_ECAL_NOISE;
+    }
+    d->thr_q = (int32_t)llround(sq * FDI_K_THR_X100 / 100.0);
+    uint32_t sh = 0u;
+    while (sh < 40u && ldexp(1.0, 16 + (int)sh) / sq < 536870912.0) {
+        sh++;
+    }
+    d->isig_sh = sh;
+    d->isig_m = (int32_t)llround(ldexp(1.0, 16 + (int)sh) / sq);
+    if (d->isig_m <= 0 || (double)d->isig_m >= 2147483647.0) {
+        return -SINS_ECAL_FIXED;
+    }
+    double rr = 0.0;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        rr += cn[QUAD_ROW_R][j] * cn[QUAD_ROW_R][j];
+    }
+    for (uint32_t k = 0u; k < QUAD_N; k++) {
+        double ca[QUAD_N][QUAD_N];
+        double oa[QUAD_N];
+        d->alt_ok[k] = fdi_rows_alt(q, k, cn, on, ca, oa);
+        if (!d->alt_ok[k]) {
+            continue;
+        }
+        int32_t rc = fdi_to_coef(ca, oa, frac, nom->fs_counts, &d->alt[k]);
+        if (rc < 0) {
+            return rc;
+        }
+        for (uint32_t i = 0u; i < 3u; i++) {
+            double num = 0.0;
+            for (uint32_t j = 0u; j < QUAD_N; j++) {
+                num += (ca[i][j] - cn[i][j]) * cn[QUAD_ROW_R][j];
+            }
+            rc = fdi_q(num / rr, 16, 1073741824.0, &d->gk_q16[k][i]);
+            if (rc < 0) {
+                return rc;
+            }
+            for (uint32_t b = 0u; b < 3u; b++) {
+                double v = 0.0;
+                for (uint32_t j = 0u; j < QUAD_N; j++) {
+                    v += ca[i][j] * ca[b][j] * sig[j] * sig[j];
+                }
+                v = ldexp(v / blk, (int)frac + (int)frac); /* Q(2F) of the block mean */
+                v = ldexp(v, 40 - 2 * (int)frac);          /* as Q40 in output units^2 */
+                if (!(v < 1099511627776.0)) {
+                    return -SINS_ECAL_NOISE;
+                }
+                d->cov_q40[k][i][b] = (int64_t)llround(v);
+            }
+        }
+        if (lever) {
+            rc = fdi_lever_set(q, ca, d->lev[1u + k]);
+            if (rc < 0) {
+                return rc;
+            }
+        }
+    }
+    if (lever) {
+        return fdi_lever_set(q, cn, d->lev[0]);
+    }
+    return SINS_OK;
+}
+
+int32_t fdi_load(fdi_t *f, const sins_cal_t *cal, const cal_nominal_t *na, const cal_nominal_t *ng,
+                 uint32_t rate_hz)
+{
+    memset(f, 0, sizeof(*f));
+    fdi_reset(f);
+    if (rate_hz == 0u || rate_hz > 100000u) {
+        return -SINS_EINVAL;
+    }
+    cal_quad_t qa;
+    cal_quad_t qg;
+    if (cal->has_accel) {
+        qa = cal->accel;
+    } else {
+        cal_quad_nominal(&qa, na);
+    }
+    if (cal->has_gyro) {
+        qg = cal->gyro;
+    } else {
+        cal_quad_nominal(&qg, ng);
+    }
+    const bool gyro = (ng->present & 7u) == 7u;
+    const bool lever = qa.has_pos && gyro;
+    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], &qa, na, SINS_ACCEL_FRAC, false, lever);
+    if (rc >= 0 && gyro) {
+        rc = fdi_load_quad(&f->q[FDI_GYRO], &qg, ng, SINS_GYRO_FRAC, true, false);
+    }
+    if (rc < 0) {
+        memset(f, 0, sizeof(*f));
+        fdi_reset(f);
+        return rc;
+    }
+    f->has_lev = lever;
+    f->g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
+    f->rate_hz = rate_hz;
+    f->period_us = 1000000u / rate_hz;
+    f->readmit_samples = FDI_READMIT_S * rate_hz;
+    f->enabled = true;
+    return SINS_OK;
+}
