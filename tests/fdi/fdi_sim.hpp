@@ -1,0 +1,269 @@
+// fdi_sim.hpp - a small synthetic board for the FDI tests and benchmark:
+// raw counts from the sensor model of shared INTERFACES.md section 1
+// (m = s u.f_i + b + noise, rounded, clipped), a static or rotating board
+// with lever arms, faults injected on one sensor; each sample goes through
+// the same calls as app_step (quad_run with fdi_coef's set, then fdi_step).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+extern "C" {
+#include "sins/cal.h"
+#include "sins/fdi.h"
+#include "sins/fdi_cal.h"
+#include "sins/flags.h"
+#include "sins/quad.h"
+}
+
+namespace fdisim {
+
+using V3 = std::array<double, 3>;
+inline double dot(const V3 &a, const V3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline V3 cross(const V3 &a, const V3 &b)
+{
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+inline V3 add(const V3 &a, const V3 &b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+inline V3 mul(const V3 &a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+inline double norm(const V3 &a) { return std::sqrt(dot(a, a)); }
+inline V3 unit(const V3 &a) { return mul(a, 1.0 / norm(a)); }
+
+// Rodrigues: rotate v by angle |t| about t.
+inline V3 rotate(const V3 &v, const V3 &t)
+{
+    const double a = norm(t);
+    if (a < 1e-15) return v;
+    const V3 k = mul(t, 1.0 / a);
+    return add(add(mul(v, std::cos(a)), mul(cross(k, v), std::sin(a))),
+               mul(k, dot(k, v) * (1.0 - std::cos(a))));
+}
+
+enum FaultType { F_NONE, F_STEP, F_DRIFT, F_STUCK, F_ZERO, F_RAIL, F_NOISY, F_MISSING };
+
+struct Fault {
+    FaultType type = F_NONE;
+    int quad = 0;      // FDI_ACCEL / FDI_GYRO
+    int sensor = 0;    // 0..3
+    double size = 0;   // counts (step), counts per second (drift), noise factor (noisy)
+    int64_t start = 0; // sample index
+    int64_t end = INT64_MAX; // first healthy sample again
+    int32_t held = 0;
+};
+
+constexpr double kG = 9.80665;
+constexpr double kSa = 4096.0 / kG;                        // accel counts per m/s^2
+constexpr double kSg = 16.4 * 180.0 / 3.14159265358979323846; // gyro counts per rad/s
+constexpr double kNa = 3.4;                                // accel noise, counts (ICM-42688 class)
+constexpr double kNg = 1.0;                                // gyro noise, counts
+constexpr double kR = 0.02;                                // lever arm, m
+constexpr int32_t kFs = 32767;
+
+struct Board {
+    sins_cal_t cal{};
+    cal_nominal_t na{}, ng{};
+    quad_coef_t ca{}, cg{};
+    fdi_t fdi{};
+    std::mt19937_64 rng;
+    std::normal_distribution<double> nd{0.0, 1.0};
+    uint32_t rate = 1000;
+    int64_t n = 0;        // sample index
+    uint64_t t_us = 0;
+    // motion
+    bool rotating = false;
+    double wmax = 10.0;
+    std::array<double, 3> fr{}, ph{};
+    V3 up{0, 0, kG};      // specific force at rest in body axes
+    V3 w{}, wdot{};
+    V3 earth{};
+    Fault fault;
+    // last sample
+    quad_out_t qa{}, qg{};
+    uint32_t flags = 0;
+    V3 f_true{}, w_true{};
+
+    explicit Board(uint64_t seed, bool with_pos = true, double mis_rad = 0.005) : rng(seed)
+    {
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        cal.g_mps2 = kG;
+        cal.has_accel = cal.has_gyro = true;
+        make_quad(cal.accel, kSa, kNa, mis_rad, 60.0, u);
+        make_quad(cal.gyro, kSg, kNg, mis_rad, 20.0, u);
+        if (with_pos) {
+            cal.accel.has_pos = true;
+            for (int j = 0; j < 4; j++)
+                for (int a = 0; a < 3; a++)
+                    cal.accel.pos_m[j][a] = (j == 3 || j == a) ? kR : 0.0;
+        }
+        na = {kSa, kFs, 15u};
+        ng = {kSg, kFs, 15u};
+        if (cal_quad_to_coef(&cal.accel, &na, SINS_ACCEL_FRAC, &ca) < 0 ||
+            cal_quad_to_coef(&cal.gyro, &ng, SINS_GYRO_FRAC, &cg) < 0 ||
+            fdi_load(&fdi, &cal, &na, &ng, rate) < 0)
+            std::abort();
+        set_attitude(unit({u(rng), u(rng), u(rng)}));
+        earth = mul(unit({u(rng), u(rng), u(rng)}), 7.292115e-5);
+        for (int a = 0; a < 3; a++) {
+            fr[a] = 0.2 + 0.8 * (0.5 + 0.5 * u(rng));
+            ph[a] = 3.14159 * u(rng);
+        }
+    }
+
+    template <class U> void make_quad(cal_quad_t &q, double s, double noise, double mis, double b, U &u)
+    {
+        V3 ax[4];
+        for (int i = 0; i < 4; i++) {
+            V3 e = (i < 3) ? V3{double(i == 0), double(i == 1), double(i == 2)} : unit({1, 1, 1});
+            ax[i] = unit(add(e, {mis * u(rng), mis * u(rng), mis * u(rng)}));
+        }
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) q.K[i][j] = ax[i][j];
+        for (int j = 0; j < 3; j++) q.Kp[j] = ax[3][j];
+        double inv[3][3];
+        cal_inv3(q.K, inv);
+        for (int j = 0; j < 3; j++) q.K0[j] = q.Kp[0] * inv[0][j] + q.Kp[1] * inv[1][j] + q.Kp[2] * inv[2][j];
+        for (int j = 0; j < 4; j++) {
+            q.scale[j] = s * (1.0 + 0.02 * u(rng));
+            q.bias[j] = b * u(rng);
+            // what a calibration measures from still data: noise and rounding
+            q.noise[j] = std::sqrt(noise * noise + 1.0 / 12.0);
+        }
+        q.has_noise = true;
+        q.has_pos = false;
+    }
+
+    void set_attitude(const V3 &dir) { up = mul(unit(dir), kG); }
+
+    V3 axis(const cal_quad_t &q, int j) const
+    {
+        return (j < 3) ? V3{q.K[j][0], q.K[j][1], q.K[j][2]} : V3{q.Kp[0], q.Kp[1], q.Kp[2]};
+    }
+
+    double sensor_true(int quad, int j) const
+    {
+        const cal_quad_t &q = quad == FDI_ACCEL ? cal.accel : cal.gyro;
+        if (quad == FDI_GYRO) return q.scale[j] * dot(axis(q, j), w) + q.bias[j];
+        V3 r{q.pos_m[j][0], q.pos_m[j][1], q.pos_m[j][2]};
+        if (!q.has_pos) r = {0, 0, 0};
+        const V3 fi = add(add(up, cross(wdot, r)), cross(w, cross(w, r)));
+        return q.scale[j] * dot(axis(q, j), fi) + q.bias[j];
+    }
+
+    void motion()
+    {
+        const double t = double(n) / rate;
+        const double dt = 1.0 / rate;
+        if (rotating) {
+            const double W = wmax / std::sqrt(3.0);
+            for (int a = 0; a < 3; a++) {
+                const double om = 2.0 * 3.14159265358979323846 * fr[a];
+                w[a] = W * std::sin(om * t + ph[a]);
+                wdot[a] = W * om * std::cos(om * t + ph[a]);
+            }
+            w = add(w, earth);
+        } else {
+            w = earth;
+            wdot = {0, 0, 0};
+        }
+        w_true = w;
+        f_true = up;
+        // gravity seen in the body turns the other way: up' = -w x up
+        up = rotate(up, mul(w, -dt));
+    }
+
+    // One sample: returns the flags.
+    uint32_t step()
+    {
+        motion();
+        int32_t ra[4], rg[4];
+        uint32_t err = 0;
+        for (int qd = 0; qd < 2; qd++) {
+            int32_t *raw = qd == 0 ? ra : rg;
+            const double sig = qd == 0 ? kNa : kNg;
+            for (int j = 0; j < 4; j++) {
+                double m = sensor_true(qd, j) + sig * nd(rng);
+                bool miss = false;
+                if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
+                    const double el = double(n - fault.start) / rate;
+                    switch (fault.type) {
+                    case F_STEP: m += fault.size; break;
+                    case F_DRIFT: m += fault.size * el; break;
+                    case F_NOISY: m += sig * (fault.size - 1.0) * nd(rng); break;
+                    default: break;
+                    }
+                }
+                double v = std::nearbyint(m);
+                v = std::fmax(-kFs, std::fmin(kFs, v));
+                int32_t c = int32_t(v);
+                if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
+                    if (fault.type == F_STUCK) {
+                        if (n == fault.start) fault.held = c;
+                        c = fault.held;
+                    } else if (fault.type == F_ZERO) {
+                        c = 0;
+                    } else if (fault.type == F_RAIL) {
+                        c = kFs;
+                    } else if (fault.type == F_MISSING) {
+                        c = 0;
+                        miss = true;
+                    }
+                }
+                raw[j] = c;
+                if (miss) err |= 1u << (4 * qd + j);
+            }
+        }
+        quad_run(fdi_coef(&fdi, FDI_ACCEL, &ca), ra, &qa);
+        quad_run(fdi_coef(&fdi, FDI_GYRO, &cg), rg, &qg);
+        flags = fdi_step(&fdi, t_us, ra, rg, err, &qa, &qg);
+        n++;
+        t_us += 1000000u / rate;
+        return flags;
+    }
+
+    static double sigma(int quad) { return quad == FDI_ACCEL ? kNa : kNg; }
+    double sigma_cal(int quad, int j) const
+    {
+        return (quad == FDI_ACCEL ? cal.accel : cal.gyro).noise[j];
+    }
+
+    // Output error vectors against the truth (m/s^2, rad/s).
+    V3 accel_err() const
+    {
+        V3 e;
+        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(qa.x[a]), -20) - f_true[a];
+        return e;
+    }
+    V3 gyro_err() const
+    {
+        V3 e;
+        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(qg.x[a]), -21) - w_true[a];
+        return e;
+    }
+};
+
+inline bool parity_flag(uint32_t fl, int quad)
+{
+    return (fl & (quad == FDI_ACCEL ? SINS_F_ACCEL_PARITY : SINS_F_GYRO_PARITY)) != 0u;
+}
+inline int isolated(uint32_t fl, int quad)
+{
+    const uint32_t m = (fl >> (quad == FDI_ACCEL ? SINS_F_ACCEL_ISO_SHIFT : SINS_F_GYRO_ISO_SHIFT)) & 15u;
+    for (int j = 0; j < 4; j++)
+        if (m == (1u << j)) return j;
+    return m == 0 ? -1 : -2;
+}
+inline uint32_t kind(uint32_t fl, int quad)
+{
+    return (fl >> (quad == FDI_ACCEL ? SINS_F_ACCEL_KIND_SHIFT : SINS_F_GYRO_KIND_SHIFT)) & SINS_F_KIND_MASK;
+}
+// Detected: parity flag, isolation or "not trusted".
+inline bool detected(uint32_t fl, int quad)
+{
+    const uint32_t un = quad == FDI_ACCEL ? SINS_F_ACCEL_UNTRUSTED : SINS_F_GYRO_UNTRUSTED;
+    return parity_flag(fl, quad) || isolated(fl, quad) != -1 || (fl & un) != 0u;
+}
+
+} // namespace fdisim

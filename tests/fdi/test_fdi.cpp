@@ -1,0 +1,408 @@
+// FDI: detection, false alarms with and without lever-arm compensation,
+// per-sensor checks, isolation, reconfiguration, readmission. Synthetic
+// boards from fdi_sim.hpp (fixed seeds); every assertion is a behaviour or
+// an accuracy bound from docs/fdi.md.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "fdi_sim.hpp"
+
+using namespace fdisim;
+
+namespace {
+
+void run(Board &b, int n)
+{
+    for (int i = 0; i < n; i++) b.step();
+}
+
+// Fraction of trials where a step of `sig` calibrated sigmas on sensor j is
+// flagged at delay 0 and at delay <= 1.
+void step_trials(int quad, bool diag, double sig, int trials, double &p0, double &p1)
+{
+    Board b(11);
+    run(b, 600);
+    const fdi_t snap = b.fdi;
+    std::uniform_int_distribution<int> pick(0, 2);
+    int d0 = 0, d1 = 0, used = 0;
+    for (int t = 0; t < trials; t++) {
+        b.fdi = snap;
+        b.fault = Fault{};
+        run(b, 8);
+        if (detected(b.flags, quad)) continue; // a (rare) false alarm just before
+        const int j = diag ? 3 : pick(b.rng);
+        b.fault.type = F_STEP;
+        b.fault.quad = quad;
+        b.fault.sensor = j;
+        b.fault.size = ((t & 1) ? 1.0 : -1.0) * sig * b.sigma_cal(quad, j);
+        b.fault.start = b.n;
+        used++;
+        const bool a = parity_flag(b.step(), quad);
+        const bool c = parity_flag(b.step(), quad);
+        d0 += a;
+        d1 += (a || c);
+    }
+    p0 = double(d0) / used;
+    p1 = double(d1) / used;
+}
+
+} // namespace
+
+TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
+{
+    Board b(1);
+    // sigma_r^2 = sum_j (c_rj noise_j)^2: with equal noise in m/s^2 units the
+    // residual's sigma is about sqrt(2) sigma.
+    const double sr = std::ldexp(double(b.fdi.q[FDI_ACCEL].thr_q), -20) / 5.36;
+    const double s = b.cal.accel.noise[0] / b.cal.accel.scale[0];
+    EXPECT_NEAR(sr / s, std::sqrt(2.0), 0.05);
+    // twice the noise: twice the threshold
+    Board b2(1);
+    for (double &v : b2.cal.accel.noise) v *= 2.0;
+    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
+    EXPECT_NEAR(double(b2.fdi.q[FDI_ACCEL].thr_q) / b.fdi.q[FDI_ACCEL].thr_q, 2.0, 1e-3);
+    // without `noise`: the documented default per sensor type
+    b2.cal.accel.has_noise = false;
+    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
+    const double sd = std::ldexp(double(b2.fdi.q[FDI_ACCEL].thr_q), -20) / 5.36;
+    EXPECT_NEAR(sd / FDI_NOISE_DEFAULT_ACCEL_MPS2, std::sqrt(2.0), 0.05);
+}
+
+TEST(FdiFalseAlarm, StaticResidualIsUnitNoiseAndQuiet)
+{
+    Board b(2);
+    const int n = 1000000;
+    double z2[2] = {0, 0};
+    uint32_t any = 0;
+    for (int i = 0; i < n; i++) {
+        const uint32_t fl = b.step();
+        any |= fl;
+        for (int q = 0; q < 2; q++) {
+            const double z = b.fdi.st.q[q].z_q16 / 65536.0;
+            z2[q] += z * z;
+        }
+    }
+    for (int q = 0; q < 2; q++) {
+        EXPECT_NEAR(std::sqrt(z2[q] / n), 1.0, 0.03) << "quad " << q;
+        EXPECT_LE(b.fdi.st.q[q].alarms, 1u) << "quad " << q;
+    }
+    EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
+}
+
+TEST(FdiFalseAlarm, RotatingWithCompensationQuietWithoutNot)
+{
+    Board b(3);
+    b.rotating = true;
+    const int n = 1000000;
+    double z2 = 0, wmax = 0;
+    uint32_t any = 0;
+    for (int i = 0; i < n; i++) {
+        any |= b.step();
+        const double z = b.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
+        z2 += z * z;
+        wmax = std::fmax(wmax, norm(b.w_true));
+    }
+    EXPECT_GT(wmax, 8.0);
+    EXPECT_LE(wmax, 10.0);
+    EXPECT_NEAR(std::sqrt(z2 / n), 1.0, 0.05);
+    EXPECT_LE(b.fdi.st.q[FDI_ACCEL].alarms, 1u);
+    EXPECT_LE(b.fdi.st.q[FDI_GYRO].alarms, 1u);
+    EXPECT_EQ(any & (0xFFu << 4), 0u);
+    // The same motion with the compensation off: the centripetal terms
+    // (about 0.5 R |w|^2) flood the parity test.
+    Board c(3);
+    c.rotating = true;
+    c.fdi.lev_off = true;
+    int flagged = 0;
+    for (int i = 0; i < 20000; i++) flagged += parity_flag(c.step(), FDI_ACCEL);
+    EXPECT_GT(flagged, 5000);
+}
+
+TEST(FdiDetect, Step21SigmaAxisWithinOneSample)
+{
+    double p0, p1;
+    step_trials(FDI_ACCEL, false, 21.0, 20000, p0, p1);
+    std::printf("accel axis 21 sigma: delay 0 %.4f, delay <= 1 %.5f\n", p0, p1);
+    EXPECT_GE(p1, 0.999);
+    EXPECT_GE(p0, 0.997);
+    step_trials(FDI_GYRO, false, 21.0, 5000, p0, p1);
+    EXPECT_GE(p1, 0.999);
+}
+
+TEST(FdiDetect, Step12SigmaDiagonalWithinOneSample)
+{
+    double p0, p1;
+    step_trials(FDI_ACCEL, true, 12.0, 20000, p0, p1);
+    std::printf("accel diagonal 12 sigma: delay 0 %.4f, delay <= 1 %.5f\n", p0, p1);
+    EXPECT_GE(p1, 0.999);
+    EXPECT_GE(p0, 0.997);
+}
+
+TEST(FdiDetect, SmallStepByCusumWithin200Samples)
+{
+    Board b(5);
+    run(b, 600);
+    const fdi_t snap = b.fdi;
+    int ok = 0, trials = 300;
+    for (int t = 0; t < trials; t++) {
+        b.fdi = snap;
+        b.fault = Fault{F_STEP, FDI_ACCEL, t % 3, ((t & 4) ? 2.0 : -2.0) * b.sigma_cal(0, t % 3), b.n};
+        for (int i = 0; i < 200; i++) {
+            if (parity_flag(b.step(), FDI_ACCEL)) {
+                ok++;
+                break;
+            }
+        }
+    }
+    EXPECT_GE(double(ok) / trials, 0.99);
+    // a single-sample threshold alone could not: 2 sigma is 0.8 sigma_r
+}
+
+TEST(FdiDetect, DriftWithin60s)
+{
+    for (int j = 0; j < 4; j++) {
+        Board b(20 + uint64_t(j));
+        run(b, 500);
+        b.fault = Fault{F_DRIFT, FDI_ACCEL, j, 0.1 * b.sigma_cal(0, j), b.n};
+        int64_t at = -1;
+        for (int i = 0; i < 60000 && at < 0; i++)
+            if (detected(b.step(), FDI_ACCEL)) at = i;
+        EXPECT_GE(at, 0) << "sensor " << j;
+        EXPECT_GT(at, 1000) << "not a false alarm";
+    }
+}
+
+TEST(FdiSensor, StuckZeroRailMissingNoisyIsolatedWithKind)
+{
+    struct C {
+        FaultType f;
+        uint32_t kind;
+        int within;
+    } cases[] = {{F_STUCK, FDI_KIND_STUCK, 100}, {F_ZERO, FDI_KIND_ZERO, 100},
+                 {F_RAIL, FDI_KIND_RAIL, 100},   {F_MISSING, FDI_KIND_MISSING, 100},
+                 {F_NOISY, FDI_KIND_NOISY, 600}};
+    for (const C &c : cases) {
+        for (int quad = 0; quad < 2; quad++) {
+            Board b(30 + uint64_t(c.f) * 2 + uint64_t(quad));
+            run(b, 300);
+            const fdi_t snap = b.fdi;
+            int ok = 0, wrong = 0, trials = (c.f == F_NOISY) ? 8 : 40;
+            for (int t = 0; t < trials; t++) {
+                b.fdi = snap;
+                const int j = t % 4;
+                b.fault = Fault{c.f, quad, j, 4.0, b.n};
+                for (int i = 0; i < c.within; i++) {
+                    const uint32_t fl = b.step();
+                    const int iso = isolated(fl, quad);
+                    if (iso >= 0 && iso != j) wrong++;
+                    // stuck at a count of 0 is reported as ZERO
+                    const uint32_t want =
+                        (c.f == F_STUCK && b.fault.held == 0) ? uint32_t(FDI_KIND_ZERO) : c.kind;
+                    if (iso == j && kind(fl, quad) == want) {
+                        ok++;
+                        break;
+                    }
+                }
+            }
+            EXPECT_EQ(ok, trials) << "fault " << c.f << " quad " << quad;
+            EXPECT_EQ(wrong, 0);
+        }
+    }
+}
+
+namespace {
+
+// Is a bias step of `counts` on accel sensor k isolable by the gravity test
+// (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm?
+bool accel_isolable(const Board &b, int k, double counts)
+{
+    const fdi_quad_t &q = b.fdi.q[FDI_ACCEL];
+    for (int j = 0; j < 4; j++) {
+        if (j == k) continue;
+        const quad_coef_t &c = q.alt[j];
+        V3 f = b.up;
+        for (int a = 0; a < 3; a++) f[a] += counts * std::ldexp(double(c.c[a][k]), -int(c.shift + 20));
+        const V3 n = unit(f);
+        double s2 = 0;
+        for (int a = 0; a < 3; a++)
+            for (int e = 0; e < 3; e++) s2 += n[a] * n[e] * std::ldexp(double(q.cov_q40[j][a][e]), -40);
+        if (std::fabs(norm(f) - kG) < 5.0 * std::sqrt(s2)) return false;
+    }
+    return true;
+}
+
+} // namespace
+
+TEST(FdiIsolate, GravityTestCorrectWhenIsolableNeverWrong)
+{
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int isolable = 0, correct = 0, wrong = 0, untrusted_rest = 0, rest = 0;
+    for (int t = 0; t < 60; t++) {
+        Board b(100 + uint64_t(t));
+        if (t % 4 == 0) b.set_attitude({0.02 * u(rng), 0.02 * u(rng), 1.0}); // nearly level: x, y horizontal
+        run(b, 700);
+        const int k = t % 4;
+        const double sz = (3.0 + 37.0 * (0.5 + 0.5 * u(rng))) * (u(rng) < 0 ? -1 : 1) * b.sigma_cal(0, k);
+        const bool iso_ok = accel_isolable(b, k, sz);
+        b.fault = Fault{F_STEP, FDI_ACCEL, k, sz, b.n};
+        int got = -1;
+        bool untr = false;
+        for (int i = 0; i < 4000 && got < 0; i++) {
+            const uint32_t fl = b.step();
+            got = isolated(fl, FDI_ACCEL);
+            untr = untr || (fl & SINS_F_ACCEL_UNTRUSTED) != 0u;
+        }
+        if (got >= 0 && got != k) wrong++;
+        if (iso_ok) {
+            isolable++;
+            correct += (got == k);
+        } else {
+            rest++;
+            untrusted_rest += (got == k || untr);
+        }
+    }
+    std::printf("gravity isolation: %d/%d isolable correct, %d wrong, %d/%d others flagged\n", correct,
+                isolable, wrong, untrusted_rest, rest);
+    EXPECT_GE(isolable, 20);
+    EXPECT_GE(double(correct), 0.99 * isolable);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(untrusted_rest, rest) << "a detected, unisolable fault is reported as not trusted";
+}
+
+TEST(FdiIsolate, HorizontalAxisNotIsolableReportedUntrusted)
+{
+    Board b(8, true, 0.0);
+    b.set_attitude({0, 0, 1});
+    run(b, 700);
+    b.fault = Fault{F_STEP, FDI_ACCEL, 0, 12.0 * b.sigma_cal(0, 0), b.n};
+    int untr = 0, wrong = 0;
+    for (int i = 0; i < 3000; i++) {
+        const uint32_t fl = b.step();
+        untr += (fl & SINS_F_ACCEL_UNTRUSTED) != 0u;
+        wrong += isolated(fl, FDI_ACCEL) >= 0;
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_GT(untr, 2900);
+}
+
+TEST(FdiIsolate, EarthRateTestPerGyro)
+{
+    int correct = 0, wrong = 0;
+    for (int t = 0; t < 24; t++) {
+        Board b(200 + uint64_t(t));
+        run(b, 700);
+        const int k = t % 4;
+        b.fault = Fault{F_STEP, FDI_GYRO, k, ((t & 4) ? 8.0 : -8.0) * b.sigma_cal(1, k), b.n};
+        int got = -1;
+        for (int i = 0; i < 3000 && got < 0; i++) got = isolated(b.step(), FDI_GYRO);
+        correct += (got == k);
+        wrong += (got >= 0 && got != k);
+        if (got == k) {
+            EXPECT_EQ(kind(b.flags, FDI_GYRO), FDI_KIND_BIAS);
+        }
+    }
+    EXPECT_EQ(correct, 24);
+    EXPECT_EQ(wrong, 0);
+}
+
+namespace {
+
+double theory_ratio(const Board &b, int quad, int k)
+{
+    // trace of the output covariance, without sensor k / normal (per count)
+    const fdi_quad_t &q = b.fdi.q[quad];
+    const quad_coef_t &n = quad == 0 ? b.ca : b.cg;
+    const quad_coef_t &a = q.alt[k];
+    double tn = 0, ta = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++) {
+            const double s = b.sigma_cal(quad, j);
+            tn += std::pow(std::ldexp(double(n.c[i][j]), -int(n.shift + (quad ? 21 : 20))) * s, 2);
+            ta += std::pow(std::ldexp(double(a.c[i][j]), -int(a.shift + (quad ? 21 : 20))) * s, 2);
+        }
+    return std::sqrt(ta / tn);
+}
+
+} // namespace
+
+TEST(FdiReconfigure, OutputErrorFromThreeSensors)
+{
+    for (int quad = 0; quad < 2; quad++) {
+        for (int k = 0; k < 4; k++) {
+            Board b(300 + uint64_t(k) + 10 * uint64_t(quad));
+            run(b, 300);
+            const int n = 20000;
+            double h = 0;
+            for (int i = 0; i < n; i++) {
+                b.step();
+                const V3 e = quad ? b.gyro_err() : b.accel_err();
+                h += dot(e, e);
+            }
+            b.fault = Fault{F_ZERO, quad, k, 0, b.n}; // isolated by its own check
+            int i = 0;
+            while (isolated(b.step(), quad) != k && i < 200) i++;
+            ASSERT_LT(i, 200);
+            const uint32_t rbit = quad ? SINS_F_GYRO_RECONF : SINS_F_ACCEL_RECONF;
+            const uint32_t pbit = quad ? SINS_F_GYRO_PARITY : SINS_F_ACCEL_PARITY;
+            double r = 0;
+            V3 m{0, 0, 0};
+            for (int s = 0; s < n; s++) {
+                const uint32_t fl = b.step();
+                ASSERT_NE(fl & rbit, 0u);
+                ASSERT_EQ(fl & pbit, 0u) << "no parity with three sensors";
+                const V3 e = quad ? b.gyro_err() : b.accel_err();
+                r += dot(e, e);
+                m = add(m, e);
+            }
+            const double ratio = std::sqrt(r / h);
+            const double th = theory_ratio(b, quad, k);
+            std::printf("quad %d without %d: error ratio %.3f (theory %.3f)\n", quad, k, ratio, th);
+            EXPECT_NEAR(ratio, th, 0.06 * th);
+            EXPECT_LE(ratio, 1.6);
+            // unbiased: the failed sensor does not leak into the output
+            const double sig = std::sqrt(r / n);
+            EXPECT_LT(norm(mul(m, 1.0 / n)), 6.0 * sig / std::sqrt(double(n)));
+        }
+    }
+}
+
+TEST(FdiReconfigure, ReadmittedOnlyAfterHealthyInterval)
+{
+    Board b(400);
+    run(b, 300);
+    const int64_t t0 = b.n;
+    b.fault = Fault{F_STUCK, FDI_ACCEL, 1, 0, t0, t0 + 2000};
+    run(b, 2000);
+    EXPECT_EQ(isolated(b.flags, FDI_ACCEL), 1);
+    run(b, 9500); // healthy for 9.5 s: still out
+    EXPECT_EQ(isolated(b.flags, FDI_ACCEL), 1);
+    run(b, 1000); // past 10 s
+    EXPECT_EQ(isolated(b.flags, FDI_ACCEL), -1);
+    EXPECT_EQ(b.flags & SINS_F_ACCEL_RECONF, 0u);
+}
+
+TEST(FdiTiming, LateSampleFlagged)
+{
+    Board b(500);
+    run(b, 10);
+    EXPECT_EQ(b.flags & SINS_F_LATE, 0u);
+    b.t_us += 5000; // four samples missing
+    b.step();
+    EXPECT_NE(b.flags & SINS_F_LATE, 0u);
+    b.step();
+    EXPECT_EQ(b.flags & SINS_F_LATE, 0u);
+    EXPECT_EQ(b.fdi.st.late, 1u);
+}
+
+TEST(FdiStatus, DisabledWithoutCalibration)
+{
+    fdi_t f;
+    fdi_reset(&f);
+    int32_t raw[4] = {0, 0, 0, 0};
+    quad_out_t qa{}, qg{};
+    EXPECT_EQ(fdi_step(&f, 0, raw, raw, 0xFFu, &qa, &qg), 0u);
+    quad_coef_t c{};
+    EXPECT_EQ(fdi_coef(&f, FDI_ACCEL, &c), &c);
+}
