@@ -155,31 +155,85 @@ static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
     }
 }
 
-/* Per-sensor checks on one raw count. Returns the kind the sensor shows now
- * (FDI_KIND_NONE when healthy). Counts are clipped to +-fs (< 2^24), so the
- * second difference is < 2^26. */
-static uint8_t fdi_sensor(fdi_quad_t *q, uint32_t j, int32_t raw, bool err)
+/* Per-sensor verdicts from the counters (on a change of them only): the
+ * first failing sensor and its kind, whether the isolated one fails, and
+ * whether several do. */
+static void fdi_eval(fdi_quad_t *q)
 {
-    const int32_t v = fdi_clip(raw, q->fs);
-    q->err_n[j] = err ? fdi_inc16(q->err_n[j]) : 0u;
-    q->eq_n[j] = (v == q->prev1[j]) ? fdi_inc16(q->eq_n[j]) : 0u;
-    const int32_t d2 = v - 2 * q->prev1[j] + q->prev2[j];
-    if (fdi_abs32(d2) > q->d2_thr[j]) {
-        q->out_n[j] = fdi_inc16(q->out_n[j]);
-    }
-    q->prev2[j] = q->prev1[j];
-    q->prev1[j] = v;
-    q->sum_raw[j] += v;
-    if (q->err_n[j] >= FDI_MISSING_N) {
-        return FDI_KIND_MISSING;
-    }
-    if (q->eq_n[j] >= q->stuck_n[j]) {
-        if (v == 0) {
-            return FDI_KIND_ZERO;
+    q->hit = FDI_NONE;
+    q->hit_kind = FDI_KIND_NONE;
+    q->hit_iso = false;
+    q->hit_many = false;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        if ((q->present & (1u << j)) == 0u) {
+            continue;
         }
-        return (v >= q->fs || v <= -q->fs) ? FDI_KIND_RAIL : FDI_KIND_STUCK;
+        uint8_t k = FDI_KIND_NONE;
+        const int32_t v = q->prev1[j];
+        if (q->err_n[j] >= FDI_MISSING_N) {
+            k = FDI_KIND_MISSING;
+        } else if (q->eq_n[j] >= q->stuck_n[j]) {
+            k = (v == 0) ? FDI_KIND_ZERO
+                         : ((v >= q->fs || v <= -q->fs) ? FDI_KIND_RAIL : FDI_KIND_STUCK);
+        } else if (q->noisy[j]) {
+            k = FDI_KIND_NOISY;
+        }
+        if (k == FDI_KIND_NONE) {
+            continue;
+        }
+        if (j == q->iso) {
+            q->hit_iso = true;
+        } else if (q->hit == FDI_NONE) {
+            q->hit = (uint8_t)j;
+            q->hit_kind = k;
+        } else {
+            q->hit_many = true;
+        }
     }
-    return q->noisy[j] ? FDI_KIND_NOISY : FDI_KIND_NONE;
+}
+
+/* Per-sample part of the per-sensor checks: about 8 instructions a sensor.
+ * Counts are clipped to +-fs (< 2^24): the second difference is < 2^26. */
+static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n)
+{
+    int32_t v[QUAD_N];
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        v[j] = fdi_clip(raw[j], q->fs);
+        q->chg[j] |= (uint32_t)(v[j] ^ q->prev1[j]);
+    }
+    /* noise: one sensor per sample, in turn */
+    const uint32_t jn = n & 3u;
+    const int32_t d2 = v[jn] - 2 * q->prev1[jn] + q->prev2[jn];
+    if (fdi_abs32(d2) > q->d2_thr[jn]) {
+        q->out_n[jn] = fdi_inc16(q->out_n[jn]);
+    }
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        q->prev2[j] = q->prev1[j];
+        q->prev1[j] = v[j];
+    }
+    if (q->raw_sums) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            q->sum_raw[j] += v[j];
+        }
+    }
+    bool changed = false;
+    if (err4 != 0u || q->err_any) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            q->err_n[j] = ((err4 & (1u << j)) != 0u) ? fdi_inc16(q->err_n[j]) : 0u;
+        }
+        q->err_any = err4 != 0u;
+        changed = true;
+    }
+    if ((n & ((1u << FDI_MINI_LOG2) - 1u)) == 0u) {
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            q->eq_n[j] = (q->chg[j] == 0u) ? fdi_inc16(q->eq_n[j]) : 0u;
+            q->chg[j] = 0u;
+        }
+        changed = true;
+    }
+    if (changed) {
+        fdi_eval(q);
+    }
 }
 
 /* Threshold and CUSUM on the residual. z = r * isig_m >> isig_sh (Q16 sigma,
@@ -234,29 +288,13 @@ static void fdi_clear_detect(fdi_quad_t *q)
 
 /* One quad, one sample: checks, detection, sums and the state machine. */
 static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, const int32_t raw[QUAD_N],
-                              uint32_t err4, const quad_out_t *o, fdi_quad_status_t *st)
+                              uint32_t err4, uint32_t n, const quad_out_t *o, fdi_quad_status_t *st)
 {
-    uint8_t hit = FDI_NONE;
-    uint8_t hit_kind = FDI_KIND_NONE;
-    bool hit_iso = false;
-    bool hit_many = false;
-    for (uint32_t j = 0u; j < QUAD_N; j++) {
-        if ((q->present & (1u << j)) == 0u) {
-            continue;
-        }
-        const uint8_t k = fdi_sensor(q, j, raw[j], (err4 & (1u << j)) != 0u);
-        if (k == FDI_KIND_NONE) {
-            continue;
-        }
-        if (j == q->iso) {
-            hit_iso = true;
-        } else if (hit == FDI_NONE) {
-            hit = (uint8_t)j;
-            hit_kind = k;
-        } else {
-            hit_many = true;
-        }
-    }
+    fdi_sensors(q, raw, err4, n);
+    const uint8_t hit = q->hit;
+    const uint8_t hit_kind = q->hit_kind;
+    const bool hit_iso = q->hit_iso;
+    const bool hit_many = q->hit_many;
     const bool trig = q->has_resid && fdi_detect(q, o->r, st);
     if (trig) {
         if (!q->parity) {
@@ -284,6 +322,7 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
             q->readmit_n = 0u;
             q->cand = FDI_NONE;
             q->cand_n = 0u;
+            fdi_eval(q); /* the verdicts relative to the new isolated sensor */
         }
     } else {
         /* Readmission: the isolated sensor passes its own checks and the
@@ -294,13 +333,14 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
             q->kind = FDI_KIND_NONE;
             q->readmit_n = 0u;
             fdi_clear_detect(q);
+            fdi_eval(q);
         }
     }
     if (q->iso == FDI_NONE) {
-        untrusted = q->parity || hit != FDI_NONE;
-        kind = hit_kind;
+        untrusted = q->parity || q->hit != FDI_NONE;
+        kind = q->hit_kind;
     } else {
-        untrusted = hit != FDI_NONE; /* a second sensor fails: no parity left to tell */
+        untrusted = q->hit != FDI_NONE; /* a second sensor fails: no parity left to tell */
         kind = q->kind;
     }
     st->state = (q->iso != FDI_NONE) ? FDI_ST_ISOLATED : (untrusted ? FDI_ST_DETECTED : FDI_ST_OK);
@@ -450,6 +490,7 @@ static void fdi_block(fdi_t *f)
             q->out_n[j] = 0u;
             q->sum_raw[j] = 0;
         }
+        fdi_eval(q);
         for (uint32_t i = 0u; i < 3u; i++) {
             q->sum_x[i] = 0;
         }
@@ -474,13 +515,13 @@ uint32_t fdi_step(fdi_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
     if (f->has_lev && !f->lev_off) {
         fdi_lever(f, qa, qg);
     }
+    f->blk_n++;
     flags |= fdi_quad_step(&f->q[FDI_ACCEL], FDI_ACCEL, f->readmit_samples, raw_a, read_err & 15u,
-                           qa, &f->st.q[FDI_ACCEL]);
+                           f->blk_n, qa, &f->st.q[FDI_ACCEL]);
     if (f->q[FDI_GYRO].enabled) {
         flags |= fdi_quad_step(&f->q[FDI_GYRO], FDI_GYRO, f->readmit_samples, raw_g,
-                               (read_err >> 4) & 15u, qg, &f->st.q[FDI_GYRO]);
+                               (read_err >> 4) & 15u, f->blk_n, qg, &f->st.q[FDI_GYRO]);
     }
-    f->blk_n++;
     if (f->blk_n >= (1u << FDI_BLOCK_LOG2)) {
         f->blk_n = 0u;
         fdi_block(f);

@@ -188,14 +188,18 @@ static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nomin
     d->fs = nom->fs_counts;
     d->iso = FDI_NONE;
     d->cand = FDI_NONE;
+    d->hit = FDI_NONE;
+    d->raw_sums = gyro;
     const double blk = ldexp(1.0, (int)FDI_BLOCK_LOG2);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         d->d2_thr[j] = (int32_t)ceil(3.0 * sqrt(6.0) * sig[j]);
         double p = 1.0 / (2.0 * sig[j] * sqrt(3.14159265358979323846));
         p = fmin(p, 0.9);
-        double n = ceil(12.0 * log(10.0) / -log(p));
-        n = fmax(8.0, fmin(96.0, n));
-        d->stuck_n[j] = (uint16_t)n;
+        /* a run of n equal counts has probability p^(n-1) < 1e-12; whole
+         * mini-blocks without change: one more than n needs */
+        const double n = ceil(12.0 * log(10.0) / -log(p));
+        const double mini = ldexp(1.0, (int)FDI_MINI_LOG2);
+        d->stuck_n[j] = (uint16_t)fmax(2.0, fmin(6.0, ceil(n / mini)));
         const double sm = sig[j] / sqrt(blk);
         d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
         d->tol_lo_q4[j] = (int64_t)llround(16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm));

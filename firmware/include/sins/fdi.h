@@ -10,9 +10,10 @@
  *      derivative (Q16 rad/s^2), through precomputed coefficients (Q24 m);
  *   2. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
  *      two-sided CUSUM on z = r / sigma_r (Q16), with a clear-hold;
- *   3. per-sensor checks on the raw counts: stuck (FDI "equal to the last
- *      count" run length), zero, rail, read errors, noise far above the
- *      calibrated level (second-difference outlier count per block);
+ *   3. per-sensor checks on the raw counts: stuck (no change over whole
+ *      16-sample mini-blocks), zero, rail, read errors, noise far above the
+ *      calibrated level (second-difference outliers, one sensor of each
+ *      quad per sample, counted per block);
  *   4. block sums for the decimated tests, which run once every
  *      2^FDI_BLOCK_LOG2 samples: gravity test on the leave-one-out accel
  *      triads, Earth-rate test per gyro, noise decision;
@@ -56,7 +57,8 @@
 #define FDI_CLEAR_N 64u        /* parity flag clears after 64 quiet samples */
 #define FDI_BLOCK_LOG2 8u      /* decimated tests every 256 samples */
 #define FDI_MISSING_N 3u       /* consecutive read errors -> MISSING */
-#define FDI_NOISY_COUNT 32u    /* outliers (|d2| > 3 sigma_d2) per block -> NOISY */
+#define FDI_NOISY_COUNT 12u    /* outliers (|d2| > 3 sigma_d2) of 64 per block -> NOISY */
+#define FDI_MINI_LOG2 4u       /* stuck test: "no change" over blocks of 16 samples */
 #define FDI_ISO_CONFIRM 2u     /* gravity / Earth-rate decision: same winner twice */
 #define FDI_READMIT_S 10u      /* healthy seconds before a sensor is readmitted */
 
@@ -91,7 +93,7 @@ typedef struct {
     int64_t tol_lo_q4[4];     /* Earth-rate test quiet bound, same units */
     int64_t tol_still_q4[4];  /* still-board bound (0.02 rad/s), same units */
     int32_t d2_thr[4];        /* 3 sigma of the second difference, counts */
-    uint16_t stuck_n[4];      /* run of equal counts that means "stuck" */
+    uint16_t stuck_n[4];      /* mini-blocks without any change that mean "stuck" */
     int32_t thr_q;            /* k sigma_r, Q(F) */
     int32_t isig_m;           /* z_q16 = r * isig_m >> isig_sh */
     uint32_t isig_sh;
@@ -102,10 +104,17 @@ typedef struct {
     /* state */
     int32_t prev1[4];
     int32_t prev2[4];
-    uint16_t eq_n[4];
+    uint32_t chg[4];          /* OR of (count ^ previous count) over the mini-block */
+    uint16_t eq_n[4];         /* mini-blocks in a row without change */
     uint16_t err_n[4];
     uint16_t out_n[4];
     bool noisy[4];
+    bool err_any;             /* a read failed last sample */
+    uint8_t hit;              /* cached per-sensor verdict: first failing sensor or FDI_NONE */
+    uint8_t hit_kind;
+    bool hit_iso;             /* the isolated sensor fails its own checks */
+    bool hit_many;            /* more than one (non-isolated) sensor fails */
+    bool raw_sums;            /* keep sum_raw (gyro: Earth-rate test) */
     int32_t cus_p;
     int32_t cus_n;
     uint32_t quiet_n;
