@@ -20,3 +20,6 @@ for _ in 1 2 3; do
 done
 printf 'sins-replay: %.2f M rows/s (best of 3: %.3f s for 10^6 rows; target >= 1 M rows/s)\n' \
     "$(echo "1 / $best" | bc -l)" "$best"
+echo
+echo "== FDI Monte Carlo: detection, false alarms over 10^7 samples, isolation, reconfiguration (docs/fdi.md)"
+"$bin/bench_fdi" 10000000

@@ -249,8 +249,9 @@ static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
     }
     int64_t p = (int64_t)q->cus_p + z - FDI_CUSUM_K_Q16;
     int64_t n = (int64_t)q->cus_n - z - FDI_CUSUM_K_Q16;
-    p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
-    n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
+    const int64_t hmax = (int64_t)FDI_CUSUM_H_Q16 * 2;
+    p = (p < 0) ? 0 : ((p > hmax) ? hmax : p);
+    n = (n < 0) ? 0 : ((n > hmax) ? hmax : n);
     q->cus_p = (int32_t)p;
     q->cus_n = (int32_t)n;
     trig = trig || p > FDI_CUSUM_H_Q16 || n > FDI_CUSUM_H_Q16;
