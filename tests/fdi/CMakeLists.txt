@@ -7,3 +7,7 @@ gtest_discover_tests(test_fdi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 add_executable(bench_fdi bench_fdi.cpp)
 target_link_libraries(bench_fdi PRIVATE sins_core)
 sins_cxx_warnings(bench_fdi)
+
+add_test(NAME fdi.replay_end_to_end
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_fdi_replay.sh ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR}/tests/data)
