@@ -96,20 +96,22 @@ void fdi_reset(fdi_t *f)
     }
 }
 
-const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal)
+/* 64-bit arithmetic shift right by a constant, through an unsigned shift
+ * of a biased value (|x| < 2^62). */
+static inline int64_t fdi_asr_b(int64_t x, uint32_t s)
 {
-    const fdi_quad_t *d = &f->q[q & 1u];
-    if (!f->enabled || !d->enabled || d->iso == FDI_NONE) {
-        return normal;
-    }
-    return &d->alt[d->iso & 3u];
+    const uint64_t bias = UINT64_C(1) << 62;
+    return (int64_t)(((uint64_t)x + bias) >> s) - (int64_t)(bias >> s);
 }
 
 /* Lever arm: subtract the centripetal and tangential terms from the accel
- * triad and residual. w: gyro rate Q21, clipped to 40 rad/s; products
- * w_a w_b >> 22: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31; wdot: Q16 rad/s^2,
- * (w - w_prev) * rate >> 5, saturated to int32, low-passed with gain 1/4.
- * Coefficients Q24 m, |c| < 2^27: each product < 2^58, six of them < 2^61. */
+ * triad and residual.
+ *   w: gyro rate Q21 clipped to 40 rad/s, rounded to Q10 (|w10| < 2^16);
+ *   products w10_a w10_b: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31 (int32);
+ *   dw: rate change per sample, Q21, low-passed dw += (d - dw)/4 (|.| < 2^28);
+ *   coefficients: Q24 m on the products, Q14 m*Hz on dw (the rate is folded
+ *   in at load); sums in int64: 6 products < 2^58 each, 3 products < 2^59;
+ *   correction Q20 m/s^2 = acc >> 24 + acc_t >> 15, saturated. */
 static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
 {
     int32_t w[3];
@@ -123,17 +125,16 @@ static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
         }
         f->w_ok = true;
     }
+    int32_t w10[3];
     for (uint32_t i = 0u; i < 3u; i++) {
-        const int64_t d = (int64_t)w[i] - f->w_prev[i]; /* |d| < 2^28 */
-        const int32_t x = fdi_sat32(fdi_asr(d * (int64_t)f->rate_hz, 5u));
-        f->wdot_q16[i] = fdi_sat32((int64_t)f->wdot_q16[i] + fdi_asr((int64_t)x - f->wdot_q16[i], 2u));
+        const int32_t d = w[i] - f->w_prev[i];
+        const int32_t e = d - f->wdot_q16[i]; /* |e| < 2^29 */
+        f->wdot_q16[i] += (e < 0) ? -(int32_t)((uint32_t)-e >> 2) : (int32_t)((uint32_t)e >> 2);
         f->w_prev[i] = w[i];
+        w10[i] = (int32_t)((uint32_t)(w[i] + FDI_W_MAX_Q21 + 1024) >> 11) - (FDI_W_MAX_Q21 >> 11);
     }
-    const int32_t p[6] = {
-        (int32_t)fdi_asr((int64_t)w[0] * w[0], 22u), (int32_t)fdi_asr((int64_t)w[1] * w[1], 22u),
-        (int32_t)fdi_asr((int64_t)w[2] * w[2], 22u), (int32_t)fdi_asr((int64_t)w[0] * w[1], 22u),
-        (int32_t)fdi_asr((int64_t)w[0] * w[2], 22u), (int32_t)fdi_asr((int64_t)w[1] * w[2], 22u),
-    };
+    const int32_t p[6] = {w10[0] * w10[0], w10[1] * w10[1], w10[2] * w10[2],
+                          w10[0] * w10[1], w10[0] * w10[2], w10[1] * w10[2]};
     const uint8_t iso = f->q[FDI_ACCEL].iso;
     const uint32_t set = (iso == FDI_NONE) ? 0u : 1u + (iso & 3u);
     for (uint32_t row = 0u; row < QUAD_N; row++) {
@@ -146,7 +147,7 @@ static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
         for (uint32_t m = 0u; m < 3u; m++) {
             acc2 += (int64_t)c[6u + m] * f->wdot_q16[m];
         }
-        const int64_t corr = fdi_asr(acc, 24u) + fdi_asr(acc2, 20u); /* Q20 m/s^2 */
+        const int64_t corr = fdi_asr_b(acc, 24u) + fdi_asr_b(acc2, 15u); /* Q20 m/s^2 */
         if (row < 3u) {
             qa->x[row] = fdi_sat32((int64_t)qa->x[row] - corr);
         } else {
@@ -192,32 +193,32 @@ static void fdi_eval(fdi_quad_t *q)
     }
 }
 
-/* Per-sample part of the per-sensor checks: about 8 instructions a sensor.
- * Counts are clipped to +-fs (< 2^24): the second difference is < 2^26. */
+/* Per-sample part of the per-sensor checks: the change-OR of every sensor
+ * (any int32 count), one second difference (the sensor n mod 4, clipped to
+ * +-fs < 2^24 so d2 < 2^26), the read-error counters when a read failed,
+ * the mini-block stuck update every 16 samples. */
 static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n)
 {
-    int32_t v[QUAD_N];
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        v[j] = fdi_clip(raw[j], q->fs);
-        q->chg[j] |= (uint32_t)(v[j] ^ q->prev1[j]);
+        q->chg[j] |= (uint32_t)(raw[j] ^ q->prev1[j]);
     }
-    /* noise: one sensor per sample, in turn */
     const uint32_t jn = n & 3u;
-    const int32_t d2 = v[jn] - 2 * q->prev1[jn] + q->prev2[jn];
+    const int32_t d2 = fdi_clip(raw[jn], q->fs) - 2 * fdi_clip(q->prev1[jn], q->fs) + q->prev2[jn];
     if (fdi_abs32(d2) > q->d2_thr[jn]) {
         q->out_n[jn] = fdi_inc16(q->out_n[jn]);
     }
+    const uint32_t jk = (n + 2u) & 3u; /* tested two samples from now */
+    q->prev2[jk] = fdi_clip(raw[jk], q->fs);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        q->prev2[j] = q->prev1[j];
-        q->prev1[j] = v[j];
+        q->prev1[j] = raw[j];
     }
-    if (q->raw_sums) {
+    if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            q->sum_raw[j] += v[j];
+            q->sum_raw[j] += raw[j];
         }
     }
     bool changed = false;
-    if (err4 != 0u || q->err_any) {
+    if ((err4 | (uint32_t)q->err_any) != 0u) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
             q->err_n[j] = ((err4 & (1u << j)) != 0u) ? fdi_inc16(q->err_n[j]) : 0u;
         }
@@ -236,28 +237,25 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
     }
 }
 
-/* Threshold and CUSUM on the residual. z = r * isig_m >> isig_sh (Q16 sigma,
- * product < 2^61), clipped to 16 sigma; the CUSUM sums stay in [0, 2h]. */
+/* Threshold and CUSUM on the residual. r is clipped to 17 sigma_r, shifted
+ * left by isig_sh (stays < 2^31) and scaled: z = hi32(rc' * isig_m), Q16
+ * sigma, |z| <= 17 * 2^16, then clipped to 16 sigma. The CUSUM sums stay in
+ * [0, 2h] (< 2^22): int32 throughout. */
 static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
 {
-    bool trig = fdi_abs32(r) > q->thr_q;
-    int64_t z = fdi_asr((int64_t)r * q->isig_m, q->isig_sh);
-    if (z > FDI_Z_CLIP_Q16) {
-        z = FDI_Z_CLIP_Q16;
-    } else if (z < -FDI_Z_CLIP_Q16) {
-        z = -FDI_Z_CLIP_Q16;
-    }
-    int64_t p = (int64_t)q->cus_p + z - FDI_CUSUM_K_Q16;
-    int64_t n = (int64_t)q->cus_n - z - FDI_CUSUM_K_Q16;
-    const int64_t hmax = (int64_t)FDI_CUSUM_H_Q16 * 2;
-    p = (p < 0) ? 0 : ((p > hmax) ? hmax : p);
-    n = (n < 0) ? 0 : ((n > hmax) ? hmax : n);
-    q->cus_p = (int32_t)p;
-    q->cus_n = (int32_t)n;
-    trig = trig || p > FDI_CUSUM_H_Q16 || n > FDI_CUSUM_H_Q16;
+    const bool over = fdi_abs32(r) > q->thr_q;
+    const int32_t rc = fdi_clip(r, q->rclip);
+    int32_t z = (int32_t)fdi_asr((int64_t)(rc * (int32_t)(1u << q->isig_sh)) * q->isig_m, 32u);
+    z = fdi_clip(z, FDI_Z_CLIP_Q16);
+    int32_t p = q->cus_p + z - FDI_CUSUM_K_Q16;
+    int32_t n = q->cus_n - z - FDI_CUSUM_K_Q16;
+    p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
+    n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
+    q->cus_p = p;
+    q->cus_n = n;
     st->r = r;
-    st->z_q16 = (int32_t)z;
-    return trig;
+    st->z_q16 = z;
+    return over || p > FDI_CUSUM_H_Q16 || n > FDI_CUSUM_H_Q16;
 }
 
 /* Flag bits of quad qi from its state. */
@@ -309,10 +307,17 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
             q->parity = false;
         }
     }
-    for (uint32_t i = 0u; i < 3u; i++) {
-        q->sum_x[i] += o->x[i];
+    if (!q->raw_sums) { /* accel: block means of the triad and residual */
+        for (uint32_t i = 0u; i < 3u; i++) {
+            q->sum_x[i] += o->x[i];
+        }
+        q->sum_r += o->r;
     }
-    q->sum_r += o->r;
+    st->parity = trig ? 1u : 0u;
+    if (q->iso == FDI_NONE && hit == FDI_NONE && !q->parity) {
+        st->state = FDI_ST_OK; /* the healthy fast path */
+        return 0u;
+    }
 
     bool untrusted;
     uint8_t kind;
@@ -347,7 +352,6 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
     st->state = (q->iso != FDI_NONE) ? FDI_ST_ISOLATED : (untrusted ? FDI_ST_DETECTED : FDI_ST_OK);
     st->sensor = q->iso;
     st->kind = kind;
-    st->parity = trig ? 1u : 0u;
     return fdi_flags(q, qi, untrusted, kind);
 }
 

@@ -132,8 +132,9 @@ static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
     return SINS_OK;
 }
 
-/* Lever coefficients of one set of rows: Q24 m, |.| < 2^27. */
-static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N],
+/* Lever coefficients of one set of rows: Q24 m (|.| < 8 m) on the rate
+ * products, Q14 m*Hz (|.| < 2^17) on the per-sample rate change. */
+static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint32_t rate_hz,
                              int32_t lev[QUAD_N][9])
 {
     double mv[QUAD_N][9];
@@ -159,7 +160,8 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N],
             for (uint32_t j = 0u; j < QUAD_N; j++) {
                 v += c[i][j] * q->scale[j] * mv[j][m];
             }
-            const int32_t rc = fdi_q(v, 24, 134217728.0, &lev[i][m]);
+            const int32_t rc = (m < 6u) ? fdi_q(v, 24, 134217728.0, &lev[i][m])
+                                        : fdi_q(v * (double)rate_hz, 14, 2147483647.0, &lev[i][m]);
             if (rc < 0) {
                 return rc;
             }
@@ -169,7 +171,7 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N],
 }
 
 static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nominal_t *nom,
-                             uint32_t frac, bool gyro, bool lever)
+                             uint32_t frac, bool gyro, bool lever, uint32_t rate_hz)
 {
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
     double cn[QUAD_N][QUAD_N];
@@ -221,15 +223,20 @@ static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nomin
         return -SINS_ECAL_NOISE;
     }
     d->thr_q = (int32_t)llround(sq * FDI_K_THR_X100 / 100.0);
+    /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
+     * isig_m, high word: z = r 2^16 / sigma_r. */
+    const double rcl = 17.0 * sq;
+    d->rclip = (int32_t)fmin(2147483647.0, ceil(rcl));
     uint32_t sh = 0u;
-    while (sh < 40u && ldexp(1.0, 16 + (int)sh) / sq < 536870912.0) {
+    while (sh < 30u && ldexp((double)d->rclip, (int)sh + 1) < 2147483647.0) {
         sh++;
     }
     d->isig_sh = sh;
-    d->isig_m = (int32_t)llround(ldexp(1.0, 16 + (int)sh) / sq);
-    if (d->isig_m <= 0 || (double)d->isig_m >= 2147483647.0) {
+    const double m = ldexp(1.0, 48 - (int)sh) / sq;
+    if (!(m >= 1.0 && m < 2147483647.0)) {
         return -SINS_ECAL_FIXED;
     }
+    d->isig_m = (int32_t)llround(m);
     double rr = 0.0;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         rr += cn[QUAD_ROW_R][j] * cn[QUAD_ROW_R][j];
@@ -268,14 +275,14 @@ static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nomin
             }
         }
         if (lever) {
-            rc = fdi_lever_set(q, ca, d->lev[1u + k]);
+            rc = fdi_lever_set(q, ca, rate_hz, d->lev[1u + k]);
             if (rc < 0) {
                 return rc;
             }
         }
     }
     if (lever) {
-        return fdi_lever_set(q, cn, d->lev[0]);
+        return fdi_lever_set(q, cn, rate_hz, d->lev[0]);
     }
     return SINS_OK;
 }
@@ -302,9 +309,9 @@ int32_t fdi_load(fdi_t *f, const sins_cal_t *cal, const cal_nominal_t *na, const
     }
     const bool gyro = (ng->present & 7u) == 7u;
     const bool lever = qa.has_pos && gyro;
-    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], &qa, na, SINS_ACCEL_FRAC, false, lever);
+    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], &qa, na, SINS_ACCEL_FRAC, false, lever, rate_hz);
     if (rc >= 0 && gyro) {
-        rc = fdi_load_quad(&f->q[FDI_GYRO], &qg, ng, SINS_GYRO_FRAC, true, false);
+        rc = fdi_load_quad(&f->q[FDI_GYRO], &qg, ng, SINS_GYRO_FRAC, true, false, rate_hz);
     }
     if (rc < 0) {
         memset(f, 0, sizeof(*f));

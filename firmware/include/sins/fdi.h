@@ -7,7 +7,7 @@
  *   1. lever arm: subtract from the accel triad and residual the
  *      centripetal and tangential terms of every accelerometer, computed
  *      from the gyro quad's corrected rate w (Q10.21 rad/s) and its filtered
- *      derivative (Q16 rad/s^2), through precomputed coefficients (Q24 m);
+ *      change per sample, through precomputed coefficients;
  *   2. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
  *      two-sided CUSUM on z = r / sigma_r (Q16), with a clear-hold;
  *   3. per-sensor checks on the raw counts: stuck (no change over whole
@@ -85,8 +85,8 @@ typedef struct {
     /* configuration */
     quad_coef_t alt[4];       /* set without sensor k (rows x,y,z); row r = full residual */
     bool alt_ok[4];           /* k can be reconfigured around */
-    int32_t lev[5][4][9];     /* lever coefs, Q24 m: set 0 normal, 1+k alt k;
-                                 [row x,y,z,r][wxx wyy wzz wxy wxz wyz dx dy dz] */
+    int32_t lev[5][4][9];     /* lever coefs: set 0 normal, 1+k alt k; [row x,y,z,r]
+                                 [wxx wyy wzz wxy wxz wyz: Q24 m; dx dy dz: Q14 m*Hz] */
     int32_t gk_q16[4][3];     /* leave-k-out triad = x + g_k r, Q16 */
     int64_t cov_q40[4][3][3]; /* covariance of the block mean of that triad, Q40 */
     int64_t bsum_q4[4];       /* 16 * 2^B * bias, counts */
@@ -95,15 +95,16 @@ typedef struct {
     int32_t d2_thr[4];        /* 3 sigma of the second difference, counts */
     uint16_t stuck_n[4];      /* mini-blocks without any change that mean "stuck" */
     int32_t thr_q;            /* k sigma_r, Q(F) */
-    int32_t isig_m;           /* z_q16 = r * isig_m >> isig_sh */
-    uint32_t isig_sh;
+    int32_t rclip;            /* r clipped to 17 sigma_r before scaling, Q(F) */
+    uint32_t isig_sh;         /* z_q16 = (rc << isig_sh) * isig_m >> 32 */
+    int32_t isig_m;
     int32_t fs;               /* full scale, counts */
     uint8_t present;          /* sensors j present */
     bool has_resid;           /* diagonal present: parity and reconfiguration */
     bool enabled;
     /* state */
     int32_t prev1[4];
-    int32_t prev2[4];
+    int32_t prev2[4];         /* count two samples back, kept for the sensor tested next */
     uint32_t chg[4];          /* OR of (count ^ previous count) over the mini-block */
     uint16_t eq_n[4];         /* mini-blocks in a row without change */
     uint16_t err_n[4];
@@ -140,7 +141,7 @@ typedef struct {
     bool lev_off;        /* test switch: compensation disabled by the caller */
     bool w_ok;
     int32_t w_prev[3];   /* last gyro rate, Q21 */
-    int32_t wdot_q16[3]; /* filtered rate derivative, Q16 rad/s^2 */
+    int32_t wdot_q16[3]; /* filtered rate change per sample, Q21 rad/s (x rate = wdot) */
     int32_t g_q20;       /* local gravity, Q20 m/s^2 */
     uint32_t rate_hz;
     uint32_t period_us;
@@ -159,9 +160,13 @@ void fdi_reset(fdi_t *f);
 /*
  * The coefficient set to run quad q (FDI_ACCEL / FDI_GYRO) with: normal
  * when no sensor is isolated, else the set without the isolated sensor.
- * O(1).
+ * O(1). (iso is FDI_NONE whenever FDI or the quad is disabled.)
  */
-const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal);
+static inline const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal)
+{
+    const fdi_quad_t *d = &f->q[q & 1u];
+    return (d->iso == FDI_NONE) ? normal : &d->alt[d->iso & 3u];
+}
 
 /*
  * One sample, after both quads ran with fdi_coef's sets. raw_a, raw_g: the
