@@ -106,12 +106,13 @@ static inline int64_t fdi_asr_b(int64_t x, uint32_t s)
 
 /* Lever arm: subtract the centripetal and tangential terms from the accel
  * triad and residual.
- *   w: gyro rate Q21 clipped to 40 rad/s, rounded to Q10 (|w10| < 2^16);
- *   products w10_a w10_b: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31 (int32);
- *   dw: rate change per sample, Q21, low-passed dw += (d - dw)/4 (|.| < 2^28);
- *   coefficients: Q24 m on the products, Q14 m*Hz on dw (the rate is folded
- *   in at load); sums in int64: 6 products < 2^58 each, 3 products < 2^59;
- *   correction Q20 m/s^2 = acc >> 24 + acc_t >> 15, saturated. */
+ *   w: gyro rate Q21 clipped to 40 rad/s, rounded to Q10 (|w10| <= 40960);
+ *   features 0-5, w10_a w10_b: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31;
+ *   features 6-8, dw: rate change per sample, Q24 rad/s, low-passed
+ *   dw += (d - dw)/4 (|.| < 2^30.4);
+ *   coefficients Q24 m on 0-5 (|c| < 2^27), Q20 m*Hz on 6-8 (|c| < 2^27,
+ *   the rate folded in at load): every product Q44 and < 2^58, nine of them
+ *   < 2^62; correction = acc >> 24, Q20 m/s^2, saturated. */
 static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
 {
     int32_t w[3];
@@ -125,35 +126,39 @@ static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
         }
         f->w_ok = true;
     }
+    int32_t ft[9];
     int32_t w10[3];
     for (uint32_t i = 0u; i < 3u; i++) {
-        const int32_t d = w[i] - f->w_prev[i];
-        const int32_t e = d - f->wdot_q16[i]; /* |e| < 2^29 */
-        f->wdot_q16[i] += (e < 0) ? -(int32_t)((uint32_t)-e >> 2) : (int32_t)((uint32_t)e >> 2);
+        const int32_t d = (w[i] - f->w_prev[i]) * 8; /* Q24, |d| < 2^30.4 */
+        const int32_t e = d / 2 - f->wdot_q16[i] / 2; /* (d - dw)/2 without overflow */
+        f->wdot_q16[i] += e / 2;
         f->w_prev[i] = w[i];
+        ft[6u + i] = f->wdot_q16[i];
         w10[i] = (int32_t)((uint32_t)(w[i] + FDI_W_MAX_Q21 + 1024) >> 11) - (FDI_W_MAX_Q21 >> 11);
     }
-    const int32_t p[6] = {w10[0] * w10[0], w10[1] * w10[1], w10[2] * w10[2],
-                          w10[0] * w10[1], w10[0] * w10[2], w10[1] * w10[2]};
+    ft[0] = w10[0] * w10[0];
+    ft[1] = w10[1] * w10[1];
+    ft[2] = w10[2] * w10[2];
+    ft[3] = w10[0] * w10[1];
+    ft[4] = w10[0] * w10[2];
+    ft[5] = w10[1] * w10[2];
     const uint8_t iso = f->q[FDI_ACCEL].iso;
-    const uint32_t set = (iso == FDI_NONE) ? 0u : 1u + (iso & 3u);
-    for (uint32_t row = 0u; row < QUAD_N; row++) {
-        const int32_t *c = f->q[FDI_ACCEL].lev[set][row];
-        int64_t acc = 0;
-        for (uint32_t m = 0u; m < 6u; m++) {
-            acc += (int64_t)c[m] * p[m];
-        }
-        int64_t acc2 = 0;
-        for (uint32_t m = 0u; m < 3u; m++) {
-            acc2 += (int64_t)c[6u + m] * f->wdot_q16[m];
-        }
-        const int64_t corr = fdi_asr_b(acc, 24u) + fdi_asr_b(acc2, 15u); /* Q20 m/s^2 */
-        if (row < 3u) {
-            qa->x[row] = fdi_sat32((int64_t)qa->x[row] - corr);
-        } else {
-            qa->r = fdi_sat32((int64_t)qa->r - corr);
-        }
+    const int32_t *c = &f->q[FDI_ACCEL].lev[(iso == FDI_NONE) ? 0u : 1u + (iso & 3u)][0][0];
+    int64_t a0 = 0;
+    int64_t a1 = 0;
+    int64_t a2 = 0;
+    int64_t a3 = 0;
+    for (uint32_t m = 0u; m < 9u; m++) { /* rows are 9 apart: [row][feature] */
+        const int32_t v = ft[m];
+        a0 += (int64_t)c[m] * v;
+        a1 += (int64_t)c[9u + m] * v;
+        a2 += (int64_t)c[18u + m] * v;
+        a3 += (int64_t)c[27u + m] * v;
     }
+    qa->x[0] = fdi_sat32((int64_t)qa->x[0] - fdi_asr_b(a0, 24u));
+    qa->x[1] = fdi_sat32((int64_t)qa->x[1] - fdi_asr_b(a1, 24u));
+    qa->x[2] = fdi_sat32((int64_t)qa->x[2] - fdi_asr_b(a2, 24u));
+    qa->r = fdi_sat32((int64_t)qa->r - fdi_asr_b(a3, 24u));
 }
 
 /* Per-sensor verdicts from the counters (on a change of them only): the
@@ -199,9 +204,6 @@ static void fdi_eval(fdi_quad_t *q)
  * the mini-block stuck update every 16 samples. */
 static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n)
 {
-    for (uint32_t j = 0u; j < QUAD_N; j++) {
-        q->chg[j] |= (uint32_t)(raw[j] ^ q->prev1[j]);
-    }
     const uint32_t jn = n & 3u;
     const int32_t d2 = fdi_clip(raw[jn], q->fs) - 2 * fdi_clip(q->prev1[jn], q->fs) + q->prev2[jn];
     if (fdi_abs32(d2) > q->d2_thr[jn]) {
@@ -210,7 +212,9 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
     const uint32_t jk = (n + 2u) & 3u; /* tested two samples from now */
     q->prev2[jk] = fdi_clip(raw[jk], q->fs);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        q->prev1[j] = raw[j];
+        const int32_t v = raw[j];
+        q->chg[j] |= (uint32_t)(v ^ q->prev1[j]);
+        q->prev1[j] = v;
     }
     if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
         for (uint32_t j = 0u; j < QUAD_N; j++) {
@@ -245,7 +249,7 @@ static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
 {
     const bool over = fdi_abs32(r) > q->thr_q;
     const int32_t rc = fdi_clip(r, q->rclip);
-    int32_t z = (int32_t)fdi_asr((int64_t)(rc * (int32_t)(1u << q->isig_sh)) * q->isig_m, 32u);
+    int32_t z = (int32_t)fdi_asr_b((int64_t)(rc * (int32_t)(1u << q->isig_sh)) * q->isig_m, 32u);
     z = fdi_clip(z, FDI_Z_CLIP_Q16);
     int32_t p = q->cus_p + z - FDI_CUSUM_K_Q16;
     int32_t n = q->cus_n - z - FDI_CUSUM_K_Q16;

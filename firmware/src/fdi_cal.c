@@ -133,7 +133,8 @@ static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
 }
 
 /* Lever coefficients of one set of rows: Q24 m (|.| < 8 m) on the rate
- * products, Q14 m*Hz (|.| < 2^17) on the per-sample rate change. */
+ * products, Q20 m*Hz (|.| < 128 m*Hz: at 1 kHz, sensors within ~0.1 m of
+ * their own axis line) on the per-sample rate change. */
 static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint32_t rate_hz,
                              int32_t lev[QUAD_N][9])
 {
@@ -161,7 +162,7 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
                 v += c[i][j] * q->scale[j] * mv[j][m];
             }
             const int32_t rc = (m < 6u) ? fdi_q(v, 24, 134217728.0, &lev[i][m])
-                                        : fdi_q(v * (double)rate_hz, 14, 2147483647.0, &lev[i][m]);
+                                        : fdi_q(v * (double)rate_hz, 20, 134217728.0, &lev[i][m]);
             if (rc < 0) {
                 return rc;
             }

@@ -86,7 +86,7 @@ typedef struct {
     quad_coef_t alt[4];       /* set without sensor k (rows x,y,z); row r = full residual */
     bool alt_ok[4];           /* k can be reconfigured around */
     int32_t lev[5][4][9];     /* lever coefs: set 0 normal, 1+k alt k; [row x,y,z,r]
-                                 [wxx wyy wzz wxy wxz wyz: Q24 m; dx dy dz: Q14 m*Hz] */
+                                 [wxx wyy wzz wxy wxz wyz: Q24 m; dx dy dz: Q20 m*Hz] */
     int32_t gk_q16[4][3];     /* leave-k-out triad = x + g_k r, Q16 */
     int64_t cov_q40[4][3][3]; /* covariance of the block mean of that triad, Q40 */
     int64_t bsum_q4[4];       /* 16 * 2^B * bias, counts */
@@ -141,7 +141,7 @@ typedef struct {
     bool lev_off;        /* test switch: compensation disabled by the caller */
     bool w_ok;
     int32_t w_prev[3];   /* last gyro rate, Q21 */
-    int32_t wdot_q16[3]; /* filtered rate change per sample, Q21 rad/s (x rate = wdot) */
+    int32_t wdot_q16[3]; /* filtered rate change per sample, Q24 rad/s (x rate = wdot) */
     int32_t g_q20;       /* local gravity, Q20 m/s^2 */
     uint32_t rate_hz;
     uint32_t period_us;
