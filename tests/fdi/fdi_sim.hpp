@@ -169,9 +169,10 @@ struct Board {
             wdot = {0, 0, 0};
         }
         w_true = w;
-        f_true = up;
         // gravity seen in the body turns the other way: up' = -w x up
         up = rotate(up, mul(w, -dt));
+        f_true = up; // the specific force at the origin this sample
+
     }
 
     // One sample: returns the flags.

@@ -406,3 +406,56 @@ TEST(FdiStatus, DisabledWithoutCalibration)
     quad_coef_t c{};
     EXPECT_EQ(fdi_coef(&f, FDI_ACCEL, &c), &c);
 }
+
+TEST(FdiLever, OutputIsSpecificForceAtOriginIncludingTangentialTerms)
+{
+    // Sensors 4 mm off their own axis lines (r x u != 0): the tangential
+    // term wdot x r matters and is estimated from the differenced gyro rate.
+    // mode 0: full compensation; 1: tangential coefficients zeroed; 2: off.
+    double rms[3];
+    for (int mode = 0; mode < 3; mode++) {
+        Board b(9);
+        b.cal.accel.pos_m[0][1] = 0.004;
+        b.cal.accel.pos_m[1][2] = -0.004;
+        b.cal.accel.pos_m[3][0] = 0.024;
+        ASSERT_EQ(fdi_load(&b.fdi, &b.cal, &b.na, &b.ng, 1000), 0);
+        if (mode == 1)
+            for (auto &set : b.fdi.q[FDI_ACCEL].lev)
+                for (auto &row : set)
+                    for (int m = 6; m < 9; m++) row[m] = 0;
+        b.fdi.lev_off = mode == 2;
+        b.rotating = true;
+        double e2 = 0, z2 = 0;
+        const int n = 200000;
+        for (int i = 0; i < n; i++) {
+            b.step();
+            const V3 e = b.accel_err();
+            e2 += dot(e, e);
+            const double z = b.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
+            z2 += z * z;
+        }
+        rms[mode] = std::sqrt(e2 / n);
+        if (mode == 0) {
+            EXPECT_NEAR(std::sqrt(z2 / n), 1.0, 0.05);
+            EXPECT_LE(b.fdi.st.q[FDI_ACCEL].alarms, 1u);
+        }
+    }
+    // healthy static triad noise: sqrt(3) * sqrt(3.4^2 + 1/12) / 417.7 = 0.0141 m/s^2
+    EXPECT_LT(rms[0], 0.0141 * 1.05);
+    EXPECT_GT(rms[1], 2.0 * rms[0]);
+    EXPECT_GT(rms[2], 0.2);
+}
+
+TEST(FdiLever, RotatingOutputMatchesStaticNoise)
+{
+    Board b(12);
+    b.rotating = true;
+    double e2 = 0;
+    const int n = 200000;
+    for (int i = 0; i < n; i++) {
+        b.step();
+        const V3 e = b.accel_err();
+        e2 += dot(e, e);
+    }
+    EXPECT_LT(std::sqrt(e2 / n), 0.0141 * 1.05);
+}
