@@ -203,6 +203,10 @@ static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nomin
         const double n = ceil(12.0 * log(10.0) / -log(p));
         const double mini = ldexp(1.0, (int)FDI_MINI_LOG2);
         d->stuck_n[j] = (uint16_t)fmax(2.0, fmin(6.0, ceil(n / mini)));
+        if (p > 0.5) {
+            d->stuck_n[j] = UINT16_MAX; /* sigma < ~0.56 count: quantisation holds
+                                           healthy counts still; stuck test off */
+        }
         const double sm = sig[j] / sqrt(blk);
         d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
         d->tol_lo_q4[j] = (int64_t)llround(16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm));

@@ -67,6 +67,12 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
     ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
     const double sd = std::ldexp(double(b2.fdi.q[FDI_ACCEL].thr_q), -20) / 5.36;
     EXPECT_NEAR(sd / FDI_NOISE_DEFAULT_ACCEL_MPS2, std::sqrt(2.0), 0.05);
+    // stuck test: 2 mini-blocks at 3.4 counts; off below ~0.56 count
+    EXPECT_EQ(b.fdi.q[FDI_ACCEL].stuck_n[0], 2u);
+    b2.cal.accel.has_noise = true;
+    for (double &v : b2.cal.accel.noise) v = 0.3;
+    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
+    EXPECT_EQ(b2.fdi.q[FDI_ACCEL].stuck_n[0], UINT16_MAX);
 }
 
 TEST(FdiFalseAlarm, StaticResidualIsUnitNoiseAndQuiet)

@@ -22,7 +22,8 @@
 #define SINS_F_GYRO_OUT_SAT (1u << 17)  /* gyro output or residual clipped to its Q range */
 #define SINS_F_READ_ERROR (1u << 18)    /* a sensor read failed this sample (its value was 0) */
 
-/* Fault detection and isolation (docs/fdi.md). */
+/* Fault detection and isolation: bits 0, 1, 4-13 and these are set by
+ * fdi_step (sins/fdi.h); meaning and conditions in docs/fdi.md. */
 #define SINS_F_ACCEL_UNTRUSTED (1u << 19) /* accel fault detected, not isolated: output not trusted */
 #define SINS_F_GYRO_UNTRUSTED (1u << 20)  /* gyro fault detected, not isolated: output not trusted */
 #define SINS_F_LATE (1u << 21)            /* this sample came late: t_us jumped (samples missing) */
