@@ -198,10 +198,11 @@ static void fdi_eval(fdi_quad_t *q)
     }
 }
 
-/* Per-sample part of the per-sensor checks: the change-OR of every sensor
- * (any int32 count), one second difference (the sensor n mod 4, clipped to
- * +-fs < 2^24 so d2 < 2^26), the read-error counters when a read failed,
- * the mini-block stuck update every 16 samples. */
+/* One check of the per-sensor tests (every other sample; n counts the
+ * checks): the change-OR of every sensor (any int32 count), one second
+ * difference of the checked sequence (the sensor n mod 4, clipped to +-fs
+ * < 2^24 so d2 < 2^26), the read-error counters when a read failed, the
+ * mini-block stuck update every 8 checks. */
 static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n)
 {
     const uint32_t jn = n & 3u;
@@ -215,11 +216,6 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
         const int32_t v = raw[j];
         q->chg[j] |= (uint32_t)(v ^ q->prev1[j]);
         q->prev1[j] = v;
-    }
-    if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
-        for (uint32_t j = 0u; j < QUAD_N; j++) {
-            q->sum_raw[j] += raw[j];
-        }
     }
     bool changed = false;
     if ((err4 | (uint32_t)q->err_any) != 0u) {
@@ -293,7 +289,16 @@ static void fdi_clear_detect(fdi_quad_t *q)
 static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, const int32_t raw[QUAD_N],
                               uint32_t err4, uint32_t n, const quad_out_t *o, fdi_quad_status_t *st)
 {
-    fdi_sensors(q, raw, err4, n);
+    /* per-sensor checks every other sample (accel odd, gyro even): m counts
+     * this quad's checks */
+    if ((n & 1u) != qi) {
+        fdi_sensors(q, raw, err4, n >> 1);
+    }
+    if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
+        for (uint32_t j = 0u; j < QUAD_N; j++) {
+            q->sum_raw[j] += raw[j];
+        }
+    }
     const uint8_t hit = q->hit;
     const uint8_t hit_kind = q->hit_kind;
     const bool hit_iso = q->hit_iso;

@@ -202,7 +202,7 @@ static int32_t fdi_load_quad(fdi_quad_t *d, const cal_quad_t *q, const cal_nomin
          * mini-blocks without change: one more than n needs */
         const double n = ceil(12.0 * log(10.0) / -log(p));
         const double mini = ldexp(1.0, (int)FDI_MINI_LOG2);
-        d->stuck_n[j] = (uint16_t)fmax(2.0, fmin(6.0, ceil(n / mini)));
+        d->stuck_n[j] = (uint16_t)fmax(2.0, fmin(12.0, ceil(n / mini)));
         if (p > 0.5) {
             d->stuck_n[j] = UINT16_MAX; /* sigma < ~0.56 count: quantisation holds
                                            healthy counts still; stuck test off */

@@ -192,7 +192,7 @@ struct Board {
                     switch (fault.type) {
                     case F_STEP: m += fault.size; break;
                     case F_DRIFT: m += fault.size * el; break;
-                    case F_NOISY: m += sig * (fault.size - 1.0) * nd(rng); break;
+                    case F_NOISY: m += sig * std::sqrt(fault.size * fault.size - 1.0) * nd(rng); break; // total noise x size
                     default: break;
                     }
                 }

@@ -187,7 +187,7 @@ TEST(FdiSensor, StuckZeroRailMissingNoisyIsolatedWithKind)
         int within;
     } cases[] = {{F_STUCK, FDI_KIND_STUCK, 100}, {F_ZERO, FDI_KIND_ZERO, 100},
                  {F_RAIL, FDI_KIND_RAIL, 100},   {F_MISSING, FDI_KIND_MISSING, 100},
-                 {F_NOISY, FDI_KIND_NOISY, 600}};
+                 {F_NOISY, FDI_KIND_NOISY, 1000}};
     for (const C &c : cases) {
         for (int quad = 0; quad < 2; quad++) {
             Board b(30 + uint64_t(c.f) * 2 + uint64_t(quad));

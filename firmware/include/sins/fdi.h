@@ -10,10 +10,10 @@
  *      change per sample, through precomputed coefficients;
  *   2. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
  *      two-sided CUSUM on z = r / sigma_r (Q16), with a clear-hold;
- *   3. per-sensor checks on the raw counts: stuck (no change over whole
- *      16-sample mini-blocks), zero, rail, read errors, noise far above the
- *      calibrated level (second-difference outliers, one sensor of each
- *      quad per sample, counted per block);
+ *   3. per-sensor checks on the raw counts, accel on odd and gyro on even
+ *      samples: stuck (no change over whole mini-blocks of 8 checks), zero,
+ *      rail, read errors, noise far above the calibrated level
+ *      (second-difference outliers, one sensor per check, counted per block);
  *   4. block sums for the decimated tests, which run once every
  *      2^FDI_BLOCK_LOG2 samples: gravity test on the leave-one-out accel
  *      triads, Earth-rate test per gyro, noise decision;
@@ -57,8 +57,8 @@
 #define FDI_CLEAR_N 64u        /* parity flag clears after 64 quiet samples */
 #define FDI_BLOCK_LOG2 8u      /* decimated tests every 256 samples */
 #define FDI_MISSING_N 3u       /* consecutive read errors -> MISSING */
-#define FDI_NOISY_COUNT 12u    /* outliers (|d2| > 3 sigma_d2) of 64 per block -> NOISY */
-#define FDI_MINI_LOG2 4u       /* stuck test: "no change" over blocks of 16 samples */
+#define FDI_NOISY_COUNT 7u     /* outliers (|d2| > 3 sigma_d2) of 32 per block -> NOISY */
+#define FDI_MINI_LOG2 3u       /* stuck test: "no change" over 8 checks (16 samples) */
 #define FDI_ISO_CONFIRM 2u     /* gravity / Earth-rate decision: same winner twice */
 #define FDI_READMIT_S 10u      /* healthy seconds before a sensor is readmitted */
 
