@@ -465,3 +465,29 @@ TEST(FdiLever, RotatingOutputMatchesStaticNoise)
     }
     EXPECT_LT(std::sqrt(e2 / n), 0.0141 * 1.05);
 }
+
+TEST(FdiLoad, LeaveOneOutTriadIsTriadPlusGainTimesResidual)
+{
+    // The gravity test uses f_k = x + g_k r instead of running the four
+    // reconstruction sets: check it against quad_run with each set.
+    Board b(13);
+    std::uniform_int_distribution<int> u(-3000, 3000);
+    for (int t = 0; t < 200; t++) {
+        int32_t raw[4];
+        for (int &v : raw) v = u(b.rng);
+        quad_out_t n{};
+        quad_run(&b.ca, raw, &n);
+        for (int k = 0; k < 4; k++) {
+            quad_out_t a{};
+            quad_run(&b.fdi.q[FDI_ACCEL].alt[k], raw, &a);
+            EXPECT_NEAR(a.r, n.r, 2) << "row r of every set is the four-sensor residual";
+            for (int i = 0; i < 3; i++) {
+                const double pred = n.x[i] + b.fdi.q[FDI_ACCEL].gk_q16[k][i] / 65536.0 * n.r;
+                EXPECT_NEAR(a.x[i], pred, 4.0 + 1e-4 * std::fabs(double(n.r))) << "k " << k << " i " << i;
+            }
+        }
+        // column k of set k is zero: the isolated sensor cannot leak
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++) EXPECT_EQ(b.fdi.q[FDI_ACCEL].alt[k].c[i][k], 0);
+    }
+}
