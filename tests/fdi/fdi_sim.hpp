@@ -80,6 +80,7 @@ struct Board {
     V3 w{}, wdot{};
     V3 earth{};
     Fault fault;
+    Fault fault2; // a second fault: F_ZERO or F_RAIL only
     // last sample
     quad_out_t qa{}, qg{};
     uint32_t flags = 0;
@@ -211,6 +212,10 @@ struct Board {
                         c = 0;
                         miss = true;
                     }
+                }
+                if (fault2.quad == qd && fault2.sensor == j && n >= fault2.start && n < fault2.end) {
+                    if (fault2.type == F_ZERO) c = 0;
+                    if (fault2.type == F_RAIL) c = kFs;
                 }
                 raw[j] = c;
                 if (miss) err |= 1u << (4 * qd + j);

@@ -491,3 +491,18 @@ TEST(FdiLoad, LeaveOneOutTriadIsTriadPlusGainTimesResidual)
             for (int i = 0; i < 3; i++) EXPECT_EQ(b.fdi.q[FDI_ACCEL].alt[k].c[i][k], 0);
     }
 }
+
+TEST(FdiReconfigure, SecondFailureReportedNotTrusted)
+{
+    Board b(14);
+    run(b, 300);
+    b.fault = Fault{F_ZERO, FDI_ACCEL, 0, 0, b.n};
+    run(b, 100);
+    ASSERT_EQ(isolated(b.flags, FDI_ACCEL), 0);
+    EXPECT_EQ(b.flags & SINS_F_ACCEL_UNTRUSTED, 0u);
+    b.fault2 = Fault{F_RAIL, FDI_ACCEL, 2, 0, b.n};
+    run(b, 100);
+    EXPECT_EQ(isolated(b.flags, FDI_ACCEL), 0) << "the first isolation stays";
+    EXPECT_NE(b.flags & SINS_F_ACCEL_UNTRUSTED, 0u) << "no parity left to cover the second";
+    EXPECT_NE(b.flags & SINS_F_ACCEL_RECONF, 0u);
+}
