@@ -7,6 +7,8 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/quad.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/app.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/fdi.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/flags.h
@@ -21,7 +23,9 @@ add_library(sins_core STATIC
     src/fmt.c
     src/cal.c
     src/errors.c
-    src/cal_six.c)
+    src/cal_six.c
+    src/fdi.c
+    src/fdi_cal.c)
 # app.h (used by fmt.c) includes canp.h, which needs sins_can_frame_t.
 target_include_directories(sins_core PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 sins_c_warnings(sins_core)

@@ -84,3 +84,7 @@ printf 'at 168 MHz: %.3f ms at 1 cycle/instruction, %.3f ms at 1.5, %.3f ms at 2
     "$(echo "$insn / 168000" | bc -l)" "$(echo "1.5 * $insn / 168000" | bc -l)" \
     "$(echo "2 * $insn / 168000" | bc -l)"
 printf 'soft-double calls: %s\n' "$(m4run "$tmp/m4_count.elf" | grep -E '^(dadd|dsub|dmul|ddiv|sqrt)=' | tr '\n' ' ')"
+
+echo
+echo "== FDI Monte Carlo: detection, false alarms over 10^7 samples, isolation, reconfiguration (docs/fdi.md)"
+"$bin/bench_fdi" 10000000

@@ -47,3 +47,4 @@ add_test(NAME fuzz.readers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh ${CMA
 set_tests_properties(fuzz.readers PROPERTIES TIMEOUT 300 ENVIRONMENT "FUZZ_SECONDS=20")
 add_subdirectory(qemu)
 add_subdirectory(calib)
+add_subdirectory(fdi)

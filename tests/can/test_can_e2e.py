@@ -11,6 +11,8 @@ import os
 import random
 import subprocess
 import sys
+import atexit
+import shutil
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -78,6 +80,7 @@ for p, d in enumerate(dirs):
 pose_t0 = {s[3]: s[1] for s in segments if s[0] == 'pose'}
 
 tmp = tempfile.mkdtemp()
+atexit.register(shutil.rmtree, tmp, True)
 rec = os.path.join(tmp, 'rec.csv')
 with open(rec, 'w') as fh:
     fh.write('# sins-recording v1\n# rate_hz=%d\n# accel_lsb_per_g=4096\n'
@@ -169,7 +172,8 @@ during = [r for t_, r in out_rows.items() if t_enter < t_ < t_commit]
 after = [r for t_, r in out_rows.items() if t_ > t_commit + dt]
 check(all(int(r[9], 16) == 0x8000 for r in before), 'before ENTER: flag 15 only')
 check(all(int(r[9], 16) & 0xC000 == 0xC000 for r in during), 'in calibration mode: flags 14 and 15')
-check(after and all(int(r[9], 16) == 0 for r in after), 'after COMMIT: flags clear (no 14, no 15)')
+bad_after = [r for r in after if int(r[9], 16) & 0xC000 != 0]  # FDI may flag the uncalibrated gyro axes in the moves
+check(after and not bad_after, "after COMMIT: flags clear (no 14, no 15): %s" % [(r[0], r[9]) for r in bad_after[:5]])
 def mean_norm_err(rows_by_t):
     still = [r for t_, r in rows_by_t.items() if t_ > pose_t0[6] + 100000]
     return sum(math.sqrt(sum(float(x) ** 2 for x in r[1:4])) for r in still) / len(still) - G

@@ -10,6 +10,7 @@
 
 #include "app_can.h"
 #include "cal.h"
+#include "fdi.h"
 #include "quad.h"
 #include "sins_types.h"
 
@@ -39,6 +40,9 @@ typedef struct sins_app {
     uint32_t flags_extra;    /* flags set by the modes (e.g. SINS_F_CAL_MODE) */
     uint64_t samples;        /* samples processed */
     app_can_t ext;           /* CAN, calibration mode, store (app_can.h) */
+    fdi_t fdi;               /* fault detection / isolation; app->fdi.st is the
+                                status for CAN (sins/fdi.h) */
+    bool fault_gpio;         /* level last written to SINS_GPIO_FAULT */
 } sins_app_t;
 
 /*
