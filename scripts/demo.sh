@@ -18,7 +18,7 @@ mkdir -p "$out"
 board='"rate_hz": 500,
   "accel_lsb_per_g": 4096, "gyro_lsb_per_dps": 16.4,
   "board_radius_m": 0.02,
-  "accel": {"all": {"noise_density": 120, "bias_rw": 0.2},
+  "accel": {"all": {"noise_density": 120, "bias_rw": 0.02},
             "x": {"misalign_deg": [0, 0.8, -0.5], "scale_err": 0.018, "bias": 62},
             "y": {"misalign_deg": [0.6, 0, 0.9], "scale_err": -0.012, "bias": -85},
             "z": {"misalign_deg": [-0.7, 0.4, 0], "scale_err": 0.009, "bias": 40},
@@ -49,39 +49,54 @@ JSON
 cat > "$out/flight.scenario.json" <<JSON
 {
   "format": "sins-scenario/1",
-  "name": "demo: flight with a failing accelerometer",
+  "name": "demo: flight with a failing accelerometer, then a tilted rest",
   "seed": $((seed + 1)),
   $board,
   "segments": [
     {"type": "static", "face_up": "+z", "duration_s": 2},
-    {"type": "flight", "duration_s": 20}
+    {"type": "flight", "duration_s": 20},
+    {"type": "static", "rpy_deg": [35, 30, 0], "move_s": 2, "duration_s": 8}
   ],
   "faults": [{"sensor": "accel.y", "kind": "bias_step", "t_s": $fault_t, "value": 150}]
 }
 JSON
+# Turned by hand: 24 orientations (no level surface needed) with the turns
+# between them, for the least-squares method and the gyro coupling row K0.
+/usr/bin/python3 - "$out/hand.scenario.json" "$seed" "$board" <<'PY'
+import json, random, sys
+path, seed, board = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+rng = random.Random(seed)
+segs = [{"type": "static", "face_up": "+z", "duration_s": 3}]
+for _ in range(24):
+    segs.append({"type": "static", "move_s": 1.5, "duration_s": 3,
+                 "rpy_deg": [round(rng.uniform(-180, 180), 1), round(rng.uniform(-85, 85), 1),
+                             round(rng.uniform(-180, 180), 1)]})
+sc = json.loads('{"format": "sins-scenario/1", "name": "demo: 24 poses turned by hand", '
+                '"seed": %d, %s}' % (seed + 2, board))
+sc["segments"] = segs
+json.dump(sc, open(path, "w"), indent=1)
+PY
 
 echo "demo: simulating the six calibration poses (36 s at 500 Hz)" >&2
 "$bin/sins-sim" "$out/poses.scenario.json" -o "$out/poses.csv" --truth "$out/poses.truth.csv" \
     --cal-out "$out/true.cal.json"
-echo "demo: simulating the flight, accel.y bias step of 150 counts at ${fault_t} s (22 s)" >&2
+echo "demo: simulating the flight, accel.y bias step of 150 counts at ${fault_t} s (32 s)" >&2
 "$bin/sins-sim" "$out/flight.scenario.json" -o "$out/flight.csv" --truth "$out/flight.truth.csv"
 
-cal_source=""
-if [ -x "$bin/sins-calib" ]; then
-    echo "demo: calibrating with sins-calib --method six-position" >&2
-    "$bin/sins-calib" "$out/poses.csv" --method six-position -o "$out/found.cal.json" > "$out/calib.txt"
-    cal_source="sins-calib --method six-position (report in calib.txt)"
-else
-    echo "demo: sins-calib is not there yet: six-position calibration on the demo side (demo_six.py)" >&2
-    /usr/bin/python3 "$root/scripts/demo_six.py" "$out/poses.csv" "$out/poses.truth.csv" "$out/found.cal.json"
-    cal_source="NOT THERE YET: sins-calib (issue 4) is missing in this build; the six-position calibration is computed on the demo side by scripts/demo_six.py from the pose means, with the formulas of firmware/include/sins/cal_six.h"
-fi
+echo "demo: simulating 24 poses turned by hand (110 s at 500 Hz)" >&2
+"$bin/sins-sim" "$out/hand.scenario.json" -o "$out/hand.csv"
+
+echo "demo: calibrating the six poses with sins-calib --method six-position (the board's method)" >&2
+"$bin/sins-calib" "$out/poses.csv" --method six-position -o "$out/found.cal.json" > "$out/calib.txt"
+echo "demo: calibrating the hand-turned poses with sins-calib --method lsq" >&2
+"$bin/sins-calib" "$out/hand.csv" --method lsq -o "$out/lsq.cal.json" > "$out/calib_lsq.txt"
+cal_source="sins-calib --method six-position (report in calib.txt)"
 
 echo "demo: replaying the poses without and with the calibration" >&2
 "$bin/sins-replay" "$out/poses.csv" -o "$out/poses.uncal.out.csv"
 "$bin/sins-replay" --cal "$out/found.cal.json" "$out/poses.csv" -o "$out/poses.cal.out.csv"
-echo "demo: replaying the flight with the calibration" >&2
-"$bin/sins-replay" --cal "$out/found.cal.json" "$out/flight.csv" -o "$out/flight.out.csv"
+echo "demo: replaying the flight with the lsq calibration (it has the gyro coupling row)" >&2
+"$bin/sins-replay" --cal "$out/lsq.cal.json" "$out/flight.csv" -o "$out/flight.out.csv"
 
 echo "demo: report and plots" >&2
 /usr/bin/python3 "$root/scripts/demo_report.py" "$out" "$fault_t" "accel.y" "bias_step of 150 counts" \

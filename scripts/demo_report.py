@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 out, fault_t, fault_sensor, fault_what, cal_source = sys.argv[1:6]
 fault_t = float(fault_t)
-K_SIGMA = 5.0  # illustrative threshold: K_SIGMA times the residual's noise sigma
+K_SIGMA = 5.36  # the FDI threshold: k * sigma_r (docs/fdi.md, 8.3e-8 false alarms per sample)
 NAMES = ["x", "y", "z", "0"]
 
 
@@ -39,6 +39,7 @@ def load_cal(path):
 
 true_cal = load_cal(f"{out}/true.cal.json")
 found_cal = load_cal(f"{out}/found.cal.json")
+lsq_cal = load_cal(f"{out}/lsq.cal.json")
 g = true_cal["g_mps2"]
 
 print("sins-imu demo")
@@ -46,7 +47,8 @@ print("=============")
 print("Board: 4 accelerometers + 4 gyros (x, y, z, diagonal 0), each with its own axis error")
 print("(up to 1.3 deg), scale error (up to 2 %), bias, white noise 120 ug/sqrt(Hz) and")
 print("5 mdps/sqrt(Hz), accel bias random walk, accelerometers 2 cm off centre; 500 Hz.")
-print("Scenarios: build/demo/poses.scenario.json, flight.scenario.json (sins-sim).")
+print("Scenarios: build/demo/poses.scenario.json (six level poses), hand.scenario.json (24 poses")
+print("turned by hand), flight.scenario.json (flight, fault, tilted rest); all by sins-sim.")
 print()
 
 # --- 1. calibration found against the truth
@@ -67,7 +69,20 @@ for triad, unit in (("accel", "cnt/(m/s^2)"), ("gyro", "cnt/(rad/s)")):
               f"  {f['bias'][i]:10.2f} {t['bias'][i]:10.2f}   {ang:10.5f}")
     print(f"   ({triad} scale unit: {unit}; bias: counts)")
 print("   (the six-position method sees the gyro biases only: their axes and scales stay as they")
-print("   were, nominal here, and their errors show in the gyro residual rg during rotation)")
+print("   were, nominal here, and their errors would show in the gyro residual rg in rotation)")
+print()
+print("   sins-calib --method lsq on 24 hand-turned poses (report in calib_lsq.txt): frame-free")
+print("   figures against the truth (lsq's frame: x along A_x, y in the A_x-A_y plane)")
+print("   sensor          scale err[ppm]   bias err [counts]")
+for i in range(3):
+    f, t = lsq_cal["accel"], true_cal["accel"]
+    print(f"   lsq accel.{NAMES[i]:<5} {(f['scale'][i] / t['scale'][i] - 1) * 1e6:14.1f}   {f['bias'][i] - t['bias'][i]:14.2f}")
+def k0_err(cal, q):
+    return max(abs(a - b) for a, b in zip(cal[q]["K0"], true_cal[q]["K0"]))
+print(f"   max |K0 - K0 true|: accel {k0_err(lsq_cal, 'accel'):.2e}, gyro {k0_err(lsq_cal, 'gyro'):.2e}"
+      f" (six-position: gyro {k0_err(found_cal, 'gyro'):.2e}, the nominal row)")
+print("   The flight below is replayed with the lsq calibration: its gyro K0 makes the gyro parity")
+print("   check consistent in rotation, which the six-position result cannot.")
 print()
 
 # --- 2. |a| - g per pose, before and after
@@ -110,12 +125,13 @@ def sigma_r(cal):
     return float(np.sqrt((n[3] / s[3]) ** 2 + sum((k0[j] * n[j] / s[j]) ** 2 for j in range(3))))
 
 
-thr = {q: (K_SIGMA * sigma_r(found_cal[q]) if q in found_cal and sigma_r(found_cal[q]) else None)
+thr = {q: (K_SIGMA * sigma_r(lsq_cal[q]) if q in lsq_cal and sigma_r(lsq_cal[q]) else None)
        for q in ("accel", "gyro")}
 pre, post = t < fault_t, t >= fault_t
-print("3. Flight (22 s: 2 s still, 20 s flight-like rotation and acceleration)")
+print("3. Flight (32 s: 2 s still, 20 s flight-like rotation and acceleration, 2 s turn, 8 s at rest")
+print("   tilted 35 deg roll, 30 deg pitch), calibration in force: lsq")
 print(f"   fault: {fault_sensor} {fault_what} from t = {fault_t:.3f} s (truth: flight.truth.csv)")
-tc = found_cal["accel"]
+tc = lsq_cal["accel"]
 idx = NAMES.index(fault_sensor.split(".")[1])
 if fault_sensor.startswith("accel"):
     k0 = [*tc["K0"], -1.0]
@@ -125,6 +141,7 @@ print("   residual   segment       mean         std       max|.|   beyond k*sigm
 for name, x, unit, q in (("ra", ra, "m/s^2", "accel"), ("rg", rg, "rad/s", "gyro")):
     for seg, m in (("before", pre), ("after", post)):
         y = x[m]
+        y = y[np.isfinite(y)]  # no residual once the quad is reconfigured (three sensors left)
         beyond = "-" if thr[q] is None else f"{int((np.abs(y) > thr[q]).sum())}/{len(y)}"
         print(f"   {name} [{unit}] {seg:<7} {y.mean():+11.6f} {y.std():11.6f} {np.abs(y).max():11.6f}   {beyond}")
 for q in ("accel", "gyro"):
@@ -132,8 +149,11 @@ for q in ("accel", "gyro"):
         print(f"   {q} threshold: none (no noise in the calibration)")
     else:
         print(f"   {q} threshold k*sigma = {K_SIGMA:g} * {thr[q] / K_SIGMA:.6f} = {thr[q]:.6f}"
-              " (sigma from the calibration's noise; illustrative: the detector is issue 7)")
+              " (sigma_r from the calibration's noise, as the firmware's detector; docs/fdi.md)")
 det = (flags & 0x3) != 0
+for q, bit in (("accel", 0x1), ("gyro", 0x2)):
+    print(f"   {q} parity flag (bit {bit >> 1}): {int(((flags & bit) != 0)[pre].sum())} rows before the fault"
+          f" (false alarms), {int(((flags & bit) != 0)[post].sum())} after")
 if not det.any():
     print("   flagged: NOT THERE YET - no row carries flag bit 0 or 1 (fault detection, issue 7)")
 else:
@@ -148,7 +168,23 @@ iso = (flags >> 4) & 0xFF
 if iso.any():
     k = np.argmax(iso != 0)
     bits = [f"{'accel' if b < 4 else 'gyro'}.{NAMES[b % 4]}" for b in range(8) if (iso[k] >> b) & 1]
-    print(f"   isolated: {', '.join(bits)} first at t = {t[k]:.3f} s")
+    print(f"   isolated: {', '.join(bits)} first at t = {t[k]:.3f} s (the gravity test needs the board at"
+          " rest with the sensor's axis off the horizontal: the tilted rest)")
+    rec = (flags & 0x1000) != 0
+    if rec.any():
+        tr = read_csv(f"{out}/flight.truth.csv")
+        ttrue = num(tr["t_us"]) * 1e-6
+        ftrue = np.stack([num(tr["fx"]), num(tr["fy"]), num(tr["fz"])], axis=1)
+        fout = np.stack([num(r["ax"]), num(r["ay"]), num(r["az"])], axis=1)
+        idx_t = np.searchsorted(ttrue, t)
+        # |f| against |f_true|: frame-free (the lsq frame is not the body frame)
+        err = np.linalg.norm(fout, axis=1) - np.linalg.norm(ftrue[idx_t], axis=1)
+        rest = (t >= t[-1] - 6.0) & rec
+        healthy = np.concatenate([res["after"][p] for p in pose_names])
+        print(f"   reconfigured (bit 12) from t = {t[np.argmax(rec)]:.3f} s: output from the other three;"
+              f" over the last 6 s at rest |f| - |f_true|: mean {err[rest].mean():+.5f},"
+              f" rms {np.sqrt((err[rest] ** 2).mean()):.5f} m/s^2 (healthy board in the poses:"
+              f" rms {np.sqrt((healthy ** 2).mean()):.5f})")
 else:
     print("   isolated: NOT THERE YET - no isolation bit (4-11) is set (issue 7)")
 sat = int(((flags >> 2) & 0x3).astype(bool).sum())

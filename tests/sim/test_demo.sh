@@ -31,6 +31,14 @@ awk '/^   accel\.[xyz0] / { p = $4 < 0 ? -$4 : $4; d = $5 - $6; d = d < 0 ? -d :
 awk '/expected shift of ra/ { e = $(NF-1) + 0 } /^   ra .* before/ { b = $4 + 0 } /^   ra .* after/ { a = $4 + 0 }
      END { d = a - e; d = d < 0 ? -d : d; bb = b < 0 ? -b : b; exit !(e < -0.1 && d < 0.05 * -e && bb < 0.02) }' "$r" &&
     ok "ra moves by the fault's expected shift after it, ~0 before" || ko "ra shift: $(grep '^   ra' "$r")"
+# the detector: no false alarm before the fault, the right sensor isolated,
+# the reconfigured output's |f| error within 1.5 times the healthy one
+awk '/parity flag \(bit/ { n++; if ($6 != 0) bad = 1 } END { exit !(n == 2 && !bad) }' "$r" &&
+    ok "no parity false alarm before the fault" || ko "false alarms: $(grep 'parity flag' "$r")"
+grep -q '^   isolated: accel.y first at' "$r" && ok "accel.y isolated" || ko "isolation: $(grep isolated "$r")"
+awk '/reconfigured \(bit 12\)/ { for (i = 1; i <= NF; i++) { if ($i == "rms") { v[++k] = $(i + 1) + 0 } } }
+     END { exit !(k == 2 && v[1] <= 1.5 * v[2]) }' "$r" &&
+    ok "reconfigured output error <= 1.5 x healthy" || ko "reconfiguration: $(grep reconfigured "$r")"
 for p in poses residual; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
