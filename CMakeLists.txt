@@ -36,6 +36,7 @@ add_subdirectory(firmware)
 
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(host-sim)
+  add_subdirectory(hal/linux)
   add_subdirectory(calib)
   enable_testing()
   add_subdirectory(tests)

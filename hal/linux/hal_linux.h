@@ -1,0 +1,132 @@
+/*
+ * hal_linux.h - the Linux HAL of sins-imu (implements hal/sins_hal.h):
+ *   CAN      SocketCAN raw socket, classic frames, a receive filter for the
+ *            board's command identifiers, error frames counted, interface
+ *            down / bus-off survived by reopening with backoff;
+ *   GPIO     libgpiod 1.6: data-ready input as rising-edge events that pace
+ *            hal_wait_sample, FAULT and STATUS outputs;
+ *   sensors  a recording v1 (host-sim/rec.h): every data-ready edge latches
+ *            the next row (no SPI backend in this build);
+ *   NVM      a file holding the board's store image, rewritten atomically
+ *            (temp file, fsync, rename, fsync of the directory) after every
+ *            erase and write.
+ * Linux only; not per sample itself except hal_wait_sample / hal_can_send,
+ * which make one or two system calls each and never allocate.
+ */
+#ifndef SINS_HAL_LINUX_H
+#define SINS_HAL_LINUX_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "sins_hal.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HAL_LINUX_NVM_SIZE_DEFAULT 4096u
+#define HAL_LINUX_ERR_MAX 512u
+
+typedef struct {
+    const char *can_ifname;   /* e.g. "vcan0" (required) */
+    uint32_t can_rx_first;    /* first 11-bit id accepted from the bus */
+    uint32_t can_rx_count;    /* number of consecutive ids accepted (>= 1) */
+    const char *gpiochip;     /* path, name, label or number (libgpiod lookup) */
+    const char *drdy_line;    /* line number or line name (required) */
+    const char *fault_line;   /* line number or name (required) */
+    const char *status_line;  /* line number or name, or NULL */
+    const char *recording;    /* recording v1 path (required: no SPI here) */
+    int loop_recording;       /* nonzero: rewind at the end instead of ending */
+    const char *store_path;   /* store file, or NULL: no store (size 0) */
+    uint32_t nvm_size;        /* store size in bytes (even), 0: default */
+    uint32_t idle_timeout_ms; /* hal_wait_sample returns -SINS_EEND after this
+                               * long without an edge; 0: wait for ever */
+} hal_linux_config_t;
+
+/* Counters, all since hal_linux_open. */
+typedef struct {
+    uint64_t drdy_edges;      /* data-ready edges taken */
+    uint64_t can_tx;          /* frames written to the socket */
+    uint64_t can_tx_dropped;  /* frames refused (queue full, interface down) */
+    uint64_t can_rx;          /* frames accepted by the filter and read */
+    uint64_t can_rx_ignored;  /* frames read but not passed on (RTR, EFF, FD) */
+    uint64_t can_err_frames;  /* error frames (CAN_ERR_FLAG) received */
+    uint64_t can_bus_off;     /* of those, bus-off */
+    uint64_t can_reopens;     /* successful socket reopens after a failure */
+    uint64_t nvm_persists;    /* atomic rewrites of the store file */
+    uint64_t nvm_errors;      /* failed rewrites */
+} hal_linux_stats_t;
+
+/* What hal_linux_open failed on (exit status 2 either way). */
+typedef enum {
+    HAL_LINUX_OK = 0,
+    HAL_LINUX_E_CAN,       /* interface missing or socket failure */
+    HAL_LINUX_E_CHIP,      /* GPIO chip not found */
+    HAL_LINUX_E_LINE,      /* a line not found or not requestable */
+    HAL_LINUX_E_REC,       /* recording unreadable or invalid */
+    HAL_LINUX_E_STORE,     /* store file unreadable, wrong size */
+    HAL_LINUX_E_ARG        /* inconsistent configuration */
+} hal_linux_err_t;
+
+/*
+ * Open every resource named by cfg (copied). Returns HAL_LINUX_OK, or an
+ * error with a one-line message in err ("FILE:LINE: reason" for the
+ * recording). Call before hal_init. The strings in cfg must outlive the HAL.
+ */
+hal_linux_err_t hal_linux_open(const hal_linux_config_t *cfg, char err[HAL_LINUX_ERR_MAX]);
+
+/* Release everything; the outputs are driven low first. */
+void hal_linux_close(void);
+
+/* A file descriptor that, when readable, makes hal_wait_sample return
+ * -SINS_EEND (e.g. a signalfd); -1 for none. */
+void hal_linux_set_stop_fd(int fd);
+
+/* Nonzero once hal_wait_sample returned because the stop fd became readable. */
+int hal_linux_stopped(void);
+
+const hal_linux_stats_t *hal_linux_stats(void);
+
+/* CLOCK_MONOTONIC nanoseconds of the last data-ready edge (kernel timestamp)
+ * and of the return of the first successful hal_can_send after it (0: none
+ * yet). For the latency bench. */
+uint64_t hal_linux_edge_ns(void);
+uint64_t hal_linux_first_tx_ns(void);
+
+/* Log sink of the HAL's state changes (interface down, reopened, ...);
+ * default: stderr with a "sins-linux: " prefix. */
+typedef void (*hal_linux_log_t)(const char *msg);
+void hal_linux_set_log(hal_linux_log_t log);
+
+/* The reader's "FILE:LINE: reason" after hal_wait_sample returned -SINS_EIO. */
+const char *hal_linux_rec_error(void);
+
+/* Optional sink of output rows (the sins-replay CSV row format, without
+ * header); NULL: none (the default: the output is the CAN frames). Rows are
+ * buffered; hal_linux_flush_output writes them (0, or -1 on a write error). */
+void hal_linux_set_output(FILE *out);
+int hal_linux_flush_output(void);
+
+/* ---- helpers exposed for the unit tests ---- */
+
+typedef struct {
+    uint32_t id;
+    uint32_t mask;
+} hal_linux_can_filter_t;
+
+/* Cover ids first..first+count-1 exactly by (id, mask) pairs with aligned
+ * power-of-two blocks. Returns the number written (<= max), 0 on bad input. */
+uint32_t hal_linux_can_filters(uint32_t first, uint32_t count, hal_linux_can_filter_t *out,
+                               uint32_t max);
+
+/* Write len bytes to path atomically: path.tmp, fsync, rename, fsync dir.
+ * 0 or -1 with errno set. */
+int hal_linux_write_atomic(const char *path, const void *data, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SINS_HAL_LINUX_H */

@@ -1,0 +1,243 @@
+/*
+ * sins_linux.c - sins-linux: the unchanged firmware application as a Linux
+ * process on the Linux HAL (SocketCAN, libgpiod, a store file).
+ *
+ *   sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE
+ *              [--status LINE] [--recording FILE] [--store FILE] [options]
+ *
+ * SIGINT / SIGTERM are blocked and read through a signalfd that the HAL
+ * polls with the data-ready line, so a signal never interrupts a store
+ * commit; the loop ends at the next wait. Exit status: 0 after a signal or
+ * the end of the recording, 2 for bad usage or a missing interface, chip,
+ * line or file, 1 for a run-time failure.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include "hal_linux.h"
+#include "sins/app.h"
+#include "sins/flags.h"
+#include "sins_hal.h"
+#include "sins_linux_proto.h"
+
+/* Flags that drive the FAULT line: parity faults, isolations, read errors. */
+#define LNX_FAULT_FLAGS                                                                          \
+    (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |              \
+     SINS_F_READ_ERROR)
+
+static void usage(void)
+{
+    (void)fprintf(
+        stderr,
+        "usage: sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE\n"
+        "                  [--status LINE] [--recording FILE] [--store FILE]\n"
+        "                  [--loop] [--can-base ID] [--out ROWS.csv] [--latency-log FILE]\n"
+        "                  [--idle-exit MS]\n"
+        "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
+}
+
+static int parse_u32(const char *s, uint32_t *v)
+{
+    char *end = NULL;
+    errno = 0;
+    const unsigned long long x = strtoull(s, &end, 0);
+    if (s[0] == '-' || end == s || *end != '\0' || errno != 0 || x > UINT32_MAX) {
+        return -1;
+    }
+    *v = (uint32_t)x;
+    return 0;
+}
+
+/* Latency record: ns from the edge to the first frame sent for that sample. */
+#define LAT_MAX 1000000u
+static uint32_t lat_ns[LAT_MAX];
+
+static int write_latency(const char *path, uint32_t n)
+{
+    FILE *f = fopen(path, "w");
+    if (f == NULL) {
+        return -1;
+    }
+    int rc = 0;
+    for (uint32_t i = 0u; i < n; i++) {
+        if (fprintf(f, "%u\n", (unsigned)lat_ns[i]) < 0) {
+            rc = -1;
+            break;
+        }
+    }
+    if (fclose(f) != 0) {
+        rc = -1;
+    }
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    hal_linux_config_t cfg;
+    memset(&cfg, 0, sizeof cfg);
+    uint32_t can_base = SINS_LNX_CAN_BASE_DEFAULT;
+    const char *out_path = NULL;
+    const char *lat_path = NULL;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--loop") == 0) {
+            cfg.loop_recording = 1;
+            continue;
+        }
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage();
+            return 0;
+        }
+        if (v == NULL) {
+            (void)fprintf(stderr, "sins-linux: %s: missing value\n", a);
+            usage();
+            return 2;
+        }
+        i++;
+        if (strcmp(a, "--can") == 0) {
+            cfg.can_ifname = v;
+        } else if (strcmp(a, "--gpiochip") == 0) {
+            cfg.gpiochip = v;
+        } else if (strcmp(a, "--drdy") == 0) {
+            cfg.drdy_line = v;
+        } else if (strcmp(a, "--fault") == 0) {
+            cfg.fault_line = v;
+        } else if (strcmp(a, "--status") == 0) {
+            cfg.status_line = v;
+        } else if (strcmp(a, "--recording") == 0) {
+            cfg.recording = v;
+        } else if (strcmp(a, "--store") == 0) {
+            cfg.store_path = v;
+        } else if (strcmp(a, "--out") == 0) {
+            out_path = v;
+        } else if (strcmp(a, "--latency-log") == 0) {
+            lat_path = v;
+        } else if (strcmp(a, "--can-base") == 0) {
+            if (parse_u32(v, &can_base) < 0 || can_base > 0x7FFu) {
+                (void)fprintf(stderr, "sins-linux: --can-base %s: not an 11-bit id\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--idle-exit") == 0) {
+            if (parse_u32(v, &cfg.idle_timeout_ms) < 0) {
+                (void)fprintf(stderr, "sins-linux: --idle-exit %s: not a number of ms\n", v);
+                return 2;
+            }
+        } else {
+            (void)fprintf(stderr, "sins-linux: unknown option %s\n", a);
+            usage();
+            return 2;
+        }
+    }
+    if (sins_lnx_proto_rx_range(can_base, &cfg.can_rx_first, &cfg.can_rx_count) < 0) {
+        (void)fprintf(stderr, "sins-linux: --can-base 0x%x: the board's ids do not fit in 11 bits\n",
+                      (unsigned)can_base);
+        return 2;
+    }
+
+    /* Signals: blocked, then read through a signalfd polled by the HAL. */
+    sigset_t mask;
+    (void)sigemptyset(&mask);
+    (void)sigaddset(&mask, SIGINT);
+    (void)sigaddset(&mask, SIGTERM);
+    if (sigprocmask(SIG_BLOCK, &mask, NULL) < 0) {
+        perror("sins-linux: sigprocmask");
+        return 1;
+    }
+    const int sfd = signalfd(-1, &mask, SFD_CLOEXEC | SFD_NONBLOCK);
+    if (sfd < 0) {
+        perror("sins-linux: signalfd");
+        return 1;
+    }
+
+    char err[HAL_LINUX_ERR_MAX];
+    if (hal_linux_open(&cfg, err) != HAL_LINUX_OK) {
+        (void)fprintf(stderr, "sins-linux: %s\n", err);
+        (void)close(sfd);
+        return 2;
+    }
+    hal_linux_set_stop_fd(sfd);
+    FILE *out = NULL;
+    if (out_path != NULL) {
+        out = fopen(out_path, "w");
+        if (out == NULL) {
+            (void)fprintf(stderr, "sins-linux: %s: %s\n", out_path, strerror(errno));
+            hal_linux_close();
+            return 2;
+        }
+        hal_linux_set_output(out);
+    }
+
+    static sins_app_t app;
+    static sins_lnx_proto_t proto;
+    int32_t rc = hal_init();
+    if (rc == SINS_OK) {
+        rc = app_init(&app);
+    }
+    if (rc == SINS_OK) {
+        rc = sins_lnx_proto_init(&proto, &app, can_base);
+    }
+    if (rc != SINS_OK) {
+        (void)fprintf(stderr, "sins-linux: init: %s\n", sins_strerror(rc));
+        hal_linux_close();
+        return 1;
+    }
+    (void)fprintf(stderr, "sins-linux: running on %s, chip %s, drdy %s, rate %u Hz, base 0x%03x\n",
+                  cfg.can_ifname, cfg.gpiochip, cfg.drdy_line, (unsigned)hal_board_info()->rate_hz,
+                  (unsigned)can_base);
+
+    sins_output_t o;
+    uint32_t nlat = 0u;
+    int status = 0;
+    for (;;) {
+        rc = hal_wait_sample();
+        if (rc == -SINS_EEND) {
+            break;
+        }
+        if (rc < 0) {
+            (void)fprintf(stderr, "sins-linux: %s\n", hal_linux_rec_error());
+            status = 2;
+            break;
+        }
+        app_step(&app, &o);
+        sins_lnx_proto_step(&proto, &o);
+        hal_gpio_write(SINS_GPIO_FAULT, (o.flags & LNX_FAULT_FLAGS) != 0u);
+        hal_gpio_write(SINS_GPIO_STATUS, (o.flags & SINS_F_NO_CAL) == 0u);
+        hal_watchdog_kick();
+        const uint64_t tx = hal_linux_first_tx_ns();
+        if (lat_path != NULL && tx != 0u && nlat < LAT_MAX) {
+            const uint64_t d = tx - hal_linux_edge_ns();
+            lat_ns[nlat++] = d > UINT32_MAX ? UINT32_MAX : (uint32_t)d;
+        }
+    }
+
+    const hal_linux_stats_t *st = hal_linux_stats();
+    (void)fprintf(stderr,
+                  "sins-linux: %s: samples=%llu edges=%llu can_tx=%llu tx_dropped=%llu "
+                  "can_rx=%llu rx_ignored=%llu err_frames=%llu bus_off=%llu reopens=%llu "
+                  "store_writes=%llu store_errors=%llu\n",
+                  hal_linux_stopped() ? "stopped by signal" : "end",
+                  (unsigned long long)app.samples, (unsigned long long)st->drdy_edges,
+                  (unsigned long long)st->can_tx, (unsigned long long)st->can_tx_dropped,
+                  (unsigned long long)st->can_rx, (unsigned long long)st->can_rx_ignored,
+                  (unsigned long long)st->can_err_frames, (unsigned long long)st->can_bus_off,
+                  (unsigned long long)st->can_reopens, (unsigned long long)st->nvm_persists,
+                  (unsigned long long)st->nvm_errors);
+    sins_lnx_proto_report(&proto);
+    if (hal_linux_flush_output() < 0 || (out != NULL && fclose(out) != 0)) {
+        (void)fprintf(stderr, "sins-linux: %s: write error\n", out_path);
+        status = status == 0 ? 1 : status;
+    }
+    hal_linux_close();
+    (void)close(sfd);
+    if (lat_path != NULL && write_latency(lat_path, nlat) < 0) {
+        (void)fprintf(stderr, "sins-linux: %s: write error\n", lat_path);
+        status = status == 0 ? 1 : status;
+    }
+    return status;
+}
