@@ -27,3 +27,4 @@ add_test(NAME lint.per_sample_scan_catches_float
 add_executable(bench_core bench/bench_core.cpp)
 target_link_libraries(bench_core PRIVATE sins_core sins_ref)
 sins_cxx_warnings(bench_core)
+add_subdirectory(linux)

@@ -378,6 +378,8 @@ int hal_linux_write_atomic(const char *path, const void *data, size_t len)
     return 0;
 }
 
+static int nvm_load(char *err, size_t errlen);
+
 static int32_t nvm_persist(void)
 {
     if (lnx.cfg.store_path == NULL) {
@@ -390,6 +392,13 @@ static int32_t nvm_persist(void)
     }
     lnx.st.nvm_persists++;
     return SINS_OK;
+}
+
+int hal_linux_nvm_open(const char *path, uint32_t size, char err[HAL_LINUX_ERR_MAX])
+{
+    lnx.cfg.store_path = path;
+    lnx.cfg.nvm_size = size;
+    return nvm_load(err, HAL_LINUX_ERR_MAX);
 }
 
 static int nvm_load(char *err, size_t errlen)

@@ -121,6 +121,10 @@ typedef struct {
 uint32_t hal_linux_can_filters(uint32_t first, uint32_t count, hal_linux_can_filter_t *out,
                                uint32_t max);
 
+/* Open only the store (what hal_linux_open does for it): path may be NULL
+ * (no store), size 0 means the default. 0, or -1 with err filled. */
+int hal_linux_nvm_open(const char *path, uint32_t size, char err[HAL_LINUX_ERR_MAX]);
+
 /* Write len bytes to path atomically: path.tmp, fsync, rename, fsync dir.
  * 0 or -1 with errno set. */
 int hal_linux_write_atomic(const char *path, const void *data, size_t len);

@@ -1,0 +1,11 @@
+# Linux HAL: host unit tests, and the VM suite against a real kernel
+# (tests/vm/setup once, then one boot running vm_suite.sh).
+add_executable(test_hal_linux test_hal_linux.cpp)
+target_link_libraries(test_hal_linux PRIVATE sins_hal_linux GTest::gtest_main)
+sins_cxx_warnings(test_hal_linux)
+gtest_discover_tests(test_hal_linux DISCOVERY_TIMEOUT 60)
+
+add_test(NAME linux.vm_suite
+         COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
