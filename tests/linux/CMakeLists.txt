@@ -9,3 +9,9 @@ add_test(NAME linux.vm_suite
          COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
+  add_test(NAME linux.sins_can_dbc
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sins_can.py
+                   ${CMAKE_BINARY_DIR}/bin/sins-can ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
+endif()

@@ -1,0 +1,495 @@
+#!/usr/bin/python3
+"""sins-can: host client of a sins-imu board over SocketCAN (python-can).
+
+  sins-can calibrate --can IFACE [--base ID] [--yes] [--script]
+  sins-can monitor   --can IFACE [--base ID] [--count N] [--timeout S]
+  sins-can read-cal  --can IFACE [--base ID] [-o CAL.json]
+  sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
+
+The frames are described by docs/can/sins.dbc; this tool carries its own
+small DBC reader (BO_ / SG_ lines, Intel and Motorola byte order, signed,
+factor and offset) since cantools is not in Debian 12. Exit status 0, 1 for
+a refused calibration or a board that does not answer, 2 for bad usage.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import struct
+import sys
+import time
+
+DBC_DEFAULT = os.environ.get("SINS_DBC", "@SINS_DBC@")
+BASE_DEFAULT = 0x100
+DBC_BASE = 0x100  # the DBC lists the identifiers at the default base
+
+# Offsets from the base identifier (docs/can.md).
+OFF_CMD, OFF_REPLY, OFF_STATUS = 0x10, 0x11, 0x04
+CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7}
+EV_PROGRESS, EV_POSE = 0x40, 0x41
+ERR_TEXT = {
+    0: "ok",
+    1: "command not allowed in this state",
+    2: "the board moved while averaging: hold it still",
+    3: "this pose was already captured: turn the board to another face",
+    4: "no axis is vertical: put the board flat on one face",
+    5: "the board never became still in time",
+    6: "not all six poses are captured yet",
+    7: "the |a| = g check (eq. 9) fails in a pose",
+    8: "the result fails the calibration checks",
+    9: "writing the calibration to storage failed",
+    10: "no calibration is stored",
+    11: "a capture is already running",
+}
+POSES = ["+X up", "-X up (X down)", "+Y up", "-Y up (Y down)", "+Z up", "-Z up (Z down)"]
+CAL_PAGES = 47
+
+
+# ---------------------------------------------------------------- DBC ----
+
+class DbcError(Exception):
+    pass
+
+
+class Signal:
+    def __init__(self, name, start, length, little, signed, factor, offset, unit):
+        self.name, self.start, self.length = name, start, length
+        self.little, self.signed = little, signed
+        self.factor, self.offset, self.unit = factor, offset, unit
+
+    def raw(self, data):
+        """The raw integer of this signal in the frame's bytes."""
+        if self.little:
+            word = int.from_bytes(bytes(data).ljust(8, b"\0"), "little")
+            v = (word >> self.start) & ((1 << self.length) - 1)
+        else:
+            # Motorola: start is the MSB in the DBC's sawtooth numbering.
+            word = int.from_bytes(bytes(data).ljust(8, b"\0"), "big")
+            byte, bit = divmod(self.start, 8)
+            msb = byte * 8 + (7 - bit)          # index from the first bit on the wire
+            lsb = msb + self.length - 1
+            if lsb > 63:
+                raise DbcError("signal %s runs past the frame" % self.name)
+            v = (word >> (63 - lsb)) & ((1 << self.length) - 1)
+        if self.signed and v >= 1 << (self.length - 1):
+            v -= 1 << self.length
+        return v
+
+    def decode(self, data):
+        return self.raw(data) * self.factor + self.offset
+
+    def encode_raw(self, v, word_le):
+        """Put raw value v into a little-endian 64-bit word (Intel only)."""
+        if not self.little:
+            raise DbcError("encoding Motorola signals is not supported")
+        m = (1 << self.length) - 1
+        return (word_le & ~(m << self.start)) | ((int(v) & m) << self.start)
+
+
+class Message:
+    def __init__(self, frame_id, name, dlc):
+        self.frame_id, self.name, self.dlc = frame_id, name, dlc
+        self.signals = []
+
+    def decode(self, data):
+        return {s.name: s.decode(data) for s in self.signals}
+
+    def signal(self, name):
+        for s in self.signals:
+            if s.name == name:
+                return s
+        raise DbcError("%s has no signal %s" % (self.name, name))
+
+
+_BO = re.compile(r"^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)")
+_SG = re.compile(r"^SG_\s+(\w+)\s*(?:(M|m\d+)\s*)?:\s*(\d+)\|(\d+)@([01])([+-])\s*"
+                 r"\(\s*([-+0-9.eE]+)\s*,\s*([-+0-9.eE]+)\s*\)\s*"
+                 r"\[\s*([-+0-9.eE]+)\s*\|\s*([-+0-9.eE]+)\s*\]\s*\"([^\"]*)\"")
+
+
+def parse_dbc(text, path="<dbc>"):
+    """Messages of a DBC text, by frame id. Raises DbcError('PATH:LINE: reason')."""
+    msgs = {}
+    cur = None
+    for n, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if s.startswith("BO_ "):
+            m = _BO.match(s)
+            if not m:
+                raise DbcError("%s:%d: malformed BO_ line" % (path, n))
+            fid = int(m.group(1))
+            if fid & 0x80000000:
+                fid &= 0x1FFFFFFF  # extended-id marker
+            cur = Message(fid, m.group(2), int(m.group(3)))
+            if cur.dlc > 8:
+                raise DbcError("%s:%d: DLC %d of %s is not classic CAN" % (path, n, cur.dlc, cur.name))
+            msgs[fid] = cur
+        elif s.startswith("SG_ "):
+            m = _SG.match(s)
+            if not m or cur is None:
+                raise DbcError("%s:%d: malformed SG_ line" % (path, n))
+            start, length = int(m.group(3)), int(m.group(4))
+            sig = Signal(m.group(1), start, length, m.group(5) == "1", m.group(6) == "-",
+                         float(m.group(7)), float(m.group(8)), m.group(11))
+            if length < 1 or length > 64 or (sig.little and start + length > 8 * cur.dlc):
+                raise DbcError("%s:%d: signal %s does not fit in %s" % (path, n, sig.name, cur.name))
+            cur.signals.append(sig)
+        elif s:
+            cur = None  # any other keyword ends the message's signal list
+    return msgs
+
+
+def load_dbc(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return parse_dbc(f.read(), path)
+    except OSError as e:
+        raise DbcError("%s: %s" % (path, e.strerror)) from e
+
+
+# --------------------------------------------------------- frames ----
+
+def crc8(data):
+    """CRC-8 SAE J1850: poly 0x1D, init 0xFF, xor-out 0xFF."""
+    c = 0xFF
+    for b in data:
+        c ^= b
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
+    return c ^ 0xFF
+
+
+def frame_crc(fid, data):
+    return crc8(bytes([fid & 0xFF, (fid >> 8) & 0xFF]) + bytes(data[:7]))
+
+
+def crc_ok(fid, data):
+    return len(data) == 8 and frame_crc(fid, data) == data[7]
+
+
+def counter_of(fid, data, base):
+    """The 4-bit rolling counter: byte 6 high nibble (outputs), byte 1 (CMD, REPLY)."""
+    off = fid - base
+    return (data[1] >> 4) if off in (OFF_CMD, OFF_REPLY) else (data[6] >> 4)
+
+
+def parse_candump_line(line):
+    """(time, iface, id, data) of a `candump -L` line, or None."""
+    m = re.match(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$", line.strip())
+    if not m:
+        return None
+    return float(m.group(1)), m.group(2), int(m.group(3), 16), bytes.fromhex(m.group(4))
+
+
+def describe(msgs, fid, data, base):
+    """One line: name, signals in their units, counter, CRC check."""
+    m = msgs.get(fid - base + DBC_BASE)
+    if m is None:
+        return "%03X [%d] %s (not in the DBC)" % (fid, len(data), data.hex())
+    vals = m.decode(data)
+    parts = []
+    for s in m.signals:
+        v = vals[s.name]
+        if s.factor == 1 and s.offset == 0:
+            parts.append("%s=%d" % (s.name, int(v)))
+        else:
+            parts.append("%s=%.6g%s" % (s.name, v, s.unit and " " + s.unit))
+    return "%03X %-10s %s%s" % (fid, m.name, " ".join(parts), "" if crc_ok(fid, data) else " CRC-BAD")
+
+
+# ------------------------------------------------------------ bus ----
+
+class Board:
+    def __init__(self, iface, base):
+        import can  # Debian's python3-can
+        self.can = can
+        self.base = base
+        self.bus = can.Bus(interface="socketcan", channel=iface, receive_own_messages=False,
+                           can_filters=[{"can_id": base, "can_mask": 0x7E0, "extended": False}])
+        self.ctr = int(time.monotonic() * 1000) & 0x0F
+        self.pending = []
+
+    def close(self):
+        self.bus.shutdown()
+
+    def send(self, cmd, aux=0):
+        self.ctr = (self.ctr + 1) & 0x0F
+        fid = self.base + OFF_CMD
+        data = bytearray(8)
+        data[0], data[1], data[2] = cmd, self.ctr << 4, aux
+        data[7] = frame_crc(fid, data)
+        self.bus.send(self.can.Message(arbitration_id=fid, data=bytes(data), is_extended_id=False))
+
+    def recv(self, timeout):
+        """Next REPLY or STATUS frame as (off, data), or None on timeout."""
+        end = time.monotonic() + timeout
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                return None
+            m = self.bus.recv(timeout=left)
+            if m is None:
+                return None
+            off = m.arbitration_id - self.base
+            data = bytes(m.data)
+            if off in (OFF_REPLY, OFF_STATUS) and crc_ok(m.arbitration_id, data):
+                return off, data
+
+    def command(self, name, aux=0, timeout=3.0, retries=3):
+        """Send a command; its reply as (err, aux, payload). Events seen meanwhile are queued."""
+        code = CMD[name]
+        for _ in range(retries):
+            self.send(code, aux)
+            end = time.monotonic() + timeout
+            while time.monotonic() < end:
+                r = self.recv(end - time.monotonic())
+                if r is None:
+                    break
+                off, d = r
+                if off != OFF_REPLY:
+                    continue
+                rcode, err, raux, payload = d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
+                if rcode == code and (code != CMD["read_cal"] or raux == aux):
+                    return err, raux, payload
+                if rcode in (EV_PROGRESS, EV_POSE):
+                    self.pending.append((rcode, err, raux, payload))
+        raise TimeoutError("no reply to %s from the board at base 0x%03X" % (name, self.base))
+
+    def event(self, timeout):
+        if self.pending:
+            return self.pending.pop(0)
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            r = self.recv(end - time.monotonic())
+            if r is None:
+                return None
+            off, d = r
+            if off == OFF_REPLY and d[0] in (EV_PROGRESS, EV_POSE):
+                return d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
+        return None
+
+
+def read_cal(board):
+    """The calibration in force as a sins-cal/1 dict, or raise RuntimeError."""
+    pages = []
+    for p in range(CAL_PAGES):
+        err, _, payload = board.command("read_cal", aux=p)
+        if err:
+            raise RuntimeError("read-cal: the board says: %s" % ERR_TEXT.get(err, "error %d" % err))
+        pages.append(struct.unpack("<f", struct.pack("<I", payload))[0])
+    cal = {"format": "sins-cal/1", "g_mps2": pages[0]}
+    for k, name in ((1, "accel"), (24, "gyro")):
+        q = pages[k:k + 23]
+        cal[name] = {"K": [q[0:3], q[3:6], q[6:9]], "Kp": q[9:12], "K0": q[12:15],
+                     "scale": q[15:19], "bias": q[19:23]}
+    cal["source"] = "read over CAN (float32 pages)"
+    return cal
+
+
+def bar(pct, width=30):
+    n = int(width * min(max(pct, 0), 100) / 100)
+    return "[" + "#" * n + "." * (width - n) + "] %3d%%" % pct
+
+
+def ask(prompt, args):
+    """A yes/no or Enter answer: from the terminal, or one line of stdin in --script."""
+    if args.yes and prompt.endswith("[y/N] "):
+        print(prompt + "y (--yes)")
+        return "y"
+    sys.stdout.write(prompt)
+    sys.stdout.flush()
+    line = sys.stdin.readline()
+    if line == "":
+        return None
+    if args.script:
+        print(line.rstrip("\n"))
+    return line.strip()
+
+
+def calibrate(board, args):
+    out = sys.stdout
+    err, _, _ = board.command("enter")
+    if err == 1:
+        print("the board was in calibration mode already: restarting it")
+        board.command("abort")
+        err, _, _ = board.command("enter")
+    if err:
+        print("enter: the board refuses: %s" % ERR_TEXT.get(err, err))
+        return 1
+    mask = 0
+    tries = 0
+    while mask != 0x3F:
+        want = next(i for i in range(6) if not mask & (1 << i))
+        if not args.script or tries == 0:
+            if ask("Put the board flat with %s, hold it still, then press Enter: " % POSES[want], args) is None:
+                print("\nno answer: aborting")
+                board.command("abort")
+                return 1
+        tries += 1
+        if tries > args.max_tries:
+            print("giving up after %d captures" % (tries - 1))
+            board.command("abort")
+            return 1
+        err, _, _ = board.command("capture")
+        if err:
+            print("capture: the board refuses: %s" % ERR_TEXT.get(err, err))
+            continue
+        while True:
+            ev = board.event(args.pose_timeout)
+            if ev is None:
+                print("\nno answer from the board during the capture")
+                board.command("abort")
+                return 1
+            code, e, aux, payload = ev
+            if code == EV_PROGRESS:
+                phase = "averaging" if aux == 1 else "waiting until still"
+                out.write("\r  %s %s" % (bar(payload), phase))
+                out.flush()
+                continue
+            out.write("\n")
+            if e:
+                print("  pose refused: %s" % ERR_TEXT.get(e, "error %d" % e))
+            else:
+                mask = payload & 0x3F
+                print("  captured pose %s (%d of 6)" % (POSES[aux] if aux < 6 else aux, bin(mask).count("1")))
+                tries = 0
+            break
+    err, worst, payload = board.command("compute", timeout=10.0)
+    print("compute: eq. 9 check: max | |a| - g | = %.6f m/s^2 over the six poses%s" % (
+        payload * 1e-6, "" if worst == 0xFF else " (worst: %s)" % POSES[worst] if worst < 6 else ""))
+    if err:
+        print("compute: the board refuses the result: %s" % ERR_TEXT.get(err, err))
+        board.command("abort")
+        return 1
+    print("compute: accepted by the board")
+    a = ask("Commit this calibration to the board's storage? [y/N] ", args)
+    if a is None or a.lower() not in ("y", "yes"):
+        print("not committed: the previous calibration stays in force")
+        board.command("abort")
+        return 1
+    err, slot, seq = board.command("commit", timeout=10.0)
+    if err:
+        print("commit: the board refuses: %s" % ERR_TEXT.get(err, err))
+        return 1
+    print("commit: stored in slot %d, sequence %d" % (slot, seq))
+    cal = read_cal(board)
+    acc = cal["accel"]
+    print("in force: accel scale %s counts/(m/s^2), bias %s counts" % (
+        ", ".join("%.3f" % v for v in acc["scale"]), ", ".join("%.2f" % v for v in acc["bias"])))
+    print("          accel K0 %s" % ", ".join("%.6f" % v for v in acc["K0"]))
+    return 0
+
+
+def monitor(args, base):
+    msgs = load_dbc(args.dbc)
+    import can
+    bus = can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False)
+    n = 0
+    end = time.monotonic() + args.timeout if args.timeout else None
+    try:
+        while args.count == 0 or n < args.count:
+            left = None if end is None else end - time.monotonic()
+            if left is not None and left <= 0:
+                break
+            m = bus.recv(timeout=left if left is not None else 1.0)
+            if m is None or m.is_error_frame or m.is_extended_id:
+                continue
+            if not base <= m.arbitration_id <= base + OFF_REPLY:
+                continue
+            print("%.6f %s" % (m.timestamp, describe(msgs, m.arbitration_id, bytes(m.data), base)))
+            sys.stdout.flush()
+            n += 1
+    except KeyboardInterrupt:
+        pass
+    finally:
+        bus.shutdown()
+    return 0
+
+
+def decode_log(args, base):
+    """Decode a candump -L log: one JSON object per frame (for the tests)."""
+    msgs = load_dbc(args.dbc)
+    src = open(args.log, encoding="utf-8") if args.log else sys.stdin
+    with src:
+        for n, line in enumerate(src, 1):
+            fr = parse_candump_line(line)
+            if fr is None:
+                if line.strip():
+                    print("%s:%d: not a candump -L line" % (args.log or "-", n), file=sys.stderr)
+                    return 2
+                continue
+            t, _, fid, data = fr
+            m = msgs.get(fid - base + DBC_BASE)
+            rec = {"t": t, "id": fid, "name": m.name if m else None, "crc_ok": crc_ok(fid, data),
+                   "counter": counter_of(fid, data, base) if len(data) == 8 else None,
+                   "signals": m.decode(data) if m and len(data) == m.dlc else None}
+            print(json.dumps(rec))
+    return 0
+
+
+def main(argv):
+    p = argparse.ArgumentParser(prog="sins-can", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    for name in ("calibrate", "monitor", "read-cal", "decode"):
+        s = sub.add_parser(name)
+        if name != "decode":
+            s.add_argument("--can", required=True, metavar="IFACE")
+        s.add_argument("--base", default="0x%x" % BASE_DEFAULT, help="base identifier (default 0x100)")
+        s.add_argument("--dbc", default=DBC_DEFAULT)
+        if name == "calibrate":
+            s.add_argument("--yes", action="store_true", help="commit without asking")
+            s.add_argument("--script", action="store_true",
+                           help="answers from stdin, one per line; refused captures are retried")
+            s.add_argument("--max-tries", type=int, default=20)
+            s.add_argument("--pose-timeout", type=float, default=30.0)
+        if name == "monitor":
+            s.add_argument("--count", type=int, default=0)
+            s.add_argument("--timeout", type=float, default=0)
+        if name == "read-cal":
+            s.add_argument("-o", dest="out")
+        if name == "decode":
+            s.add_argument("log", nargs="?")
+    try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return 2 if e.code else 0
+    try:
+        base = int(args.base, 0)
+        if not 0 <= base <= 0x7FF - OFF_REPLY:
+            raise ValueError
+    except ValueError:
+        print("sins-can: --base %s: not a valid base identifier" % args.base, file=sys.stderr)
+        return 2
+    try:
+        if args.cmd == "monitor":
+            return monitor(args, base)
+        if args.cmd == "decode":
+            return decode_log(args, base)
+        board = Board(args.can, base)
+        try:
+            if args.cmd == "read-cal":
+                cal = read_cal(board)
+                text = json.dumps(cal, indent=2) + "\n"
+                if args.out:
+                    with open(args.out, "w", encoding="utf-8") as f:
+                        f.write(text)
+                else:
+                    sys.stdout.write(text)
+                return 0
+            return calibrate(board, args)
+        finally:
+            board.close()
+    except DbcError as e:
+        print("sins-can: %s" % e, file=sys.stderr)
+        return 2
+    except (TimeoutError, RuntimeError) as e:
+        print("sins-can: %s" % e, file=sys.stderr)
+        return 1
+    except OSError as e:
+        print("sins-can: %s: %s" % (getattr(args, "can", ""), e.strerror or e), file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
