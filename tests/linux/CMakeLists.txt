@@ -15,3 +15,8 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sins_can.py
                    ${CMAKE_BINARY_DIR}/bin/sins-can ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
 endif()
+
+# Steady DRDY pulses for the VM suite and the latency bench.
+add_executable(drdy_pulse drdy_pulse.c)
+target_compile_definitions(drdy_pulse PRIVATE _POSIX_C_SOURCE=200809L)
+sins_c_warnings(drdy_pulse)
