@@ -30,8 +30,8 @@
 #define LNX_NVM_MAX 65536u
 #define LNX_RX_RING 64u
 #define LNX_MAX_FILTERS 24u
-#define LNX_BACKOFF_MIN_MS 50u
-#define LNX_BACKOFF_MAX_MS 1000u
+#define LNX_BACKOFF_MIN_MS 20u
+#define LNX_BACKOFF_MAX_MS 250u
 
 static struct {
     hal_linux_config_t cfg;

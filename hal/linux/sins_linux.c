@@ -36,8 +36,8 @@ static void usage(void)
         stderr,
         "usage: sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE\n"
         "                  [--status LINE] [--recording FILE] [--store FILE]\n"
-        "                  [--loop] [--can-base ID] [--out ROWS.csv] [--latency-log FILE]\n"
-        "                  [--idle-exit MS]\n"
+        "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n"
+        "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n"
         "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
 }
 
@@ -81,6 +81,8 @@ int main(int argc, char **argv)
     hal_linux_config_t cfg;
     memset(&cfg, 0, sizeof cfg);
     uint32_t can_base = SINS_LNX_CAN_BASE_DEFAULT;
+    uint32_t decim = SINS_LNX_DECIM_DEFAULT;
+    uint32_t cal_avg_ms = 0u;
     const char *out_path = NULL;
     const char *lat_path = NULL;
     for (int i = 1; i < argc; i++) {
@@ -121,6 +123,16 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--can-base") == 0) {
             if (parse_u32(v, &can_base) < 0 || can_base > 0x7FFu) {
                 (void)fprintf(stderr, "sins-linux: --can-base %s: not an 11-bit id\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--decim") == 0) {
+            if (parse_u32(v, &decim) < 0) {
+                (void)fprintf(stderr, "sins-linux: --decim %s: not a number\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--cal-avg-ms") == 0) {
+            if (parse_u32(v, &cal_avg_ms) < 0 || cal_avg_ms == 0u) {
+                (void)fprintf(stderr, "sins-linux: --cal-avg-ms %s: not a positive number\n", v);
                 return 2;
             }
         } else if (strcmp(a, "--idle-exit") == 0) {
@@ -180,16 +192,18 @@ int main(int argc, char **argv)
         rc = app_init(&app);
     }
     if (rc == SINS_OK) {
-        rc = sins_lnx_proto_init(&proto, &app, can_base);
+        rc = sins_lnx_proto_init(&proto, &app, can_base, decim, cal_avg_ms);
     }
     if (rc != SINS_OK) {
         (void)fprintf(stderr, "sins-linux: init: %s\n", sins_strerror(rc));
         hal_linux_close();
         return 1;
     }
-    (void)fprintf(stderr, "sins-linux: running on %s, chip %s, drdy %s, rate %u Hz, base 0x%03x\n",
+    (void)fprintf(stderr,
+                  "sins-linux: running on %s, chip %s, drdy %s, rate %u Hz, base 0x%03x, "
+                  "outputs every %u samples, calibration %s\n",
                   cfg.can_ifname, cfg.gpiochip, cfg.drdy_line, (unsigned)hal_board_info()->rate_hz,
-                  (unsigned)can_base);
+                  (unsigned)can_base, (unsigned)decim, app.cal_valid ? "from the store" : "none (defaults)");
 
     sins_output_t o;
     uint32_t nlat = 0u;
@@ -205,7 +219,6 @@ int main(int argc, char **argv)
             break;
         }
         app_step(&app, &o);
-        sins_lnx_proto_step(&proto, &o);
         hal_gpio_write(SINS_GPIO_FAULT, (o.flags & LNX_FAULT_FLAGS) != 0u);
         hal_gpio_write(SINS_GPIO_STATUS, (o.flags & SINS_F_NO_CAL) == 0u);
         hal_watchdog_kick();

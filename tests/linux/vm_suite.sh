@@ -17,8 +17,8 @@ sim=$SINS_GPIOSIM_DIR
 failed=()
 lpid=
 
-pass() { echo "linux-vm: PASS $1"; }
-fail() { echo "linux-vm: FAIL $1: ${2:-}"; failed+=("$1"); }
+pass() { echo "linux-vm: PASS [${SECONDS}s] $1"; }
+fail() { echo "linux-vm: FAIL [${SECONDS}s] $1: ${2:-}"; failed+=("$1"); }
 
 # Start sins-linux in the background (extra options in "$@"), stderr to $work/err.
 start_linux() {
@@ -70,7 +70,7 @@ check_exit2 "missing line number" "GPIO line '99'" --can "$SINS_CAN" --gpiochip 
 # gpio-sim under TCG merges or drops a few edges (a pulse whose two writes
 # land before the simulated interrupt runs): the rig, not sins-linux. So the
 # cases require one sample per edge the kernel delivered (stats: edges), and
-# at least 90 % of the pulses seen.
+# at least half of the pulses seen (about 80 % are, under TCG).
 "$bin/sins-replay" "$rec" -o "$work/ref.csv" || fail "reference replay" "sins-replay failed"
 n=300
 if start_linux --out "$work/rows.csv"; then
@@ -83,7 +83,7 @@ if start_linux --out "$work/rows.csv"; then
     rows=$(wc -l < "$work/rows.csv")
     if [[ $rc -ne 0 ]]; then
         fail "edges pace the samples" "exit $rc: $(cat "$work/err")"
-    elif [[ $(stat edges) != "$rows" || $rows -lt $((n * 9 / 10)) || $rows -gt $n ]]; then
+    elif [[ $(stat edges) != "$rows" || $rows -lt $((n / 2)) || $rows -gt $n ]]; then
         fail "edges pace the samples" "edges=$(stat edges) rows=$rows, want one row per edge, ~$n"
     elif ! diff <(cut -d, -f2- "$work/rows.csv") <(sed -n "2,$((rows + 1))p" "$work/ref.csv" | cut -d, -f2-) > "$work/diff"; then
         fail "edges pace the samples" "rows differ from sins-replay: $(head -4 "$work/diff")"
@@ -103,26 +103,177 @@ if start_linux --out "$work/rows.csv"; then
     grep -q 'stopped by signal' "$work/err" && pass "SIGTERM: clean exit 0" || fail "SIGTERM: clean exit" "$(tail -2 "$work/err")"
 fi
 
-# ---- 3. the interface taken down and up again: sampling goes on, socket reopened ----
-n=400
-if start_linux --out "$work/rows2.csv"; then
-    "$toggle" -n $n -r 200 &
-    tpid=$!
-    sleep 0.6
-    ip link set "$SINS_CAN" down
-    sleep 0.5
-    ip link set "$SINS_CAN" up
-    wait "$tpid"
-    sleep 0.5
-    rc=0
-    stop_linux || rc=$?
-    rows=$(wc -l < "$work/rows2.csv")
-    if [[ $rc -eq 0 && $(stat edges) == "$rows" && $rows -ge $((n * 9 / 10)) && $(stat reopens) -ge 1 ]] &&
-        grep -q 'retrying' "$work/err" && grep -q 'reopened' "$work/err"; then
-        pass "interface down and up (reopens=$(stat reopens), $rows rows, none lost)"
-    else
-        fail "interface down and up" "rc=$rc rows=$rows $(grep -v '^$' "$work/err" | tail -3)"
+# ---------------------------------------------------------------------------
+# The cases below need the board's CAN protocol (branch can: canp.c).
+check="$py $SINS_REPO/tests/linux/vm_check.py"
+sc="$bin/sins-can"
+dbc="$SINS_REPO/docs/can/sins.dbc"
+pulse="$bin/drdy_pulse"
+pull="$sim/sim_gpio0/pull"
+
+# Start candump -L into $1, for the board's identifiers only (a kernel
+# filter: a flood of other frames does not overflow candump's socket).
+start_dump() {
+    candump -L "$SINS_CAN,100:7E0" > "$1" 2>/dev/null &
+    dpid=$!
+    sleep 0.3
+}
+stop_dump() { sleep 0.3; kill "$dpid" 2>/dev/null; wait "$dpid" 2>/dev/null; }
+
+# A command frame from its 8 bytes minus the CRC (hex, 14 digits), CRC added.
+cmd_frame() { $py -c "import sys; sys.path.insert(0, '$SINS_REPO/tests/linux'); import vm_check as v; sc = v.load_sins_can('$sc'); d = bytes.fromhex('$1'); print('%s#%s' % ('$2', (d + bytes([sc.frame_crc(int('$2', 16), d)])).hex()))"; }
+
+# ---- 3. output frames: rate, counters, checksums, values (DBC-decoded) ----
+if [[ -f $dbc ]]; then
+    decim=5 n=500
+    start_dump "$work/dump4.log"
+    if start_linux --decim $decim --out "$work/rows4.csv"; then
+        "$pulse" "$pull" $n 200 > /dev/null
+        sleep 0.3
+        stop_linux
+        stop_dump
+        if out=$($check frames "$sc" "$dbc" "$work/dump4.log" "$work/rows4.csv" $decim); then
+            pass "output frames at 1/$decim of the samples ($out)"
+        else
+            fail "output frames" "$out"
+        fi
+        "$sc" decode --dbc "$dbc" "$work/dump4.log" > "$work/dec4.json" 2>&1
+        if [[ $(grep -c '"name": "SINS_ACCEL_XY", "crc_ok": true' "$work/dec4.json") -ge 10 ]]; then
+            pass "sins-can decode of the capture"
+        else
+            fail "sins-can decode of the capture" "$(head -2 "$work/dec4.json")"
+        fi
     fi
+
+    # ---- 4. a malformed and an unknown command: ignored, counted ----
+    start_dump "$work/dump5.log"
+    if start_linux --decim 0; then
+        good=$(cmd_frame 06100000000000 110)    # STATUS, counter 1: answered
+        unknown=$(cmd_frame 2A200000000000 110) # command 0x2A: unknown
+        badcrc=$(cmd_frame 06300000000000 110)  # STATUS, counter 3, CRC then spoilt
+        last=${badcrc: -2}
+        badcrc=${badcrc%??}$(printf '%02x' $((0x$last ^ 0xFF)))
+        cansend "$SINS_CAN" 110#0620             # DLC 2: malformed
+        cansend "$SINS_CAN" "$unknown"
+        cansend "$SINS_CAN" "$badcrc"
+        cansend "$SINS_CAN" "$good"
+        "$pulse" "$pull" 20 200 > /dev/null
+        sleep 0.3
+        stop_linux
+        stop_dump
+        replies=$(grep -c "$SINS_CAN 111#" "$work/dump5.log")
+        if grep -q 'rej_dlc=1 rej_crc=1 rej_cmd=1' "$work/err" && grep -q 'rx_cmd=1 ' "$work/err" &&
+            [[ $replies == 1 ]]; then
+            pass "malformed, bad-CRC and unknown commands ignored and counted; a good one answered"
+        else
+            fail "malformed and unknown commands" "replies=$replies $(grep protocol "$work/err")"
+        fi
+    fi
+
+    # ---- 5. a flood of foreign frames at the bus limit while sampling ----
+    decim=1 n=400
+    start_dump "$work/dump6.log"
+    if start_linux --decim $decim --out "$work/rows6.csv"; then
+        cangen "$SINS_CAN" -g 0 -I 7FF -L 8 -D i -n 30000 -i 2> /dev/null &
+        gpid=$!
+        "$pulse" "$pull" $n 200 > /dev/null
+        wait "$gpid"
+        sleep 0.3
+        stop_linux
+        stop_dump
+        if out=$($check frames "$sc" "$dbc" "$work/dump6.log" "$work/rows6.csv" $decim) &&
+            [[ $(stat edges) == $(wc -l < "$work/rows6.csv") && $(stat can_rx) == 0 && $(stat tx_dropped) == 0 ]]; then
+            pass "flood of 30000 foreign frames (id 7FF, cangen -g 0): none reached the app, no sample or frame lost ($out)"
+        else
+            fail "flood of foreign frames" "$out; $(grep samples= "$work/err")"
+        fi
+    fi
+
+    # ---- 6. the interface taken down and up again: sampling goes on, frames resume ----
+    n=600
+    if start_linux --decim 1 --out "$work/rows7.csv"; then
+        "$pulse" "$pull" $n 200 > /dev/null &
+        tpid=$!
+        sleep 0.5
+        ip link set "$SINS_CAN" down
+        sleep 0.4
+        ip link set "$SINS_CAN" up
+        sleep 0.1
+        start_dump "$work/dump7.log"   # a dump opened after the link came back
+        wait "$tpid"
+        sleep 0.3
+        rc=0
+        stop_linux || rc=$?
+        stop_dump
+        rows=$(wc -l < "$work/rows7.csv")
+        after=$(grep -c "$SINS_CAN 100#" "$work/dump7.log")
+        if [[ $rc -eq 0 && $(stat edges) == "$rows" && $rows -ge $((n / 2)) && $(stat reopens) -ge 1 &&
+            $after -gt 10 ]] && grep -q 'retrying' "$work/err" && grep -q 'reopened' "$work/err"; then
+            pass "interface down and up: socket reopened, $rows samples (one per edge), $after ACCEL_XY frames after the link came back"
+        else
+            fail "interface down and up" "rc=$rc rows=$rows after=$after $(grep -E 'retry|reopen|samples' "$work/err")"
+        fi
+    fi
+
+    # ---- 7. a whole calibration driven by sins-can calibrate --script ----
+    store="$work/store.bin"
+    if start_linux --store "$store" --loop --cal-avg-ms 1000; then
+        "$pulse" "$pull" 100000 600 > /dev/null &
+        tpid=$!
+        printf '\n\n\n\n\n\n' | timeout 150 "$sc" calibrate --can "$SINS_CAN" --script --yes > "$work/cal.out" 2>&1
+        crc=$?
+        status_after=$(<"$sim/sim_gpio2/value")
+        timeout 60 "$sc" read-cal --can "$SINS_CAN" -o "$work/cal.json" > "$work/readcal.out" 2>&1
+        rrc=$?
+        kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
+        stop_linux
+        if [[ $crc -eq 0 && $rrc -eq 0 ]] && grep -q 'commit: stored in slot' "$work/cal.out" &&
+            out=$($check cal "$work/cal.json" "$data/demo_poses.cal.json") &&
+            sout=$($check store "$store") && [[ $status_after == 1 ]]; then
+            pass "calibration over CAN: six poses, committed ($sout), read back: $out; STATUS high"
+        else
+            fail "calibration over CAN" "rc=$crc/$rrc status=$status_after $out $sout $(tail -5 "$work/cal.out") $(cat "$work/readcal.out")"
+        fi
+        grep -E 'refused|captured|eq. 9' "$work/cal.out" | head -20
+    fi
+
+    # ---- 8. SIGTERM during a commit: the store stays valid ----
+    if [[ -s $store ]] && start_linux --store "$store" --loop --cal-avg-ms 1000; then
+        grep -q 'calibration from the store' "$work/err" && pass "boot with the stored calibration" ||
+            fail "boot with the stored calibration" "$(head -2 "$work/err")"
+        "$pulse" "$pull" 100000 600 > /dev/null &
+        tpid=$!
+        mkfifo "$work/answers"
+        timeout 150 "$sc" calibrate --can "$SINS_CAN" --script < "$work/answers" > "$work/cal2.out" 2>&1 &
+        cpid=$!
+        exec {afd}> "$work/answers"
+        printf '\n\n\n\n\n\n' >&$afd
+        for ((i = 0; i < 1500; i++)); do
+            grep -q 'Commit this calibration' "$work/cal2.out" && break
+            sleep 0.1
+        done
+        echo y >&$afd
+        sleep 0.05
+        kill -TERM "$lpid"
+        rc=0
+        wait "$lpid" || rc=$?
+        lpid=
+        exec {afd}>&-
+        wait "$cpid" 2>/dev/null
+        kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
+        if [[ $rc -eq 0 ]] && grep -q 'Commit this calibration' "$work/cal2.out" && sout=$($check store "$store"); then
+            pass "SIGTERM during a commit: exit 0, store valid ($sout, $(grep -o 'store_writes=[0-9]*' "$work/err"))"
+        else
+            fail "SIGTERM during a commit" "rc=$rc $sout $(tail -3 "$work/cal2.out")"
+        fi
+        if start_linux --store "$store"; then
+            grep -q 'calibration from the store' "$work/err" && pass "restart after SIGTERM: calibration from the store" ||
+                fail "restart after SIGTERM" "$(head -2 "$work/err")"
+            stop_linux
+        fi
+    fi
+else
+    fail "protocol cases" "no docs/can/sins.dbc: the CAN protocol is not merged"
 fi
 
 [[ -n $lpid ]] && stop_linux
