@@ -20,3 +20,6 @@ for _ in 1 2 3; do
 done
 printf 'sins-replay: %.2f M rows/s (best of 3: %.3f s for 10^6 rows; target >= 1 M rows/s)\n' \
     "$(echo "1 / $best" | bc -l)" "$best"
+echo
+echo "== sins-linux: data-ready edge to CAN frame, in the VM (emulated)"
+"$root/scripts/bench-linux.sh"

@@ -10,14 +10,14 @@ PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
 PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
-PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod"
+PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
 
 want=""
 for t in "$@"; do
     case "$t" in
-    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]}" ;;
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]}" ;;
     demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
-    bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]}" ;;
+    bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]}" ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
     vm) want+=" ${PKGS[vm]}" ;;
     *) echo "install-deps: unknown target '$t'" >&2; exit 2 ;;

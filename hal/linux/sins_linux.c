@@ -38,6 +38,7 @@ static void usage(void)
         "                  [--status LINE] [--recording FILE] [--store FILE]\n"
         "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n"
         "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n"
+        "                  [--samples N]\n"
         "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
 }
 
@@ -83,6 +84,7 @@ int main(int argc, char **argv)
     uint32_t can_base = SINS_LNX_CAN_BASE_DEFAULT;
     uint32_t decim = SINS_LNX_DECIM_DEFAULT;
     uint32_t cal_avg_ms = 0u;
+    uint32_t max_samples = 0u;
     const char *out_path = NULL;
     const char *lat_path = NULL;
     for (int i = 1; i < argc; i++) {
@@ -133,6 +135,11 @@ int main(int argc, char **argv)
         } else if (strcmp(a, "--cal-avg-ms") == 0) {
             if (parse_u32(v, &cal_avg_ms) < 0 || cal_avg_ms == 0u) {
                 (void)fprintf(stderr, "sins-linux: --cal-avg-ms %s: not a positive number\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--samples") == 0) {
+            if (parse_u32(v, &max_samples) < 0) {
+                (void)fprintf(stderr, "sins-linux: --samples %s: not a number\n", v);
                 return 2;
             }
         } else if (strcmp(a, "--idle-exit") == 0) {
@@ -226,6 +233,9 @@ int main(int argc, char **argv)
         if (lat_path != NULL && tx != 0u && nlat < LAT_MAX) {
             const uint64_t d = tx - hal_linux_edge_ns();
             lat_ns[nlat++] = d > UINT32_MAX ? UINT32_MAX : (uint32_t)d;
+        }
+        if (max_samples != 0u && app.samples >= max_samples) {
+            break;
         }
     }
 
