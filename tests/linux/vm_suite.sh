@@ -220,8 +220,17 @@ if [[ -f $dbc ]]; then
     if start_linux --store "$store" --loop --cal-avg-ms 1000; then
         "$pulse" "$pull" 100000 600 > /dev/null &
         tpid=$!
+        timeout 100 "$sc" monitor --can "$SINS_CAN" --count 40 --timeout 90 > "$work/mon.out" 2>&1 &
+        mpid=$!
         printf '\n\n\n\n\n\n' | timeout 150 "$sc" calibrate --can "$SINS_CAN" --script --yes > "$work/cal.out" 2>&1
         crc=$?
+        wait "$mpid"
+        if [[ $(grep -c ' SINS_STATUS .*CalState=' "$work/mon.out") -ge 5 && $(grep -c ' SINS_ACCEL_XY .*AccelX=' "$work/mon.out") -ge 5 ]] &&
+            ! grep -q 'CRC-BAD' "$work/mon.out"; then
+            pass "sins-can monitor decodes the live frames ($(grep -m1 SINS_ACCEL_Z "$work/mon.out" | cut -d' ' -f2-))"
+        else
+            fail "sins-can monitor" "$(head -3 "$work/mon.out")"
+        fi
         status_after=$(<"$sim/sim_gpio2/value")
         timeout 60 "$sc" read-cal --can "$SINS_CAN" -o "$work/cal.json" > "$work/readcal.out" 2>&1
         rrc=$?
