@@ -190,26 +190,27 @@ if [[ -f $dbc ]]; then
     fi
 
     # ---- 6. the interface taken down and up again: sampling goes on, frames resume ----
-    n=600
+    # Three phases of pulses, each finished before the link changes: up,
+    # down (sends fail), up again (a dump opened only now sees the frames).
+    n=200
     if start_linux --decim 1 --out "$work/rows7.csv"; then
-        "$pulse" "$pull" $n 200 > /dev/null &
-        tpid=$!
-        sleep 0.5
+        "$pulse" "$pull" $n 200 > /dev/null
         ip link set "$SINS_CAN" down
-        sleep 0.4
+        "$pulse" "$pull" $n 200 > /dev/null
         ip link set "$SINS_CAN" up
-        sleep 0.1
-        start_dump "$work/dump7.log"   # a dump opened after the link came back
-        wait "$tpid"
+        sleep 0.6                      # > the longest reopen backoff (250 ms)
+        start_dump "$work/dump7.log"
+        "$pulse" "$pull" $n 200 > /dev/null
         sleep 0.3
         rc=0
         stop_linux || rc=$?
         stop_dump
         rows=$(wc -l < "$work/rows7.csv")
         after=$(grep -c "$SINS_CAN 100#" "$work/dump7.log")
-        if [[ $rc -eq 0 && $(stat edges) == "$rows" && $rows -ge $((n / 2)) && $(stat reopens) -ge 1 &&
-            $after -gt 10 ]] && grep -q 'retrying' "$work/err" && grep -q 'reopened' "$work/err"; then
-            pass "interface down and up: socket reopened, $rows samples (one per edge), $after ACCEL_XY frames after the link came back"
+        if [[ $rc -eq 0 && $(stat edges) == "$rows" && $rows -ge $((3 * n / 2)) && $(stat reopens) -ge 1 &&
+            $(stat tx_dropped) -gt 0 && $after -ge $((n / 2)) ]] && grep -q 'retrying' "$work/err" &&
+            grep -q 'reopened' "$work/err"; then
+            pass "interface down and up: $(stat tx_dropped) frames refused while down, socket reopened, $rows samples (one per edge), $after ACCEL_XY frames after the link came back"
         else
             fail "interface down and up" "rc=$rc rows=$rows after=$after $(grep -E 'retry|reopen|samples' "$work/err")"
         fi
