@@ -218,8 +218,8 @@ if [[ -f $dbc ]]; then
 
     # ---- 7. a whole calibration driven by sins-can calibrate --script ----
     store="$work/store.bin"
-    if start_linux --store "$store" --loop --cal-avg-ms 1000; then
-        "$pulse" "$pull" 100000 600 > /dev/null &
+    if start_linux --store "$store" --loop --cal-avg-ms 500; then
+        "$pulse" "$pull" 100000 1000 > /dev/null &
         tpid=$!
         timeout 100 "$sc" monitor --can "$SINS_CAN" --count 40 --timeout 90 > "$work/mon.out" 2>&1 &
         mpid=$!
@@ -248,10 +248,10 @@ if [[ -f $dbc ]]; then
     fi
 
     # ---- 8. SIGTERM during a commit: the store stays valid ----
-    if [[ -s $store ]] && start_linux --store "$store" --loop --cal-avg-ms 1000; then
+    if [[ -s $store ]] && start_linux --store "$store" --loop --cal-avg-ms 500; then
         grep -q 'calibration from the store' "$work/err" && pass "boot with the stored calibration" ||
             fail "boot with the stored calibration" "$(head -2 "$work/err")"
-        "$pulse" "$pull" 100000 600 > /dev/null &
+        "$pulse" "$pull" 100000 1000 > /dev/null &
         tpid=$!
         mkfifo "$work/answers"
         timeout 150 "$sc" calibrate --can "$SINS_CAN" --script < "$work/answers" > "$work/cal2.out" 2>&1 &
