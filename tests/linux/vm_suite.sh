@@ -158,9 +158,19 @@ if [[ -f $dbc ]]; then
         cansend "$SINS_CAN" "$badcrc"
         cansend "$SINS_CAN" "$good"
         "$pulse" "$pull" 20 200 > /dev/null
-        sleep 0.3
+        # Error frames (CAN_ERR_FLAG): a controller problem, then bus-off.
+        cansend "$SINS_CAN" 20000004#0004000000000000
+        cansend "$SINS_CAN" 20000040#0000000000000000
+        "$pulse" "$pull" 20 200 > /dev/null
+        sleep 0.5
         stop_linux
         stop_dump
+        if [[ $(stat err_frames) == 2 && $(stat bus_off) == 1 && $(stat reopens) -ge 1 ]] &&
+            grep -q 'bus-off; retrying' "$work/err"; then
+            pass "error frames counted (err_frames=2, bus_off=1), bus-off handled by a reopen"
+        else
+            fail "error frames" "$(grep -E 'samples=|retry' "$work/err")"
+        fi
         replies=$(grep -c "$SINS_CAN 111#" "$work/dump5.log")
         if grep -q 'rej_dlc=1 rej_crc=1 rej_cmd=1' "$work/err" && grep -q 'rx_cmd=1 ' "$work/err" &&
             [[ $replies == 1 ]]; then
