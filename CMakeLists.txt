@@ -40,6 +40,7 @@ endif()
 
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(host-sim)
+  add_subdirectory(hal/linux)
   add_subdirectory(calib)
   enable_testing()
   add_subdirectory(tests)

@@ -88,3 +88,6 @@ printf 'soft-double calls: %s\n' "$(m4run "$tmp/m4_count.elf" | grep -E '^(dadd|
 echo
 echo "== FDI Monte Carlo: detection, false alarms over 10^7 samples, isolation, reconfiguration (docs/fdi.md)"
 "$bin/bench_fdi" 10000000
+echo
+echo "== sins-linux: data-ready edge to CAN frame, in the VM (emulated)"
+"$root/scripts/bench-linux.sh"
