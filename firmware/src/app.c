@@ -79,7 +79,7 @@ void app_step(sins_app_t *app, sins_output_t *out)
     if ((flags & SINS_F_GYRO_RECONF) != 0u) {
         avail = (uint8_t)(avail & ~SINS_OUT_RG);
     }
-    const bool fault = (flags & SINS_F_FDI_FAULT_MASK) != 0u;
+    const bool fault = (flags & SINS_F_FAULT_LINE_MASK) != 0u;
     if (fault != app->fault_gpio) {
         hal_gpio_write(SINS_GPIO_FAULT, fault);
         app->fault_gpio = fault;

@@ -25,10 +25,6 @@
 #include "sins_hal.h"
 #include "sins_linux_proto.h"
 
-/* Flags that drive the FAULT line: parity faults, isolations, read errors. */
-#define LNX_FAULT_FLAGS                                                                          \
-    (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |              \
-     SINS_F_READ_ERROR)
 
 static void usage(void)
 {
@@ -213,6 +209,8 @@ int main(int argc, char **argv)
                   (unsigned)can_base, (unsigned)decim, app.cal_valid ? "from the store" : "none (defaults)");
 
     sins_output_t o;
+    bool status_level = false;
+    hal_gpio_write(SINS_GPIO_STATUS, false);
     uint32_t nlat = 0u;
     int status = 0;
     for (;;) {
@@ -225,9 +223,13 @@ int main(int argc, char **argv)
             status = 2;
             break;
         }
-        app_step(&app, &o);
-        hal_gpio_write(SINS_GPIO_FAULT, (o.flags & LNX_FAULT_FLAGS) != 0u);
-        hal_gpio_write(SINS_GPIO_STATUS, (o.flags & SINS_F_NO_CAL) == 0u);
+        app_step(&app, &o); /* drives the FAULT line itself (SINS_F_FAULT_LINE_MASK) */
+        (void)app_can_idle(&app); /* a queued COMPUTE or COMMIT, between samples */
+        const bool calibrated = (o.flags & SINS_F_NO_CAL) == 0u;
+        if (calibrated != status_level) {
+            hal_gpio_write(SINS_GPIO_STATUS, calibrated);
+            status_level = calibrated;
+        }
         hal_watchdog_kick();
         const uint64_t tx = hal_linux_first_tx_ns();
         if (lat_path != NULL && tx != 0u && nlat < LAT_MAX) {

@@ -94,7 +94,7 @@ if start_linux --out "$work/rows.csv"; then
     fi
     # FAULT follows the fault flags of the last sample; STATUS is low without a calibration.
     last=$(tail -1 "$work/rows.csv" | awk -F, '{ print $NF }')
-    want_fault=$(( (last & 0x40ff3) != 0 ? 1 : 0 ))
+    want_fault=$(( (last & 0x1c0ff3) != 0 ? 1 : 0 ))  # SINS_F_FAULT_LINE_MASK
     if [[ $fault_during == "$want_fault" && $status_during == 0 && $(<"$sim/sim_gpio1/value") == 0 ]]; then
         pass "FAULT and STATUS lines (fault=$fault_during for flags $last, status=0 uncalibrated, low after exit)"
     else
@@ -252,7 +252,7 @@ if [[ -f $dbc ]]; then
             sout=$($check store "$store") && [[ $status_after == 1 ]]; then
             pass "calibration over CAN: six poses, committed ($sout), read back: $out; STATUS high"
         else
-            fail "calibration over CAN" "rc=$crc/$rrc status=$status_after $out $sout $(tail -5 "$work/cal.out") $(cat "$work/readcal.out")"
+            fail "calibration over CAN" "rc=$crc/$rrc status=$status_after ${out:-} ${sout:-} $(tail -5 "$work/cal.out") $(cat "$work/readcal.out")"
         fi
         grep -E 'refused|captured|eq. 9' "$work/cal.out" | head -20
     fi

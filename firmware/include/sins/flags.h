@@ -35,4 +35,8 @@
     (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |          \
      SINS_F_ACCEL_UNTRUSTED | SINS_F_GYRO_UNTRUSTED)
 
+/* The FAULT line (hal_gpio_write(SINS_GPIO_FAULT), driven by app_step on a
+ * change): a detected, isolated or untrusted fault, or a failed sensor read. */
+#define SINS_F_FAULT_LINE_MASK (SINS_F_FDI_FAULT_MASK | SINS_F_READ_ERROR)
+
 #endif /* SINS_FLAGS_H */
