@@ -10,7 +10,7 @@ add_test(NAME sim.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_cli.sh ${CMAK
 
 # Bounded fuzzing of the scenario reader (clang libFuzzer + ASan + UBSan), 20 s.
 add_test(NAME fuzz.scenario COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
-                                    ${CMAKE_BINARY_DIR}/fuzz/scenario 20)
+                                    ${CMAKE_BINARY_DIR}/fuzz-scenario 20)
 set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 300)
 
 # make demo's script (scripts/demo.sh) on its embedded default, checked.
