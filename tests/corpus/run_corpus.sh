@@ -11,12 +11,8 @@
 set -uo pipefail
 bin=$1/sins-replay
 corpus=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+CHECK_QUIET=1
+. "$(dirname "$0")/../lib/check.sh"
 
 expect_bad() { # label file expect-file replay-args...
     local label=$1 f=$2 want
@@ -113,5 +109,6 @@ expect_bad "huge.json" "$tmp/huge.json" <(echo "1: file is larger than 1048576 b
 # a missing calibration file
 expect_bad "missing.json" "$tmp/missing.json" <(echo "0: cannot open") --cal "$tmp/missing.json" "$R/good_lf.csv"
 
-echo "corpus: $nbad bad and $ngood good files; $pass passed, $fail failed"
-[ $fail -eq 0 ] && [ $nbad -gt 80 ]
+echo "corpus: $nbad bad and $ngood good files"
+[ $nbad -gt 80 ] && ok "the corpus holds more than 80 bad files" || ko "only $nbad bad files"
+check_done

@@ -12,12 +12,7 @@ D=$2
 imp=$bin/sins-import
 probe=$bin/rec_probe
 [ -d "$D" ] || { echo "FAIL: no shared data at $D (set SINS_REAL_DATA)"; exit 1; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib/check.sh"
 
 # expected probe line for source row N of a t x y z file: t_us, counts
 # after offset / conversion (awk: independent of the importer's C code)
@@ -218,5 +213,4 @@ for args in "" "$tmp/a.mat" "$tmp/a.mat -o" "--bogus 1 $tmp/a.mat -o x" "$tmp/a.
     [ $rc -eq 2 ] && ok "usage '$args' exits 2" || ko "usage '$args' rc=$rc"
 done
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+check_done

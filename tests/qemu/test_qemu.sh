@@ -11,12 +11,7 @@ hbin=$1
 xbin=$2
 root=$3
 elf=$(cd "$xbin" 2>/dev/null && pwd)/sins-qemu.elf
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib/check.sh"
 [ -f "$elf" ] || { echo "FAIL $elf missing (make cross)"; exit 1; }
 
 qemu() { # args... (run from $tmp: semihosting paths are relative to it)
@@ -89,5 +84,4 @@ rc=$?
 [ $rc -eq 2 ] && grep -q 'badcal.txt:1: malformed' "$tmp/qerr" && ok "malformed calibration text: exit 2" ||
     ko "malformed calibration text rc=$rc $(cat "$tmp/qerr")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+check_done

@@ -5,12 +5,7 @@
 set -uo pipefail
 bin=$1/sins-replay
 data=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib/check.sh"
 
 rec=$data/demo_poses.csv
 cal=$data/demo_poses.cal.json
@@ -90,5 +85,4 @@ for args in "" "--cal" "$rec" "$rec -o" "--bogus $rec -o x" "$rec $rec -o x"; do
     [ $rc -eq 2 ] && ok "usage '$args' exits 2" || ko "usage '$args' rc=$rc"
 done
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+check_done

@@ -4,12 +4,7 @@
 #   test_demo.sh SOURCE_DIR
 set -uo pipefail
 src=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib/check.sh"
 DEMO_OUT=$tmp "$src/scripts/demo.sh" > "$tmp/stdout" 2> "$tmp/stderr"
 rc=$?
 [ $rc -eq 0 ] && ok "demo.sh exits 0" || { ko "demo.sh rc=$rc: $(tail -5 "$tmp/stderr")"; }
@@ -43,5 +38,4 @@ for p in poses residual; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
 done
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+check_done

@@ -8,12 +8,7 @@ set -uo pipefail
 bin=$1
 dir=$2
 sim=$bin/sins-sim
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); echo "ok   $1"; }
-ko() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib/check.sh"
 base=$dir/good/base.json
 
 # 1. determinism: same scenario and seed give the same bytes; another seed differs
@@ -94,5 +89,4 @@ for args in "" "$base" "$base -o" "--seed x $base -o $tmp/u.csv" "--seed -1 $bas
     [ $rc -eq 2 ] && ok "usage '$args' exits 2" || ko "usage '$args' rc=$rc"
 done
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+check_done
