@@ -25,7 +25,8 @@ add_library(sins_core STATIC
     src/errors.c
     src/cal_six.c
     src/fdi.c
-    src/fdi_cal.c)
+    src/fdi_cal.c
+    src/scratch.c)
 # app.h (used by fmt.c) includes canp.h, which needs sins_can_frame_t.
 target_include_directories(sins_core PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 sins_c_warnings(sins_core)

@@ -2,11 +2,13 @@
  * app_cal.c - putting a calibration in force (not per sample: uses double).
  */
 #include <math.h>
+#include <string.h>
 
 #include "sins/app.h"
 
 #include "app_priv.h"
 #include "sins/fdi_cal.h"
+#include "sins/scratch.h"
 #include "sins_hal.h"
 
 #define APP_PI 3.14159265358979323846
@@ -26,10 +28,12 @@ static uint8_t app_present(sins_sensor_id_t first)
 static int32_t app_quad_coef(const cal_quad_t *q, bool has, const cal_nominal_t *nom,
                              uint32_t frac, quad_coef_t *out)
 {
-    static cal_quad_t ideal; /* static: off the stack (docs/mcu.md, stack budget) */
     if (!has) {
-        cal_quad_nominal(&ideal, nom);
-        q = &ideal;
+        /* cold-path scratch (sins/scratch.h: owner app_quad_coef) */
+        cal_quad_t *const ideal = &sins_scratch.u.load.u.ideal;
+        memset(ideal, 0, sizeof *ideal);
+        cal_quad_nominal(ideal, nom);
+        q = ideal;
     }
     return cal_quad_to_coef(q, nom, frac, out);
 }
@@ -81,13 +85,14 @@ int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal)
     if (!(cal->g_mps2 > 9.7 && cal->g_mps2 < 9.9)) {
         return -SINS_ECAL_G;
     }
-    static quad_coef_t a; /* static: off the stack (docs/mcu.md) */
-    static quad_coef_t g;
-    int32_t rc = app_quad_coef(&cal->accel, cal->has_accel, &app->nom_accel, SINS_ACCEL_FRAC, &a);
+    /* cold-path scratch (sins/scratch.h: owner app_load_cal) */
+    quad_coef_t *const a = &sins_scratch.u.load.a;
+    quad_coef_t *const g = &sins_scratch.u.load.g;
+    int32_t rc = app_quad_coef(&cal->accel, cal->has_accel, &app->nom_accel, SINS_ACCEL_FRAC, a);
     if (rc < 0) {
         return rc;
     }
-    rc = app_quad_coef(&cal->gyro, cal->has_gyro, &app->nom_gyro, SINS_GYRO_FRAC, &g);
+    rc = app_quad_coef(&cal->gyro, cal->has_gyro, &app->nom_gyro, SINS_GYRO_FRAC, g);
     if (rc < 0) {
         return rc;
     }
@@ -102,8 +107,8 @@ int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal)
         }
         return rc;
     }
-    app->accel = a;
-    app->gyro = g;
+    app->accel = *a;
+    app->gyro = *g;
     app->cal = *cal;
     app->cal_valid = true;
     return SINS_OK;

@@ -3,6 +3,7 @@
  * Runs when a calibration is loaded, never per sample; uses double.
  */
 #include "sins/cal.h"
+#include "sins/scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -135,12 +136,12 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     double inv[3][3] = {{0.0}};
     (void)cal_inv3(q->K, inv);
 
-    /* Real-valued rows: out = o + sum_j c[j] m[j]. Static scratch: off the
-     * stack (1 KiB image budget); not reentrant (one application thread). */
-    static double c[QUAD_N][QUAD_N];
-    static double o[QUAD_N];
-    memset(c, 0, sizeof c);
-    memset(o, 0, sizeof o);
+    /* Real-valued rows: out = o + sum_j c[j] m[j]. Cold-path scratch
+     * (sins/scratch.h: owner cal_quad_to_coef); not reentrant. */
+    sins_scratch_coef_t *const s = &sins_scratch.coef;
+    memset(s, 0, sizeof *s);
+    double(*const c)[QUAD_N] = s->c;
+    double *const o = s->o;
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
@@ -171,21 +172,21 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     if (shift < 1 || shift > 61) {
         return -SINS_ECAL_FIXED;
     }
-    static quad_coef_t t;
+    quad_coef_t *const t = &s->t;
     for (uint32_t i = 0u; i < QUAD_N; i++) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            t.c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
+            t->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
         }
         const double ov = ldexp(o[i], n);
         if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
             return -SINS_ECAL_FIXED;
         }
-        t.o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
+        t->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
                  (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
     }
-    t.shift = (uint32_t)shift;
-    t.fs_counts = nom->fs_counts;
-    t.has_resid = diag;
-    *out = t;
+    t->shift = (uint32_t)shift;
+    t->fs_counts = nom->fs_counts;
+    t->has_resid = diag;
+    *out = *t;
     return SINS_OK;
 }

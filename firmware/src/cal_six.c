@@ -6,6 +6,7 @@
  * host and the Cortex-M4 give bit-identical results.
  */
 #include "sins/cal_six.h"
+#include "sins/scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -189,42 +190,42 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
         }
     }
 
-    /* Static scratch, off the stack (the board image's stack budget is 1 KiB);
-     * not reentrant: calibration runs in the one application thread. */
-    static sins_cal_t c;
+    /* Cold-path scratch (sins/scratch.h: owner cal_six_compute), off the
+     * stack (1 KiB image budget); not reentrant (one application thread). */
+    sins_cal_t *const c = &sins_scratch.u.calmode.six;
     if (prev != NULL) {
-        c = *prev;
+        *c = *prev;
     } else {
-        (void)memset(&c, 0, sizeof c);
+        (void)memset(c, 0, sizeof *c);
     }
-    c.g_mps2 = g_mps2;
-    cal_quad_nominal(&c.accel, nom_a);
+    c->g_mps2 = g_mps2;
+    cal_quad_nominal(&c->accel, nom_a);
     if (prev != NULL && prev->has_accel && prev->accel.has_pos) {
         for (uint32_t k = 0u; k < 4u; k++) {
             for (uint32_t j = 0u; j < 3u; j++) {
-                c.accel.pos_m[k][j] = prev->accel.pos_m[k][j];
+                c->accel.pos_m[k][j] = prev->accel.pos_m[k][j];
             }
         }
-        c.accel.has_pos = true;
+        c->accel.has_pos = true;
     }
-    int32_t rc = cal_six_accel(poses, g_mps2, nom_a, &c.accel);
+    int32_t rc = cal_six_accel(poses, g_mps2, nom_a, &c->accel);
     if (rc < 0) {
         return rc;
     }
-    c.has_accel = true;
+    c->has_accel = true;
     if (nom_g != NULL && nom_g->present != 0u) {
-        cal_quad_nominal(&c.gyro, nom_g);
-        rc = cal_six_gyro(poses, nom_g, prev, &c.gyro);
+        cal_quad_nominal(&c->gyro, nom_g);
+        rc = cal_six_gyro(poses, nom_g, prev, &c->gyro);
         if (rc < 0) {
             return rc;
         }
-        c.has_gyro = true;
+        c->has_gyro = true;
     } else {
-        c.has_gyro = false;
+        c->has_gyro = false;
     }
 
     /* Eq. 9 in every pose. */
-    const cal_quad_t *ca = &c.accel;
+    const cal_quad_t *ca = &c->accel;
     double inv[3][3] = {{0.0}};
     (void)cal_inv3(ca->K, inv); /* not singular: checked above */
     rep->max_abs_err_mps2 = 0.0;
@@ -240,6 +241,6 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     if (!(rep->max_abs_err_mps2 <= tol_mps2)) {
         return -SINS_ECAL_EQ9;
     }
-    *out = c;
+    *out = *c;
     return SINS_OK;
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "sins/calmode.h"
+#include "sins/scratch.h"
 
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g)
 {
@@ -60,10 +61,11 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         rep->err = CANP_ERR_INCOMPLETE;
         return;
     }
-    /* Scratch kept off the stack (the image budget is 1 KiB); calmode_compute
-     * is not reentrant: it runs in the one application thread. */
-    static cal_pose_t poses[CAL_SIX_POSES];
-    static quad_coef_t qc;
+    /* Cold-path scratch (sins/scratch.h: owner calmode_compute), off the
+     * stack (1 KiB image budget); not reentrant (one application thread). */
+    cal_pose_t *const poses = sins_scratch.u.calmode.poses;
+    quad_coef_t *const qc = &sins_scratch.u.calmode.qc;
+    memset(poses, 0, sizeof sins_scratch.u.calmode.poses);
     /* The result is computed in place: cm->result is used only in state
      * CALMODE_COMPUTED, which a failed compute does not reach. */
     sins_cal_t *out = &cm->result;
@@ -87,10 +89,10 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
     /* what app_load_cal will do at COMMIT: it must not fail there */
     int32_t rc2 = rc;
     if (rc2 >= 0 && out->has_accel) {
-        rc2 = cal_quad_to_coef(&out->accel, nom_a, SINS_ACCEL_FRAC, &qc);
+        rc2 = cal_quad_to_coef(&out->accel, nom_a, SINS_ACCEL_FRAC, qc);
     }
     if (rc2 >= 0 && out->has_gyro) {
-        rc2 = cal_quad_to_coef(&out->gyro, nom_g, SINS_GYRO_FRAC, &qc);
+        rc2 = cal_quad_to_coef(&out->gyro, nom_g, SINS_GYRO_FRAC, qc);
     }
     if (rc2 < 0 || !(out->g_mps2 > 9.7 && out->g_mps2 < 9.9)) {
         rep->err = CANP_ERR_CALCHECK;

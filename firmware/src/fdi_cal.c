@@ -6,6 +6,7 @@
  * coefficients. Formats: sins/fdi.h, docs/fdi.md.
  */
 #include "sins/fdi_cal.h"
+#include "sins/scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -138,7 +139,8 @@ static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
 static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint32_t rate_hz,
                              int32_t lev[QUAD_N][9])
 {
-    static double mv[QUAD_N][9]; /* static scratch: 1 KiB image stack budget */
+    /* cold-path scratch (sins/scratch.h: owner fdi_lever_set) */
+    double(*const mv)[9] = sins_scratch.u.load.u.fdi.q.mv;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         double u[3];
         fdi_axis(q, j, u);
@@ -175,12 +177,14 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
                              const cal_nominal_t *nom, uint32_t frac, bool gyro, uint32_t rate_hz)
 {
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
-    /* Static scratch (the board's stack budget is 1 KiB); loading runs in the
-     * one application thread, never reentered. */
-    static double cn[QUAD_N][QUAD_N];
-    static double on[QUAD_N];
+    /* Cold-path scratch (sins/scratch.h: owner fdi_load_quad; the board's
+     * stack budget is 1 KiB); loading runs in the one application thread. */
+    sins_scratch_fdi_t *const s = &sins_scratch.u.load.u.fdi.q;
+    memset(s, 0, sizeof *s);
+    double(*const cn)[QUAD_N] = s->cn;
+    double *const on = s->on;
     fdi_rows_normal(q, diag, cn, on);
-    static double sig[QUAD_N];
+    double *const sig = s->sig;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         sig[j] = fdi_noise_counts(q, j, gyro);
         if (!(sig[j] > 0.0)) {
@@ -249,8 +253,8 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
         rr += cn[QUAD_ROW_R][j] * cn[QUAD_ROW_R][j];
     }
     for (uint32_t k = 0u; k < QUAD_N; k++) {
-        static double ca[QUAD_N][QUAD_N];
-        static double oa[QUAD_N];
+        double(*const ca)[QUAD_N] = s->ca;
+        double *const oa = s->oa;
         d->alt_ok[k] = fdi_rows_alt(q, k, cn, on, ca, oa);
         if (!d->alt_ok[k]) {
             continue;
@@ -302,24 +306,27 @@ int32_t fdi_load(fdi_t *f, const sins_cal_t *cal, const cal_nominal_t *na, const
     if (rate_hz == 0u || rate_hz > 100000u) {
         return -SINS_EINVAL;
     }
-    static cal_quad_t qa; /* static scratch: 1 KiB image stack budget */
-    static cal_quad_t qg;
+    /* cold-path scratch (sins/scratch.h: owner fdi_load) */
+    cal_quad_t *const qa = &sins_scratch.u.load.u.fdi.qa;
+    cal_quad_t *const qg = &sins_scratch.u.load.u.fdi.qg;
+    memset(qa, 0, sizeof *qa);
+    memset(qg, 0, sizeof *qg);
     if (cal->has_accel) {
-        qa = cal->accel;
+        *qa = cal->accel;
     } else {
-        cal_quad_nominal(&qa, na);
+        cal_quad_nominal(qa, na);
     }
     if (cal->has_gyro) {
-        qg = cal->gyro;
+        *qg = cal->gyro;
     } else {
-        cal_quad_nominal(&qg, ng);
+        cal_quad_nominal(qg, ng);
     }
     const bool gyro = (ng->present & 7u) == 7u;
-    const bool lever = qa.has_pos && gyro;
-    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], lever ? f->lev : NULL, &qa, na, SINS_ACCEL_FRAC, false,
+    const bool lever = qa->has_pos && gyro;
+    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], lever ? f->lev : NULL, qa, na, SINS_ACCEL_FRAC, false,
                                rate_hz);
     if (rc >= 0 && gyro) {
-        rc = fdi_load_quad(&f->q[FDI_GYRO], NULL, &qg, ng, SINS_GYRO_FRAC, true, rate_hz);
+        rc = fdi_load_quad(&f->q[FDI_GYRO], NULL, qg, ng, SINS_GYRO_FRAC, true, rate_hz);
     }
     if (rc < 0) {
         memset(f, 0, sizeof(*f));

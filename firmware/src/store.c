@@ -2,6 +2,7 @@
  * store.c - two-slot calibration store over the HAL NVM (see store.h).
  */
 #include "sins/store.h"
+#include "sins/scratch.h"
 
 #include <string.h>
 
@@ -171,9 +172,9 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint8_t *buf)
     return SINS_OK;
 }
 
-/* Payload scratch, off the stack (1 KiB image budget); the store is used
+/* Payload scratch: sins_scratch.u.store (sins/scratch.h: owners store_load
+ * and store_write), off the stack (1 KiB image budget); the store is used
  * from the one application thread only. */
-static uint8_t store_scratch[STORE_PAYLOAD_LEN];
 
 /* The slot in force: fills info; buf gets its payload. Both slots are
  * checked through buf, then the winner is read again (one buffer of RAM
@@ -207,7 +208,7 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
 
 int32_t store_load(sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t *buf = store_scratch;
+    uint8_t *buf = sins_scratch.u.store;
     const int32_t rc = store_find(info, buf);
     if (rc < 0) {
         return rc;
@@ -218,7 +219,7 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
 
 int32_t store_write(const sins_cal_t *cal, store_info_t *info)
 {
-    uint8_t *buf = store_scratch;
+    uint8_t *buf = sins_scratch.u.store;
     store_info_t cur;
     int32_t rc = store_find(&cur, buf);
     if (rc == -SINS_ENOSPC || rc == -SINS_EIO) {

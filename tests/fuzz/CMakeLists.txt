@@ -17,7 +17,7 @@ include_directories(${ROOT}/host-sim/include ${ROOT}/firmware/include ${ROOT}/ha
 add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/rec.c)
 target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
 
-add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${ROOT}/firmware/src/cal.c
+add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/scratch.c
                ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/errors.c)
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
