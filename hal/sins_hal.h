@@ -35,6 +35,14 @@ typedef struct {
     /* The sample latched at the last data-ready event, raw counts.
      * Returns 0, or -SINS_EIO when the device did not answer. O(1). */
     int32_t (*read)(void *ctx, int32_t *counts);
+    /* Optional (NULL: not offered; the application then calls read() four
+     * times). Called on the first sensor of a quad (SINS_SENSOR_AX or
+     * SINS_SENSOR_GX) with that sensor's ctx, and only when hal_sensor()
+     * reports all four sensors of the quad present: counts[j] = what read()
+     * of sensor first + j gives, 0 where that read fails. Returns the mask
+     * of failed reads (bit j: read() of sensor first + j would return
+     * -SINS_EIO). One call instead of four indirect calls per quad. O(1). */
+    uint32_t (*read_quad)(void *ctx, int32_t counts[4]);
 } sins_sensor_ops_t;
 
 typedef struct {

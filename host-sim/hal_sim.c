@@ -42,7 +42,9 @@ static int32_t sim_read(void *ctx, int32_t *counts)
     return 0;
 }
 
-static const sins_sensor_ops_t sim_ops = {sim_read};
+/* no read_quad: the host replays take the per-sensor path of app_step, the
+ * QEMU image the block path; qemu.replay_matches_host compares both */
+static const sins_sensor_ops_t sim_ops = {sim_read, NULL};
 static const sins_sensor_t sim_sensors[SINS_SENSOR_COUNT] = {
     {&sim_ops, (void *)(uintptr_t)0}, {&sim_ops, (void *)(uintptr_t)1},
     {&sim_ops, (void *)(uintptr_t)2}, {&sim_ops, (void *)(uintptr_t)3},

@@ -55,6 +55,7 @@ check_stack() {
         --isr stm32_default_handler --isr stm32_hardfault_handler --isr stm32_nmi_handler \
         --isr stm32_fault_handler \
         --indirect app_step=stm32_sensor_read --indirect app_read_quad=stm32_sensor_read \
+        --indirect app_step=stm32_sensor_read_quad --indirect app_read_quad=stm32_sensor_read_quad \
         --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
 }
 

@@ -12,11 +12,19 @@
 /* hal_sensor() of every id, looked up once by app_init (app_sensors_bind)
  * rather than per sample; NULL for an absent sensor. One HAL per image. */
 static const sins_sensor_t *app_sensors[SINS_SENSOR_COUNT];
+/* Per quad (0 accel, 1 gyro): its first sensor when the HAL offers
+ * read_quad and all four sensors are present, else NULL (per-sensor reads). */
+static const sins_sensor_t *app_quads[2];
 
 void app_sensors_bind(void)
 {
     for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
         app_sensors[i] = hal_sensor((sins_sensor_id_t)i);
+    }
+    for (uint32_t q = 0u; q < 2u; q++) {
+        const sins_sensor_t *const *s = &app_sensors[q * QUAD_N];
+        const bool all = s[0] != NULL && s[1] != NULL && s[2] != NULL && s[3] != NULL;
+        app_quads[q] = (all && s[0]->ops->read_quad != NULL) ? s[0] : NULL;
     }
 }
 
@@ -24,6 +32,12 @@ void app_sensors_bind(void)
  * sensor reads 0 and a failure raises SINS_F_READ_ERROR and bit j of *err. */
 static inline uint32_t app_read_quad(uint32_t first, int32_t raw[QUAD_N], uint32_t *err)
 {
+    const sins_sensor_t *b = app_quads[first / QUAD_N];
+    if (b != NULL) { /* one call for the quad (sins_hal.h read_quad) */
+        const uint32_t e = b->ops->read_quad(b->ctx, raw) & 15u;
+        *err = e;
+        return (e != 0u) ? SINS_F_READ_ERROR : 0u;
+    }
     uint32_t flags = 0u;
     *err = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {

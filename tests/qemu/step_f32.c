@@ -70,16 +70,26 @@ uint32_t quad_run_f32(const quad_f32_t *qf, const int32_t raw[QUAD_N], quad_f32_
 }
 
 static const sins_sensor_t *f32_sensors[SINS_SENSOR_COUNT];
+static const sins_sensor_t *f32_quads[2]; /* as app.c: read_quad when offered */
 
 void f32_sensors_bind(void)
 {
     for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
         f32_sensors[i] = hal_sensor((sins_sensor_id_t)i);
     }
+    for (uint32_t q = 0u; q < 2u; q++) {
+        const sins_sensor_t *const *s = &f32_sensors[q * QUAD_N];
+        const bool all = s[0] != NULL && s[1] != NULL && s[2] != NULL && s[3] != NULL;
+        f32_quads[q] = (all && s[0]->ops->read_quad != NULL) ? s[0] : NULL;
+    }
 }
 
 static inline uint32_t f32_read_quad(uint32_t first, int32_t raw[QUAD_N])
 {
+    const sins_sensor_t *b = f32_quads[first / QUAD_N];
+    if (b != NULL) {
+        return ((b->ops->read_quad(b->ctx, raw) & 15u) != 0u) ? SINS_F_READ_ERROR : 0u;
+    }
     uint32_t flags = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         const sins_sensor_t *s = f32_sensors[first + j];

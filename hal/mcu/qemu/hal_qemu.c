@@ -32,7 +32,18 @@ static int32_t qemu_read(void *ctx, int32_t *counts)
     return 0;
 }
 
-static const sins_sensor_ops_t qemu_ops = {qemu_read};
+/* ctx: the first sensor's index (SINS_SENSOR_AX or SINS_SENSOR_GX) */
+static uint32_t qemu_read_quad(void *ctx, int32_t counts[4])
+{
+    const int32_t *v = &qh.row.v[(uintptr_t)ctx];
+    counts[0] = v[0];
+    counts[1] = v[1];
+    counts[2] = v[2];
+    counts[3] = v[3];
+    return 0u;
+}
+
+static const sins_sensor_ops_t qemu_ops = {qemu_read, qemu_read_quad};
 static const sins_sensor_t qemu_sensors[SINS_SENSOR_COUNT] = {
     {&qemu_ops, (void *)(uintptr_t)0}, {&qemu_ops, (void *)(uintptr_t)1},
     {&qemu_ops, (void *)(uintptr_t)2}, {&qemu_ops, (void *)(uintptr_t)3},

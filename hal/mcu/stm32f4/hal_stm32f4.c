@@ -308,12 +308,37 @@ static int32_t stm32_sensor_read(void *ctx, int32_t *counts)
     return st.chip_ok[c->chip] ? SINS_OK : -SINS_EIO;
 }
 
-static const sins_sensor_ops_t stm32_sensor_ops = {stm32_sensor_read};
 static stm32_sensor_ctx_t sensor_ctx[SINS_SENSOR_COUNT] = {
     {SINS_SENSOR_AX, CHIP_A}, {SINS_SENSOR_AY, CHIP_A}, {SINS_SENSOR_AZ, CHIP_A},
     {SINS_SENSOR_A0, CHIP_B}, {SINS_SENSOR_GX, CHIP_A}, {SINS_SENSOR_GY, CHIP_A},
     {SINS_SENSOR_GZ, CHIP_A}, {SINS_SENSOR_G0, CHIP_B},
 };
+
+/* The four sensors of the quad starting at ctx's (AX or GX) in one call:
+ * x, y, z on chip A, the diagonal on chip B (sins_hal.h read_quad). */
+static uint32_t stm32_sensor_read_quad(void *ctx, int32_t counts[4])
+{
+    const stm32_sensor_ctx_t *c = ctx;
+    const int32_t *v = &st.latched[c->idx];
+    uint32_t err = 0u;
+    counts[0] = v[0];
+    counts[1] = v[1];
+    counts[2] = v[2];
+    counts[3] = v[3];
+    if (!st.chip_ok[CHIP_A]) {
+        counts[0] = 0;
+        counts[1] = 0;
+        counts[2] = 0;
+        err = 7u;
+    }
+    if (!st.chip_ok[CHIP_B]) {
+        counts[3] = 0;
+        err |= 8u;
+    }
+    return err;
+}
+
+static const sins_sensor_ops_t stm32_sensor_ops = {stm32_sensor_read, stm32_sensor_read_quad};
 static const sins_sensor_t sensors[SINS_SENSOR_COUNT] = {
     {&stm32_sensor_ops, &sensor_ctx[0]}, {&stm32_sensor_ops, &sensor_ctx[1]},
     {&stm32_sensor_ops, &sensor_ctx[2]}, {&stm32_sensor_ops, &sensor_ctx[3]},
