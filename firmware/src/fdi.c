@@ -212,11 +212,19 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
     }
     const uint32_t jk = (n + 2u) & 3u; /* tested two samples from now */
     q->prev2[jk] = fdi_clip(raw[jk], q->fs);
-    for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const int32_t v = raw[j];
-        q->chg[j] |= (uint32_t)(v ^ q->prev1[j]);
-        q->prev1[j] = v;
-    }
+    /* unrolled (the per-sample cost, docs/performance.md) */
+    const int32_t v0 = raw[0];
+    const int32_t v1 = raw[1];
+    const int32_t v2 = raw[2];
+    const int32_t v3 = raw[3];
+    q->chg[0] |= (uint32_t)(v0 ^ q->prev1[0]);
+    q->chg[1] |= (uint32_t)(v1 ^ q->prev1[1]);
+    q->chg[2] |= (uint32_t)(v2 ^ q->prev1[2]);
+    q->chg[3] |= (uint32_t)(v3 ^ q->prev1[3]);
+    q->prev1[0] = v0;
+    q->prev1[1] = v1;
+    q->prev1[2] = v2;
+    q->prev1[3] = v3;
     bool changed = false;
     if ((err4 | (uint32_t)q->err_any) != 0u) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
@@ -295,14 +303,17 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
         fdi_sensors(q, raw, err4, n >> 1);
     }
     if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
-        for (uint32_t j = 0u; j < QUAD_N; j++) {
-            q->sum_raw[j] += raw[j];
-        }
+        q->sum_raw[0] += raw[0];
+        q->sum_raw[1] += raw[1];
+        q->sum_raw[2] += raw[2];
+        q->sum_raw[3] += raw[3];
+    } else { /* accel: block means of the triad and residual */
+        q->sum_x[0] += o->x[0];
+        q->sum_x[1] += o->x[1];
+        q->sum_x[2] += o->x[2];
+        q->sum_r += o->r;
     }
     const uint8_t hit = q->hit;
-    const uint8_t hit_kind = q->hit_kind;
-    const bool hit_iso = q->hit_iso;
-    const bool hit_many = q->hit_many;
     const bool trig = q->has_resid && fdi_detect(q, o->r, st);
     if (trig) {
         if (!q->parity) {
@@ -316,18 +327,15 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
             q->parity = false;
         }
     }
-    if (!q->raw_sums) { /* accel: block means of the triad and residual */
-        for (uint32_t i = 0u; i < 3u; i++) {
-            q->sum_x[i] += o->x[i];
-        }
-        q->sum_r += o->r;
-    }
     st->parity = trig ? 1u : 0u;
     if (q->iso == FDI_NONE && hit == FDI_NONE && !q->parity) {
         st->state = FDI_ST_OK; /* the healthy fast path */
         return 0u;
     }
 
+    const uint8_t hit_kind = q->hit_kind;
+    const bool hit_iso = q->hit_iso;
+    const bool hit_many = q->hit_many;
     bool untrusted;
     uint8_t kind;
     if (q->iso == FDI_NONE) {
