@@ -13,15 +13,16 @@ qe=$xb/bin/sins-qemu.elf
 
 # The budgets (docs/mcu.md).
 # Issue 6's targets are 24 KiB flash, 8 KiB RAM, 1 KiB stack, 250
-# instructions per sample. With fault detection/isolation (issue 7) in the
-# image the flash, RAM and instruction targets are missed: the budgets below
-# hold what is there now so that growth is caught; docs/performance.md says
-# by how much and why.
-FLASH_MAX=32768       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (target 24576: missed)
-RAM_MAX=12288         # bytes: .data + .bss + the reserved stack (target 8192: missed)
-STACK_SAMPLE_MAX=512  # bytes: app_step and everything it calls (quads, FDI, CAN step, cal-mode accumulation)
-STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (the target)
-ICOUNT_MAX=1100       # instructions per sample: app_step without the CAN step (target 250: missed)
+# instructions per sample. The stack target is met (its budget is the
+# target); flash, RAM and instructions are missed with fault detection and
+# isolation (issue 7) in the image: their budgets sit just above what the
+# image reaches now, so that growth is caught; docs/performance.md says by
+# how much each target is missed and why.
+FLASH_MAX=30208       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 29664; target 24576: missed)
+RAM_MAX=9728          # bytes: .data + .bss + the reserved stack (now 9484; target 8192: missed)
+STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
+STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 916; the target)
+ICOUNT_MAX=840        # instructions per sample: app_step without the CAN step (now 823.7; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }

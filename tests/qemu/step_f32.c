@@ -77,10 +77,12 @@ void f32_sensors_bind(void)
     for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
         f32_sensors[i] = hal_sensor((sins_sensor_id_t)i);
     }
+    uint32_t first = 0u;
     for (uint32_t q = 0u; q < 2u; q++) {
-        const sins_sensor_t *const *s = &f32_sensors[q * QUAD_N];
+        const sins_sensor_t *const *s = &f32_sensors[first];
         const bool all = s[0] != NULL && s[1] != NULL && s[2] != NULL && s[3] != NULL;
         f32_quads[q] = (all && s[0]->ops->read_quad != NULL) ? s[0] : NULL;
+        first += QUAD_N;
     }
 }
 
