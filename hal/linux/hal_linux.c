@@ -497,7 +497,7 @@ static int32_t lnx_read(void *ctx, int32_t *counts)
     return SINS_OK;
 }
 
-static const sins_sensor_ops_t lnx_rec_ops = {lnx_read};
+static const sins_sensor_ops_t lnx_rec_ops = {lnx_read, NULL}; /* no block read: one row, eight reads */
 static const sins_sensor_t lnx_sensors[SINS_SENSOR_COUNT] = {
     {&lnx_rec_ops, &lnx_col[0]}, {&lnx_rec_ops, &lnx_col[1]}, {&lnx_rec_ops, &lnx_col[2]},
     {&lnx_rec_ops, &lnx_col[3]}, {&lnx_rec_ops, &lnx_col[4]}, {&lnx_rec_ops, &lnx_col[5]},
