@@ -46,7 +46,8 @@ cmake --preset cross >/dev/null && cmake --build --preset cross >/dev/null
 "$root/scripts/mcu_budgets.sh" all "$root/build/cross" "$bin" || true
 echo
 echo "== sins-calib on a one-hour 1 kHz recording (300 static poses, lsq)"
-[ -s "$tmp/calib_1h.csv" ] || "$bin/bench_calib_gen" "$tmp/calib_1h.csv" 3600
+[ -s "$tmp/calib_1h.csv" ] || { "$bin/bench_calib_gen" "$tmp/calib_1h.scn.json" 3600 &&
+    "$bin/sins-sim" "$tmp/calib_1h.scn.json" -o "$tmp/calib_1h.csv"; }
 best=""
 for _ in 1 2 3; do
     t0=$(date +%s.%N)

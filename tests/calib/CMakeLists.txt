@@ -1,5 +1,6 @@
-# Calibration: cal_six_compute unit tests, sins-calib accuracy on simulated
-# truth (generator in truth.hpp), on the real Xsens data, and bad input.
+# Calibration: cal_six_compute unit tests (exact recovery, model in
+# truth.hpp), sins-calib accuracy on sins-sim scenarios (truth from
+# --cal-out), on the real Xsens and T265 data through sins-import, bad input.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_executable(test_cal_six test_cal_six.cpp)
@@ -12,14 +13,16 @@ add_executable(test_calib_tool test_calib_tool.cpp)
 target_link_libraries(test_calib_tool PRIVATE sins_core sins_caljson Eigen3::Eigen GTest::gtest_main)
 target_compile_definitions(test_calib_tool PRIVATE
     SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
-    SINS_XSENS_ACC="/work/shared/data/real/xsens_acc.mat")
-add_dependencies(test_calib_tool sins-calib)
+    SINS_SIM_BIN="$<TARGET_FILE:sins-sim>"
+    SINS_IMPORT_BIN="$<TARGET_FILE:sins-import>"
+    SINS_REAL_DATA="${SINS_REAL_DATA}")
+add_dependencies(test_calib_tool sins-calib sins-sim sins-import)
 sins_cxx_warnings(test_calib_tool)
 gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-# Benchmark input: make bench times sins-calib on a one-hour 1 kHz recording.
+# Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
+# recording; this writes its scenario.
 add_executable(bench_calib_gen bench_calib_gen.cpp)
-target_link_libraries(bench_calib_gen PRIVATE Eigen3::Eigen)
 sins_cxx_warnings(bench_calib_gen)
 
 # The same six-position case on the host and on a Cortex-M4F under qemu:

@@ -1,16 +1,19 @@
-// sins-calib accuracy on simulated truth (truth.hpp), identity with the
-// board's cal_six_compute, refusals, the real Xsens recording, bad input.
+// sins-calib accuracy on simulated truth from sins-sim (scenarios written
+// here, the truth from --cal-out), identity with the board's
+// cal_six_compute, refusals, the real Xsens and T265 recordings through
+// sins-import, bad input.
 #include <gtest/gtest.h>
 #include <jansson.h>
 #include <sys/wait.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
-
-#include "truth.hpp"
+#include <vector>
 
 extern "C" {
 #include "cal_json.h"
@@ -18,6 +21,10 @@ extern "C" {
 }
 
 namespace {
+
+constexpr double kG = 9.80665;
+constexpr double kPi = 3.14159265358979323846;
+const double kMg = 4096.0 / 1000.0;  // counts per mg (4096 LSB/g)
 
 struct ToolRun {
     int rc = -1;
@@ -32,10 +39,10 @@ std::string slurp(const std::string &p)
     return s.str();
 }
 
-ToolRun calib(const std::string &args, const std::string &tag)
+ToolRun run(const std::string &bin, const std::string &args, const std::string &tag)
 {
     const std::string o = tag + ".stdout", e = tag + ".stderr";
-    const std::string cmd = std::string(SINS_CALIB_BIN) + " " + args + " >" + o + " 2>" + e;
+    const std::string cmd = bin + " " + args + " >" + o + " 2>" + e;
     const int st = std::system(cmd.c_str());
     ToolRun r;
     r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -43,6 +50,8 @@ ToolRun calib(const std::string &args, const std::string &tag)
     r.err = slurp(e);
     return r;
 }
+
+ToolRun calib(const std::string &args, const std::string &tag) { return run(SINS_CALIB_BIN, args, tag); }
 
 sins_cal_t load(const std::string &path)
 {
@@ -54,27 +63,114 @@ sins_cal_t load(const std::string &path)
 
 Eigen::Vector3d row(const double (*K)[3], int i) { return Eigen::Vector3d(K[i][0], K[i][1], K[i][2]); }
 Eigen::Vector3d vec(const double *v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
-
-// Body-to-world rotation putting body axis f (0..5: +x -x +y -y +z -z) up.
-Eigen::Matrix3d face_up(int f)
+Eigen::Matrix3d mat(const double (*K)[3])
 {
-    Eigen::Vector3d e = Eigen::Vector3d::Unit(f / 2) * (f % 2 ? -1.0 : 1.0);
-    return Eigen::Quaterniond::FromTwoVectors(e, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 3; i++) m.row(i) = row(K, i).transpose();
+    return m;
 }
 
-struct Sim {
-    truth::RecSpec sp;
-    std::mt19937 rng;
-    truth::Quad qa, qg;
-    explicit Sim(unsigned seed) : rng(seed)
-    {
-        sp.seed = seed;
-        qa = truth::random_quad(rng, truth::accel_s_nom(sp), 0.04 * sp.accel_lsb_per_g);
-        qg = truth::random_quad(rng, truth::gyro_s_nom(sp), 50.0);
-    }
+double angle(const Eigen::Vector3d &a, const Eigen::Vector3d &b)
+{
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// The lsq frame of a quad: x along u_x, y in the plane of u_x, u_y. Rows:
+// the frame's axes in body coordinates (a direction u there is R u).
+Eigen::Matrix3d lsq_frame(const cal_quad_t &q)
+{
+    const Eigen::Vector3d x = row(q.K, 0).normalized();
+    Eigen::Vector3d y = row(q.K, 1);
+    y = (y - y.dot(x) * x).normalized();
+    Eigen::Matrix3d R;
+    R.row(0) = x.transpose();
+    R.row(1) = y.transpose();
+    R.row(2) = x.cross(y).transpose();
+    return R;
+}
+
+// Frame-free K0 = u_0 K^-1 of a quad.
+Eigen::RowVector3d k0(const cal_quad_t &q) { return vec(q.Kp).transpose() * mat(q.K).inverse(); }
+
+// A sins-sim scenario of static poses: ICM-42688-class noise (accel
+// 70 ug/sqrt(Hz), gyro 2.8 mdps/sqrt(Hz)) at 1 kHz, so one-sample sigma =
+// D sqrt(rate/2) = 1.565 mg = 6.41 counts and 0.0626 dps = 1.03 counts;
+// each sensor's axis rotated by a random vector of up to ~10 mrad, scale
+// within +-3 %, accel bias within +-40 mg, gyro bias within +-50 counts
+// (drawn from the seed). Each pose: a 2 s minimum-jerk turn, then
+// pose_s still. pose: a JSON fragment, "\"face_up\": \"+x\"" or
+// "\"rpy_deg\": [r, p, y]".
+struct Scenario {
+    std::string tag;
+    unsigned seed = 1;
+    double pose_s = 10.0;
+    std::vector<std::string> poses;
 };
 
-const double kMg = 4096.0 / 1000.0;  // counts per mg
+std::string rpy(double r, double p, double y)
+{
+    char b[128];
+    std::snprintf(b, sizeof b, "\"rpy_deg\": [%.9f, %.9f, %.9f]", r, p, y);
+    return b;
+}
+
+std::string face(const char *f) { return std::string("\"face_up\": \"") + f + "\""; }
+
+// Writes TAG.scn.json, runs sins-sim: TAG.csv (recording) and TAG.true.json
+// (the true calibration). Returns the true calibration.
+sins_cal_t simulate(const Scenario &sc)
+{
+    std::mt19937 rng(sc.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double mis_deg = 0.01 / std::sqrt(3.0) * 180.0 / kPi;  // per component
+    auto sensors = [&](double bias_max, double density) {
+        std::string s = "{\"all\": {\"noise_density\": " + std::to_string(density) + "}";
+        const char *names[4] = {"x", "y", "z", "0"};
+        for (const char *n : names) {
+            char b[256];
+            std::snprintf(b, sizeof b,
+                          ", \"%s\": {\"misalign_deg\": [%.9f, %.9f, %.9f], \"scale_err\": %.9f, "
+                          "\"bias\": %.6f}",
+                          n, mis_deg * u(rng), mis_deg * u(rng), mis_deg * u(rng), 0.03 * u(rng),
+                          bias_max * u(rng));
+            s += b;
+        }
+        return s + "}";
+    };
+    std::string j = "{\"format\": \"sins-scenario/1\", \"name\": \"" + sc.tag +
+                    "\", \"rate_hz\": 1000, \"seed\": " + std::to_string(sc.seed) +
+                    ", \"accel_lsb_per_g\": 4096, \"gyro_lsb_per_dps\": 16.4";
+    j += ", \"accel\": " + sensors(0.04 * 4096.0, 70.0);
+    j += ", \"gyro\": " + sensors(50.0, 2.8);
+    j += ", \"segments\": [";
+    for (size_t k = 0; k < sc.poses.size(); k++) {
+        char b[64];
+        std::snprintf(b, sizeof b, ", \"move_s\": 2, \"duration_s\": %.3f}", sc.pose_s);
+        j += std::string(k ? ", " : "") + "{\"type\": \"static\", " + sc.poses[k] + b;
+    }
+    j += "]}\n";
+    {
+        std::ofstream f(sc.tag + ".scn.json");
+        f << j;
+    }
+    const ToolRun r = run(SINS_SIM_BIN,
+                          sc.tag + ".scn.json -o " + sc.tag + ".csv --cal-out " + sc.tag + ".true.json",
+                          sc.tag + ".sim");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    return load(sc.tag + ".true.json");
+}
+
+// 24 (or n) uniformly random orientations.
+std::vector<std::string> random_poses(std::mt19937 &rng, size_t n)
+{
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<std::string> v;
+    for (size_t k = 0; k < n; k++)
+        v.push_back(rpy(180.0 * u(rng), std::asin(u(rng)) * 180.0 / kPi, 180.0 * u(rng)));
+    return v;
+}
+
+const char *kFaces[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
 
 double read_real(json_t *a, size_t i) { return json_number_value(json_array_get(a, i)); }
 
@@ -82,26 +178,25 @@ double read_real(json_t *a, size_t i) { return json_number_value(json_array_get(
 
 TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
 {
-    Sim s(11);
-    std::vector<Eigen::Matrix3d> rots;
-    for (int f = 0; f < 6; f++) rots.push_back(face_up(f));
-    const auto poses = truth::write_rec("six_level.csv", s.sp, s.qa, s.qg, rots);
-    ASSERT_EQ(poses.size(), 6u);
+    Scenario sc{"six_level", 11, 10.0, {}};
+    for (const char *f : kFaces) sc.poses.push_back(face(f));
+    const sins_cal_t t = simulate(sc);
     const ToolRun r = calib("six_level.csv --method six-position -o six_level.json", "six_level");
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("WARNING: six-position assumes a level surface"), std::string::npos);
     const sins_cal_t c = load("six_level.json");
     for (int i = 0; i < 3; i++)
-        EXPECT_LT(truth::angle(row(c.accel.K, i), s.qa.K.row(i).transpose()), 100e-6) << i;
-    EXPECT_LT(truth::angle(vec(c.accel.Kp), s.qa.u0.transpose()), 100e-6);
+        EXPECT_LT(angle(row(c.accel.K, i), row(t.accel.K, i)), 100e-6) << i;
+    EXPECT_LT(angle(vec(c.accel.Kp), vec(t.accel.Kp)), 100e-6);
     for (int i = 0; i < 4; i++) {
-        EXPECT_NEAR(c.accel.scale[i] / s.qa.s[i] - 1.0, 0.0, 100e-6) << i;
-        EXPECT_NEAR(c.accel.bias[i], s.qa.b[i], 0.1 * kMg) << i;
-        EXPECT_NEAR(c.gyro.bias[i], s.qg.b[i], 0.1) << i;
-        // sigma = 70 ug/sqrt(Hz) * sqrt(500 Hz) = 1.565 mg
-        EXPECT_NEAR(c.accel.noise[i], 1.565 * kMg, 0.1);  // noise is added in counts
+        EXPECT_NEAR(c.accel.scale[i] / t.accel.scale[i] - 1.0, 0.0, 100e-6) << i;
+        EXPECT_NEAR(c.accel.bias[i], t.accel.bias[i], 0.1 * kMg) << i;
+        EXPECT_NEAR(c.gyro.bias[i], t.gyro.bias[i], 0.1) << i;
+        // sqrt(sigma^2 + 1/12): sigma = 70 ug/sqrt(Hz) * sqrt(500 Hz) = 1.565 mg
+        EXPECT_NEAR(t.accel.noise[i], std::hypot(1.565 * kMg, std::sqrt(1.0 / 12.0)), 0.01);
+        EXPECT_NEAR(c.accel.noise[i], t.accel.noise[i], 0.1) << i;
     }
-    for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], s.qa.k0()[j], 150e-6);
+    for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 150e-6);
 
     // The board's function on the pose means the tool used gives the same
     // numbers, bit for bit.
@@ -120,17 +215,21 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
             cp[p].var_g[j] = read_real(json_object_get(e, "var_g"), j);
         }
         cp[p].n = static_cast<uint32_t>(json_integer_value(json_object_get(e, "n")));
-        // The tool averaged still samples of the right pose.
-        const Eigen::Vector4d m = s.qa.read(poses[p].R.transpose() * Eigen::Vector3d(0, 0, truth::kG));
-        for (int j = 0; j < 4; j++) EXPECT_NEAR(cp[p].mean_a[j], m[j], 0.3);
+        // The tool averaged still samples of the right pose (+x -x ... -z).
+        Eigen::Vector3d f = Eigen::Vector3d::Zero();
+        f[static_cast<int>(p / 2)] = (p % 2) ? -kG : kG;
+        for (int i = 0; i < 4; i++) {
+            const Eigen::Vector3d ui = i < 3 ? row(t.accel.K, i) : vec(t.accel.Kp);
+            EXPECT_NEAR(cp[p].mean_a[i], t.accel.scale[i] * ui.dot(f) + t.accel.bias[i], 0.3) << p;
+        }
         EXPECT_GT(cp[p].n, 6000u);
     }
     json_decref(root);
-    const cal_nominal_t na{4096.0 / truth::kG, 32767, 0xF};
-    const cal_nominal_t ng{16.4 * 180.0 / truth::kPi, 32767, 0xF};
+    const cal_nominal_t na{4096.0 / kG, 32767, 0xF};
+    const cal_nominal_t ng{16.4 * 180.0 / kPi, 32767, 0xF};
     sins_cal_t b{};
     cal_six_report_t rep{};
-    ASSERT_EQ(cal_six_compute(cp, truth::kG, 0.05, &na, &ng, nullptr, &b, &rep), 0);
+    ASSERT_EQ(cal_six_compute(cp, kG, 0.05, &na, &ng, nullptr, &b, &rep), 0);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             EXPECT_EQ(b.accel.K[i][j], c.accel.K[i][j]);
@@ -151,65 +250,85 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
 
 TEST(CalibTool, SixPositionOnATiltedSurfaceWarnsAndDegrades)
 {
-    // Surface tilted by 3 mrad; the board turned on it: gravity off each
-    // face by 3 mrad in a different direction. Eq. 9 cannot see it; the
-    // axes come out wrong by that order.
-    Sim s(12);
-    std::vector<Eigen::Matrix3d> rots;
-    std::normal_distribution<double> n(0.0, 1.0);
-    for (int f = 0; f < 6; f++) {
-        const Eigen::Vector3d ax(n(s.rng), n(s.rng), 0.0);
-        rots.push_back(Eigen::AngleAxisd(0.003, ax.normalized()).toRotationMatrix() * face_up(f));
-    }
-    truth::write_rec("six_tilt.csv", s.sp, s.qa, s.qg, rots);
+    // Each face's pose off level by 3 to 4 mrad (rpy_deg, roll about x after
+    // pitch about y): eq. 9 cannot see it; the axes come out wrong by that
+    // order, and the report warns.
+    const double d = 0.2;  // degrees, 3.5 mrad
+    Scenario sc{"six_tilt", 12, 10.0,
+                {rpy(0, -90 + d, 0), rpy(0, 90 - d, 0), rpy(90 + d, 0, 0), rpy(-90 + d, 0, 0),
+                 rpy(d, -d, 0), rpy(180 - d, d, 0)}};
+    const sins_cal_t t = simulate(sc);
     const ToolRun r = calib("six_tilt.csv --method six-position -o six_tilt.json", "six_tilt");
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("WARNING: six-position assumes a level surface"), std::string::npos);
     EXPECT_NE(slurp("six_tilt.json").find("six-position assumes a level surface"), std::string::npos);
     const sins_cal_t c = load("six_tilt.json");
     double worst = 0;
-    for (int i = 0; i < 3; i++)
-        worst = std::fmax(worst, truth::angle(row(c.accel.K, i), s.qa.K.row(i).transpose()));
-    EXPECT_GT(worst, 300e-6);
-    EXPECT_LT(worst, 3 * 0.003);
+    for (int i = 0; i < 3; i++) worst = std::fmax(worst, angle(row(c.accel.K, i), row(t.accel.K, i)));
+    EXPECT_GT(worst, 1e-3);
+    EXPECT_LT(worst, 3 * 0.0035 * std::sqrt(2.0));
 }
 
 namespace {
 
 void check_lsq(unsigned seed, size_t npose)
 {
-    Sim s(seed);
-    std::vector<Eigen::Matrix3d> rots;
-    for (size_t k = 0; k < npose; k++) rots.push_back(truth::random_rotation(s.rng));
+    std::mt19937 rng(seed + 1000u);
     const std::string tag = "lsq_" + std::to_string(seed);
-    truth::write_rec(tag + ".csv", s.sp, s.qa, s.qg, rots);
+    const sins_cal_t t = simulate({tag, seed, 10.0, random_poses(rng, npose)});
     const ToolRun r = calib(tag + ".csv -o " + tag + ".json", tag);  // default: lsq
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("poses found: " + std::to_string(npose)), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("lsq:"), std::string::npos);
     const sins_cal_t c = load(tag + ".json");
     // Truth in the lsq frame: x along A_x, y in the plane of A_x and A_y.
-    const Eigen::Matrix3d R = truth::lsq_frame(s.qa);
+    const Eigen::Matrix3d R = lsq_frame(t.accel);
     for (int i = 0; i < 3; i++)
-        EXPECT_LT(truth::angle(row(c.accel.K, i), R * s.qa.K.row(i).transpose()), 60e-6) << i;
-    EXPECT_LT(truth::angle(vec(c.accel.Kp), R * s.qa.u0.transpose()), 60e-6);
+        EXPECT_LT(angle(row(c.accel.K, i), R * row(t.accel.K, i)), 60e-6) << i;
+    EXPECT_LT(angle(vec(c.accel.Kp), R * vec(t.accel.Kp)), 60e-6);
+    // Frame-free: the angles between the sensor axes.
+    for (int i = 0; i < 4; i++)
+        for (int j = i + 1; j < 4; j++) {
+            auto ax = [](const cal_quad_t &q, int k) { return k < 3 ? row(q.K, k) : vec(q.Kp); };
+            EXPECT_NEAR(angle(ax(c.accel, i), ax(c.accel, j)), angle(ax(t.accel, i), ax(t.accel, j)),
+                        60e-6) << i << j;
+        }
     for (int i = 0; i < 4; i++) {
-        EXPECT_NEAR(c.accel.scale[i] / s.qa.s[i] - 1.0, 0.0, 100e-6) << i;
-        EXPECT_NEAR(c.accel.bias[i], s.qa.b[i], 0.1 * kMg) << i;
-        EXPECT_NEAR(c.gyro.bias[i], s.qg.b[i], 0.1) << i;
-    }
-    for (int i = 0; i < 4; i++) {
-        EXPECT_NEAR(c.accel.noise[i], 1.565 * kMg, 0.1) << i;
-        EXPECT_NEAR(c.gyro.noise[i], 2.8e-3 * std::sqrt(500.0) * 16.4, 0.05) << i;
+        EXPECT_NEAR(c.accel.scale[i] / t.accel.scale[i] - 1.0, 0.0, 100e-6) << i;
+        EXPECT_NEAR(c.accel.bias[i], t.accel.bias[i], 0.1 * kMg) << i;
+        EXPECT_NEAR(c.gyro.bias[i], t.gyro.bias[i], 0.1) << i;
+        EXPECT_NEAR(c.accel.noise[i], t.accel.noise[i], 0.1) << i;
+        EXPECT_NEAR(c.gyro.noise[i], t.gyro.noise[i], 0.05) << i;
     }
     // K0 is frame-free.
-    for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], s.qa.k0()[j], 100e-6);
+    for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 100e-6);
     // Gyro: the fitted s_0 u_0 against the corrected (nominal) triad equals
     // the truth's s_0 u_0 K^-1 D^-1 D_nom.
-    Eigen::Vector3d dn = truth::gyro_s_nom(s.sp) * s.qg.s.head<3>().cwiseInverse();
-    const Eigen::RowVector3d ct = s.qg.s[3] * s.qg.u0 * s.qg.K.inverse() * dn.asDiagonal();
+    const double sg_nom = 16.4 * 180.0 / kPi;
+    const Eigen::Vector3d dn(sg_nom / t.gyro.scale[0], sg_nom / t.gyro.scale[1], sg_nom / t.gyro.scale[2]);
+    const Eigen::RowVector3d ct =
+        t.gyro.scale[3] * vec(t.gyro.Kp).transpose() * mat(t.gyro.K).inverse() * dn.asDiagonal();
     const Eigen::RowVector3d ce = c.gyro.scale[3] * vec(c.gyro.Kp).transpose();
     EXPECT_LT((ce - ct).norm() / ct.norm(), 2e-3) << ce << " vs " << ct;
+}
+
+// Rewrites a recording v1 without the a0 and g0 columns.
+void drop_diagonal(const std::string &in, const std::string &out)
+{
+    std::ifstream f(in);
+    std::ofstream o(out);
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.empty() || line[0] == '#') {
+            o << line << '\n';
+            continue;
+        }
+        std::stringstream ss(line);
+        std::string field, res;
+        for (int k = 0; std::getline(ss, field, ','); k++)
+            if (k != 4 && k != 8) res += (res.empty() ? "" : ",") + field;
+        o << res << '\n';
+    }
 }
 
 }  // namespace
@@ -222,11 +341,8 @@ TEST(CalibTool, LsqWith24RandomPosesIsWithinTargetsInItsFrame)
 
 TEST(CalibTool, LsqRefusesTooFewPoses)
 {
-    Sim s(31);
-    std::vector<Eigen::Matrix3d> rots;
-    for (int k = 0; k < 8; k++) rots.push_back(truth::random_rotation(s.rng));
-    s.sp.pose_s = 3.0;
-    truth::write_rec("lsq_few.csv", s.sp, s.qa, s.qg, rots);
+    std::mt19937 rng(31);
+    simulate({"lsq_few", 31, 3.0, random_poses(rng, 8)});
     const ToolRun r = calib("lsq_few.csv --method lsq -o lsq_few.json", "lsq_few");
     EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("at least 9"), std::string::npos) << r.err;
@@ -237,15 +353,11 @@ TEST(CalibTool, LsqRefusesPosesTooAlike)
 {
     // Twelve poses, all with z up within 2 degrees: z bias and scale cannot
     // be told apart.
-    Sim s(32);
-    std::vector<Eigen::Matrix3d> rots;
+    std::mt19937 rng(32);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int k = 0; k < 12; k++)
-        rots.push_back(Eigen::AngleAxisd(0.035, Eigen::Vector3d(u(s.rng), u(s.rng), 0).normalized())
-                           .toRotationMatrix() *
-                       Eigen::AngleAxisd(3.0 * u(s.rng), Eigen::Vector3d::UnitZ()).toRotationMatrix());
-    s.sp.pose_s = 3.0;
-    truth::write_rec("lsq_alike.csv", s.sp, s.qa, s.qg, rots);
+    Scenario sc{"lsq_alike", 32, 3.0, {}};
+    for (int k = 0; k < 12; k++) sc.poses.push_back(rpy(1.4 * u(rng), 1.4 * u(rng), 170.0 * u(rng)));
+    simulate(sc);
     const ToolRun r = calib("lsq_alike.csv -o lsq_alike.json", "lsq_alike");
     EXPECT_EQ(r.rc, 2) << r.out;
     EXPECT_NE(r.err.find("too alike"), std::string::npos) << r.err;
@@ -253,11 +365,9 @@ TEST(CalibTool, LsqRefusesPosesTooAlike)
 
 TEST(CalibTool, SixPositionRefusesAMissingFace)
 {
-    Sim s(33);
-    std::vector<Eigen::Matrix3d> rots;
-    for (int f = 0; f < 5; f++) rots.push_back(face_up(f));
-    s.sp.pose_s = 3.0;
-    truth::write_rec("six_missing.csv", s.sp, s.qa, s.qg, rots);
+    Scenario sc{"six_missing", 33, 3.0, {}};
+    for (int f = 0; f < 5; f++) sc.poses.push_back(face(kFaces[f]));
+    simulate(sc);
     const ToolRun r = calib("six_missing.csv -o six_missing.json", "six_missing");
     EXPECT_EQ(r.rc, 2);
     EXPECT_NE(r.err.find("missing: -z"), std::string::npos) << r.err;
@@ -288,49 +398,96 @@ TEST(CalibTool, BadInputAndUsageExitWithStatus2)
     EXPECT_NE(r.err.find("too short"), std::string::npos) << r.err;
 }
 
-TEST(CalibTool, RealXsensLsqLeavesAtMost0p15MgRms)
+namespace {
+
+struct RealRms {
+    double before = -1, after = -1;  // from the JSON report, m/s^2
+    double printed_before = -1, printed_after = -1;  // from the printed report
+    size_t poses = 0;
+};
+
+// Runs sins-calib --method lsq on an imported recording; the RMS figures
+// from CAL.json and from the report line on stdout.
+RealRms calib_real(const std::string &tag)
 {
-    std::ifstream in(SINS_XSENS_ACC);
-    if (!in) GTEST_SKIP() << "no " << SINS_XSENS_ACC;
-    // Recording v1 from the 4-column text: counts minus 32768, 100 Hz.
-    {
-        std::ofstream f("xsens.csv");
-        f << "# sins-recording v1\n# rate_hz=100\n# accel_lsb_per_g=4050\n"
-             "# offset=-32768 counts on every axis\nt_us,ax,ay,az\n";
-        double t, x, y, z;
-        long long prev = -1;
-        while (in >> t >> x >> y >> z) {
-            const long long us = std::llround(t * 1e6);
-            if (us <= prev) continue;
-            prev = us;
-            f << us << ',' << std::lround(x) - 32768 << ',' << std::lround(y) - 32768 << ','
-              << std::lround(z) - 32768 << '\n';
+    RealRms m;
+    const ToolRun r = calib(tag + ".csv --method lsq -o " + tag + ".json", tag);
+    EXPECT_EQ(r.rc, 0) << r.out << r.err;
+    const size_t at = r.out.find("uncalibrated (nominal)");
+    EXPECT_NE(at, std::string::npos) << r.out;
+    if (at != std::string::npos) {
+        const size_t cal = r.out.find("calibrated ", at + 22);
+        EXPECT_NE(cal, std::string::npos);
+        if (cal != std::string::npos) {
+            m.printed_before = std::atof(r.out.c_str() + at + 22);
+            m.printed_after = std::atof(r.out.c_str() + cal + 11);
         }
     }
-    const ToolRun r = calib("xsens.csv -o xsens.json", "xsens");
-    ASSERT_EQ(r.rc, 0) << r.out << r.err;
-    EXPECT_NE(r.out.find("uncalibrated (nominal)"), std::string::npos);
     json_error_t je;
-    json_t *root = json_load_file("xsens.json", 0, &je);
-    ASSERT_NE(root, nullptr);
+    json_t *root = json_load_file((tag + ".json").c_str(), 0, &je);
+    EXPECT_NE(root, nullptr) << je.text;
+    if (root == nullptr) return m;
     json_t *rep = json_object_get(root, "report");
-    const double after = json_number_value(json_object_get(rep, "rms_after_mps2"));
-    const double before = json_number_value(json_object_get(rep, "rms_before_mps2"));
-    EXPECT_GE(json_array_size(json_object_get(rep, "poses")), 30u);
+    m.after = json_number_value(json_object_get(rep, "rms_after_mps2"));
+    m.before = json_number_value(json_object_get(rep, "rms_before_mps2"));
+    m.poses = json_array_size(json_object_get(rep, "poses"));
     EXPECT_STREQ(json_string_value(json_object_get(rep, "method")), "lsq");
     json_decref(root);
-    EXPECT_LE(after, 0.15e-3 * truth::kG);
-    EXPECT_GT(before, 100 * after);
+    std::printf("%s: %zu poses, |a| - g RMS uncalibrated %.4f m/s^2 (%.3f mg), calibrated %.6f m/s^2 "
+                "(%.4f mg)\n",
+                tag.c_str(), m.poses, m.before, m.before / kG * 1e3, m.after, m.after / kG * 1e3);
+    // The printed report states the same figures (%.4f and %.6f m/s^2).
+    EXPECT_NEAR(m.printed_before, m.before, 0.6e-4);
+    EXPECT_NEAR(m.printed_after, m.after, 0.6e-6);
+    return m;
+}
+
+bool real_file(const std::string &name)
+{
+    std::ifstream f(std::string(SINS_REAL_DATA) + "/" + name);
+    return f.good();
+}
+
+}  // namespace
+
+TEST(CalibTool, RealXsensThroughSinsImportLsqLeavesAtMost0p15MgRms)
+{
+    // The shared data must be there (SINS_REAL_DATA): a missing file fails.
+    ASSERT_TRUE(real_file("xsens_acc.mat")) << SINS_REAL_DATA;
+    ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
+    const std::string R = SINS_REAL_DATA;
+    const ToolRun im = run(SINS_IMPORT_BIN,
+                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 -o xsens.csv",
+                           "xsens_import");
+    ASSERT_EQ(im.rc, 0) << im.err;
+    const RealRms m = calib_real("xsens");
+    EXPECT_GE(m.poses, 30u);
+    EXPECT_LE(m.after, 0.15e-3 * kG);
+    EXPECT_GT(m.before, 100 * m.after);
+}
+
+TEST(CalibTool, RealT265ThroughSinsImportLsqReducesTheResidual)
+{
+    ASSERT_TRUE(real_file("t265_acc.mat")) << SINS_REAL_DATA;
+    ASSERT_TRUE(real_file("t265_gyr.mat")) << SINS_REAL_DATA;
+    const std::string R = SINS_REAL_DATA;
+    // m/s^2 and rad/s; 8192 counts/g, 65.5 counts/dps; times repeat (2
+    // decimals at 200 Hz): --retime (docs/import.md).
+    const ToolRun im = run(SINS_IMPORT_BIN,
+                           R + "/t265_acc.mat --units mps2 --lsb 8192 --gyro " + R +
+                               "/t265_gyr.mat --gyro-units rads --gyro-lsb 65.5 --retime -o t265.csv",
+                           "t265_import");
+    ASSERT_EQ(im.rc, 0) << im.err;
+    const RealRms m = calib_real("t265");
+    EXPECT_GE(m.poses, 30u);
+    EXPECT_LT(m.after, m.before / 5.0);
 }
 
 TEST(CalibTool, LsqWithoutDiagonalSensorsKeepsTheNominalDiagonal)
 {
-    Sim s(41);
-    s.sp.diag = false;
-    s.sp.pose_s = 4.0;
-    std::vector<Eigen::Matrix3d> rots;
-    for (int k = 0; k < 12; k++) rots.push_back(truth::random_rotation(s.rng));
-    truth::write_rec("lsq_nodiag.csv", s.sp, s.qa, s.qg, rots);
+    std::mt19937 rng(41);
+    const sins_cal_t t = simulate({"lsq_nodiag8", 41, 4.0, random_poses(rng, 12)});
+    drop_diagonal("lsq_nodiag8.csv", "lsq_nodiag.csv");
     const ToolRun r = calib("lsq_nodiag.csv -o lsq_nodiag.json", "lsq_nodiag");
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_EQ(r.out.find("gyro K0 from"), std::string::npos);
@@ -341,7 +498,7 @@ TEST(CalibTool, LsqWithoutDiagonalSensorsKeepsTheNominalDiagonal)
         EXPECT_EQ(c.gyro.Kp[j], 1.0 / std::sqrt(3.0));
     }
     EXPECT_EQ(c.accel.bias[3], 0.0);
-    const Eigen::Matrix3d R = truth::lsq_frame(s.qa);
+    const Eigen::Matrix3d R = lsq_frame(t.accel);
     for (int i = 0; i < 3; i++)
-        EXPECT_LT(truth::angle(row(c.accel.K, i), R * s.qa.K.row(i).transpose()), 100e-6) << i;
+        EXPECT_LT(angle(row(c.accel.K, i), R * row(t.accel.K, i)), 100e-6) << i;
 }
