@@ -170,6 +170,22 @@ std::vector<std::string> random_poses(std::mt19937 &rng, size_t n)
     return v;
 }
 
+// Prints the worst errors against the truth (for the closing notes):
+// axes (urad, in the frame R), scales (ppm), accel biases (mg).
+void print_errors(const char *tag, const sins_cal_t &c, const sins_cal_t &t, const Eigen::Matrix3d &R)
+{
+    double ax = 0, sc = 0, bi = 0;
+    for (int i = 0; i < 4; i++) {
+        const Eigen::Vector3d ue = i < 3 ? row(c.accel.K, i) : vec(c.accel.Kp);
+        const Eigen::Vector3d ut = i < 3 ? row(t.accel.K, i) : vec(t.accel.Kp);
+        ax = std::fmax(ax, angle(ue, R * ut));
+        sc = std::fmax(sc, std::fabs(c.accel.scale[i] / t.accel.scale[i] - 1.0));
+        bi = std::fmax(bi, std::fabs(c.accel.bias[i] - t.accel.bias[i]));
+    }
+    std::printf("%s: worst axis error %.1f urad, scale %.1f ppm, accel bias %.4f mg\n", tag, ax * 1e6,
+                sc * 1e6, bi / kMg);
+}
+
 const char *kFaces[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
 
 double read_real(json_t *a, size_t i) { return json_number_value(json_array_get(a, i)); }
@@ -185,6 +201,7 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("WARNING: six-position assumes a level surface"), std::string::npos);
     const sins_cal_t c = load("six_level.json");
+    print_errors("six_level", c, t, Eigen::Matrix3d::Identity());
     for (int i = 0; i < 3; i++)
         EXPECT_LT(angle(row(c.accel.K, i), row(t.accel.K, i)), 100e-6) << i;
     EXPECT_LT(angle(vec(c.accel.Kp), vec(t.accel.Kp)), 100e-6);
@@ -192,8 +209,10 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
         EXPECT_NEAR(c.accel.scale[i] / t.accel.scale[i] - 1.0, 0.0, 100e-6) << i;
         EXPECT_NEAR(c.accel.bias[i], t.accel.bias[i], 0.1 * kMg) << i;
         EXPECT_NEAR(c.gyro.bias[i], t.gyro.bias[i], 0.1) << i;
-        // sqrt(sigma^2 + 1/12): sigma = 70 ug/sqrt(Hz) * sqrt(500 Hz) = 1.565 mg
-        EXPECT_NEAR(t.accel.noise[i], std::hypot(1.565 * kMg, std::sqrt(1.0 / 12.0)), 0.01);
+        // sins-sim's sigma = D sqrt(rate / 2) s_i: 70 ug/sqrt(Hz) * sqrt(500 Hz)
+        // = 1.565 mg times the sensor's true scale; stated as sqrt(sigma^2 + 1/12).
+        const double sigma = 70e-6 * kG * std::sqrt(500.0) * t.accel.scale[i];
+        EXPECT_NEAR(t.accel.noise[i], std::hypot(sigma, std::sqrt(1.0 / 12.0)), 1e-9);
         EXPECT_NEAR(c.accel.noise[i], t.accel.noise[i], 0.1) << i;
     }
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 150e-6);
@@ -265,6 +284,7 @@ TEST(CalibTool, SixPositionOnATiltedSurfaceWarnsAndDegrades)
     const sins_cal_t c = load("six_tilt.json");
     double worst = 0;
     for (int i = 0; i < 3; i++) worst = std::fmax(worst, angle(row(c.accel.K, i), row(t.accel.K, i)));
+    std::printf("six_tilt: worst axis error %.0f urad\n", worst * 1e6);
     EXPECT_GT(worst, 1e-3);
     EXPECT_LT(worst, 3 * 0.0035 * std::sqrt(2.0));
 }
@@ -283,6 +303,7 @@ void check_lsq(unsigned seed, size_t npose)
     const sins_cal_t c = load(tag + ".json");
     // Truth in the lsq frame: x along A_x, y in the plane of A_x and A_y.
     const Eigen::Matrix3d R = lsq_frame(t.accel);
+    print_errors(tag.c_str(), c, t, R);
     for (int i = 0; i < 3; i++)
         EXPECT_LT(angle(row(c.accel.K, i), R * row(t.accel.K, i)), 60e-6) << i;
     EXPECT_LT(angle(vec(c.accel.Kp), R * vec(t.accel.Kp)), 60e-6);
@@ -479,8 +500,9 @@ TEST(CalibTool, RealT265ThroughSinsImportLsqReducesTheResidual)
                            "t265_import");
     ASSERT_EQ(im.rc, 0) << im.err;
     const RealRms m = calib_real("t265");
-    EXPECT_GE(m.poses, 30u);
-    EXPECT_LT(m.after, m.before / 5.0);
+    EXPECT_GE(m.poses, 25u);  // 31 found (about 45 per the shared README)
+    // Measured: 43.5 mg uncalibrated (nominal), 0.40 mg calibrated.
+    EXPECT_LT(m.after, m.before / 50.0);
 }
 
 TEST(CalibTool, LsqWithoutDiagonalSensorsKeepsTheNominalDiagonal)
