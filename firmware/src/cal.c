@@ -123,26 +123,12 @@ int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom)
     return SINS_OK;
 }
 
-int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
-                         quad_coef_t *out)
+void cal_quad_rows(const cal_quad_t *q, bool diag, double c[QUAD_N][QUAD_N], double o[QUAD_N])
 {
-    if (nom->fs_counts < 1 || nom->fs_counts > QUAD_FS_MAX || !(nom->scale_nom > 0.0)) {
-        return -SINS_EINVAL;
-    }
-    int32_t rc = cal_quad_check(q, nom);
-    if (rc < 0) {
-        return rc;
-    }
     double inv[3][3] = {{0.0}};
     (void)cal_inv3(q->K, inv);
-
-    /* Real-valued rows: out = o + sum_j c[j] m[j]. Cold-path scratch
-     * (sins/scratch.h: owner cal_quad_to_coef); not reentrant. */
-    sins_scratch_coef_t *const s = &sins_scratch.coef;
-    memset(s, 0, sizeof *s);
-    double(*const c)[QUAD_N] = s->c;
-    double *const o = s->o;
-    const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
+    memset(c, 0, sizeof(double) * QUAD_N * QUAD_N);
+    memset(o, 0, sizeof(double) * QUAD_N);
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
             c[i][j] = inv[i][j] / q->scale[j];
@@ -157,7 +143,11 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
         c[QUAD_ROW_R][QUAD_D] = 1.0 / q->scale[QUAD_D];
         o[QUAD_ROW_R] -= q->bias[QUAD_D] / q->scale[QUAD_D];
     }
+}
 
+int32_t cal_rows_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint32_t frac,
+                         int32_t fs_counts, bool has_resid, quad_coef_t *out)
+{
     /* One binary point n per quad: the largest |c| lands in [2^29, 2^30). */
     double maxabs = 0.0;
     for (uint32_t i = 0u; i < QUAD_N; i++) {
@@ -172,21 +162,43 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     if (shift < 1 || shift > 61) {
         return -SINS_ECAL_FIXED;
     }
-    quad_coef_t *const t = &s->t;
     for (uint32_t i = 0u; i < QUAD_N; i++) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            t->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
+            out->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
         }
         const double ov = ldexp(o[i], n);
         if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
             return -SINS_ECAL_FIXED;
         }
-        t->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
-                 (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
+        out->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
+                    (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
     }
-    t->shift = (uint32_t)shift;
-    t->fs_counts = nom->fs_counts;
-    t->has_resid = diag;
-    *out = *t;
+    out->shift = (uint32_t)shift;
+    out->fs_counts = fs_counts;
+    out->has_resid = has_resid;
+    return SINS_OK;
+}
+
+int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
+                         quad_coef_t *out)
+{
+    if (nom->fs_counts < 1 || nom->fs_counts > QUAD_FS_MAX || !(nom->scale_nom > 0.0)) {
+        return -SINS_EINVAL;
+    }
+    int32_t rc = cal_quad_check(q, nom);
+    if (rc < 0) {
+        return rc;
+    }
+
+    /* Real-valued rows, then quantised. Cold-path scratch (sins/scratch.h:
+     * owner cal_quad_to_coef); not reentrant. */
+    sins_scratch_coef_t *const s = &sins_scratch.coef;
+    const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
+    cal_quad_rows(q, diag, s->c, s->o);
+    rc = cal_rows_to_coef(s->c, s->o, frac, nom->fs_counts, diag, &s->t);
+    if (rc < 0) {
+        return rc;
+    }
+    *out = s->t;
     return SINS_OK;
 }

@@ -11,30 +11,6 @@
 #include <math.h>
 #include <string.h>
 
-/* Real-valued rows of the normal set (as cal_quad_to_coef). */
-static void fdi_rows_normal(const cal_quad_t *q, bool diag, double c[QUAD_N][QUAD_N],
-                            double o[QUAD_N])
-{
-    double inv[3][3] = {{0.0}};
-    (void)cal_inv3(q->K, inv);
-    memset(c, 0, sizeof(double) * QUAD_N * QUAD_N);
-    memset(o, 0, sizeof(double) * QUAD_N);
-    for (uint32_t i = 0u; i < 3u; i++) {
-        for (uint32_t j = 0u; j < 3u; j++) {
-            c[i][j] = inv[i][j] / q->scale[j];
-            o[i] -= c[i][j] * q->bias[j];
-        }
-    }
-    if (diag) {
-        for (uint32_t j = 0u; j < 3u; j++) {
-            c[QUAD_ROW_R][j] = -q->K0[j] / q->scale[j];
-            o[QUAD_ROW_R] -= c[QUAD_ROW_R][j] * q->bias[j];
-        }
-        c[QUAD_ROW_R][QUAD_D] = 1.0 / q->scale[QUAD_D];
-        o[QUAD_ROW_R] -= q->bias[QUAD_D] / q->scale[QUAD_D];
-    }
-}
-
 static void fdi_axis(const cal_quad_t *q, uint32_t j, double u[3])
 {
     for (uint32_t a = 0u; a < 3u; a++) {
@@ -79,40 +55,6 @@ static bool fdi_rows_alt(const cal_quad_t *q, uint32_t k, double cn[QUAD_N][QUAD
         }
     }
     return true;
-}
-
-/* Fixed-point set from real rows (the conversion of cal_quad_to_coef). */
-static int32_t fdi_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint32_t frac,
-                           int32_t fs, quad_coef_t *out)
-{
-    double maxabs = 0.0;
-    for (uint32_t i = 0u; i < QUAD_N; i++) {
-        for (uint32_t j = 0u; j < QUAD_N; j++) {
-            maxabs = fmax(maxabs, fabs(c[i][j]));
-        }
-    }
-    int e = 0;
-    (void)frexp(maxabs, &e);
-    const int n = 30 - e;
-    const int shift = n - (int)frac;
-    if (shift < 1 || shift > 61) {
-        return -SINS_ECAL_FIXED;
-    }
-    for (uint32_t i = 0u; i < QUAD_N; i++) {
-        for (uint32_t j = 0u; j < QUAD_N; j++) {
-            out->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
-        }
-        const double ov = ldexp(o[i], n);
-        if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
-            return -SINS_ECAL_FIXED;
-        }
-        out->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
-                    (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
-    }
-    out->shift = (uint32_t)shift;
-    out->fs_counts = fs;
-    out->has_resid = true;
-    return SINS_OK;
 }
 
 double fdi_noise_counts(const cal_quad_t *q, uint32_t j, bool gyro)
@@ -183,7 +125,7 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
     memset(s, 0, sizeof *s);
     double(*const cn)[QUAD_N] = s->cn;
     double *const on = s->on;
-    fdi_rows_normal(q, diag, cn, on);
+    cal_quad_rows(q, diag, cn, on);
     double *const sig = s->sig;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         sig[j] = fdi_noise_counts(q, j, gyro);
@@ -259,7 +201,7 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
         if (!d->alt_ok[k]) {
             continue;
         }
-        int32_t rc = fdi_to_coef(ca, oa, frac, nom->fs_counts, &d->alt[k]);
+        int32_t rc = cal_rows_to_coef(ca, oa, frac, nom->fs_counts, true, &d->alt[k]);
         if (rc < 0) {
             return rc;
         }

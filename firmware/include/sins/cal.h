@@ -64,6 +64,18 @@ int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom);
 int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
                          quad_coef_t *out);
 
+/* The real-valued rows of the correction and the residual (rows x, y, z, r;
+ * columns x, y, z, 0): out = o + sum_j c[j] m[j] (docs/fixed-point.md).
+ * diag: the diagonal sensor is there (else row r is zero). */
+void cal_quad_rows(const cal_quad_t *q, bool diag, double c[QUAD_N][QUAD_N], double o[QUAD_N]);
+
+/* Quantise real rows into a coefficient set for output fraction bits frac:
+ * one binary point per set, biased offsets. 0 or -SINS_ECAL_FIXED (then
+ * *out is partly written: pass scratch and copy on success). c is not
+ * written (not const: ISO C before C2X cannot pass double[][] as const). */
+int32_t cal_rows_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint32_t frac,
+                         int32_t fs_counts, bool has_resid, quad_coef_t *out);
+
 /* 3x3 inverse by cofactors; returns the determinant (0: singular, inv untouched). */
 double cal_inv3(const double (*a)[3], double (*inv)[3]);
 
