@@ -7,13 +7,14 @@
 
 #include <stdint.h>
 
-extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[]; /* linker script */
+#include "../common/cortexm4_crt.h"
+
+extern uint32_t _estack[]; /* linker script */
 extern void initialise_monitor_handles(void);
 int qemu_main(int argc, char **argv);
 void qemu_reset(void);
 void qemu_fault(void);
 
-#define QEMU_CPACR (*(volatile uint32_t *)0xE000ED88u) /* ARMv7-M B3.2.20 */
 
 uint32_t qemu_semi(uint32_t op, const void *arg)
 {
@@ -43,20 +44,7 @@ static char qemu_cmdline[1024];
 
 void qemu_reset(void)
 {
-    QEMU_CPACR |= 0xFu << 20; /* CP10, CP11 full access */
-    __asm__ volatile("dsb\n\tisb" ::: "memory");
-    /* word loops over linker-script addresses (not C objects) */
-    const uintptr_t data_len = (uintptr_t)_edata - (uintptr_t)_sdata;
-    const uintptr_t bss_len = (uintptr_t)_ebss - (uintptr_t)_sbss;
-    volatile uint32_t *dst = _sdata;
-    const volatile uint32_t *src = _sidata;
-    for (uintptr_t i = 0u; i < data_len / 4u; i++) {
-        dst[i] = src[i];
-    }
-    volatile uint32_t *bss = _sbss;
-    for (uintptr_t i = 0u; i < bss_len / 4u; i++) {
-        bss[i] = 0u;
-    }
+    cortexm4_crt_init(); /* FPU on, .data, .bss */
     initialise_monitor_handles();
     uint32_t blk[2] = {(uint32_t)(uintptr_t)qemu_cmdline, sizeof qemu_cmdline - 1u};
     char *argv[QEMU_MAX_ARGS + 1];

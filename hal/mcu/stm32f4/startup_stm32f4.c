@@ -8,28 +8,16 @@
  */
 #include <stdint.h>
 
+#include "../common/cortexm4_crt.h"
 #include "stm32f4_irq.h"
 #include "stm32f4_regs.h"
 
-extern uint32_t _sidata[], _sdata[], _edata[], _sbss[], _ebss[], _estack[]; /* linker script */
+extern uint32_t _estack[]; /* linker script */
 int main(void);
 
 void stm32_reset_handler(void)
 {
-    SCB_CPACR |= 0xFu << 20;
-    __asm__ volatile("dsb\n\tisb" ::: "memory");
-    /* word loops over linker-script addresses (not C objects) */
-    const uintptr_t data_len = (uintptr_t)_edata - (uintptr_t)_sdata;
-    const uintptr_t bss_len = (uintptr_t)_ebss - (uintptr_t)_sbss;
-    volatile uint32_t *dst = _sdata;
-    const volatile uint32_t *src = _sidata;
-    for (uintptr_t i = 0u; i < data_len / 4u; i++) {
-        dst[i] = src[i];
-    }
-    volatile uint32_t *bss = _sbss;
-    for (uintptr_t i = 0u; i < bss_len / 4u; i++) {
-        bss[i] = 0u;
-    }
+    cortexm4_crt_init(); /* FPU on (PM0214 4.6.1), .data, .bss */
     (void)main();
     for (;;) {
         /* main does not return; the watchdog resets the board if it did */
