@@ -272,4 +272,23 @@ inline bool detected(uint32_t fl, int quad)
     return parity_flag(fl, quad) || isolated(fl, quad) != -1 || (fl & un) != 0u;
 }
 
+// Is a bias step of `counts` on accel sensor k isolable by the gravity test
+// (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm?
+inline bool accel_isolable(const Board &b, int k, double counts)
+{
+    const fdi_quad_t &q = b.fdi.q[FDI_ACCEL];
+    for (int j = 0; j < 4; j++) {
+        if (j == k) continue;
+        const quad_coef_t &c = q.alt[j];
+        V3 f = b.up;
+        for (int a = 0; a < 3; a++) f[a] += counts * std::ldexp(double(c.c[a][k]), -int(c.shift + 20));
+        const V3 n = unit(f);
+        double s2 = 0;
+        for (int a = 0; a < 3; a++)
+            for (int e = 0; e < 3; e++) s2 += n[a] * n[e] * std::ldexp(double(q.cov_q40[j][a][e]), -40);
+        if (std::fabs(norm(f) - kG) < 5.0 * std::sqrt(s2)) return false;
+    }
+    return true;
+}
+
 } // namespace fdisim
