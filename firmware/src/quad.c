@@ -10,6 +10,14 @@
  */
 #include "sins/quad.h"
 
+#ifndef QUAD_NATIVE_64 /* tests set it to 0 to run the word-wise rows on the host */
+#if UINTPTR_MAX > 0xFFFFFFFFu
+#define QUAD_NATIVE_64 1
+#else
+#define QUAD_NATIVE_64 0
+#endif
+#endif
+
 /* Clip a raw count to +-fs, raising QUAD_IN_SAT at or beyond it.
  * v + fs - 1 (mod 2^32) lies in [0, 2 fs - 2] exactly when |v| < fs. */
 static inline int32_t quad_clip_in(int32_t v, int32_t fs, uint32_t *st)
@@ -90,7 +98,11 @@ uint32_t quad_run(const quad_coef_t *qc, const int32_t raw[QUAD_N], quad_out_t *
     }
     const int32_t m3 = quad_clip_in(v3, fs, &st);
     const uint32_t s = qc->shift;
-    if (s >= 32u) {
+    /* 64-bit machines shift the 64-bit accumulator natively: the reference
+     * rows are the fast ones there. The word-wise rows are for 32-bit cores;
+     * both give the same bits (tests/qemu: test_quad_exact, and the host vs
+     * Cortex-M replays). */
+    if (s >= 32u || QUAD_NATIVE_64) {
         const int32_t m[QUAD_N] = {m0, m1, m2, m3};
         for (uint32_t i = 0u; i < 3u; i++) {
             out->x[i] = quad_row_ref(qc->c[i], qc->o[i], m, s, &st);

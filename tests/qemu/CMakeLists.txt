@@ -19,7 +19,13 @@ foreach(check heap heap-detects stack size icount)
 endforeach()
 
 # The tuned quad_run against an exact 128-bit model (host, ASan+UBSan).
-add_executable(test_quad_exact test_quad_exact.cpp)
+# quad.c built twice into the test: as the host uses it (native 64-bit rows)
+# and as a 32-bit core does (word-wise rows), both against the 128-bit model.
+add_library(quad_wordwise OBJECT ${PROJECT_SOURCE_DIR}/firmware/src/quad.c)
+target_include_directories(quad_wordwise PRIVATE ${PROJECT_SOURCE_DIR}/firmware/include)
+target_compile_definitions(quad_wordwise PRIVATE QUAD_NATIVE_64=0 quad_run=quad_run_wordwise)
+sins_c_warnings(quad_wordwise)
+add_executable(test_quad_exact test_quad_exact.cpp $<TARGET_OBJECTS:quad_wordwise>)
 target_link_libraries(test_quad_exact PRIVATE sins_core GTest::gtest_main)
 sins_cxx_warnings(test_quad_exact)
 gtest_discover_tests(test_quad_exact DISCOVERY_TIMEOUT 60)

@@ -1,4 +1,5 @@
-// quad_run (the Cortex-M4-tuned firmware/src/quad.c) against an independent
+// quad_run (firmware/src/quad.c, both its native 64-bit rows and the
+// word-wise rows of 32-bit cores) against an independent
 // exact model in 128-bit integers: every shift 1..61, random coefficients
 // and counts, and the clip boundaries y = +-INT32_MAX, INT32_MIN, +-2^31
 // hit exactly. The per-row result must be identical, flags included.
@@ -9,6 +10,8 @@
 
 extern "C" {
 #include "sins/quad.h"
+// the same quad.c built with QUAD_NATIVE_64=0: the word-wise rows of 32-bit cores
+uint32_t quad_run_wordwise(const quad_coef_t *qc, const int32_t raw[QUAD_N], quad_out_t *out);
 }
 
 namespace {
@@ -64,13 +67,16 @@ void expect_same(const quad_coef_t &q, const int32_t raw[4], const char *what)
 {
     int32_t want[4];
     const uint32_t fw = model(q, raw, want);
-    quad_out_t o;
-    const uint32_t fg = quad_run(&q, raw, &o);
-    ASSERT_EQ(fg, fw) << what << " shift " << q.shift;
-    ASSERT_EQ(o.x[0], want[0]) << what << " shift " << q.shift;
-    ASSERT_EQ(o.x[1], want[1]) << what << " shift " << q.shift;
-    ASSERT_EQ(o.x[2], want[2]) << what << " shift " << q.shift;
-    ASSERT_EQ(o.r, want[3]) << what << " shift " << q.shift;
+    for (auto run : {quad_run, quad_run_wordwise}) {
+        const char *impl = run == quad_run ? "quad_run" : "quad_run_wordwise";
+        quad_out_t o;
+        const uint32_t fg = run(&q, raw, &o);
+        ASSERT_EQ(fg, fw) << impl << " " << what << " shift " << q.shift;
+        ASSERT_EQ(o.x[0], want[0]) << impl << " " << what << " shift " << q.shift;
+        ASSERT_EQ(o.x[1], want[1]) << impl << " " << what << " shift " << q.shift;
+        ASSERT_EQ(o.x[2], want[2]) << impl << " " << what << " shift " << q.shift;
+        ASSERT_EQ(o.r, want[3]) << impl << " " << what << " shift " << q.shift;
+    }
 }
 
 }  // namespace
