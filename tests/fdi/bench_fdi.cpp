@@ -134,32 +134,13 @@ void reconf(int quad)
         Board b(700 + uint64_t(k) + 10 * uint64_t(quad));
         for (int i = 0; i < 300; i++) b.step();
         const int n = 200000;
-        double h = 0;
-        for (int i = 0; i < n; i++) {
-            b.step();
-            const V3 e = quad ? b.gyro_err() : b.accel_err();
-            h += dot(e, e);
-        }
+        const double h = sum_sq_err(b, quad, n);
         b.fault = Fault{F_ZERO, quad, k, 0.0, b.n}; // isolated by its own check
         int i = 0;
         while (isolated(b.step(), quad) != k && i < 20000) i++;
-        double r = 0;
-        for (int s = 0; s < n; s++) {
-            b.step();
-            const V3 e = quad ? b.gyro_err() : b.accel_err();
-            r += dot(e, e);
-        }
-        // theory: trace of the output covariance without k over the normal one
-        const quad_coef_t &nc = quad == 0 ? b.ca : b.cg;
-        const quad_coef_t &ac = b.fdi.q[quad].alt[k];
-        double tn = 0, ta = 0;
-        for (int a = 0; a < 3; a++)
-            for (int j = 0; j < 4; j++) {
-                tn += std::pow(std::ldexp(double(nc.c[a][j]), -int(nc.shift)) * b.sigma_cal(quad, j), 2);
-                ta += std::pow(std::ldexp(double(ac.c[a][j]), -int(ac.shift)) * b.sigma_cal(quad, j), 2);
-            }
+        const double r = sum_sq_err(b, quad, n);
         std::printf("| %s without %s | %.3g | %.3g | %.3f | %.3f | 1.5 |\n", qn(quad), sn(k), std::sqrt(h / n),
-                    std::sqrt(r / n), std::sqrt(r / h), std::sqrt(ta / tn));
+                    std::sqrt(r / n), std::sqrt(r / h), theory_ratio(b, quad, k));
     }
 }
 

@@ -272,6 +272,36 @@ inline bool detected(uint32_t fl, int quad)
     return parity_flag(fl, quad) || isolated(fl, quad) != -1 || (fl & un) != 0u;
 }
 
+// Sum over n samples of |output - truth|^2 of one quad (0 accel, 1 gyro).
+inline double sum_sq_err(Board &b, int quad, int n)
+{
+    double sum = 0;
+    for (int i = 0; i < n; i++) {
+        b.step();
+        const V3 e = quad ? b.gyro_err() : b.accel_err();
+        sum += dot(e, e);
+    }
+    return sum;
+}
+
+// Output error ratio without sensor k over the normal set, from the
+// coefficients and the calibrated noise: sqrt of the ratio of the traces of
+// the output covariances.
+inline double theory_ratio(const Board &b, int quad, int k)
+{
+    const fdi_quad_t &q = b.fdi.q[quad];
+    const quad_coef_t &n = quad == 0 ? b.ca : b.cg;
+    const quad_coef_t &a = q.alt[k];
+    double tn = 0, ta = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 4; j++) {
+            const double s = b.sigma_cal(quad, j);
+            tn += std::pow(std::ldexp(double(n.c[i][j]), -int(n.shift + (quad ? 21 : 20))) * s, 2);
+            ta += std::pow(std::ldexp(double(a.c[i][j]), -int(a.shift + (quad ? 21 : 20))) * s, 2);
+        }
+    return std::sqrt(ta / tn);
+}
+
 // Is a bias step of `counts` on accel sensor k isolable by the gravity test
 // (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm?
 inline bool accel_isolable(const Board &b, int k, double counts)

@@ -296,22 +296,6 @@ TEST(FdiIsolate, EarthRateTestPerGyro)
 
 namespace {
 
-double theory_ratio(const Board &b, int quad, int k)
-{
-    // trace of the output covariance, without sensor k / normal (per count)
-    const fdi_quad_t &q = b.fdi.q[quad];
-    const quad_coef_t &n = quad == 0 ? b.ca : b.cg;
-    const quad_coef_t &a = q.alt[k];
-    double tn = 0, ta = 0;
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 4; j++) {
-            const double s = b.sigma_cal(quad, j);
-            tn += std::pow(std::ldexp(double(n.c[i][j]), -int(n.shift + (quad ? 21 : 20))) * s, 2);
-            ta += std::pow(std::ldexp(double(a.c[i][j]), -int(a.shift + (quad ? 21 : 20))) * s, 2);
-        }
-    return std::sqrt(ta / tn);
-}
-
 } // namespace
 
 TEST(FdiReconfigure, OutputErrorFromThreeSensors)
@@ -321,12 +305,7 @@ TEST(FdiReconfigure, OutputErrorFromThreeSensors)
             Board b(300 + uint64_t(k) + 10 * uint64_t(quad));
             run(b, 300);
             const int n = 20000;
-            double h = 0;
-            for (int i = 0; i < n; i++) {
-                b.step();
-                const V3 e = quad ? b.gyro_err() : b.accel_err();
-                h += dot(e, e);
-            }
+            const double h = sum_sq_err(b, quad, n);
             b.fault = Fault{F_ZERO, quad, k, 0, b.n}; // isolated by its own check
             int i = 0;
             while (isolated(b.step(), quad) != k && i < 200) i++;
