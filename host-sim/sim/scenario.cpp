@@ -459,7 +459,8 @@ void parse_faults(json_t *root, scenario_t &sc)
             }
         }
         f.t0 = get_num(o, p, "t_s", 0.0, true, 0.0, 1e6);
-        const double d = get_num(o, p, "duration_s", HUGE_VAL, false, 0.0, HUGE_VAL, true);
+        /* absent: to the end; given: at most 1e6 s, like every other time here */
+        const double d = get_num(o, p, "duration_s", HUGE_VAL, false, 0.0, 1e6, true);
         f.t1 = std::isinf(d) ? HUGE_VAL : f.t0 + d;
         const bool needs_value = f.kind == fault_kind::bias_step || f.kind == fault_kind::drift ||
                                  f.kind == fault_kind::noise_burst ||
