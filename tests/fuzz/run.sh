@@ -3,6 +3,8 @@
 # <repo>/build/fuzz) and runs each for FUZZ_SECONDS (default 20) seeded from
 # the committed corpus (tests/corpus/*); fails on any crash, leak, sanitizer
 # report or property violation. New inputs go to a temp dir, not the tree.
+# FUZZ_SEED (default 1): libFuzzer's seed, fixed so that every run (CI too)
+# walks the same inputs first; another seed explores further.
 #   run.sh [BUILD_DIR]
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -21,7 +23,7 @@ for t in rec:recording cal:cal import:import; do
     [ "$name" = import ] && extra=(-close_fd_mask=2)
     mkdir -p "$tmp/$name"
     echo "fuzz_$name: ${secs}s from $(ls "$seeds" | grep -vc '\.expect$') seeds"
-    if ! (cd "$tmp" && "$build/fuzz_$name" -max_total_time="$secs" -rss_limit_mb=1024 -timeout=10 \
+    if ! (cd "$tmp" && "$build/fuzz_$name" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -rss_limit_mb=1024 -timeout=10 \
         -max_len=140000 -print_final_stats=1 "${extra[@]}" "$tmp/$name" "$seeds" > "$tmp/$name.log" 2>&1); then
         echo "fuzz_$name FAILED:"; tail -60 "$tmp/$name.log"
         ls "$tmp"/crash-* "$tmp"/leak-* "$tmp"/timeout-* 2>/dev/null | while read -r f; do

@@ -3,6 +3,8 @@
 # runs it for a bounded time from the committed scenarios as seed corpus.
 #   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS
 # Fails on any crash, sanitizer report or trap (a refusal without FILE:LINE).
+# FUZZ_SEED (default 1): libFuzzer's seed, fixed so that every run (CI too)
+# walks the same inputs first; another seed explores further.
 set -euo pipefail
 src=$1
 mkdir -p "$2"
@@ -22,5 +24,5 @@ fi
 cp "$src"/tests/sim/good/*.json "$src"/tests/sim/bad/*.json "$work/corpus/"
 cp "$src"/tests/golden/*.scenario.json "$work/corpus/" 2> /dev/null || true
 cd "$work"
-"$bin" -max_total_time="$secs" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
+"$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -max_len=8192 -rss_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 corpus 2>&1 | tail -15
