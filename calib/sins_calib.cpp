@@ -30,13 +30,12 @@ extern "C" {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = SINS_PI;
 constexpr double kWindowS = 0.2;       // variance window
 constexpr double kMinStillS = 1.0;     // shortest still period kept (after trimming)
 constexpr double kThreshFactor = 4.0;  // still: variance < factor * 20th percentile
 constexpr double kMergeRad = 2e-3;     // consecutive still periods closer than this: one pose
 constexpr double kLevelCos = 0.94;     // six-position: within 20 deg of a face (nominal)
-constexpr double kEq9TolMps2 = 0.05;   // six-position: |a| - g refusal (about 5 mg)
 constexpr double kCondMax = 1e8;       // lsq: condition of the column-scaled J^T J
 constexpr size_t kLsqMinPoses = 9;
 
@@ -402,14 +401,23 @@ int run(const Options &o)
         return 2;
     }
     const double g = d.hdr.g_mps2;
-    const double sa_nom = d.hdr.accel_lsb_per_g / g;
-    const double sg_nom = d.hdr.gyro_lsb_per_dps * 180.0 / kPi;
-    cal_nominal_t nom_a{sa_nom, d.hdr.accel_fs_counts, 0};
-    cal_nominal_t nom_g{sg_nom, d.hdr.gyro_fs_counts, 0};
+    uint8_t pa = 0, pg = 0;
     for (uint32_t k = 0; k < 4; k++) {
-        if (d.has(int(REC_AX + k))) nom_a.present |= uint8_t(1u << k);
-        if (d.has(int(REC_GX + k))) nom_g.present |= uint8_t(1u << k);
+        if (d.has(int(REC_AX + k))) pa = uint8_t(pa | (1u << k));
+        if (d.has(int(REC_GX + k))) pg = uint8_t(pg | (1u << k));
     }
+    // The board this calibration is for, as the firmware sees it (one
+    // nominal-scale formula, one admission).
+    cal_board_t board{};
+    if (const int32_t rb = cal_board_init(&board, d.hdr.rate_hz, d.hdr.accel_lsb_per_g,
+                                          d.hdr.gyro_lsb_per_dps, g, d.hdr.accel_fs_counts,
+                                          d.hdr.gyro_fs_counts, pa, pg);
+        rb < 0) {
+        std::fprintf(stderr, "%s: %s\n", o.in, sins_strerror(rb));
+        return 2;
+    }
+    const cal_nominal_t &nom_a = board.accel;
+    const cal_nominal_t &nom_g = board.gyro;
     const bool gyro = d.gyro();
     json_t *rep = json_object();
     json_t *warnings = json_array();
@@ -469,12 +477,12 @@ int run(const Options &o)
                 cp[f].n = p.n;
             }
             cal_six_report_t sr{};
-            const int32_t rc = cal_six_compute(cp, g, kEq9TolMps2, &nom_a,
+            const int32_t rc = cal_six_compute(cp, g, CAL_EQ9_TOL_MPS2, &nom_a,
                                                nom_g.present ? &nom_g : nullptr, nullptr, &cal, &sr);
             if (rc == -SINS_ECAL_EQ9)
                 refuse("eq. 9 fails: |a| - g = %.3f mg in pose %s (tolerance %.1f mg)",
                        sr.norm_err_mps2[sr.worst_pose] / g * 1e3, kFace[sr.worst_pose],
-                       kEq9TolMps2 / g * 1e3);
+                       CAL_EQ9_TOL_MPS2 / g * 1e3);
             if (rc < 0) refuse("six-position result refused: %s", sins_strerror(rc));
             json_t *six = json_array();
             for (int f = 0; f < 6; f++) {
@@ -499,7 +507,7 @@ int run(const Options &o)
             Eigen::Matrix3Xd m(3, Eigen::Index(ps.size()));
             for (size_t k = 0; k < ps.size(); k++)
                 for (int j = 0; j < 3; j++) m(j, Eigen::Index(k)) = ps[k].mean[REC_AX + j];
-            const LsqResult lr = fit_lsq(m, g, sa_nom);
+            const LsqResult lr = fit_lsq(m, g, nom_a.scale_nom);
             if (!(lr.cond < kCondMax))
                 refuse("poses too alike: condition of J^T J %.3g (max %.0e); turn the board "
                        "to more different orientations", lr.cond, kCondMax);
@@ -512,7 +520,7 @@ int run(const Options &o)
             std::printf("lsq: %d iterations, condition of scaled J^T J %.3g\n", lr.iters, lr.cond);
             std::printf("parameters (frame: x along A_x, y in the plane of A_x and A_y), +- 1 "
                         "standard error:\n");
-            const double lsb_mg = sa_nom * g * 1e-3;  // counts per mg
+            const double lsb_mg = nom_a.scale_nom * g * 1e-3;  // counts per mg
             const char *mn[3] = {"A_y toward x", "A_z toward x", "A_z toward y"};
             for (int j = 0; j < 3; j++)
                 std::printf("  misalignment %-13s %10.1f +- %.1f urad\n", mn[j],
@@ -520,7 +528,7 @@ int run(const Options &o)
                             lr.se[j] * 1e6);
             for (int j = 0; j < 3; j++)
                 std::printf("  scale A_%c %12.5f +- %.5f counts/(m/s^2)  (%+.0f ppm of nominal)\n",
-                            "xyz"[j], lr.p[3 + j], lr.se[3 + j], (lr.p[3 + j] / sa_nom - 1) * 1e6);
+                            "xyz"[j], lr.p[3 + j], lr.se[3 + j], (lr.p[3 + j] / nom_a.scale_nom - 1) * 1e6);
             for (int j = 0; j < 3; j++)
                 std::printf("  bias  A_%c %12.3f +- %.3f counts  (%.3f mg)\n", "xyz"[j], lr.p[6 + j],
                             lr.se[6 + j], lr.p[6 + j] / lsb_mg);
@@ -644,9 +652,12 @@ int run(const Options &o)
             std::printf("gyro biases (counts): %.3f %.3f %.3f %.3f (still periods; Earth rate "
                         "included)\n",
                         cal.gyro.bias[0], cal.gyro.bias[1], cal.gyro.bias[2], cal.gyro.bias[3]);
-        int32_t rc = cal_quad_check(&cal.accel, &nom_a);
-        if (rc == 0 && cal.has_gyro) rc = cal_quad_check(&cal.gyro, &nom_g);
-        if (rc < 0) refuse("the fitted calibration fails its check: %s", sins_strerror(rc));
+        // The one admission (sins/admit.h): what sins-replay and the board will
+        // accept, nothing written that they would refuse.
+        cal_where_t where{};
+        if (const int32_t rc = cal_admit(&cal, &board, &where); rc < 0)
+            refuse("the fitted calibration is not admitted: %s%s%s: %s", where.triad ? where.triad : "",
+                   where.triad ? "." : "", where.field ? where.field : "", sins_strerror(rc));
 
         for (Pose &p : ps) p.err_after = norm_err(cal.accel, p, g);
         std::printf("poses found: %zu\n", ps.size());
@@ -695,7 +706,7 @@ int run(const Options &o)
         const int src = cal_json_save(o.out, &cal, text, e2, sizeof e2);
         std::free(text);
         if (src != 0) {
-            std::fprintf(stderr, "sins-calib: %s\n", e2);
+            std::fprintf(stderr, "%s\n", e2);
             return 2;
         }
         std::printf("wrote %s (%s)\n", o.out, method.c_str());
@@ -706,7 +717,7 @@ int run(const Options &o)
         if (params) json_decref(params);
         std::fflush(stdout);
         std::printf("REFUSED: %s\n", r.why.c_str());
-        std::fprintf(stderr, "sins-calib: %s: cannot calibrate (%s): %s\n", o.in,
+        std::fprintf(stderr, "%s: cannot calibrate (%s): %s\n", o.in,
                      method.empty() ? "-" : method.c_str(), r.why.c_str());
         return 2;
     }
@@ -749,7 +760,7 @@ int main(int argc, char **argv)
     try {
         return run(o);
     } catch (const std::exception &e) {
-        std::fprintf(stderr, "sins-calib: %s: %s\n", o.in, e.what());
+        std::fprintf(stderr, "%s: %s\n", o.in, e.what());
         return 2;
     }
 }

@@ -1,44 +1,59 @@
-# sins_core: the portable, allocation-free core. No HAL dependency except
-# the application (app.c, app_cal.c), which is written against
-# hal/sins_hal.h and linked with exactly one HAL implementation.
+# firmware/: the portable, allocation-free code, built unchanged for the
+# host and for every MCU.
+#   sins_core  the fixed-point pipeline (quad, lever arm, FDI), calibration
+#              (checks, admission, six-position method), output formatting;
+#              no HAL: its include path is firmware/include only.
+#   sins_app   the application (per-sample step, cold path), the CAN codec,
+#              calibration mode and the two-slot store, written against
+#              hal/sins_hal.h; the HAL implementation is linked by the
+#              executable.
 
 # The per-sample path: integer only, checked by scripts/check-per-sample.sh.
 set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/quad.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/app.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/lever.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fdi.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/canp.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/app_step.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/app_can.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/fx.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/lever.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/pipeline.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/output.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/flags.h
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/canp.c
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/canp.h
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/src/app_can.c
     CACHE INTERNAL "per-sample sources")
 
 add_library(sins_core STATIC
     src/quad.c
+    src/lever.c
+    src/fdi.c
     src/fmt.c
     src/cal.c
-    src/errors.c
     src/cal_six.c
-    src/fdi.c
     src/fdi_cal.c
+    src/admit.c
+    src/errors.c
     src/scratch.c)
-# app.h (used by fmt.c) includes canp.h, which needs sins_can_frame_t.
-target_include_directories(sins_core PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
+target_include_directories(sins_core PUBLIC include)
 sins_c_warnings(sins_core)
 if(NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(sins_core PUBLIC m)
 endif()
 
-# The application: core + HAL header; the HAL implementation is linked by
-# the executable.
-add_library(sins_app STATIC src/app.c src/app_cal.c
-    src/canp.c src/calmode.c src/calmode_cal.c src/app_can.c src/app_can_boot.c src/store.c
-)
+add_library(sins_app STATIC
+    src/app_step.c
+    src/app_can.c
+    src/app_cold.c
+    src/canp.c
+    src/calmode.c
+    src/calmode_cal.c
+    src/store.c)
 target_include_directories(sins_app PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 target_link_libraries(sins_app PUBLIC sins_core)
 sins_c_warnings(sins_app)

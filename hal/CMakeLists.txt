@@ -8,6 +8,6 @@ add_subdirectory(mcu/qemu)
 # preset's -Os; docs/performance.md); everything else stays -Os. Both
 # images link the same sins_core / sins_app objects, so they share flags.
 set_source_files_properties(
-    ${PROJECT_SOURCE_DIR}/firmware/src/quad.c ${PROJECT_SOURCE_DIR}/firmware/src/app.c
+    ${PROJECT_SOURCE_DIR}/firmware/src/quad.c ${PROJECT_SOURCE_DIR}/firmware/src/app_step.c
     DIRECTORY ${PROJECT_SOURCE_DIR}/firmware
     PROPERTIES COMPILE_OPTIONS "-O2")

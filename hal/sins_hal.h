@@ -13,6 +13,8 @@
 #ifndef SINS_HAL_H
 #define SINS_HAL_H
 
+#include "sins/can_frame.h"
+#include "sins/output.h"
 #include "sins/sins_types.h"
 
 /* ---- sensors ---------------------------------------------------------- */
@@ -84,11 +86,7 @@ void hal_watchdog_kick(void);
 
 /* ---- CAN (classic frames, 11-bit identifiers) ------------------------- */
 
-typedef struct {
-    uint32_t id;     /* 11-bit identifier */
-    uint8_t dlc;     /* 0..8 */
-    uint8_t data[8];
-} sins_can_frame_t;
+/* Frames are sins_can_frame_t (sins/can_frame.h). */
 
 /* Queue a frame for sending. 0, or -SINS_EBUSY when the queue is full. */
 int32_t hal_can_send(const sins_can_frame_t *f);
@@ -118,11 +116,9 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len);
 
 /* ---- output ------------------------------------------------------------ */
 
-struct sins_output; /* firmware/include/sins/app.h */
-
 /* Hand one processed sample to the target's sink: a CSV row in simulation,
  * semihosting on the emulated Cortex-M, nothing on the board (there the
  * output is the CAN frames). */
-void hal_output(const struct sins_output *o);
+void hal_output(const sins_output_t *o);
 
 #endif /* SINS_HAL_H */

@@ -39,15 +39,13 @@ static char *cal_slurp(const char *path, size_t *len)
     return buf;
 }
 
-unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
+/* The offset in s just past the ':' of key k1[.k2] (k1 at depth 1, k2 in
+ * k1's object), with *line_out the key's line and *colon_line the line of
+ * that ':'; 0 when not found. */
+static size_t cal_key_at(const char *s, const char *k1, const char *k2, unsigned *line_out,
+                         unsigned *colon_line)
 {
-    size_t len = 0u;
-    char *s = cal_slurp(path, &len);
-    if (s == NULL) {
-        return 1u;
-    }
     unsigned line = 1u;
-    unsigned found = 1u;
     int depth = 0;
     bool in_k1 = false; /* inside the object that is the value of k1 at depth 1 */
     int k1_depth = -1;
@@ -72,19 +70,22 @@ unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
                 j += (s[j] == '\\' && s[j + 1u] != '\0') ? 2u : 1u;
             }
             if (s[j] == '\0') {
-                break; /* unterminated string: do not look past the terminator */
+                return 0u; /* unterminated string: do not look past the terminator */
             }
             const size_t klen = j - i - 1u;
             size_t k = j + 1u;
+            unsigned kl = line;
             while (s[k] == ' ' || s[k] == '\t' || s[k] == '\r' || s[k] == '\n') {
+                kl += (s[k] == '\n') ? 1u : 0u;
                 k++;
             }
             const bool is_key = s[k] == ':';
             if (is_key && depth == want_depth && strlen(want) == klen &&
                 memcmp(s + i + 1u, want, klen) == 0) {
-                found = line;
+                *line_out = line;
                 if (k2 == NULL || want == k2) {
-                    break;
+                    *colon_line = kl;
+                    return k + 1u;
                 }
                 in_k1 = true;
                 k1_depth = depth + 1;
@@ -94,8 +95,83 @@ unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
             i = j;
         }
     }
+    return 0u;
+}
+
+/* The line of element index of the array that starts at or after s[at]
+ * (line: the line of s[at]); 0 when there is no such element. */
+static unsigned cal_elem_line(const char *s, size_t at, unsigned line, int32_t index)
+{
+    size_t i = at;
+    while (s[i] == ' ' || s[i] == '\t' || s[i] == '\r' || s[i] == '\n') {
+        line += (s[i] == '\n') ? 1u : 0u;
+        i++;
+    }
+    if (s[i] != '[') {
+        return 0u;
+    }
+    int depth = 0;
+    int32_t n = 0;
+    bool in_str = false;
+    for (i++; s[i] != '\0'; i++) {
+        const char ch = s[i];
+        if (ch == '\n') {
+            line++;
+            continue;
+        }
+        if (in_str) {
+            if (ch == '\\' && s[i + 1u] != '\0') {
+                i++;
+            } else if (ch == '"') {
+                in_str = false;
+            }
+            continue;
+        }
+        if (ch == ' ' || ch == '\t' || ch == '\r') {
+            continue;
+        }
+        if (depth == 0 && ch == ']') {
+            return 0u;
+        }
+        if (depth == 0 && ch == ',') {
+            n++;
+            continue;
+        }
+        if (depth == 0 && n == index) {
+            return line; /* the first character of the element */
+        }
+        if (ch == '"') {
+            in_str = true;
+        } else if (ch == '[' || ch == '{') {
+            depth++;
+        } else if (ch == ']' || ch == '}') {
+            depth--;
+        }
+    }
+    return 0u;
+}
+
+unsigned cal_json_line_of_elem(const char *path, const char *k1, const char *k2, int32_t index)
+{
+    size_t len = 0u;
+    char *s = cal_slurp(path, &len);
+    if (s == NULL) {
+        return 1u;
+    }
+    unsigned line = 1u;
+    unsigned colon = 1u;
+    const size_t at = cal_key_at(s, k1, k2, &line, &colon);
+    if (at != 0u && index >= 0) {
+        const unsigned el = cal_elem_line(s, at, colon, index);
+        line = el != 0u ? el : line;
+    }
     free(s);
-    return found;
+    return line;
+}
+
+unsigned cal_json_line_of(const char *path, const char *k1, const char *k2)
+{
+    return cal_json_line_of_elem(path, k1, k2, -1);
 }
 
 /* ---- reading ---- */
@@ -202,17 +278,22 @@ int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen)
     size_t len = 0u;
     char *text = cal_slurp(path, &len);
     if (text == NULL) {
-        (void)snprintf(err, errlen, "%s:0: cannot open: %s", path, strerror(errno));
+        (void)snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
     if (len > CAL_JSON_MAX_BYTES) {
         free(text);
-        (void)snprintf(err, errlen, "%s:1: file is larger than %u bytes", path,
+        (void)snprintf(err, errlen, "%s: file is larger than %u bytes", path,
                        CAL_JSON_MAX_BYTES);
         return -1;
     }
     /* a UTF-8 byte-order mark is accepted (RFC 8259 section 8.1) */
     const size_t skip = (len >= 3u && memcmp(text, "\xEF\xBB\xBF", 3u) == 0) ? 3u : 0u;
+    if (len == skip) {
+        free(text);
+        (void)snprintf(err, errlen, "%s: empty file", path);
+        return -1;
+    }
     json_t *root =
         json_loadb(text + skip, len - skip, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je);
     free(text);
@@ -254,53 +335,27 @@ out:
     return rc;
 }
 
-static const char *cal_field_of(int32_t rc)
-{
-    switch (-rc) {
-    case SINS_ECAL_AXIS:
-    case SINS_ECAL_SINGULAR:
-    case SINS_ECAL_ILLCOND: return "K";
-    case SINS_ECAL_K0: return "K0";
-    case SINS_ECAL_SCALE:
-    case SINS_ECAL_FIXED: return "scale";
-    case SINS_ECAL_BIAS: return "bias";
-    case SINS_ECAL_POS: return "pos_m";
-    case SINS_ECAL_NOISE: return "noise";
-    default: return NULL;
-    }
-}
-
-int cal_json_check(const char *path, const sins_cal_t *cal, const sins_app_t *app, char *err,
+int cal_json_check(const char *path, const sins_cal_t *cal, const cal_board_t *board, char *err,
                    size_t errlen)
 {
-    if (!(cal->g_mps2 > 9.7 && cal->g_mps2 < 9.9)) {
-        (void)snprintf(err, errlen, "%s:%u: g_mps2: %s", path,
-                       cal_json_line_of(path, "g_mps2", NULL), sins_strerror(SINS_ECAL_G));
-        return -1;
+    cal_where_t w;
+    const int32_t rc = cal_admit(cal, board, &w);
+    if (rc >= 0) {
+        return 0;
     }
-    const struct {
-        const char *name;
-        bool has;
-        const cal_quad_t *q;
-        const cal_nominal_t *nom;
-        uint32_t frac;
-    } quads[2] = {{"accel", cal->has_accel, &cal->accel, &app->nom_accel, SINS_ACCEL_FRAC},
-                  {"gyro", cal->has_gyro, &cal->gyro, &app->nom_gyro, SINS_GYRO_FRAC}};
-    for (size_t i = 0u; i < 2u; i++) {
-        if (!quads[i].has) {
-            continue;
-        }
-        quad_coef_t tmp;
-        const int32_t rc = cal_quad_to_coef(quads[i].q, quads[i].nom, quads[i].frac, &tmp);
-        if (rc < 0) {
-            const char *field = cal_field_of(rc);
-            (void)snprintf(err, errlen, "%s:%u: %s%s%s: %s", path,
-                           cal_json_line_of(path, quads[i].name, field), quads[i].name,
-                           field ? "." : "", field ? field : "", sins_strerror(rc));
-            return -1;
-        }
+    char name[64];
+    if (w.index >= 0) {
+        (void)snprintf(name, sizeof name, "%s%s%s[%d]", w.triad ? w.triad : "", w.triad ? "." : "",
+                       w.field ? w.field : "", (int)w.index);
+    } else {
+        (void)snprintf(name, sizeof name, "%s%s%s", w.triad ? w.triad : "", w.triad ? "." : "",
+                       w.field ? w.field : "");
     }
-    return 0;
+    const unsigned line = w.triad != NULL
+                              ? cal_json_line_of_elem(path, w.triad, w.field, w.index)
+                              : cal_json_line_of_elem(path, w.field ? w.field : "", NULL, w.index);
+    (void)snprintf(err, errlen, "%s:%u: %s: %s", path, line, name, sins_strerror(rc));
+    return -1;
 }
 
 /* ---- writing ---- */

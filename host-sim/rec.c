@@ -14,9 +14,11 @@
 static int rec_fail(rec_reader_t *r, uint64_t line, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* "FILE:LINE: reason", or "FILE: reason" for the whole file (line 0). */
 static int rec_fail(rec_reader_t *r, uint64_t line, const char *fmt, ...)
 {
-    int n = snprintf(r->err, sizeof r->err, "%s:%llu: ", r->path, (unsigned long long)line);
+    int n = line == 0u ? snprintf(r->err, sizeof r->err, "%s: ", r->path)
+                       : snprintf(r->err, sizeof r->err, "%s:%llu: ", r->path, (unsigned long long)line);
     if (n < 0 || (size_t)n >= sizeof r->err) {
         return -1;
     }
@@ -286,7 +288,7 @@ int rec_open(rec_reader_t *r, const char *path)
     } else {
         r->fd = open(path, O_RDONLY | O_CLOEXEC);
         if (r->fd < 0) {
-            (void)snprintf(r->err, sizeof r->err, "%s:0: cannot open: %s", path, strerror(errno));
+            (void)snprintf(r->err, sizeof r->err, "%s: cannot open: %s", path, strerror(errno));
             return -1;
         }
     }
@@ -294,7 +296,7 @@ int rec_open(rec_reader_t *r, const char *path)
     size_t n = 0u;
     int rc = rec_getline(r, &s, &n);
     if (rc == 0) {
-        rec_fail(r, 1u, "empty file: expected '# sins-recording v1'");
+        rec_fail(r, 0u, "empty file: expected '# sins-recording v1'");
         goto fail;
     }
     if (rc < 0) {

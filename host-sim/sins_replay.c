@@ -74,7 +74,7 @@ int main(int argc, char **argv)
     char err[1024];
     sins_cal_t cal;
     if (cal_path != NULL && cal_json_load(cal_path, &cal, err, sizeof err) < 0) {
-        fprintf(stderr, "sins-replay: %s\n", err);
+        fprintf(stderr, "%s\n", err);
         return 2;
     }
 
@@ -88,70 +88,71 @@ int main(int argc, char **argv)
         }
         out = fopen(tmp_path, "wb");
         if (out == NULL) {
-            fprintf(stderr, "sins-replay: %s: cannot create: %s\n", out_path, strerror(errno));
+            fprintf(stderr, "%s: cannot create: %s\n", out_path, strerror(errno));
             return 2;
         }
     }
     int status = 2;
     FILE *can_fp = NULL;
     if (hal_sim_open(in_path, out) < 0 || hal_init() < 0) {
-        fprintf(stderr, "sins-replay: %s\n", hal_sim_error());
+        fprintf(stderr, "%s\n", hal_sim_error());
         goto done;
     }
     if (can_out != NULL) {
         can_fp = fopen(can_out, "wb");
         if (can_fp == NULL) {
-            fprintf(stderr, "sins-replay: %s: cannot create: %s\n", can_out, strerror(errno));
+            fprintf(stderr, "%s: cannot create: %s\n", can_out, strerror(errno));
             goto done;
         }
     }
     if (hal_sim_can_open(can_in, can_fp, err, sizeof err) < 0) {
-        fprintf(stderr, "sins-replay: %s\n", err);
+        fprintf(stderr, "%s\n", err);
         goto done;
     }
-    int32_t rc = app_init(&app);
+    int32_t rc = app_init(&app, NULL);
     if (rc < 0) {
-        fprintf(stderr, "sins-replay: %s: %s\n", in_path, sins_strerror(rc));
+        fprintf(stderr, "%s: %s\n", in_path, sins_strerror(rc));
         goto done;
     }
+    /* the one admission: cal_json_check is cal_admit with the field's line */
     if (cal_path != NULL) {
-        if (cal_json_check(cal_path, &cal, &app, err, sizeof err) < 0) {
-            fprintf(stderr, "sins-replay: %s\n", err);
+        if (cal_json_check(cal_path, &cal, app_board(&app), err, sizeof err) < 0) {
+            fprintf(stderr, "%s\n", err);
             goto done;
         }
-        rc = app_load_cal(&app, &cal);
-        if (rc < 0) {
-            fprintf(stderr, "sins-replay: %s:1: %s\n", cal_path, sins_strerror(rc));
+        rc = app_load_cal(&app, &cal, NULL);
+        if (rc < 0) { /* admitted just above: cannot happen */
+            fprintf(stderr, "%s: %s\n", cal_path, sins_strerror(rc));
             goto done;
         }
     }
     fputs(SINS_FMT_HEADER, out);
     rc = app_run(&app);
     if (rc < 0) {
-        fprintf(stderr, "sins-replay: %s\n", hal_sim_error());
+        fprintf(stderr, "%s\n", hal_sim_error());
         goto done;
     }
     status = 0;
 done:
     if (hal_sim_can_close() < 0 && status == 0) {
-        fprintf(stderr, "sins-replay: %s: write error\n", can_out);
+        fprintf(stderr, "%s: write error\n", can_out);
         status = 2;
     }
     if (can_fp != NULL && fclose(can_fp) != 0 && status == 0) {
-        fprintf(stderr, "sins-replay: %s: write error\n", can_out);
+        fprintf(stderr, "%s: write error\n", can_out);
         status = 2;
     }
     if (hal_sim_close() < 0 && status == 0) {
-        fprintf(stderr, "sins-replay: %s: write error\n", out_path);
+        fprintf(stderr, "%s: write error\n", out_path);
         status = 2;
     }
     if (!to_stdout) {
         if (fclose(out) != 0 && status == 0) {
-            fprintf(stderr, "sins-replay: %s: write error\n", out_path);
+            fprintf(stderr, "%s: write error\n", out_path);
             status = 2;
         }
         if (status == 0 && rename(tmp_path, out_path) != 0) {
-            fprintf(stderr, "sins-replay: %s: cannot rename: %s\n", out_path, strerror(errno));
+            fprintf(stderr, "%s: cannot rename: %s\n", out_path, strerror(errno));
             status = 2;
         }
         if (status != 0) {

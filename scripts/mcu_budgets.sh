@@ -18,11 +18,11 @@ qe=$xb/bin/sins-qemu.elf
 # isolation (issue 7) in the image: their budgets sit just above what the
 # image reaches now, so that growth is caught; docs/performance.md says by
 # how much each target is missed and why.
-FLASH_MAX=30208       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 29664; target 24576: missed)
-RAM_MAX=9728          # bytes: .data + .bss + the reserved stack (now 9484; target 8192: missed)
+FLASH_MAX=29240       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 28520; issue 10: no worse than 29240; target 24576: missed)
+RAM_MAX=9484          # bytes: .data + .bss + the reserved stack (now 9412; issue 10: no worse than 9484; target 8192: missed)
 STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
-STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 916; the target)
-ICOUNT_MAX=840        # instructions per sample: app_step without the CAN step (now 823.7; target 250: missed)
+STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
+ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 816.7; issue 10: no worse than 824; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }
@@ -57,6 +57,7 @@ check_stack() {
         --isr stm32_fault_handler \
         --indirect app_step=stm32_sensor_read --indirect app_read_quad=stm32_sensor_read \
         --indirect app_step=stm32_sensor_read_quad --indirect app_read_quad=stm32_sensor_read_quad \
+        --indirect app_read=stm32_sensor_read --indirect app_read=stm32_sensor_read_quad \
         --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
 }
 
@@ -85,15 +86,15 @@ check_icount() {
     "$hb/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/cal.txt" || return 2
     local fx f32 mix="${MCU_MIX:-}"
     # The sample path: both quads, both parity checks, the fault logic; the
-    # CAN command/output handling (app_can_step) is counted apart.
+    # CAN command/output handling (app_can_rx, app_can_tx) is counted apart.
     fx=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" \
-        --exclude=app_can_step $mix) || return 2
+        --exclude=app_can_rx,app_can_tx $mix) || return 2
     local full core
     full=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt") || return 2
     # Like for like with the float32 build (which has no FDI): the quads,
-    # both parity checks and the flag assembly, without fdi_step.
+    # both parity checks and the flag assembly, without fdi_step and lever_step.
     core=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" \
-        --exclude=app_can_step,fdi_step) || return 2
+        --exclude=app_can_rx,app_can_tx,fdi_step,lever_step) || return 2
     echo "icount: with the CAN output and calibration-mode step: $(echo "$full" | awk '/instructions\/sample/ { print $3 }') per sample (not budgeted)"
     f32=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" --f32 $mix) || return 2
     echo "$fx"

@@ -22,7 +22,7 @@ import sys
 import tempfile
 
 EXCLUDE = {"hal_output"}
-INDIRECT = {"app_read_quad": ["qemu_read", "qemu_read_quad"], "f32_read_quad": ["qemu_read", "qemu_read_quad"],
+INDIRECT = {"app_read_quad": ["qemu_read", "qemu_read_quad"], "app_read": ["qemu_read", "qemu_read_quad"],
             "app_step": ["qemu_read", "qemu_read_quad"], "app_step_f32": ["qemu_read", "qemu_read_quad"]}
 
 

@@ -1,117 +1,88 @@
 /*
- * app_can.c - CAN commands, calibration mode and output frames of the
- * application (see app_can.h).
+ * app_can.c - the CAN side of the application's per-sample step (see
+ * sins/app.h): received frames decoded and acted on, the calibration mode's
+ * sample, the output frames at the configured decimation, the replies.
+ * Per-sample path: integer only, checked by the build.
  */
-#include "sins/app_can.h"
-
 #include "sins/app.h"
-#include "sins/flags.h"
+
 #include "sins_hal.h"
 
-static void app_can_reply(app_can_t *x, const canp_reply_t *r)
+#include "app_impl.h"
+
+void app_reply(sins_app_t *app, const canp_reply_t *r)
 {
     sins_can_frame_t f;
-    canp_encode_reply(&x->can, r, &f);
+    canp_encode_reply(&app->can, r, &f);
     if (hal_can_send(&f) < 0) {
-        x->can.st.tx_drop++;
+        app->st.tx_drop++;
     } else {
-        x->can.st.tx++;
+        app->st.tx++;
     }
 }
 
-static void app_can_commit(sins_app_t *app, canp_reply_t *rep)
+/* A received command: the calibration mode's own ones are answered now;
+ * COMPUTE, COMMIT and READ_CAL (double, storage) wait for app_idle. */
+static void app_command(sins_app_t *app, const canp_cmd_t *cmd)
 {
-    app_can_t *x = &app->ext;
-    rep->code = CANP_CMD_COMMIT;
-    rep->err = CANP_OK;
-    rep->aux = 0u;
-    rep->payload = 0u;
-    if (x->cal.state != CALMODE_COMPUTED) {
-        rep->err = CANP_ERR_STATE;
-        return;
-    }
-    store_info_t info;
-    if (store_write(&x->cal.result, &info) < 0) {
-        rep->err = CANP_ERR_NVM;
-        return;
-    }
-    x->store = info;
-    if (app_load_cal(app, &x->cal.result) < 0) {
-        rep->err = CANP_ERR_CALCHECK;
-        return;
-    }
-    x->cal.state = CALMODE_IDLE;
-    x->cal.mask = 0u;
-    rep->aux = (uint8_t)info.slot;
-    rep->payload = info.seq;
-}
-
-static void app_can_command(sins_app_t *app, const canp_cmd_t *cmd)
-{
-    app_can_t *x = &app->ext;
     canp_reply_t rep;
-    if (calmode_command(&x->cal, cmd, &rep) == 0) {
-        switch (cmd->cmd) {
-        case CANP_CMD_COMPUTE:
-        case CANP_CMD_COMMIT:
-            if (x->has_pending) {
-                rep.code = cmd->cmd;
-                rep.aux = 0u;
-                rep.payload = 0u;
-                rep.err = CANP_ERR_STATE;
-                break;
-            }
-            x->pending = *cmd; /* runs between samples: app_can_idle */
-            x->has_pending = true;
-            return;
-        default: /* CANP_CMD_READ_CAL */
-            rep.code = cmd->cmd;
-            rep.aux = cmd->aux;
-            rep.err = app->cal_valid ? CANP_OK : CANP_ERR_NO_CAL;
-            rep.payload = app->cal_valid ? calmode_cal_page(&app->cal, cmd->aux) : 0u;
-            break;
+    if (calmode_command(&app->calm, cmd, &rep) == 0) {
+        app_pending_t *p = &app->pending;
+        bool busy = p->n >= APP_CAN_RX_MAX;
+        for (uint32_t i = 0u; i < p->n; i++) {
+            busy = busy || (cmd->cmd != CANP_CMD_READ_CAL && p->cmd[i] != CANP_CMD_READ_CAL);
         }
+        if (!busy) {
+            p->cmd[p->n] = cmd->cmd;
+            p->aux[p->n] = cmd->aux;
+            p->n++;
+            return;
+        }
+        rep.code = cmd->cmd;
+        rep.aux = 0u;
+        rep.payload = 0u;
+        rep.err = CANP_ERR_STATE; /* one COMPUTE or COMMIT at a time */
     }
-    app_can_reply(x, &rep);
+    app_reply(app, &rep);
 }
 
-void app_can_step(sins_app_t *app, const int32_t raw_a[4], const int32_t raw_g[4],
-                  const sins_output_t *out)
+/* Before the pipeline: received frames (at most APP_CAN_RX_MAX) and the
+ * calibration mode's sample, so that flag 14 is right on this very sample. */
+void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_g[QUAD_N])
 {
-    app_can_t *x = &app->ext;
     sins_can_frame_t f;
     canp_cmd_t cmd;
     for (uint32_t k = 0u; k < APP_CAN_RX_MAX && hal_can_recv(&f) == 1; k++) {
-        if (canp_rx(&x->can, &f, &cmd) == 1) {
-            app_can_command(app, &cmd);
+        if (canp_rx(&app->can, &f, &cmd) == 1) {
+            app_command(app, &cmd);
         }
     }
     canp_reply_t ev;
-    if (calmode_sample(&x->cal, raw_a, raw_g, &ev) == 1) {
-        app_can_reply(x, &ev);
+    if (calmode_sample(&app->calm, raw_a, raw_g, &ev) == 1) {
+        app_reply(app, &ev);
     }
-    if (calmode_active(&x->cal)) {
-        app->flags_extra |= SINS_F_CAL_MODE;
-    } else {
-        app->flags_extra &= ~SINS_F_CAL_MODE;
-    }
-    (void)canp_publish(&x->can, out, x->cal.state, x->cal.mask, x->cal.percent);
 }
 
-bool app_can_idle(sins_app_t *app)
+/* After the pipeline: the output frames every cfg.can_decim samples. */
+void app_can_tx(sins_app_t *app, const sins_output_t *out)
 {
-    app_can_t *x = &app->ext;
-    if (!x->has_pending) {
-        return false;
+    if (app->decim == 0u) {
+        return;
     }
-    canp_reply_t rep;
-    if (x->pending.cmd == CANP_CMD_COMPUTE) {
-        calmode_compute(&x->cal, hal_board_info()->g_mps2, &app->nom_accel, &app->nom_gyro,
-                        app->cal_valid ? &app->cal : NULL, &rep);
-    } else {
-        app_can_commit(app, &rep);
+    if (app->decim_left > 1u) {
+        app->decim_left--;
+        return;
     }
-    x->has_pending = false;
-    app_can_reply(x, &rep);
-    return true;
+    app->decim_left = app->decim;
+    sins_can_frame_t f[CANP_N_OUT];
+    const calmode_t *cm = &app->calm;
+    const uint32_t n = canp_encode_outputs(&app->can, out, cm->state, cm->mask, cm->percent, f);
+    for (uint32_t i = 0u; i < n; i++) {
+        if (hal_can_send(&f[i]) < 0) {
+            app->st.tx_drop++;
+        } else {
+            app->st.tx++;
+        }
+    }
 }
+

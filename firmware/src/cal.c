@@ -3,20 +3,10 @@
  * Runs when a calibration is loaded, never per sample; uses double.
  */
 #include "sins/cal.h"
-#include "sins/scratch.h"
+#include "scratch.h"
 
 #include <math.h>
 #include <string.h>
-
-static bool cal_finite_n(const double *v, size_t n)
-{
-    for (size_t i = 0u; i < n; i++) {
-        if (!isfinite(v[i])) {
-            return false;
-        }
-    }
-    return true;
-}
 
 static double cal_norm3(const double v[3])
 {
@@ -67,25 +57,72 @@ void cal_quad_nominal(cal_quad_t *q, const cal_nominal_t *nom)
     q->has_noise = false;
 }
 
-int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom)
+bool cal_g_ok(double g_mps2)
 {
-    if (!cal_finite_n(&q->K[0][0], 9u) || !cal_finite_n(q->Kp, 3u) || !cal_finite_n(q->K0, 3u) ||
-        !cal_finite_n(q->scale, 4u) || !cal_finite_n(q->bias, 4u) ||
-        (q->has_pos && !cal_finite_n(&q->pos_m[0][0], 12u)) ||
-        (q->has_noise && !cal_finite_n(q->noise, 4u))) {
-        return -SINS_ECAL_NAN;
+    return g_mps2 >= CAL_G_MIN_MPS2 && g_mps2 <= CAL_G_MAX_MPS2;
+}
+
+double cal_scale_nom_accel(double lsb_per_g, double g_mps2)
+{
+    return lsb_per_g / g_mps2;
+}
+
+double cal_scale_nom_gyro(double lsb_per_dps)
+{
+    return lsb_per_dps * 180.0 / SINS_PI;
+}
+
+static int32_t cal_fail(cal_where_t *w, int32_t err, const char *field, int32_t index)
+{
+    if (w != NULL) {
+        w->field = field;
+        w->index = index;
+    }
+    return err;
+}
+
+/* The double-valued fields of a quad, in order: name, offset, entries,
+ * entries per reported index (3 for the rows of K and pos_m). */
+static const struct {
+    const char *name;
+    uint16_t off;
+    uint8_t n;
+    uint8_t per;
+} cal_fields[] = {
+    {"K", (uint16_t)offsetof(cal_quad_t, K), 9u, 3u},
+    {"Kp", (uint16_t)offsetof(cal_quad_t, Kp), 3u, 1u},
+    {"K0", (uint16_t)offsetof(cal_quad_t, K0), 3u, 1u},
+    {"scale", (uint16_t)offsetof(cal_quad_t, scale), 4u, 1u},
+    {"bias", (uint16_t)offsetof(cal_quad_t, bias), 4u, 1u},
+    {"pos_m", (uint16_t)offsetof(cal_quad_t, pos_m), 12u, 3u}, /* index 5: when has_pos */
+    {"noise", (uint16_t)offsetof(cal_quad_t, noise), 4u, 1u},  /* index 6: when has_noise */
+};
+
+int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom, cal_where_t *where)
+{
+    for (uint32_t f = 0u; f < sizeof cal_fields / sizeof cal_fields[0]; f++) {
+        if ((f == 5u && !q->has_pos) || (f == 6u && !q->has_noise)) {
+            continue;
+        }
+        const double *v = (const double *)(const void *)((const uint8_t *)q + cal_fields[f].off);
+        for (uint32_t i = 0u; i < cal_fields[f].n; i++) {
+            if (!isfinite(v[i])) {
+                return cal_fail(where, -SINS_ECAL_NAN, cal_fields[f].name,
+                                (int32_t)(i / cal_fields[f].per));
+            }
+        }
     }
     for (uint32_t i = 0u; i < 3u; i++) {
         if (fabs(cal_norm3(q->K[i]) - 1.0) > CAL_UNIT_TOL) {
-            return -SINS_ECAL_AXIS;
+            return cal_fail(where, -SINS_ECAL_AXIS, "K", (int32_t)i);
         }
     }
     if (fabs(cal_norm3(q->Kp) - 1.0) > CAL_UNIT_TOL) {
-        return -SINS_ECAL_AXIS;
+        return cal_fail(where, -SINS_ECAL_AXIS, "Kp", -1);
     }
     double inv[3][3] = {{0.0}};
     if (cal_inv3(q->K, inv) == 0.0) {
-        return -SINS_ECAL_SINGULAR;
+        return cal_fail(where, -SINS_ECAL_SINGULAR, "K", -1);
     }
     double fk = 0.0;
     double fi = 0.0;
@@ -96,28 +133,28 @@ int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom)
         }
     }
     if (!(sqrt(fk * fi) <= CAL_COND_MAX)) {
-        return -SINS_ECAL_ILLCOND;
+        return cal_fail(where, -SINS_ECAL_ILLCOND, "K", -1);
     }
     for (uint32_t j = 0u; j < 3u; j++) {
         const double k0 = q->Kp[0] * inv[0][j] + q->Kp[1] * inv[1][j] + q->Kp[2] * inv[2][j];
         if (!(fabs(k0 - q->K0[j]) <= CAL_K0_TOL)) {
-            return -SINS_ECAL_K0;
+            return cal_fail(where, -SINS_ECAL_K0, "K0", (int32_t)j);
         }
     }
     for (uint32_t i = 0u; i < 4u; i++) {
         const double s = q->scale[i];
         if (!(s > 0.0) || s < nom->scale_nom / CAL_SCALE_RATIO_MAX ||
             s > nom->scale_nom * CAL_SCALE_RATIO_MAX) {
-            return -SINS_ECAL_SCALE;
+            return cal_fail(where, -SINS_ECAL_SCALE, "scale", (int32_t)i);
         }
         if (!(fabs(q->bias[i]) < (double)nom->fs_counts)) {
-            return -SINS_ECAL_BIAS;
+            return cal_fail(where, -SINS_ECAL_BIAS, "bias", (int32_t)i);
         }
         if (q->has_pos && !(cal_norm3(q->pos_m[i]) <= CAL_POS_MAX_M)) {
-            return -SINS_ECAL_POS;
+            return cal_fail(where, -SINS_ECAL_POS, "pos_m", (int32_t)i);
         }
         if (q->has_noise && (!(q->noise[i] > 0.0) || !(q->noise[i] < (double)nom->fs_counts))) {
-            return -SINS_ECAL_NOISE;
+            return cal_fail(where, -SINS_ECAL_NOISE, "noise", (int32_t)i);
         }
     }
     return SINS_OK;
@@ -180,12 +217,12 @@ int32_t cal_rows_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint3
 }
 
 int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
-                         quad_coef_t *out)
+                         quad_coef_t *out, cal_where_t *where)
 {
     if (nom->fs_counts < 1 || nom->fs_counts > QUAD_FS_MAX || !(nom->scale_nom > 0.0)) {
         return -SINS_EINVAL;
     }
-    int32_t rc = cal_quad_check(q, nom);
+    int32_t rc = cal_quad_check(q, nom, where);
     if (rc < 0) {
         return rc;
     }
@@ -197,8 +234,10 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
     cal_quad_rows(q, diag, s->c, s->o);
     rc = cal_rows_to_coef(s->c, s->o, frac, nom->fs_counts, diag, &s->t);
     if (rc < 0) {
-        return rc;
+        return cal_fail(where, rc, "scale", -1); /* coefficients are 1/scale wide */
     }
-    *out = s->t;
+    if (out != NULL) {
+        *out = s->t;
+    }
     return SINS_OK;
 }

@@ -6,7 +6,7 @@
  * host and the Cortex-M4 give bit-identical results.
  */
 #include "sins/cal_six.h"
-#include "sins/scratch.h"
+#include "scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -129,7 +129,7 @@ static int32_t cal_six_accel(const cal_pose_t poses[CAL_SIX_POSES], double g_mps
         return -SINS_ECAL_SINGULAR;
     }
     cal_six_fill_noise(q, poses, nom, false);
-    return cal_quad_check(q, nom);
+    return cal_quad_check(q, nom, NULL);
 }
 
 static int32_t cal_six_gyro(const cal_pose_t poses[CAL_SIX_POSES], const cal_nominal_t *nom,
@@ -149,7 +149,7 @@ static int32_t cal_six_gyro(const cal_pose_t poses[CAL_SIX_POSES], const cal_nom
         q->bias[k] = b;
     }
     cal_six_fill_noise(q, poses, nom, true);
-    return cal_quad_check(q, nom);
+    return cal_quad_check(q, nom, NULL);
 }
 
 /* |K^-1 D^-1 (m - b)| - g for one pose's accel mean. */
@@ -177,7 +177,7 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
         (nom_g != NULL && !(nom_g->scale_nom > 0.0))) {
         return -SINS_EINVAL;
     }
-    if (!(g_mps2 >= 9.7 && g_mps2 <= 9.9)) {
+    if (!cal_g_ok(g_mps2)) {
         return -SINS_ECAL_G;
     }
     for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {

@@ -63,11 +63,6 @@ void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, ui
     calmode_acc_reset(&cm->cur);
 }
 
-bool calmode_active(const calmode_t *cm)
-{
-    return cm->state != CALMODE_IDLE;
-}
-
 int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
 {
     rep->code = cmd->cmd;

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "sins/calmode.h"
-#include "sins/scratch.h"
+#include "scratch.h"
 
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g)
 {
@@ -17,12 +17,11 @@ void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_coun
     cfg->var_max = 100;
     cfg->up_min = (int32_t)lround(0.9 * accel_counts_per_g);
     cfg->up_max = (int32_t)lround(1.1 * accel_counts_per_g);
-    cfg->side_max = (int32_t)lround(sin(10.0 * 3.14159265358979323846 / 180.0) * accel_counts_per_g);
+    cfg->side_max = (int32_t)lround(sin(10.0 * SINS_PI / 180.0) * accel_counts_per_g);
     cfg->drift_max = (int32_t)lround(0.002 * accel_counts_per_g);
     if (cfg->drift_max < 2) {
         cfg->drift_max = 2;
     }
-    cfg->eq9_tol_um = 20000u;
     cfg->progress_step = 25u;
 }
 
@@ -46,8 +45,8 @@ static void calmode_to_pose(const calmode_acc_t *a, cal_pose_t *p)
     p->n = a->n;
 }
 
-void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
-                     const cal_nominal_t *nom_g, const sins_cal_t *prev, canp_reply_t *rep)
+void calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                     const sins_cal_t *prev, double g_mps2, canp_reply_t *rep)
 {
     rep->code = CANP_CMD_COMPUTE;
     rep->err = CANP_OK;
@@ -61,10 +60,9 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         rep->err = CANP_ERR_INCOMPLETE;
         return;
     }
-    /* Cold-path scratch (sins/scratch.h: owner calmode_compute), off the
-     * stack (1 KiB image budget); not reentrant (one application thread). */
+    /* Cold-path scratch (scratch.h: owner calmode_compute), off the stack
+     * (1 KiB image budget); not reentrant (one application thread). */
     cal_pose_t *const poses = sins_scratch.u.calmode.poses;
-    quad_coef_t *const qc = &sins_scratch.u.calmode.qc;
     memset(poses, 0, sizeof sins_scratch.u.calmode.poses);
     /* The result is computed in place: cm->result is used only in state
      * CALMODE_COMPUTED, which a failed compute does not reach. */
@@ -74,8 +72,8 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
     }
     memset(out, 0, sizeof *out);
     memset(&cm->rep, 0, sizeof cm->rep);
-    const int32_t rc = cal_six_compute(poses, g_mps2, (double)cm->cfg.eq9_tol_um * 1e-6, nom_a,
-                                       nom_g, prev, out, &cm->rep);
+    const int32_t rc = cal_six_compute(poses, g_mps2, CAL_EQ9_TOL_MPS2, nom_a, nom_g, prev, out,
+                                       &cm->rep);
     const double e = cm->rep.max_abs_err_mps2 * 1e6;
     rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)lround(e) : UINT32_MAX;
     if (cm->rep.worst_pose >= 0 && cm->rep.worst_pose < (int32_t)CAL_SIX_POSES) {
@@ -86,20 +84,17 @@ void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
         cm->state = CALMODE_READY;
         return;
     }
-    /* what app_load_cal will do at COMMIT: it must not fail there */
-    int32_t rc2 = rc;
-    if (rc2 >= 0 && out->has_accel) {
-        rc2 = cal_quad_to_coef(&out->accel, nom_a, SINS_ACCEL_FRAC, qc);
-    }
-    if (rc2 >= 0 && out->has_gyro) {
-        rc2 = cal_quad_to_coef(&out->gyro, nom_g, SINS_GYRO_FRAC, qc);
-    }
-    if (rc2 < 0 || !(out->g_mps2 > 9.7 && out->g_mps2 < 9.9)) {
-        rep->err = CANP_ERR_CALCHECK;
-        cm->state = CALMODE_READY;
+    if (rc < 0) {
+        calmode_refuse(cm, rep);
         return;
     }
     cm->state = CALMODE_COMPUTED;
+}
+
+void calmode_refuse(calmode_t *cm, canp_reply_t *rep)
+{
+    rep->err = CANP_ERR_CALCHECK;
+    cm->state = CALMODE_READY;
 }
 
 /* Page order per quad (23 pages): K row-major (9), Kp (3), K0 (3), scale (4),

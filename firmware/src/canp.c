@@ -4,8 +4,6 @@
  */
 #include "sins/canp.h"
 
-#include "sins/app.h"
-
 #define CANP_I26_MAX ((int32_t)((1u << 25) - 1u))
 #define CANP_I26_MASK ((uint64_t)((1u << 26) - 1u))
 
@@ -51,7 +49,6 @@ static uint32_t canp_get_u32(const uint8_t *p)
 void canp_init(canp_t *c, const canp_cfg_t *cfg)
 {
     c->cfg.base = CANP_BASE_DEFAULT;
-    c->cfg.decim = CANP_DECIM_DEFAULT;
     if (cfg != NULL) {
         c->cfg = *cfg;
     }
@@ -67,7 +64,6 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg)
     c->ctr_reply = 0u;
     c->last_cmd_ctr = 0u;
     c->have_cmd_ctr = false;
-    c->decim_left = c->cfg.decim;
 }
 
 static bool canp_cmd_known(uint8_t cmd)
@@ -83,28 +79,28 @@ int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
     }
     if (f->dlc != 8u) {
         c->st.rej_dlc++;
-        return -(int32_t)CANP_REJ_DLC;
+        return -SINS_EFRAME_DLC;
     }
     if (canp_frame_crc(f) != f->data[7]) {
         c->st.rej_crc++;
-        return -(int32_t)CANP_REJ_CRC;
+        return -SINS_EFRAME_CRC;
     }
     const uint8_t code = f->data[0];
     if (!canp_cmd_known(code)) {
         c->st.rej_cmd++;
-        return -(int32_t)CANP_REJ_CMD;
+        return -SINS_EFRAME_CMD;
     }
     const uint8_t ctr = (uint8_t)(f->data[1] >> 4u);
     if (c->have_cmd_ctr && ctr == c->last_cmd_ctr) {
         c->st.rej_counter++;
-        return -(int32_t)CANP_REJ_COUNTER;
+        return -SINS_EFRAME_COUNTER;
     }
     const uint8_t aux = f->data[2];
     const uint32_t arg = canp_get_u32(&f->data[3]);
     const bool aux_ok = (code == CANP_CMD_READ_CAL) ? (aux < CANP_CAL_PAGES) : (aux == 0u);
     if ((f->data[1] & 0x0Fu) != 0u || arg != 0u || !aux_ok) {
         c->st.rej_arg++;
-        return -(int32_t)CANP_REJ_ARG;
+        return -SINS_EFRAME_ARG;
     }
     c->last_cmd_ctr = ctr;
     c->have_cmd_ctr = true;
@@ -145,10 +141,10 @@ static int32_t canp_check(const sins_can_frame_t *f, uint32_t id)
         return -SINS_ENOENT;
     }
     if (f->dlc != 8u) {
-        return -(int32_t)CANP_REJ_DLC;
+        return -SINS_EFRAME_DLC;
     }
     if (canp_frame_crc(f) != f->data[7]) {
-        return -(int32_t)CANP_REJ_CRC;
+        return -SINS_EFRAME_CRC;
     }
     return SINS_OK;
 }
@@ -239,43 +235,18 @@ void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t 
     c->ctr_out[CANP_OFF_STATUS] = (uint8_t)((c->ctr_out[CANP_OFF_STATUS] + 1u) & 0x0Fu);
 }
 
-static void canp_send(canp_t *c, const sins_can_frame_t *f)
+uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_state,
+                             uint32_t pose_mask, uint32_t percent, sins_can_frame_t f[CANP_N_OUT])
 {
-    if (hal_can_send(f) < 0) {
-        c->st.tx_drop++;
-    } else {
-        c->st.tx++;
-    }
-}
-
-uint32_t canp_publish(canp_t *c, const struct sins_output *o, uint32_t cal_state,
-                      uint32_t pose_mask, uint32_t percent)
-{
-    if (c->cfg.decim == 0u) {
-        return 0u;
-    }
-    if (c->decim_left > 1u) {
-        c->decim_left--;
-        return 0u;
-    }
-    c->decim_left = c->cfg.decim;
-    sins_can_frame_t f;
     uint32_t n = 0u;
     if ((o->avail & SINS_OUT_ACCEL) != 0u) {
-        canp_encode_pair(c, CANP_OFF_ACCEL_XY, o->accel_q11_20[0], o->accel_q11_20[1], &f);
-        canp_send(c, &f);
-        canp_encode_pair(c, CANP_OFF_ACCEL_Z, o->accel_q11_20[2], o->ra_q11_20, &f);
-        canp_send(c, &f);
-        n += 2u;
+        canp_encode_pair(c, CANP_OFF_ACCEL_XY, o->accel_q11_20[0], o->accel_q11_20[1], &f[n++]);
+        canp_encode_pair(c, CANP_OFF_ACCEL_Z, o->accel_q11_20[2], o->ra_q11_20, &f[n++]);
     }
     if ((o->avail & SINS_OUT_GYRO) != 0u) {
-        canp_encode_pair(c, CANP_OFF_RATE_XY, o->gyro_q10_21[0], o->gyro_q10_21[1], &f);
-        canp_send(c, &f);
-        canp_encode_pair(c, CANP_OFF_RATE_Z, o->gyro_q10_21[2], o->rg_q10_21, &f);
-        canp_send(c, &f);
-        n += 2u;
+        canp_encode_pair(c, CANP_OFF_RATE_XY, o->gyro_q10_21[0], o->gyro_q10_21[1], &f[n++]);
+        canp_encode_pair(c, CANP_OFF_RATE_Z, o->gyro_q10_21[2], o->rg_q10_21, &f[n++]);
     }
-    canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f);
-    canp_send(c, &f);
-    return n + 1u;
+    canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f[n++]);
+    return n;
 }

@@ -1,43 +1,15 @@
 /*
- * fdi.c - per-sample fault detection, isolation and reconfiguration, and the
- * lever-arm compensation (per-sample path: integer only, checked by the
- * build). Design and Q formats: sins/fdi.h and docs/fdi.md.
+ * fdi.c - per-sample fault detection, isolation and reconfiguration
+ * (per-sample path: integer only, checked by the build). Design and Q formats: sins/fdi.h and docs/fdi.md.
  */
 #include "sins/fdi.h"
 
 #include "sins/flags.h"
 
-#define FDI_W_MAX_Q21 83886080 /* |w| per axis clipped to 40 rad/s for the lever terms */
+#include "fx.h"
+
 #define FDI_STILL_DA_Q20 52429 /* block-to-block change of the accel mean, 0.05 m/s^2 */
 #define FDI_F_MAX_Q20 268435456 /* |f| of a leave-one-out triad clipped to 256 m/s^2 */
-
-/* Arithmetic shift right (floor) without a right shift of a negative value. */
-static inline int64_t fdi_asr(int64_t x, uint32_t s)
-{
-    return (x < 0) ? ~(~x >> s) : (x >> s);
-}
-
-static inline int32_t fdi_sat32(int64_t v)
-{
-    if (v > INT32_MAX) {
-        return INT32_MAX;
-    }
-    if (v < -INT32_MAX) {
-        return -INT32_MAX;
-    }
-    return (int32_t)v;
-}
-
-static inline int32_t fdi_clip(int32_t v, int32_t lim)
-{
-    if (v > lim) {
-        return lim;
-    }
-    if (v < -lim) {
-        return -lim;
-    }
-    return v;
-}
 
 /* |v| for v > INT32_MIN (all callers pass clipped values). */
 static inline int32_t fdi_abs32(int32_t v)
@@ -75,112 +47,48 @@ static uint32_t fdi_isqrt(uint64_t v)
     return (uint32_t)res;
 }
 
-void fdi_reset(fdi_t *f)
+void fdi_state_reset(fdi_state_t *s)
 {
-    f->enabled = false;
-    f->has_lev = false;
-    f->q[FDI_ACCEL].enabled = false;
-    f->q[FDI_GYRO].enabled = false;
-    f->q[FDI_ACCEL].iso = FDI_NONE;
-    f->q[FDI_GYRO].iso = FDI_NONE;
-    f->st.flags = 0u;
-    f->st.late = 0u;
+    const fdi_state_t zero = {0};
+    *s = zero;
     for (uint32_t i = 0u; i < 2u; i++) {
-        f->st.q[i].state = FDI_ST_OK;
-        f->st.q[i].sensor = FDI_NONE;
-        f->st.q[i].kind = FDI_KIND_NONE;
-        f->st.q[i].parity = 0u;
-        f->st.q[i].r = 0;
-        f->st.q[i].z_q16 = 0;
-        f->st.q[i].alarms = 0u;
+        s->q[i].iso = FDI_NONE;
+        s->q[i].cand = FDI_NONE;
+        s->q[i].hit = FDI_NONE;
+        s->st.q[i].state = FDI_ST_OK;
+        s->st.q[i].sensor = FDI_NONE;
+        s->st.q[i].kind = FDI_KIND_NONE;
     }
 }
 
-/* 64-bit arithmetic shift right by a constant, through an unsigned shift
- * of a biased value (|x| < 2^62). */
-static inline int64_t fdi_asr_b(int64_t x, uint32_t s)
+void fdi_off(fdi_cfg_t *c, fdi_state_t *s)
 {
-    const uint64_t bias = UINT64_C(1) << 62;
-    return (int64_t)(((uint64_t)x + bias) >> s) - (int64_t)(bias >> s);
-}
-
-/* Lever arm: subtract the centripetal and tangential terms from the accel
- * triad and residual.
- *   w: gyro rate Q21 clipped to 40 rad/s, rounded to Q10 (|w10| <= 40960);
- *   features 0-5, w10_a w10_b: Q20 (rad/s)^2, |.| <= 1600 * 2^20 < 2^31;
- *   features 6-8, dw: rate change per sample, Q24 rad/s, low-passed
- *   dw += (d - dw)/4 (|.| < 2^30.4);
- *   coefficients Q24 m on 0-5 (|c| < 2^27), Q20 m*Hz on 6-8 (|c| < 2^27,
- *   the rate folded in at load): every product Q44 and < 2^58, nine of them
- *   < 2^62; correction = acc >> 24, Q20 m/s^2, saturated. */
-static void fdi_lever(fdi_t *f, quad_out_t *qa, const quad_out_t *qg)
-{
-    int32_t w[3];
-    for (uint32_t i = 0u; i < 3u; i++) {
-        w[i] = fdi_clip(qg->x[i], FDI_W_MAX_Q21);
-    }
-    if (!f->w_ok) {
-        for (uint32_t i = 0u; i < 3u; i++) {
-            f->w_prev[i] = w[i];
-            f->wdot_q16[i] = 0;
-        }
-        f->w_ok = true;
-    }
-    int32_t ft[9];
-    int32_t w10[3];
-    for (uint32_t i = 0u; i < 3u; i++) {
-        const int32_t d = (w[i] - f->w_prev[i]) * 8; /* Q24, |d| < 2^30.4 */
-        const int32_t e = d / 2 - f->wdot_q16[i] / 2; /* (d - dw)/2 without overflow */
-        f->wdot_q16[i] += e / 2;
-        f->w_prev[i] = w[i];
-        ft[6u + i] = f->wdot_q16[i];
-        w10[i] = (int32_t)((uint32_t)(w[i] + FDI_W_MAX_Q21 + 1024) >> 11) - (FDI_W_MAX_Q21 >> 11);
-    }
-    ft[0] = w10[0] * w10[0];
-    ft[1] = w10[1] * w10[1];
-    ft[2] = w10[2] * w10[2];
-    ft[3] = w10[0] * w10[1];
-    ft[4] = w10[0] * w10[2];
-    ft[5] = w10[1] * w10[2];
-    const uint8_t iso = f->q[FDI_ACCEL].iso;
-    const int32_t *c = &f->lev[(iso == FDI_NONE) ? 0u : 1u + (iso & 3u)][0][0];
-    int64_t a0 = 0;
-    int64_t a1 = 0;
-    int64_t a2 = 0;
-    int64_t a3 = 0;
-    for (uint32_t m = 0u; m < 9u; m++) { /* rows are 9 apart: [row][feature] */
-        const int32_t v = ft[m];
-        a0 += (int64_t)c[m] * v;
-        a1 += (int64_t)c[9u + m] * v;
-        a2 += (int64_t)c[18u + m] * v;
-        a3 += (int64_t)c[27u + m] * v;
-    }
-    qa->x[0] = fdi_sat32((int64_t)qa->x[0] - fdi_asr_b(a0, 24u));
-    qa->x[1] = fdi_sat32((int64_t)qa->x[1] - fdi_asr_b(a1, 24u));
-    qa->x[2] = fdi_sat32((int64_t)qa->x[2] - fdi_asr_b(a2, 24u));
-    qa->r = fdi_sat32((int64_t)qa->r - fdi_asr_b(a3, 24u));
+    c->enabled = false;
+    c->q[FDI_ACCEL].p.enabled = false;
+    c->q[FDI_GYRO].p.enabled = false;
+    fdi_state_reset(s);
 }
 
 /* Per-sensor verdicts from the counters (on a change of them only): the
  * first failing sensor and its kind, whether the isolated one fails, and
  * whether several do. */
-static void fdi_eval(fdi_quad_t *q)
+static void fdi_eval(const fdi_quad_cfg_t *c, fdi_quad_state_t *q)
 {
     q->hit = FDI_NONE;
     q->hit_kind = FDI_KIND_NONE;
     q->hit_iso = false;
     q->hit_many = false;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        if ((q->present & (1u << j)) == 0u) {
+        if ((c->p.present & (1u << j)) == 0u) {
             continue;
         }
         uint8_t k = FDI_KIND_NONE;
         const int32_t v = q->prev1[j];
         if (q->err_n[j] >= FDI_MISSING_N) {
             k = FDI_KIND_MISSING;
-        } else if (q->eq_n[j] >= q->stuck_n[j]) {
+        } else if (q->eq_n[j] >= c->p.stuck_n[j]) {
             k = (v == 0) ? FDI_KIND_ZERO
-                         : ((v >= q->fs || v <= -q->fs) ? FDI_KIND_RAIL : FDI_KIND_STUCK);
+                         : ((v >= c->p.fs || v <= -c->p.fs) ? FDI_KIND_RAIL : FDI_KIND_STUCK);
         } else if (q->noisy[j]) {
             k = FDI_KIND_NOISY;
         }
@@ -203,15 +111,16 @@ static void fdi_eval(fdi_quad_t *q)
  * difference of the checked sequence (the sensor n mod 4, clipped to +-fs
  * < 2^24 so d2 < 2^26), the read-error counters when a read failed, the
  * mini-block stuck update every 8 checks. */
-static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n)
+static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int32_t raw[QUAD_N],
+                        uint32_t err4, uint32_t n)
 {
     const uint32_t jn = n & 3u;
-    const int32_t d2 = fdi_clip(raw[jn], q->fs) - 2 * fdi_clip(q->prev1[jn], q->fs) + q->prev2[jn];
-    if (fdi_abs32(d2) > q->d2_thr[jn]) {
+    const int32_t d2 = fx_clip(raw[jn], c->p.fs) - 2 * fx_clip(q->prev1[jn], c->p.fs) + q->prev2[jn];
+    if (fdi_abs32(d2) > c->p.d2_thr[jn]) {
         q->out_n[jn] = fdi_inc16(q->out_n[jn]);
     }
     const uint32_t jk = (n + 2u) & 3u; /* tested two samples from now */
-    q->prev2[jk] = fdi_clip(raw[jk], q->fs);
+    q->prev2[jk] = fx_clip(raw[jk], c->p.fs);
     /* unrolled (the per-sample cost, docs/performance.md) */
     const int32_t v0 = raw[0];
     const int32_t v1 = raw[1];
@@ -241,7 +150,7 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
         changed = true;
     }
     if (changed) {
-        fdi_eval(q);
+        fdi_eval(c, q);
     }
 }
 
@@ -249,12 +158,12 @@ static void fdi_sensors(fdi_quad_t *q, const int32_t raw[QUAD_N], uint32_t err4,
  * left by isig_sh (stays < 2^31) and scaled: z = hi32(rc' * isig_m), Q16
  * sigma, |z| <= 17 * 2^16, then clipped to 16 sigma. The CUSUM sums stay in
  * [0, 2h] (< 2^22): int32 throughout. */
-static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
+static bool fdi_detect(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, q31_t r, fdi_quad_status_t *st)
 {
-    const bool over = fdi_abs32(r) > q->thr_q;
-    const int32_t rc = fdi_clip(r, q->rclip);
-    int32_t z = (int32_t)fdi_asr_b((int64_t)(rc * (int32_t)(1u << q->isig_sh)) * q->isig_m, 32u);
-    z = fdi_clip(z, FDI_Z_CLIP_Q16);
+    const bool over = fdi_abs32(r) > c->p.thr_q;
+    const int32_t rc = fx_clip(r, c->p.rclip);
+    int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * c->p.isig_m, 32u);
+    z = fx_clip(z, FDI_Z_CLIP_Q16);
     int32_t p = q->cus_p + z - FDI_CUSUM_K_Q16;
     int32_t n = q->cus_n - z - FDI_CUSUM_K_Q16;
     p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
@@ -267,7 +176,7 @@ static bool fdi_detect(fdi_quad_t *q, q31_t r, fdi_quad_status_t *st)
 }
 
 /* Flag bits of quad qi from its state. */
-static uint32_t fdi_flags(const fdi_quad_t *q, uint32_t qi, bool untrusted, uint8_t kind)
+static uint32_t fdi_flags(const fdi_quad_state_t *q, uint32_t qi, bool untrusted, uint8_t kind)
 {
     uint32_t fl = 0u;
     if (q->parity && q->iso == FDI_NONE) {
@@ -285,7 +194,7 @@ static uint32_t fdi_flags(const fdi_quad_t *q, uint32_t qi, bool untrusted, uint
     return fl;
 }
 
-static void fdi_clear_detect(fdi_quad_t *q)
+static void fdi_clear_detect(fdi_quad_state_t *q)
 {
     q->cus_p = 0;
     q->cus_n = 0;
@@ -294,15 +203,16 @@ static void fdi_clear_detect(fdi_quad_t *q)
 }
 
 /* One quad, one sample: checks, detection, sums and the state machine. */
-static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, const int32_t raw[QUAD_N],
-                              uint32_t err4, uint32_t n, const quad_out_t *o, fdi_quad_status_t *st)
+static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint32_t qi,
+                              uint32_t readmit, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n,
+                              const quad_out_t *o, fdi_quad_status_t *st)
 {
     /* per-sensor checks every other sample (accel odd, gyro even): m counts
      * this quad's checks */
     if ((n & 1u) != qi) {
-        fdi_sensors(q, raw, err4, n >> 1);
+        fdi_sensors(c, q, raw, err4, n >> 1);
     }
-    if (q->raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
+    if (c->p.raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
         q->sum_raw[0] += raw[0];
         q->sum_raw[1] += raw[1];
         q->sum_raw[2] += raw[2];
@@ -314,7 +224,7 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
         q->sum_r += o->r;
     }
     const uint8_t hit = q->hit;
-    const bool trig = q->has_resid && fdi_detect(q, o->r, st);
+    const bool trig = c->p.has_resid && fdi_detect(c, q, o->r, st);
     if (trig) {
         if (!q->parity) {
             st->alarms++;
@@ -339,13 +249,13 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
     bool untrusted;
     uint8_t kind;
     if (q->iso == FDI_NONE) {
-        if (hit != FDI_NONE && !hit_many && q->alt_ok[hit]) {
+        if (hit != FDI_NONE && !hit_many && c->alt[hit].ok) {
             q->iso = hit;
             q->kind = hit_kind;
             q->readmit_n = 0u;
             q->cand = FDI_NONE;
             q->cand_n = 0u;
-            fdi_eval(q); /* the verdicts relative to the new isolated sensor */
+            fdi_eval(c, q); /* the verdicts relative to the new isolated sensor */
         }
     } else {
         /* Readmission: the isolated sensor passes its own checks and the
@@ -356,7 +266,7 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
             q->kind = FDI_KIND_NONE;
             q->readmit_n = 0u;
             fdi_clear_detect(q);
-            fdi_eval(q);
+            fdi_eval(c, q);
         }
     }
     if (q->iso == FDI_NONE) {
@@ -376,18 +286,18 @@ static uint32_t fdi_quad_step(fdi_quad_t *q, uint32_t qi, uint32_t readmit, cons
  * leave-k-out triad keeps |f| = g (|d| <= 3 sigma) while every other triad
  * is off by more than 4 sigma; FDI_NONE otherwise. Bounds: f clipped to
  * 2^28, |f|^2 < 2^58; cov < 2^40 (load time), n Q15. */
-static uint8_t fdi_gravity(const fdi_quad_t *q, const int32_t xm[3], int32_t rm, int32_t g_q20)
+static uint8_t fdi_gravity(const fdi_quad_cfg_t *q, const int32_t xm[3], int32_t rm, int32_t g_q20)
 {
     bool in[4];
     bool out[4];
     for (uint32_t k = 0u; k < QUAD_N; k++) {
-        if (!q->alt_ok[k]) {
+        if (!q->alt[k].ok) {
             return FDI_NONE;
         }
         int64_t fv[3];
         uint64_t n2 = 0u;
         for (uint32_t a = 0u; a < 3u; a++) {
-            int64_t v = (int64_t)xm[a] + fdi_asr((int64_t)q->gk_q16[k][a] * rm, 16u);
+            int64_t v = (int64_t)xm[a] + fx_asr((int64_t)q->alt[k].gk_q16[a] * rm, 16u);
             v = (v > FDI_F_MAX_Q20) ? FDI_F_MAX_Q20 : ((v < -FDI_F_MAX_Q20) ? -FDI_F_MAX_Q20 : v);
             fv[a] = v;
             n2 += (uint64_t)(v * v);
@@ -404,11 +314,11 @@ static uint8_t fdi_gravity(const fdi_quad_t *q, const int32_t xm[3], int32_t rm,
         for (uint32_t a = 0u; a < 3u; a++) {
             int64_t t = 0;
             for (uint32_t b = 0u; b < 3u; b++) {
-                t += q->cov_q40[k][a][b] * nq[b];
+                t += q->alt[k].cov_q40[a][b] * nq[b];
             }
-            s2 += nq[a] * fdi_asr(t, 15u);
+            s2 += nq[a] * fx_asr(t, 15u);
         }
-        s2 = fdi_asr(s2, 15u); /* Q40 variance of the block-mean norm */
+        s2 = fx_asr(s2, 15u); /* Q40 variance of the block-mean norm */
         const int64_t d = norm - g_q20;
         const int64_t d2 = d * d;
         in[k] = d2 <= 9 * s2;
@@ -431,16 +341,16 @@ static uint8_t fdi_gravity(const fdi_quad_t *q, const int32_t xm[3], int32_t rm,
 
 /* Earth-rate test: the unique gyro reading more than twice the quiet bound
  * while the other three are within it. Sums in Q4 counts (|.| < 2^37). */
-static uint8_t fdi_earth(const fdi_quad_t *q)
+static uint8_t fdi_earth(const fdi_quad_cfg_t *c, const fdi_quad_state_t *q)
 {
     uint8_t win = FDI_NONE;
     uint32_t nhi = 0u;
     uint32_t nlo = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const int64_t e = fdi_abs64(q->sum_raw[j] * 16 - q->bsum_q4[j]);
-        if (e <= q->tol_lo_q4[j]) {
+        const int64_t e = fdi_abs64(q->sum_raw[j] * 16 - c->p.bsum_q4[j]);
+        if (e <= c->p.tol_lo_q4[j]) {
             nlo++;
-        } else if (e > 2 * q->tol_lo_q4[j]) {
+        } else if (e > 2 * c->p.tol_lo_q4[j]) {
             nhi++;
             win = (uint8_t)j;
         }
@@ -449,7 +359,7 @@ static uint8_t fdi_earth(const fdi_quad_t *q)
 }
 
 /* Confirm a winner over FDI_ISO_CONFIRM consecutive blocks, then isolate. */
-static void fdi_decide(fdi_quad_t *q, uint8_t c)
+static void fdi_decide(const fdi_quad_cfg_t *cf, fdi_quad_state_t *q, uint8_t c)
 {
     if (c != FDI_NONE && c == q->cand) {
         q->cand_n++;
@@ -457,7 +367,7 @@ static void fdi_decide(fdi_quad_t *q, uint8_t c)
         q->cand = c;
         q->cand_n = (c != FDI_NONE) ? 1u : 0u;
     }
-    if (q->cand != FDI_NONE && q->cand_n >= FDI_ISO_CONFIRM && q->alt_ok[q->cand]) {
+    if (q->cand != FDI_NONE && q->cand_n >= FDI_ISO_CONFIRM && cf->alt[q->cand].ok) {
         q->iso = q->cand;
         q->kind = FDI_KIND_BIAS;
         q->readmit_n = 0u;
@@ -467,46 +377,48 @@ static void fdi_decide(fdi_quad_t *q, uint8_t c)
 }
 
 /* Block end: noise decisions, stillness, gravity and Earth-rate tests. */
-static void fdi_block(fdi_t *f)
+static void fdi_block(const fdi_cfg_t *cf, fdi_state_t *f)
 {
-    fdi_quad_t *a = &f->q[FDI_ACCEL];
-    fdi_quad_t *g = &f->q[FDI_GYRO];
+    const fdi_quad_cfg_t *ac = &cf->q[FDI_ACCEL];
+    const fdi_quad_cfg_t *gc = &cf->q[FDI_GYRO];
+    fdi_quad_state_t *a = &f->q[FDI_ACCEL];
+    fdi_quad_state_t *g = &f->q[FDI_GYRO];
     int32_t xm[3];
     bool moved = !a->last_ok;
     for (uint32_t i = 0u; i < 3u; i++) {
-        xm[i] = fdi_sat32(fdi_asr(a->sum_x[i], FDI_BLOCK_LOG2));
+        xm[i] = fx_sat32(fx_asr(a->sum_x[i], FDI_BLOCK_LOG2));
         if (fdi_abs64((int64_t)xm[i] - a->last_x[i]) > FDI_STILL_DA_Q20) {
             moved = true;
         }
         a->last_x[i] = xm[i];
     }
     a->last_ok = true;
-    const int32_t rm = fdi_sat32(fdi_asr(a->sum_r, FDI_BLOCK_LOG2));
+    const int32_t rm = fx_sat32(fx_asr(a->sum_r, FDI_BLOCK_LOG2));
     bool gyro_quiet = true;
-    if (g->enabled) {
+    if (gc->p.enabled) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            if ((g->present & (1u << j)) != 0u && j != g->iso &&
-                fdi_abs64(g->sum_raw[j] * 16 - g->bsum_q4[j]) > g->tol_still_q4[j]) {
+            if ((gc->p.present & (1u << j)) != 0u && j != g->iso &&
+                fdi_abs64(g->sum_raw[j] * 16 - gc->p.bsum_q4[j]) > gc->p.tol_still_q4[j]) {
                 gyro_quiet = false;
             }
         }
     }
     a->still = !moved && gyro_quiet;
     g->still = !moved;
-    if (a->has_resid && a->parity && a->iso == FDI_NONE && a->still) {
-        fdi_decide(a, fdi_gravity(a, xm, rm, f->g_q20));
+    if (ac->p.has_resid && a->parity && a->iso == FDI_NONE && a->still) {
+        fdi_decide(ac, a, fdi_gravity(ac, xm, rm, cf->g_q20));
     } else {
         a->cand = FDI_NONE;
         a->cand_n = 0u;
     }
-    if (g->enabled && g->has_resid && g->parity && g->iso == FDI_NONE && g->still) {
-        fdi_decide(g, fdi_earth(g));
+    if (gc->p.enabled && gc->p.has_resid && g->parity && g->iso == FDI_NONE && g->still) {
+        fdi_decide(gc, g, fdi_earth(gc, g));
     } else {
         g->cand = FDI_NONE;
         g->cand_n = 0u;
     }
     for (uint32_t qi = 0u; qi < 2u; qi++) {
-        fdi_quad_t *q = &f->q[qi];
+        fdi_quad_state_t *q = &f->q[qi];
         for (uint32_t j = 0u; j < QUAD_N; j++) {
             /* Second differences see motion too (a turn's angular
              * acceleration, a lever arm's): the noise test speaks only for
@@ -516,7 +428,7 @@ static void fdi_block(fdi_t *f)
             q->out_n[j] = 0u;
             q->sum_raw[j] = 0;
         }
-        fdi_eval(q);
+        fdi_eval(&cf->q[qi], q);
         for (uint32_t i = 0u; i < 3u; i++) {
             q->sum_x[i] = 0;
         }
@@ -524,33 +436,30 @@ static void fdi_block(fdi_t *f)
     }
 }
 
-uint32_t fdi_step(fdi_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
-                  const int32_t raw_g[QUAD_N], uint32_t read_err, quad_out_t *qa,
+uint32_t fdi_step(const fdi_cfg_t *c, fdi_state_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
+                  const int32_t raw_g[QUAD_N], uint32_t read_err, const quad_out_t *qa,
                   const quad_out_t *qg)
 {
-    if (!f->enabled) {
+    if (!c->enabled) {
         return 0u;
     }
     uint32_t flags = 0u;
-    if (f->t_ok && t_us - f->t_prev > (uint64_t)f->period_us + f->period_us / 2u) {
+    if (f->t_ok && t_us - f->t_prev > (uint64_t)c->period_us + c->period_us / 2u) {
         flags |= SINS_F_LATE;
         f->st.late++;
     }
     f->t_prev = t_us;
     f->t_ok = true;
-    if (f->has_lev && !f->lev_off) {
-        fdi_lever(f, qa, qg);
-    }
     f->blk_n++;
-    flags |= fdi_quad_step(&f->q[FDI_ACCEL], FDI_ACCEL, f->readmit_samples, raw_a, read_err & 15u,
-                           f->blk_n, qa, &f->st.q[FDI_ACCEL]);
-    if (f->q[FDI_GYRO].enabled) {
-        flags |= fdi_quad_step(&f->q[FDI_GYRO], FDI_GYRO, f->readmit_samples, raw_g,
+    flags |= fdi_quad_step(&c->q[FDI_ACCEL], &f->q[FDI_ACCEL], FDI_ACCEL, c->readmit_samples, raw_a,
+                           read_err & 15u, f->blk_n, qa, &f->st.q[FDI_ACCEL]);
+    if (c->q[FDI_GYRO].p.enabled) {
+        flags |= fdi_quad_step(&c->q[FDI_GYRO], &f->q[FDI_GYRO], FDI_GYRO, c->readmit_samples, raw_g,
                                (read_err >> 4) & 15u, f->blk_n, qg, &f->st.q[FDI_GYRO]);
     }
     if (f->blk_n >= (1u << FDI_BLOCK_LOG2)) {
         f->blk_n = 0u;
-        fdi_block(f);
+        fdi_block(c, f);
     }
     f->st.flags = flags;
     return flags;

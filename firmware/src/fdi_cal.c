@@ -1,12 +1,12 @@
 /*
- * fdi_cal.c - the FDI configuration, built when a calibration is loaded
- * (never per sample; uses double): thresholds from the calibrated noise,
- * reconstruction sets without each sensor, leave-one-out gains and
- * covariances for the gravity test, Earth-rate bounds, lever-arm
- * coefficients. Formats: sins/fdi.h, docs/fdi.md.
+ * fdi_cal.c - the FDI and lever-arm configuration, built when a calibration
+ * is admitted (never per sample; uses double): thresholds from the
+ * calibrated noise, reconstruction sets without each sensor, leave-one-out
+ * gains and covariances for the gravity test, Earth-rate bounds, lever-arm
+ * coefficients. Formats: sins/fdi.h, sins/lever.h, docs/fdi.md.
  */
 #include "sins/fdi_cal.h"
-#include "sins/scratch.h"
+#include "scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -75,14 +75,23 @@ static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
     return SINS_OK;
 }
 
+static int32_t fdi_fail(cal_where_t *w, int32_t err, const char *field, int32_t index)
+{
+    if (w != NULL) {
+        w->field = field;
+        w->index = index;
+    }
+    return err;
+}
+
 /* Lever coefficients of one set of rows: Q24 m (|.| < 8 m) on the rate
  * products, Q20 m*Hz (|.| < 128 m*Hz: at 1 kHz, sensors within ~0.1 m of
  * their own axis line) on the per-sample rate change. */
 static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint32_t rate_hz,
-                             int32_t lev[QUAD_N][9])
+                             int32_t lev[QUAD_N][LEVER_TERMS])
 {
-    /* cold-path scratch (sins/scratch.h: owner fdi_lever_set) */
-    double(*const mv)[9] = sins_scratch.u.load.u.fdi.q.mv;
+    /* cold-path scratch (scratch.h: owner fdi_lever_set) */
+    double(*const mv)[LEVER_TERMS] = sins_scratch.u.load.fdi.mv;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         double u[3];
         fdi_axis(q, j, u);
@@ -100,7 +109,7 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
         mv[j][8] = r[0] * u[1] - r[1] * u[0];
     }
     for (uint32_t i = 0u; i < QUAD_N; i++) {
-        for (uint32_t m = 0u; m < 9u; m++) {
+        for (uint32_t m = 0u; m < LEVER_TERMS; m++) {
             double v = 0.0;
             for (uint32_t j = 0u; j < QUAD_N; j++) {
                 v += c[i][j] * q->scale[j] * mv[j][m];
@@ -115,14 +124,21 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
     return SINS_OK;
 }
 
-static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal_quad_t *q,
-                             const cal_nominal_t *nom, uint32_t frac, bool gyro, uint32_t rate_hz)
+int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *nom,
+                       uint32_t rate_hz, bool lever, fdi_quad_cfg_t *out, lever_cfg_t *lev,
+                       cal_where_t *where)
 {
+    const bool gyro = qi == FDI_GYRO;
+    const uint32_t frac = gyro ? SINS_GYRO_FRAC : SINS_ACCEL_FRAC;
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
-    /* Cold-path scratch (sins/scratch.h: owner fdi_load_quad; the board's
-     * stack budget is 1 KiB); loading runs in the one application thread. */
-    sins_scratch_fdi_t *const s = &sins_scratch.u.load.u.fdi.q;
+    const bool dry = out == NULL;
+    /* Cold-path scratch (scratch.h: owner fdi_build_quad; the board's stack
+     * budget is 1 KiB); the admission runs in the one application thread.
+     * A dry run writes its results into the scratch sinks: the parameters,
+     * one reconfiguration set and one lever set at a time. */
+    sins_scratch_fdi_t *const s = &sins_scratch.u.load.fdi;
     memset(s, 0, sizeof *s);
+    fdi_quad_par_t *const d = dry ? &s->par : &out->p;
     double(*const cn)[QUAD_N] = s->cn;
     double *const on = s->on;
     cal_quad_rows(q, diag, cn, on);
@@ -130,30 +146,37 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         sig[j] = fdi_noise_counts(q, j, gyro);
         if (!(sig[j] > 0.0)) {
-            return -SINS_ECAL_NOISE;
+            return fdi_fail(where, -SINS_ECAL_NOISE, "noise", (int32_t)j);
         }
+    }
+    if (!dry) {
+        memset(out, 0, sizeof *out);
     }
     d->enabled = true;
     d->present = nom->present;
     d->has_resid = diag;
     d->fs = nom->fs_counts;
-    d->iso = FDI_NONE;
-    d->cand = FDI_NONE;
-    d->hit = FDI_NONE;
     d->raw_sums = gyro;
     const double blk = ldexp(1.0, (int)FDI_BLOCK_LOG2);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         d->d2_thr[j] = (int32_t)ceil(3.0 * sqrt(6.0) * sig[j]);
-        double p = 1.0 / (2.0 * sig[j] * sqrt(3.14159265358979323846));
+        double p = 1.0 / (2.0 * sig[j] * sqrt(SINS_PI));
         p = fmin(p, 0.9);
-        /* a run of n equal counts has probability p^(n-1) < 1e-12; whole
+        /* a run of n equal counts has probability p^(n-1) < 1e-12: n is the
+         * smallest with p^n <= 1e-12, i.e. ceil(12 ln 10 / -ln p), found by
+         * multiplying (no log on the board: 1.2 KB of flash); whole
          * mini-blocks without change: one more than n needs */
-        const double n = ceil(12.0 * log(10.0) / -log(p));
-        const double mini = ldexp(1.0, (int)FDI_MINI_LOG2);
-        d->stuck_n[j] = (uint16_t)fmax(2.0, fmin(12.0, ceil(n / mini)));
         if (p > 0.5) {
             d->stuck_n[j] = UINT16_MAX; /* sigma < ~0.56 count: quantisation holds
                                            healthy counts still; stuck test off */
+        } else {
+            uint32_t n = 1u;
+            for (double pn = p; pn > 1e-12 && n < 40u; n++) { /* p <= 1/2: n <= 40 */
+                pn *= p;
+            }
+            const uint32_t mini = 1u << FDI_MINI_LOG2;
+            const uint32_t blocks = (n + mini - 1u) / mini;
+            d->stuck_n[j] = (uint16_t)(blocks < 2u ? 2u : (blocks > 12u ? 12u : blocks));
         }
         const double sm = sig[j] / sqrt(blk);
         d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
@@ -161,9 +184,8 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
         d->tol_still_q4[j] = (int64_t)llround(16.0 * blk * FDI_STILL_RATE_RADS * q->scale[j]);
     }
     if (!diag) {
-        for (uint32_t k = 0u; k < QUAD_N; k++) {
-            d->alt_ok[k] = false;
-        }
+        /* no parity, no reconfiguration (alt[k].ok false); the lever arm
+         * stays without coefficients (lever_cfg_t zero) */
         return SINS_OK;
     }
     /* Residual noise: sigma_r^2 = sum_j (c_rj sigma_j)^2, in output units. */
@@ -173,7 +195,7 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
     }
     const double sq = ldexp(sqrt(s2), (int)frac);
     if (!(sq >= 1.0) || !(sq * FDI_K_THR_X100 / 100.0 < 2147483647.0)) {
-        return -SINS_ECAL_NOISE;
+        return fdi_fail(where, -SINS_ECAL_NOISE, "noise", -1);
     }
     d->thr_q = (int32_t)llround(sq * FDI_K_THR_X100 / 100.0);
     /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
@@ -187,7 +209,7 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
     d->isig_sh = sh;
     const double m = ldexp(1.0, 48 - (int)sh) / sq;
     if (!(m >= 1.0 && m < 2147483647.0)) {
-        return -SINS_ECAL_FIXED;
+        return fdi_fail(where, -SINS_ECAL_FIXED, "noise", -1);
     }
     d->isig_m = (int32_t)llround(m);
     double rr = 0.0;
@@ -197,22 +219,23 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
     for (uint32_t k = 0u; k < QUAD_N; k++) {
         double(*const ca)[QUAD_N] = s->ca;
         double *const oa = s->oa;
-        d->alt_ok[k] = fdi_rows_alt(q, k, cn, on, ca, oa);
-        if (!d->alt_ok[k]) {
+        fdi_alt_t *const alt = dry ? &s->alt : &out->alt[k];
+        alt->ok = fdi_rows_alt(q, k, cn, on, ca, oa);
+        if (!alt->ok) {
             continue;
         }
-        int32_t rc = cal_rows_to_coef(ca, oa, frac, nom->fs_counts, true, &d->alt[k]);
+        int32_t rc = cal_rows_to_coef(ca, oa, frac, nom->fs_counts, true, &alt->coef);
         if (rc < 0) {
-            return rc;
+            return fdi_fail(where, rc, "K", (int32_t)k);
         }
         for (uint32_t i = 0u; i < 3u; i++) {
             double num = 0.0;
             for (uint32_t j = 0u; j < QUAD_N; j++) {
                 num += (ca[i][j] - cn[i][j]) * cn[QUAD_ROW_R][j];
             }
-            rc = fdi_q(num / rr, 16, 1073741824.0, &d->gk_q16[k][i]);
+            rc = fdi_q(num / rr, 16, 1073741824.0, &alt->gk_q16[i]);
             if (rc < 0) {
-                return rc;
+                return fdi_fail(where, rc, "K", (int32_t)k);
             }
             for (uint32_t b = 0u; b < 3u; b++) {
                 double v = 0.0;
@@ -222,64 +245,23 @@ static int32_t fdi_load_quad(fdi_quad_t *d, int32_t (*lev)[QUAD_N][9], const cal
                 v = ldexp(v / blk, (int)frac + (int)frac); /* Q(2F) of the block mean */
                 v = ldexp(v, 40 - 2 * (int)frac);          /* as Q40 in output units^2 */
                 if (!(v < 1099511627776.0)) {
-                    return -SINS_ECAL_NOISE;
+                    return fdi_fail(where, -SINS_ECAL_NOISE, "noise", -1);
                 }
-                d->cov_q40[k][i][b] = (int64_t)llround(v);
+                alt->cov_q40[i][b] = (int64_t)llround(v);
             }
         }
-        if (lev != NULL) {
-            rc = fdi_lever_set(q, ca, rate_hz, lev[1u + k]);
+        if (lever) {
+            rc = fdi_lever_set(q, ca, rate_hz, dry ? s->lev : lev->c[1u + k]);
             if (rc < 0) {
-                return rc;
+                return fdi_fail(where, rc, "pos_m", -1);
             }
         }
     }
-    if (lev != NULL) {
-        return fdi_lever_set(q, cn, rate_hz, lev[0]);
+    if (lever) {
+        const int32_t rc = fdi_lever_set(q, cn, rate_hz, dry ? s->lev : lev->c[0]);
+        if (rc < 0) {
+            return fdi_fail(where, rc, "pos_m", -1);
+        }
     }
-    return SINS_OK;
-}
-
-int32_t fdi_load(fdi_t *f, const sins_cal_t *cal, const cal_nominal_t *na, const cal_nominal_t *ng,
-                 uint32_t rate_hz)
-{
-    memset(f, 0, sizeof(*f));
-    fdi_reset(f);
-    if (rate_hz == 0u || rate_hz > 100000u) {
-        return -SINS_EINVAL;
-    }
-    /* cold-path scratch (sins/scratch.h: owner fdi_load) */
-    cal_quad_t *const qa = &sins_scratch.u.load.u.fdi.qa;
-    cal_quad_t *const qg = &sins_scratch.u.load.u.fdi.qg;
-    memset(qa, 0, sizeof *qa);
-    memset(qg, 0, sizeof *qg);
-    if (cal->has_accel) {
-        *qa = cal->accel;
-    } else {
-        cal_quad_nominal(qa, na);
-    }
-    if (cal->has_gyro) {
-        *qg = cal->gyro;
-    } else {
-        cal_quad_nominal(qg, ng);
-    }
-    const bool gyro = (ng->present & 7u) == 7u;
-    const bool lever = qa->has_pos && gyro;
-    int32_t rc = fdi_load_quad(&f->q[FDI_ACCEL], lever ? f->lev : NULL, qa, na, SINS_ACCEL_FRAC, false,
-                               rate_hz);
-    if (rc >= 0 && gyro) {
-        rc = fdi_load_quad(&f->q[FDI_GYRO], NULL, qg, ng, SINS_GYRO_FRAC, true, rate_hz);
-    }
-    if (rc < 0) {
-        memset(f, 0, sizeof(*f));
-        fdi_reset(f);
-        return rc;
-    }
-    f->has_lev = lever;
-    f->g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
-    f->rate_hz = rate_hz;
-    f->period_us = 1000000u / rate_hz;
-    f->readmit_samples = FDI_READMIT_S * rate_hz;
-    f->enabled = true;
     return SINS_OK;
 }

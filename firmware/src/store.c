@@ -2,7 +2,7 @@
  * store.c - two-slot calibration store over the HAL NVM (see store.h).
  */
 #include "sins/store.h"
-#include "sins/scratch.h"
+#include "scratch.h"
 
 #include <string.h>
 

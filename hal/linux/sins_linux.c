@@ -77,8 +77,10 @@ int main(int argc, char **argv)
 {
     hal_linux_config_t cfg;
     memset(&cfg, 0, sizeof cfg);
-    uint32_t can_base = SINS_LNX_CAN_BASE_DEFAULT;
-    uint32_t decim = SINS_LNX_DECIM_DEFAULT;
+    app_config_t acfg;
+    app_config_default(&acfg);
+    uint32_t can_base = acfg.can_base;
+    uint32_t decim = acfg.can_decim;
     uint32_t cal_avg_ms = 0u;
     uint32_t max_samples = 0u;
     const char *out_path = NULL;
@@ -189,13 +191,12 @@ int main(int argc, char **argv)
     }
 
     static sins_app_t app;
-    static sins_lnx_proto_t proto;
+    acfg.can_base = can_base;
+    acfg.can_decim = decim;
+    acfg.cal_avg_ms = cal_avg_ms;
     int32_t rc = hal_init();
     if (rc == SINS_OK) {
-        rc = app_init(&app);
-    }
-    if (rc == SINS_OK) {
-        rc = sins_lnx_proto_init(&proto, &app, can_base, decim, cal_avg_ms);
+        rc = app_init(&app, &acfg);
     }
     if (rc != SINS_OK) {
         (void)fprintf(stderr, "sins-linux: init: %s\n", sins_strerror(rc));
@@ -206,7 +207,7 @@ int main(int argc, char **argv)
                   "sins-linux: running on %s, chip %s, drdy %s, rate %u Hz, base 0x%03x, "
                   "outputs every %u samples, calibration %s\n",
                   cfg.can_ifname, cfg.gpiochip, cfg.drdy_line, (unsigned)hal_board_info()->rate_hz,
-                  (unsigned)can_base, (unsigned)decim, app.cal_valid ? "from the store" : "none (defaults)");
+                  (unsigned)can_base, (unsigned)decim, app_cal(&app) != NULL ? "from the store" : "none (defaults)");
 
     sins_output_t o;
     bool status_level = false;
@@ -224,7 +225,7 @@ int main(int argc, char **argv)
             break;
         }
         app_step(&app, &o); /* drives the FAULT line itself (SINS_F_FAULT_LINE_MASK) */
-        (void)app_can_idle(&app); /* a queued COMPUTE or COMMIT, between samples */
+        (void)app_idle(&app); /* a queued COMPUTE, COMMIT or READ_CAL, between samples */
         const bool calibrated = (o.flags & SINS_F_NO_CAL) == 0u;
         if (calibrated != status_level) {
             hal_gpio_write(SINS_GPIO_STATUS, calibrated);
@@ -236,7 +237,7 @@ int main(int argc, char **argv)
             const uint64_t d = tx - hal_linux_edge_ns();
             lat_ns[nlat++] = d > UINT32_MAX ? UINT32_MAX : (uint32_t)d;
         }
-        if (max_samples != 0u && app.samples >= max_samples) {
+        if (max_samples != 0u && app_stats(&app)->samples >= max_samples) {
             break;
         }
     }
@@ -247,13 +248,13 @@ int main(int argc, char **argv)
                   "can_rx=%llu rx_ignored=%llu err_frames=%llu bus_off=%llu reopens=%llu "
                   "store_writes=%llu store_errors=%llu\n",
                   hal_linux_stopped() ? "stopped by signal" : "end",
-                  (unsigned long long)app.samples, (unsigned long long)st->drdy_edges,
+                  (unsigned long long)app_stats(&app)->samples, (unsigned long long)st->drdy_edges,
                   (unsigned long long)st->can_tx, (unsigned long long)st->can_tx_dropped,
                   (unsigned long long)st->can_rx, (unsigned long long)st->can_rx_ignored,
                   (unsigned long long)st->can_err_frames, (unsigned long long)st->can_bus_off,
                   (unsigned long long)st->can_reopens, (unsigned long long)st->nvm_persists,
                   (unsigned long long)st->nvm_errors);
-    sins_lnx_proto_report(&proto);
+    sins_lnx_proto_report(&app);
     if (hal_linux_flush_output() < 0 || (out != NULL && fclose(out) != 0)) {
         (void)fprintf(stderr, "sins-linux: %s: write error\n", out_path);
         status = status == 0 ? 1 : status;

@@ -1,17 +1,12 @@
 /*
- * sins_linux_proto.c - sins-linux's view of the board's CAN protocol
- * (firmware/src/canp.c, app_can.c): the application itself decodes the
- * commands and publishes the frames inside app_step; this file only
- * configures the base identifier and the output decimation, gives the HAL
- * its receive filter (the CMD identifier) and reports the counters.
+ * sins_linux_proto.c - sins-linux's view of the board's CAN protocol (see
+ * sins_linux_proto.h).
  */
 #include "sins_linux_proto.h"
 
 #include <stdio.h>
 
-#include "sins/calmode.h"
 #include "sins/canp.h"
-#include "sins_hal.h"
 
 int sins_lnx_proto_rx_range(uint32_t base, uint32_t *first, uint32_t *count)
 {
@@ -23,35 +18,15 @@ int sins_lnx_proto_rx_range(uint32_t base, uint32_t *first, uint32_t *count)
     return 0;
 }
 
-int32_t sins_lnx_proto_init(sins_lnx_proto_t *p, sins_app_t *app, uint32_t base, uint32_t decim,
-                            uint32_t cal_avg_ms)
+void sins_lnx_proto_report(const sins_app_t *app)
 {
-    p->app = app;
-    p->base = base;
-    const canp_cfg_t cfg = {base, decim};
-    canp_init(&app->ext.can, &cfg);
-    if (cal_avg_ms != 0u) {
-        const sins_board_info_t *bi = hal_board_info();
-        calmode_cfg_t cc;
-        calmode_cfg_default(&cc, bi->rate_hz, bi->accel_lsb_per_g);
-        const uint64_t n = (uint64_t)bi->rate_hz * cal_avg_ms / 1000u;
-        if (n < 1u || n > UINT32_MAX) {
-            return -SINS_EINVAL;
-        }
-        cc.avg_n = (uint32_t)n;
-        calmode_init(&app->ext.cal, &cc, app->nom_accel.present, app->nom_gyro.present);
-    }
-    return SINS_OK;
-}
-
-void sins_lnx_proto_report(const sins_lnx_proto_t *p)
-{
-    const canp_stats_t *s = &p->app->ext.can.st;
+    const app_stats_t *st = app_stats(app);
+    const canp_stats_t *s = app_can_stats(app);
     (void)fprintf(stderr,
                   "sins-linux: protocol: rx_cmd=%u rx_other=%u rej_dlc=%u rej_crc=%u rej_cmd=%u "
                   "rej_counter=%u rej_arg=%u tx=%u tx_drop=%u boot_store=%d\n",
                   (unsigned)s->rx_cmd, (unsigned)s->rx_other, (unsigned)s->rej_dlc,
                   (unsigned)s->rej_crc, (unsigned)s->rej_cmd, (unsigned)s->rej_counter,
-                  (unsigned)s->rej_arg, (unsigned)s->tx, (unsigned)s->tx_drop,
-                  (int)p->app->ext.boot_rc);
+                  (unsigned)s->rej_arg, (unsigned)st->tx, (unsigned)st->tx_drop,
+                  (int)st->boot_rc);
 }

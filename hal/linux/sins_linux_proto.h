@@ -1,7 +1,9 @@
 /*
- * sins_linux_proto.h - sins-linux's configuration of the board's CAN
- * protocol (canp.h): base identifier, output decimation, the HAL's receive
- * filter and the counters printed at exit. Not per sample.
+ * sins_linux_proto.h - sins-linux's view of the board's CAN protocol
+ * (canp.h): the HAL's receive filter for a base identifier and the
+ * counters printed at exit. The application itself decodes the commands
+ * and sends the frames (app.h); its base identifier, decimation and
+ * calibration-mode averaging come in app_config_t. Not per sample.
  */
 #ifndef SINS_LINUX_PROTO_H
 #define SINS_LINUX_PROTO_H
@@ -10,25 +12,10 @@
 
 #include "sins/app.h"
 
-#define SINS_LNX_CAN_BASE_DEFAULT CANP_BASE_DEFAULT
-#define SINS_LNX_DECIM_DEFAULT CANP_DECIM_DEFAULT
-
-typedef struct {
-    sins_app_t *app;
-    uint32_t base;
-} sins_lnx_proto_t;
-
 /* The receive range (the board's command id) for a base id. 0 or -1. */
 int sins_lnx_proto_rx_range(uint32_t base, uint32_t *first, uint32_t *count);
 
-/* After app_init: set the base identifier, the decimation (outputs every
- * decim samples; 0: never) and, when cal_avg_ms is not 0, the time the
- * calibration mode averages each pose (default: the board's, 2 s).
- * 0 or -SINS_EINVAL. */
-int32_t sins_lnx_proto_init(sins_lnx_proto_t *p, sins_app_t *app, uint32_t base, uint32_t decim,
-                            uint32_t cal_avg_ms);
-
 /* One line of protocol counters on stderr (at exit). */
-void sins_lnx_proto_report(const sins_lnx_proto_t *p);
+void sins_lnx_proto_report(const sins_app_t *app);
 
 #endif /* SINS_LINUX_PROTO_H */

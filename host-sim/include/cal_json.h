@@ -6,8 +6,9 @@
 #define SINS_CAL_JSON_H
 
 #include <stddef.h>
+#include <stdint.h>
 
-#include "sins/app.h"
+#include "sins/admit.h"
 #include "sins/cal.h"
 
 #ifdef __cplusplus
@@ -15,13 +16,14 @@ extern "C" {
 #endif
 
 /* Parse path into *cal (structure and types only; the numeric checks are
- * cal_json_check's). Returns 0, or -1 with "FILE:LINE: reason" in err. */
+ * cal_json_check's). Returns 0, or -1 with "FILE:LINE: reason" (or
+ * "FILE: reason" for the whole file) in err. */
 int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen);
 
-/* Check a parsed calibration against the app's nominal description, as
- * app_load_cal will (g range, each quad); on failure writes
- * "FILE:LINE: reason" with the line of the offending field. */
-int cal_json_check(const char *path, const sins_cal_t *cal, const sins_app_t *app, char *err,
+/* Judge a parsed calibration for a board through the one admission
+ * (cal_admit, sins/admit.h); on a refusal writes "FILE:LINE: FIELD: reason"
+ * with the line of the offending field and returns -1. */
+int cal_json_check(const char *path, const sins_cal_t *cal, const cal_board_t *board, char *err,
                    size_t errlen);
 
 /* Write *cal as sins-cal/1 (17 significant digits, so it reads back exactly).
@@ -33,6 +35,11 @@ int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, ch
 /* Line (from 1) of the value of key path k1[.k2] in the JSON text of path;
  * 1 when it cannot be found. */
 unsigned cal_json_line_of(const char *path, const char *k1, const char *k2);
+
+/* The same for element index (from 0) of that key's array value: the line
+ * where the element starts; the key's line when index < 0 or the value has
+ * no such element. */
+unsigned cal_json_line_of_elem(const char *path, const char *k1, const char *k2, int32_t index);
 
 #ifdef __cplusplus
 }

@@ -9,7 +9,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "sins/app.h"
+#include "sins/output.h"
 #include "sins_hal.h"
 
 #ifdef __cplusplus

@@ -56,7 +56,7 @@ int main(int argc, char **argv)
     cal_inv3(c.K, inv);
     for (int j = 0; j < 3; j++) c.K0[j] = c.Kp[0] * inv[0][j] + c.Kp[1] * inv[1][j] + c.Kp[2] * inv[2][j];
     quad_coef_t qc;
-    if (cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc) != 0) return 1;
+    if (cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc, nullptr) != 0) return 1;
     sins_ref::Quad rq;
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) rq.K(i, j) = c.K[i][j];

@@ -38,7 +38,7 @@ canp_t fresh()
 
 sins_can_frame_t cmd_frame(uint8_t code, uint8_t ctr, uint8_t aux = 0, uint32_t arg = 0)
 {
-    canp_cfg_t cfg{CANP_BASE_DEFAULT, 1};
+    canp_cfg_t cfg{CANP_BASE_DEFAULT};
     canp_cmd_t cmd{code, ctr, aux, arg};
     sins_can_frame_t f;
     canp_encode_cmd(&cfg, &cmd, &f);
@@ -76,30 +76,30 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     got.cmd = 0xEE;
     sins_can_frame_t f = cmd_frame(CANP_CMD_ENTER, 3);
     f.dlc = 7;
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_DLC));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_DLC));
     f.dlc = 0;
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_DLC));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_DLC));
     f = cmd_frame(CANP_CMD_ENTER, 3);
     f.data[2] ^= 0x10; // any bit flip breaks the CRC
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CRC));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CRC));
     f = cmd_frame(CANP_CMD_ENTER, 3);
     f.data[7] ^= 1;
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CRC));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CRC));
     for (uint8_t bad : {0, 8, 0x40, 0xFF}) {
         f = cmd_frame(bad, 3);
-        EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_CMD));
+        EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CMD));
     }
     f = cmd_frame(CANP_CMD_READ_CAL, 3, CANP_CAL_PAGES); // page out of range
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_ENTER, 3, 1); // aux must be 0
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CAPTURE, 3, 0, 5); // reserved argument
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     EXPECT_EQ(got.cmd, 0xEE) << "a rejected frame never reaches the caller";
     // counter: the same value as the last accepted command is a duplicate
     f = cmd_frame(CANP_CMD_STATUS, 3);
     EXPECT_EQ(canp_rx(&c, &f, &got), 1);
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_COUNTER));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_COUNTER));
     f = cmd_frame(CANP_CMD_STATUS, 9); // any other value resynchronises
     EXPECT_EQ(canp_rx(&c, &f, &got), 1);
     // another identifier is not ours: ignored, counted apart
@@ -125,7 +125,7 @@ TEST(Canp, ReservedNibbleIsAnArgumentError)
     std::memcpy(b + 2, f.data, 7);
     f.data[7] = canp_crc8(b, 9);
     canp_cmd_t got{};
-    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(CANP_REJ_ARG));
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     EXPECT_EQ(c.st.rej_arg, 1u);
 }
 
@@ -180,7 +180,7 @@ TEST(Canp, StatusAndReplyFields)
     EXPECT_EQ(got.payload, r.payload);
     EXPECT_EQ(ctr, 1);
     f.data[4] ^= 0x80;
-    EXPECT_EQ(canp_decode_reply(&c.cfg, &f, &got, &ctr), -int32_t(CANP_REJ_CRC));
+    EXPECT_EQ(canp_decode_reply(&c.cfg, &f, &got, &ctr), -int32_t(SINS_EFRAME_CRC));
 }
 
 TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
@@ -224,7 +224,7 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
 
 TEST(Canp, ConfigurableBase)
 {
-    canp_cfg_t cfg{0x600, 1};
+    canp_cfg_t cfg{0x600};
     canp_t c;
     canp_init(&c, &cfg);
     canp_cmd_t cmd{CANP_CMD_STATUS, 1, 0, 0};
@@ -247,6 +247,13 @@ calmode_cfg_t small_cfg()
     cfg.avg_n = 100;
     cfg.timeout_n = 60;
     return cfg;
+}
+
+cal_board_t board_of(uint8_t present_g = 0xF)
+{
+    cal_board_t b{};
+    EXPECT_EQ(cal_board_init(&b, 200, 4096.0, 16.4, 9.80665, 32767, 32767, 0xF, present_g), 0);
+    return b;
 }
 
 struct Feeder {
@@ -294,6 +301,7 @@ struct Feeder {
 TEST(Calmode, StateErrors)
 {
     Feeder f;
+    const cal_board_t kb = board_of();
     EXPECT_FALSE(calmode_active(&f.cm));
     EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_ERR_STATE);
     EXPECT_EQ(f.cmd(CANP_CMD_ENTER), CANP_OK);
@@ -302,12 +310,12 @@ TEST(Calmode, StateErrors)
     EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_OK);
     EXPECT_EQ(f.cmd(CANP_CMD_CAPTURE), CANP_ERR_BUSY);
     canp_reply_t r{};
-    calmode_compute(&f.cm, 9.80665, nullptr, nullptr, nullptr, &r);
+    calmode_compute(&f.cm, &kb.accel, &kb.gyro, nullptr, 9.80665, &r);
     EXPECT_EQ(r.err, CANP_ERR_STATE) << "not while capturing";
     EXPECT_EQ(f.cmd(CANP_CMD_ABORT), CANP_OK);
     EXPECT_FALSE(calmode_active(&f.cm));
     EXPECT_EQ(f.cmd(CANP_CMD_ENTER), CANP_OK);
-    calmode_compute(&f.cm, 9.80665, nullptr, nullptr, nullptr, &r);
+    calmode_compute(&f.cm, &kb.accel, &kb.gyro, nullptr, 9.80665, &r);
     EXPECT_EQ(r.err, CANP_ERR_INCOMPLETE);
 }
 
@@ -381,10 +389,10 @@ TEST(Calmode, SixPosesComputeAndEq9Refusal)
         ASSERT_EQ(f.last_pose().err, CANP_OK);
     }
     EXPECT_EQ(f.cm.mask, 0x3Fu);
-    const cal_nominal_t na{4096.0 / 9.80665, 32767, 0xF};
-    const cal_nominal_t ng{16.4 * 180.0 / M_PI, 32767, 0xF};
+    const cal_board_t kb = board_of();
+    const cal_nominal_t na = kb.accel;
     canp_reply_t r{};
-    calmode_compute(&f.cm, 9.80665, &na, &ng, nullptr, &r);
+    calmode_compute(&f.cm, &kb.accel, &kb.gyro, nullptr, 9.80665, &r);
     ASSERT_EQ(r.err, CANP_OK);
     EXPECT_EQ(f.cm.state, CALMODE_COMPUTED);
     EXPECT_NEAR(f.cm.result.accel.bias[0], 40.0, 1.0);
@@ -392,10 +400,21 @@ TEST(Calmode, SixPosesComputeAndEq9Refusal)
     EXPECT_NEAR(f.cm.result.accel.scale[1], na.scale_nom, 0.05);
     EXPECT_NEAR(f.cm.result.gyro.bias[1], -2.0, 1e-9);
     EXPECT_LT(r.payload, 20000u);
-    // the same poses with a tolerance of 1 um/s^2 fail eq. 9
-    f.cm.cfg.eq9_tol_um = 1;
-    calmode_compute(&f.cm, 9.80665, &na, &ng, nullptr, &r);
+    // the +z and -z poses again, both with x reading +600 counts (8.4 deg of
+    // tilt, within the pose recognition's 10 deg): the bias cannot absorb it,
+    // |a| is 1 % off g in those two poses, beyond CAL_EQ9_TOL_MPS2
+    f.cmd(CANP_CMD_ABORT);
+    f.cmd(CANP_CMD_ENTER);
+    const int32_t d2[6][3] = {{g, 20, -30}, {-g, -10, 35}, {15, g, 0},
+                              {-5, -g, 8}, {600, 12, g}, {600, -3, -g}};
+    for (const auto &p : d2) {
+        f.cmd(CANP_CMD_CAPTURE);
+        f.feed(p[0] + 40, p[1] + 40, p[2] - 25, 150);
+        ASSERT_EQ(f.last_pose().err, CANP_OK);
+    }
+    calmode_compute(&f.cm, &kb.accel, &kb.gyro, nullptr, 9.80665, &r);
     EXPECT_EQ(r.err, CANP_ERR_EQ9);
+    EXPECT_GT(r.payload, uint32_t(CAL_EQ9_TOL_MPS2 * 1e6));
     EXPECT_EQ(f.cm.state, CALMODE_READY);
 }
 
@@ -413,7 +432,7 @@ struct Board {
     void boot()
     {
         std::memset(&app, 0xA5, sizeof app);
-        ASSERT_EQ(app_init(&app), 0);
+        ASSERT_EQ(app_init(&app, nullptr), 0);
     }
 };
 
@@ -478,8 +497,8 @@ TEST(Store, PowerCutAtEveryByteOfACommitLeavesOldOrNew)
             const int32_t rc = store_write(gens[gen], &info);
             hal_sim_nvm_cut_after(UINT32_MAX);
             b.boot();
-            ASSERT_TRUE(b.app.cal_valid) << "no calibration after a cut at byte " << n;
-            const auto got = packed(b.app.cal);
+            ASSERT_TRUE((app_cal(&b.app) != nullptr)) << "no calibration after a cut at byte " << n;
+            const auto got = packed(*app_cal(&b.app));
             const bool is_old = got == old_b;
             const bool is_new = got == new_b;
             ASSERT_TRUE(is_old || is_new) << "a mix after a cut at byte " << n;
@@ -511,18 +530,18 @@ TEST(Store, CorruptSlotIsIgnoredAndBothBadMeansNoCalibration)
     ASSERT_EQ(store_write(&c1, &info), 0);
     EXPECT_EQ(info.slot, 1);
     b.boot();
-    EXPECT_EQ(packed(b.app.cal), packed(c1)) << "the newest slot wins";
+    EXPECT_EQ(packed(*app_cal(&b.app)), packed(c1)) << "the newest slot wins";
     uint8_t *nvm = hal_sim_nvm();
     const uint32_t half = HAL_SIM_NVM_SIZE / 2;
     nvm[half + STORE_HDR_LEN + 100] ^= 0x04; // one bit of slot 1's payload
     b.boot();
-    EXPECT_TRUE(b.app.cal_valid);
-    EXPECT_EQ(packed(b.app.cal), packed(c0)) << "bad CRC: the other slot";
-    EXPECT_EQ(b.app.ext.store.slot, 0);
+    EXPECT_TRUE((app_cal(&b.app) != nullptr));
+    EXPECT_EQ(packed(*app_cal(&b.app)), packed(c0)) << "bad CRC: the other slot";
+    EXPECT_EQ(app_stats(&b.app)->store.slot, 0);
     nvm[0] ^= 0x01; // slot 0's magic
     b.boot();
-    EXPECT_FALSE(b.app.cal_valid);
-    EXPECT_EQ(b.app.ext.boot_rc, -SINS_ENOENT);
+    EXPECT_FALSE((app_cal(&b.app) != nullptr));
+    EXPECT_EQ(app_stats(&b.app)->boot_rc, -SINS_ENOENT);
     ASSERT_EQ(hal_wait_sample(), 0);
     sins_output_t out;
     app_step(&b.app, &out);
@@ -531,7 +550,7 @@ TEST(Store, CorruptSlotIsIgnoredAndBothBadMeansNoCalibration)
     ASSERT_EQ(store_write(&c1, &info), 0);
     EXPECT_EQ(info.seq, 1u);
     b.boot();
-    EXPECT_TRUE(b.app.cal_valid);
+    EXPECT_TRUE((app_cal(&b.app) != nullptr));
 }
 
 TEST(Store, SequenceComparisonWrapsAround)
@@ -558,12 +577,12 @@ TEST(Store, SequenceComparisonWrapsAround)
     std::vector<uint8_t> pl = packed(c0);
     std::memcpy(nvm + STORE_HDR_LEN, pl.data(), pl.size());
     b.boot();
-    ASSERT_TRUE(b.app.cal_valid);
-    EXPECT_EQ(b.app.ext.store.seq, 0xFFFFFFFFu);
+    ASSERT_TRUE((app_cal(&b.app) != nullptr));
+    EXPECT_EQ(app_stats(&b.app)->store.seq, 0xFFFFFFFFu);
     ASSERT_EQ(store_write(&c1, &info), 0);
     EXPECT_EQ(info.seq, 0u);
     b.boot();
-    EXPECT_EQ(packed(b.app.cal), packed(c1)) << "sequence 0 is newer than 0xFFFFFFFF";
+    EXPECT_EQ(packed(*app_cal(&b.app)), packed(c1)) << "sequence 0 is newer than 0xFFFFFFFF";
 }
 
 // ---- the whole session through app_run: CAN in, replies out, reboot -------------
@@ -580,7 +599,7 @@ struct Session {
         EXPECT_GE(fd, 0);
         in_path = tmpl;
         FILE *in = fdopen(fd, "w");
-        canp_cfg_t cfg{CANP_BASE_DEFAULT, 0};
+        canp_cfg_t cfg{CANP_BASE_DEFAULT};
         uint8_t ctr = 0;
         for (const auto &c : cmds) {
             canp_cmd_t cmd{c.second, uint8_t(ctr++ & 15u), 0, 0};
@@ -600,9 +619,11 @@ struct Session {
         FILE *out = tmpfile();
         char err[256];
         EXPECT_EQ(hal_sim_can_open(in_path.c_str(), out, err, sizeof err), 0) << err;
-        EXPECT_EQ(app_init(&app), 0);
-        app.ext.cal.cfg.avg_n = 200; // 1 s: the demo poses last 2 s
-        app.ext.can.cfg.decim = 0;   // replies only
+        app_config_t ac;
+        app_config_default(&ac);
+        ac.cal_avg_ms = 1000; // the demo poses last 2 s
+        ac.can_decim = 0;     // replies only
+        EXPECT_EQ(app_init(&app, &ac), 0);
         hal_sim_nvm_cut_after(nvm_cut);
         EXPECT_EQ(app_run(&app), 0);
         hal_sim_nvm_cut_after(UINT32_MAX);
@@ -651,19 +672,20 @@ TEST(Session, CommitOverCanIsStoredAndLoadedAtTheNextBoot)
     }
     EXPECT_EQ(s.replies.back().code, CANP_CMD_COMMIT);
     EXPECT_EQ(s.replies.back().payload, 1u) << "sequence 1";
-    ASSERT_TRUE(s.app.cal_valid);
-    const auto committed = packed(s.app.cal);
+    ASSERT_NE(app_cal(&s.app), nullptr);
+    const auto committed = packed(*app_cal(&s.app));
     // reboot: the stored calibration comes back exactly
-    sins_app_t again{};
-    ASSERT_EQ(app_init(&again), 0);
-    ASSERT_TRUE(again.cal_valid);
-    EXPECT_EQ(packed(again.cal), committed);
+    static sins_app_t again{};
+    ASSERT_EQ(app_init(&again, nullptr), 0);
+    const sins_cal_t *c = app_cal(&again);
+    ASSERT_NE(c, nullptr);
+    EXPECT_EQ(packed(*c), committed);
     // and it is close to the truth of the demo board
     const sins_cal_t truth = demo_cal();
     for (int i = 0; i < 4; i++) {
-        EXPECT_NEAR(again.cal.accel.scale[i] / truth.accel.scale[i], 1.0, 1e-3) << i;
-        EXPECT_NEAR(again.cal.accel.bias[i], truth.accel.bias[i], 1.0) << i;
-        EXPECT_NEAR(again.cal.gyro.bias[i], truth.gyro.bias[i], 0.5) << i;
+        EXPECT_NEAR(c->accel.scale[i] / truth.accel.scale[i], 1.0, 1e-3) << i;
+        EXPECT_NEAR(c->accel.bias[i], truth.accel.bias[i], 1.0) << i;
+        EXPECT_NEAR(c->gyro.bias[i], truth.gyro.bias[i], 0.5) << i;
     }
 }
 
@@ -673,8 +695,8 @@ TEST(Session, StorageFailureAtCommitKeepsThePreviousCalibration)
     ASSERT_FALSE(s.replies.empty());
     EXPECT_EQ(s.replies.back().code, CANP_CMD_COMMIT);
     EXPECT_EQ(s.replies.back().err, CANP_ERR_NVM);
-    EXPECT_FALSE(s.app.cal_valid) << "not put in force without being stored";
-    EXPECT_TRUE(calmode_active(&s.app.ext.cal)) << "still COMPUTED: COMMIT may be retried";
+    EXPECT_EQ(app_cal(&s.app), nullptr) << "not put in force without being stored";
+    EXPECT_TRUE(calmode_active(app_calmode(&s.app))) << "still COMPUTED: COMMIT may be retried";
 }
 
 } // namespace

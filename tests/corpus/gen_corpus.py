@@ -51,7 +51,7 @@ def rows_with(i, new):
     return PRE + HDR + "\n".join(r) + "\n"
 
 R = rec_dir
-put(R, "bad_empty.csv", "", "1: empty file")
+put(R, "bad_empty.csv", "", " empty file")
 put(R, "bad_magic_only.csv", "# sins-recording v1\n", "2: no header line")
 put(R, "bad_preamble_only.csv", PRE, "5: no header line")
 put(R, "bad_header_only.csv", PRE + HDR, "5: no data rows after the header")
@@ -141,16 +141,22 @@ put(C, "good_one_line.json", json.dumps(base) + "\n")
 put(C, "good_extra_keys.json", dump(dict(base, report={"date": "2026-12-13", "rms": [1, 2]}, accel=dict(base["accel"], comment="x"))))
 put(C, "good_no_gyro.json", dump({k: v for k, v in base.items() if k != "gyro"}))
 
-def bad(name, d, needle, reason, after=None):
+def bad(name, d, needle, reason, after=None, elem=None):
+    """elem: the index of the offending element of needle's array (indent 2:
+    one number per line; rows of 3 numbers take 5 lines): the line of the
+    element itself, as the admission reports it."""
     text = d if isinstance(d, str) else dump(d)
-    put(C, name, text, "%d: %s" % (line_of(text, needle, after) if needle else 1, reason))
+    line = line_of(text, needle, after) if needle else 1
+    if elem is not None:
+        line += 1 + elem * (5 if needle in ('"K"', '"pos_m"') else 1)
+    put(C, name, text, "%d: %s" % (line, reason))
 
 def mod(f):
     d = json.loads(json.dumps(base))
     f(d)
     return d
 
-put(C, "bad_empty.json", "", "1: ")
+put(C, "bad_empty.json", "", " empty file")
 put(C, "bad_syntax_truncated.json", good_cal[: good_cal.index('"gyro"')], "")
 with open(os.path.join(C, "bad_syntax_truncated.json.expect"), "w") as f:
     f.write("%d: \n" % (good_cal[: good_cal.index('"gyro"')].count("\n") + 1))
@@ -182,17 +188,21 @@ bad("bad_K_2_rows.json", mod(lambda d: d["accel"]["K"].pop()), '"K"', "accel.K: 
 bad("bad_K_row_4.json", mod(lambda d: d["gyro"]["K"][0].append(0)), '"K"', "gyro.K: a row is not an array of 3 numbers", '"gyro"')
 bad("bad_pos_3_rows.json", mod(lambda d: d["accel"]["pos_m"].pop()), '"pos_m"', "accel.pos_m: must be 4 rows of 3 numbers")
 bad("bad_noise_2.json", mod(lambda d: d["accel"].update(noise=[1, 2])), '"noise"', "accel.noise: must be an array of 4 numbers")
-bad("bad_K0_inconsistent.json", mod(lambda d: d["accel"]["K0"].__setitem__(1, S3 + 1e-6)), '"K0"', "accel.K0: ")
+bad("bad_K0_inconsistent.json", mod(lambda d: d["accel"]["K0"].__setitem__(1, S3 + 1e-6)), '"K0"', "accel.K0[1]: ", elem=1)
 bad("bad_K_singular.json", mod(lambda d: d["gyro"]["K"].__setitem__(1, [1, 0, 0])), '"K"', "gyro.K: ", '"gyro"')
-bad("bad_K_zero.json", mod(lambda d: d["accel"].update(K=[[0, 0, 0], [0, 0, 0], [0, 0, 0]])), '"K"', "accel.K: ")
-bad("bad_K_not_unit.json", mod(lambda d: d["accel"]["K"].__setitem__(0, [2, 0, 0])), '"K"', "accel.K: ")
-bad("bad_scale_negative.json", mod(lambda d: d["gyro"]["scale"].__setitem__(2, -1.0)), '"scale"', "gyro.scale: ", '"gyro"')
-bad("bad_scale_zero.json", mod(lambda d: d["accel"]["scale"].__setitem__(0, 0.0)), '"scale"', "accel.scale: ")
-bad("bad_scale_too_large.json", mod(lambda d: d["accel"]["scale"].__setitem__(3, ACC_S * 3)), '"scale"', "accel.scale: ")
-bad("bad_scale_huge.json", mod(lambda d: d["accel"]["scale"].__setitem__(3, 1e300)), '"scale"', "accel.scale: ")
-bad("bad_bias_huge.json", mod(lambda d: d["accel"]["bias"].__setitem__(1, 1e300)), '"bias"', "accel.bias: ")
-bad("bad_pos_far.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(0, [5.0, 0, 0])), '"pos_m"', "accel.pos_m: ")
-bad("bad_noise_negative.json", mod(lambda d: d["accel"]["noise"].__setitem__(0, -1.0)), '"noise"', "accel.noise: ")
+bad("bad_K_zero.json", mod(lambda d: d["accel"].update(K=[[0, 0, 0], [0, 0, 0], [0, 0, 0]])), '"K"', "accel.K[0]: ", elem=0)
+bad("bad_K_not_unit.json", mod(lambda d: d["accel"]["K"].__setitem__(0, [2, 0, 0])), '"K"', "accel.K[0]: ", elem=0)
+bad("bad_scale_negative.json", mod(lambda d: d["gyro"]["scale"].__setitem__(2, -1.0)), '"scale"', "gyro.scale[2]: ", '"gyro"', elem=2)
+bad("bad_scale_zero.json", mod(lambda d: d["accel"]["scale"].__setitem__(0, 0.0)), '"scale"', "accel.scale[0]: ", elem=0)
+bad("bad_scale_too_large.json", mod(lambda d: d["accel"]["scale"].__setitem__(3, ACC_S * 3)), '"scale"', "accel.scale[3]: ", elem=3)
+bad("bad_scale_huge.json", mod(lambda d: d["accel"]["scale"].__setitem__(3, 1e300)), '"scale"', "accel.scale[3]: ", elem=3)
+bad("bad_bias_huge.json", mod(lambda d: d["accel"]["bias"].__setitem__(1, 1e300)), '"bias"', "accel.bias[1]: ", elem=1)
+bad("bad_pos_far.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(0, [5.0, 0, 0])), '"pos_m"', "accel.pos_m[0]: ", elem=0)
+# within 1 m, so every field check passes, but 0.9 m off its axis line the
+# lever-arm coefficients do not fit their Q format at 200 Hz: the admission's
+# dry run of the FDI set-up refuses it, at the field's line (issue 10)
+bad("bad_pos_09m_lever.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(1, [0.9, 0, 0])), '"pos_m"', "accel.pos_m: calibration does not fit the fixed-point formats")
+bad("bad_noise_negative.json", mod(lambda d: d["accel"]["noise"].__setitem__(0, -1.0)), '"noise"', "accel.noise[0]: ", elem=0)
 bad("bad_huge_integer.json", good_cal.replace('"g_mps2": 9.80665', '"g_mps2": 1' + '0' * 400), '"g_mps2"', "")
 put(C, "bad_nul_byte.json", good_cal.replace('"gyro"', '"gy\x00ro"'), "")
 with open(os.path.join(C, "bad_nul_byte.json.expect"), "w") as f:

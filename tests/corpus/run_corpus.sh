@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Robustness corpus of the recording and calibration readers, through
 # sins-replay (see tests/corpus/gen_corpus.py for the files):
-# - every bad_* file: exit 2, first stderr line 'sins-replay: FILE:LINE: reason'
-#   starting with its .expect ('LINE: reason-prefix'), no output file;
+# - every bad_* file: exit 2, first stderr line 'FILE:LINE: reason' (no program prefix)
+#   starting with its .expect ('LINE: reason-prefix', or ' reason' for a
+#   whole-file error: 'FILE: reason'), no output file;
 # - every good_* file (CRLF, BOM, trailing blank lines, ...): exit 0 and
 #   output bytes identical to those of the clean LF version;
 # - a 1 GiB line, streamed through a pipe and as a sparse file: exit 2 with
@@ -22,11 +23,11 @@ expect_bad() { # label file expect-file replay-args...
     "$bin" "$@" -o "$tmp/out.csv" 2> "$tmp/err"
     local rc=$? got
     got=$(head -1 "$tmp/err")
-    if [ $rc -eq 2 ] && [[ "$got" == "sins-replay: $f:$want"* ]] && [ ! -e "$tmp/out.csv" ] &&
+    if [ $rc -eq 2 ] && [[ "$got" == "$f:$want"* ]] && [ ! -e "$tmp/out.csv" ] &&
         [ -z "$(ls "$tmp" | grep '\.tmp\.')" ]; then
         ok
     else
-        ko "$label: rc=$rc, want 'sins-replay: $f:$want...', got '$got'"
+        ko "$label: rc=$rc, want '$f:$want...', got '$got'"
     fi
 }
 
@@ -60,7 +61,7 @@ done
 pre=$(head -5 "$R/good_lf.csv")
 { printf '%s\n' "$pre"; head -c 1073741824 /dev/zero | tr '\0' 7; } | "$bin" - -o "$tmp/big.out" 2> "$tmp/err"
 st=("${PIPESTATUS[@]}")
-if [ "${st[1]}" -eq 2 ] && [ "$(head -1 "$tmp/err")" = "sins-replay: -:6: line is longer than 65536 bytes" ] &&
+if [ "${st[1]}" -eq 2 ] && [ "$(head -1 "$tmp/err")" = "-:6: line is longer than 65536 bytes" ] &&
     [ "${st[0]}" -ne 0 ] && [ ! -e "$tmp/big.out" ]; then
     ok
 else
@@ -71,7 +72,7 @@ fi
 truncate -s +1G "$tmp/big.csv"
 "$bin" "$tmp/big.csv" -o "$tmp/big.out" 2> "$tmp/err"
 rc=$?
-[ $rc -eq 2 ] && [ "$(head -1 "$tmp/err")" = "sins-replay: $tmp/big.csv:6: line is longer than 65536 bytes" ] && ok ||
+[ $rc -eq 2 ] && [ "$(head -1 "$tmp/err")" = "$tmp/big.csv:6: line is longer than 65536 bytes" ] && ok ||
     ko "1 GiB sparse file: rc=$rc $(head -1 "$tmp/err")"
 rm -f "$tmp/big.csv"
 
@@ -105,9 +106,9 @@ done
 
 # a calibration over 1 MiB is refused, not truncated
 { head -c 1100000 /dev/zero | tr '\0' ' '; cat "$C/good.json"; } > "$tmp/huge.json"
-expect_bad "huge.json" "$tmp/huge.json" <(echo "1: file is larger than 1048576 bytes") --cal "$tmp/huge.json" "$R/good_lf.csv"
+expect_bad "huge.json" "$tmp/huge.json" <(echo " file is larger than 1048576 bytes") --cal "$tmp/huge.json" "$R/good_lf.csv"
 # a missing calibration file
-expect_bad "missing.json" "$tmp/missing.json" <(echo "0: cannot open") --cal "$tmp/missing.json" "$R/good_lf.csv"
+expect_bad "missing.json" "$tmp/missing.json" <(echo " cannot open") --cal "$tmp/missing.json" "$R/good_lf.csv"
 
 echo "corpus: $nbad bad and $ngood good files"
 [ $nbad -gt 80 ] && ok "the corpus holds more than 80 bad files" || ko "only $nbad bad files"

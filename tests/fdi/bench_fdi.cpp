@@ -19,7 +19,7 @@ void false_alarms(long n, bool rot, bool comp)
 {
     Board b(1000 + (rot ? 1 : 0) + (comp ? 2 : 0));
     b.rotating = rot;
-    b.fdi.lev_off = !comp;
+    b.pc.lever.on = comp;
     long flagged = 0, iso = 0;
     for (long i = 0; i < n; i++) {
         const uint32_t fl = b.step();
@@ -27,7 +27,7 @@ void false_alarms(long n, bool rot, bool comp)
         iso += (fl & (0xFFu << 4)) != 0u;
     }
     const double hours = double(n) / 1000.0 / 3600.0;
-    const unsigned a = b.fdi.st.q[0].alarms, g = b.fdi.st.q[1].alarms;
+    const unsigned a = b.ps.fdi.st.q[0].alarms, g = b.ps.fdi.st.q[1].alarms;
     std::printf("| %s%s | %.0e | %u | %u | %.2f | %.2e | %ld | %ld |\n",
                 rot ? "rotating <= 10 rad/s" : "static", rot ? (comp ? ", compensated" : ", NOT compensated") : "",
                 double(n), a, g, double(a + g) / hours, double(a + g) / double(n), flagged, iso);
@@ -45,11 +45,11 @@ Trial run_fault(int quad, int j, FaultType ft, double size_sigma, int trials, in
 {
     Board b(seed);
     for (int i = 0; i < 600; i++) b.step();
-    const fdi_t snap = b.fdi;
+    const pipe_state_t snap = b.ps;
     std::uniform_int_distribution<int> pre(5, 300);
     Trial t;
     for (int k = 0; k < trials; k++) {
-        b.fdi = snap;
+        b.ps = snap;
         b.fault = Fault{};
         const int p = (ft == F_STEP && limit < 10) ? 8 : pre(b.rng);
         for (int i = 0; i < p; i++) b.step();
@@ -83,9 +83,9 @@ void row(const char *what, int quad, int j, const Trial &t, int within, const ch
 
 bool gyro_isolable(const Board &b, int k, double counts)
 {
-    const fdi_quad_t &q = b.fdi.q[FDI_GYRO];
+    const fdi_quad_cfg_t &q = b.pc.fdi.q[FDI_GYRO];
     const double blk = std::ldexp(1.0, int(FDI_BLOCK_LOG2));
-    const double tlo = double(q.tol_lo_q4[k]) / (16.0 * blk);
+    const double tlo = double(q.p.tol_lo_q4[k]) / (16.0 * blk);
     const double earth = 7.3e-5 * b.cal.gyro.scale[k];
     return std::fabs(counts) >= 2.0 * tlo + earth + 3.0 * b.sigma_cal(1, k) / std::sqrt(blk);
 }

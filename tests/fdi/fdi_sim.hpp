@@ -2,7 +2,8 @@
 // raw counts from the sensor model of shared INTERFACES.md section 1
 // (m = s u.f_i + b + noise, rounded, clipped), a static or rotating board
 // with lever arms, faults injected on one sensor; each sample goes through
-// the same calls as app_step (quad_run with fdi_coef's set, then fdi_step).
+// the firmware's own per-sample pipeline (pipe_step, as app_step), with the
+// configuration the admission builds (cal_admit, pipe_build).
 #pragma once
 
 #include <array>
@@ -12,10 +13,12 @@
 #include <random>
 
 extern "C" {
+#include "sins/admit.h"
 #include "sins/cal.h"
 #include "sins/fdi.h"
 #include "sins/fdi_cal.h"
 #include "sins/flags.h"
+#include "sins/pipeline.h"
 #include "sins/quad.h"
 }
 
@@ -64,9 +67,9 @@ constexpr int32_t kFs = 32767;
 
 struct Board {
     sins_cal_t cal{};
-    cal_nominal_t na{}, ng{};
-    quad_coef_t ca{}, cg{};
-    fdi_t fdi{};
+    cal_board_t board{};
+    pipe_cfg_t pc{};   // the pipeline configuration in force
+    pipe_state_t ps{}; // and its state
     std::mt19937_64 rng;
     std::normal_distribution<double> nd{0.0, 1.0};
     uint32_t rate = 1000;
@@ -82,7 +85,7 @@ struct Board {
     Fault fault;
     Fault fault2; // a second fault: F_ZERO or F_RAIL only
     // last sample
-    quad_out_t qa{}, qg{};
+    sins_output_t out{};
     uint32_t flags = 0;
     V3 f_true{}, w_true{};
 
@@ -99,11 +102,7 @@ struct Board {
                 for (int a = 0; a < 3; a++)
                     cal.accel.pos_m[j][a] = (j == 3 || j == a) ? kR : 0.0;
         }
-        na = {kSa, kFs, 15u};
-        ng = {kSg, kFs, 15u};
-        if (cal_quad_to_coef(&cal.accel, &na, SINS_ACCEL_FRAC, &ca) < 0 ||
-            cal_quad_to_coef(&cal.gyro, &ng, SINS_GYRO_FRAC, &cg) < 0 ||
-            fdi_load(&fdi, &cal, &na, &ng, rate) < 0)
+        if (cal_board_init(&board, rate, 4096.0, 16.4, kG, kFs, kFs, 15u, 15u) < 0 || load() < 0)
             std::abort();
         set_attitude(unit({u(rng), u(rng), u(rng)}));
         earth = mul(unit({u(rng), u(rng), u(rng)}), 7.292115e-5);
@@ -134,6 +133,14 @@ struct Board {
         }
         q.has_noise = true;
         q.has_pos = false;
+    }
+
+    // Admit cal and put it in force (a new configuration, state reset), as
+    // app_load_cal does. 0 or the admission's error.
+    int32_t load()
+    {
+        const int32_t rc = cal_admit(&cal, &board, nullptr);
+        return rc < 0 ? rc : pipe_build(&cal, &board, &pc, &ps);
     }
 
     void set_attitude(const V3 &dir) { up = mul(unit(dir), kG); }
@@ -221,9 +228,14 @@ struct Board {
                 if (miss) err |= 1u << (4 * qd + j);
             }
         }
-        quad_run(fdi_coef(&fdi, FDI_ACCEL, &ca), ra, &qa);
-        quad_run(fdi_coef(&fdi, FDI_GYRO, &cg), rg, &qg);
-        flags = fdi_step(&fdi, t_us, ra, rg, err, &qa, &qg);
+        pipe_in_t in{};
+        in.t_us = t_us;
+        std::memcpy(in.raw_a, ra, sizeof ra);
+        std::memcpy(in.raw_g, rg, sizeof rg);
+        in.read_err = err;
+        in.flags = err != 0u ? SINS_F_READ_ERROR : 0u;
+        pipe_step(&pc, &ps, &in, &out);
+        flags = out.flags;
         n++;
         t_us += 1000000u / rate;
         return flags;
@@ -239,13 +251,13 @@ struct Board {
     V3 accel_err() const
     {
         V3 e;
-        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(qa.x[a]), -20) - f_true[a];
+        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(out.accel_q11_20[a]), -20) - f_true[a];
         return e;
     }
     V3 gyro_err() const
     {
         V3 e;
-        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(qg.x[a]), -21) - w_true[a];
+        for (int a = 0; a < 3; a++) e[a] = std::ldexp(double(out.gyro_q10_21[a]), -21) - w_true[a];
         return e;
     }
 };
@@ -289,9 +301,9 @@ inline double sum_sq_err(Board &b, int quad, int n)
 // the output covariances.
 inline double theory_ratio(const Board &b, int quad, int k)
 {
-    const fdi_quad_t &q = b.fdi.q[quad];
-    const quad_coef_t &n = quad == 0 ? b.ca : b.cg;
-    const quad_coef_t &a = q.alt[k];
+    const fdi_quad_cfg_t &q = b.pc.fdi.q[quad];
+    const quad_coef_t &n = quad == 0 ? b.pc.accel : b.pc.gyro;
+    const quad_coef_t &a = q.alt[k].coef;
     double tn = 0, ta = 0;
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 4; j++) {
@@ -306,16 +318,16 @@ inline double theory_ratio(const Board &b, int quad, int k)
 // (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm?
 inline bool accel_isolable(const Board &b, int k, double counts)
 {
-    const fdi_quad_t &q = b.fdi.q[FDI_ACCEL];
+    const fdi_quad_cfg_t &q = b.pc.fdi.q[FDI_ACCEL];
     for (int j = 0; j < 4; j++) {
         if (j == k) continue;
-        const quad_coef_t &c = q.alt[j];
+        const quad_coef_t &c = q.alt[j].coef;
         V3 f = b.up;
         for (int a = 0; a < 3; a++) f[a] += counts * std::ldexp(double(c.c[a][k]), -int(c.shift + 20));
         const V3 n = unit(f);
         double s2 = 0;
         for (int a = 0; a < 3; a++)
-            for (int e = 0; e < 3; e++) s2 += n[a] * n[e] * std::ldexp(double(q.cov_q40[j][a][e]), -40);
+            for (int e = 0; e < 3; e++) s2 += n[a] * n[e] * std::ldexp(double(q.alt[j].cov_q40[a][e]), -40);
         if (std::fabs(norm(f) - kG) < 5.0 * std::sqrt(s2)) return false;
     }
     return true;

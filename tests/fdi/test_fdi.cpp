@@ -23,11 +23,11 @@ void step_trials(int quad, bool diag, double sig, int trials, double &p0, double
 {
     Board b(11);
     run(b, 600);
-    const fdi_t snap = b.fdi;
+    const pipe_state_t snap = b.ps;
     std::uniform_int_distribution<int> pick(0, 2);
     int d0 = 0, d1 = 0, used = 0;
     for (int t = 0; t < trials; t++) {
-        b.fdi = snap;
+        b.ps = snap;
         b.fault = Fault{};
         run(b, 8);
         if (detected(b.flags, quad)) continue; // a (rare) false alarm just before
@@ -54,25 +54,25 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
     Board b(1);
     // sigma_r^2 = sum_j (c_rj noise_j)^2: with equal noise in m/s^2 units the
     // residual's sigma is about sqrt(2) sigma.
-    const double sr = std::ldexp(double(b.fdi.q[FDI_ACCEL].thr_q), -20) / 5.36;
+    const double sr = std::ldexp(double(b.pc.fdi.q[FDI_ACCEL].p.thr_q), -20) / 5.36;
     const double s = b.cal.accel.noise[0] / b.cal.accel.scale[0];
     EXPECT_NEAR(sr / s, std::sqrt(2.0), 0.05);
     // twice the noise: twice the threshold
     Board b2(1);
     for (double &v : b2.cal.accel.noise) v *= 2.0;
-    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
-    EXPECT_NEAR(double(b2.fdi.q[FDI_ACCEL].thr_q) / b.fdi.q[FDI_ACCEL].thr_q, 2.0, 1e-3);
+    ASSERT_EQ(b2.load(), 0);
+    EXPECT_NEAR(double(b2.pc.fdi.q[FDI_ACCEL].p.thr_q) / b.pc.fdi.q[FDI_ACCEL].p.thr_q, 2.0, 1e-3);
     // without `noise`: the documented default per sensor type
     b2.cal.accel.has_noise = false;
-    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
-    const double sd = std::ldexp(double(b2.fdi.q[FDI_ACCEL].thr_q), -20) / 5.36;
+    ASSERT_EQ(b2.load(), 0);
+    const double sd = std::ldexp(double(b2.pc.fdi.q[FDI_ACCEL].p.thr_q), -20) / 5.36;
     EXPECT_NEAR(sd / FDI_NOISE_DEFAULT_ACCEL_MPS2, std::sqrt(2.0), 0.05);
     // stuck test: 2 mini-blocks at 3.4 counts; off below ~0.56 count
-    EXPECT_EQ(b.fdi.q[FDI_ACCEL].stuck_n[0], 2u);
+    EXPECT_EQ(b.pc.fdi.q[FDI_ACCEL].p.stuck_n[0], 2u);
     b2.cal.accel.has_noise = true;
     for (double &v : b2.cal.accel.noise) v = 0.3;
-    ASSERT_EQ(fdi_load(&b2.fdi, &b2.cal, &b2.na, &b2.ng, 1000), 0);
-    EXPECT_EQ(b2.fdi.q[FDI_ACCEL].stuck_n[0], UINT16_MAX);
+    ASSERT_EQ(b2.load(), 0);
+    EXPECT_EQ(b2.pc.fdi.q[FDI_ACCEL].p.stuck_n[0], UINT16_MAX);
 }
 
 TEST(FdiFalseAlarm, StaticResidualIsUnitNoiseAndQuiet)
@@ -85,13 +85,13 @@ TEST(FdiFalseAlarm, StaticResidualIsUnitNoiseAndQuiet)
         const uint32_t fl = b.step();
         any |= fl;
         for (int q = 0; q < 2; q++) {
-            const double z = b.fdi.st.q[q].z_q16 / 65536.0;
+            const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
             z2[q] += z * z;
         }
     }
     for (int q = 0; q < 2; q++) {
         EXPECT_NEAR(std::sqrt(z2[q] / n), 1.0, 0.03) << "quad " << q;
-        EXPECT_LE(b.fdi.st.q[q].alarms, 1u) << "quad " << q;
+        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q;
     }
     EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
 }
@@ -105,21 +105,21 @@ TEST(FdiFalseAlarm, RotatingWithCompensationQuietWithoutNot)
     uint32_t any = 0;
     for (int i = 0; i < n; i++) {
         any |= b.step();
-        const double z = b.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
+        const double z = b.ps.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
         z2 += z * z;
         wmax = std::fmax(wmax, norm(b.w_true));
     }
     EXPECT_GT(wmax, 8.0);
     EXPECT_LE(wmax, 10.0);
     EXPECT_NEAR(std::sqrt(z2 / n), 1.0, 0.05);
-    EXPECT_LE(b.fdi.st.q[FDI_ACCEL].alarms, 1u);
-    EXPECT_LE(b.fdi.st.q[FDI_GYRO].alarms, 1u);
+    EXPECT_LE(b.ps.fdi.st.q[FDI_ACCEL].alarms, 1u);
+    EXPECT_LE(b.ps.fdi.st.q[FDI_GYRO].alarms, 1u);
     EXPECT_EQ(any & (0xFFu << 4), 0u);
     // The same motion with the compensation off: the centripetal terms
     // (about 0.5 R |w|^2) flood the parity test.
     Board c(3);
     c.rotating = true;
-    c.fdi.lev_off = true;
+    c.pc.lever.on = false;
     int flagged = 0;
     for (int i = 0; i < 20000; i++) flagged += parity_flag(c.step(), FDI_ACCEL);
     EXPECT_GT(flagged, 5000);
@@ -149,10 +149,10 @@ TEST(FdiDetect, SmallStepByCusumWithin200Samples)
 {
     Board b(5);
     run(b, 600);
-    const fdi_t snap = b.fdi;
+    const pipe_state_t snap = b.ps;
     int ok = 0, trials = 300;
     for (int t = 0; t < trials; t++) {
-        b.fdi = snap;
+        b.ps = snap;
         b.fault = Fault{F_STEP, FDI_ACCEL, t % 3, ((t & 4) ? 2.0 : -2.0) * b.sigma_cal(0, t % 3), b.n};
         for (int i = 0; i < 200; i++) {
             if (parity_flag(b.step(), FDI_ACCEL)) {
@@ -192,10 +192,10 @@ TEST(FdiSensor, StuckZeroRailMissingNoisyIsolatedWithKind)
         for (int quad = 0; quad < 2; quad++) {
             Board b(30 + uint64_t(c.f) * 2 + uint64_t(quad));
             run(b, 300);
-            const fdi_t snap = b.fdi;
+            const pipe_state_t snap = b.ps;
             int ok = 0, wrong = 0, trials = (c.f == F_NOISY) ? 8 : 40;
             for (int t = 0; t < trials; t++) {
-                b.fdi = snap;
+                b.ps = snap;
                 const int j = t % 4;
                 b.fault = Fault{c.f, quad, j, 4.0, b.n};
                 for (int i = 0; i < c.within; i++) {
@@ -359,18 +359,19 @@ TEST(FdiTiming, LateSampleFlagged)
     EXPECT_NE(b.flags & SINS_F_LATE, 0u);
     b.step();
     EXPECT_EQ(b.flags & SINS_F_LATE, 0u);
-    EXPECT_EQ(b.fdi.st.late, 1u);
+    EXPECT_EQ(b.ps.fdi.st.late, 1u);
 }
 
 TEST(FdiStatus, DisabledWithoutCalibration)
 {
-    fdi_t f;
-    fdi_reset(&f);
+    fdi_cfg_t f;
+    fdi_state_t st;
+    fdi_off(&f, &st);
     int32_t raw[4] = {0, 0, 0, 0};
     quad_out_t qa{}, qg{};
-    EXPECT_EQ(fdi_step(&f, 0, raw, raw, 0xFFu, &qa, &qg), 0u);
+    EXPECT_EQ(fdi_step(&f, &st, 0, raw, raw, 0xFFu, &qa, &qg), 0u);
     quad_coef_t c{};
-    EXPECT_EQ(fdi_coef(&f, FDI_ACCEL, &c), &c);
+    EXPECT_EQ(fdi_coef(&f, &st, FDI_ACCEL, &c), &c);
 }
 
 TEST(FdiLever, OutputIsSpecificForceAtOriginIncludingTangentialTerms)
@@ -384,12 +385,12 @@ TEST(FdiLever, OutputIsSpecificForceAtOriginIncludingTangentialTerms)
         b.cal.accel.pos_m[0][1] = 0.004;
         b.cal.accel.pos_m[1][2] = -0.004;
         b.cal.accel.pos_m[3][0] = 0.024;
-        ASSERT_EQ(fdi_load(&b.fdi, &b.cal, &b.na, &b.ng, 1000), 0);
+        ASSERT_EQ(b.load(), 0);
         if (mode == 1)
-            for (auto &set : b.fdi.lev)
+            for (auto &set : b.pc.lever.c)
                 for (auto &row : set)
                     for (int m = 6; m < 9; m++) row[m] = 0;
-        b.fdi.lev_off = mode == 2;
+        b.pc.lever.on = mode != 2;
         b.rotating = true;
         double e2 = 0, z2 = 0;
         const int n = 200000;
@@ -397,13 +398,13 @@ TEST(FdiLever, OutputIsSpecificForceAtOriginIncludingTangentialTerms)
             b.step();
             const V3 e = b.accel_err();
             e2 += dot(e, e);
-            const double z = b.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
+            const double z = b.ps.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
             z2 += z * z;
         }
         rms[mode] = std::sqrt(e2 / n);
         if (mode == 0) {
             EXPECT_NEAR(std::sqrt(z2 / n), 1.0, 0.05);
-            EXPECT_LE(b.fdi.st.q[FDI_ACCEL].alarms, 1u);
+            EXPECT_LE(b.ps.fdi.st.q[FDI_ACCEL].alarms, 1u);
         }
     }
     // healthy static triad noise: sqrt(3) * sqrt(3.4^2 + 1/12) / 417.7 = 0.0141 m/s^2
@@ -436,19 +437,19 @@ TEST(FdiLoad, LeaveOneOutTriadIsTriadPlusGainTimesResidual)
         int32_t raw[4];
         for (int &v : raw) v = u(b.rng);
         quad_out_t n{};
-        quad_run(&b.ca, raw, &n);
+        quad_run(&b.pc.accel, raw, &n);
         for (int k = 0; k < 4; k++) {
             quad_out_t a{};
-            quad_run(&b.fdi.q[FDI_ACCEL].alt[k], raw, &a);
+            quad_run(&b.pc.fdi.q[FDI_ACCEL].alt[k].coef, raw, &a);
             EXPECT_NEAR(a.r, n.r, 2) << "row r of every set is the four-sensor residual";
             for (int i = 0; i < 3; i++) {
-                const double pred = n.x[i] + b.fdi.q[FDI_ACCEL].gk_q16[k][i] / 65536.0 * n.r;
+                const double pred = n.x[i] + b.pc.fdi.q[FDI_ACCEL].alt[k].gk_q16[i] / 65536.0 * n.r;
                 EXPECT_NEAR(a.x[i], pred, 4.0 + 1e-4 * std::fabs(double(n.r))) << "k " << k << " i " << i;
             }
         }
         // column k of set k is zero: the isolated sensor cannot leak
         for (int k = 0; k < 3; k++)
-            for (int i = 0; i < 3; i++) EXPECT_EQ(b.fdi.q[FDI_ACCEL].alt[k].c[i][k], 0);
+            for (int i = 0; i < 3; i++) EXPECT_EQ(b.pc.fdi.q[FDI_ACCEL].alt[k].coef.c[i][k], 0);
     }
 }
 

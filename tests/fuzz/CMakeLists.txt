@@ -17,8 +17,12 @@ include_directories(${ROOT}/host-sim/include ${ROOT}/firmware/include ${ROOT}/ha
 add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/rec.c)
 target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
 
-add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/scratch.c
-               ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/errors.c)
+# the whole core: the admission and the per-sample pipeline it builds
+file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c ${ROOT}/firmware/src/fdi.c
+     ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
+     ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
+     ${ROOT}/firmware/src/scratch.c)
+add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${SINS_CORE_SRC})
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
 

@@ -1,11 +1,13 @@
 /*
- * fuzz_cal - libFuzzer target of the sins-cal/1 reader (host-sim/cal_json.c):
- * the input as a file, cal_json_load, cal_json_check against a nominal
- * board (4096 LSB/g, 16.4 LSB/dps, all eight sensors), and
- * cal_quad_to_coef on each triad directly, as app_load_cal does. Beyond the
- * sanitizers it checks: errors are "FILE:LINE: reason"; cal_json_check and
- * cal_quad_to_coef agree; an accepted calibration saved with cal_json_save
- * loads back to the same doubles.
+ * fuzz_cal - libFuzzer target of the sins-cal/1 reader (host-sim/cal_json.c)
+ * and of the one admission (sins/admit.h): the input as a file,
+ * cal_json_load, cal_json_check against a nominal board (4096 LSB/g,
+ * 16.4 LSB/dps, all eight sensors, 1 kHz). Beyond the sanitizers it checks:
+ * errors are "FILE:LINE: reason"; cal_json_check says what cal_admit says;
+ * the build into a pipeline (pipe_build, the swap of app_load_cal) succeeds
+ * exactly when the admission did, and an admitted calibration then runs
+ * through the per-sample pipeline; an accepted calibration saved with
+ * cal_json_save loads back to the same doubles.
  */
 #include <math.h>
 #include <stdint.h>
@@ -15,7 +17,9 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-static sins_app_t app;
+static cal_board_t board;
+static pipe_cfg_t pc;
+static pipe_state_t ps;
 
 static int same(const double *a, const double *b, size_t n)
 {
@@ -46,12 +50,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (size_t i = 0u; i < size; i++) {
         nl += (data[i] == '\n');
     }
-    app.nom_accel.scale_nom = 4096.0 / SINS_G_DEFAULT;
-    app.nom_accel.fs_counts = 32767;
-    app.nom_accel.present = 0xFu;
-    app.nom_gyro.scale_nom = 16.4 * 180.0 / 3.14159265358979323846;
-    app.nom_gyro.fs_counts = 32767;
-    app.nom_gyro.present = 0xFu;
+    if (cal_board_init(&board, 1000u, 4096.0, 16.4, SINS_G_DEFAULT, 32767, 32767, 0xFu, 0xFu) < 0) {
+        abort();
+    }
     /* the line finder runs on any text, not only on JSON that parsed */
     static const char *const keys[][2] = {{"format", NULL}, {"accel", "K"}, {"gyro", "scale"},
                                           {"accel", "pos_m"}, {"g_mps2", NULL}};
@@ -66,22 +67,32 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         (void)close(fd);
         return 0;
     }
-    const int ck = cal_json_check(path, &cal, &app, err, sizeof err);
+    const int ck = cal_json_check(path, &cal, &board, err, sizeof err);
     if (ck < 0) {
         fuzz_check_err(err, path, nl);
     }
-    int coef_ok = 1;
-    quad_coef_t coef;
-    if (cal.has_accel && cal_quad_to_coef(&cal.accel, &app.nom_accel, SINS_ACCEL_FRAC, &coef) < 0) {
-        coef_ok = 0;
-    }
-    if (cal.has_gyro && cal_quad_to_coef(&cal.gyro, &app.nom_gyro, SINS_GYRO_FRAC, &coef) < 0) {
-        coef_ok = 0;
-    }
-    const int g_ok = cal.g_mps2 > 9.7 && cal.g_mps2 < 9.9;
-    if ((ck == 0) != (coef_ok && g_ok)) {
-        fprintf(stderr, "cal_json_check %d but coefficients %d, g %d\n", ck, coef_ok, g_ok);
+    cal_where_t where;
+    const int32_t ra = cal_admit(&cal, &board, &where);
+    const int32_t rb = pipe_build(&cal, &board, &pc, &ps);
+    if ((ck == 0) != (ra == 0) || (ra == 0) != (rb == 0) || (ra < 0 && where.field == NULL)) {
+        fprintf(stderr, "cal_json_check %d, cal_admit %d, pipe_build %d\n", ck, (int)ra, (int)rb);
         abort();
+    }
+    if (ra == 0) {
+        /* the admitted configuration through the per-sample pipeline, with
+         * counts taken from the input (full scale and beyond included) */
+        pipe_in_t in = {0};
+        sins_output_t o;
+        for (size_t k = 0u; k < 64u; k++) {
+            for (uint32_t j = 0u; j < QUAD_N; j++) {
+                const size_t at = (k * 8u + j) % (size > 0u ? size : 1u);
+                const int32_t v = size > 0u ? (int32_t)((uint32_t)data[at] << 24) >> 8 : 0;
+                in.raw_a[j] = v;
+                in.raw_g[j] = -v;
+            }
+            in.t_us += 1000u;
+            pipe_step(&pc, &ps, &in, &o);
+        }
     }
     if (ck == 0) {
         char out[64];

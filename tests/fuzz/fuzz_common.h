@@ -32,9 +32,10 @@ static inline int fuzz_memfd(const char *name, const unsigned char *data, size_t
     return fd;
 }
 
-/* err must be "PATH:LINE: reason" with LINE decimal, LINE <= max_line, reason non-empty.
- * max_line: the number of physical lines + 1 (an error at the end of the file names the line
- * after the last one). */
+/* err must be "PATH:LINE: reason" with LINE decimal, 1 <= LINE <= max_line, reason
+ * non-empty, or "PATH: reason" for a whole-file error (an empty file). max_line: the
+ * number of physical lines + 1 (an error at the end of the file names the line after the
+ * last one). */
 static inline void fuzz_check_err(const char *err, const char *path, unsigned long long max_line)
 {
     const size_t pl = strlen(path);
@@ -43,6 +44,9 @@ static inline void fuzz_check_err(const char *err, const char *path, unsigned lo
         abort();
     }
     const char *p = err + pl + 1;
+    if (p[0] == ' ' && p[1] != '\0') {
+        return; /* "PATH: reason": the whole file */
+    }
     unsigned long long line = 0u;
     size_t digits = 0u;
     while (*p >= '0' && *p <= '9') {
@@ -50,7 +54,7 @@ static inline void fuzz_check_err(const char *err, const char *path, unsigned lo
         p++;
         digits++;
     }
-    if (digits == 0u || line > max_line || p[0] != ':' || p[1] != ' ' || p[2] == '\0') {
+    if (digits == 0u || line == 0u || line > max_line || p[0] != ':' || p[1] != ' ' || p[2] == '\0') {
         fprintf(stderr, "bad error format (max line %llu): %s\n", max_line, err);
         abort();
     }

@@ -36,11 +36,8 @@ typedef struct {
     uint8_t avail;
 } sins_output_f32_t;
 
-/* Look up the sensors once (as app_init does for app_step). */
-void f32_sensors_bind(void);
-
-/* app_step with quad_run_f32 for both quads: same reads, flags, output
- * fields and sample count; no hal_output (excluded from the count anyway). */
+/* app_step's reads and flags with quad_run_f32 for both quads (no FDI, no
+ * lever arm); no hal_output (excluded from the count anyway). */
 void app_step_f32(sins_app_t *app, const quad_f32_t *fa, const quad_f32_t *fg,
                   sins_output_f32_t *out);
 

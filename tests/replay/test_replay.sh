@@ -68,11 +68,12 @@ check_cal() { # file expected-line expected-text
 }
 check_cal "$tmp/c1.json" 2 'expected "sins-cal/1"'
 line=$(grep -n '"K0"' "$tmp/c2.json" | head -1 | cut -d: -f1)
-check_cal "$tmp/c2.json" "$line" "K0 differs"
+check_cal "$tmp/c2.json" "$((line + 2))" "accel.K0\\[1\\]: .*K0 differs"
 line=$(grep -n '"gyro"' "$tmp/c3.json" | head -1 | cut -d: -f1)
 check_cal "$tmp/c3.json" "$line" "gyro.bias: missing field"
-line=$(awk '/"gyro"/{g=1} g && /"scale"/{print NR; exit}' "$tmp/c4.json")
-check_cal "$tmp/c4.json" "$line" "gyro.scale: calibration scale"
+# the line of the offending element itself (indent 2: one element per line)
+line=$(awk '/"gyro"/{g=1} g && /"scale"/{print NR + 3; exit}' "$tmp/c4.json")
+check_cal "$tmp/c4.json" "$line" "gyro.scale\\[2\\]: calibration scale"
 line=$(grep -n '"K"' "$tmp/c5.json" | head -1 | cut -d: -f1)
 check_cal "$tmp/c5.json" "$line" "singular"
 check_cal "$tmp/c6.json" 4 ""

@@ -33,7 +33,7 @@ void set_k0(cal_quad_t &c)
 int32_t load(const cal_quad_t &c)
 {
     quad_coef_t qc;
-    return cal_quad_to_coef(&c, &kNom, SINS_ACCEL_FRAC, &qc);
+    return cal_quad_to_coef(&c, &kNom, SINS_ACCEL_FRAC, &qc, nullptr);
 }
 
 }  // namespace
@@ -117,12 +117,12 @@ TEST(CalCheck, RefusalKeepsThePreviousCoefficients)
     cal_quad_t c = good();
     c.bias[0] = 100.0;
     quad_coef_t qc;
-    ASSERT_EQ(cal_quad_to_coef(&c, &kNom, SINS_ACCEL_FRAC, &qc), 0);
+    ASSERT_EQ(cal_quad_to_coef(&c, &kNom, SINS_ACCEL_FRAC, &qc, nullptr), 0);
     quad_coef_t before;
     std::memcpy(&before, &qc, sizeof qc);
     cal_quad_t bad = good();
     bad.K0[0] = 0.0;
-    EXPECT_EQ(cal_quad_to_coef(&bad, &kNom, SINS_ACCEL_FRAC, &qc), -SINS_ECAL_K0);
+    EXPECT_EQ(cal_quad_to_coef(&bad, &kNom, SINS_ACCEL_FRAC, &qc, nullptr), -SINS_ECAL_K0);
     EXPECT_EQ(std::memcmp(&before, &qc, sizeof qc), 0);
 }
 
@@ -132,7 +132,7 @@ TEST(CalCheck, MissingDiagonalGivesNoResidual)
     cal_quad_t c{};
     cal_quad_nominal(&c, &nom);
     quad_coef_t qc;
-    ASSERT_EQ(cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc), 0);
+    ASSERT_EQ(cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc, nullptr), 0);
     EXPECT_FALSE(qc.has_resid);
     quad_out_t o;
     const int32_t raw[4] = {4177, 0, 0, 99999};  // diagonal count ignored

@@ -120,7 +120,7 @@ void run_random(const Config &c, int ncal, int nsamp, uint64_t seed)
         const sins_ref::Quad q = random_quad(c, rng);
         const cal_quad_t cq = to_cal(q);
         quad_coef_t qc;
-        ASSERT_EQ(cal_quad_to_coef(&cq, &nom, c.frac, &qc), 0) << c.name;
+        ASSERT_EQ(cal_quad_to_coef(&cq, &nom, c.frac, &qc, nullptr), 0) << c.name;
         const sins_ref::QuadRef ref(q);
         for (int s = 0; s < nsamp; s++) {
             check_one(c, qc, ref, {full(rng), full(rng), full(rng), full(rng)}, st);
@@ -172,7 +172,7 @@ TEST(QuadSaturation, OutputBeyondQRangeIsClippedAndFlagged)
     cal_quad_t c{};
     cal_quad_nominal(&c, &nom);
     quad_coef_t qc;
-    ASSERT_EQ(cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc), 0);
+    ASSERT_EQ(cal_quad_to_coef(&c, &nom, SINS_ACCEL_FRAC, &qc, nullptr), 0);
     quad_out_t o;
     const int32_t raw[4] = {16000000, -16000000, 10, 0};
     const uint32_t f = quad_run(&qc, raw, &o);

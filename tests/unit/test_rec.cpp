@@ -124,7 +124,7 @@ TEST_P(RecReaderBad, IsRefusedWithLineAndReason)
 INSTANTIATE_TEST_SUITE_P(
     Corpus, RecReaderBad,
     ::testing::Values(
-        Bad{"empty", "", "1: empty file"},
+        Bad{"empty", "", " empty file"}, // a whole-file error: "FILE: reason"
         Bad{"wrong_magic", "# sins-recording v2\n# rate_hz=1\nt_us,ax,ay,az\n1,1,1,1\n",
             "1: first line"},
         Bad{"no_rate", "# sins-recording v1\nt_us,ax,ay,az\n1,1,1,1\n", "2: metadata 'rate_hz'"},

@@ -1,70 +1,118 @@
 /*
  * app.h - the sins-imu application: per data-ready event read the eight
- * sensors, correct both quads, compute both parity residuals, publish.
- * Written once against hal/sins_hal.h; runs unchanged on every target.
+ * sensors, run the per-sample pipeline (pipeline.h), drive the FAULT line,
+ * handle the CAN commands and the calibration mode, publish the output
+ * frames, hand the record to hal_output. Between samples (app_idle): the
+ * commands that use double or storage. Written once against hal/sins_hal.h;
+ * runs unchanged on every target.
  *
- * Memory: one caller-owned sins_app_t (static on the board); no heap.
+ * Files: app_step.c (the per-sample step and loop: integer only, in the
+ * banned-token scan) and app_cold.c (init, the boot load, admission and
+ * COMMIT, the idle work). Memory: one caller-owned sins_app_t (static on
+ * the board); no heap. Its fields are the application's own: other modules
+ * read it through the functions below.
  */
 #ifndef SINS_APP_H
 #define SINS_APP_H
 
-#include "app_can.h"
+#include "admit.h"
 #include "cal.h"
-#include "fdi.h"
-#include "quad.h"
+#include "calmode.h"
+#include "canp.h"
+#include "output.h"
+#include "pipeline.h"
 #include "sins_types.h"
+#include "store.h"
 
-#define SINS_OUT_ACCEL 1u /* accel triad present: accel fields valid */
-#define SINS_OUT_GYRO 2u  /* gyro triad present: gyro fields valid */
-#define SINS_OUT_RA 4u    /* accel diagonal present: ra valid */
-#define SINS_OUT_RG 8u    /* gyro diagonal present: rg valid */
+#define APP_CAN_RX_MAX 4u /* received frames handled per sample, at most */
 
-typedef struct sins_output {
-    uint64_t t_us;
-    q31_t accel_q11_20[3]; /* specific force, m/s^2 * 2^20 */
-    q31_t gyro_q10_21[3];  /* rate, rad/s * 2^21 */
-    q31_t ra_q11_20;       /* accel parity residual, m/s^2 * 2^20 */
-    q31_t rg_q10_21;       /* gyro parity residual, rad/s * 2^21 */
-    uint32_t flags;        /* SINS_F_* (sins/flags.h) */
-    uint8_t avail;         /* SINS_OUT_* */
-} sins_output_t;
+/* What the target sets at start-up (app_config_default gives the board's). */
+typedef struct {
+    uint32_t can_base;   /* first CAN identifier (canp.h), CANP_BASE_DEFAULT */
+    uint32_t can_decim;  /* output frames every can_decim samples; 0: replies only */
+    uint32_t cal_avg_ms; /* calibration mode: averaging time per pose; 0: default (2 s) */
+} app_config_t;
+
+/* Counters for the target's report. */
+typedef struct {
+    uint32_t tx;         /* frames the HAL queued */
+    uint32_t tx_drop;    /* frames the HAL refused (queue full) */
+    int32_t boot_rc;     /* store_load / admission result at boot (0: a stored calibration in force) */
+    store_info_t store;  /* the store slot in force */
+    uint64_t samples;    /* samples processed */
+} app_stats_t;
+
+/* The commands waiting for app_idle (COMPUTE, COMMIT, READ_CAL). */
+typedef struct {
+    uint8_t cmd[APP_CAN_RX_MAX]; /* CANP_CMD_* */
+    uint8_t aux[APP_CAN_RX_MAX]; /* READ_CAL: the page */
+    uint8_t n;
+} app_pending_t;
 
 typedef struct sins_app {
-    quad_coef_t accel;       /* coefficients in force */
-    quad_coef_t gyro;
-    cal_nominal_t nom_accel; /* from the board / recording */
-    cal_nominal_t nom_gyro;
+    pipe_cfg_t pipe;         /* the pipeline configuration in force */
+    pipe_state_t ps;         /* its state */
+    cal_board_t board;       /* nominal description (hal_board_info, hal_sensor) */
     sins_cal_t cal;          /* calibration in force (valid if cal_valid) */
     bool cal_valid;
-    uint8_t avail;           /* SINS_OUT_* that this board can produce */
-    uint32_t flags_extra;    /* flags set by the modes (e.g. SINS_F_CAL_MODE) */
-    uint64_t samples;        /* samples processed */
-    app_can_t ext;           /* CAN, calibration mode, store (app_can.h) */
-    fdi_t fdi;               /* fault detection / isolation; app->fdi.st is the
-                                status for CAN (sins/fdi.h) */
     bool fault_gpio;         /* level last written to SINS_GPIO_FAULT */
+    uint32_t decim;          /* output frames every decim samples (app_config_t), 0: none */
+    uint32_t decim_left;     /* samples to the next output frames */
+    canp_t can;              /* protocol codec state */
+    calmode_t calm;          /* calibration mode */
+    app_pending_t pending;
+    app_stats_t st;
 } sins_app_t;
 
-/*
- * Initialise from hal_board_info() and hal_sensor(): nominal coefficients,
- * flag 15 set until a calibration is loaded. Call after hal_init().
- * Returns 0 or a negated error (-SINS_ENOENT without an accel triad).
- */
-int32_t app_init(sins_app_t *app);
+/* The board's configuration: base CANP_BASE_DEFAULT, decimation
+ * CANP_DECIM_DEFAULT, the default averaging. */
+void app_config_default(app_config_t *cfg);
 
 /*
- * Put a calibration in force. Checks it (cal_quad_check, g range) and
- * converts it; on any error returns -SINS_ECAL_* and keeps the previous
- * coefficients and calibration. Not per sample (uses double).
+ * Initialise from hal_board_info() and hal_sensor() with cfg (NULL: the
+ * defaults): nominal coefficients, flag 15, then the newest valid stored
+ * calibration through the admission (app_stats_t.boot_rc says how it
+ * went). Call after hal_init(). Returns 0 or a negated error (-SINS_ENOENT
+ * without an accel triad, -SINS_EINVAL for a bad board description or cfg).
  */
-int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal);
+int32_t app_init(sins_app_t *app, const app_config_t *cfg);
 
-/* One sample: read the latched sensors, correct, check parity, fill *out and
- * hand it to hal_output. Integer only, constant time. */
+/*
+ * Put a calibration in force: cal_admit (sins/admit.h), then the swap
+ * (pipe_build). On a refusal returns its -SINS_ECAL_* (and *where, may be
+ * NULL, names the field); the calibration, coefficients and FDI state in
+ * force are untouched. Not per sample (double).
+ */
+int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where);
+
+/* One sample: read the latched sensors, handle received CAN frames and the
+ * calibration mode, run the pipeline, fill *out, publish, hal_output.
+ * Integer only, bounded time. */
 void app_step(sins_app_t *app, sins_output_t *out);
 
-/* The loop: hal_wait_sample, app_step, until the source ends.
- * Returns 0 at the end of data or the negated error that stopped it. */
+/* The latched sample as the pipeline's input: the eight counts through the
+ * sensors' operations (a missing or failing sensor reads 0; a failure sets
+ * its read_err bit and flag 18), the time. What app_step reads; exported for
+ * the float32 comparison build. Integer only, O(1). */
+void app_read(pipe_in_t *in);
+
+/* Between samples: run the queued COMPUTE, COMMIT and READ_CAL commands and
+ * send their replies. Bounded (APP_CAN_RX_MAX commands); not per sample.
+ * Returns the commands run. */
+uint32_t app_idle(sins_app_t *app);
+
+/* The loop: hal_wait_sample, app_step, app_idle, hal_watchdog_kick until the
+ * source ends. Returns 0 at the end of data or the negated error that
+ * stopped it. */
 int32_t app_run(sins_app_t *app);
+
+/* Read-only views. */
+const sins_cal_t *app_cal(const sins_app_t *app); /* in force, or NULL (flag 15) */
+const pipe_cfg_t *app_pipe(const sins_app_t *app);
+const fdi_status_t *app_fdi_status(const sins_app_t *app);
+const cal_board_t *app_board(const sins_app_t *app);
+const calmode_t *app_calmode(const sins_app_t *app);
+const app_stats_t *app_stats(const sins_app_t *app);
+const canp_stats_t *app_can_stats(const sins_app_t *app); /* the codec's receive counters */
 
 #endif /* SINS_APP_H */

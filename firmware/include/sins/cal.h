@@ -41,28 +41,56 @@ typedef struct {
 } sins_cal_t;
 
 #define SINS_G_DEFAULT 9.80665
+#define SINS_PI 3.14159265358979323846
+
+/* The one accepted range of local gravity (g_mps2 of a calibration, of a
+ * recording's metadata, of sins-calib's --g): closed, [9.7, 9.9] m/s^2
+ * (normal gravity is 9.780 at the equator, 9.832 at the poles, and falls by
+ * about 3e-6 m/s^2 per metre of height). Test it with cal_g_ok(). */
+#define CAL_G_MIN_MPS2 9.7
+#define CAL_G_MAX_MPS2 9.9
 #define CAL_SCALE_RATIO_MAX 2.0   /* scale within [nominal/2, 2 nominal] */
 #define CAL_COND_MAX 20.0         /* Frobenius condition number of K, max */
 #define CAL_K0_TOL 1e-9           /* |K0 - Kp K^-1| per element, max */
 #define CAL_UNIT_TOL 1e-6         /* | |u_i| - 1 |, max */
 #define CAL_POS_MAX_M 1.0
 
+/* Where a calibration was found wanting: the sins-cal/1 field (JSON path
+ * triad.field, e.g. "accel" "scale") and the row or sensor index. */
+typedef struct {
+    const char *triad; /* "accel", "gyro", or NULL for a top-level field */
+    const char *field; /* "g_mps2", "K", "Kp", "K0", "scale", "bias", "pos_m", "noise" */
+    int32_t index;     /* row of K, sensor x, y, z, 0 as 0..3, or -1 (the whole field) */
+} cal_where_t;
+
+/* g within [CAL_G_MIN_MPS2, CAL_G_MAX_MPS2] (and not NaN). */
+bool cal_g_ok(double g_mps2);
+
+/* The nominal scale of a quad: accel counts per m/s^2 from LSB per g and g,
+ * gyro counts per rad/s from LSB per deg/s. */
+double cal_scale_nom_accel(double lsb_per_g, double g_mps2);
+double cal_scale_nom_gyro(double lsb_per_dps);
+
 /* The ideal quad: K = I, Kp = K0 = (1,1,1)/sqrt(3), nominal scale, zero bias. */
 void cal_quad_nominal(cal_quad_t *q, const cal_nominal_t *nom);
 
 /*
- * Check one quad's calibration against its nominal description.
- * Returns 0 or -SINS_ECAL_*. O(1), no allocation.
+ * Check one quad's calibration against its nominal description (the field
+ * checks of the admission, sins/admit.h). Returns 0 or -SINS_ECAL_*; on
+ * failure *where (may be NULL) names the field (triad left NULL: the
+ * caller's). O(1), no allocation.
  */
-int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom);
+int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom, cal_where_t *where);
 
 /*
  * Convert a checked calibration into the coefficient set for output fraction
- * bits frac (SINS_ACCEL_FRAC or SINS_GYRO_FRAC). On error (-SINS_ECAL_*),
- * *out is left untouched, so the previous coefficients stay in force.
+ * bits frac (SINS_ACCEL_FRAC or SINS_GYRO_FRAC). On error (-SINS_ECAL_*,
+ * *where as cal_quad_check's; may be NULL), *out is left untouched; out
+ * NULL: convert and check only.
+ * Callers outside the admission (sins/admit.h) are tests and tools.
  */
 int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t frac,
-                         quad_coef_t *out);
+                         quad_coef_t *out, cal_where_t *where);
 
 /* The real-valued rows of the correction and the residual (rows x, y, z, r;
  * columns x, y, z, 0): out = o + sum_j c[j] m[j] (docs/fixed-point.md).

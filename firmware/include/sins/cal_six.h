@@ -20,7 +20,7 @@
  *
  * Refused: an axis more than 60 degrees from nominal (-SINS_ECAL_AXIS), a
  * pose with n = 0 or a missing axis accelerometer (-SINS_EINVAL), g outside
- * [9.7, 9.9] (-SINS_ECAL_G). *out is written only on success; *rep whenever
+ * the one gravity range (cal_g_ok, -SINS_ECAL_G). *out is written only on success; *rep whenever
  * the eq. 9 check ran. A sensor absent from nom->present keeps its nominal
  * values (noise 1 count). nom_g NULL or no gyro present: has_gyro = false.
  *
@@ -37,6 +37,10 @@
 #include "sins_types.h"
 
 #define CAL_SIX_POSES 6u
+
+/* The |a| = g check (eq. 9): the one tolerance of the project, on the board
+ * (COMPUTE) and in sins-calib: 0.02 m/s^2 (about 2 mg) in every pose. */
+#define CAL_EQ9_TOL_MPS2 0.02
 
 typedef struct {
     double mean_a[4]; /* accel x, y, z, 0 mean over the still window, counts */

@@ -13,13 +13,14 @@
  * States: IDLE -> (ENTER) READY -> (CAPTURE) WAIT_STILL -> AVERAGING ->
  * READY (pose in or refused) ... -> (COMPUTE, six poses in) COMPUTED ->
  * (COMMIT) IDLE. ABORT: any -> IDLE. The calibration in force changes
- * only on COMMIT (the caller's job: store_write, then app_load_cal).
+ * only on COMMIT (the application's: admit, store_write, then the swap).
  *
  * Memory: one calmode_t (about 1.7 KB); no allocation.
  */
 #ifndef SINS_CALMODE_H
 #define SINS_CALMODE_H
 
+#include "admit.h"
 #include "cal.h"
 #include "cal_six.h"
 #include "canp.h"
@@ -46,7 +47,6 @@ typedef struct {
     int32_t up_max;
     int32_t side_max;      /* the other two axes: |mean| <= side_max, counts */
     int32_t drift_max;     /* a block mean may differ from the pose's first by this, counts */
-    uint32_t eq9_tol_um;   /* eq. 9 tolerance, 1e-6 m/s^2 */
     uint32_t progress_step; /* EV_PROGRESS every this many percent (1..100) */
 } calmode_cfg_t;
 
@@ -81,8 +81,8 @@ typedef struct {
 
 /* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
  * 100 counts^2, drift 2 mg (at least 2 counts), up within +-10 % of g,
- * sides within sin(10 deg) g, eq. 9
- * within 0.02 m/s^2. Not per sample (double). */
+ * sides within sin(10 deg) g. (The eq. 9 tolerance is CAL_EQ9_TOL_MPS2,
+ * cal_six.h, as everywhere.) Not per sample (double). */
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g);
 
 /* Initialise in IDLE. cfg is copied (win clipped to 1..CALMODE_WIN_MAX). */
@@ -103,19 +103,29 @@ int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
 int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_g[4],
                        canp_reply_t *ev);
 
-/* True while in calibration mode (flag bit 14). */
-bool calmode_active(const calmode_t *cm);
+/* True while in calibration mode (flag bit 14). O(1). */
+static inline bool calmode_active(const calmode_t *cm)
+{
+    return cm->state != CALMODE_IDLE;
+}
 
 /*
- * COMPUTE: the six poses through cal_six_compute (g and the nominal
- * descriptions of the board; prev: calibration in force or NULL). Fills
- * *rep (err CANP_OK, _STATE, _INCOMPLETE, _EQ9 or _CALCHECK; aux worst pose;
- * payload max | |a| - g | in 1e-6 m/s^2, saturated). On success the state
- * is COMPUTED and cm->result holds the calibration. Not per sample (double),
- * O(1).
+ * COMPUTE: the six poses through cal_six_compute (the board's nominal
+ * descriptions and g, the eq. 9 tolerance CAL_EQ9_TOL_MPS2; prev: the
+ * calibration in force or NULL). Fills *rep (err CANP_OK, _STATE,
+ * _INCOMPLETE, _EQ9 or _CALCHECK; aux worst pose; payload max | |a| - g | in
+ * 1e-6 m/s^2, saturated). On success the state is COMPUTED and cm->result
+ * holds the calibration, which the caller then takes through the admission
+ * (cal_admit; the application does, in app_idle, with the board's
+ * description) and refuses with calmode_refuse when it fails. Not per
+ * sample (double), O(1).
  */
-void calmode_compute(calmode_t *cm, double g_mps2, const cal_nominal_t *nom_a,
-                     const cal_nominal_t *nom_g, const sins_cal_t *prev, canp_reply_t *rep);
+void calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                     const sins_cal_t *prev, double g_mps2, canp_reply_t *rep);
+
+/* The computed result was refused (the admission): back to READY, the
+ * reply's err CANP_ERR_CALCHECK. Not per sample. */
+void calmode_refuse(calmode_t *cm, canp_reply_t *rep);
 
 /* The READ_CAL page value of cal as float32 bits (page < CANP_CAL_PAGES;
  * docs/can.md). Not per sample. */

@@ -15,13 +15,16 @@
  * REPLY) or of byte 6 (outputs) and CRC-8 SAE J1850 (poly 0x1D, init 0xFF,
  * xor-out 0xFF) in byte 7 over id low byte, id high byte, data[0..6].
  *
- * Integer only, no allocation, every function O(1). Part of the per-sample
- * path. Values beyond a field's range are clipped to it (never wrapped).
+ * A pure codec: frames in, frames out; it sends nothing (the application
+ * decides when frames go out, app.h). Integer only, no allocation, every
+ * function O(1). Part of the per-sample path. Values beyond a field's range
+ * are clipped to it (never wrapped). Errors are SINS_EFRAME_* (sins_types.h).
  */
 #ifndef SINS_CANP_H
 #define SINS_CANP_H
 
-#include "sins_hal.h"
+#include "can_frame.h"
+#include "output.h"
 #include "sins_types.h"
 
 #define CANP_BASE_DEFAULT 0x100u
@@ -65,16 +68,8 @@
 /* READ_CAL pages: one float32 each (docs/can.md lists them). */
 #define CANP_CAL_PAGES 47u
 
-/* Reject reasons, returned negated by canp_rx. */
-#define CANP_REJ_DLC 1u
-#define CANP_REJ_CRC 2u
-#define CANP_REJ_CMD 3u
-#define CANP_REJ_COUNTER 4u
-#define CANP_REJ_ARG 5u
-
 typedef struct {
     uint32_t base;  /* first identifier; base + 0x11 must be <= 0x7FF */
-    uint32_t decim; /* publish outputs every decim samples; 0: never */
 } canp_cfg_t;
 
 typedef struct {
@@ -85,8 +80,6 @@ typedef struct {
     uint32_t rej_cmd;     /* unknown command code */
     uint32_t rej_counter; /* counter equal to the last accepted one (duplicate) */
     uint32_t rej_arg;     /* reserved bits set or argument out of range */
-    uint32_t tx;          /* frames queued */
-    uint32_t tx_drop;     /* frames the HAL queue refused */
 } canp_stats_t;
 
 typedef struct {
@@ -96,7 +89,6 @@ typedef struct {
     uint8_t ctr_reply;
     uint8_t last_cmd_ctr;
     bool have_cmd_ctr;
-    uint32_t decim_left;
 } canp_t;
 
 /* A decoded command (host -> board). */
@@ -123,7 +115,7 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg);
 
 /*
  * Decode one received frame. Returns 1 with *cmd filled for a valid command,
- * 0 for a frame with another identifier, or -CANP_REJ_* for a malformed
+ * 0 for a frame with another identifier, or -SINS_EFRAME_* for a malformed
  * command (counted in c->st, never to be acted on). Checks in this order:
  * DLC, CRC, command code, counter, arguments.
  */
@@ -135,8 +127,8 @@ void canp_encode_reply(canp_t *c, const canp_reply_t *r, sins_can_frame_t *f);
 /* Encode a command (host side and tests); counter taken from cmd. */
 void canp_encode_cmd(const canp_cfg_t *cfg, const canp_cmd_t *cmd, sins_can_frame_t *f);
 
-/* Decode a reply (host side and tests). 0, or -CANP_REJ_DLC / -CANP_REJ_CRC
- * (also for a frame with another identifier: -SINS_ENOENT). *ctr gets the counter. */
+/* Decode a reply (host side and tests). 0, -SINS_ENOENT for a frame with
+ * another identifier, or -SINS_EFRAME_DLC / -SINS_EFRAME_CRC. *ctr gets the counter. */
 int32_t canp_decode_reply(const canp_cfg_t *cfg, const sins_can_frame_t *f, canp_reply_t *r,
                           uint8_t *ctr);
 
@@ -147,8 +139,8 @@ int32_t canp_decode_reply(const canp_cfg_t *cfg, const sins_can_frame_t *f, canp
  */
 void canp_encode_pair(canp_t *c, uint32_t off, q31_t a, q31_t b, sins_can_frame_t *f);
 
-/* Decode a pair frame: a, b in the frame's units (Q11.14 / Q10.15). 0 or
- * -CANP_REJ_DLC / -CANP_REJ_CRC. */
+/* Decode a pair frame: a, b in the frame's units (Q11.14 / Q10.15). 0,
+ * -SINS_ENOENT (another identifier), -SINS_EFRAME_DLC or -SINS_EFRAME_CRC. */
 int32_t canp_decode_pair(const canp_cfg_t *cfg, const sins_can_frame_t *f, int32_t *a, int32_t *b,
                          uint8_t *ctr);
 
@@ -158,12 +150,12 @@ void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t 
                         uint32_t percent, sins_can_frame_t *f);
 
 /*
- * Per sample: count down the decimation; when it expires queue the output
- * frames (the pairs whose data are available: avail is SINS_OUT_* of app.h,
- * then STATUS) through hal_can_send. Returns the frames queued.
+ * Encode one set of output frames for o: the pairs whose data are available
+ * (o->avail, SINS_OUT_*), then STATUS with the calibration-mode state, pose
+ * mask and progress. Writes up to CANP_N_OUT frames into f, in sending
+ * order; returns how many. Advances their counters.
  */
-struct sins_output;
-uint32_t canp_publish(canp_t *c, const struct sins_output *o, uint32_t cal_state,
-                      uint32_t pose_mask, uint32_t percent);
+uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_state,
+                             uint32_t pose_mask, uint32_t percent, sins_can_frame_t f[CANP_N_OUT]);
 
 #endif /* SINS_CANP_H */

@@ -1,26 +1,24 @@
 /*
  * fdi.h - fault detection, isolation and reconfiguration (FDI) of the two
- * sensor quads, with lever-arm compensation of the accelerometers.
+ * sensor quads.
  * Design, thresholds, isolability and measured figures: docs/fdi.md.
  *
- * Per sample (fdi_step, integer only, bounded time, no allocation):
- *   1. lever arm: subtract from the accel triad and residual the
- *      centripetal and tangential terms of every accelerometer, computed
- *      from the gyro quad's corrected rate w (Q10.21 rad/s) and its filtered
- *      change per sample, through precomputed coefficients;
- *   2. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
+ * Per sample (fdi_step, integer only, bounded time, no allocation), after
+ * the quads and the lever-arm step (lever.h):
+ *   1. detection per quad: |r| > k sigma_r (k = FDI_K_THR_X100 / 100) and a
  *      two-sided CUSUM on z = r / sigma_r (Q16), with a clear-hold;
- *   3. per-sensor checks on the raw counts, accel on odd and gyro on even
+ *   2. per-sensor checks on the raw counts, accel on odd and gyro on even
  *      samples: stuck (no change over whole mini-blocks of 8 checks), zero,
  *      rail, read errors, noise far above the calibrated level
  *      (second-difference outliers, one sensor per check, counted per block);
- *   4. block sums for the decimated tests, which run once every
+ *   3. block sums for the decimated tests, which run once every
  *      2^FDI_BLOCK_LOG2 samples: gravity test on the leave-one-out accel
  *      triads, Earth-rate test per gyro, noise decision;
- *   5. the state machine: isolation, reconfiguration, readmission.
- * Cost: ~150 Cortex-M4 instructions for both quads with lever arms
- * (see docs/fdi.md); the block-end work (~2000 instructions) runs once per
- * block.
+ *   4. the state machine: isolation, reconfiguration, readmission.
+ * Configuration (fdi_cfg_t, built by fdi_build at load time, read-only per
+ * sample) and state (fdi_state_t, per sample) are separate types.
+ * Cost: ~150 Cortex-M4 instructions for both quads (see docs/fdi.md); the
+ * block-end work (~2000 instructions) runs once per block.
  *
  * Overflow: every intermediate is bounded and documented at its use;
  * outputs and accumulators saturate (never wrap).
@@ -62,7 +60,7 @@
 #define FDI_ISO_CONFIRM 2u     /* gravity / Earth-rate decision: same winner twice */
 #define FDI_READMIT_S 10u      /* healthy seconds before a sensor is readmitted */
 
-/* What the CAN status frame reads (per quad). */
+/* What the status reports read (per quad). */
 typedef struct {
     uint8_t state;    /* FDI_ST_* */
     uint8_t sensor;   /* isolated sensor 0..3 (x, y, z, 0) or FDI_NONE */
@@ -78,15 +76,18 @@ typedef struct {
     fdi_quad_status_t q[2]; /* [FDI_ACCEL], [FDI_GYRO] */
     uint32_t flags;         /* the flag bits fdi_step returned last */
     uint32_t late;          /* late or missing samples (t_us jumps) since load */
-} fdi_state_t;
+} fdi_status_t;
 
-/* One quad: configuration (load time) and state (per sample). */
+/* The reconfiguration around sensor k of a quad (load time). */
 typedef struct {
-    /* configuration */
-    quad_coef_t alt[4];       /* set without sensor k (rows x,y,z); row r = full residual */
-    bool alt_ok[4];           /* k can be reconfigured around */
-    int32_t gk_q16[4][3];     /* leave-k-out triad = x + g_k r, Q16 */
-    int64_t cov_q40[4][3][3]; /* covariance of the block mean of that triad, Q40 */
+    quad_coef_t coef;       /* rows x,y,z without sensor k; row r = the full residual */
+    int64_t cov_q40[3][3];  /* covariance of the block mean of that triad, Q40 */
+    int32_t gk_q16[3];      /* leave-k-out triad = x + g_k r, Q16 */
+    bool ok;                /* k can be reconfigured around */
+} fdi_alt_t;
+
+/* One quad's thresholds and bounds (load time). */
+typedef struct {
     int64_t bsum_q4[4];       /* 16 * 2^B * bias, counts */
     int64_t tol_lo_q4[4];     /* Earth-rate test quiet bound, same units */
     int64_t tol_still_q4[4];  /* still-board bound (0.02 rad/s), same units */
@@ -100,7 +101,18 @@ typedef struct {
     uint8_t present;          /* sensors j present */
     bool has_resid;           /* diagonal present: parity and reconfiguration */
     bool enabled;
-    /* state */
+    bool raw_sums;            /* keep sum_raw (gyro: Earth-rate test) */
+} fdi_quad_par_t;
+
+/* One quad's configuration: built when a calibration is admitted
+ * (fdi_build_quad, sins/fdi_cal.h), read-only per sample. */
+typedef struct {
+    fdi_quad_par_t p;
+    fdi_alt_t alt[4];
+} fdi_quad_cfg_t;
+
+/* One quad's per-sample state (zero, with iso = cand = hit = FDI_NONE, after a load). */
+typedef struct {
     int32_t prev1[4];
     int32_t prev2[4];         /* count two samples back, kept for the sensor tested next */
     uint32_t chg[4];          /* OR of (count ^ previous count) over the mini-block */
@@ -113,12 +125,10 @@ typedef struct {
     uint8_t hit_kind;
     bool hit_iso;             /* the isolated sensor fails its own checks */
     bool hit_many;            /* more than one (non-isolated) sensor fails */
-    bool raw_sums;            /* keep sum_raw (gyro: Earth-rate test) */
     int32_t cus_p;
     int32_t cus_n;
     uint32_t quiet_n;
     bool parity;
-    bool second;              /* a second sensor failed while one is isolated */
     int64_t sum_x[3];
     int64_t sum_r;
     int64_t sum_raw[4];
@@ -130,53 +140,55 @@ typedef struct {
     uint8_t iso;
     uint8_t kind;
     uint32_t readmit_n;
-} fdi_quad_t;
+} fdi_quad_state_t;
 
+/* Both quads' configuration (load time). enabled false: FDI off (no
+ * calibration in force), fdi_step passes data through. */
 typedef struct {
-    fdi_quad_t q[2];
-    int32_t lev[5][4][9];     /* accel lever coefs: set 0 normal, 1+k alt k; [row x,y,z,r]
-                                 [wxx wyy wzz wxy wxz wyz: Q24 m; dx dy dz: Q20 m*Hz] */
-    bool enabled;        /* a calibration is in force */
-    bool has_lev;        /* lever-arm compensation active */
-    bool lev_off;        /* test switch: compensation disabled by the caller */
-    bool w_ok;
-    int32_t w_prev[3];   /* last gyro rate, Q21 */
-    int32_t wdot_q16[3]; /* filtered rate change per sample, Q24 rad/s (x rate = wdot) */
-    int32_t g_q20;       /* local gravity, Q20 m/s^2 */
-    uint32_t rate_hz;
+    fdi_quad_cfg_t q[2];
+    int32_t g_q20;            /* local gravity, Q20 m/s^2 */
     uint32_t period_us;
     uint32_t readmit_samples;
+    bool enabled;
+} fdi_cfg_t;
+
+/* Both quads' state (per sample). */
+typedef struct {
+    fdi_quad_state_t q[2];
     uint32_t blk_n;
     uint64_t t_prev;
     bool t_ok;
-    fdi_state_t st;
-} fdi_t;
+    fdi_status_t st;
+} fdi_state_t;
 
-/*
- * Disable FDI (no calibration in force): fdi_step only passes data through.
- */
-void fdi_reset(fdi_t *f);
+/* FDI off: cfg disabled (fdi_step passes data through), state reset. */
+void fdi_off(fdi_cfg_t *cfg, fdi_state_t *st);
+
+/* Reset the per-sample state for cfg (after a load): no sensor isolated,
+ * counters and sums zero. O(1). */
+void fdi_state_reset(fdi_state_t *st);
 
 /*
  * The coefficient set to run quad q (FDI_ACCEL / FDI_GYRO) with: normal
  * when no sensor is isolated, else the set without the isolated sensor.
  * O(1). (iso is FDI_NONE whenever FDI or the quad is disabled.)
  */
-static inline const quad_coef_t *fdi_coef(const fdi_t *f, uint32_t q, const quad_coef_t *normal)
+static inline const quad_coef_t *fdi_coef(const fdi_cfg_t *c, const fdi_state_t *s, uint32_t q,
+                                          const quad_coef_t *normal)
 {
-    const fdi_quad_t *d = &f->q[q & 1u];
-    return (d->iso == FDI_NONE) ? normal : &d->alt[d->iso & 3u];
+    const uint8_t iso = s->q[q & 1u].iso;
+    return (iso == FDI_NONE) ? normal : &c->q[q & 1u].alt[iso & 3u].coef;
 }
 
 /*
- * One sample, after both quads ran with fdi_coef's sets. raw_a, raw_g: the
- * raw counts; read_err: bit j accel sensor j, bit 4+j gyro sensor j failed
- * to read; qa, qg: the quads' outputs (qa is lever-compensated in place).
- * Returns the flag bits (0, 1, 4-13, 19-27) to OR into the output flags.
- * Integer only, bounded time.
+ * One sample, after both quads ran with fdi_coef's sets and the lever arm
+ * was removed from qa (lever.h). raw_a, raw_g: the raw counts; read_err:
+ * bit j accel sensor j, bit 4+j gyro sensor j failed to read; qa, qg: the
+ * quads' outputs. Returns the flag bits (0, 1, 4-13, 19-27) to OR into the
+ * output flags. Integer only, bounded time.
  */
-uint32_t fdi_step(fdi_t *f, uint64_t t_us, const int32_t raw_a[QUAD_N],
-                  const int32_t raw_g[QUAD_N], uint32_t read_err, quad_out_t *qa,
+uint32_t fdi_step(const fdi_cfg_t *c, fdi_state_t *s, uint64_t t_us, const int32_t raw_a[QUAD_N],
+                  const int32_t raw_g[QUAD_N], uint32_t read_err, const quad_out_t *qa,
                   const quad_out_t *qg);
 
 #endif /* SINS_FDI_H */

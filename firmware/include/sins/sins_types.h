@@ -18,7 +18,8 @@
 typedef int32_t q31_t;
 typedef int64_t q63_t;
 
-/* Error codes (returned negated). */
+/* Error codes, one space for the whole firmware (returned negated; no other
+ * module defines its own numbers). */
 #define SINS_OK 0
 #define SINS_EINVAL 1       /* invalid argument (programmer or caller error) */
 #define SINS_EEND 2         /* end of the sample source (replay) */
@@ -38,9 +39,25 @@ typedef int64_t q63_t;
 #define SINS_ECAL_FIXED 19  /* coefficients do not fit the fixed-point formats */
 #define SINS_ECAL_G 20      /* g_mps2 out of range */
 #define SINS_ECAL_EQ9 21    /* |a| = g check (eq. 9) fails in a pose */
+/* A received CAN frame that is not a valid command (canp_rx and the host
+ * decoders; counted, never acted on). */
+#define SINS_EFRAME_DLC 30     /* DLC is not 8 */
+#define SINS_EFRAME_CRC 31     /* checksum wrong */
+#define SINS_EFRAME_CMD 32     /* unknown command code */
+#define SINS_EFRAME_COUNTER 33 /* rolling counter equal to the last accepted one */
+#define SINS_EFRAME_ARG 34     /* reserved bits set or argument out of range */
+#define SINS_E_MAX 34          /* largest code (tests walk 1..SINS_E_MAX) */
 
 /* Human-readable name of a (positive or negated) SINS_E code. */
 const char *sins_strerror(int32_t err);
+
+/* A function of the per-sample path that must be inlined into its caller
+ * (its call would cost instructions on every sample; docs/performance.md). */
+#if defined(__GNUC__)
+#define SINS_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define SINS_ALWAYS_INLINE static inline
+#endif
 
 #ifndef SINS_ASSERT
 #ifdef NDEBUG

@@ -78,21 +78,20 @@ int qemu_main(int argc, char **argv)
     if (hal_qemu_open(in, outp) < 0 || hal_init() < 0) {
         return fail(hal_qemu_error());
     }
-    int32_t rc = app_init(&app);
+    int32_t rc = app_init(&app, NULL);
     if (rc < 0) {
         return fail(sins_strerror(rc));
     }
     if (calp != NULL) {
-        rc = app_load_cal(&app, &cal);
+        rc = app_load_cal(&app, &cal, NULL);
         if (rc < 0) {
             return fail(sins_strerror(rc));
         }
     }
     int status = 0;
     if (mode != 0) {
-        quad_f32_from_coef(&app.accel, SINS_ACCEL_FRAC, &fa);
-        quad_f32_from_coef(&app.gyro, SINS_GYRO_FRAC, &fg);
-        f32_sensors_bind();
+        quad_f32_from_coef(&app_pipe(&app)->accel, SINS_ACCEL_FRAC, &fa);
+        quad_f32_from_coef(&app_pipe(&app)->gyro, SINS_GYRO_FRAC, &fg);
         status = count(mode == 2);
     } else {
         hal_qemu_puts(SINS_FMT_HEADER);

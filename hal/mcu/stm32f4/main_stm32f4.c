@@ -12,7 +12,7 @@ static sins_app_t app;
 
 int main(void)
 {
-    if (hal_init() < 0 || app_init(&app) < 0) {
+    if (hal_init() < 0 || app_init(&app, NULL) < 0) {
         stm32_fatal();
     }
     hal_gpio_write(SINS_GPIO_STATUS, true);

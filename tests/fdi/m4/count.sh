@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Instructions per sample of quad_run x 2 + fdi_step on a Cortex-M4 (QEMU
+# Instructions per sample of pipe_step (quad_run x 2, lever_step, fdi_step) on a Cortex-M4 (QEMU
 # mps2-an386, one instruction per translation block, exec trace), by
 # function. Not part of ctest (needs qemu-system-arm).
 #   tests/fdi/m4/count.sh [-Os|-O2] [0|1: lever arms off/on]
@@ -12,7 +12,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 "$opt" -ffp-contract=off \
     -DNDEBUG -DWITH_POS="$pos" -I"$fw/include" "$here/main.c" "$fw/src/fdi.c" "$fw/src/fdi_cal.c" \
-    "$fw/src/cal.c" "$fw/src/scratch.c" "$fw/src/quad.c" -T "$here/link.ld" -nostartfiles --specs=nano.specs \
+    "$fw/src/cal.c" "$fw/src/scratch.c" "$fw/src/quad.c" "$fw/src/lever.c" \
+    "$fw/src/admit.c" -T "$here/link.ld" -nostartfiles --specs=nano.specs \
     --specs=nosys.specs -lm -o "$tmp/t.elf" 2> >(grep -v "is not implemented" >&2)
 # the program ends on a breakpoint QEMU cannot take: it stops there
 timeout 60 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -kernel "$tmp/t.elf" -singlestep \

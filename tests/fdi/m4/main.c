@@ -1,39 +1,36 @@
-/* Cortex-M4 instruction count harness for quad_run + fdi_step (tests/fdi/m4/count.sh). */
-#include "sins/fdi.h"
-#include "sins/fdi_cal.h"
-#include "sins/quad.h"
+/* Cortex-M4 instruction count harness for the per-sample pipeline, pipe_step
+ * (quads, lever arm, FDI; tests/fdi/m4/count.sh). */
+#include "sins/admit.h"
 #include "sins/cal.h"
+#include "sins/pipeline.h"
 #include <math.h>
 void mark_begin(void) __attribute__((noinline));
 void mark_end(void) __attribute__((noinline));
 void mark_begin(void) { __asm volatile("nop"); }
 void mark_end(void) { __asm volatile("nop"); }
-static fdi_t f;
+static pipe_cfg_t pc;
+static pipe_state_t ps;
 static sins_cal_t cal;
-static quad_coef_t ca, cg;
+static cal_board_t board;
 static uint32_t lcg = 1;
 static int32_t rnd(void) { lcg = lcg * 1664525u + 1013904223u; return (int32_t)((lcg >> 24) & 7u) - 3; }
 int main(void);
 int main(void)
 {
-    cal_nominal_t na = {417.68, 32767, 15u}, ng = {939.65, 32767, 15u};
+    (void)cal_board_init(&board, 1000u, 4096.0, 16.4, 9.80665, 32767, 32767, 15u, 15u);
     cal.g_mps2 = 9.80665; cal.has_accel = cal.has_gyro = true;
-    cal_quad_nominal(&cal.accel, &na); cal_quad_nominal(&cal.gyro, &ng);
+    cal_quad_nominal(&cal.accel, &board.accel); cal_quad_nominal(&cal.gyro, &board.gyro);
     cal.accel.has_pos = WITH_POS;
     for (int j = 0; j < 4; j++) for (int a = 0; a < 3; a++) cal.accel.pos_m[j][a] = (j == 3 || j == a) ? 0.02 : 0.0;
-    cal_quad_to_coef(&cal.accel, &na, 20u, &ca); cal_quad_to_coef(&cal.gyro, &ng, 21u, &cg);
-    fdi_load(&f, &cal, &na, &ng, 1000u);
-    quad_out_t qa, qg;
-    int32_t ra[4], rg[4];
-    uint64_t t = 0;
+    (void)pipe_build(&cal, &board, &pc, &ps);
+    pipe_in_t in = {0};
+    sins_output_t out;
     for (int n = 0; n < 40; n++) {
-        for (int j = 0; j < 4; j++) { ra[j] = (j == 2 ? 4096 : (j == 3 ? 2365 : 0)) + rnd(); rg[j] = rnd(); }
+        for (int j = 0; j < 4; j++) { in.raw_a[j] = (j == 2 ? 4096 : (j == 3 ? 2365 : 0)) + rnd(); in.raw_g[j] = rnd(); }
         if (n >= 20) mark_begin();
-        quad_run(fdi_coef(&f, 0u, &ca), ra, &qa);
-        quad_run(fdi_coef(&f, 1u, &cg), rg, &qg);
-        (void)fdi_step(&f, t, ra, rg, 0u, &qa, &qg);
+        pipe_step(&pc, &ps, &in, &out);
         if (n >= 20) mark_end();
-        t += 1000u;
+        in.t_us += 1000u;
     }
     for (;;) { __asm volatile("bkpt 0xab" :: ); }
 }

@@ -1,0 +1,104 @@
+/*
+ * pipeline.h - the per-sample pipeline: the one function that turns the
+ * eight raw counts of a sample into its output record. The application
+ * (app.h), the FDI test simulator and the benchmarks all call it.
+ *
+ *   raw counts -> quad_run (accel, gyro; fdi_coef's set: normal, or without
+ *   the isolated sensor) -> lever_step (accel) -> fdi_step -> output record
+ *   (saturation, FDI and caller flags; residuals of reconfigured quads not
+ *   published)
+ *
+ * Configuration (pipe_cfg_t: coefficients, FDI and lever-arm set-up) is
+ * built by the admission (sins/admit.h) and read-only per sample; the state
+ * (pipe_state_t) is the pipeline's own. Integer only, bounded time, no
+ * allocation (~800 Cortex-M4 instructions, docs/performance.md).
+ */
+#ifndef SINS_PIPELINE_H
+#define SINS_PIPELINE_H
+
+#include "fdi.h"
+#include "flags.h"
+#include "lever.h"
+#include "output.h"
+#include "quad.h"
+
+typedef struct {
+    quad_coef_t accel; /* normal coefficient sets (all four sensors) */
+    quad_coef_t gyro;
+    fdi_cfg_t fdi;
+    lever_cfg_t lever;
+    uint8_t avail; /* SINS_OUT_* the board can produce */
+} pipe_cfg_t;
+
+typedef struct {
+    fdi_state_t fdi;
+    lever_state_t lever;
+} pipe_state_t;
+
+/* One sample's input. */
+typedef struct {
+    uint64_t t_us;           /* sample time, microseconds */
+    int32_t raw_a[QUAD_N];   /* accel counts x, y, z, 0 (0 where missing or failed) */
+    int32_t raw_g[QUAD_N];   /* gyro counts */
+    uint32_t read_err;       /* bit j: accel sensor j, bit 4 + j: gyro sensor j failed to read */
+    uint32_t flags;          /* the caller's flag bits (14, 15, 18), ORed into the output */
+} pipe_in_t;
+
+/* The saturation flags of both quads' quad_run results (the gyro's only
+ * when the board has a gyro triad). */
+static inline uint32_t pipe_sat_flags(uint32_t sa, uint32_t sg, uint8_t avail)
+{
+    uint32_t flags = 0u;
+    if ((sa & QUAD_IN_SAT) != 0u) {
+        flags |= SINS_F_ACCEL_SAT;
+    }
+    if ((sa & QUAD_OUT_SAT) != 0u) {
+        flags |= SINS_F_ACCEL_SAT | SINS_F_ACCEL_OUT_SAT;
+    }
+    if ((avail & SINS_OUT_GYRO) != 0u) {
+        if ((sg & QUAD_IN_SAT) != 0u) {
+            flags |= SINS_F_GYRO_SAT;
+        }
+        if ((sg & QUAD_OUT_SAT) != 0u) {
+            flags |= SINS_F_GYRO_SAT | SINS_F_GYRO_OUT_SAT;
+        }
+    }
+    return flags;
+}
+
+/* One sample through the pipeline: fills *out (all fields). Integer only,
+ * bounded time (the FDI block end adds ~2000 instructions once every 256
+ * samples). Inline: its one caller on the board is app_step, where the call
+ * would cost ~10 of the path's instructions (docs/performance.md). */
+SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pipe_in_t *in,
+                                  sins_output_t *out)
+{
+    quad_out_t qa;
+    quad_out_t qg;
+    const uint32_t sa = quad_run(fdi_coef(&c->fdi, &s->fdi, FDI_ACCEL, &c->accel), in->raw_a, &qa);
+    const uint32_t sg = quad_run(fdi_coef(&c->fdi, &s->fdi, FDI_GYRO, &c->gyro), in->raw_g, &qg);
+    uint32_t flags = in->flags | pipe_sat_flags(sa, sg, c->avail);
+    if (c->lever.on) {
+        lever_step(&c->lever, &s->lever, s->fdi.q[FDI_ACCEL].iso, &qg, &qa);
+    }
+    flags |= fdi_step(&c->fdi, &s->fdi, in->t_us, in->raw_a, in->raw_g, in->read_err, &qa, &qg);
+    /* reconfigured quads have no parity left: their residual is not published */
+    uint8_t avail = c->avail;
+    if ((flags & SINS_F_ACCEL_RECONF) != 0u) {
+        avail = (uint8_t)(avail & ~SINS_OUT_RA);
+    }
+    if ((flags & SINS_F_GYRO_RECONF) != 0u) {
+        avail = (uint8_t)(avail & ~SINS_OUT_RG);
+    }
+    out->t_us = in->t_us;
+    for (uint32_t i = 0u; i < 3u; i++) {
+        out->accel_q11_20[i] = qa.x[i];
+        out->gyro_q10_21[i] = qg.x[i];
+    }
+    out->ra_q11_20 = qa.r;
+    out->rg_q10_21 = qg.r;
+    out->flags = flags;
+    out->avail = avail;
+}
+
+#endif /* SINS_PIPELINE_H */

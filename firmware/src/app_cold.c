@@ -1,0 +1,201 @@
+/*
+ * app_cold.c - the application's cold path (see sins/app.h): start-up and
+ * the boot load of the stored calibration, putting a calibration in force
+ * through the one admission (sins/admit.h), and the idle work between
+ * samples: COMPUTE, COMMIT (admit, then write, then swap) and READ_CAL.
+ * Not per sample: uses double.
+ */
+#include <string.h>
+
+#include "sins/app.h"
+
+#include "sins/flags.h"
+#include "sins_hal.h"
+
+#include "app_impl.h"
+
+void app_config_default(app_config_t *cfg)
+{
+    cfg->can_base = CANP_BASE_DEFAULT;
+    cfg->can_decim = CANP_DECIM_DEFAULT;
+    cfg->cal_avg_ms = 0u;
+}
+
+static uint8_t app_present(sins_sensor_id_t first)
+{
+    uint8_t m = 0u;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        if (hal_sensor((sins_sensor_id_t)((uint32_t)first + j)) != NULL) {
+            m = (uint8_t)(m | (1u << j));
+        }
+    }
+    return m;
+}
+
+/* The swap: the admitted calibration cal into the pipeline in force. */
+static void app_swap(sins_app_t *app, const sins_cal_t *cal)
+{
+    if (pipe_build(cal, &app->board, &app->pipe, &app->ps) < 0) {
+        /* cannot happen after cal_admit (the same deterministic walk);
+         * should it, nominal coefficients and flag 15, never a half set */
+        (void)pipe_build(NULL, &app->board, &app->pipe, &app->ps);
+        app->cal_valid = false;
+        return;
+    }
+    if (cal != &app->cal) {
+        app->cal = *cal;
+    }
+    app->cal_valid = true;
+}
+
+int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where)
+{
+    const int32_t rc = cal_admit(cal, &app->board, where);
+    if (rc < 0) {
+        return rc;
+    }
+    app_swap(app, cal);
+    return SINS_OK;
+}
+
+int32_t app_init(sins_app_t *app, const app_config_t *cfg)
+{
+    memset(app, 0, sizeof *app);
+    app_config_t defaults;
+    if (cfg == NULL) {
+        app_config_default(&defaults);
+        cfg = &defaults;
+    }
+    const sins_board_info_t *bi = hal_board_info();
+    app_sensors_bind();
+    int32_t rc = cal_board_init(&app->board, bi->rate_hz, bi->accel_lsb_per_g, bi->gyro_lsb_per_dps,
+                                bi->g_mps2, bi->accel_fs_counts, bi->gyro_fs_counts,
+                                app_present(SINS_SENSOR_AX), app_present(SINS_SENSOR_GX));
+    if (rc < 0) {
+        return rc;
+    }
+    if (cfg->can_base > 0x7FFu - CANP_OFF_REPLY) {
+        return -SINS_EINVAL;
+    }
+    hal_gpio_write(SINS_GPIO_FAULT, false);
+    rc = pipe_build(NULL, &app->board, &app->pipe, &app->ps); /* flag 15 until a calibration */
+    if (rc < 0) {
+        return rc;
+    }
+    const canp_cfg_t cc = {cfg->can_base};
+    canp_init(&app->can, &cc);
+    app->decim = cfg->can_decim;
+    app->decim_left = cfg->can_decim;
+    calmode_cfg_t mc;
+    calmode_cfg_default(&mc, bi->rate_hz, bi->accel_lsb_per_g);
+    if (cfg->cal_avg_ms != 0u) {
+        const uint64_t n = (uint64_t)bi->rate_hz * cfg->cal_avg_ms / 1000u;
+        if (n < 1u || n > UINT32_MAX) {
+            return -SINS_EINVAL;
+        }
+        mc.avg_n = (uint32_t)n;
+    }
+    calmode_init(&app->calm, &mc, app->board.accel.present, app->board.gyro.present);
+    /* The newest valid stored calibration, through the admission. The
+     * calibration mode's result buffer is free at boot: load into it. */
+    sins_cal_t *stored = &app->calm.result;
+    app->st.boot_rc = store_load(stored, &app->st.store);
+    if (app->st.boot_rc >= 0) {
+        app->st.boot_rc = app_load_cal(app, stored, NULL);
+    }
+    return SINS_OK;
+}
+
+/* COMMIT: admit, then write, then swap. A refused calibration never reaches
+ * the store, and the pipeline in force survives a refusal or a failed
+ * write. */
+static void app_commit(sins_app_t *app, canp_reply_t *rep)
+{
+    calmode_t *cm = &app->calm;
+    rep->code = CANP_CMD_COMMIT;
+    rep->err = CANP_OK;
+    rep->aux = 0u;
+    rep->payload = 0u;
+    if (cm->state != CALMODE_COMPUTED) {
+        rep->err = CANP_ERR_STATE;
+        return;
+    }
+    if (cal_admit(&cm->result, &app->board, NULL) < 0) {
+        rep->err = CANP_ERR_CALCHECK;
+        return;
+    }
+    store_info_t info;
+    if (store_write(&cm->result, &info) < 0) {
+        rep->err = CANP_ERR_NVM;
+        return;
+    }
+    app->st.store = info;
+    app_swap(app, &cm->result);
+    cm->state = CALMODE_IDLE;
+    cm->mask = 0u;
+    rep->aux = (uint8_t)info.slot;
+    rep->payload = info.seq;
+}
+
+uint32_t app_idle(sins_app_t *app)
+{
+    app_pending_t *p = &app->pending;
+    const uint32_t n = p->n;
+    for (uint32_t i = 0u; i < n; i++) {
+        const uint8_t cmd = p->cmd[i];
+        canp_reply_t rep;
+        if (cmd == CANP_CMD_COMPUTE) {
+            calmode_compute(&app->calm, &app->board.accel, &app->board.gyro,
+                            app->cal_valid ? &app->cal : NULL, hal_board_info()->g_mps2, &rep);
+            /* the one admission: what COMMIT would put in force must pass it */
+            if (rep.err == CANP_OK && cal_admit(&app->calm.result, &app->board, NULL) < 0) {
+                calmode_refuse(&app->calm, &rep);
+            }
+        } else if (cmd == CANP_CMD_COMMIT) {
+            app_commit(app, &rep);
+        } else { /* CANP_CMD_READ_CAL */
+            rep.code = cmd;
+            rep.aux = p->aux[i];
+            rep.err = app->cal_valid ? CANP_OK : CANP_ERR_NO_CAL;
+            rep.payload = app->cal_valid ? calmode_cal_page(&app->cal, p->aux[i]) : 0u;
+        }
+        app_reply(app, &rep);
+    }
+    p->n = 0u;
+    return n;
+}
+
+const sins_cal_t *app_cal(const sins_app_t *app)
+{
+    return app->cal_valid ? &app->cal : NULL;
+}
+
+const pipe_cfg_t *app_pipe(const sins_app_t *app)
+{
+    return &app->pipe;
+}
+
+const fdi_status_t *app_fdi_status(const sins_app_t *app)
+{
+    return &app->ps.fdi.st;
+}
+
+const cal_board_t *app_board(const sins_app_t *app)
+{
+    return &app->board;
+}
+
+const calmode_t *app_calmode(const sins_app_t *app)
+{
+    return &app->calm;
+}
+
+const app_stats_t *app_stats(const sins_app_t *app)
+{
+    return &app->st;
+}
+
+const canp_stats_t *app_can_stats(const sins_app_t *app)
+{
+    return &app->can.st;
+}

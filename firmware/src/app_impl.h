@@ -1,0 +1,23 @@
+/*
+ * app_impl.h (private to firmware/src) - what the application's files share:
+ * app_step.c and app_can.c (per sample), app_cold.c (init, admission, idle).
+ */
+#ifndef SINS_APP_IMPL_H
+#define SINS_APP_IMPL_H
+
+#include "sins/app.h"
+
+/* Look up hal_sensor() for every id once (app_init), so that the per-sample
+ * step reads through a cached table. O(SINS_SENSOR_COUNT). */
+void app_sensors_bind(void);
+
+/* Encode one reply and hand it to the HAL (counted in app->st). */
+void app_reply(sins_app_t *app, const canp_reply_t *r);
+
+/* app_can.c, called by app_step: before the pipeline, the received frames
+ * (at most APP_CAN_RX_MAX) and the calibration mode's sample (so that flag
+ * 14 is right on this very sample); after it, the output frames. */
+void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_g[QUAD_N]);
+void app_can_tx(sins_app_t *app, const sins_output_t *out);
+
+#endif /* SINS_APP_IMPL_H */

@@ -1,0 +1,71 @@
+/*
+ * scratch.h (private to firmware/src): the cold-path scratch of the whole
+ * firmware in ONE static object (board RAM budget, docs/mcu.md), instead of
+ * one static block per function. The admission of a calibration, the
+ * calibration-mode computation and the calibration store run at start-up
+ * or on a CAN command, never all at once, and never from an interrupt; so
+ * their temporaries can share memory.
+ *
+ * Ownership rule (who may use which member, and when):
+ *  - A member belongs to the function named beside it, and only while that
+ *    function runs (nothing is kept between calls: each owner initialises
+ *    what it reads).
+ *  - Members of one struct are live together (an owner and the functions it
+ *    calls while it holds its data); members of a union are alternatives:
+ *    the owners never run nested into each other.
+ *  - `coef` (cal_quad_to_coef) is outside the union: it is called under the
+ *    admission (load) owner.
+ *  - Nothing on the per-sample path or in an ISR touches it; the functions
+ *    using it are not reentrant (one application thread).
+ * A new user adds a member where its lifetime fits this rule.
+ * Cost: none per sample. Size: sizeof(sins_scratch_t) (about 1.8 KB).
+ */
+#ifndef SINS_SCRATCH_H
+#define SINS_SCRATCH_H
+
+#include "sins/cal.h"
+#include "sins/cal_six.h"
+#include "sins/fdi.h"
+#include "sins/lever.h"
+#include "sins/quad.h"
+#include "sins/store.h"
+
+/* cal_quad_to_coef (cal.c): real rows, offsets, the fixed-point result. */
+typedef struct {
+    double c[QUAD_N][QUAD_N];
+    double o[QUAD_N];
+    quad_coef_t t;
+} sins_scratch_coef_t;
+
+/* fdi_build_quad and fdi_lever_set (fdi_cal.c). */
+typedef struct {
+    double cn[QUAD_N][QUAD_N]; /* normal rows */
+    double on[QUAD_N];
+    double sig[QUAD_N];        /* sensor noise, counts */
+    double ca[QUAD_N][QUAD_N]; /* rows without sensor k */
+    double oa[QUAD_N];
+    double mv[QUAD_N][LEVER_TERMS]; /* fdi_lever_set: per-sensor lever terms */
+    /* the dry run's sinks (a configuration computed and checked, not kept) */
+    fdi_quad_par_t par;
+    fdi_alt_t alt;
+    int32_t lev[QUAD_N][LEVER_TERMS];
+} sins_scratch_fdi_t;
+
+typedef struct {
+    sins_scratch_coef_t coef; /* cal_quad_to_coef: under the admission */
+    union {
+        uint8_t store[STORE_PAYLOAD_LEN]; /* store_load, store_write (store.c) */
+        struct {
+            cal_quad_t ideal;     /* admit_quad (admit.c): the nominal quad of an absent triad */
+            sins_scratch_fdi_t fdi; /* fdi_build_quad, fdi_lever_set */
+        } load;
+        struct {
+            cal_pose_t poses[CAL_SIX_POSES]; /* calmode_compute (calmode_cal.c) */
+            sins_cal_t six;                  /* cal_six_compute (cal_six.c) */
+        } calmode;
+    } u;
+} sins_scratch_t;
+
+extern sins_scratch_t sins_scratch;
+
+#endif /* SINS_SCRATCH_H */
