@@ -5,7 +5,9 @@
 set -euo pipefail
 
 declare -A PKGS
-PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen3-dev libjansson-dev bc"
+# base: the host build (`cmake --preset host` configures hal/linux too, hence
+# libgpiod-dev) and its scripts.
+PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen3-dev libjansson-dev libgpiod-dev bc"
 PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
