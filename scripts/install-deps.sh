@@ -6,18 +6,19 @@ set -euo pipefail
 
 declare -A PKGS
 # base: the host build (`cmake --preset host` configures hal/linux too, hence
-# libgpiod-dev) and its scripts.
+# libgpiod-dev) and its scripts; bare: tests/bare (a root made by mmdebstrap).
 PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen3-dev libjansson-dev libgpiod-dev bc"
 PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
 PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
+PKGS[bare]="mmdebstrap mount git"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
 
 want=""
 for t in "$@"; do
     case "$t" in
-    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]}" ;;
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]}" ;;
     demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
     bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]}" ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
