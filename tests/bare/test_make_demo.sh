@@ -121,9 +121,11 @@ if [ $rc -eq 0 ]; then
 else
     ko "make $target in the bare root exited $rc; the end of $log:"
     tail -40 "$log" | sed 's/^/  | /'
-    for f in "$run/root/tmp/sins-apt.log" "$run/root/tmp/sins-apt-update.log"; do
-        [ -s "$f" ] && { echo "  the end of ${f#"$run/root"}:"; tail -15 "$f" | sed 's/^/  | /'; }
-    done
+    if grep -q '^install-deps: apt-get install failed' "$log"; then
+        for f in "$run/root/tmp/sins-apt-update.log" "$run/root/tmp/sins-apt.log"; do
+            [ -s "$f" ] && { echo "  the end of ${f#"$run/root"}:"; tail -15 "$f" | sed 's/^/  | /'; }
+        done
+    fi
 fi
 grep -h '^install-deps: installing' "$log" | sed 's/^/bare: /' || true
 
