@@ -13,10 +13,11 @@ add_executable(test_calib_tool test_calib_tool.cpp)
 target_link_libraries(test_calib_tool PRIVATE sins_core sins_caljson Eigen3::Eigen GTest::gtest_main)
 target_compile_definitions(test_calib_tool PRIVATE
     SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
+    SINS_REPLAY_BIN="$<TARGET_FILE:sins-replay>"
     SINS_SIM_BIN="$<TARGET_FILE:sins-sim>"
     SINS_IMPORT_BIN="$<TARGET_FILE:sins-import>"
     SINS_REAL_DATA="${SINS_REAL_DATA}")
-add_dependencies(test_calib_tool sins-calib sins-sim sins-import)
+add_dependencies(test_calib_tool sins-calib sins-sim sins-import sins-replay)
 sins_cxx_warnings(test_calib_tool)
 gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

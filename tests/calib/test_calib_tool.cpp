@@ -105,6 +105,7 @@ struct Scenario {
     unsigned seed = 1;
     double pose_s = 10.0;
     std::vector<std::string> poses;
+    double g = 0.0; // local gravity of the scenario (0: sins-sim's default)
 };
 
 std::string rpy(double r, double p, double y)
@@ -139,6 +140,7 @@ sins_cal_t simulate(const Scenario &sc)
     };
     std::string j = "{\"format\": \"sins-scenario/1\", \"name\": \"" + sc.tag +
                     "\", \"rate_hz\": 1000, \"seed\": " + std::to_string(sc.seed) +
+                    (sc.g > 0.0 ? ", \"g_mps2\": " + std::to_string(sc.g) : std::string()) +
                     ", \"accel_lsb_per_g\": 4096, \"gyro_lsb_per_dps\": 16.4";
     j += ", \"accel\": " + sensors(0.04 * 4096.0, 70.0);
     j += ", \"gyro\": " + sensors(50.0, 2.8);
@@ -187,6 +189,8 @@ void print_errors(const char *tag, const sins_cal_t &c, const sins_cal_t &t, con
 }
 
 const char *kFaces[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+
+ToolRun replay(const std::string &args, const std::string &tag) { return run(SINS_REPLAY_BIN, args, tag); }
 
 double read_real(json_t *a, size_t i) { return json_number_value(json_array_get(a, i)); }
 
@@ -524,3 +528,50 @@ TEST(CalibTool, LsqWithoutDiagonalSensorsKeepsTheNominalDiagonal)
     for (int i = 0; i < 3; i++)
         EXPECT_LT(angle(row(c.accel.K, i), R * row(t.accel.K, i)), 100e-6) << i;
 }
+
+// Issue 10, defect 2: the accepted range of g is one range, [9.7, 9.9]
+// closed (cal_g_ok). A board calibrated where g is 9.70 or 9.90 gets a
+// calibration from sins-calib that sins-replay puts in force (sins-calib
+// used [9.7, 9.9] and the replay (9.7, 9.9): the calibration it wrote at
+// 9.70 was refused).
+TEST(CalibTool, GravityAtTheEdgesOfTheOneRangeIsAcceptedByCalibAndReplayAlike)
+{
+    for (const double g : {9.70, 9.90}) {
+        const std::string tag = g < 9.8 ? "g970" : "g990";
+        Scenario sc{tag, 5, 6.0, {}};
+        sc.g = g;
+        for (const char *f : kFaces) sc.poses.push_back(face(f));
+        (void)simulate(sc);
+        const ToolRun c = calib(tag + ".csv --method six-position -o " + tag + ".json", tag + ".calib");
+        ASSERT_EQ(c.rc, 0) << c.out << c.err;
+        EXPECT_EQ(load(tag + ".json").g_mps2, g);
+        const ToolRun r = replay("--cal " + tag + ".json " + tag + ".csv -o " + tag + ".out.csv", tag + ".replay");
+        EXPECT_EQ(r.rc, 0) << r.err;
+        // and in force: flag 15 (no calibration) is clear on the rows
+        const std::string out = slurp(tag + ".out.csv");
+        ASSERT_GT(out.size(), 100u);
+        const std::string last = out.substr(out.rfind('\n', out.size() - 2) + 1);
+        const unsigned long flags = std::stoul(last.substr(last.rfind(',') + 1), nullptr, 16);
+        EXPECT_EQ(flags & 0x8000u, 0u) << last;
+    }
+}
+
+// Issue 10, defect 8: one eq. 9 tolerance (CAL_EQ9_TOL_MPS2, 2 mg), the
+// board's and sins-calib's. The +z pose tilted by 8.5 degrees (a surface not
+// level) leaves |a| - g between the board's old 2 mg and sins-calib's old
+// 5 mg: sins-calib now refuses it, as the board's COMPUTE does.
+TEST(CalibTool, SixPositionRefusesWhatTheBoardRefusesOneEq9Tolerance)
+{
+    Scenario sc{"eq9_tilt", 6, 6.0, {}};
+    for (const char *f : kFaces) sc.poses.push_back(std::string(f) == "+z" ? rpy(8.5, 0.0, 0.0) : face(f));
+    (void)simulate(sc);
+    const ToolRun r = calib("eq9_tilt.csv --method six-position -o eq9_tilt.json", "eq9_tilt");
+    EXPECT_EQ(r.rc, 2) << r.out;
+    const size_t at = r.err.find("eq. 9 fails: |a| - g = ");
+    ASSERT_NE(at, std::string::npos) << r.err;
+    const double mg = std::fabs(std::stod(r.err.substr(at + 23)));
+    EXPECT_GT(mg, CAL_EQ9_TOL_MPS2 / kG * 1e3) << r.err;
+    EXPECT_LT(mg, 5.0) << "choose a tilt that the old 5 mg tolerance would have passed: " << r.err;
+    EXPECT_NE(r.err.find("(tolerance 2.0 mg)"), std::string::npos) << r.err;
+}
+

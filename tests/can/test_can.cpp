@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -590,9 +591,12 @@ TEST(Store, SequenceComparisonWrapsAround)
 struct Session {
     sins_app_t app{};
     std::vector<canp_reply_t> replies;
+    std::vector<uint32_t> flags; // the output flags, one per sample
     std::string in_path;
-    // commands at sample indices of demo_poses.csv (200 Hz, six 2-s poses)
-    explicit Session(const std::vector<std::pair<uint32_t, uint8_t>> &cmds, uint32_t nvm_cut)
+    // commands at sample indices of demo_poses.csv (200 Hz, six 2-s poses);
+    // before_run: called after app_init
+    explicit Session(const std::vector<std::pair<uint32_t, uint8_t>> &cmds, uint32_t nvm_cut,
+                     const std::function<void(sins_app_t &)> &before_run = nullptr)
     {
         char tmpl[] = "/tmp/sins_can_XXXXXX";
         const int fd = mkstemp(tmpl);
@@ -624,8 +628,15 @@ struct Session {
         ac.cal_avg_ms = 1000; // the demo poses last 2 s
         ac.can_decim = 0;     // replies only
         EXPECT_EQ(app_init(&app, &ac), 0);
+        hal_sim_set_sink(
+            [](const sins_output_t *o, void *ctx) { static_cast<Session *>(ctx)->flags.push_back(o->flags); },
+            this);
+        if (before_run) {
+            before_run(app);
+        }
         hal_sim_nvm_cut_after(nvm_cut);
         EXPECT_EQ(app_run(&app), 0);
+        hal_sim_set_sink(nullptr, nullptr);
         hal_sim_nvm_cut_after(UINT32_MAX);
         EXPECT_EQ(hal_sim_can_close(), 0);
         rewind(out);
@@ -699,4 +710,89 @@ TEST(Session, StorageFailureAtCommitKeepsThePreviousCalibration)
     EXPECT_TRUE(calmode_active(app_calmode(&s.app))) << "still COMPUTED: COMMIT may be retried";
 }
 
+// Issue 10, defect 7: flag 14 (calibration mode) is set on the very sample
+// whose step received ENTER, and clears on the sample after the COMMIT that
+// ended the mode (it was set one sample late: after the flags were read).
+TEST(Session, CalibrationModeFlagIsRightOnTheSampleOfTheCommand)
+{
+    Session s(full_session(), UINT32_MAX);
+    ASSERT_GT(s.flags.size(), 2380u);
+    EXPECT_EQ(s.flags[0] & SINS_F_CAL_MODE, 0u);
+    EXPECT_NE(s.flags[1] & SINS_F_CAL_MODE, 0u) << "ENTER arrives at sample 1";
+    EXPECT_NE(s.flags[2370] & SINS_F_CAL_MODE, 0u) << "COMMIT runs after sample 2370's step";
+    EXPECT_EQ(s.flags[2371] & SINS_F_CAL_MODE, 0u);
+    EXPECT_EQ(s.flags[2371] & SINS_F_NO_CAL, 0u) << "and the committed calibration is in force";
+}
+
+// Issue 10, defect 3: COMMIT is admit, then write, then swap. A computed
+// result that the admission refuses (here an accelerometer 0.9 m off its
+// axis line: its lever-arm coefficients do not fit) never reaches the store,
+// and what was in force (calibration, pipeline, FDI state) stays in force.
+TEST(Session, RefusedCommitNeverReachesTheStoreAndKeepsWhatIsInForce)
+{
+    // a stored calibration in force first
+    const sins_cal_t good = demo_cal();
+    store_info_t info;
+    std::vector<uint8_t> nvm_before;
+    sins_cal_t bad = good;
+    bad.accel.has_pos = true;
+    for (auto &r : bad.accel.pos_m) r[0] = r[1] = r[2] = 0.0;
+    bad.accel.pos_m[1][0] = 0.9;
+    std::vector<uint8_t> pipe_before;
+    Session s({{100, CANP_CMD_COMMIT}}, UINT32_MAX, [&](sins_app_t &a) {
+        ASSERT_EQ(store_write(&good, &info), 0);
+        ASSERT_EQ(app_load_cal(&a, &good, nullptr), 0);
+        nvm_before.assign(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE);
+        // a COMPUTE that (before the one admission) let this through
+        a.calm.result = bad;
+        a.calm.state = CALMODE_COMPUTED;
+        const auto *p = reinterpret_cast<const uint8_t *>(app_pipe(&a));
+        pipe_before.assign(p, p + sizeof(pipe_cfg_t));
+    });
+    ASSERT_EQ(s.replies.size(), 1u);
+    EXPECT_EQ(s.replies[0].code, CANP_CMD_COMMIT);
+    EXPECT_EQ(s.replies[0].err, CANP_ERR_CALCHECK);
+    EXPECT_EQ(std::vector<uint8_t>(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE), nvm_before)
+        << "the store is untouched";
+    ASSERT_NE(app_cal(&s.app), nullptr);
+    EXPECT_EQ(packed(*app_cal(&s.app)), packed(good));
+    const auto *p = reinterpret_cast<const uint8_t *>(app_pipe(&s.app));
+    EXPECT_EQ(std::vector<uint8_t>(p, p + sizeof(pipe_cfg_t)), pipe_before)
+        << "the pipeline configuration in force is untouched";
+    EXPECT_EQ(s.flags.back() & SINS_F_NO_CAL, 0u);
+    // the next boot finds the good calibration (before: the refused one was
+    // the newest slot and the boot fell back to nominal)
+    static sins_app_t again;
+    ASSERT_EQ(app_init(&again, nullptr), 0);
+    ASSERT_NE(app_cal(&again), nullptr);
+    EXPECT_EQ(packed(*app_cal(&again)), packed(good));
+}
+
+// app_load_cal refuses with the field, and the FDI state in force (counters,
+// sums, detector) survives the refusal byte for byte.
+TEST(Store, RefusedLoadLeavesTheFdiStateInForce)
+{
+    Board b;
+    b.boot();
+    const sins_cal_t good = demo_cal();
+    ASSERT_EQ(app_load_cal(&b.app, &good, nullptr), 0);
+    sins_output_t out;
+    for (int i = 0; i < 300; i++) {
+        ASSERT_EQ(hal_wait_sample(), 0);
+        app_step(&b.app, &out);
+    }
+    static sins_app_t before;
+    before = b.app;
+    sins_cal_t bad = demo_cal();
+    bad.accel.has_pos = true;
+    for (auto &r : bad.accel.pos_m) r[0] = r[1] = r[2] = 0.0;
+    bad.accel.pos_m[1][0] = 0.9;
+    cal_where_t w{};
+    EXPECT_EQ(app_load_cal(&b.app, &bad, &w), -SINS_ECAL_FIXED);
+    EXPECT_STREQ(w.triad, "accel");
+    EXPECT_STREQ(w.field, "pos_m");
+    EXPECT_EQ(std::memcmp(&before, &b.app, sizeof before), 0);
+}
+
 } // namespace
+
