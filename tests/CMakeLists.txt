@@ -1,4 +1,8 @@
 find_package(GTest REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The tests' shared helpers: the one sensor model (lib/sensor_model.hpp).
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/lib)
 
 # The shared real IMU recordings (read-only): beside the clone in CI.
 if(EXISTS ${PROJECT_SOURCE_DIR}/../shared/data/real)

@@ -24,6 +24,7 @@ gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
 # Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
 # recording; this writes its scenario.
 add_executable(bench_calib_gen bench_calib_gen.cpp)
+target_link_libraries(bench_calib_gen PRIVATE sins_core)
 sins_cxx_warnings(bench_calib_gen)
 
 # The same six-position case on the host and on a Cortex-M4F under qemu:

@@ -8,6 +8,10 @@
 #include <cstdlib>
 #include <random>
 
+extern "C" {
+#include "sins/cal.h"
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 3) {
@@ -26,7 +30,7 @@ int main(int argc, char **argv)
     }
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const double pi = 3.14159265358979323846, mis = 0.01 / std::sqrt(3.0) * 180.0 / pi;
+    const double pi = SINS_PI, mis = 0.01 / std::sqrt(3.0) * 180.0 / pi;
     std::fprintf(f, "{\"format\": \"sins-scenario/1\", \"name\": \"bench 1 kHz poses\", "
                     "\"rate_hz\": 1000, \"seed\": 7, \"accel_lsb_per_g\": 4096, \"gyro_lsb_per_dps\": 16.4");
     const char *kind[2] = {"accel", "gyro"};

@@ -13,8 +13,8 @@ extern "C" {
 
 namespace {
 
-const double kSa = 4096.0 / truth::kG;               // counts per m/s^2
-const double kSg = 16.4 * 180.0 / truth::kPi;        // counts per rad/s
+const double kSa = cal_scale_nom_accel(4096.0, truth::kG); // counts per m/s^2
+const double kSg = cal_scale_nom_gyro(16.4);               // counts per rad/s
 const cal_nominal_t kNomA{kSa, 32767, 0xF};
 const cal_nominal_t kNomG{kSg, 32767, 0xF};
 

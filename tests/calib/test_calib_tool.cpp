@@ -22,8 +22,8 @@ extern "C" {
 
 namespace {
 
-constexpr double kG = 9.80665;
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kG = SINS_G_DEFAULT;
+constexpr double kPi = SINS_PI;
 const double kMg = 4096.0 / 1000.0;  // counts per mg (4096 LSB/g)
 
 struct ToolRun {
@@ -248,8 +248,8 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
         EXPECT_GT(cp[p].n, 6000u);
     }
     json_decref(root);
-    const cal_nominal_t na{4096.0 / kG, 32767, 0xF};
-    const cal_nominal_t ng{16.4 * 180.0 / kPi, 32767, 0xF};
+    const cal_nominal_t na{cal_scale_nom_accel(4096.0, kG), 32767, 0xF};
+    const cal_nominal_t ng{cal_scale_nom_gyro(16.4), 32767, 0xF};
     sins_cal_t b{};
     cal_six_report_t rep{};
     ASSERT_EQ(cal_six_compute(cp, kG, 0.05, &na, &ng, nullptr, &b, &rep), 0);
@@ -329,7 +329,7 @@ void check_lsq(unsigned seed, size_t npose)
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 100e-6);
     // Gyro: the fitted s_0 u_0 against the corrected (nominal) triad equals
     // the truth's s_0 u_0 K^-1 D^-1 D_nom.
-    const double sg_nom = 16.4 * 180.0 / kPi;
+    const double sg_nom = cal_scale_nom_gyro(16.4);
     const Eigen::Vector3d dn(sg_nom / t.gyro.scale[0], sg_nom / t.gyro.scale[1], sg_nom / t.gyro.scale[2]);
     const Eigen::RowVector3d ct =
         t.gyro.scale[3] * vec(t.gyro.Kp).transpose() * mat(t.gyro.K).inverse() * dn.asDiagonal();

@@ -1,11 +1,11 @@
 # FDI tests (gtest) and the Monte Carlo benchmark driver (make bench).
 add_executable(test_fdi test_fdi.cpp)
-target_link_libraries(test_fdi PRIVATE sins_core GTest::gtest_main)
+target_link_libraries(test_fdi PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_fdi)
 gtest_discover_tests(test_fdi DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(bench_fdi bench_fdi.cpp)
-target_link_libraries(bench_fdi PRIVATE sins_core)
+target_link_libraries(bench_fdi PRIVATE sins_core Eigen3::Eigen)
 sins_cxx_warnings(bench_fdi)
 
 add_test(NAME fdi.replay_end_to_end

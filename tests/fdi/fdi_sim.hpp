@@ -1,6 +1,6 @@
 // fdi_sim.hpp - a small synthetic board for the FDI tests and benchmark:
-// raw counts from the sensor model of shared INTERFACES.md section 1
-// (m = s u.f_i + b + noise, rounded, clipped), a static or rotating board
+// raw counts from the tests' one sensor model (tests/lib/sensor_model.hpp:
+// m = s u.f_i + b + noise, rounded, clipped), a static or rotating board
 // with lever arms, faults injected on one sensor; each sample goes through
 // the firmware's own per-sample pipeline (pipe_step, as app_step), with the
 // configuration the admission builds (cal_admit, pipe_build).
@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+
+#include "sensor_model.hpp"
 
 extern "C" {
 #include "sins/admit.h"
@@ -57,9 +59,9 @@ struct Fault {
     int32_t held = 0;
 };
 
-constexpr double kG = 9.80665;
-constexpr double kSa = 4096.0 / kG;                        // accel counts per m/s^2
-constexpr double kSg = 16.4 * 180.0 / 3.14159265358979323846; // gyro counts per rad/s
+constexpr double kG = SINS_G_DEFAULT;
+const double kSa = cal_scale_nom_accel(4096.0, kG); // accel counts per m/s^2
+const double kSg = cal_scale_nom_gyro(16.4);        // gyro counts per rad/s
 constexpr double kNa = 3.4;                                // accel noise, counts (ICM-42688 class)
 constexpr double kNg = 1.0;                                // gyro noise, counts
 constexpr double kR = 0.02;                                // lever arm, m
@@ -145,19 +147,13 @@ struct Board {
 
     void set_attitude(const V3 &dir) { up = mul(unit(dir), kG); }
 
-    V3 axis(const cal_quad_t &q, int j) const
-    {
-        return (j < 3) ? V3{q.K[j][0], q.K[j][1], q.K[j][2]} : V3{q.Kp[0], q.Kp[1], q.Kp[2]};
-    }
+    static Eigen::Vector3d ev(const V3 &v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
+    // The true reading (the board's true calibration is cal: the model's).
     double sensor_true(int quad, int j) const
     {
-        const cal_quad_t &q = quad == FDI_ACCEL ? cal.accel : cal.gyro;
-        if (quad == FDI_GYRO) return q.scale[j] * dot(axis(q, j), w) + q.bias[j];
-        V3 r{q.pos_m[j][0], q.pos_m[j][1], q.pos_m[j][2]};
-        if (!q.has_pos) r = {0, 0, 0};
-        const V3 fi = add(add(up, cross(wdot, r)), cross(w, cross(w, r)));
-        return q.scale[j] * dot(axis(q, j), fi) + q.bias[j];
+        return quad == FDI_GYRO ? sensor_model::gyro(cal.gyro, j, ev(w))
+                                : sensor_model::accel(cal.accel, j, ev(up), ev(w), ev(wdot));
     }
 
     void motion()
@@ -167,7 +163,7 @@ struct Board {
         if (rotating) {
             const double W = wmax / std::sqrt(3.0);
             for (int a = 0; a < 3; a++) {
-                const double om = 2.0 * 3.14159265358979323846 * fr[a];
+                const double om = 2.0 * SINS_PI * fr[a];
                 w[a] = W * std::sin(om * t + ph[a]);
                 wdot[a] = W * om * std::cos(om * t + ph[a]);
             }
@@ -204,9 +200,7 @@ struct Board {
                     default: break;
                     }
                 }
-                double v = std::nearbyint(m);
-                v = std::fmax(-kFs, std::fmin(kFs, v));
-                int32_t c = int32_t(v);
+                int32_t c = sensor_model::quantise(m, kFs);
                 if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
                     if (fault.type == F_STUCK) {
                         if (n == fault.start) fault.held = c;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "sensor_model.hpp"
 #include "sins_ref/ref.hpp"
 
 extern "C" {
@@ -17,7 +18,7 @@ extern "C" {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = SINS_PI;
 
 struct Config {
     const char *name;
@@ -29,38 +30,22 @@ struct Config {
 
 // ICM-42688-P 20-bit (high-resolution FIFO): 8192 LSB/g, 131 LSB/dps.
 const Config kAccel20{"accel20", 8192.0 / 9.80665, 524287, SINS_ACCEL_FRAC, 1e-5};
-const Config kGyro20{"gyro20", 131.0 * 180.0 / kPi, 524287, SINS_GYRO_FRAC, 1e-6};
+const Config kGyro20{"gyro20", cal_scale_nom_gyro(131.0), 524287, SINS_GYRO_FRAC, 1e-6};
 // 16-bit: 4096 LSB/g (+-8 g), 16.4 LSB/dps (+-2000 dps).
 const Config kAccel16{"accel16", 4096.0 / 9.80665, 32767, SINS_ACCEL_FRAC, 1e-5};
-const Config kGyro16{"gyro16", 16.4 * 180.0 / kPi, 32767, SINS_GYRO_FRAC, 1e-6};
+const Config kGyro16{"gyro16", cal_scale_nom_gyro(16.4), 32767, SINS_GYRO_FRAC, 1e-6};
 
-Eigen::Vector3d tilt(const Eigen::Vector3d &e, double max_rad, std::mt19937_64 &rng)
-{
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    Eigen::Vector3d v;
-    do {
-        v = Eigen::Vector3d(u(rng), u(rng), u(rng));
-        v -= v.dot(e) * e;
-    } while (v.norm() < 1e-3);
-    v.normalize();
-    const double a = std::abs(u(rng)) * max_rad;
-    return (std::cos(a) * e + std::sin(a) * v).normalized();
-}
-
+// A random calibration from the tests' one sensor model: axes up to 5 deg
+// off, scales +-20 %, biases up to 10 % of full scale.
 sins_ref::Quad random_quad(const Config &c, std::mt19937_64 &rng)
 {
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const sensor_model::Quad m = sensor_model::random_quad(rng, c.scale_nom, 0.1 * c.fs, 5.0 * kPi / 180.0, 0.2);
     sins_ref::Quad q;
-    const double maxa = 5.0 * kPi / 180.0;
-    for (int i = 0; i < 3; i++) {
-        q.K.row(i) = tilt(Eigen::Vector3d::Unit(i), maxa, rng).transpose();
-    }
-    q.Kp = tilt(Eigen::Vector3d::Ones().normalized(), maxa, rng).transpose();
-    q.K0 = q.Kp * q.K.inverse();
-    for (int i = 0; i < 4; i++) {
-        q.scale[i] = c.scale_nom * (1.0 + 0.2 * u(rng));
-        q.bias[i] = 0.1 * c.fs * u(rng);
-    }
+    q.K = m.K;
+    q.Kp = m.u0;
+    q.K0 = m.k0();
+    q.scale = m.s;
+    q.bias = m.b;
     q.fs = c.fs;
     return q;
 }
