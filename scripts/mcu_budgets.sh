@@ -82,7 +82,9 @@ check_icount() {
     local tmp
     tmp=$(mktemp -d)
     trap 'rm -rf "$tmp"' RETURN
-    head -205 "$root/tests/data/demo_poses.csv" > "$tmp/rec.csv"
+    # the preamble and header, then the first 200 samples (the +x pose, healthy)
+    { grep -E '^(#|t_us)' "$root/tests/data/demo_poses.csv"
+      grep -vE '^(#|t_us)' "$root/tests/data/demo_poses.csv" | head -200; } > "$tmp/rec.csv"
     "$hb/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/cal.txt" || return 2
     local fx f32 mix="${MCU_MIX:-}"
     # The sample path: both quads, both parity checks, the fault logic; the
