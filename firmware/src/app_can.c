@@ -10,6 +10,12 @@
 
 #include "app_impl.h"
 
+/* calmode_sample's accumulators take the quads' counts in sensor-id order. */
+_Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one accumulator per sensor");
+/* canp_encode_outputs fills at most CANP_N_OUT frames: the four pairs, STATUS. */
+_Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
+               "output frame offsets 0..4, STATUS last");
+
 void app_reply(sins_app_t *app, const canp_reply_t *r)
 {
     sins_can_frame_t f;

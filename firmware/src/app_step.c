@@ -9,6 +9,16 @@
 
 #include "app_impl.h"
 
+/* The sensor ids run quad by quad in the order of the quads' inputs, and
+ * the FDI quad index is the quad's position: app_read_quad(first) and the
+ * read_err bits (4 * quad + j) rely on it. */
+_Static_assert(SINS_SENSOR_AY == SINS_SENSOR_AX + QUAD_Y && SINS_SENSOR_AZ == SINS_SENSOR_AX + QUAD_Z &&
+                   SINS_SENSOR_A0 == SINS_SENSOR_AX + QUAD_D && SINS_SENSOR_GX == SINS_SENSOR_AX + QUAD_N &&
+                   SINS_SENSOR_G0 == SINS_SENSOR_GX + QUAD_D && SINS_SENSOR_COUNT == 2u * QUAD_N,
+               "sensor ids: accel x, y, z, 0 then gyro x, y, z, 0");
+_Static_assert(FDI_ACCEL == (uint32_t)SINS_SENSOR_AX / QUAD_N && FDI_GYRO == (uint32_t)SINS_SENSOR_GX / QUAD_N,
+               "FDI quad index = sensor id / QUAD_N");
+
 /* hal_sensor() of every id, looked up once by app_init (app_sensors_bind)
  * rather than per sample; NULL for an absent sensor. One HAL per image. */
 static const sins_sensor_t *app_sensors[SINS_SENSOR_COUNT];

@@ -8,6 +8,13 @@
 
 #include "fx.h"
 
+/* A fault kind fits its 3-bit flag field; the gyro isolation bits follow the
+ * accel ones (fdi_flags). */
+_Static_assert(FDI_KIND_BIAS <= SINS_F_KIND_MASK, "fault kinds fit 3 bits");
+_Static_assert(SINS_F_GYRO_ISO_SHIFT == SINS_F_ACCEL_ISO_SHIFT + QUAD_N &&
+                   SINS_F_GYRO_KIND_SHIFT == SINS_F_ACCEL_KIND_SHIFT + 3u,
+               "flag fields: accel then gyro");
+
 #define FDI_STILL_DA_Q20 52429 /* block-to-block change of the accel mean, 0.05 m/s^2 */
 #define FDI_F_MAX_Q20 268435456 /* |f| of a leave-one-out triad clipped to 256 m/s^2 */
 

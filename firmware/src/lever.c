@@ -9,6 +9,9 @@
 
 #include "fx.h"
 
+/* One coefficient set for all four accelerometers, one without each. */
+_Static_assert(LEVER_SETS == 1u + QUAD_N, "lever sets: normal + one per sensor");
+
 #define LEVER_W_MAX_Q21 83886080 /* |w| per axis clipped to 40 rad/s */
 
 void lever_step(const lever_cfg_t *c, lever_state_t *s, uint8_t iso, const quad_out_t *qg,
