@@ -2,7 +2,7 @@
 """Instructions per sample of the firmware's sample path, counted on QEMU's
 emulated Cortex-M4 (mps2-an386), and their mix.
 
-  mcu_icount.py ELF REC.csv [CAL.txt] [--f32] [--mix]
+  mcu_icount.py ELF REC.csv [CAL.txt] [--f32] [--mix] [--by-function] [--exclude=F,G]
 
 Runs sins-qemu.elf in its --count mode (app_step, or app_step_f32 with
 --f32, called once per recording row) under
@@ -185,6 +185,18 @@ def main():
     n = len(pcs) / rows
     print("%s instructions/sample %.1f (%d rows; functions: %s)"
           % ("float32" if f32 else "fixed", n, rows, " ".join(fs)))
+    if "--by-function" in sys.argv:
+        starts = sorted((funcs[f]["start"], f) for f in fs)
+        per = {}
+        for pc in pcs:
+            name = "?"
+            for st, f in starts:
+                if st <= pc < funcs[f]["end"]:
+                    name = f
+                    break
+            per[name] = per.get(name, 0) + 1
+        for name, c in sorted(per.items(), key=lambda x: -x[1]):
+            print("function %-20s %7.1f" % (name, c / rows))
     if mix:
         cls = {}
         taken = 0
