@@ -98,6 +98,41 @@ static const struct {
     {"noise", (uint16_t)offsetof(cal_quad_t, noise), 4u, 1u},  /* index 6: when has_noise */
 };
 
+/* The thermal and noise models, when present: finite, the degrees within
+ * CAL_POLY_MAX, t_ref_c within CAL_T_MIN_C..CAL_T_MAX_C, the noise
+ * coefficients >= 0. (Whether the compensation fits its fixed-point formats
+ * is the pipeline build's to say.) */
+static int32_t cal_models_check(const cal_quad_t *q, cal_where_t *where)
+{
+    if (q->has_thermal) {
+        const cal_thermal_t *t = &q->thermal;
+        if (!isfinite(t->t_ref_c) || t->t_ref_c < CAL_T_MIN_C || t->t_ref_c > CAL_T_MAX_C) {
+            return cal_fail(where, -SINS_ECAL_THERMAL, "thermal", -1);
+        }
+        for (uint32_t i = 0u; i < 4u; i++) {
+            if (t->bias_deg[i] > CAL_POLY_MAX || t->scale_deg[i] > CAL_POLY_MAX) {
+                return cal_fail(where, -SINS_ECAL_THERMAL, "thermal", (int32_t)i);
+            }
+            for (uint32_t k = 0u; k < CAL_POLY_MAX; k++) {
+                if (!isfinite(t->bias_poly[i][k]) || !isfinite(t->scale_poly[i][k])) {
+                    return cal_fail(where, -SINS_ECAL_NAN, "thermal", (int32_t)i);
+                }
+            }
+        }
+    }
+    if (q->has_allan) {
+        for (uint32_t i = 0u; i < 4u; i++) {
+            const double v[3] = {q->allan.white[i], q->allan.bias_instability[i], q->allan.random_walk[i]};
+            for (uint32_t k = 0u; k < 3u; k++) {
+                if (!isfinite(v[k]) || v[k] < 0.0) {
+                    return cal_fail(where, -SINS_ECAL_NOISE, "allan", (int32_t)i);
+                }
+            }
+        }
+    }
+    return SINS_OK;
+}
+
 int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom, cal_where_t *where)
 {
     for (uint32_t f = 0u; f < sizeof cal_fields / sizeof cal_fields[0]; f++) {
@@ -157,7 +192,7 @@ int32_t cal_quad_check(const cal_quad_t *q, const cal_nominal_t *nom, cal_where_
             return cal_fail(where, -SINS_ECAL_NOISE, "noise", (int32_t)i);
         }
     }
-    return SINS_OK;
+    return cal_models_check(q, where);
 }
 
 void cal_quad_rows(const cal_quad_t *q, bool diag, double c[QUAD_N][QUAD_N], double o[QUAD_N])

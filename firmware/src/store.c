@@ -92,6 +92,49 @@ static void store_put_quad(store_cur_t *c, const cal_quad_t *q)
     c->p[c->off++] = q->has_noise ? 1u : 0u;
 }
 
+/* Version 2's additions of one quad: the thermal model, the noise model. */
+static void store_put_quad_v2(store_cur_t *c, const cal_quad_t *q)
+{
+    const cal_thermal_t *t = &q->thermal;
+    c->p[c->off++] = q->has_thermal ? 1u : 0u;
+    store_put_d(c, t->t_ref_c);
+    for (uint32_t i = 0u; i < 4u; i++) {
+        c->p[c->off++] = t->bias_deg[i];
+        c->p[c->off++] = t->scale_deg[i];
+        for (uint32_t k = 0u; k < CAL_POLY_MAX; k++) {
+            store_put_d(c, t->bias_poly[i][k]);
+            store_put_d(c, t->scale_poly[i][k]);
+        }
+    }
+    c->p[c->off++] = q->has_allan ? 1u : 0u;
+    for (uint32_t i = 0u; i < 4u; i++) {
+        store_put_d(c, q->allan.white[i]);
+        store_put_d(c, q->allan.bias_instability[i]);
+        store_put_d(c, q->allan.random_walk[i]);
+    }
+}
+
+static void store_get_quad_v2(store_cur_t *c, cal_quad_t *q)
+{
+    cal_thermal_t *t = &q->thermal;
+    q->has_thermal = c->q[c->off++] != 0u;
+    t->t_ref_c = store_get_d(c);
+    for (uint32_t i = 0u; i < 4u; i++) {
+        t->bias_deg[i] = c->q[c->off++];
+        t->scale_deg[i] = c->q[c->off++];
+        for (uint32_t k = 0u; k < CAL_POLY_MAX; k++) {
+            t->bias_poly[i][k] = store_get_d(c);
+            t->scale_poly[i][k] = store_get_d(c);
+        }
+    }
+    q->has_allan = c->q[c->off++] != 0u;
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->allan.white[i] = store_get_d(c);
+        q->allan.bias_instability[i] = store_get_d(c);
+        q->allan.random_walk[i] = store_get_d(c);
+    }
+}
+
 static void store_get_quad(store_cur_t *c, cal_quad_t *q)
 {
     for (uint32_t i = 0u; i < 3u; i++) {
@@ -131,18 +174,25 @@ void store_pack(const sins_cal_t *cal, uint8_t *buf)
     c.p[c.off++] = cal->has_gyro ? 1u : 0u;
     store_put_quad(&c, &cal->accel);
     store_put_quad(&c, &cal->gyro);
+    store_put_quad_v2(&c, &cal->accel);
+    store_put_quad_v2(&c, &cal->gyro);
     SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
 }
 
-void store_unpack(const uint8_t *buf, sins_cal_t *cal)
+void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal)
 {
     store_cur_t c = {NULL, buf, 0u};
+    memset(cal, 0, sizeof *cal);
     cal->g_mps2 = store_get_d(&c);
     cal->has_accel = c.q[c.off++] != 0u;
     cal->has_gyro = c.q[c.off++] != 0u;
     store_get_quad(&c, &cal->accel);
     store_get_quad(&c, &cal->gyro);
-    SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
+    if (version >= 2u) {
+        store_get_quad_v2(&c, &cal->accel);
+        store_get_quad_v2(&c, &cal->gyro);
+    }
+    SINS_ASSERT(c.off == (version >= 2u ? STORE_PAYLOAD_LEN : STORE_PAYLOAD_V1_LEN));
 }
 
 static uint32_t store_slot_len(void)
@@ -150,25 +200,31 @@ static uint32_t store_slot_len(void)
     return hal_nvm_size() / 2u;
 }
 
-/* Read and check one slot: 0 with *seq and buf (the payload), or -SINS_ENOENT. */
-static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint8_t *buf)
+/* Read and check one slot: 0 with *seq, *version and buf (the payload), or
+ * -SINS_ENOENT. Versions 1 and 2 are read (their own payload lengths). */
+static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint8_t *buf)
 {
     uint8_t hdr[STORE_HDR_LEN];
     const uint32_t base = slot * store_slot_len();
-    if (hal_nvm_read(base, hdr, STORE_HDR_LEN) < 0 ||
-        hal_nvm_read(base + STORE_HDR_LEN, buf, STORE_PAYLOAD_LEN) < 0) {
+    if (hal_nvm_read(base, hdr, STORE_HDR_LEN) < 0) {
         return -SINS_EIO;
     }
-    if (store_get_u32(hdr) != STORE_MAGIC || hdr[4] != (uint8_t)STORE_VERSION || hdr[5] != 0u ||
-        store_get_u32(&hdr[12]) != STORE_PAYLOAD_LEN) {
+    const uint32_t ver = hdr[4];
+    const uint32_t len = ver == 1u ? STORE_PAYLOAD_V1_LEN : STORE_PAYLOAD_LEN;
+    if (store_get_u32(hdr) != STORE_MAGIC || (ver != 1u && ver != STORE_VERSION) || hdr[5] != 0u ||
+        store_get_u32(&hdr[12]) != len) {
         return -SINS_ENOENT;
     }
+    if (hal_nvm_read(base + STORE_HDR_LEN, buf, len) < 0) {
+        return -SINS_EIO;
+    }
     uint32_t crc = store_crc32(0u, hdr, 16u);
-    crc = store_crc32(crc, buf, STORE_PAYLOAD_LEN);
+    crc = store_crc32(crc, buf, len);
     if (crc != store_get_u32(&hdr[16])) {
         return -SINS_ENOENT;
     }
     *seq = store_get_u32(&hdr[8]);
+    *version = ver;
     return SINS_OK;
 }
 
@@ -183,26 +239,31 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
 {
     info->slot = -1;
     info->seq = 0u;
+    info->version = 0u;
     if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
         return -SINS_ENOSPC;
     }
     uint32_t s0 = 0u;
     uint32_t s1 = 0u;
-    const bool v0 = store_read_slot(0u, &s0, buf) == SINS_OK;
-    const bool v1 = store_read_slot(1u, &s1, buf) == SINS_OK;
-    if (!v0 && !v1) {
+    uint32_t v0 = 0u;
+    uint32_t v1 = 0u;
+    const bool ok0 = store_read_slot(0u, &s0, &v0, buf) == SINS_OK;
+    const bool ok1 = store_read_slot(1u, &s1, &v1, buf) == SINS_OK;
+    if (!ok0 && !ok1) {
         return -SINS_ENOENT;
     }
-    if (v1 && (!v0 || (int32_t)(s1 - s0) > 0)) {
+    if (ok1 && (!ok0 || (int32_t)(s1 - s0) > 0)) {
         info->slot = 1; /* buf holds slot 1 already */
         info->seq = s1;
+        info->version = v1;
         return SINS_OK;
     }
-    if (store_read_slot(0u, &s0, buf) != SINS_OK) {
+    if (store_read_slot(0u, &s0, &v0, buf) != SINS_OK) {
         return -SINS_EIO; /* slot 0 changed under us */
     }
     info->slot = 0;
     info->seq = s0;
+    info->version = v0;
     return SINS_OK;
 }
 
@@ -213,7 +274,7 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
     if (rc < 0) {
         return rc;
     }
-    store_unpack(buf, cal);
+    store_unpack(buf, info->version, cal);
     return SINS_OK;
 }
 
@@ -252,10 +313,12 @@ int32_t store_write(const sins_cal_t *cal, store_info_t *info)
     }
     /* verify what the store now holds */
     uint32_t got = 0u;
-    if (store_read_slot(slot, &got, buf) != SINS_OK || got != seq) {
+    uint32_t ver = 0u;
+    if (store_read_slot(slot, &got, &ver, buf) != SINS_OK || got != seq || ver != STORE_VERSION) {
         return -SINS_EIO;
     }
     info->slot = (int32_t)slot;
     info->seq = seq;
+    info->version = ver;
     return SINS_OK;
 }

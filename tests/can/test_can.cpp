@@ -457,7 +457,7 @@ TEST(Store, PackUnpackIsExactAndLittleEndian)
     sins_cal_t a = demo_cal();
     std::vector<uint8_t> b = packed(a);
     sins_cal_t back{};
-    store_unpack(b.data(), &back);
+    store_unpack(b.data(), STORE_VERSION, &back);
     EXPECT_EQ(packed(back), b);
     uint64_t u = 0;
     for (int i = 0; i < 8; i++) {

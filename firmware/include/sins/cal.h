@@ -19,6 +19,37 @@ typedef struct {
     uint8_t present;   /* bit j set: sensor j (x, y, z, 0) exists */
 } cal_nominal_t;
 
+#define CAL_POLY_MAX 3u /* thermal polynomials: terms dT, dT^2, dT^3 at most */
+
+/*
+ * A quad's thermal model (sins-cal/1 "thermal", docs/formats.md): for sensor
+ * i at its site's temperature T, dT = T - t_ref_c (degrees C),
+ *   bias_i(T)  = bias_i + sum_k bias_poly[i][k] dT^(k+1)         (counts)
+ *   scale_i(T) = scale_i (1 + sum_k scale_poly[i][k] dT^(k+1))
+ * with bias_deg[i] / scale_deg[i] terms given (0..CAL_POLY_MAX; the rest 0).
+ * K, Kp, K0 and the rest of the quad hold at t_ref_c.
+ */
+typedef struct {
+    double t_ref_c;
+    double bias_poly[4][CAL_POLY_MAX];  /* counts / degC^(k+1) */
+    double scale_poly[4][CAL_POLY_MAX]; /* 1 / degC^(k+1) */
+    uint8_t bias_deg[4];
+    uint8_t scale_deg[4];
+} cal_thermal_t;
+
+/*
+ * A quad's noise characterisation from an Allan deviation (sins-cal/1
+ * "allan": the fitted coefficients; its curves stay in the file only), SI
+ * units, m/s^2 or rad/s based: white noise N (sigma(tau) = N / sqrt(tau)),
+ * bias instability B (the flat floor / 0.664), random walk K
+ * (sigma(tau) = K sqrt(tau / 3)).
+ */
+typedef struct {
+    double white[4];
+    double bias_instability[4];
+    double random_walk[4];
+} cal_allan_t;
+
 /* One quad's calibration, as in sins-cal/1 (index order x, y, z, 0). */
 typedef struct {
     double K[3][3];     /* rows: unit axis vectors u_x, u_y, u_z */
@@ -28,8 +59,12 @@ typedef struct {
     double bias[4];     /* counts */
     double pos_m[4][3]; /* sensor positions, m (accel only) */
     double noise[4];    /* one-sample noise, counts (1 sigma) */
+    cal_thermal_t thermal; /* valid if has_thermal */
+    cal_allan_t allan;     /* valid if has_allan */
     bool has_pos;
     bool has_noise;
+    bool has_thermal;
+    bool has_allan;
 } cal_quad_t;
 
 typedef struct {
@@ -54,6 +89,8 @@ typedef struct {
 #define CAL_K0_TOL 1e-9           /* |K0 - Kp K^-1| per element, max */
 #define CAL_UNIT_TOL 1e-6         /* | |u_i| - 1 |, max */
 #define CAL_POS_MAX_M 1.0
+#define CAL_T_MIN_C (-60.0)       /* a thermal model's t_ref_c within [-60, 125] C */
+#define CAL_T_MAX_C 125.0
 
 /* Where a calibration was found wanting: the sins-cal/1 field (JSON path
  * triad.field, e.g. "accel" "scale") and the row or sensor index. */
