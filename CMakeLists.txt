@@ -2,9 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(sins-imu VERSION 0.1.0 LANGUAGES C)
 
 # Layers: sins_core (firmware/, portable, every target), the HAL ports
-# (hal/), the simulation HAL and tools (host-sim/), the Eigen tools
-# (calib/) and the tests (tests/). The toolchain comes from the preset
-# (CMakePresets.json), never from here.
+# (hal/), the file formats, the simulation HAL and tools (host-sim/), the
+# Eigen tools (calib/) and the tests (tests/). The toolchain comes from the
+# preset (CMakePresets.json), never from here.
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -33,13 +33,16 @@ endif()
 add_compile_options(-ffp-contract=off)
 
 add_subdirectory(firmware)
+add_subdirectory(host-sim) # cross builds: only what the QEMU test image takes
 
 if(CMAKE_CROSSCOMPILING)
-  add_subdirectory(hal) # the MCU images (hal/CMakeLists.txt)
+  add_subdirectory(hal) # the board image (hal/CMakeLists.txt)
+  # The QEMU test image: the same core on an emulated Cortex-M4, a test
+  # fixture rather than a board port (tests/qemu/image/CMakeLists.txt).
+  add_subdirectory(tests/qemu/image)
 endif()
 
 if(NOT CMAKE_CROSSCOMPILING)
-  add_subdirectory(host-sim)
   add_subdirectory(hal/linux)
   add_subdirectory(calib)
   enable_testing()

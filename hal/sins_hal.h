@@ -5,7 +5,8 @@
  * Each target links exactly one implementation:
  *   hal/mcu/stm32f4/   the SINS board (STM32F4, SPI sensors, bxCAN, flash)
  *   hal/linux/         a Linux process (SocketCAN, libgpiod, a store file)
- *   host-sim/          the simulation HAL (a recording in, rows out)
+ *   host-sim/hal/      the simulation HAL (a recording in, rows out)
+ *   tests/qemu/image/  the emulated Cortex-M4 test image (semihosting)
  *
  * Threading: all calls come from the one application thread. No call
  * allocates. Errors are negated SINS_E codes (sins/sins_types.h).

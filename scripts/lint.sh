@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
-# Static analysis of firmware/ and hal/ with Debian's cppcheck and
+# Static analysis of firmware/ and hal/ (and the QEMU test image,
+# tests/qemu/image/, which was hal/mcu/qemu/) with Debian's cppcheck and
 # clang-tidy; any finding fails.   scripts/lint.sh cppcheck|clang-tidy BUILD_DIR
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 tool=$1
 build=$2
 mapfile -t srcs < <(cd "$root" && find firmware hal -name '*.c' -not -path '*/mcu/*' | sort)
-mapfile -t mcu < <(cd "$root" && find hal/mcu -name '*.c' 2>/dev/null | sort)
+mapfile -t mcu < <(cd "$root" && find hal/mcu tests/qemu/image -name '*.c' 2>/dev/null | sort)
 cd "$root"
 case "$tool" in
 cppcheck)
     cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,style,performance,portability \
         --inline-suppr --suppress=missingIncludeSystem --suppress=unusedFunction \
         --suppress=constParameterCallback \
-        -I firmware/include -I hal "${srcs[@]}" "${mcu[@]}"
+        -I firmware/include -I hal -I host-sim/formats/include "${srcs[@]}" "${mcu[@]}"
     ;;
 clang-tidy)
     checks='-*,bugprone-*,-bugprone-easily-swappable-parameters,-bugprone-reserved-identifier,cert-*,-cert-dcl37-c,-cert-dcl51-cpp,misc-no-recursion,clang-analyzer-*,-clang-analyzer-security.insecureAPI.DeprecatedOrUnsafeBufferHandling,performance-*,readability-misleading-indentation'

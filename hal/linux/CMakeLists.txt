@@ -12,8 +12,3 @@ add_executable(sins-linux sins_linux.c sins_linux_proto.c)
 target_link_libraries(sins-linux PRIVATE sins_hal_linux)
 sins_c_warnings(sins-linux)
 
-# sins-can: the host client (Debian's python3-can), with the DBC path baked in.
-set(SINS_DBC ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
-configure_file(sins_can.py ${CMAKE_BINARY_DIR}/bin/sins-can @ONLY
-               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
-                                WORLD_READ WORLD_EXECUTE)

@@ -5,8 +5,9 @@
  *            down / bus-off survived by reopening with backoff;
  *   GPIO     libgpiod 1.6: data-ready input as rising-edge events that pace
  *            hal_wait_sample, FAULT and STATUS outputs;
- *   sensors  a recording v1 (host-sim/rec.h): every data-ready edge latches
- *            the next row (no SPI backend in this build);
+ *   sensors  a recording v1 (host-sim/formats/include/rec.h): every
+ *            data-ready edge latches the next row (no SPI backend in this
+ *            build);
  *   NVM      a file holding the board's store image, rewritten atomically
  *            (temp file, fsync, rename, fsync of the directory) after every
  *            erase and write.

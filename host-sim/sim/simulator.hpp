@@ -87,7 +87,7 @@ class simulator {
     bool have_prev_ = false;
 };
 
-/* The true calibration of the scenario's board, as sins-cal/1 (host-sim/include/cal_json.h):
+/* The true calibration of the scenario's board, as sins-cal/1 (cal_json.h):
  * axes, scales, biases, positions, and the per-sample noise in counts
  * (sqrt(sigma^2 + 1/12): white noise and the rounding). */
 bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::string &err);

@@ -12,9 +12,9 @@ set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fn
     -g -O1 -ffp-contract=off)
 add_compile_options(${FUZZ_FLAGS} -Wall -Wextra -Werror)
 add_compile_definitions(_GNU_SOURCE)
-include_directories(${ROOT}/host-sim/include ${ROOT}/firmware/include ${ROOT}/hal)
+include_directories(${ROOT}/host-sim/formats/include ${ROOT}/firmware/include ${ROOT}/hal)
 
-add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/rec.c)
+add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/formats/rec.c)
 target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
 
 # the whole core: the admission and the per-sample pipeline it builds
@@ -22,7 +22,7 @@ file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c
      ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
      ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
      ${ROOT}/firmware/src/scratch.c)
-add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/cal_json.c ${SINS_CORE_SRC})
+add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_CORE_SRC})
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
 

@@ -1,5 +1,5 @@
 /*
- * fuzz_cal - libFuzzer target of the sins-cal/1 reader (host-sim/cal_json.c)
+ * fuzz_cal - libFuzzer target of the sins-cal/1 reader (host-sim/formats/cal_json.c)
  * and of the one admission (sins/admit.h): the input as a file,
  * cal_json_load, cal_json_check against a nominal board (4096 LSB/g,
  * 16.4 LSB/dps, all eight sensors, 1 kHz). Beyond the sanitizers it checks:

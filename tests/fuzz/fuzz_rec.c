@@ -1,5 +1,5 @@
 /*
- * fuzz_rec - libFuzzer target of the recording v1 reader (host-sim/rec.c):
+ * fuzz_rec - libFuzzer target of the recording v1 reader (host-sim/formats/rec.c):
  * the input as a file, rec_open then rec_next to the end. Beyond the
  * sanitizers it checks: an error is "FILE:LINE: reason" with LINE within the
  * file's lines + 1; rows come with strictly increasing t_us and line.

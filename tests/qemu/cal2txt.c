@@ -1,7 +1,7 @@
 /*
  * sins-cal2txt - host side of the QEMU test: converts a sins-cal/1 file into
  * the sins-caltxt/1 text that the semihosting HAL parses (format in
- * hal/mcu/qemu/hal_qemu.h). %.17g round-trips every double exactly.
+ * tests/qemu/image/hal_qemu.h). %.17g round-trips every double exactly.
  *   sins-cal2txt CAL.json OUT.txt      exit 0, or 2 with "FILE:LINE: reason"
  */
 #include <stdio.h>

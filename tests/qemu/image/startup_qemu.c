@@ -7,7 +7,7 @@
 
 #include <stdint.h>
 
-#include "../common/cortexm4_crt.h"
+#include "cortexm4_crt.h" /* hal/mcu/common/ */
 
 extern uint32_t _estack[]; /* linker script */
 extern void initialise_monitor_handles(void);

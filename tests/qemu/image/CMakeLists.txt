@@ -1,17 +1,18 @@
 # sins-qemu.elf: the core and application on QEMU's mps2-an386 (Cortex-M4)
-# with the semihosting HAL. Test harness: newlib + rdimon (stdio, heap) are
-# allowed here, never in sins-fw.elf.
+# with the semihosting HAL, built by the cross preset (the top-level
+# CMakeLists.txt adds this directory in cross builds only). A test fixture,
+# not a board port: newlib + rdimon (stdio, heap) are allowed here, never
+# in sins-fw.elf. The recording reader is host-sim/formats' sins_rec,
+# built for the target.
 add_executable(sins-qemu.elf
     startup_qemu.c
     main_qemu.c
     hal_qemu.c
-    ${PROJECT_SOURCE_DIR}/host-sim/rec.c
     ${PROJECT_SOURCE_DIR}/tests/qemu/step_f32.c)
 target_include_directories(sins-qemu.elf PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/host-sim/include
-    ${PROJECT_SOURCE_DIR}/tests/qemu)
+    ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/hal/mcu/common ${PROJECT_SOURCE_DIR}/tests/qemu)
 target_compile_definitions(sins-qemu.elf PRIVATE _POSIX_C_SOURCE=200809L)
-target_link_libraries(sins-qemu.elf PRIVATE sins_app sins_core m)
+target_link_libraries(sins-qemu.elf PRIVATE sins_app sins_core sins_rec m)
 target_link_options(sins-qemu.elf PRIVATE
     -nostartfiles --specs=rdimon.specs
     -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld

@@ -1,6 +1,6 @@
 /*
  * hal_qemu.h - the HAL of the emulated Cortex-M4 test image (mps2-an386):
- * sensors from a recording v1 read through semihosting (host-sim/rec.c over
+ * sensors from a recording v1 read through semihosting (host-sim/formats/rec.c over
  * newlib + rdimon), output rows (firmware/src/fmt.c) written through
  * semihosting. Test harness only: newlib stdio and its heap are used here,
  * never in the board image.
