@@ -11,12 +11,18 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "fdout.h"
+#include "out_file.h"
+
 #define CAL_JSON_MAX_BYTES (1u << 20)
 
 /* ---- locating a key's line (jansson keeps no positions per value) ---- */
 
-static char *cal_slurp(const char *path, size_t *len)
+/* The whole file (at most CAL_JSON_MAX_BYTES + 1 bytes of it), NUL-terminated;
+ * NULL with errno set and *what "cannot open" or "read error". */
+static char *cal_slurp(const char *path, size_t *len, const char **what)
 {
+    *what = "cannot open";
     FILE *f = fopen(path, "rb");
     if (f == NULL) {
         return NULL;
@@ -30,8 +36,17 @@ static char *cal_slurp(const char *path, size_t *len)
     }
     char *buf = malloc(cap + 1u);
     size_t n = (buf != NULL) ? fread(buf, 1u, cap, f) : 0u;
+    const int rd_errno = errno;
+    const bool rd_err = buf != NULL && ferror(f) != 0;
     (void)fclose(f);
     if (buf == NULL) {
+        errno = ENOMEM;
+        return NULL;
+    }
+    if (rd_err) {
+        free(buf);
+        *what = "read error";
+        errno = rd_errno;
         return NULL;
     }
     buf[n] = '\0'; /* n <= cap: the buffer has cap + 1 bytes */
@@ -154,7 +169,8 @@ static unsigned cal_elem_line(const char *s, size_t at, unsigned line, int32_t i
 unsigned cal_json_line_of_elem(const char *path, const char *k1, const char *k2, int32_t index)
 {
     size_t len = 0u;
-    char *s = cal_slurp(path, &len);
+    const char *what = NULL;
+    char *s = cal_slurp(path, &len, &what);
     if (s == NULL) {
         return 1u;
     }
@@ -276,9 +292,10 @@ int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen)
     const cal_ctx_t c = {path, err, errlen};
     json_error_t je;
     size_t len = 0u;
-    char *text = cal_slurp(path, &len);
+    const char *what = NULL;
+    char *text = cal_slurp(path, &len, &what);
     if (text == NULL) {
-        (void)snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        (void)snprintf(err, errlen, "%s: %s: %s", path, what, strerror(errno));
         return -1;
     }
     if (len > CAL_JSON_MAX_BYTES) {
@@ -411,7 +428,8 @@ int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, ch
         json_error_t je;
         json_t *x = json_loads(extra, 0, &je);
         if (x == NULL || !json_is_object(x)) {
-            (void)snprintf(err, errlen, "internal: report is not a JSON object: %s", je.text);
+            (void)snprintf(err, errlen, "%s: internal: the report is not a JSON object: %s", path,
+                           je.text);
             json_decref(x);
             json_decref(root);
             return -1;
@@ -419,11 +437,19 @@ int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, ch
         json_object_update_missing(root, x);
         json_decref(x);
     }
-    const int rc = json_dump_file(root, path, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    char *text = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
     json_decref(root);
-    if (rc != 0) {
-        (void)snprintf(err, errlen, "%s: cannot write", path);
+    if (text == NULL) {
+        (void)snprintf(err, errlen, "%s: out of memory", path);
         return -1;
     }
-    return 0;
+    /* a temporary renamed over path on success: a failed write keeps an older file */
+    out_file_t f;
+    if (out_file_open(&f, path, err, errlen) < 0) {
+        free(text);
+        return -1;
+    }
+    const int werr = fdout_write_all(out_file_fd(&f), text, strlen(text));
+    free(text);
+    return out_file_commit(&f, -werr, err, errlen);
 }

@@ -8,8 +8,9 @@
  *               [--accel-offset O] [--skip N] [--rate HZ] [--retime]
  *
  * Host plumbing, not on the per-sample path. Every input is read whole into
- * memory (cap IMP_FILE_MAX), parsed strictly, checked, and only then written:
- * to OUT.tmp.PID, renamed over OUT on success. Bad input of any kind:
+ * memory (cap IMP_FILE_MAX), parsed strictly, checked, and only then written
+ * by the one recording writer (rec_write.h): to OUT.tmp.PID, renamed over
+ * OUT on success (out_file.h). Bad input of any kind:
  * "sins-import: FILE:LINE: reason" on stderr, exit 2, OUT untouched.
  */
 #include <errno.h>
@@ -21,6 +22,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "out_file.h"
+#include "rec_write.h"
 
 #define IMP_FILE_MAX ((size_t)1 << 30) /* 1 GiB per input */
 #define IMP_LINE_MAX 65536u
@@ -620,8 +624,6 @@ int main(int argc, char **argv)
     const uint32_t skip_lines = (uint32_t)(skip >= 0 ? skip : (format == F_MPU_CSV ? 2 : 0));
 
     int status = 2;
-    char *tmp_path = NULL;
-    FILE *out = NULL;
     for (int k = 0; k < 2; k++) {
         if (src[k].path != NULL && (read_src(&src[k], format, skip_lines) < 0 ||
                                     convert_src(&src[k], IMP_G_MPS2) < 0)) {
@@ -702,90 +704,71 @@ int main(int argc, char **argv)
         }
     }
 
-    const bool to_stdout = strcmp(out_path, "-") == 0;
-    if (to_stdout) {
-        out = stdout;
-    } else {
-        const size_t tl = strlen(out_path) + 32u;
-        tmp_path = malloc(tl);
-        if (tmp_path == NULL) {
-            free(t);
-            goto done;
-        }
-        (void)snprintf(tmp_path, tl, "%s.tmp.%ld", out_path, (long)getpid());
-        out = fopen(tmp_path, "wb");
-        if (out == NULL) {
-            fprintf(stderr, "sins-import: %s: cannot create: %s\n", out_path, strerror(errno));
-            free(tmp_path);
-            tmp_path = NULL;
-            free(t);
-            goto done;
-        }
+    /* the one recording writer (rec_write.h) into a temporary renamed on success */
+    char err[1024];
+    out_file_t of;
+    if (out_file_open(&of, out_path, err, sizeof err) < 0) {
+        fprintf(stderr, "sins-import: %s\n", err);
+        free(t);
+        goto done;
     }
-    fprintf(out, "# sins-recording v1\n# rate_hz=%u\n", (unsigned)rate);
-    fprintf(out, "# accel_lsb_per_g=%.10g\n# gyro_lsb_per_dps=%.10g\n# g_mps2=%.10g\n",
-            src[K_ACCEL].lsb, src[K_GYRO].lsb, IMP_G_MPS2);
-    fprintf(out, "# import_tool=sins-import\n# import_rate=%s\n# import_retimed_rows=%llu\n",
-            rate_est ? "estimated" : "given", (unsigned long long)retimed);
+    static rec_writer_t w;
+    rec_writer_init(&w, out_file_fd(&of));
+    rec_header_t h;
+    memset(&h, 0, sizeof h);
+    h.rate_hz = (uint32_t)rate;
+    h.accel_lsb_per_g = src[K_ACCEL].lsb;
+    h.gyro_lsb_per_dps = src[K_GYRO].lsb;
+    h.g_mps2 = IMP_G_MPS2;
+    rec_writer_preamble(&w, &h, 0u);
+    rec_writer_meta(&w, "import_tool", "sins-import");
+    rec_writer_meta(&w, "import_rate", rate_est ? "estimated" : "given");
+    rec_writer_meta_u64(&w, "import_retimed_rows", retimed);
     static const char *const kname[2] = {"accel", "gyro"};
     for (int k = 0; k < 2; k++) {
         if (src[k].path == NULL) {
             continue;
         }
-        char name[200];
-        meta_name(src[k].path, name, sizeof name);
-        fprintf(out, "# import_%s_source=%s\n# import_%s_units=%s\n", kname[k], name, kname[k],
-                units_name(src[k].units));
-        fprintf(out, "# %s_count_offset=%ld,%ld,%ld\n", kname[k], (long)src[k].offset[0],
-                (long)src[k].offset[1], (long)src[k].offset[2]);
+        char key[64];
+        char val[200];
+        meta_name(src[k].path, val, sizeof val);
+        (void)snprintf(key, sizeof key, "import_%s_source", kname[k]);
+        rec_writer_meta(&w, key, val);
+        (void)snprintf(key, sizeof key, "import_%s_units", kname[k]);
+        rec_writer_meta(&w, key, units_name(src[k].units));
+        (void)snprintf(key, sizeof key, "%s_count_offset", kname[k]);
+        (void)snprintf(val, sizeof val, "%ld,%ld,%ld", (long)src[k].offset[0],
+                       (long)src[k].offset[1], (long)src[k].offset[2]);
+        rec_writer_meta(&w, key, val);
     }
     const bool has_gyro = src[K_GYRO].path != NULL;
     const bool has_accel = src[K_ACCEL].path != NULL;
     if (!has_accel) {
-        fputs("# import_accel=zero-filled (recording v1 requires ax, ay, az)\n", out);
+        rec_writer_meta(&w, "import_accel", "zero-filled (recording v1 requires ax, ay, az)");
         fprintf(stderr, "sins-import: warning: no accelerometer input: ax, ay, az are written "
                         "as 0 (recording v1 requires them)\n");
     }
-    fputs(has_gyro ? "t_us,ax,ay,az,gx,gy,gz\n" : "t_us,ax,ay,az\n", out);
+    const bool present[REC_NSENS] = {true, true, true, false, has_gyro, has_gyro, has_gyro, false};
+    rec_writer_header(&w, present);
     for (size_t i = 0u; i < n; i++) {
-        const int32_t *a = has_accel ? &src[K_ACCEL].counts[i * 3u] : NULL;
-        fprintf(out, "%llu,%ld,%ld,%ld", (unsigned long long)t[i], a ? (long)a[0] : 0L,
-                a ? (long)a[1] : 0L, a ? (long)a[2] : 0L);
-        if (has_gyro) {
-            const int32_t *g = &src[K_GYRO].counts[i * 3u];
-            fprintf(out, ",%ld,%ld,%ld", (long)g[0], (long)g[1], (long)g[2]);
+        int32_t v[REC_NSENS] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (size_t k = 0u; k < 3u; k++) {
+            v[REC_AX + k] = has_accel ? src[K_ACCEL].counts[i * 3u + k] : 0;
+            v[REC_GX + k] = has_gyro ? src[K_GYRO].counts[i * 3u + k] : 0;
         }
-        fputc('\n', out);
+        rec_writer_row(&w, t[i], v);
     }
     free(t);
+    if (out_file_commit(&of, rec_writer_flush(&w), err, sizeof err) < 0) {
+        fprintf(stderr, "sins-import: %s\n", err);
+        goto done;
+    }
     status = 0;
-    if (ferror(out)) {
-        fprintf(stderr, "sins-import: %s: write error\n", out_path);
-        status = 2;
-    }
-    if (to_stdout) {
-        if (fflush(out) != 0) {
-            status = 2;
-        }
-    } else {
-        if (fclose(out) != 0 && status == 0) {
-            fprintf(stderr, "sins-import: %s: write error\n", out_path);
-            status = 2;
-        }
-        if (status == 0 && rename(tmp_path, out_path) != 0) {
-            fprintf(stderr, "sins-import: %s: cannot rename: %s\n", out_path, strerror(errno));
-            status = 2;
-        }
-        if (status != 0) {
-            (void)unlink(tmp_path);
-        }
-    }
-    if (status == 0 && retimed > 0u) {
+    if (retimed > 0u) {
         fprintf(stderr, "sins-import: %s: %llu rows re-timed\n", pri->path,
                 (unsigned long long)retimed);
     }
 done:
-    free(tmp_path);
     for (int k = 0; k < 2; k++) {
         free(src[k].rows);
         free(src[k].counts);

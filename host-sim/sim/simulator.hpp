@@ -89,8 +89,12 @@ class simulator {
 
 /* The true calibration of the scenario's board, as sins-cal/1 (cal_json.h):
  * axes, scales, biases, positions, and the per-sample noise in counts
- * (sqrt(sigma^2 + 1/12): white noise and the rounding). */
-bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::string &err);
+ * (sqrt(sigma^2 + 1/12): white noise and the rounding), written to path
+ * (a temporary, renamed on success). false with "FILE: reason" in err:
+ * the scenario's (scen_path) when its axes are singular, path's on a write
+ * error. */
+bool scenario_true_cal(const scenario_t &sc, const std::string &scen_path, const std::string &path,
+                       std::string &err);
 
 } // namespace sim
 

@@ -2,16 +2,26 @@
  * sins-sim SCENARIO -o REC.csv [--truth TRUTH.csv] [--seed N] [--cal-out CAL.json]
  *
  * Writes recording v1 (INTERFACES.md section 2) from a scenario
- * (docs/scenario.md). Exit 0, or 2 with "FILE:LINE: reason" / usage on stderr.
- * The recording writer hand-formats integers into a large buffer.
+ * (docs/scenario.md) through the one recording writer (rec_write.h). Exit 0,
+ * or 2 with "FILE:LINE: reason", "FILE: reason" or a usage error on stderr.
+ * Every output is written to a temporary file and renamed only when all of
+ * them were written: a failed run leaves none of them behind and keeps
+ * older ones.
  */
 #include "scenario.hpp"
 #include "simulator.hpp"
+
+extern "C" {
+#include "fdout.h"
+#include "out_file.h"
+#include "rec_write.h"
+}
 
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 
 namespace {
@@ -22,74 +32,6 @@ int usage(const char *msg)
                          "[--seed N] [--cal-out CAL.json]\n",
                  msg);
     return 2;
-}
-
-/* Buffered writer to a file. */
-class out_buf {
-  public:
-    explicit out_buf(std::FILE *fp) : fp_(fp) {}
-    ~out_buf() { flush(); }
-    out_buf(const out_buf &) = delete;
-    out_buf &operator=(const out_buf &) = delete;
-    void need(size_t n)
-    {
-        if (len_ + n > sizeof buf_) {
-            flush();
-        }
-    }
-    void put(const char *s, size_t n)
-    {
-        need(n);
-        std::memcpy(buf_ + len_, s, n);
-        len_ += n;
-    }
-    void put(const std::string &s) { put(s.data(), s.size()); }
-    void ch(char c) { buf_[len_++] = c; }
-    void u64(uint64_t v)
-    {
-        char tmp[24];
-        int n = 0;
-        do {
-            tmp[n++] = static_cast<char>('0' + v % 10u);
-            v /= 10u;
-        } while (v != 0u);
-        while (n > 0) {
-            buf_[len_++] = tmp[--n];
-        }
-    }
-    void i32(int32_t v)
-    {
-        if (v < 0) {
-            buf_[len_++] = '-';
-            u64(static_cast<uint64_t>(-static_cast<int64_t>(v)));
-        } else {
-            u64(static_cast<uint64_t>(v));
-        }
-    }
-    void flush()
-    {
-        if (len_ > 0u && std::fwrite(buf_, 1u, len_, fp_) != len_) {
-            bad_ = true;
-        }
-        len_ = 0u;
-    }
-    bool bad() const { return bad_; }
-
-  private:
-    std::FILE *fp_;
-    size_t len_ = 0u;
-    bool bad_ = false;
-    char buf_[1u << 20];
-};
-
-std::string num(double v)
-{
-    char b[40];
-    std::snprintf(b, sizeof b, "%.15g", v);
-    if (std::strtod(b, nullptr) != v) {
-        std::snprintf(b, sizeof b, "%.17g", v);
-    }
-    return b;
 }
 
 const char *const kSensor[8] = {"accel.x", "accel.y", "accel.z", "accel.0",
@@ -147,87 +89,106 @@ int main(int argc, char **argv)
     if (!have_seed) {
         seed = sc.seed;
     }
-    if (!cal_out.empty() && !sim::scenario_true_cal(sc, cal_out, err)) {
-        std::fprintf(stderr, "sins-sim: %s\n", err.c_str());
+    char err_buf[1024];
+    out_file_t frec, ftru;
+    if (out_file_open(&frec, out.c_str(), err_buf, sizeof err_buf) < 0) {
+        std::fprintf(stderr, "%s\n", err_buf);
         return 2;
     }
-    std::FILE *fr = std::fopen(out.c_str(), "wb");
-    if (fr == nullptr) {
-        std::fprintf(stderr, "sins-sim: %s: %s\n", out.c_str(), std::strerror(errno));
+    const bool want_truth = !truth.empty();
+    if (want_truth && out_file_open(&ftru, truth.c_str(), err_buf, sizeof err_buf) < 0) {
+        std::fprintf(stderr, "%s\n", err_buf);
+        out_file_abort(&frec);
         return 2;
     }
-    std::FILE *ft = nullptr;
-    if (!truth.empty() && (ft = std::fopen(truth.c_str(), "wb")) == nullptr) {
-        std::fprintf(stderr, "sins-sim: %s: %s\n", truth.c_str(), std::strerror(errno));
-        std::fclose(fr);
-        return 2;
+    /* the writers hold MiB buffers: on the heap, not the stack */
+    std::unique_ptr<rec_writer_t> rec(new rec_writer_t);
+    rec_writer_init(rec.get(), out_file_fd(&frec));
+    const size_t tcap = want_truth ? 1u << 20 : 1u;
+    std::unique_ptr<char[]> tbuf(new char[tcap]);
+    fdout_t tr;
+    fdout_init(&tr, want_truth ? out_file_fd(&ftru) : -1, tbuf.get(), tcap);
+
+    rec_header_t h{};
+    h.rate_hz = sc.rate_hz;
+    h.accel_lsb_per_g = sc.accel_lsb_per_g;
+    h.gyro_lsb_per_dps = sc.gyro_lsb_per_dps;
+    h.g_mps2 = sc.g;
+    h.accel_fs_counts = sc.fs[0];
+    h.gyro_fs_counts = sc.fs[1];
+    rec_writer_preamble(rec.get(), &h, REC_WRITE_FS);
+    rec_writer_meta(rec.get(), "generator", "sins-sim");
+    rec_writer_meta_u64(rec.get(), "seed", seed);
+    const bool all[REC_NSENS] = {true, true, true, true, true, true, true, true};
+    rec_writer_header(rec.get(), all);
+    if (want_truth) {
+        static const char kTruthHeader[] = "t_us,fx,fy,fz,wx,wy,wz,in_rec,faults\n";
+        fdout_put(&tr, kTruthHeader, sizeof kTruthHeader - 1u);
     }
-    bool bad = false;
     {
-        out_buf rec(fr);
-        rec.put("# sins-recording v1\n# rate_hz=" + std::to_string(sc.rate_hz) +
-                "\n# accel_lsb_per_g=" + num(sc.accel_lsb_per_g) + "\n# gyro_lsb_per_dps=" +
-                num(sc.gyro_lsb_per_dps) + "\n# g_mps2=" + num(sc.g) + "\n# accel_fs_counts=" +
-                std::to_string(sc.fs[0]) + "\n# gyro_fs_counts=" + std::to_string(sc.fs[1]) +
-                "\n# generator=sins-sim\n# seed=" + std::to_string(seed) + "\n");
-        rec.put("t_us,ax,ay,az,a0,gx,gy,gz,g0\n");
-        out_buf tr(ft != nullptr ? ft : stdout);
-        if (ft != nullptr) {
-            tr.put("t_us,fx,fy,fz,wx,wy,wz,in_rec,faults\n");
-        }
         sim::simulator s(sc, seed);
         sim::sample_t smp;
         const uint64_t n = s.count();
         for (uint64_t k = 0u; k < n; k++) {
             s.next(smp);
             if (!smp.missing) {
-                rec.need(128u);
-                rec.u64(smp.t_us);
+                int32_t v[REC_NSENS];
                 for (int a = 0; a < 2; a++) {
                     for (int b = 0; b < 4; b++) {
-                        rec.ch(',');
-                        rec.i32(smp.m[a][b]);
+                        v[a * 4 + b] = smp.m[a][b];
                     }
                 }
-                rec.ch('\n');
+                rec_writer_row(rec.get(), smp.t_us, v);
             }
-            if (ft != nullptr) {
+            if (want_truth) {
                 char line[512];
-                int len = std::snprintf(line, sizeof line,
-                                        "%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,",
-                                        static_cast<unsigned long long>(smp.t_us), smp.f.x(),
-                                        smp.f.y(), smp.f.z(), smp.w.x(), smp.w.y(), smp.w.z(),
-                                        smp.missing ? 0 : 1);
-                tr.put(line, static_cast<size_t>(len));
-                if (smp.active == 0u) {
-                    tr.put("none", 4u);
-                }
+                const int len = std::snprintf(line, sizeof line,
+                                              "%llu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,",
+                                              static_cast<unsigned long long>(smp.t_us), smp.f.x(),
+                                              smp.f.y(), smp.f.z(), smp.w.x(), smp.w.y(),
+                                              smp.w.z(), smp.missing ? 0 : 1);
+                fdout_put(&tr, line, static_cast<size_t>(len));
+                std::string d = smp.active == 0u ? "none" : "";
                 bool first = true;
                 for (size_t f = 0u; f < sc.faults.size() && f < 32u; f++) {
                     if ((smp.active & (1u << f)) == 0u) {
                         continue;
                     }
                     const sim::fault_t &fl = sc.faults[f];
-                    std::string d = first ? "" : "+";
+                    d += first ? "" : "+";
                     d += fl.has_sensor ? kSensor[fl.triad * 4 + fl.idx] : "row";
                     d += ":";
                     d += sim::fault_kind_name(fl.kind);
-                    tr.put(d);
                     first = false;
                 }
-                tr.put("\n", 1u);
+                d += "\n";
+                fdout_put(&tr, d.data(), d.size());
             }
         }
-        rec.flush();
-        tr.flush();
-        bad = rec.bad() || tr.bad();
     }
-    bad = (std::fclose(fr) != 0) || bad;
-    if (ft != nullptr) {
-        bad = (std::fclose(ft) != 0) || bad;
+    /* close both (a write error shows here), write the true calibration
+     * (its own temporary and rename), and only then rename both */
+    const int rec_err = rec_writer_flush(rec.get());
+    const int tr_err = fdout_flush(&tr);
+    bool ok = out_file_close(&frec, rec_err, err_buf, sizeof err_buf) == 0;
+    if (ok && want_truth) {
+        ok = out_file_close(&ftru, tr_err, err_buf, sizeof err_buf) == 0;
     }
-    if (bad) {
-        std::fprintf(stderr, "sins-sim: write error\n");
+    std::string cal_err;
+    if (ok && !cal_out.empty() && !sim::scenario_true_cal(sc, scen, cal_out, cal_err)) {
+        std::snprintf(err_buf, sizeof err_buf, "%s", cal_err.c_str());
+        ok = false;
+    }
+    if (ok) {
+        ok = out_file_rename(&frec, err_buf, sizeof err_buf) == 0 &&
+             (!want_truth || out_file_rename(&ftru, err_buf, sizeof err_buf) == 0);
+    }
+    if (!ok) {
+        std::fprintf(stderr, "%s\n", err_buf);
+        out_file_abort(&frec);
+        if (want_truth) {
+            out_file_abort(&ftru);
+        }
         return 2;
     }
     return 0;

@@ -13,7 +13,8 @@ extern "C" {
 
 namespace sim {
 
-bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::string &err)
+bool scenario_true_cal(const scenario_t &sc, const std::string &scen_path, const std::string &path,
+                       std::string &err)
 {
     sins_cal_t cal{};
     cal.g_mps2 = sc.g;
@@ -31,7 +32,7 @@ bool scenario_true_cal(const scenario_t &sc, const std::string &path, std::strin
         }
         double inv[3][3];
         if (cal_inv3(q.K, inv) == 0.0) {
-            err = path + ":1: the scenario's axes are singular";
+            err = scen_path + ": the scenario's axes are singular: no calibration for --cal-out";
             return false;
         }
         for (int c = 0; c < 3; c++) {

@@ -22,10 +22,11 @@ file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c
      ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
      ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
      ${ROOT}/firmware/src/scratch.c)
-add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_CORE_SRC})
+set(SINS_OUT_SRC ${ROOT}/host-sim/formats/fdout.c ${ROOT}/host-sim/formats/out_file.c)
+add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_OUT_SRC} ${SINS_CORE_SRC})
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
 
-add_executable(fuzz_import fuzz_import.c)
+add_executable(fuzz_import fuzz_import.c ${ROOT}/host-sim/formats/rec_write.c ${SINS_OUT_SRC})
 target_link_libraries(fuzz_import PRIVATE m)
 target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -26,9 +26,11 @@ int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen);
 int cal_json_check(const char *path, const sins_cal_t *cal, const cal_board_t *board, char *err,
                    size_t errlen);
 
-/* Write *cal as sins-cal/1 (17 significant digits, so it reads back exactly).
- * extra: a JSON object text merged in at the top level (a report), or NULL.
- * Returns 0 or -1 with err set. */
+/* Write *cal as sins-cal/1 (17 significant digits, so it reads back exactly)
+ * to a temporary renamed over path on success (out_file.h; "-": standard
+ * output). extra: a JSON object text merged in at the top level (a report),
+ * or NULL. Returns 0 or -1 with "FILE: reason" in err (a failed write leaves
+ * an older file as it was). */
 int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, char *err,
                   size_t errlen);
 

@@ -1,0 +1,58 @@
+/*
+ * out_file.h - an output file of the host tools, written to a temporary
+ * PATH.tmp.PID beside it and renamed over PATH only on success: a failed
+ * run (bad input, a write error, a full disk) leaves no partial file and
+ * keeps an older PATH as it was. PATH "-" is standard output. Host only.
+ *
+ * Messages go to err as "PATH: reason" (INTERFACES.md section 7): "cannot
+ * create: STRERROR", "write error: STRERROR", "cannot rename: STRERROR".
+ * Memory: the caller owns the out_file_t; no allocation.
+ */
+#ifndef SINS_OUT_FILE_H
+#define SINS_OUT_FILE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define OUT_FILE_PATH_MAX 4096u
+
+typedef struct {
+    const char *path;             /* the caller's string, kept */
+    char tmp[OUT_FILE_PATH_MAX];  /* PATH.tmp.PID, or "" for standard output */
+    int fd;                       /* -1 once closed */
+    bool is_stdout;
+} out_file_t;
+
+/* Create the temporary file (or take standard output for "-"). 0, or -1
+ * with "PATH: cannot create: ..." in err. */
+int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen);
+
+/* The descriptor to write to (-1 once closed). */
+int out_file_fd(const out_file_t *f);
+
+/* Close the file after the writer is done: werr is the writer's result
+ * (0, or -errno of a failed write, fdout_flush). 0, or -1 with "PATH: write
+ * error: ..." in err and the temporary removed. Standard output is
+ * flushed, not closed. */
+int out_file_close(out_file_t *f, int werr, char *err, size_t errlen);
+
+/* Rename the closed temporary over PATH. 0, or -1 with "PATH: cannot
+ * rename: ..." in err and the temporary removed. */
+int out_file_rename(out_file_t *f, char *err, size_t errlen);
+
+/* out_file_close, then out_file_rename. */
+int out_file_commit(out_file_t *f, int werr, char *err, size_t errlen);
+
+/* A failed run: close and remove the temporary (PATH is not touched).
+ * Safe to call more than once and after a commit. */
+void out_file_abort(out_file_t *f);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* SINS_OUT_FILE_H */
