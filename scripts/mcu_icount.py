@@ -22,8 +22,10 @@ import sys
 import tempfile
 
 EXCLUDE = {"hal_output"}
-INDIRECT = {"app_read_quad": ["qemu_read", "qemu_read_quad"], "app_read": ["qemu_read", "qemu_read_quad"],
-            "app_step": ["qemu_read", "qemu_read_quad"], "app_step_f32": ["qemu_read", "qemu_read_quad"]}
+# The sensor operations reached through the ops table: the shared recording
+# source's (host-sim/ports/rec_source.c) in the QEMU image.
+_OPS = ["rec_source_read", "rec_source_read_quad"]
+INDIRECT = {"app_read_quad": _OPS, "app_read": _OPS, "app_step": _OPS, "app_step_f32": _OPS}
 
 
 def die(msg):

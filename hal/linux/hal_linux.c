@@ -22,9 +22,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "rec.h"
+#include "csv_sink.h"
+#include "rec_source.h"
 #include "sins/app.h"
-#include "sins/fmt.h"
 
 #define LNX_CONSUMER "sins-linux"
 #define LNX_NVM_MAX 65536u
@@ -53,19 +53,15 @@ static struct {
     bool stopped;
     uint64_t edge_ns;
     uint64_t first_tx_ns;
-    /* sensors */
-    rec_reader_t rd;
-    bool rd_open;
-    rec_row_t row;
-    sins_board_info_t info;
+    /* sensors: the shared recording source (host-sim/ports/) */
+    rec_source_t src;
     /* NVM */
     uint32_t nvm_size;
     uint8_t nvm[LNX_NVM_MAX];
-    /* optional output rows */
-    FILE *out_file;
-    size_t olen;
+    /* optional output rows: the shared CSV sink */
+    csv_sink_t rows;
     char obuf[1u << 14];
-} lnx = {.can_fd = -1, .stop_fd = -1, .out_level = {-1, -1}};
+} lnx = {.can_fd = -1, .stop_fd = -1, .out_level = {-1, -1}, .rows = {.out = {.fd = -1}}};
 
 /* ---- small helpers ---- */
 
@@ -488,51 +484,28 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len)
 
 /* ---- sensors ---- */
 
-/* Column index of each sensor, pointed to by its ctx. */
-static uint8_t lnx_col[SINS_SENSOR_COUNT] = {0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u};
-
-static int32_t lnx_read(void *ctx, int32_t *counts)
-{
-    *counts = lnx.row.v[*(const uint8_t *)ctx];
-    return SINS_OK;
-}
-
-static const sins_sensor_ops_t lnx_rec_ops = {lnx_read, NULL}; /* no block read: one row, eight reads */
-static const sins_sensor_t lnx_sensors[SINS_SENSOR_COUNT] = {
-    {&lnx_rec_ops, &lnx_col[0]}, {&lnx_rec_ops, &lnx_col[1]}, {&lnx_rec_ops, &lnx_col[2]},
-    {&lnx_rec_ops, &lnx_col[3]}, {&lnx_rec_ops, &lnx_col[4]}, {&lnx_rec_ops, &lnx_col[5]},
-    {&lnx_rec_ops, &lnx_col[6]}, {&lnx_rec_ops, &lnx_col[7]},
-};
-
 const sins_board_info_t *hal_board_info(void)
 {
-    return &lnx.info;
+    return &lnx.src.info;
 }
 
 const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
 {
-    if ((uint32_t)id >= SINS_SENSOR_COUNT || !lnx.rd_open || !lnx.rd.hdr.present[id]) {
-        return NULL;
-    }
-    return &lnx_sensors[id];
+    return rec_source_sensor(&lnx.src, id); /* no block read: one row, eight reads */
 }
 
 /* Latch the next row; 0, -SINS_EEND at the end, -SINS_EIO on a bad row. */
 static int32_t rec_latch(void)
 {
-    int rc = rec_next(&lnx.rd, &lnx.row);
-    if (rc == 0 && lnx.cfg.loop_recording) {
-        rec_close(&lnx.rd);
-        if (rec_open(&lnx.rd, lnx.cfg.recording) < 0) {
-            lnx.rd_open = false;
+    int32_t rc = rec_source_next(&lnx.src);
+    if (rc == -SINS_EEND && lnx.cfg.loop_recording) {
+        rec_source_close(&lnx.src);
+        if (rec_source_open(&lnx.src, lnx.cfg.recording, false) < 0) {
             return -SINS_EIO;
         }
-        rc = rec_next(&lnx.rd, &lnx.row);
+        rc = rec_source_next(&lnx.src);
     }
-    if (rc == 1) {
-        return SINS_OK;
-    }
-    return rc == 0 ? -SINS_EEND : -SINS_EIO;
+    return rc;
 }
 
 /* ---- life cycle ---- */
@@ -561,18 +534,10 @@ hal_linux_err_t hal_linux_open(const hal_linux_config_t *cfg, char err[HAL_LINUX
                        (unsigned)cfg->can_rx_count);
         return HAL_LINUX_E_ARG;
     }
-    if (rec_open(&lnx.rd, cfg->recording) < 0) {
-        (void)snprintf(err, el, "%s", lnx.rd.err);
+    if (rec_source_open(&lnx.src, cfg->recording, false) < 0) {
+        (void)snprintf(err, el, "%s", rec_source_error(&lnx.src));
         return HAL_LINUX_E_REC;
     }
-    lnx.rd_open = true;
-    const rec_header_t *h = &lnx.rd.hdr;
-    lnx.info.rate_hz = h->rate_hz;
-    lnx.info.accel_lsb_per_g = h->accel_lsb_per_g;
-    lnx.info.gyro_lsb_per_dps = h->gyro_lsb_per_dps;
-    lnx.info.g_mps2 = h->g_mps2;
-    lnx.info.accel_fs_counts = h->accel_fs_counts;
-    lnx.info.gyro_fs_counts = h->gyro_fs_counts;
     hal_linux_err_t rc = HAL_LINUX_OK;
     if (nvm_load(err, el) < 0) {
         rc = HAL_LINUX_E_STORE;
@@ -636,10 +601,7 @@ void hal_linux_close(void)
         lnx.chip = NULL;
     }
     can_close();
-    if (lnx.rd_open) {
-        rec_close(&lnx.rd);
-        lnx.rd_open = false;
-    }
+    rec_source_close(&lnx.src);
 }
 
 void hal_linux_set_stop_fd(int fd)
@@ -669,7 +631,7 @@ uint64_t hal_linux_first_tx_ns(void)
 
 int32_t hal_init(void)
 {
-    return lnx.drdy != NULL && lnx.rd_open ? SINS_OK : -SINS_EIO;
+    return lnx.drdy != NULL && lnx.src.open ? SINS_OK : -SINS_EIO;
 }
 
 int32_t hal_wait_sample(void)
@@ -760,36 +722,24 @@ void hal_watchdog_kick(void)
 {
 }
 
-void hal_linux_set_output(FILE *out)
+void hal_linux_set_output(int fd)
 {
-    lnx.out_file = out;
-    lnx.olen = 0u;
+    csv_sink_init(&lnx.rows, fd, lnx.obuf, sizeof lnx.obuf);
 }
 
 int hal_linux_flush_output(void)
 {
-    int rc = 0;
-    if (lnx.out_file != NULL && lnx.olen > 0u &&
-        (fwrite(lnx.obuf, 1u, lnx.olen, lnx.out_file) != lnx.olen || fflush(lnx.out_file) != 0)) {
-        rc = -1;
-    }
-    lnx.olen = 0u;
-    return rc;
+    return csv_sink_flush(&lnx.rows);
 }
 
 void hal_output(const struct sins_output *o)
 {
-    /* On Linux the board's output is the CAN frames; the rows are optional. */
-    if (lnx.out_file == NULL) {
-        return;
-    }
-    if (lnx.olen + SINS_FMT_ROW_MAX > sizeof lnx.obuf) {
-        (void)hal_linux_flush_output();
-    }
-    lnx.olen += sins_fmt_row(lnx.obuf + lnx.olen, o);
+    /* On Linux the board's output is the CAN frames; the rows are optional.
+     * A failed write is kept and reported by hal_linux_flush_output. */
+    csv_sink_row(&lnx.rows, o);
 }
 
 const char *hal_linux_rec_error(void)
 {
-    return lnx.rd.err;
+    return rec_source_error(&lnx.src);
 }

@@ -5,9 +5,9 @@
  *            down / bus-off survived by reopening with backoff;
  *   GPIO     libgpiod 1.6: data-ready input as rising-edge events that pace
  *            hal_wait_sample, FAULT and STATUS outputs;
- *   sensors  a recording v1 (host-sim/formats/include/rec.h): every
- *            data-ready edge latches the next row (no SPI backend in this
- *            build);
+ *   sensors  a recording v1 through the shared recording source
+ *            (host-sim/ports/include/rec_source.h): every data-ready edge
+ *            latches the next row (no SPI backend in this build);
  *   NVM      a file holding the board's store image, rewritten atomically
  *            (temp file, fsync, rename, fsync of the directory) after every
  *            erase and write.
@@ -19,7 +19,6 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include <stdio.h>
 
 #include "sins_hal.h"
 
@@ -105,9 +104,11 @@ void hal_linux_set_log(hal_linux_log_t log);
 const char *hal_linux_rec_error(void);
 
 /* Optional sink of output rows (the sins-replay CSV row format, without
- * header); NULL: none (the default: the output is the CAN frames). Rows are
- * buffered; hal_linux_flush_output writes them (0, or -1 on a write error). */
-void hal_linux_set_output(FILE *out);
+ * header; the shared CSV sink, csv_sink.h) to the descriptor fd; -1: none
+ * (the default: the output is the CAN frames). Rows are buffered;
+ * hal_linux_flush_output writes them: 0, or -errno of the first write that
+ * failed since hal_linux_set_output (a mid-run one included). */
+void hal_linux_set_output(int fd);
 int hal_linux_flush_output(void);
 
 /* ---- helpers exposed for the unit tests ---- */

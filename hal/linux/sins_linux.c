@@ -8,8 +8,13 @@
  * SIGINT / SIGTERM are blocked and read through a signalfd that the HAL
  * polls with the data-ready line, so a signal never interrupts a store
  * commit; the loop ends at the next wait. Exit status: 0 after a signal or
- * the end of the recording, 2 for bad usage or a missing interface, chip,
- * line or file, 1 for a run-time failure.
+ * the end of the recording, 2 for bad usage, a missing interface, chip,
+ * line or file or a bad recording, 1 for a run-time failure (a write error
+ * of --out or --latency-log among them: docs/linux.md). Errors on stderr
+ * start with what they are about ("FILE:LINE: reason", "FILE: reason",
+ * "CAN interface 'X': ..."), usage errors with the program's name. --out
+ * and --latency-log are written to temporaries renamed on success
+ * (out_file.h): a failed run leaves none of them.
  */
 #include <errno.h>
 #include <signal.h>
@@ -19,7 +24,9 @@
 #include <sys/signalfd.h>
 #include <unistd.h>
 
+#include "fdout.h"
 #include "hal_linux.h"
+#include "out_file.h"
 #include "sins/app.h"
 #include "sins/flags.h"
 #include "sins_hal.h"
@@ -54,23 +61,23 @@ static int parse_u32(const char *s, uint32_t *v)
 #define LAT_MAX 1000000u
 static uint32_t lat_ns[LAT_MAX];
 
-static int write_latency(const char *path, uint32_t n)
+/* The latency log, one figure per line, through a temporary renamed on
+ * success. 0, or -1 with "FILE: reason" in err. */
+static int write_latency(const char *path, uint32_t n, char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "w");
-    if (f == NULL) {
+    out_file_t f;
+    if (out_file_open(&f, path, err, errlen) < 0) {
         return -1;
     }
-    int rc = 0;
+    static char buf[1u << 16];
+    fdout_t o;
+    fdout_init(&o, out_file_fd(&f), buf, sizeof buf);
     for (uint32_t i = 0u; i < n; i++) {
-        if (fprintf(f, "%u\n", (unsigned)lat_ns[i]) < 0) {
-            rc = -1;
-            break;
-        }
+        char line[16];
+        const int len = snprintf(line, sizeof line, "%u\n", (unsigned)lat_ns[i]);
+        fdout_put(&o, line, (size_t)len);
     }
-    if (fclose(f) != 0) {
-        rc = -1;
-    }
-    return rc;
+    return out_file_commit(&f, fdout_flush(&o), err, errlen);
 }
 
 int main(int argc, char **argv)
@@ -173,21 +180,28 @@ int main(int argc, char **argv)
     }
 
     char err[HAL_LINUX_ERR_MAX];
-    if (hal_linux_open(&cfg, err) != HAL_LINUX_OK) {
+    const hal_linux_err_t herr = hal_linux_open(&cfg, err);
+    if (herr == HAL_LINUX_E_ARG) {
         (void)fprintf(stderr, "sins-linux: %s\n", err);
+        usage();
+        (void)close(sfd);
+        return 2;
+    }
+    if (herr != HAL_LINUX_OK) {
+        (void)fprintf(stderr, "%s\n", err); /* FILE:LINE: reason, CAN interface 'X': ... */
         (void)close(sfd);
         return 2;
     }
     hal_linux_set_stop_fd(sfd);
-    FILE *out = NULL;
+    out_file_t out;
     if (out_path != NULL) {
-        out = fopen(out_path, "w");
-        if (out == NULL) {
-            (void)fprintf(stderr, "sins-linux: %s: %s\n", out_path, strerror(errno));
+        if (out_file_open(&out, out_path, err, sizeof err) < 0) {
+            (void)fprintf(stderr, "%s\n", err);
             hal_linux_close();
+            (void)close(sfd);
             return 2;
         }
-        hal_linux_set_output(out);
+        hal_linux_set_output(out_file_fd(&out));
     }
 
     static sins_app_t app;
@@ -199,8 +213,12 @@ int main(int argc, char **argv)
         rc = app_init(&app, &acfg);
     }
     if (rc != SINS_OK) {
-        (void)fprintf(stderr, "sins-linux: init: %s\n", sins_strerror(rc));
+        (void)fprintf(stderr, "%s: %s\n", cfg.recording, sins_strerror(rc));
+        if (out_path != NULL) {
+            out_file_abort(&out);
+        }
         hal_linux_close();
+        (void)close(sfd);
         return 1;
     }
     (void)fprintf(stderr,
@@ -220,7 +238,7 @@ int main(int argc, char **argv)
             break;
         }
         if (rc < 0) {
-            (void)fprintf(stderr, "sins-linux: %s\n", hal_linux_rec_error());
+            (void)fprintf(stderr, "%s\n", hal_linux_rec_error()); /* FILE:LINE: reason */
             status = 2;
             break;
         }
@@ -255,15 +273,22 @@ int main(int argc, char **argv)
                   (unsigned long long)st->can_reopens, (unsigned long long)st->nvm_persists,
                   (unsigned long long)st->nvm_errors);
     sins_lnx_proto_report(&app);
-    if (hal_linux_flush_output() < 0 || (out != NULL && fclose(out) != 0)) {
-        (void)fprintf(stderr, "sins-linux: %s: write error\n", out_path);
-        status = status == 0 ? 1 : status;
+    /* the rows: a write error of the run (a mid-run flush included) shows here */
+    const int werr = hal_linux_flush_output();
+    hal_linux_set_output(-1);
+    if (out_path != NULL) {
+        if (status != 0) {
+            out_file_abort(&out);
+        } else if (out_file_commit(&out, werr, err, sizeof err) < 0) {
+            (void)fprintf(stderr, "%s\n", err); /* FILE: write error: ... */
+            status = 1;
+        }
     }
     hal_linux_close();
     (void)close(sfd);
-    if (lat_path != NULL && write_latency(lat_path, nlat) < 0) {
-        (void)fprintf(stderr, "sins-linux: %s: write error\n", lat_path);
-        status = status == 0 ? 1 : status;
+    if (lat_path != NULL && status == 0 && write_latency(lat_path, nlat, err, sizeof err) < 0) {
+        (void)fprintf(stderr, "%s\n", err);
+        status = 1;
     }
     return status;
 }

@@ -17,15 +17,22 @@ static int rec_fail(rec_reader_t *r, uint64_t line, const char *fmt, ...)
 /* "FILE:LINE: reason", or "FILE: reason" for the whole file (line 0). */
 static int rec_fail(rec_reader_t *r, uint64_t line, const char *fmt, ...)
 {
-    int n = line == 0u ? snprintf(r->err, sizeof r->err, "%s: ", r->path)
-                       : snprintf(r->err, sizeof r->err, "%s:%llu: ", r->path, (unsigned long long)line);
-    if (n < 0 || (size_t)n >= sizeof r->err) {
-        return -1;
-    }
+    char why[REC_ERR_MAX];
     va_list ap;
     va_start(ap, fmt);
-    (void)vsnprintf(r->err + n, sizeof r->err - (size_t)n, fmt, ap);
+    /* clang-analyzer (14) loses the va_start above when it follows a call
+     * from a caller into here: a false positive */
+    (void)vsnprintf(why, sizeof why, fmt, ap); // NOLINT(clang-analyzer-valist.Uninitialized)
     va_end(ap);
+    const int n = line == 0u ? snprintf(r->err, sizeof r->err, "%s: ", r->path)
+                             : snprintf(r->err, sizeof r->err, "%s:%llu: ", r->path,
+                                        (unsigned long long)line);
+    if (n >= 0 && (size_t)n < sizeof r->err - 1u) { /* the reason, truncated to fit */
+        const size_t room = sizeof r->err - 1u - (size_t)n;
+        const size_t len = strnlen(why, room);
+        memcpy(r->err + n, why, len);
+        r->err[(size_t)n + len] = '\0';
+    }
     return -1;
 }
 

@@ -53,13 +53,13 @@ static void rec_write_meta_line(rec_writer_t *w, const char *key, const char *va
     rec_write_str(w, "# ");
     for (const char *k = key; *k != '\0'; k++) {
         const unsigned char c = (unsigned char)*k;
-        const char ch = (c < 0x20u || c == 0x7fu || c == '=') ? '?' : (char)c;
+        const char ch = (c < 0x20u || c == 0x7fu || c == '=') ? '?' : *k;
         fdout_put(&w->out, &ch, 1u);
     }
     fdout_put(&w->out, "=", 1u);
     for (const char *v = value; *v != '\0'; v++) {
         const unsigned char c = (unsigned char)*v;
-        const char ch = (c < 0x20u || c == 0x7fu) ? '?' : (char)c;
+        const char ch = (c < 0x20u || c == 0x7fu) ? '?' : *v;
         fdout_put(&w->out, &ch, 1u);
     }
     fdout_put(&w->out, "\n", 1u);

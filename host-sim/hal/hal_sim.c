@@ -1,27 +1,29 @@
 /*
- * hal_sim.c - simulation HAL over a recording v1 (see hal_sim.h).
+ * hal_sim.c - simulation HAL over a recording v1 (see hal_sim.h): the
+ * sensors are the shared recording source, the rows the shared CSV sink
+ * (host-sim/ports/), CAN from and to candump logs, NVM in memory.
  */
 #include "hal_sim.h"
 
 #include <ctype.h>
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "rec.h"
-#include "sins/fmt.h"
+#include "csv_sink.h"
+#include "fdout.h"
+#include "rec_source.h"
 #include "sins_hal.h"
 
 #define SIM_OUTBUF (1u << 16)
+#define SIM_CANBUF (1u << 14)
 
 static struct {
-    rec_reader_t rd;
-    rec_row_t row;
-    sins_board_info_t info;
+    rec_source_t src;
     bool failed;
-    FILE *out;
     hal_sim_sink_t sink;
     void *sink_ctx;
-    size_t olen;
+    csv_sink_t rows;
     char obuf[SIM_OUTBUF];
     uint8_t nvm[HAL_SIM_NVM_SIZE];
     uint32_t nvm_budget;
@@ -32,67 +34,56 @@ static struct {
     } *can_rx;
     size_t can_n;
     size_t can_next;
-    FILE *can_out;
-    bool can_out_failed;
-} sim;
+    fdout_t can_out;
+    char can_buf[SIM_CANBUF];
+} sim = {.rows = {.out = {.fd = -1}}, .can_out = {.fd = -1}};
 
-static int32_t sim_read(void *ctx, int32_t *counts)
+/* The descriptor behind a stdio stream, its buffer written first; -1 for NULL. */
+static int sim_fd_of(FILE *f)
 {
-    *counts = sim.row.v[(uintptr_t)ctx];
-    return 0;
+    if (f == NULL) {
+        return -1;
+    }
+    (void)fflush(f);
+    return fileno(f);
 }
 
-/* no read_quad: the host replays take the per-sensor path of app_step, the
- * QEMU image the block path; qemu.replay_matches_host compares both */
-static const sins_sensor_ops_t sim_ops = {sim_read, NULL};
-static const sins_sensor_t sim_sensors[SINS_SENSOR_COUNT] = {
-    {&sim_ops, (void *)(uintptr_t)0}, {&sim_ops, (void *)(uintptr_t)1},
-    {&sim_ops, (void *)(uintptr_t)2}, {&sim_ops, (void *)(uintptr_t)3},
-    {&sim_ops, (void *)(uintptr_t)4}, {&sim_ops, (void *)(uintptr_t)5},
-    {&sim_ops, (void *)(uintptr_t)6}, {&sim_ops, (void *)(uintptr_t)7},
-};
-
-int hal_sim_open(const char *rec_path, FILE *out)
+int hal_sim_open_fd(const char *rec_path, int out_fd)
 {
     sim.failed = false;
-    sim.out = out;
-    sim.olen = 0u;
     sim.sink = NULL;
+    csv_sink_init(&sim.rows, out_fd, sim.obuf, sizeof sim.obuf);
+    fdout_init(&sim.can_out, -1, sim.can_buf, sizeof sim.can_buf); /* hal_sim_can_open sets it */
     memset(sim.nvm, 0xFF, sizeof sim.nvm);
     sim.nvm_budget = UINT32_MAX;
-    if (rec_open(&sim.rd, rec_path) < 0) {
+    /* no read_quad: the host replays take the per-sensor path of app_step, the
+     * QEMU image the block path; qemu.replay_matches_host compares both */
+    if (rec_source_open(&sim.src, rec_path, false) < 0) {
         sim.failed = true;
         return -1;
     }
-    const rec_header_t *h = &sim.rd.hdr;
-    sim.info.rate_hz = h->rate_hz;
-    sim.info.accel_lsb_per_g = h->accel_lsb_per_g;
-    sim.info.gyro_lsb_per_dps = h->gyro_lsb_per_dps;
-    sim.info.g_mps2 = h->g_mps2;
-    sim.info.accel_fs_counts = h->accel_fs_counts;
-    sim.info.gyro_fs_counts = h->gyro_fs_counts;
     return 0;
+}
+
+int hal_sim_open(const char *rec_path, FILE *out)
+{
+    return hal_sim_open_fd(rec_path, sim_fd_of(out));
 }
 
 const char *hal_sim_error(void)
 {
-    return sim.rd.err;
+    return rec_source_error(&sim.src);
 }
 
-static int sim_flush(void)
+void hal_sim_puts(const char *s)
 {
-    if (sim.out != NULL && sim.olen > 0u && fwrite(sim.obuf, 1u, sim.olen, sim.out) != sim.olen) {
-        sim.olen = 0u;
-        return -1;
-    }
-    sim.olen = 0u;
-    return 0;
+    csv_sink_puts(&sim.rows, s);
 }
 
 int hal_sim_close(void)
 {
-    rec_close(&sim.rd);
-    return sim_flush();
+    rec_source_close(&sim.src);
+    return csv_sink_flush(&sim.rows);
 }
 
 void hal_sim_set_sink(hal_sim_sink_t sink, void *ctx)
@@ -120,33 +111,26 @@ int32_t hal_init(void)
 
 const sins_board_info_t *hal_board_info(void)
 {
-    return &sim.info;
+    return &sim.src.info;
 }
 
 const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
 {
-    if ((uint32_t)id >= SINS_SENSOR_COUNT || !sim.rd.hdr.present[id]) {
-        return NULL;
-    }
-    return &sim_sensors[id];
+    return rec_source_sensor(&sim.src, id);
 }
 
 int32_t hal_wait_sample(void)
 {
-    const int rc = rec_next(&sim.rd, &sim.row);
-    if (rc == 1) {
-        return SINS_OK;
+    const int32_t rc = rec_source_next(&sim.src);
+    if (rc == -SINS_EIO) {
+        sim.failed = true;
     }
-    if (rc == 0) {
-        return -SINS_EEND;
-    }
-    sim.failed = true;
-    return -SINS_EIO;
+    return rc;
 }
 
 uint64_t hal_time_us(void)
 {
-    return sim.row.t_us;
+    return sim.src.row.t_us;
 }
 
 void hal_watchdog_kick(void)
@@ -261,10 +245,9 @@ int hal_sim_can_parse(const char *line, uint64_t *t_us, sins_can_frame_t *f, con
     return 0;
 }
 
-int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen)
+int hal_sim_can_open_fd(const char *in_path, int out_fd, char *err, size_t errlen)
 {
-    sim.can_out = out;
-    sim.can_out_failed = false;
+    fdout_init(&sim.can_out, out_fd, sim.can_buf, sizeof sim.can_buf);
     sim.can_n = 0u;
     sim.can_next = 0u;
     free(sim.can_rx);
@@ -274,7 +257,7 @@ int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen)
     }
     FILE *fp = fopen(in_path, "rb");
     if (fp == NULL) {
-        snprintf(err, errlen, "%s: cannot open", in_path);
+        snprintf(err, errlen, "%s: cannot open: %s", in_path, strerror(errno));
         return -1;
     }
     size_t cap = 0u;
@@ -328,11 +311,16 @@ int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen)
         sim.can_rx[sim.can_n++] = r;
     }
     if (rc == 0 && ferror(fp)) {
-        snprintf(err, errlen, "%s:%lu: read error", in_path, lineno + 1u);
+        snprintf(err, errlen, "%s: read error: %s", in_path, strerror(errno));
         rc = -1;
     }
     fclose(fp);
     return rc;
+}
+
+int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen)
+{
+    return hal_sim_can_open_fd(in_path, sim_fd_of(out), err, errlen);
 }
 
 int hal_sim_can_close(void)
@@ -341,32 +329,31 @@ int hal_sim_can_close(void)
     sim.can_rx = NULL;
     sim.can_n = 0u;
     sim.can_next = 0u;
-    sim.can_out = NULL;
-    return sim.can_out_failed ? -1 : 0;
+    const int rc = fdout_flush(&sim.can_out);
+    fdout_init(&sim.can_out, -1, sim.can_buf, sizeof sim.can_buf);
+    return rc;
 }
 
 int32_t hal_can_send(const sins_can_frame_t *f)
 {
-    if (sim.can_out == NULL) {
+    if (sim.can_out.fd < 0) {
         return SINS_OK;
     }
+    const uint64_t t = sim.src.row.t_us;
     char buf[64];
-    int n = snprintf(buf, sizeof buf, "(%llu.%06llu) can0 %03X#",
-                     (unsigned long long)(sim.row.t_us / 1000000u),
-                     (unsigned long long)(sim.row.t_us % 1000000u), (unsigned)(f->id & 0x7FFu));
+    int n = snprintf(buf, sizeof buf, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
+                     (unsigned long long)(t % 1000000u), (unsigned)(f->id & 0x7FFu));
     for (uint8_t i = 0u; i < f->dlc && i < 8u; i++) {
         n += snprintf(buf + n, sizeof buf - (size_t)n, "%02X", f->data[i]);
     }
     buf[n++] = '\n';
-    if (fwrite(buf, 1u, (size_t)n, sim.can_out) != (size_t)n) {
-        sim.can_out_failed = true;
-    }
+    fdout_put(&sim.can_out, buf, (size_t)n); /* a write error is kept: hal_sim_can_close */
     return SINS_OK;
 }
 
 int32_t hal_can_recv(sins_can_frame_t *f)
 {
-    if (sim.can_next < sim.can_n && sim.can_rx[sim.can_next].t_us <= sim.row.t_us) {
+    if (sim.can_next < sim.can_n && sim.can_rx[sim.can_next].t_us <= sim.src.row.t_us) {
         *f = sim.can_rx[sim.can_next++].f;
         return 1;
     }
@@ -431,11 +418,5 @@ void hal_output(const struct sins_output *o)
         sim.sink(o, sim.sink_ctx);
         return;
     }
-    if (sim.out == NULL) {
-        return;
-    }
-    if (sim.olen + SINS_FMT_ROW_MAX > sizeof sim.obuf) {
-        (void)sim_flush();
-    }
-    sim.olen += sins_fmt_row(sim.obuf + sim.olen, o);
+    csv_sink_row(&sim.rows, o); /* a write error is kept: hal_sim_close */
 }

@@ -2,18 +2,18 @@
  * sins-replay - runs the unchanged firmware application over the simulation
  * HAL (shared INTERFACES.md section 4):
  *   sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log] IN.csv -o OUT.csv
- * Exit 0 on success, 2 on bad input or usage. The output is written to a
- * temporary file and renamed over OUT.csv only on success, so a failed run
- * leaves no partial file and does not clobber an older one.
+ * Exit 0 on success, 2 on bad input, a write error or usage: "FILE:LINE:
+ * reason", "FILE: reason" or a usage error on stderr. OUT.csv and
+ * --can-out's log are written to temporary files and renamed only on
+ * success (out_file.h), so a failed run leaves no partial file and does not
+ * clobber an older one.
  */
-#include <errno.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "cal_json.h"
 #include "hal_sim.h"
+#include "out_file.h"
 #include "sins/app.h"
 #include "sins/fmt.h"
 #include "sins_hal.h"
@@ -78,34 +78,23 @@ int main(int argc, char **argv)
         return 2;
     }
 
-    const bool to_stdout = strcmp(out_path, "-") == 0;
-    char tmp_path[4096];
-    FILE *out = stdout;
-    if (!to_stdout) {
-        if (snprintf(tmp_path, sizeof tmp_path, "%s.tmp.%ld", out_path, (long)getpid()) >=
-            (int)sizeof tmp_path) {
-            return usage("output path too long");
-        }
-        out = fopen(tmp_path, "wb");
-        if (out == NULL) {
-            fprintf(stderr, "%s: cannot create: %s\n", out_path, strerror(errno));
-            return 2;
-        }
+    /* both outputs go to temporaries, renamed only when the whole run succeeded */
+    out_file_t out, can;
+    if (out_file_open(&out, out_path, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
     }
-    int status = 2;
-    FILE *can_fp = NULL;
-    if (hal_sim_open(in_path, out) < 0 || hal_init() < 0) {
+    if (can_out != NULL && out_file_open(&can, can_out, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        out_file_abort(&out);
+        return 2;
+    }
+    bool ok = false;
+    if (hal_sim_open_fd(in_path, out_file_fd(&out)) < 0 || hal_init() < 0) {
         fprintf(stderr, "%s\n", hal_sim_error());
         goto done;
     }
-    if (can_out != NULL) {
-        can_fp = fopen(can_out, "wb");
-        if (can_fp == NULL) {
-            fprintf(stderr, "%s: cannot create: %s\n", can_out, strerror(errno));
-            goto done;
-        }
-    }
-    if (hal_sim_can_open(can_in, can_fp, err, sizeof err) < 0) {
+    if (hal_sim_can_open_fd(can_in, can_out != NULL ? out_file_fd(&can) : -1, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         goto done;
     }
@@ -126,40 +115,39 @@ int main(int argc, char **argv)
             goto done;
         }
     }
-    fputs(SINS_FMT_HEADER, out);
+    hal_sim_puts(SINS_FMT_HEADER);
     rc = app_run(&app);
     if (rc < 0) {
         fprintf(stderr, "%s\n", hal_sim_error());
         goto done;
     }
-    status = 0;
-done:
-    if (hal_sim_can_close() < 0 && status == 0) {
-        fprintf(stderr, "%s: write error\n", can_out);
-        status = 2;
+    ok = true;
+done:;
+    /* a write error of the run (the buffers flushed mid-run too) shows here */
+    const int can_werr = hal_sim_can_close();
+    const int out_werr = hal_sim_close();
+    if (ok && can_out != NULL && out_file_close(&can, can_werr, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
     }
-    if (can_fp != NULL && fclose(can_fp) != 0 && status == 0) {
-        fprintf(stderr, "%s: write error\n", can_out);
-        status = 2;
+    if (ok && out_file_close(&out, out_werr, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
     }
-    if (hal_sim_close() < 0 && status == 0) {
-        fprintf(stderr, "%s: write error\n", out_path);
-        status = 2;
+    if (ok && can_out != NULL && out_file_rename(&can, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
     }
-    if (!to_stdout) {
-        if (fclose(out) != 0 && status == 0) {
-            fprintf(stderr, "%s: write error\n", out_path);
-            status = 2;
+    if (ok && out_file_rename(&out, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
+    }
+    if (!ok) {
+        out_file_abort(&out);
+        if (can_out != NULL) {
+            out_file_abort(&can);
         }
-        if (status == 0 && rename(tmp_path, out_path) != 0) {
-            fprintf(stderr, "%s: cannot rename: %s\n", out_path, strerror(errno));
-            status = 2;
-        }
-        if (status != 0) {
-            (void)unlink(tmp_path);
-        }
-    } else if (fflush(stdout) != 0 && status == 0) {
-        status = 2;
+        return 2;
     }
-    return status;
+    return 0;
 }

@@ -1,7 +1,8 @@
 /*
- * hal_sim.h - the simulation HAL: sensors from a recording v1, output rows
- * to a CSV sink, CAN frames from and to candump logs, NVM in memory.
- * Host only; implements hal/sins_hal.h.
+ * hal_sim.h - the simulation HAL: sensors from a recording v1 (the shared
+ * recording source, rec_source.h), output rows to the shared CSV sink
+ * (csv_sink.h), CAN frames from and to candump logs, NVM in memory. Host
+ * only; implements hal/sins_hal.h.
  */
 #ifndef SINS_HAL_SIM_H
 #define SINS_HAL_SIM_H
@@ -19,14 +20,23 @@ extern "C" {
 #define HAL_SIM_NVM_SIZE 4096u
 
 /* Open the recording (the board info comes from its metadata) and set the
- * row sink: out may be NULL (no rows written). 0, or -1 with the
- * "FILE:LINE: reason" in hal_sim_error(). */
+ * row sink: out_fd -1 for none. 0, or -1 with the "FILE:LINE: reason" in
+ * hal_sim_error(). */
+int hal_sim_open_fd(const char *rec_path, int out_fd);
+
+/* The same with a stdio stream (NULL: no rows): the rows go to its file
+ * descriptor directly (it is flushed first); write nothing else to it
+ * through stdio until hal_sim_close. */
 int hal_sim_open(const char *rec_path, FILE *out);
+
+/* Raw text into the row output (the header line, SINS_FMT_HEADER). */
+void hal_sim_puts(const char *s);
 
 /* The reader's error after app_run returned -SINS_EIO, or after open. */
 const char *hal_sim_error(void);
 
-/* Close the recording. Returns 0, or -1 when the output could not be written. */
+/* Close the recording and write the buffered rows. Returns 0, or -errno of
+ * the first write of the run that failed (a mid-run one included). */
 int hal_sim_close(void);
 
 /* Power-cut model for storage tests: after n more programmed bytes the
@@ -39,12 +49,17 @@ uint8_t *hal_sim_nvm(void);
 /* CAN from and to candump logs (`(SECONDS.USEC) IFACE ID#HEXDATA`, SECONDS
  * being the recording's t_us / 1e6). in_path (may be NULL) is read whole
  * now: each frame is delivered by hal_can_recv once the replay reaches its
- * time. Sent frames are written to out (may be NULL) stamped with the
- * current sample's time. Returns 0, or -1 with "FILE:LINE: reason" in err.
- * Call after hal_sim_open. */
+ * time. Sent frames are written to out_fd (-1: none) stamped with the
+ * current sample's time. Returns 0, or -1 with "FILE:LINE: reason" (or
+ * "FILE: reason") in err. Call after hal_sim_open. */
+int hal_sim_can_open_fd(const char *in_path, int out_fd, char *err, size_t errlen);
+
+/* The same with a stdio stream for the sent frames (NULL: none), written
+ * to its descriptor directly like hal_sim_open's rows. */
 int hal_sim_can_open(const char *in_path, FILE *out, char *err, size_t errlen);
 
-/* Release the CAN log; -1 when writing the output failed. */
+/* Release the CAN log and write the buffered frames: 0, or -errno of the
+ * first write that failed. */
 int hal_sim_can_close(void);
 
 /* Parse one candump line (no line end): 0 with *t_us and *f, or -1 with the

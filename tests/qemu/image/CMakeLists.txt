@@ -2,8 +2,8 @@
 # with the semihosting HAL, built by the cross preset (the top-level
 # CMakeLists.txt adds this directory in cross builds only). A test fixture,
 # not a board port: newlib + rdimon (stdio, heap) are allowed here, never
-# in sins-fw.elf. The recording reader is host-sim/formats' sins_rec,
-# built for the target.
+# in sins-fw.elf. The recording source and the CSV sink are the shared ones
+# (host-sim/ports/, over host-sim/formats/), built for the target.
 add_executable(sins-qemu.elf
     startup_qemu.c
     main_qemu.c
@@ -12,7 +12,7 @@ add_executable(sins-qemu.elf
 target_include_directories(sins-qemu.elf PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/hal/mcu/common ${PROJECT_SOURCE_DIR}/tests/qemu)
 target_compile_definitions(sins-qemu.elf PRIVATE _POSIX_C_SOURCE=200809L)
-target_link_libraries(sins-qemu.elf PRIVATE sins_app sins_core sins_rec m)
+target_link_libraries(sins-qemu.elf PRIVATE sins_app sins_core sins_rec_source sins_csv_sink m)
 target_link_options(sins-qemu.elf PRIVATE
     -nostartfiles --specs=rdimon.specs
     -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld

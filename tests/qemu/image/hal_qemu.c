@@ -1,124 +1,74 @@
 /*
- * hal_qemu.c - sins_hal.h for the mps2-an386 test image (see hal_qemu.h).
+ * hal_qemu.c - sins_hal.h for the mps2-an386 test image (see hal_qemu.h):
+ * the sensors are the shared recording source (with the block read), the
+ * rows the shared CSV sink (host-sim/ports/), over semihosting.
  */
 #include "hal_qemu.h"
 
+#include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "rec.h"
-#include "sins/fmt.h"
+#include "csv_sink.h"
+#include "rec_source.h"
 #include "sins_hal.h"
 
 #define QEMU_OUTBUF 16384u
 
 static struct {
-    rec_reader_t rd;
-    rec_row_t row;
-    sins_board_info_t info;
+    rec_source_t src;
     int out_fd;
-    bool write_err;
-    size_t olen;
+    csv_sink_t rows;
     char err[REC_ERR_MAX + 64u];
     char obuf[QEMU_OUTBUF];
-} qh;
-
-static int32_t qemu_read(void *ctx, int32_t *counts)
-{
-    *counts = qh.row.v[(uintptr_t)ctx];
-    return 0;
-}
-
-/* ctx: the first sensor's index (SINS_SENSOR_AX or SINS_SENSOR_GX) */
-static uint32_t qemu_read_quad(void *ctx, int32_t counts[4])
-{
-    const int32_t *v = &qh.row.v[(uintptr_t)ctx];
-    counts[0] = v[0];
-    counts[1] = v[1];
-    counts[2] = v[2];
-    counts[3] = v[3];
-    return 0u;
-}
-
-static const sins_sensor_ops_t qemu_ops = {qemu_read, qemu_read_quad};
-static const sins_sensor_t qemu_sensors[SINS_SENSOR_COUNT] = {
-    {&qemu_ops, (void *)(uintptr_t)0}, {&qemu_ops, (void *)(uintptr_t)1},
-    {&qemu_ops, (void *)(uintptr_t)2}, {&qemu_ops, (void *)(uintptr_t)3},
-    {&qemu_ops, (void *)(uintptr_t)4}, {&qemu_ops, (void *)(uintptr_t)5},
-    {&qemu_ops, (void *)(uintptr_t)6}, {&qemu_ops, (void *)(uintptr_t)7},
-};
+} qh = {.out_fd = -1, .rows = {.out = {.fd = -1}}};
 
 int32_t hal_qemu_open(const char *rec_path, const char *out_path)
 {
     qh.out_fd = -1;
-    qh.olen = 0u;
-    qh.write_err = false;
-    if (rec_open(&qh.rd, rec_path) < 0) {
-        (void)snprintf(qh.err, sizeof qh.err, "%s", qh.rd.err);
+    qh.err[0] = '\0';
+    /* the block read, like the board: the host replays take the per-sensor path */
+    if (rec_source_open(&qh.src, rec_path, true) < 0) {
+        (void)snprintf(qh.err, sizeof qh.err, "%s", rec_source_error(&qh.src));
         return -1;
     }
     if (out_path != NULL) {
         qh.out_fd = open(out_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (qh.out_fd < 0) {
-            (void)snprintf(qh.err, sizeof qh.err, "%s: cannot create", out_path);
-            rec_close(&qh.rd);
+            (void)snprintf(qh.err, sizeof qh.err, "%s: cannot create: %s", out_path,
+                           strerror(errno));
+            rec_source_close(&qh.src);
             return -1;
         }
     }
-    const rec_header_t *h = &qh.rd.hdr;
-    qh.info.rate_hz = h->rate_hz;
-    qh.info.accel_lsb_per_g = h->accel_lsb_per_g;
-    qh.info.gyro_lsb_per_dps = h->gyro_lsb_per_dps;
-    qh.info.g_mps2 = h->g_mps2;
-    qh.info.accel_fs_counts = h->accel_fs_counts;
-    qh.info.gyro_fs_counts = h->gyro_fs_counts;
+    csv_sink_init(&qh.rows, qh.out_fd, qh.obuf, sizeof qh.obuf);
     return 0;
 }
 
 const char *hal_qemu_error(void)
 {
-    if (qh.rd.err[0] != '\0') {
-        return qh.rd.err;
-    }
-    return qh.err;
-}
-
-static void qemu_flush(void)
-{
-    size_t done = 0u;
-    while (qh.out_fd >= 0 && done < qh.olen) {
-        const ssize_t n = write(qh.out_fd, qh.obuf + done, qh.olen - done);
-        if (n <= 0) {
-            qh.write_err = true;
-            break;
-        }
-        done += (size_t)n;
-    }
-    qh.olen = 0u;
+    const char *e = rec_source_error(&qh.src);
+    return e[0] != '\0' ? e : qh.err;
 }
 
 void hal_qemu_puts(const char *s)
 {
-    const size_t n = strlen(s);
-    if (qh.olen + n > sizeof qh.obuf) {
-        qemu_flush();
-    }
-    memcpy(qh.obuf + qh.olen, s, n);
-    qh.olen += n;
+    csv_sink_puts(&qh.rows, s);
 }
 
 int32_t hal_qemu_close(void)
 {
-    qemu_flush();
-    rec_close(&qh.rd);
-    if (qh.out_fd >= 0 && close(qh.out_fd) != 0) {
-        qh.write_err = true;
+    int32_t rc = csv_sink_flush(&qh.rows);
+    rec_source_close(&qh.src);
+    if (qh.out_fd >= 0 && close(qh.out_fd) != 0 && rc == 0) {
+        rc = -errno;
     }
     qh.out_fd = -1;
-    return qh.write_err ? -1 : 0;
+    csv_sink_init(&qh.rows, -1, qh.obuf, sizeof qh.obuf);
+    return rc;
 }
 
 static int32_t qemu_cal_fail(const char *path, const char *why)
@@ -210,29 +160,22 @@ int32_t hal_init(void)
 
 const sins_board_info_t *hal_board_info(void)
 {
-    return &qh.info;
+    return &qh.src.info;
 }
 
 const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
 {
-    if ((uint32_t)id >= SINS_SENSOR_COUNT || !qh.rd.hdr.present[id]) {
-        return NULL;
-    }
-    return &qemu_sensors[id];
+    return rec_source_sensor(&qh.src, id);
 }
 
 int32_t hal_wait_sample(void)
 {
-    const int rc = rec_next(&qh.rd, &qh.row);
-    if (rc == 1) {
-        return SINS_OK;
-    }
-    return rc == 0 ? -SINS_EEND : -SINS_EIO;
+    return rec_source_next(&qh.src);
 }
 
 uint64_t hal_time_us(void)
 {
-    return qh.row.t_us;
+    return qh.src.row.t_us;
 }
 
 void hal_watchdog_kick(void)
@@ -287,11 +230,5 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len)
 
 void hal_output(const struct sins_output *o)
 {
-    if (qh.out_fd < 0) {
-        return;
-    }
-    if (qh.olen + SINS_FMT_ROW_MAX > sizeof qh.obuf) {
-        qemu_flush();
-    }
-    qh.olen += sins_fmt_row(qh.obuf + qh.olen, o);
+    csv_sink_row(&qh.rows, o); /* a write error is kept: hal_qemu_close */
 }

@@ -1,9 +1,10 @@
 /*
  * hal_qemu.h - the HAL of the emulated Cortex-M4 test image (mps2-an386):
- * sensors from a recording v1 read through semihosting (host-sim/formats/rec.c over
- * newlib + rdimon), output rows (firmware/src/fmt.c) written through
- * semihosting. Test harness only: newlib stdio and its heap are used here,
- * never in the board image.
+ * sensors from a recording v1 read through semihosting (the shared
+ * recording source, host-sim/ports/include/rec_source.h, with the block
+ * read, over newlib + rdimon), output rows written through semihosting
+ * (the shared CSV sink, csv_sink.h). Test harness only: newlib stdio and
+ * its heap are used here, never in the board image.
  */
 #ifndef SINS_HAL_QEMU_H
 #define SINS_HAL_QEMU_H
@@ -14,7 +15,7 @@
  * 0, or -1 with the reason in hal_qemu_error(). */
 int32_t hal_qemu_open(const char *rec_path, const char *out_path);
 const char *hal_qemu_error(void);
-/* Flush and close; 0 or -1 on a write error. */
+/* Flush and close; 0, or -errno of the first write that failed. */
 int32_t hal_qemu_close(void);
 /* Write raw bytes to the output (the header line). */
 void hal_qemu_puts(const char *s);

@@ -23,9 +23,10 @@ static sins_app_t app;
 static quad_f32_t fa;
 static quad_f32_t fg;
 
+/* "FILE:LINE: reason" or "FILE: reason" on stderr, exit 2 */
 static int fail(const char *msg)
 {
-    fprintf(stderr, "sins-qemu: %s\n", msg);
+    fprintf(stderr, "%s\n", msg);
     return 2;
 }
 
@@ -78,14 +79,17 @@ int qemu_main(int argc, char **argv)
     if (hal_qemu_open(in, outp) < 0 || hal_init() < 0) {
         return fail(hal_qemu_error());
     }
+    char msg[256];
     int32_t rc = app_init(&app, NULL);
     if (rc < 0) {
-        return fail(sins_strerror(rc));
+        (void)snprintf(msg, sizeof msg, "%s: %s", in, sins_strerror(rc));
+        return fail(msg);
     }
     if (calp != NULL) {
         rc = app_load_cal(&app, &cal, NULL);
         if (rc < 0) {
-            return fail(sins_strerror(rc));
+            (void)snprintf(msg, sizeof msg, "%s: %s", calp, sins_strerror(rc));
+            return fail(msg);
         }
     }
     int status = 0;
@@ -100,8 +104,11 @@ int qemu_main(int argc, char **argv)
             status = fail(hal_qemu_error());
         }
     }
-    if (hal_qemu_close() < 0 && status == 0) {
-        status = fail("write error");
+    const int32_t werr = hal_qemu_close();
+    if (werr < 0 && status == 0) {
+        (void)snprintf(msg, sizeof msg, "%s: write error: %s", outp != NULL ? outp : "-",
+                       strerror((int)-werr));
+        status = fail(msg);
     }
     return status;
 }
