@@ -35,6 +35,7 @@ add_test(NAME lint.per_sample_scan_catches_float
 add_executable(bench_core bench/bench_core.cpp)
 target_link_libraries(bench_core PRIVATE sins_core sins_ref)
 sins_cxx_warnings(bench_core)
+add_subdirectory(replay)
 add_subdirectory(sim)
 add_subdirectory(golden)
 add_subdirectory(can)

@@ -9,7 +9,10 @@
 The frames are described by docs/can/sins.dbc; this tool carries its own
 small DBC reader (BO_ / SG_ lines, Intel and Motorola byte order, signed,
 factor and offset) since cantools is not in Debian 12. Exit status 0, 1 for
-a refused calibration or a board that does not answer, 2 for bad usage.
+a refused calibration or a board that does not answer, 2 for bad usage or
+bad input. Errors on stderr: "FILE:LINE: reason" for a position in a file,
+"FILE: reason" for the whole file (cannot open, empty, not text), usage
+errors with the program's name; never a traceback.
 """
 import argparse
 import json
@@ -130,9 +133,15 @@ def parse_dbc(text, path="<dbc>"):
             if not m or cur is None:
                 raise DbcError("%s:%d: malformed SG_ line" % (path, n))
             start, length = int(m.group(3)), int(m.group(4))
+            try:
+                factor, offset = float(m.group(7)), float(m.group(8))
+            except ValueError:
+                raise DbcError("%s:%d: factor or offset of %s is not a number" % (path, n, m.group(1))) from None
             sig = Signal(m.group(1), start, length, m.group(5) == "1", m.group(6) == "-",
-                         float(m.group(7)), float(m.group(8)), m.group(11))
-            if length < 1 or length > 64 or (sig.little and start + length > 8 * cur.dlc):
+                         factor, offset, m.group(11))
+            byte, bit = divmod(start, 8)
+            end = start + length if sig.little else byte * 8 + (7 - bit) + length  # Motorola: from the MSB on the wire
+            if length < 1 or length > 64 or end > 8 * cur.dlc:
                 raise DbcError("%s:%d: signal %s does not fit in %s" % (path, n, sig.name, cur.name))
             cur.signals.append(sig)
         elif s:
@@ -140,12 +149,40 @@ def parse_dbc(text, path="<dbc>"):
     return msgs
 
 
-def load_dbc(path):
+class FileError(Exception):
+    """A bad input file: the message is 'FILE:LINE: reason' or 'FILE: reason'."""
+
+
+def read_text(path, what):
+    """The lines of a UTF-8 text file ("-": standard input); what names what
+    it should hold ('candump -L lines', ...). FileError when it cannot be
+    read, is empty, or is not UTF-8 (with the line)."""
     try:
-        with open(path, encoding="utf-8") as f:
-            return parse_dbc(f.read(), path)
+        if path == "-":
+            data = sys.stdin.buffer.read()
+        else:
+            with open(path, "rb") as f:
+                data = f.read()
     except OSError as e:
-        raise DbcError("%s: %s" % (path, e.strerror)) from e
+        raise FileError("%s: cannot open: %s" % (path, e.strerror or e)) from e
+    if not data.strip():
+        raise FileError("%s: empty file: no %s" % (path, what))
+    lines = data.split(b"\n")
+    for n, raw in enumerate(lines, 1):
+        try:
+            raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise FileError("%s:%d: not UTF-8 text (byte %d of the line)" % (path, n, e.start + 1)) from e
+    if lines[-1] == b"":
+        lines.pop()  # nothing after the last line end
+    return [raw.decode("utf-8") for raw in lines]
+
+
+def load_dbc(path):
+    msgs = parse_dbc("\n".join(read_text(path, "BO_ / SG_ lines")), path)
+    if not msgs:
+        raise DbcError("%s: no BO_ message in the file" % path)
+    return msgs
 
 
 # --------------------------------------------------------- frames ----
@@ -176,7 +213,7 @@ def counter_of(fid, data, base):
 
 def parse_candump_line(line):
     """(time, iface, id, data) of a `candump -L` line, or None."""
-    m = re.match(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$", line.strip())
+    m = re.match(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#((?:[0-9A-Fa-f]{2})*)\s*$", line.strip())
     if not m:
         return None
     return float(m.group(1)), m.group(2), int(m.group(3), 16), bytes.fromhex(m.group(4))
@@ -410,22 +447,36 @@ def monitor(args, base):
 def decode_log(args, base):
     """Decode a candump -L log: one JSON object per frame (for the tests)."""
     msgs = load_dbc(args.dbc)
-    src = open(args.log, encoding="utf-8") if args.log else sys.stdin
-    with src:
-        for n, line in enumerate(src, 1):
-            fr = parse_candump_line(line)
-            if fr is None:
-                if line.strip():
-                    print("%s:%d: not a candump -L line" % (args.log or "-", n), file=sys.stderr)
-                    return 2
-                continue
-            t, _, fid, data = fr
-            m = msgs.get(fid - base + DBC_BASE)
-            rec = {"t": t, "id": fid, "name": m.name if m else None, "crc_ok": crc_ok(fid, data),
-                   "counter": counter_of(fid, data, base) if len(data) == 8 else None,
-                   "signals": m.decode(data) if m and len(data) == m.dlc else None}
-            print(json.dumps(rec))
+    for n, line in enumerate(read_text(args.log or "-", "candump -L lines"), 1):
+        fr = parse_candump_line(line)
+        if fr is None:
+            if line.strip():
+                print("%s:%d: not a candump -L line" % (args.log or "-", n), file=sys.stderr)
+                return 2
+            continue
+        t, _, fid, data = fr
+        m = msgs.get(fid - base + DBC_BASE)
+        rec = {"t": t, "id": fid, "name": m.name if m else None, "crc_ok": crc_ok(fid, data),
+               "counter": counter_of(fid, data, base) if len(data) == 8 else None,
+               "signals": m.decode(data) if m and len(data) == m.dlc else None}
+        print(json.dumps(rec))
     return 0
+
+
+def write_atomic(path, text):
+    """Write text to path through a temporary renamed on success; FileError
+    'PATH: write error: ...' (no file left) on failure."""
+    tmp = "%s.tmp.%d" % (path, os.getpid())
+    try:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except OSError as e:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise FileError("%s: write error: %s" % (path, e.strerror or e)) from e
 
 
 def main(argv):
@@ -472,22 +523,27 @@ def main(argv):
                 cal = read_cal(board)
                 text = json.dumps(cal, indent=2) + "\n"
                 if args.out:
-                    with open(args.out, "w", encoding="utf-8") as f:
-                        f.write(text)
+                    write_atomic(args.out, text)
                 else:
                     sys.stdout.write(text)
                 return 0
             return calibrate(board, args)
         finally:
             board.close()
-    except DbcError as e:
-        print("sins-can: %s" % e, file=sys.stderr)
+    except (DbcError, FileError) as e:
+        print(e, file=sys.stderr)  # FILE:LINE: reason, FILE: reason
         return 2
     except (TimeoutError, RuntimeError) as e:
         print("sins-can: %s" % e, file=sys.stderr)
         return 1
-    except OSError as e:
-        print("sins-can: %s: %s" % (getattr(args, "can", ""), e.strerror or e), file=sys.stderr)
+    except OSError as e:  # the CAN interface (python-can over SocketCAN)
+        print("CAN interface '%s': %s" % (getattr(args, "can", ""), e.strerror or e), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("sins-can: interrupted", file=sys.stderr)
+        return 1
+    except Exception as e:  # python-can's own (can.CanError and kin): no traceback
+        print("sins-can: %s: %s" % (type(e).__name__, e), file=sys.stderr)
         return 2
 
 

@@ -10,8 +10,9 @@
  * Host plumbing, not on the per-sample path. Every input is read whole into
  * memory (cap IMP_FILE_MAX), parsed strictly, checked, and only then written
  * by the one recording writer (rec_write.h): to OUT.tmp.PID, renamed over
- * OUT on success (out_file.h). Bad input of any kind:
- * "sins-import: FILE:LINE: reason" on stderr, exit 2, OUT untouched.
+ * OUT on success (out_file.h). Bad input of any kind: "FILE:LINE: reason"
+ * (or "FILE: reason" for the whole file) on stderr, exit 2, OUT untouched;
+ * warnings are "FILE:LINE: warning: ..." (or "FILE: warning: ...").
  */
 #include <errno.h>
 #include <math.h>
@@ -65,21 +66,32 @@ typedef struct {
 static int fail(const char *path, uint64_t line, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* "FILE:LINE: reason", or "FILE: reason" for the whole file (line 0). */
 static int fail(const char *path, uint64_t line, const char *fmt, ...)
 {
     va_list ap;
-    fprintf(stderr, "sins-import: %s:%llu: ", path, (unsigned long long)line);
     va_start(ap, fmt);
+    if (line == 0u) {
+        fprintf(stderr, "%s: ", path);
+    } else {
+        fprintf(stderr, "%s:%llu: ", path, (unsigned long long)line);
+    }
     vfprintf(stderr, fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
     return -1;
 }
 
+/* A usage error: "sins-import: WHY[ ARG]" and the usage lines. */
+static int usage_arg(const char *why, const char *arg)
+{
+    fprintf(stderr, "sins-import: %s%s%s\n" USAGE, why, arg != NULL ? " " : "", arg != NULL ? arg : "");
+    return 2;
+}
+
 static int usage(const char *why)
 {
-    fprintf(stderr, "sins-import: %s\n" USAGE, why);
-    return 2;
+    return usage_arg(why, NULL);
 }
 
 /* Whole file (or stdin for "-") into a NUL-terminated buffer. */
@@ -115,7 +127,7 @@ static char *slurp(const char *path, size_t *len)
         n += got;
         if (got == 0u) {
             if (ferror(f)) {
-                fail(path, 0u, "read error");
+                fail(path, 0u, "read error: %s", strerror(errno));
                 free(buf);
                 buf = NULL;
             }
@@ -203,7 +215,7 @@ static int read_src(imp_src_t *src, int format, uint32_t skip)
     uint64_t blank = 0u;
     const char sep = (format == F_MPU_CSV) ? ',' : ' ';
     if (len == 0u) {
-        fail(src->path, 1u, "empty file: no data rows");
+        fail(src->path, 0u, "empty file: no data rows");
         goto out;
     }
     while (p < end) {
@@ -390,7 +402,7 @@ static int convert_src(imp_src_t *src, double g_mps2)
     }
     if (over > 0u) {
         fprintf(stderr,
-                "sins-import: %s:%llu: warning: %llu values at or beyond +-32767 counts (the "
+                "%s:%llu: warning: %llu values at or beyond +-32767 counts (the "
                 "default full scale: read as saturated)%s\n",
                 src->path, (unsigned long long)over_line, (unsigned long long)over,
                 src->units == U_COUNTS ? "" : "; a smaller --lsb avoids it");
@@ -512,7 +524,7 @@ int main(int argc, char **argv)
             continue;
         }
         if (i + 1 >= argc) {
-            return usage("option needs a value");
+            return usage_arg("a value is missing after", a);
         }
         const char *v = argv[++i];
         const char **dst = NULL;
@@ -567,7 +579,7 @@ int main(int argc, char **argv)
                 return usage("--rate must be an integer in [1, 1000000] Hz");
             }
         } else {
-            return usage("unknown option");
+            return usage_arg("unknown option", a);
         }
         if (dst != NULL) {
             if (*dst != NULL) {
@@ -695,7 +707,7 @@ int main(int argc, char **argv)
                 goto done;
             }
             fprintf(stderr,
-                    "sins-import: %s:%llu: warning: timestamp %llu us is not after the "
+                    "%s:%llu: warning: timestamp %llu us is not after the "
                     "previous row's %llu us: re-timed to %llu us\n",
                     pri->path, (unsigned long long)pri->rows[i].line, (unsigned long long)t[i],
                     (unsigned long long)t[i - 1u], (unsigned long long)(t[i - 1u] + period_us));
@@ -708,7 +720,7 @@ int main(int argc, char **argv)
     char err[1024];
     out_file_t of;
     if (out_file_open(&of, out_path, err, sizeof err) < 0) {
-        fprintf(stderr, "sins-import: %s\n", err);
+        fprintf(stderr, "%s\n", err); /* OUT: cannot create: ... */
         free(t);
         goto done;
     }
@@ -745,8 +757,8 @@ int main(int argc, char **argv)
     const bool has_accel = src[K_ACCEL].path != NULL;
     if (!has_accel) {
         rec_writer_meta(&w, "import_accel", "zero-filled (recording v1 requires ax, ay, az)");
-        fprintf(stderr, "sins-import: warning: no accelerometer input: ax, ay, az are written "
-                        "as 0 (recording v1 requires them)\n");
+        fprintf(stderr, "%s: warning: no accelerometer input: ax, ay, az are written as 0 "
+                        "(recording v1 requires them)\n", in_path);
     }
     const bool present[REC_NSENS] = {true, true, true, false, has_gyro, has_gyro, has_gyro, false};
     rec_writer_header(&w, present);
@@ -760,12 +772,12 @@ int main(int argc, char **argv)
     }
     free(t);
     if (out_file_commit(&of, rec_writer_flush(&w), err, sizeof err) < 0) {
-        fprintf(stderr, "sins-import: %s\n", err);
+        fprintf(stderr, "%s\n", err); /* OUT: write error: ... */
         goto done;
     }
     status = 0;
     if (retimed > 0u) {
-        fprintf(stderr, "sins-import: %s: %llu rows re-timed\n", pri->path,
+        fprintf(stderr, "%s: %llu rows re-timed\n", pri->path,
                 (unsigned long long)retimed);
     }
 done:

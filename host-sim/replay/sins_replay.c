@@ -22,10 +22,16 @@
     "usage: sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log] IN.csv -o "   \
     "OUT.csv\n"
 
+/* A usage error: "sins-replay: WHY[ ARG]" and the usage line. */
+static int usage_arg(const char *why, const char *arg)
+{
+    fprintf(stderr, "sins-replay: %s%s%s\n" USAGE, why, arg != NULL ? " " : "", arg != NULL ? arg : "");
+    return 2;
+}
+
 static int usage(const char *why)
 {
-    fprintf(stderr, "sins-replay: %s\n" USAGE, why);
-    return 2;
+    return usage_arg(why, NULL);
 }
 
 static sins_app_t app;
@@ -52,7 +58,7 @@ int main(int argc, char **argv)
             fputs(USAGE, stdout);
             return 0;
         } else if (a[0] == '-' && a[1] != '\0') {
-            return usage("unknown option");
+            return usage_arg("unknown option", a);
         } else if (in_path == NULL) {
             in_path = a;
             continue;
@@ -60,10 +66,10 @@ int main(int argc, char **argv)
             return usage("more than one input file");
         }
         if (i + 1 >= argc) {
-            return usage("option needs a value");
+            return usage_arg("a value is missing after", a);
         }
         if (*dst != NULL) {
-            return usage("option given twice");
+            return usage_arg("option given twice:", a);
         }
         *dst = argv[++i];
     }

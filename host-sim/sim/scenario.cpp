@@ -9,6 +9,7 @@
 
 #include <jansson.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -618,9 +619,10 @@ bool scenario_parse(const char *text, size_t len, const std::string &name, scena
 
 bool scenario_load(const std::string &path, scenario_t &out, std::string &err)
 {
+    /* whole-file errors are "FILE: reason", the others "FILE:LINE: reason" */
     std::FILE *fp = std::fopen(path.c_str(), "rb");
     if (fp == nullptr) {
-        err = path + ":1: cannot open: " + std::strerror(errno);
+        err = path + ": cannot open: " + std::strerror(errno);
         return false;
     }
     std::string text;
@@ -630,15 +632,20 @@ bool scenario_load(const std::string &path, scenario_t &out, std::string &err)
         text.append(buf, got);
         if (text.size() > SCENARIO_MAX_BYTES) {
             std::fclose(fp);
-            err = path + ":1: file is larger than " + std::to_string(SCENARIO_MAX_BYTES >> 20) +
+            err = path + ": file is larger than " + std::to_string(SCENARIO_MAX_BYTES >> 20) +
                   " MiB: not a scenario";
             return false;
         }
     }
+    const int rd_errno = errno;
     const bool rd_err = std::ferror(fp) != 0;
     std::fclose(fp);
     if (rd_err) {
-        err = path + ":1: read error";
+        err = path + ": read error: " + std::strerror(rd_errno);
+        return false;
+    }
+    if (text.empty() || text == "\xEF\xBB\xBF") {
+        err = path + ": empty file: expected a sins-scenario/1 JSON object";
         return false;
     }
     if (text.find('\0') != std::string::npos) {

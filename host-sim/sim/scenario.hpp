@@ -73,7 +73,9 @@ struct scenario_t {
 bool scenario_parse(const char *text, size_t len, const std::string &name, scenario_t &out,
                     std::string &err);
 
-/* The same from a file (larger than SCENARIO_MAX_BYTES: refused). */
+/* The same from a file (larger than SCENARIO_MAX_BYTES: refused). A
+ * whole-file error (cannot open, empty, too large, read error) is
+ * "FILE: reason" in err. */
 constexpr size_t SCENARIO_MAX_BYTES = 16u << 20;
 bool scenario_load(const std::string &path, scenario_t &out, std::string &err);
 

@@ -3,8 +3,8 @@
 # and reads back through the project's reader (rec_probe, rec.h) with the
 # right row count, rate and first/last values (computed here from the source
 # with awk, independently of the importer); non-increasing times rejected at
-# their line or re-timed with --retime; bad inputs give exit 2, FILE:LINE and
-# no output.
+# their line or re-timed with --retime; bad inputs give exit 2, FILE:LINE (or
+# FILE: for the whole file, with no program name before it) and no output.
 #   test_import.sh BIN_DIR REAL_DATA_DIR
 set -uo pipefail
 bin=$1
@@ -73,7 +73,7 @@ A=$D/t265_acc.mat G=$D/t265_gyr.mat
 "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 65.5 -o "$tmp/t265.csv" 2> "$tmp/err"
 rc=$?
 want=$(awk 'NR>1 && $1+0 <= p { print NR; exit } { p = $1 + 0 }' "$A")
-[ $rc -eq 2 ] && grep -q "^sins-import: $A:$want: timestamp .* is not after the previous" "$tmp/err" &&
+[ $rc -eq 2 ] && grep -q "^$A:$want: timestamp .* is not after the previous" "$tmp/err" &&
     [ ! -e "$tmp/t265.csv" ] && ok "t265 without --retime: refused at line $want, no output" ||
     ko "t265 reject rc=$rc: $(head -2 "$tmp/err")"
 if "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 65.5 --retime \
@@ -81,7 +81,7 @@ if "$imp" "$A" --units mps2 --lsb 8192 --gyro "$G" --gyro-units rads --gyro-lsb 
     n=$(wc -l < "$A")
     nwarn=$(grep -c ': warning: timestamp' "$tmp/err")
     nrep=$(awk 'NR>1 && $1+0 <= p { c++ } { p = $1 + 0 } END { print c + 0 }' "$A")
-    grep -q "^sins-import: $A:$want: warning: timestamp" "$tmp/err" && [ "$nwarn" -ge "$nrep" ] &&
+    grep -q "^$A:$want: warning: timestamp" "$tmp/err" && [ "$nwarn" -ge "$nrep" ] &&
         grep -qx "# import_retimed_rows=$nwarn" "$tmp/t265.csv" &&
         ok "t265 --retime: $nwarn rows re-timed, each reported with its line" ||
         ko "t265 retime warnings: $nwarn vs $nrep"
@@ -156,20 +156,21 @@ printf '0 0 0 1\n0.01 0 2.5 1\n0.02 0 -3 1\n' > "$tmp/fs.mat"
     [ "$(tail -2 "$tmp/fs.csv" | tr '\n' ' ')" = "10000,0,40960,16384 20000,0,-49152,16384 " ] &&
     ok "values beyond full scale: warning at the first line, counts kept" || ko "full scale: $(cat "$tmp/err")"
 
-bad() { # name content expected-line expected-reason [options]
+bad() { # name content expected-line|- expected-reason [options] ("-": FILE: reason, the whole file)
     printf "$2" > "$tmp/bad.in"
     echo keep > "$tmp/out.csv"
     # shellcheck disable=SC2086
     "$imp" "$tmp/bad.in" ${5:-} -o "$tmp/out.csv" 2> "$tmp/err"
-    local rc=$?
-    if [ $rc -eq 2 ] && grep -q "^sins-import: $tmp/bad.in:$3: $4" "$tmp/err" &&
+    local rc=$? where="$tmp/bad.in:$3: "
+    [ "$3" = - ] && where="$tmp/bad.in: "
+    if [ $rc -eq 2 ] && grep -q "^$where$4" "$tmp/err" &&
         [ "$(cat "$tmp/out.csv")" = keep ] && [ -z "$(ls "$tmp" | grep '\.tmp\.')" ]; then
         ok "bad input ($1): exit 2 at line $3"
     else
         ko "bad input ($1): rc=$rc $(cat "$tmp/err")"
     fi
 }
-bad "empty file" '' 1 "empty file"
+bad "empty file" '' - "empty file"
 bad "blank lines only" '\n\n' 3 "no data rows"
 bad "non-numeric value" '0 1 2 3\n0.1 1 x 3\n' 2 "y value 'x' is not a decimal number"
 bad "non-numeric time" '0 1 2 3\nabc 1 2 3\n' 2 "time 'abc' is not"

@@ -55,12 +55,15 @@ for f in crlf bom blank; do
         ok "good scenario ($f) reads like the plain one" || ko "good scenario $f"
 done
 
-# 5. the bad-file corpus: exit 2, FILE:LINE: reason, nothing left at -o
-check_bad() { # file line reason
+# 5. the bad-file corpus: exit 2, FILE:LINE: reason (or FILE: reason for the
+#    whole file, line "-"), first on stderr, nothing left at -o
+check_bad() { # file line|- reason
     rm -f "$tmp/x.csv"
     "$sim" "$1" -o "$tmp/x.csv" 2> "$tmp/err"
-    local rc=$?
-    if [ $rc -eq 2 ] && grep -qF "$1:$2: " "$tmp/err" && grep -qF -- "$3" "$tmp/err" && [ ! -e "$tmp/x.csv" ]; then
+    local rc=$? where="$1:$2: "
+    [ "$2" = - ] && where="$1: "
+    if [ $rc -eq 2 ] && [[ "$(head -1 "$tmp/err")" == "$where"* ]] && grep -qF -- "$3" "$tmp/err" &&
+        [ ! -e "$tmp/x.csv" ] && [ -z "$(ls "$tmp" | grep '\.tmp\.')" ]; then
         ok "bad $(basename "$1"): line $2, $3"
     else
         ko "bad $(basename "$1") rc=$rc want line $2 '$3': $(cat "$tmp/err")"
@@ -71,14 +74,20 @@ while read -r name line reason; do
     check_bad "$dir/bad/$name" "$line" "$reason"
 done < "$dir/bad/EXPECTED"
 : > "$tmp/empty.json"
-check_bad "$tmp/empty.json" 1 "end of file"
+check_bad "$tmp/empty.json" - "empty file"
+printf '\xef\xbb\xbf' > "$tmp/bom_only.json"
+check_bad "$tmp/bom_only.json" - "empty file"
+printf ' \n\n' > "$tmp/blank_only.json"
+check_bad "$tmp/blank_only.json" 3 "end of file"
 printf '{\n  "format": "sins-scenario/1",\n  "rate_hz": 1\0\n}\n' > "$tmp/nul.json"
 check_bad "$tmp/nul.json" 3 "NUL byte"
-truncate -s 1G "$tmp/huge.json" 2> /dev/null && check_bad "$tmp/huge.json" 1 "larger than 16 MiB"
+truncate -s 1G "$tmp/huge.json" 2> /dev/null && check_bad "$tmp/huge.json" - "larger than 16 MiB"
 printf '{"format": "sins-scenario/1", "rate_hz": 10, "segments": [{"type": "static", "face_up": "+z", "duration_s": %s}]}' \
     "$(head -c 2000000 /dev/zero | tr '\0' '1')" > "$tmp/longline.json"
 check_bad "$tmp/longline.json" 1 "too big"
-check_bad "$tmp/no-such-file.json" 1 "cannot open"
+check_bad "$tmp/no-such-file.json" - "cannot open: No such file or directory"
+mkdir "$tmp/a_directory.json"
+check_bad "$tmp/a_directory.json" - "read error"
 
 # 6. usage errors exit 2
 for args in "" "$base" "$base -o" "--seed x $base -o $tmp/u.csv" "--seed -1 $base -o $tmp/u.csv" \

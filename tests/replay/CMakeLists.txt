@@ -1,0 +1,5 @@
+# The contracts every host tool shares (INTERFACES.md sections 4 and 7):
+# the shape of its error lines, and a write error (a full disk) that gives
+# exit 2, the reason and no output file.
+add_test(NAME tools.error_lines
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_error_lines.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
