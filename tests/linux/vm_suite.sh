@@ -103,6 +103,32 @@ if start_linux --out "$work/rows.csv"; then
     grep -q 'stopped by signal' "$work/err" && pass "SIGTERM: clean exit 0" || fail "SIGTERM: clean exit" "$(tail -2 "$work/err")"
 fi
 
+# ---- 2b. a write error of --out in the middle of the run ----
+# Files limited to 4 KiB (ulimit -f, SIGXFSZ ignored: the write fails with
+# EFBIG), rows buffered 16 KiB at a time: the first flush fails mid-run.
+# Exit 1 (a run-time failure, docs/linux.md), "FILE: write error: ...", no
+# rows file and no temporary, an older file kept.
+echo older > "$work/full.csv"
+: > "$work/err"
+(trap '' XFSZ && ulimit -f 4 && exec "$bin/sins-linux" --can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" \
+    --drdy IMU_DRDY --fault IMU_FAULT --recording "$rec" --out "$work/full.csv") 2> "$work/err" &
+lpid=$!
+for ((i = 0; i < 200; i++)); do
+    grep -q 'running on' "$work/err" && break
+    sleep 0.05
+done
+"$toggle" -n 500 -r 200
+sleep 0.3
+rc=0
+stop_linux || rc=$?
+if [[ $rc -eq 1 ]] && grep -qx "$work/full.csv: write error: File too large" "$work/err" &&
+    [[ $(<"$work/full.csv") == older ]] && ! ls "$work"/full.csv.tmp.* > /dev/null 2>&1 &&
+    (( $(stat edges) * 60 > 16384 )); then
+    pass "--out write error mid-run: exit 1, '$(grep 'write error' "$work/err")', older file kept, no temporary"
+else
+    fail "--out write error mid-run" "rc=$rc edges=$(stat edges) $(grep -v '^sins-linux: ' "$work/err" | head -3)"
+fi
+
 # ---------------------------------------------------------------------------
 # The cases below need the board's CAN protocol (branch can: canp.c).
 check="$py $SINS_REPO/tests/linux/vm_check.py"
