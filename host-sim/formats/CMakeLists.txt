@@ -12,6 +12,7 @@
 add_library(sins_rec STATIC rec.c)
 target_include_directories(sins_rec PUBLIC include)
 target_compile_definitions(sins_rec PUBLIC _POSIX_C_SOURCE=200809L)
+target_link_libraries(sins_rec PUBLIC sins_core) # cal_g_ok: the one gravity range
 sins_c_warnings(sins_rec)
 
 add_library(sins_fdout STATIC fdout.c)

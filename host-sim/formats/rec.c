@@ -11,6 +11,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "sins/cal.h"
+
 static int rec_fail(rec_reader_t *r, uint64_t line, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
@@ -142,13 +144,17 @@ static bool rec_field_is(const char *s, size_t n, const char *name)
     return strlen(name) == n && memcmp(s, name, n) == 0;
 }
 
+/* A metadata number in [lo, hi]; ok (may be NULL) decides instead of the
+ * bounds when given: the firmware's rule (cal_g_ok), lo and hi its limits
+ * for the message. */
 static int rec_meta_double(rec_reader_t *r, const char *key, const char *v, double lo, double hi,
-                           double *out)
+                           bool (*ok)(double), double *out)
 {
     char *end = NULL;
     errno = 0;
     const double d = strtod(v, &end);
-    if (end == v || *end != '\0' || errno != 0 || !(d >= lo && d <= hi)) {
+    const bool in_range = ok != NULL ? ok(d) : (d >= lo && d <= hi);
+    if (end == v || *end != '\0' || errno != 0 || !in_range) {
         return rec_fail(r, r->line, "metadata %s='%s' is not a number in [%g, %g]", key, v, lo,
                         hi);
     }
@@ -206,11 +212,13 @@ static int rec_metadata(rec_reader_t *r, const char *s, size_t n, bool *have_rat
         r->hdr.rate_hz = (uint32_t)u;
         *have_rate = true;
     } else if (strcmp(key, "accel_lsb_per_g") == 0) {
-        return rec_meta_double(r, key, val, 1e-3, 1e9, &r->hdr.accel_lsb_per_g);
+        return rec_meta_double(r, key, val, 1e-3, 1e9, NULL, &r->hdr.accel_lsb_per_g);
     } else if (strcmp(key, "gyro_lsb_per_dps") == 0) {
-        return rec_meta_double(r, key, val, 1e-6, 1e9, &r->hdr.gyro_lsb_per_dps);
+        return rec_meta_double(r, key, val, 1e-6, 1e9, NULL, &r->hdr.gyro_lsb_per_dps);
     } else if (strcmp(key, "g_mps2") == 0) {
-        return rec_meta_double(r, key, val, 9.7, 9.9, &r->hdr.g_mps2);
+        /* the one gravity range of the firmware (sins/cal.h) */
+        return rec_meta_double(r, key, val, CAL_G_MIN_MPS2, CAL_G_MAX_MPS2, cal_g_ok,
+                               &r->hdr.g_mps2);
     } else if (strcmp(key, "accel_fs_counts") == 0 || strcmp(key, "gyro_fs_counts") == 0) {
         if (rec_meta_int(r, key, val, 1u, 16777215u, &u) < 0) {
             return -1;
@@ -287,7 +295,7 @@ int rec_open(rec_reader_t *r, const char *path)
     r->meta_seen = 0u;
     r->hdr.accel_lsb_per_g = 4096.0;
     r->hdr.gyro_lsb_per_dps = 16.4;
-    r->hdr.g_mps2 = 9.80665;
+    r->hdr.g_mps2 = SINS_G_DEFAULT;
     r->hdr.accel_fs_counts = 32767;
     r->hdr.gyro_fs_counts = 32767;
     if (strcmp(path, "-") == 0) {

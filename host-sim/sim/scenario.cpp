@@ -9,6 +9,10 @@
 
 #include <jansson.h>
 
+extern "C" {
+#include "sins/cal.h"
+}
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -507,7 +511,9 @@ void parse_root(json_t *root, scenario_t &sc)
         fail("seed", "must be a non-negative integer");
     }
     sc.seed = static_cast<uint64_t>(seed);
-    sc.g = get_num(root, "", "g_mps2", 9.80665, false, 9.0, 10.5);
+    /* the one gravity range of the firmware (sins/cal.h, cal_g_ok), as its
+     * limits: the reader is fuzzed without the core (tests/sim/run_fuzz.sh) */
+    sc.g = get_num(root, "", "g_mps2", SINS_G_DEFAULT, false, CAL_G_MIN_MPS2, CAL_G_MAX_MPS2);
     sc.accel_lsb_per_g = get_num(root, "", "accel_lsb_per_g", 4096.0, false, 1.0, 1e7);
     sc.gyro_lsb_per_dps = get_num(root, "", "gyro_lsb_per_dps", 16.4, false, 0.001, 1e7);
     sc.fs[0] = static_cast<int32_t>(get_num(root, "", "accel_fs_counts", 32767.0, false, 1.0, 2147483647.0));

@@ -55,7 +55,7 @@ struct scenario_t {
     std::string name;
     uint32_t rate_hz = 0;
     uint64_t seed = 1;
-    double g = 9.80665;
+    double g = 9.80665;           /* m/s^2, within [CAL_G_MIN_MPS2, CAL_G_MAX_MPS2] (sins/cal.h) */
     double accel_lsb_per_g = 4096.0;
     double gyro_lsb_per_dps = 16.4;
     int32_t fs[2] = {32767, 32767};

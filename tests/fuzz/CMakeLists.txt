@@ -14,14 +14,16 @@ add_compile_options(${FUZZ_FLAGS} -Wall -Wextra -Werror)
 add_compile_definitions(_GNU_SOURCE)
 include_directories(${ROOT}/host-sim/formats/include ${ROOT}/firmware/include ${ROOT}/hal)
 
-add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/formats/rec.c)
-target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
-
 # the whole core: the admission and the per-sample pipeline it builds
 file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c ${ROOT}/firmware/src/fdi.c
      ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
      ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
      ${ROOT}/firmware/src/scratch.c)
+# the recording reader takes the gravity range from the core (cal_g_ok)
+add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/formats/rec.c ${SINS_CORE_SRC})
+target_link_libraries(fuzz_rec PRIVATE m)
+target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
+
 set(SINS_OUT_SRC ${ROOT}/host-sim/formats/fdout.c ${ROOT}/host-sim/formats/out_file.c)
 add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_OUT_SRC} ${SINS_CORE_SRC})
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)

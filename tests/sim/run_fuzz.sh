@@ -14,10 +14,10 @@ mkdir -p "$work/corpus"
 jansson_cflags=$(pkg-config --cflags jansson)
 jansson_libs=$(pkg-config --libs jansson)
 bin=$work/fuzz_scenario
-if [ ! -x "$bin" ] || [ -n "$(find "$src/host-sim/sim" "$src/tests/sim/fuzz_scenario.cpp" -newer "$bin" -name '*.[ch]pp')" ]; then
+if [ ! -x "$bin" ] || [ -n "$(find "$src/host-sim/sim" "$src/tests/sim/fuzz_scenario.cpp" "$src/firmware/include/sins/cal.h" -newer "$bin" -name '*.[ch]*')" ]; then
     # shellcheck disable=SC2086
     clang++ -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-        -ffp-contract=off -I"$src/host-sim/sim" -isystem /usr/include/eigen3 $jansson_cflags \
+        -ffp-contract=off -I"$src/host-sim/sim" -I"$src/firmware/include" -isystem /usr/include/eigen3 $jansson_cflags \
         "$src/tests/sim/fuzz_scenario.cpp" "$src/host-sim/sim/scenario.cpp" \
         "$src/host-sim/sim/simulator.cpp" $jansson_libs -o "$bin"
 fi

@@ -30,7 +30,7 @@ typedef struct {
     uint32_t rate_hz;
     double accel_lsb_per_g;  /* default 4096 */
     double gyro_lsb_per_dps; /* default 16.4 */
-    double g_mps2;           /* default 9.80665 */
+    double g_mps2;           /* default SINS_G_DEFAULT (9.80665); within cal_g_ok() */
     int32_t accel_fs_counts; /* default 32767 */
     int32_t gyro_fs_counts;  /* default 32767 */
     bool present[REC_NSENS]; /* which sensor columns the header names */
