@@ -95,8 +95,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
     }
     if (ck == 0) {
-        char out[64];
-        const int fd2 = fuzz_memfd("cal-out", (const unsigned char *)"", 0u, out, sizeof out);
+        /* a real file: cal_json_save writes a temporary beside it and renames
+         * it (run.sh runs the fuzzers in a temporary directory) */
+        static const char out[] = "fuzz_cal_out.json";
         static sins_cal_t back;
         if (cal_json_save(out, &cal, NULL, err, sizeof err) < 0 ||
             cal_json_load(out, &back, err, sizeof err) < 0) {
@@ -108,7 +109,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             (cal.has_gyro && !same_quad(&cal.gyro, &back.gyro))) {
             abort();
         }
-        (void)close(fd2);
     }
     (void)close(fd);
     return 0;
