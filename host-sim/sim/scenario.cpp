@@ -9,6 +9,11 @@
 
 #include <jansson.h>
 
+extern "C" {
+#include "sins/cal.h"
+}
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -506,7 +511,9 @@ void parse_root(json_t *root, scenario_t &sc)
         fail("seed", "must be a non-negative integer");
     }
     sc.seed = static_cast<uint64_t>(seed);
-    sc.g = get_num(root, "", "g_mps2", 9.80665, false, 9.0, 10.5);
+    /* the one gravity range of the firmware (sins/cal.h, cal_g_ok), as its
+     * limits: the reader is fuzzed without the core (tests/sim/run_fuzz.sh) */
+    sc.g = get_num(root, "", "g_mps2", SINS_G_DEFAULT, false, CAL_G_MIN_MPS2, CAL_G_MAX_MPS2);
     sc.accel_lsb_per_g = get_num(root, "", "accel_lsb_per_g", 4096.0, false, 1.0, 1e7);
     sc.gyro_lsb_per_dps = get_num(root, "", "gyro_lsb_per_dps", 16.4, false, 0.001, 1e7);
     sc.fs[0] = static_cast<int32_t>(get_num(root, "", "accel_fs_counts", 32767.0, false, 1.0, 2147483647.0));
@@ -618,9 +625,10 @@ bool scenario_parse(const char *text, size_t len, const std::string &name, scena
 
 bool scenario_load(const std::string &path, scenario_t &out, std::string &err)
 {
+    /* whole-file errors are "FILE: reason", the others "FILE:LINE: reason" */
     std::FILE *fp = std::fopen(path.c_str(), "rb");
     if (fp == nullptr) {
-        err = path + ":1: cannot open: " + std::strerror(errno);
+        err = path + ": cannot open: " + std::strerror(errno);
         return false;
     }
     std::string text;
@@ -630,15 +638,20 @@ bool scenario_load(const std::string &path, scenario_t &out, std::string &err)
         text.append(buf, got);
         if (text.size() > SCENARIO_MAX_BYTES) {
             std::fclose(fp);
-            err = path + ":1: file is larger than " + std::to_string(SCENARIO_MAX_BYTES >> 20) +
+            err = path + ": file is larger than " + std::to_string(SCENARIO_MAX_BYTES >> 20) +
                   " MiB: not a scenario";
             return false;
         }
     }
+    const int rd_errno = errno;
     const bool rd_err = std::ferror(fp) != 0;
     std::fclose(fp);
     if (rd_err) {
-        err = path + ":1: read error";
+        err = path + ": read error: " + std::strerror(rd_errno);
+        return false;
+    }
+    if (text.empty() || text == "\xEF\xBB\xBF") {
+        err = path + ": empty file: expected a sins-scenario/1 JSON object";
         return false;
     }
     if (text.find('\0') != std::string::npos) {
