@@ -22,7 +22,7 @@ FLASH_MAX=29240       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .dat
 RAM_MAX=9484          # bytes: .data + .bss + the reserved stack (now 9412; issue 10: no worse than 9484; target 8192: missed)
 STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
 STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
-ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 808.7: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
+ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 808.4: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }

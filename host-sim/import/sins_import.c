@@ -25,13 +25,14 @@
 #include <unistd.h>
 
 #include "out_file.h"
+#include "sins/cal.h"
 #include "rec_write.h"
 
 #define IMP_FILE_MAX ((size_t)1 << 30) /* 1 GiB per input */
 #define IMP_LINE_MAX 65536u
 #define IMP_FIELD_MAX 64u
 #define IMP_G_MPS2 9.80665
-#define IMP_PI 3.14159265358979323846
+#define IMP_PI SINS_PI /* sins/cal.h: the one pi */
 
 #define USAGE                                                                                    \
     "usage: sins-import IN -o OUT [--format tmat|mpu-csv] [--kind accel|gyro]\n"                \

@@ -24,7 +24,7 @@ namespace sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = SINS_PI; // sins/cal.h: the one pi
 constexpr double kDeg = kPi / 180.0;
 
 /* Path -> line of its key (object member) or of its first character (array

@@ -5,11 +5,15 @@
 
 #include <cmath>
 
+extern "C" {
+#include "sins/cal.h"
+}
+
 namespace sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = SINS_PI; // sins/cal.h: the one pi
 
 /* The splitmix64 output function (its state increment is the caller's). */
 uint64_t splitmix64(uint64_t x)

@@ -1,7 +1,7 @@
 # sins-sim tests (docs/scenario.md): engine and reader unit tests, the
 # scenario bad-file corpus through the tool, and the bounded scenario fuzzer.
 add_executable(test_sim test_sim.cpp)
-target_link_libraries(test_sim PRIVATE sins_simlib GTest::gtest_main)
+target_link_libraries(test_sim PRIVATE sins_simlib sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_sim)
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 

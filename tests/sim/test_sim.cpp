@@ -10,9 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "sensor_model.hpp"
+
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = SINS_PI;
 
 sim::scenario_t parse(const std::string &json)
 {
@@ -82,9 +84,9 @@ TEST(Sim, StaticPoseReproducesTheModelExactly)
         double f[3] = {0, 0, 0};
         f[pose / 2] = pose % 2 == 0 ? g : -g;
         for (int i = 0; i < 4; i++) {
-            const double n = std::sqrt(ax[i][0] * ax[i][0] + ax[i][1] * ax[i][1] + ax[i][2] * ax[i][2]);
-            const double dot = (ax[i][0] * f[0] + ax[i][1] * f[1] + ax[i][2] * f[2]) / n;
-            const double m = s_nom * (1 + se[i]) * dot + bias[i];
+            // the tests' one sensor model, independent of the simulator's
+            const Eigen::Vector3d u = Eigen::Vector3d(ax[i][0], ax[i][1], ax[i][2]).normalized();
+            const double m = sensor_model::reading(u, s_nom * (1 + se[i]), bias[i], Eigen::Vector3d(f[0], f[1], f[2]));
             EXPECT_EQ(v[k].m[0][i], static_cast<int32_t>(std::llround(m))) << "row " << k << " sensor " << i;
             EXPECT_EQ(v[k].m[1][i], 3) << "gyro bias 3.2 rounds to 3";
         }
