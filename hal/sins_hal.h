@@ -69,6 +69,18 @@ const sins_board_info_t *hal_board_info(void);
 /* The sensor with this id, or NULL when the board or recording lacks it. */
 const sins_sensor_t *hal_sensor(sins_sensor_id_t id);
 
+/* ---- temperatures ------------------------------------------------------ */
+
+/* The sensor sites: the accelerometer and the gyro of one position share
+ * its temperature. A board with two chips reports chip A at x, y, z and
+ * chip B at 0. */
+typedef enum { SINS_SITE_X = 0, SINS_SITE_Y, SINS_SITE_Z, SINS_SITE_0, SINS_SITE_COUNT } sins_site_t;
+
+/* The temperature of site s latched with the last sample, centi-degrees C
+ * (2537 = 25.37 C). Returns 0, or -SINS_ENOENT when the site has none (a
+ * recording without its column, a chip without a reading). O(1). */
+int32_t hal_temp_read(sins_site_t s, int32_t *cdeg);
+
 /* ---- life cycle and time ---------------------------------------------- */
 
 /* Bring up clocks, buses and devices. 0 or a negated error. */

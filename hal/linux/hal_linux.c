@@ -718,6 +718,11 @@ uint64_t hal_time_us(void)
     return lnx.edge_ns / 1000u;
 }
 
+int32_t hal_temp_read(sins_site_t s, int32_t *cdeg)
+{
+    return rec_source_temp(&lnx.src, s, cdeg);
+}
+
 void hal_watchdog_kick(void)
 {
 }

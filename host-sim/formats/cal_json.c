@@ -261,6 +261,85 @@ static int cal_mat(const cal_ctx_t *c, json_t *obj, const char *k1, const char *
     return 0;
 }
 
+/* Four rows of at most CAL_POLY_MAX numbers (a row may be shorter: a lower
+ * degree) into poly, their lengths into deg. Absent: degree 0. */
+static int cal_poly(const cal_ctx_t *c, json_t *t, const char *k1, const char *key,
+                    double poly[4][CAL_POLY_MAX], uint8_t deg[4])
+{
+    json_t *a = json_object_get(t, key);
+    if (a == NULL) {
+        return 0;
+    }
+    char what[96];
+    (void)snprintf(what, sizeof what, "thermal.%s: must be 4 rows of at most %u numbers", key,
+                   (unsigned)CAL_POLY_MAX);
+    if (!json_is_array(a) || json_array_size(a) != 4u) {
+        return cal_err(c, k1, "thermal", what);
+    }
+    for (size_t i = 0u; i < 4u; i++) {
+        json_t *row = json_array_get(a, i);
+        if (!json_is_array(row) || json_array_size(row) > CAL_POLY_MAX) {
+            return cal_err(c, k1, "thermal", what);
+        }
+        deg[i] = (uint8_t)json_array_size(row);
+        for (size_t k = 0u; k < deg[i]; k++) {
+            json_t *v = json_array_get(row, k);
+            if (!json_is_number(v)) {
+                return cal_err(c, k1, "thermal", "holds a value that is not a number");
+            }
+            poly[i][k] = json_number_value(v);
+        }
+    }
+    return 0;
+}
+
+/* The optional "thermal" and "allan" objects of a triad. */
+static int cal_models(const cal_ctx_t *c, json_t *o, const char *name, cal_quad_t *q)
+{
+    json_t *t = json_object_get(o, "thermal");
+    q->has_thermal = t != NULL;
+    if (t != NULL) {
+        json_t *tr = json_object_get(t, "t_ref_c");
+        if (!json_is_object(t) || !json_is_number(tr)) {
+            return cal_err(c, name, "thermal", "must be an object with a number t_ref_c");
+        }
+        q->thermal.t_ref_c = json_number_value(tr);
+        if (cal_poly(c, t, name, "bias_poly", q->thermal.bias_poly, q->thermal.bias_deg) < 0 ||
+            cal_poly(c, t, name, "scale_poly", q->thermal.scale_poly, q->thermal.scale_deg) < 0) {
+            return -1;
+        }
+    }
+    json_t *al = json_object_get(o, "allan");
+    q->has_allan = al != NULL;
+    if (al != NULL) {
+        if (!json_is_object(al)) {
+            return cal_err(c, name, "allan", "must be an object");
+        }
+        const struct {
+            const char *key;
+            double *dst;
+        } f[] = {{"white", q->allan.white},
+                 {"bias_instability", q->allan.bias_instability},
+                 {"random_walk", q->allan.random_walk}};
+        for (size_t k = 0u; k < sizeof f / sizeof f[0]; k++) {
+            json_t *a = json_object_get(al, f[k].key);
+            if (!json_is_array(a) || json_array_size(a) != 4u) {
+                char what[80];
+                (void)snprintf(what, sizeof what, "allan.%s: must be an array of 4 numbers", f[k].key);
+                return cal_err(c, name, "allan", what);
+            }
+            for (size_t i = 0u; i < 4u; i++) {
+                json_t *v = json_array_get(a, i);
+                if (!json_is_number(v)) {
+                    return cal_err(c, name, "allan", "holds a value that is not a number");
+                }
+                f[k].dst[i] = json_number_value(v);
+            }
+        }
+    }
+    return 0;
+}
+
 static int cal_quad(const cal_ctx_t *c, json_t *root, const char *name, cal_quad_t *q,
                     bool *has)
 {
@@ -281,7 +360,8 @@ static int cal_quad(const cal_ctx_t *c, json_t *root, const char *name, cal_quad
         cal_vec(c, o, name, "scale", q->scale, 4u, true, NULL) < 0 ||
         cal_vec(c, o, name, "bias", q->bias, 4u, true, NULL) < 0 ||
         cal_mat(c, o, name, "pos_m", &q->pos_m[0][0], 4u, false, &q->has_pos) < 0 ||
-        cal_vec(c, o, name, "noise", q->noise, 4u, false, &q->has_noise) < 0) {
+        cal_vec(c, o, name, "noise", q->noise, 4u, false, &q->has_noise) < 0 ||
+        cal_models(c, o, name, q) < 0) {
         return -1;
     }
     return 0;
@@ -409,7 +489,45 @@ static json_t *cal_jquad(const cal_quad_t *q)
     if (q->has_noise) {
         json_object_set_new(o, "noise", cal_jvec(q->noise, 4u));
     }
+    if (q->has_thermal) {
+        json_t *t = json_object();
+        json_t *bp = json_array();
+        json_t *sp = json_array();
+        json_object_set_new(t, "t_ref_c", json_real(q->thermal.t_ref_c));
+        for (size_t i = 0u; i < 4u; i++) {
+            json_array_append_new(bp, cal_jvec(q->thermal.bias_poly[i], q->thermal.bias_deg[i]));
+            json_array_append_new(sp, cal_jvec(q->thermal.scale_poly[i], q->thermal.scale_deg[i]));
+        }
+        json_object_set_new(t, "bias_poly", bp);
+        json_object_set_new(t, "scale_poly", sp);
+        json_object_set_new(o, "thermal", t);
+    }
+    if (q->has_allan) {
+        json_t *a = json_object();
+        json_object_set_new(a, "white", cal_jvec(q->allan.white, 4u));
+        json_object_set_new(a, "bias_instability", cal_jvec(q->allan.bias_instability, 4u));
+        json_object_set_new(a, "random_walk", cal_jvec(q->allan.random_walk, 4u));
+        json_object_set_new(o, "allan", a);
+    }
     return o;
+}
+
+/* Merge src into dst: keys dst lacks are added, objects under the same key
+ * merged the same way (so extra text can add e.g. accel.allan.tau_s);
+ * what dst has wins. */
+static void cal_merge_missing(json_t *dst, json_t *src)
+{
+    const char *key;
+    json_t *v;
+    json_object_foreach(src, key, v)
+    {
+        json_t *d = json_object_get(dst, key);
+        if (d == NULL) {
+            json_object_set(dst, key, v);
+        } else if (json_is_object(d) && json_is_object(v)) {
+            cal_merge_missing(d, v);
+        }
+    }
 }
 
 int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, char *err,
@@ -434,7 +552,7 @@ int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, ch
             json_decref(root);
             return -1;
         }
-        json_object_update_missing(root, x);
+        cal_merge_missing(root, x);
         json_decref(x);
     }
     char *text = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(17));

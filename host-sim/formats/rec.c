@@ -137,7 +137,8 @@ static int rec_parse_i32(const char *s, size_t n, int32_t *v)
     return 1;
 }
 
-static const char *const rec_names[REC_NSENS] = {"ax", "ay", "az", "a0", "gx", "gy", "gz", "g0"};
+static const char *const rec_names[REC_NKNOWN] = {"ax", "ay", "az", "a0", "gx", "gy", "gz", "g0",
+                                                   "temp_x", "temp_y", "temp_z", "temp_0"};
 
 static bool rec_field_is(const char *s, size_t n, const char *name)
 {
@@ -255,7 +256,7 @@ static int rec_header_line(rec_reader_t *r, const char *s, size_t n)
             have_t = true;
             m = -2;
         } else {
-            for (int k = 0; k < REC_NSENS; k++) {
+            for (int k = 0; k < REC_NKNOWN; k++) {
                 if (rec_field_is(f, fl, rec_names[k])) {
                     if (r->hdr.present[k]) {
                         return rec_fail(r, r->line, "duplicated column '%s'", rec_names[k]);

@@ -7,8 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const rec_write_names[REC_NSENS] = {"ax", "ay", "az", "a0",
-                                                       "gx", "gy", "gz", "g0"};
+static const char *const rec_write_names[REC_NKNOWN] = {"ax", "ay", "az", "a0", "gx", "gy", "gz", "g0",
+                                                        "temp_x", "temp_y", "temp_z", "temp_0"};
 
 static void rec_write_str(rec_writer_t *w, const char *s)
 {
@@ -106,10 +106,10 @@ void rec_writer_preamble(rec_writer_t *w, const rec_header_t *h, unsigned flags)
     }
 }
 
-void rec_writer_header(rec_writer_t *w, const bool present[REC_NSENS])
+void rec_writer_header(rec_writer_t *w, const bool present[REC_NKNOWN])
 {
     rec_write_str(w, "t_us");
-    for (int k = 0; k < REC_NSENS; k++) {
+    for (int k = 0; k < REC_NKNOWN; k++) {
         w->cols[k] = present[k];
         if (present[k]) {
             fdout_put(&w->out, ",", 1u);
@@ -119,12 +119,12 @@ void rec_writer_header(rec_writer_t *w, const bool present[REC_NSENS])
     fdout_put(&w->out, "\n", 1u);
 }
 
-void rec_writer_row(rec_writer_t *w, uint64_t t_us, const int32_t v[REC_NSENS])
+void rec_writer_row(rec_writer_t *w, uint64_t t_us, const int32_t v[REC_NKNOWN])
 {
-    /* 20 digits of t_us, 8 x (',' and 11 characters), '\n' */
-    char *p = fdout_reserve(&w->out, 20u + 8u * 12u + 1u);
+    /* 20 digits of t_us, 12 x (',' and 11 characters), '\n' */
+    char *p = fdout_reserve(&w->out, 20u + REC_NKNOWN * 12u + 1u);
     size_t n = rec_write_digits(p, t_us);
-    for (int k = 0; k < REC_NSENS; k++) {
+    for (int k = 0; k < REC_NKNOWN; k++) {
         if (w->cols[k]) {
             p[n++] = ',';
             n += rec_write_i32(p + n, v[k]);

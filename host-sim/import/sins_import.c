@@ -761,10 +761,11 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: warning: no accelerometer input: ax, ay, az are written as 0 "
                         "(recording v1 requires them)\n", in_path);
     }
-    const bool present[REC_NSENS] = {true, true, true, false, has_gyro, has_gyro, has_gyro, false};
+    const bool present[REC_NKNOWN] = {true, true, true, false, has_gyro, has_gyro, has_gyro, false,
+                                      false, false, false, false};
     rec_writer_header(&w, present);
     for (size_t i = 0u; i < n; i++) {
-        int32_t v[REC_NSENS] = {0, 0, 0, 0, 0, 0, 0, 0};
+        int32_t v[REC_NKNOWN] = {0};
         for (size_t k = 0u; k < 3u; k++) {
             v[REC_AX + k] = has_accel ? src[K_ACCEL].counts[i * 3u + k] : 0;
             v[REC_GX + k] = has_gyro ? src[K_GYRO].counts[i * 3u + k] : 0;

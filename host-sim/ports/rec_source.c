@@ -70,6 +70,16 @@ const sins_sensor_t *rec_source_sensor(const rec_source_t *s, sins_sensor_id_t i
     return &s->sensors[id];
 }
 
+int32_t rec_source_temp(const rec_source_t *s, sins_site_t site, int32_t *cdeg)
+{
+    const uint32_t k = (uint32_t)REC_TX + (uint32_t)site;
+    if (!s->open || (uint32_t)site >= (uint32_t)SINS_SITE_COUNT || !s->rd.hdr.present[k]) {
+        return -SINS_ENOENT;
+    }
+    *cdeg = s->row.v[k];
+    return SINS_OK;
+}
+
 const char *rec_source_error(const rec_source_t *s)
 {
     return s->rd.err;

@@ -119,7 +119,7 @@ int main(int argc, char **argv)
     rec_writer_preamble(rec.get(), &h, REC_WRITE_FS);
     rec_writer_meta(rec.get(), "generator", "sins-sim");
     rec_writer_meta_u64(rec.get(), "seed", seed);
-    const bool all[REC_NSENS] = {true, true, true, true, true, true, true, true};
+    const bool all[REC_NKNOWN] = {true, true, true, true, true, true, true, true, false, false, false, false};
     rec_writer_header(rec.get(), all);
     if (want_truth) {
         static const char kTruthHeader[] = "t_us,fx,fy,fz,wx,wy,wz,in_rec,faults\n";
@@ -132,7 +132,7 @@ int main(int argc, char **argv)
         for (uint64_t k = 0u; k < n; k++) {
             s.next(smp);
             if (!smp.missing) {
-                int32_t v[REC_NSENS];
+                int32_t v[REC_NKNOWN] = {0};
                 for (int a = 0; a < 2; a++) {
                     for (int b = 0; b < 4; b++) {
                         v[a * 4 + b] = smp.m[a][b];

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -792,6 +794,130 @@ TEST(Store, RefusedLoadLeavesTheFdiStateInForce)
     EXPECT_STREQ(w.triad, "accel");
     EXPECT_STREQ(w.field, "pos_m");
     EXPECT_EQ(std::memcmp(&before, &b.app, sizeof before), 0);
+}
+
+// ---- the thermal and noise models in the formats (issues 11, 16) -----------------
+
+sins_cal_t with_models()
+{
+    sins_cal_t c = demo_cal();
+    c.accel.has_thermal = true;
+    c.accel.thermal.t_ref_c = 25.0;
+    for (int i = 0; i < 4; i++) {
+        c.accel.thermal.bias_deg[i] = uint8_t(1 + i % 3);
+        c.accel.thermal.scale_deg[i] = uint8_t(i % 2);
+        for (int k = 0; k < 3; k++) {
+            c.accel.thermal.bias_poly[i][k] = k < c.accel.thermal.bias_deg[i] ? 0.6 / (k + 1) - 0.1 * i : 0.0;
+            c.accel.thermal.scale_poly[i][k] = k < c.accel.thermal.scale_deg[i] ? 5e-5 * (i + 1) : 0.0;
+        }
+    }
+    c.gyro.has_allan = true;
+    for (int i = 0; i < 4; i++) {
+        c.gyro.allan.white[i] = 1e-4 * (i + 1);
+        c.gyro.allan.bias_instability[i] = 2e-5;
+        c.gyro.allan.random_walk[i] = 3e-6 * (i + 1);
+    }
+    return c;
+}
+
+TEST(CalJson, ThermalAndNoiseModelsRoundTripExactly)
+{
+    const sins_cal_t c = with_models();
+    char err[512];
+    const std::string path = "models.cal.json";
+    ASSERT_EQ(cal_json_save(path.c_str(), &c, "{\"gyro\": {\"allan\": {\"tau_s\": [1, 10], \"adev\": [[1,2],[1,2],[1,2],[1,2]]}}}",
+                            err, sizeof err),
+              0)
+        << err;
+    sins_cal_t back{};
+    ASSERT_EQ(cal_json_load(path.c_str(), &back, err, sizeof err), 0) << err;
+    EXPECT_EQ(packed(back), packed(c)) << "every double and degree read back";
+    const std::string text = [&] {
+        std::ifstream f(path);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        return ss.str();
+    }();
+    EXPECT_NE(text.find("\"tau_s\""), std::string::npos) << "the curves merged beside the coefficients";
+    EXPECT_NE(text.find("\"t_ref_c\""), std::string::npos);
+    // a shape the format does not allow is refused with the field's line
+    std::string bad = text;
+    const size_t at = bad.find("\"bias_poly\"");
+    ASSERT_NE(at, std::string::npos);
+    bad.replace(at, 11, "\"bias_poly\": 1, \"x\"");
+    {
+        std::ofstream f("models_bad.cal.json");
+        f << bad;
+    }
+    EXPECT_EQ(cal_json_load("models_bad.cal.json", &back, err, sizeof err), -1);
+    EXPECT_NE(std::string(err).find("accel.thermal: thermal.bias_poly: must be 4 rows"), std::string::npos) << err;
+}
+
+TEST(Store, ThermalAndNoiseModelsSurviveTheStoreAndAVersionOneSlotIsRead)
+{
+    Board b;
+    const sins_cal_t c = with_models();
+    store_info_t info;
+    ASSERT_EQ(store_write(&c, &info), 0);
+    EXPECT_EQ(info.version, STORE_VERSION);
+    b.boot();
+    ASSERT_NE(app_cal(&b.app), nullptr);
+    EXPECT_EQ(packed(*app_cal(&b.app)), packed(c));
+    // a version 1 slot (a board calibrated before the models): the first
+    // STORE_PAYLOAD_V1_LEN bytes of the payload, header version 1
+    uint8_t *nvm = hal_sim_nvm();
+    std::memset(nvm, 0xFF, HAL_SIM_NVM_SIZE);
+    const sins_cal_t old = demo_cal();
+    const auto pl = packed(old);
+    uint8_t hdr[STORE_HDR_LEN] = {0x53, 0x41, 0x4C, 0x43, 1, 0, 0xFF, 0xFF, 7, 0, 0, 0,
+                                  uint8_t(STORE_PAYLOAD_V1_LEN & 0xFF), uint8_t(STORE_PAYLOAD_V1_LEN >> 8), 0, 0};
+    uint32_t crc = store_crc32(0, hdr, 16);
+    crc = store_crc32(crc, pl.data(), STORE_PAYLOAD_V1_LEN);
+    for (int i = 0; i < 4; i++) hdr[16 + i] = uint8_t(crc >> (8 * i));
+    std::memcpy(nvm, hdr, STORE_HDR_LEN);
+    std::memcpy(nvm + STORE_HDR_LEN, pl.data(), STORE_PAYLOAD_V1_LEN);
+    b.boot();
+    ASSERT_NE(app_cal(&b.app), nullptr) << "boot_rc " << app_stats(&b.app)->boot_rc;
+    EXPECT_EQ(app_stats(&b.app)->store.version, 1u);
+    EXPECT_EQ(app_stats(&b.app)->store.seq, 7u);
+    EXPECT_FALSE(app_cal(&b.app)->accel.has_thermal);
+    EXPECT_EQ(packed(*app_cal(&b.app)), pl);
+}
+
+TEST(Admission, ThermalModelOutOfRangeIsRefusedWithItsField)
+{
+    Board b;
+    b.boot();
+    sins_cal_t c = with_models();
+    cal_where_t w{};
+    EXPECT_EQ(app_load_cal(&b.app, &c, &w), 0);
+    c.accel.thermal.t_ref_c = 300.0;
+    EXPECT_EQ(app_load_cal(&b.app, &c, &w), -SINS_ECAL_THERMAL);
+    EXPECT_STREQ(w.triad, "accel");
+    EXPECT_STREQ(w.field, "thermal");
+    c = with_models();
+    c.gyro.allan.random_walk[2] = -1.0;
+    EXPECT_EQ(app_load_cal(&b.app, &c, &w), -SINS_ECAL_NOISE);
+    EXPECT_STREQ(w.field, "allan");
+    EXPECT_EQ(w.index, 2);
+}
+
+// The simulation HAL serves the recording's temperature columns per site.
+TEST(HalSim, TemperaturesPerSiteFromTheColumns)
+{
+    const std::string path = "temps.csv";
+    {
+        std::ofstream f(path);
+        f << "# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az,temp_x,temp_y,temp_z\n10,1,2,3,2537,2538,2539\n";
+    }
+    ASSERT_EQ(hal_sim_open(path.c_str(), nullptr), 0);
+    ASSERT_EQ(hal_init(), 0);
+    ASSERT_EQ(hal_wait_sample(), 0);
+    int32_t t = 0;
+    EXPECT_EQ(hal_temp_read(SINS_SITE_Y, &t), 0);
+    EXPECT_EQ(t, 2538);
+    EXPECT_EQ(hal_temp_read(SINS_SITE_0, &t), -SINS_ENOENT) << "no temp_0 column";
+    hal_sim_close();
 }
 
 } // namespace

@@ -98,6 +98,31 @@ TEST(RecReader, CrlfBomAndTrailingBlankLinesAreAccepted)
     EXPECT_EQ(r.rows[1].v[REC_AZ], 6);
 }
 
+// The temperature columns (shared INTERFACES.md section 7): centi-degrees C
+// per sensor site, optional, in any order; a duplicate or a non-integer is
+// refused like any column's.
+TEST(RecReader, TemperatureColumnsPerSite)
+{
+    Result r = read_all("# sins-recording v1\n# rate_hz=100\nt_us,temp_0,ax,ay,az,temp_x,temp_z\n"
+                        "1,-1050,1,2,3,2537,2600\n2,-1049,4,5,6,2538,2601\n");
+    ASSERT_EQ(r.rc, 2) << r.err;
+    EXPECT_TRUE(r.hdr.present[REC_TX]);
+    EXPECT_FALSE(r.hdr.present[REC_TY]);
+    EXPECT_TRUE(r.hdr.present[REC_TZ]);
+    EXPECT_TRUE(r.hdr.present[REC_T0]);
+    EXPECT_EQ(r.rows[0].v[REC_TX], 2537);
+    EXPECT_EQ(r.rows[0].v[REC_TY], 0);
+    EXPECT_EQ(r.rows[1].v[REC_TZ], 2601);
+    EXPECT_EQ(r.rows[1].v[REC_T0], -1049);
+    EXPECT_EQ(r.rows[1].v[REC_AZ], 6);
+    Result d = read_all("# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az,temp_x,temp_x\n1,1,2,3,4,5\n");
+    EXPECT_EQ(d.rc, -1);
+    EXPECT_EQ(d.err.substr(0, 30), "3: duplicated column 'temp_x'");
+    Result f = read_all("# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az,temp_y\n1,1,2,3,25.5\n");
+    EXPECT_EQ(f.rc, -1);
+    EXPECT_EQ(f.err.substr(0, 9), "4: temp_y") << f.err;
+}
+
 TEST(RecReader, LastLineWithoutNewlineIsRead)
 {
     Result r = read_all(std::string(kHead) + "1,1,2,3,4,5,6,7,8");

@@ -622,6 +622,13 @@ uint64_t hal_time_us(void)
     return st.t_us;
 }
 
+int32_t hal_temp_read(sins_site_t s, int32_t *cdeg)
+{
+    (void)s;
+    (void)cdeg;
+    return -SINS_ENOENT; /* the chips' temperature: the FIFO rework (docs/board.md) */
+}
+
 void hal_output(const struct sins_output *o)
 {
     (void)o; /* on the board the outputs leave as CAN frames */

@@ -28,9 +28,13 @@ int cal_json_check(const char *path, const sins_cal_t *cal, const cal_board_t *b
 
 /* Write *cal as sins-cal/1 (17 significant digits, so it reads back exactly)
  * to a temporary renamed over path on success (out_file.h; "-": standard
- * output). extra: a JSON object text merged in at the top level (a report),
- * or NULL. Returns 0 or -1 with "FILE: reason" in err (a failed write leaves
- * an older file as it was). */
+ * output). The thermal and noise models of a triad are written when it has
+ * them (the noise model's fitted coefficients; its curves come in extra).
+ * extra: a JSON object text merged in (a report; keys the calibration has
+ * win, objects under one key are merged, so {"accel": {"allan": {"tau_s":
+ * [...]}}} adds the curves beside the coefficients), or NULL. Returns 0 or
+ * -1 with "FILE: reason" in err (a failed write leaves an older file as it
+ * was). */
 int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, char *err,
                   size_t errlen);
 

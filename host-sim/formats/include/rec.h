@@ -25,6 +25,9 @@ extern "C" {
 
 /* Column indices of the known columns in rec_row_t.v (and rec_header_t.col). */
 enum { REC_AX = 0, REC_AY, REC_AZ, REC_A0, REC_GX, REC_GY, REC_GZ, REC_G0, REC_NSENS };
+/* The optional temperature columns temp_x, temp_y, temp_z, temp_0 (the
+ * sensor sites' temperatures, centi-degrees C), after the sensors. */
+enum { REC_TX = REC_NSENS, REC_TY, REC_TZ, REC_T0, REC_NKNOWN };
 
 typedef struct {
     uint32_t rate_hz;
@@ -33,12 +36,12 @@ typedef struct {
     double g_mps2;           /* default SINS_G_DEFAULT (9.80665); within cal_g_ok() */
     int32_t accel_fs_counts; /* default 32767 */
     int32_t gyro_fs_counts;  /* default 32767 */
-    bool present[REC_NSENS]; /* which sensor columns the header names */
+    bool present[REC_NKNOWN]; /* which sensor and temperature columns the header names */
 } rec_header_t;
 
 typedef struct {
     uint64_t t_us;
-    int32_t v[REC_NSENS]; /* raw counts; 0 for a sensor the file lacks */
+    int32_t v[REC_NKNOWN]; /* raw counts, then temperatures (0.01 C); 0 for a column the file lacks */
     uint64_t line;        /* physical line of the row, from 1 */
 } rec_row_t;
 

@@ -27,7 +27,7 @@ extern "C" {
 
 typedef struct {
     fdout_t out;
-    bool cols[REC_NSENS]; /* the sensor columns of the header, in REC_* order */
+    bool cols[REC_NKNOWN]; /* the sensor and temperature columns of the header, in REC_* order */
     char buf[REC_WRITE_BUF];
 } rec_writer_t;
 
@@ -49,10 +49,10 @@ void rec_writer_meta_u64(rec_writer_t *w, const char *key, uint64_t value);
 
 /* The header line: t_us, then the sensors with present[k], in REC_* order
  * (ax, ay, az, a0, gx, gy, gz, g0). */
-void rec_writer_header(rec_writer_t *w, const bool present[REC_NSENS]);
+void rec_writer_header(rec_writer_t *w, const bool present[REC_NKNOWN]);
 
 /* One row: t_us and v[k] for each sensor of the header. */
-void rec_writer_row(rec_writer_t *w, uint64_t t_us, const int32_t v[REC_NSENS]);
+void rec_writer_row(rec_writer_t *w, uint64_t t_us, const int32_t v[REC_NKNOWN]);
 
 /* Write what is buffered. 0, or -errno of the first failed write. */
 int rec_writer_flush(rec_writer_t *w);

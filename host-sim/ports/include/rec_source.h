@@ -48,6 +48,11 @@ int32_t rec_source_next(rec_source_t *s);
 /* The sensor of id, or NULL when the recording lacks it (or is not open). */
 const sins_sensor_t *rec_source_sensor(const rec_source_t *s, sins_sensor_id_t id);
 
+/* The temperature of site s in the latched row (column temp_x, temp_y,
+ * temp_z or temp_0, centi-degrees C): 0, or -SINS_ENOENT when the recording
+ * lacks the column (hal_temp_read). */
+int32_t rec_source_temp(const rec_source_t *s, sins_site_t site, int32_t *cdeg);
+
 /* "FILE:LINE: reason" of the last failure ("" while none). */
 const char *rec_source_error(const rec_source_t *s);
 

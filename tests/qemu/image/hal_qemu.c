@@ -178,6 +178,11 @@ uint64_t hal_time_us(void)
     return qh.src.row.t_us;
 }
 
+int32_t hal_temp_read(sins_site_t s, int32_t *cdeg)
+{
+    return rec_source_temp(&qh.src, s, cdeg);
+}
+
 void hal_watchdog_kick(void)
 {
 }
