@@ -3,7 +3,7 @@
  */
 #include "sins/fmt.h"
 
-static size_t fmt_u64(char *buf, uint64_t v)
+size_t sins_fmt_u64(char *buf, uint64_t v)
 {
     char tmp[20];
     size_t n = 0u;
@@ -28,7 +28,7 @@ size_t sins_fmt_q(char *buf, q31_t v, uint32_t frac)
     if (neg && e9 != 0u) {
         buf[n++] = '-';
     }
-    n += fmt_u64(buf + n, e9 / UINT64_C(1000000000));
+    n += sins_fmt_u64(buf + n, e9 / UINT64_C(1000000000));
     buf[n++] = '.';
     uint64_t f = e9 % UINT64_C(1000000000);
     for (int i = 8; i >= 0; i--) {
@@ -51,7 +51,7 @@ static size_t fmt_hex32(char *buf, uint32_t v)
 
 size_t sins_fmt_row(char *buf, const sins_output_t *o)
 {
-    size_t n = fmt_u64(buf, o->t_us);
+    size_t n = sins_fmt_u64(buf, o->t_us);
     for (uint32_t i = 0u; i < 3u; i++) {
         buf[n++] = ',';
         if ((o->avail & SINS_OUT_ACCEL) != 0u) {

@@ -28,7 +28,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 
   add_library(sins_rec_write STATIC rec_write.c)
   target_include_directories(sins_rec_write PUBLIC include)
-  target_link_libraries(sins_rec_write PUBLIC sins_fdout)
+  target_link_libraries(sins_rec_write PUBLIC sins_fdout sins_core) # sins_fmt_u64
   sins_c_warnings(sins_rec_write)
 
   add_library(sins_caljson STATIC cal_json.c)

@@ -3,6 +3,8 @@
  */
 #include "rec_write.h"
 
+#include "sins/fmt.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,28 +17,13 @@ static void rec_write_str(rec_writer_t *w, const char *s)
     fdout_put(&w->out, s, strlen(s));
 }
 
-/* Decimal digits of v at p (at most 20); returns their number. */
-static size_t rec_write_digits(char *p, uint64_t v)
-{
-    char tmp[20];
-    size_t n = 0u;
-    do {
-        tmp[n++] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v != 0u);
-    for (size_t i = 0u; i < n; i++) {
-        p[i] = tmp[n - 1u - i];
-    }
-    return n;
-}
-
 static size_t rec_write_i32(char *p, int32_t v)
 {
     if (v < 0) {
         p[0] = '-';
-        return 1u + rec_write_digits(p + 1, (uint64_t)(-(int64_t)v));
+        return 1u + sins_fmt_u64(p + 1, (uint64_t)(-(int64_t)v));
     }
-    return rec_write_digits(p, (uint64_t)v);
+    return sins_fmt_u64(p, (uint64_t)v);
 }
 
 /* The shortest of %.15g and %.17g that reads back as v. */
@@ -79,7 +66,7 @@ void rec_writer_meta(rec_writer_t *w, const char *key, const char *value)
 void rec_writer_meta_u64(rec_writer_t *w, const char *key, uint64_t value)
 {
     char b[24];
-    b[rec_write_digits(b, value)] = '\0';
+    b[sins_fmt_u64(b, value)] = '\0';
     rec_write_meta_line(w, key, b);
 }
 
@@ -123,7 +110,7 @@ void rec_writer_row(rec_writer_t *w, uint64_t t_us, const int32_t v[REC_NKNOWN])
 {
     /* 20 digits of t_us, 12 x (',' and 11 characters), '\n' */
     char *p = fdout_reserve(&w->out, 20u + REC_NKNOWN * 12u + 1u);
-    size_t n = rec_write_digits(p, t_us);
+    size_t n = sins_fmt_u64(p, t_us);
     for (int k = 0; k < REC_NKNOWN; k++) {
         if (w->cols[k]) {
             p[n++] = ',';

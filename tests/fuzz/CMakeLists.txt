@@ -29,6 +29,6 @@ add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_OU
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)
 
-add_executable(fuzz_import fuzz_import.c ${ROOT}/host-sim/formats/rec_write.c ${SINS_OUT_SRC})
+add_executable(fuzz_import fuzz_import.c ${ROOT}/host-sim/formats/rec_write.c ${ROOT}/firmware/src/fmt.c ${SINS_OUT_SRC})
 target_link_libraries(fuzz_import PRIVATE m)
 target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)

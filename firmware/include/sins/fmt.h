@@ -20,6 +20,9 @@
 /* Write one row into buf (at least SINS_FMT_ROW_MAX bytes); returns its length. */
 size_t sins_fmt_row(char *buf, const sins_output_t *o);
 
+/* v in decimal, no sign, at most 20 digits; returns length. */
+size_t sins_fmt_u64(char *buf, uint64_t v);
+
 /* v / 2^frac, frac 20 or 21, as fixed notation with 9 decimals; returns length. */
 size_t sins_fmt_q(char *buf, q31_t v, uint32_t frac);
 
