@@ -91,6 +91,13 @@ void hal_watchdog_kick(void);
 /* Queue a frame for sending. 0, or -SINS_EBUSY when the queue is full. */
 int32_t hal_can_send(const sins_can_frame_t *f);
 
+/* Optional (a target with no transmit queue of its own does not define it;
+ * the application's weak default returns 0): frames the HAL accepted with
+ * hal_can_send and dropped afterwards (deadline passed, bus-off), counted
+ * since start-up (wrapping). The application raises SINS_F_TX_DROP on the
+ * next STATUS frame when it or this count grows. O(1). */
+uint32_t hal_can_tx_dropped(void);
+
 /* Take one received frame: 1 when *f holds one, 0 when none is waiting. */
 int32_t hal_can_recv(sins_can_frame_t *f);
 

@@ -6,6 +6,7 @@
  */
 #include "sins/app.h"
 
+#include "sins/flags.h"
 #include "sins_hal.h"
 
 #include "app_impl.h"
@@ -15,6 +16,13 @@ _Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one
 /* canp_encode_outputs fills at most CANP_N_OUT frames: the four pairs, STATUS. */
 _Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
                "output frame offsets 0..4, STATUS last");
+
+/* The default of the optional HAL function (sins_hal.h): a target without
+ * a transmit queue of its own drops nothing after accepting a frame. */
+__attribute__((weak)) uint32_t hal_can_tx_dropped(void)
+{
+    return 0u;
+}
 
 void app_reply(sins_app_t *app, const canp_reply_t *r)
 {
@@ -80,9 +88,19 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out)
         return;
     }
     app->decim_left = app->decim;
+    /* a frame dropped since the last STATUS: flag 28 on this one (CAN only) */
+    const uint32_t drops = app->st.tx_drop + hal_can_tx_dropped();
+    const sins_output_t *o = out;
+    sins_output_t flagged;
+    if (drops != app->drops_seen) {
+        app->drops_seen = drops;
+        flagged = *out;
+        flagged.flags |= SINS_F_TX_DROP;
+        o = &flagged;
+    }
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
-    const uint32_t n = canp_encode_outputs(&app->can, out, cm->state, cm->mask, cm->percent, f);
+    const uint32_t n = canp_encode_outputs(&app->can, o, cm->state, cm->mask, cm->percent, f);
     for (uint32_t i = 0u; i < n; i++) {
         if (hal_can_send(&f[i]) < 0) {
             app->st.tx_drop++;

@@ -62,6 +62,9 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg)
         c->ctr_out[i] = 0u;
     }
     c->ctr_reply = 0u;
+    for (uint32_t i = 0u; i < CANP_N_BOARD; i++) {
+        c->ctr_board[i] = 0u;
+    }
     c->last_cmd_ctr = 0u;
     c->have_cmd_ctr = false;
 }
@@ -249,4 +252,56 @@ uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_sta
     }
     canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f[n++]);
     return n;
+}
+
+/* ---- board-only frames ---- */
+
+static uint64_t canp_clip_u(uint32_t v, uint32_t bits)
+{
+    const uint32_t max = (1u << bits) - 1u;
+    return (uint64_t)(v > max ? max : v);
+}
+
+static uint64_t canp_clip_i16(int32_t v)
+{
+    const int32_t c = v > INT16_MAX ? INT16_MAX : (v < INT16_MIN ? INT16_MIN : v);
+    return (uint64_t)(uint16_t)(int16_t)c;
+}
+
+/* A board frame from its 52-bit word: counter, CRC; advances the counter. */
+static void canp_board_frame(canp_t *c, uint32_t off, uint64_t w, sins_can_frame_t *f)
+{
+    const uint32_t k = off - CANP_OFF_BOOT;
+    f->id = (c->cfg.base + off) & 0x7FFu;
+    f->dlc = 8u;
+    canp_put_u56(f, w | ((uint64_t)c->ctr_board[k] << 52u));
+    f->data[7] = canp_frame_crc(f);
+    c->ctr_board[k] = (uint8_t)((c->ctr_board[k] + 1u) & 0x0Fu);
+}
+
+void canp_encode_boot(canp_t *c, const canp_boot_t *b, sins_can_frame_t *f)
+{
+    const uint64_t w = (uint64_t)b->reset_flags | ((uint64_t)b->whoami_a << 8u) |
+                       ((uint64_t)b->whoami_b << 16u) | ((uint64_t)b->ver_major << 24u) |
+                       ((uint64_t)b->ver_minor << 32u) | ((uint64_t)b->ver_patch << 40u) |
+                       ((uint64_t)(b->slot & 3u) << 48u) | ((uint64_t)(b->chip_a_up ? 1u : 0u) << 50u) |
+                       ((uint64_t)(b->chip_b_up ? 1u : 0u) << 51u);
+    canp_board_frame(c, CANP_OFF_BOOT, w, f);
+}
+
+void canp_encode_diag(canp_t *c, const canp_diag_t *d, sins_can_frame_t *f)
+{
+    const uint64_t w = canp_clip_u(d->overruns, 12u) | (canp_clip_u(d->dma_errors, 8u) << 12u) |
+                       (canp_clip_u(d->tx_drops, 12u) << 20u) | (canp_clip_u(d->tec, 8u) << 32u) |
+                       (canp_clip_u(d->rec, 8u) << 40u) | (canp_clip_u(d->reinits, 4u) << 48u);
+    canp_board_frame(c, CANP_OFF_DIAG, w, f);
+}
+
+void canp_encode_health(canp_t *c, const canp_health_t *h, sins_can_frame_t *f)
+{
+    const uint64_t w = canp_clip_i16(h->temp_cdeg[0]) | (canp_clip_i16(h->temp_cdeg[1]) << 16u) |
+                       (canp_clip_u(h->fifo_full, 12u) << 32u) | ((uint64_t)(h->bus_off ? 1u : 0u) << 44u) |
+                       ((uint64_t)(h->chip_a_up ? 1u : 0u) << 45u) |
+                       ((uint64_t)(h->chip_b_up ? 1u : 0u) << 46u);
+    canp_board_frame(c, CANP_OFF_HEALTH, w, f);
 }

@@ -58,6 +58,7 @@ typedef struct sins_app {
     bool fault_gpio;         /* level last written to SINS_GPIO_FAULT */
     uint32_t decim;          /* output frames every decim samples (app_config_t), 0: none */
     uint32_t decim_left;     /* samples to the next output frames */
+    uint32_t drops_seen;     /* tx_drop + hal_can_tx_dropped() at the last STATUS frame */
     canp_t can;              /* protocol codec state */
     calmode_t calm;          /* calibration mode */
     app_pending_t pending;

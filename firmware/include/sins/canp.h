@@ -11,6 +11,9 @@
  *   0x04 STATUS    flags u32, cal state u4, pose mask u6, progress u7 (%)
  *   0x10 CMD       host -> board
  *   0x11 REPLY     board -> host (replies and calibration events)
+ *   0x12 BOOT      board -> host, once after reset (the board image only)
+ *   0x13 DIAG      board -> host, 1 Hz: loss and bus-error counters (board only)
+ *   0x14 HEALTH    board -> host, 1 Hz: sensor temperatures and states (board only)
  * Every frame: a 4-bit rolling counter in the high nibble of byte 1 (CMD,
  * REPLY) or of byte 6 (outputs) and CRC-8 SAE J1850 (poly 0x1D, init 0xFF,
  * xor-out 0xFF) in byte 7 over id low byte, id high byte, data[0..6].
@@ -38,6 +41,13 @@
 #define CANP_OFF_CMD 0x10u
 #define CANP_OFF_REPLY 0x11u
 #define CANP_N_OUT 5u /* output frame kinds (offsets 0..4) */
+/* Frames only the board image sends (their own identifiers; sins-replay
+ * never sends them). base + 0x14 must be <= 0x7FF for them. */
+#define CANP_OFF_BOOT 0x12u
+#define CANP_OFF_DIAG 0x13u
+#define CANP_OFF_HEALTH 0x14u
+#define CANP_N_BOARD 3u /* board-only frame kinds (offsets 0x12..0x14) */
+#define CANP_SLOT_NONE 3u /* BOOT: no stored calibration in force */
 
 /* Commands (CMD byte 0; the reply echoes it in REPLY byte 0). */
 #define CANP_CMD_ENTER 1u
@@ -87,6 +97,7 @@ typedef struct {
     canp_stats_t st;
     uint8_t ctr_out[CANP_N_OUT]; /* rolling counters of the output frames */
     uint8_t ctr_reply;
+    uint8_t ctr_board[CANP_N_BOARD]; /* rolling counters of BOOT, DIAG, HEALTH */
     uint8_t last_cmd_ctr;
     bool have_cmd_ctr;
 } canp_t;
@@ -157,5 +168,51 @@ void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t 
  */
 uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_state,
                              uint32_t pose_mask, uint32_t percent, sins_can_frame_t f[CANP_N_OUT]);
+
+/* BOOT: what a person bringing up a board needs first (docs/board.md). */
+typedef struct {
+    uint8_t reset_flags; /* RCC_CSR[31:25]: bit 0 BOR, 1 PIN, 2 POR, 3 SFT, 4 IWDG, 5 WWDG, 6 LPWR */
+    uint8_t whoami_a;    /* chip A's WHO_AM_I (0x47 for an ICM-42688-P) */
+    uint8_t whoami_b;
+    uint8_t ver_major;   /* firmware version */
+    uint8_t ver_minor;
+    uint8_t ver_patch;
+    uint8_t slot;        /* calibration slot in force: 0, 1 or CANP_SLOT_NONE */
+    bool chip_a_up;      /* configured and checked */
+    bool chip_b_up;
+} canp_boot_t;
+
+/* DIAG: counters since boot, each clipped to its field (never wrapped). */
+typedef struct {
+    uint32_t overruns;   /* samples lost (12 bits) */
+    uint32_t dma_errors; /* (8 bits) */
+    uint32_t tx_drops;   /* frames dropped: queue full or past their deadline (12 bits) */
+    uint32_t reinits;    /* sensor re-initialisations (4 bits) */
+    uint32_t tec;        /* CAN transmit error counter (8 bits) */
+    uint32_t rec;        /* CAN receive error counter (8 bits) */
+} canp_diag_t;
+
+/* HEALTH: sensor temperatures and states. */
+typedef struct {
+    int32_t temp_cdeg[2]; /* chip A, chip B, centi-degrees C (int16) */
+    uint32_t fifo_full;   /* FIFO reads that found the FIFO full (12 bits) */
+    bool bus_off;
+    bool chip_a_up;
+    bool chip_b_up;
+} canp_health_t;
+
+/*
+ * Encode the board-only frames (DLC 8; counter in bits 52-55, CRC in byte
+ * 7, as the output frames). BOOT: bytes 0-5 reset_flags, whoami_a,
+ * whoami_b, version major, minor, patch; byte 6 bits 0-1 slot, bit 2
+ * chip A up, bit 3 chip B up. DIAG: a 52-bit word, overruns bits 0-11,
+ * dma_errors 12-19, tx_drops 20-31, tec 32-39, rec 40-47, reinits 48-51.
+ * HEALTH: temp A bits 0-15, temp B 16-31 (int16 centi-degrees, clipped),
+ * fifo_full 32-43, bus_off 44, chip A up 45, chip B up 46. Each advances
+ * its counter. O(1).
+ */
+void canp_encode_boot(canp_t *c, const canp_boot_t *b, sins_can_frame_t *f);
+void canp_encode_diag(canp_t *c, const canp_diag_t *d, sins_can_frame_t *f);
+void canp_encode_health(canp_t *c, const canp_health_t *h, sins_can_frame_t *f);
 
 #endif /* SINS_CANP_H */

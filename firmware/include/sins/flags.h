@@ -30,6 +30,10 @@
 #define SINS_F_ACCEL_KIND_SHIFT 22u       /* bits 22-24: accel fault kind, FDI_KIND_* (sins/fdi.h) */
 #define SINS_F_GYRO_KIND_SHIFT 25u        /* bits 25-27: gyro fault kind */
 #define SINS_F_KIND_MASK 7u
+/* Set by the application on a STATUS frame (CAN only, never in the
+ * pipeline's output record): a CAN frame was dropped since the previous
+ * STATUS frame (the HAL's queue was full, or a frame missed its deadline). */
+#define SINS_F_TX_DROP (1u << 28)
 /* The FAULT GPIO is high while any of these is set. */
 #define SINS_F_FDI_FAULT_MASK                                                                 \
     (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |          \

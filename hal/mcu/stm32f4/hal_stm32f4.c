@@ -1,69 +1,114 @@
 /*
  * hal_stm32f4.c - sins_hal.h on the SINS board (STM32F405/407 at 168 MHz).
+ * Wiring and bring-up: docs/board.md; registers: stm32f4_regs.h.
  *
- * Sensors: two ICM-42688-P on SPI1 (PA5 SCK, PA6 MISO, PA7 MOSI, AF5),
- * chip A on CS PA4 gives accel and gyro x, y, z; chip B on CS PA3 is mounted
- * with its x axis on the board diagonal and gives the diagonal accel (a0)
- * and gyro (g0) (docs/mcu.md). Chip A's INT1 (PC4, EXTI4) marks a sample:
- * the EXTI ISR starts a DMA burst read of chip A (DMA2 stream 0 ch 3 RX,
- * stream 3 ch 3 TX, RM0090 table 43), its completion ISR starts chip B,
- * and chip B's completion latches the eight counts for hal_wait_sample.
- * CAN: bxCAN1 on PA11/PA12 (AF9) at 1 Mbit/s. FAULT PB0, STATUS PB1.
- * Store: flash sectors 2 and 3 (2 x 16 KiB at 0x08008000), one slot each.
+ * Start-up order (hal_init): FAULT/STATUS lines, watchdog (frozen under a
+ * debugger), clocks, SysTick and DWT, the reset cause, CAN (first, so that
+ * a board with a dead sensor still reports on the bus), the 32 kHz CLKIN
+ * of both sensors (TIM1 CH1, PA8), SPI1 and the two ICM-42688-P through
+ * the portable driver (hal/drivers/icm42688), then DMA and EXTI.
+ *
+ * Sensors: chip A on CS PA4 (accel and gyro x, y, z), chip B on CS PA3
+ * (its x axis on the board diagonal: a0, g0). Both run in RTC mode on the
+ * one CLKIN, so chip B samples in step with chip A. Chip A's INT1 (PC4,
+ * EXTI4) marks a sample: the EXTI ISR starts a chain of DMA transfers on
+ * SPI1 (DMA2 stream 0 ch 3 RX, stream 3 ch 3 TX): chip A's FIFO, chip B's
+ * FIFO, a FIFO flush where a backlog was found, and one configured
+ * register of one chip (the health check); the last completion decodes the
+ * packets (20-bit) into a ring of samples for hal_wait_sample.
+ * CAN: bxCAN1 on PA11/PA12 at 1 Mbit/s with a software transmit queue
+ * (TX-complete interrupt, a deadline per frame). FAULT PB0, STATUS PB1.
+ * Store: flash sectors 10 and 11 (2 x 128 KiB at 0x080C0000), one slot each,
+ * erased with interrupts masked by a loop in RAM that feeds the watchdog.
  * Time: DWT cycle counter, 168 cycles per microsecond.
  */
 #include <string.h>
 
-#include "icm42688.h"
-#include "sins/app.h"
+#include "hal_stm32f4.h"
+#include "sins/cal.h"
+#include "icm42688/icm42688.h"
 #include "sins_hal.h"
 #include "stm32f4_irq.h"
 #include "stm32f4_regs.h"
 
 #define HCLK_HZ 168000000u
 #define CYC_PER_US (HCLK_HZ / 1000000u)
-#define SAMPLE_TIMEOUT_MS 5u /* five periods at 1 kHz */
+#define CYC_PER_MS (HCLK_HZ / 1000u)
+#define SAMPLE_TIMEOUT_MS 5u   /* five periods at 1 kHz: chip A's data-ready has stopped */
+#define DRDY_REINITS_MAX 3u    /* consecutive re-initialisations of chip A without a sample: fatal */
+#define CHIP_B_RETRY 1000u     /* samples between attempts to bring a failed chip B back */
 
-#define NVM_BASE 0x08008000u
-#define NVM_SECTOR_SIZE 0x4000u
-#define NVM_FIRST_SECTOR 2u
+#define NVM_BASE 0x080C0000u
+#define NVM_SECTOR_SIZE 0x20000u
+#define NVM_FIRST_SECTOR 10u
 #define NVM_SIZE (2u * NVM_SECTOR_SIZE)
 
 #define CAN_CMD_ID 0x110u   /* canp base 0x100 + command offset 0x10 */
 #define CAN_CMD_MASK 0x7F0u /* accepts 0x110..0x11F, standard data frames */
+#define CAN_TXQ_LEN 16u     /* software queue behind the three mailboxes */
+#define CAN_TX_DEADLINE_MS 10u /* a frame not on the bus within this is dropped (one output interval) */
 
-#define CS_A_PIN 4u /* PA4 */
-#define CS_B_PIN 3u /* PA3 */
+#define CS_A_PIN 4u  /* PA4 */
+#define CS_B_PIN 3u  /* PA3 */
 #define INT_A_PIN 4u /* PC4 */
+#define CLKIN_PIN 8u /* PA8, TIM1_CH1 (AF1) */
+
+#define RING_LEN 4u /* samples decoded, not yet taken */
 
 enum { CHIP_A = 0, CHIP_B = 1, CHIP_N = 2 };
 
 typedef struct {
-    uint32_t idx; /* index in the latched counts */
-    uint32_t chip;
-} stm32_sensor_ctx_t;
+    int32_t v[SINS_SENSOR_COUNT];
+    uint32_t err; /* bit i: sensor id i failed */
+    uint32_t t_cyc;
+} stm32_sample_t;
+
+/* The per-sample transfer chain (ISR context). */
+enum { STEP_FIFO_A, STEP_FIFO_B, STEP_FLUSH_A, STEP_FLUSH_B, STEP_CHECK, STEP_DONE };
 
 static struct {
-    volatile uint32_t ms;           /* SysTick milliseconds */
-    volatile uint32_t seq;          /* samples completed by the DMA ISR */
-    volatile uint32_t busy;         /* a burst is in flight */
-    volatile uint32_t overruns;     /* data-ready while a burst was in flight */
-    volatile uint32_t dma_errors;
-    volatile uint32_t cur;          /* chip of the burst in flight */
-    volatile uint32_t t_cyc_pending;
-    volatile int32_t pending[SINS_SENSOR_COUNT];
-    uint32_t consumed;
+    volatile uint32_t ms; /* SysTick milliseconds */
+    volatile uint32_t busy;
+    volatile uint32_t step;
+    volatile uint32_t cur;
+    volatile uint32_t t_cyc_drdy;
+    volatile uint32_t head; /* ring: written by the ISR */
+    uint32_t tail;          /* ring: read by hal_wait_sample */
+    volatile uint32_t backlog[CHIP_N];
+    volatile int32_t npk[CHIP_N];
+    volatile uint8_t check_chip;
+    volatile uint8_t check_reg;
+    volatile uint8_t want_init[CHIP_N];
+    volatile int32_t temp_cdeg[CHIP_N];
+    stm32_diag_t diag;
     uint32_t t_cyc_last;
     uint32_t t_cyc_rem;
     uint64_t t_us;
-    int32_t latched[SINS_SENSOR_COUNT];
-    bool chip_ok[CHIP_N];
+    stm32_sample_t latched;
+    uint32_t drdy_reinits;
+    uint32_t b_retry;
+    int32_t init_rc;
+    uint8_t reset_flags;
     bool can_ok;
-    bool running;
 } st;
 
-static volatile uint8_t spi_tx[ICM_BURST_LEN];
-static volatile uint8_t spi_rx[CHIP_N][ICM_BURST_LEN];
+static volatile stm32_sample_t ring[RING_LEN];
+static icm_dev_t chips[CHIP_N];
+static volatile uint8_t chip_up[CHIP_N];
+
+static uint8_t spi_tx_fifo[ICM_FIFO_XFER_LEN];
+static volatile uint8_t spi_rx_fifo[CHIP_N][ICM_FIFO_XFER_LEN];
+static volatile uint8_t spi_tx_small[2];
+static volatile uint8_t spi_rx_small[2];
+
+/* Transmit queue: frames with their deadline (DWT cycles), ring. */
+static struct {
+    sins_can_frame_t f[CAN_TXQ_LEN];
+    uint32_t deadline[CAN_TXQ_LEN];
+    uint32_t mb_deadline[3];
+    uint32_t head;
+    uint32_t n;
+} txq;
 
 static const sins_board_info_t board_info = {
     .rate_hz = 1000u,
@@ -76,11 +121,34 @@ static const sins_board_info_t board_info = {
 
 /* ---- small helpers ---- */
 
+static void irq_enable(uint32_t irq, uint8_t prio)
+{
+    NVIC_IPR_BYTE(irq) = prio;
+    NVIC_ISER(irq / 32u) = 1u << (irq % 32u);
+}
+
+static void irq_disable(uint32_t irq)
+{
+    NVIC_ICER(irq / 32u) = 1u << (irq % 32u);
+    __asm__ volatile("dsb\n\tisb" ::: "memory");
+}
+
+/* Wait: short ones on the cycle counter, from 1 ms on SysTick with WFI;
+ * the watchdog is fed (start-up delays exceed its 100 ms). */
 static void delay_us(uint32_t us)
 {
+    if (us >= 1000u) {
+        const uint32_t t0 = st.ms;
+        const uint32_t n = (us + 999u) / 1000u;
+        while (st.ms - t0 <= n) {
+            IWDG_KR = IWDG_KEY_RELOAD;
+            __asm__ volatile("wfi");
+        }
+        return;
+    }
     const uint32_t t0 = DWT_CYCCNT;
     while (DWT_CYCCNT - t0 < us * CYC_PER_US) {
-        IWDG_KR = IWDG_KEY_RELOAD; /* start-up waits exceed the 100 ms watchdog */
+        IWDG_KR = IWDG_KEY_RELOAD;
     }
 }
 
@@ -136,7 +204,7 @@ static int32_t clock_init(void)
     FLASH_ACR = FLASH_ACR_LATENCY_5WS | FLASH_ACR_PRFTEN | FLASH_ACR_ICEN | FLASH_ACR_DCEN;
     while ((FLASH_ACR & 7u) != FLASH_ACR_LATENCY_5WS) {
     }
-    /* AHB 168 MHz, APB1 42 MHz, APB2 84 MHz */
+    /* AHB 168 MHz, APB1 42 MHz, APB2 84 MHz (timers on APB2 at 168 MHz) */
     RCC_CFGR = RCC_CFGR_PPRE1_DIV4 | RCC_CFGR_PPRE2_DIV2 | RCC_CFGR_SW_PLL;
     while ((RCC_CFGR & RCC_CFGR_SWS_MASK) != RCC_CFGR_SWS_PLL) {
     }
@@ -159,7 +227,23 @@ void stm32_systick_handler(void)
     st.ms++;
 }
 
-/* ---- SPI1 and the ICM-42688-P (polled at start-up, DMA per sample) ---- */
+/* 32 kHz on PA8 (TIM1 CH1, PWM 50 %): the CLKIN of both sensors, so that
+ * they sample on one clock (RTC mode; 1 kHz ODR = 32 kHz / 32). */
+static void clkin_init(void)
+{
+    RCC_APB2ENR |= RCC_APB2ENR_TIM1;
+    gpio_mode(GPIOA_BASE, CLKIN_PIN, GPIO_MODE_AF, 1u);
+    TIM1_PSC = 0u;
+    TIM1_ARR = 168000000u / 32000u - 1u; /* 5249 */
+    TIM1_CCR1 = 168000000u / 32000u / 2u;
+    TIM1_CCMR1 = TIM_CCMR1_OC1M_PWM1 | TIM_CCMR1_OC1PE;
+    TIM1_CCER = TIM_CCER_CC1E;
+    TIM1_BDTR = TIM_BDTR_MOE;
+    TIM1_EGR = TIM_EGR_UG;
+    TIM1_CR1 = TIM_CR1_CEN;
+}
+
+/* ---- SPI1 and the sensors' transport (polled outside the sample chain) ---- */
 
 static void cs(uint32_t chip, bool active)
 {
@@ -176,34 +260,29 @@ static uint8_t spi_byte(uint8_t b)
     return (uint8_t)SPI1_DR;
 }
 
-static uint8_t icm_rw(uint32_t chip, uint8_t reg, uint8_t val)
+static int32_t stm32_icm_xfer(void *ctx, const uint8_t *tx, uint8_t *rx, uint32_t n)
 {
+    const uint32_t chip = (uint32_t)(uintptr_t)ctx;
     cs(chip, true);
-    (void)spi_byte(reg);
-    const uint8_t r = spi_byte(val);
+    for (uint32_t i = 0u; i < n; i++) {
+        const uint8_t r = spi_byte(tx[i]);
+        if (rx != NULL) {
+            rx[i] = r;
+        }
+    }
     while ((SPI1_SR & SPI_SR_BSY) != 0u) {
     }
     cs(chip, false);
-    return r;
+    return SINS_OK;
 }
 
-static bool icm_init(uint32_t chip)
+static void stm32_icm_delay(void *ctx, uint32_t us)
 {
-    (void)icm_rw(chip, ICM_REG_BANK_SEL, 0u);
-    (void)icm_rw(chip, ICM_DEVICE_CONFIG, ICM_SOFT_RESET);
-    delay_us(2000u);
-    if (icm_rw(chip, ICM_WHO_AM_I | ICM_READ, 0u) != ICM_WHO_AM_I_VALUE) {
-        return false;
-    }
-    (void)icm_rw(chip, ICM_INT_CONFIG, ICM_INT_CONFIG_VAL);
-    (void)icm_rw(chip, ICM_INT_CONFIG1, ICM_INT_CONFIG1_VAL);
-    (void)icm_rw(chip, ICM_INT_SOURCE0, ICM_INT_SOURCE0_VAL);
-    (void)icm_rw(chip, ICM_GYRO_CONFIG0, ICM_GYRO_CONFIG0_VAL);
-    (void)icm_rw(chip, ICM_ACCEL_CONFIG0, ICM_ACCEL_CONFIG0_VAL);
-    (void)icm_rw(chip, ICM_PWR_MGMT0, ICM_PWR_MGMT0_VAL);
-    delay_us(50000u); /* gyro start-up, 30 ms typical */
-    return icm_rw(chip, ICM_GYRO_CONFIG0 | ICM_READ, 0u) == ICM_GYRO_CONFIG0_VAL;
+    (void)ctx;
+    delay_us(us);
 }
+
+static const icm_bus_ops_t stm32_icm_bus = {stm32_icm_xfer, stm32_icm_delay};
 
 static void spi_init(void)
 {
@@ -221,14 +300,29 @@ static void spi_init(void)
                SPI_CR1_SSI | SPI_CR1_SPE;
 }
 
-/* Start the burst read of one chip: RX stream first, then TX. ISR context. */
-static void burst_start(uint32_t chip)
+/* Initialise one chip (polled SPI; the sample chain must be idle). */
+static int32_t chip_init(uint32_t chip)
+{
+    icm_cfg_t cfg;
+    icm_cfg_default(&cfg, true);
+    const icm_bus_t bus = {&stm32_icm_bus, (void *)(uintptr_t)chip};
+    icm_bind(&chips[chip], &bus, &cfg);
+    const int32_t rc = icm_init(&chips[chip]);
+    chip_up[chip] = rc == SINS_OK ? 1u : 0u;
+    return rc;
+}
+
+/* ---- the per-sample DMA chain ---- */
+
+/* One transfer on SPI1 by DMA: RX stream first, then TX. ISR context. */
+static void burst_start(uint32_t chip, const volatile uint8_t *tx, volatile uint8_t *rx, uint32_t n)
 {
     st.cur = chip;
     DMA2_LIFCR = DMA_S0_ALL | DMA_S3_ALL;
-    DMA_SM0AR(0u) = (uint32_t)(uintptr_t)spi_rx[chip];
-    DMA_SNDTR(0u) = ICM_BURST_LEN;
-    DMA_SNDTR(3u) = ICM_BURST_LEN;
+    DMA_SM0AR(0u) = (uint32_t)(uintptr_t)rx;
+    DMA_SM0AR(3u) = (uint32_t)(uintptr_t)tx;
+    DMA_SNDTR(0u) = n;
+    DMA_SNDTR(3u) = n;
     cs(chip, true);
     DMA_SCR(0u) |= DMA_SCR_EN;
     DMA_SCR(3u) |= DMA_SCR_EN;
@@ -236,17 +330,15 @@ static void burst_start(uint32_t chip)
 
 static void dma_init(void)
 {
-    spi_tx[0] = ICM_ACCEL_DATA_X1 | ICM_READ;
+    icm_fifo_cmd(spi_tx_fifo);
     DMA_SCR(0u) = 0u;
     DMA_SCR(3u) = 0u;
     DMA_SPAR(0u) = SPI1_DR_ADDR;
     DMA_SPAR(3u) = SPI1_DR_ADDR;
-    DMA_SM0AR(3u) = (uint32_t)(uintptr_t)spi_tx;
-    DMA_SCR(0u) = DMA_SCR_CHSEL(3) | DMA_SCR_MINC | DMA_SCR_TCIE | (1u << 2); /* TEIE */
+    DMA_SCR(0u) = DMA_SCR_CHSEL(3) | DMA_SCR_MINC | DMA_SCR_TCIE | DMA_SCR_TEIE;
     DMA_SCR(3u) = DMA_SCR_CHSEL(3) | DMA_SCR_MINC | DMA_SCR_DIR_M2P;
     SPI1_CR2 = SPI_CR2_RXDMAEN | SPI_CR2_TXDMAEN;
-    NVIC_IPR_BYTE(IRQ_DMA2_STREAM0) = 0x40u;
-    NVIC_ISER(IRQ_DMA2_STREAM0 / 32u) = 1u << (IRQ_DMA2_STREAM0 % 32u);
+    irq_enable(IRQ_DMA2_STREAM0, 0x40u);
 }
 
 static void exti_init(void)
@@ -256,20 +348,153 @@ static void exti_init(void)
     EXTI_RTSR |= 1u << INT_A_PIN;
     EXTI_PR = 1u << INT_A_PIN;
     EXTI_IMR |= 1u << INT_A_PIN;
-    NVIC_IPR_BYTE(IRQ_EXTI4) = 0x40u; /* same priority as the DMA: no nesting */
-    NVIC_ISER(IRQ_EXTI4 / 32u) = 1u << (IRQ_EXTI4 % 32u);
+    irq_enable(IRQ_EXTI4, 0x40u); /* same priority as the DMA and CAN: no nesting */
+}
+
+/* Push one sample into the ring (ISR context); a full ring is an overrun. */
+static void ring_push(const int32_t v[SINS_SENSOR_COUNT], uint32_t err, uint32_t t_cyc)
+{
+    const uint32_t h = st.head;
+    if (h - st.tail >= RING_LEN) {
+        st.diag.overruns++;
+        return;
+    }
+    volatile stm32_sample_t *s = &ring[h % RING_LEN];
+    for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+        s->v[i] = v[i];
+    }
+    s->err = err;
+    s->t_cyc = t_cyc;
+    st.head = h + 1u;
+}
+
+#define ERR_CHIP_A 0x77u /* sensor ids AX AY AZ GX GY GZ */
+#define ERR_CHIP_B 0x88u /* A0 G0 */
+
+/* Decode both FIFO reads into samples (ISR context, after the chain). */
+static void chain_finish(void)
+{
+    icm_sample_t a[ICM_FIFO_PKTS];
+    icm_sample_t b[ICM_FIFO_PKTS];
+    uint32_t bl = 0u;
+    uint8_t is = 0u;
+    const int32_t na = st.npk[CHIP_A];
+    const int32_t nb = st.npk[CHIP_B];
+    int32_t v[SINS_SENSOR_COUNT] = {0};
+    if (na > 0) {
+        (void)icm_fifo_decode((const uint8_t *)spi_rx_fifo[CHIP_A], a, &bl, &is);
+    }
+    if (nb > 0) {
+        (void)icm_fifo_decode((const uint8_t *)spi_rx_fifo[CHIP_B], b, &bl, &is);
+        st.temp_cdeg[CHIP_B] = b[nb - 1].temp_cdeg;
+    }
+    if (na <= 0) {
+        ring_push(v, ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
+        return;
+    }
+    st.temp_cdeg[CHIP_A] = a[na - 1].temp_cdeg;
+    for (int32_t k = 0; k < na; k++) {
+        uint32_t err = 0u;
+        for (uint32_t j = 0u; j < 3u; j++) {
+            v[SINS_SENSOR_AX + j] = a[k].accel[j];
+            v[SINS_SENSOR_GX + j] = a[k].gyro[j];
+        }
+        if (k < nb) {
+            v[SINS_SENSOR_A0] = b[k].accel[0];
+            v[SINS_SENSOR_G0] = b[k].gyro[0];
+        } else {
+            v[SINS_SENSOR_A0] = 0;
+            v[SINS_SENSOR_G0] = 0;
+            err = ERR_CHIP_B;
+        }
+        ring_push(v, err, st.t_cyc_drdy - (uint32_t)(na - 1 - k) * CYC_PER_MS);
+    }
+}
+
+/* Decode one chip's FIFO read for its packet count and backlog. */
+static void chain_fifo_done(uint32_t chip)
+{
+    icm_sample_t s[ICM_FIFO_PKTS];
+    uint32_t bl = 0u;
+    uint8_t is = 0u;
+    const int32_t n = icm_fifo_decode((const uint8_t *)spi_rx_fifo[chip], s, &bl, &is);
+    st.npk[chip] = n;
+    st.backlog[chip] = n < 0 ? 0u : bl;
+    if (n > 0 && bl > 0u) {
+        st.diag.overruns += bl / ICM_PKT_LEN; /* a late read: older packets are flushed */
+    }
+    if ((is & ICM_INT_FIFO_FULL) != 0u) {
+        st.diag.fifo_full++;
+    }
+    /* a chip that gave nothing, or what no chip gives, counts towards a re-init */
+    if (icm_note_read(&chips[chip], n > 0) != 0) {
+        st.want_init[chip] = 1u;
+    }
+}
+
+/* Start the next transfer of the chain, or finish it. ISR context. */
+static void chain_next(void)
+{
+    for (;;) {
+        const uint32_t step = st.step;
+        st.step = step + 1u;
+        switch (step) {
+        case STEP_FIFO_A:
+            burst_start(CHIP_A, spi_tx_fifo, spi_rx_fifo[CHIP_A], ICM_FIFO_XFER_LEN);
+            return;
+        case STEP_FIFO_B:
+            if (chip_up[CHIP_B] != 0u && st.want_init[CHIP_B] == 0u) {
+                burst_start(CHIP_B, spi_tx_fifo, spi_rx_fifo[CHIP_B], ICM_FIFO_XFER_LEN);
+                return;
+            }
+            st.npk[CHIP_B] = 0;
+            st.backlog[CHIP_B] = 0u;
+            break;
+        case STEP_FLUSH_A:
+        case STEP_FLUSH_B: {
+            const uint32_t chip = step - STEP_FLUSH_A;
+            if (st.backlog[chip] > 0u) {
+                spi_tx_small[0] = ICM_SIGNAL_PATH_RESET;
+                spi_tx_small[1] = 0x02u; /* FIFO_FLUSH */
+                burst_start(chip, spi_tx_small, spi_rx_small, 2u);
+                return;
+            }
+            break;
+        }
+        case STEP_CHECK: {
+            const uint32_t chip = st.check_chip;
+            if (chip_up[chip] != 0u && st.want_init[chip] == 0u) {
+                uint8_t tx[2];
+                uint8_t idx = 0u;
+                icm_check_next(&chips[chip], tx, &idx);
+                st.check_reg = idx;
+                spi_tx_small[0] = tx[0];
+                spi_tx_small[1] = tx[1];
+                burst_start(chip, spi_tx_small, spi_rx_small, 2u);
+                return;
+            }
+            break;
+        }
+        default:
+            chain_finish();
+            st.check_chip = (uint8_t)(st.check_chip ^ 1u);
+            st.busy = 0u;
+            return;
+        }
+    }
 }
 
 void stm32_exti4_handler(void)
 {
     EXTI_PR = 1u << INT_A_PIN;
-    if (st.busy != 0u) {
-        st.overruns++;
+    if (st.busy != 0u || chip_up[CHIP_A] == 0u) {
+        st.diag.overruns++;
         return;
     }
     st.busy = 1u;
-    st.t_cyc_pending = DWT_CYCCNT;
-    burst_start(CHIP_A);
+    st.t_cyc_drdy = DWT_CYCCNT;
+    st.step = STEP_FIFO_A;
+    chain_next();
 }
 
 void stm32_dma2_s0_handler(void)
@@ -278,63 +503,62 @@ void stm32_dma2_s0_handler(void)
     DMA2_LIFCR = DMA_S0_ALL | DMA_S3_ALL;
     while ((SPI1_SR & SPI_SR_BSY) != 0u) {
     }
-    const uint32_t chip = st.cur;
-    cs(chip, false);
-    if ((isr & DMA_S0_TEIF) != 0u) {
-        st.dma_errors++;
+    cs(st.cur, false);
+    if ((isr & (DMA_S0_TEIF | DMA_S3_TEIF)) != 0u) {
+        /* transfer error: this sample is lost, with its read errors */
+        DMA_SCR(0u) &= ~DMA_SCR_EN;
+        DMA_SCR(3u) &= ~DMA_SCR_EN;
+        st.diag.dma_errors++;
+        const int32_t v[SINS_SENSOR_COUNT] = {0};
+        ring_push(v, ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
         st.busy = 0u;
         return;
     }
-    if (chip == CHIP_A) {
-        burst_start(CHIP_B);
-        return;
+    const uint32_t done = st.step - 1u;
+    if (done == STEP_FIFO_A) {
+        chain_fifo_done(CHIP_A);
+    } else if (done == STEP_FIFO_B) {
+        chain_fifo_done(CHIP_B);
+    } else if (done == STEP_CHECK) {
+        const uint32_t chip = st.check_chip;
+        if (icm_check_result(&chips[chip], st.check_reg, spi_rx_small[1]) != 0) {
+            st.want_init[chip] = 1u;
+        }
+    } else {
+        /* a flush: nothing to decode */
     }
-    for (uint32_t j = 0u; j < 3u; j++) {
-        st.pending[SINS_SENSOR_AX + j] = icm_sample(spi_rx[CHIP_A], j);
-        st.pending[SINS_SENSOR_GX + j] = icm_sample(spi_rx[CHIP_A], 3u + j);
-    }
-    st.pending[SINS_SENSOR_A0] = icm_sample(spi_rx[CHIP_B], 0u);
-    st.pending[SINS_SENSOR_G0] = icm_sample(spi_rx[CHIP_B], 3u);
-    st.seq++;
-    st.busy = 0u;
+    chain_next();
 }
 
 /* ---- sensor operations ---- */
 
+typedef struct {
+    uint32_t idx; /* sensor id */
+} stm32_sensor_ctx_t;
+
 static int32_t stm32_sensor_read(void *ctx, int32_t *counts)
 {
     const stm32_sensor_ctx_t *c = ctx;
-    *counts = st.latched[c->idx];
-    return st.chip_ok[c->chip] ? SINS_OK : -SINS_EIO;
+    *counts = st.latched.v[c->idx];
+    return (st.latched.err & (1u << c->idx)) == 0u ? SINS_OK : -SINS_EIO;
 }
 
 static stm32_sensor_ctx_t sensor_ctx[SINS_SENSOR_COUNT] = {
-    {SINS_SENSOR_AX, CHIP_A}, {SINS_SENSOR_AY, CHIP_A}, {SINS_SENSOR_AZ, CHIP_A},
-    {SINS_SENSOR_A0, CHIP_B}, {SINS_SENSOR_GX, CHIP_A}, {SINS_SENSOR_GY, CHIP_A},
-    {SINS_SENSOR_GZ, CHIP_A}, {SINS_SENSOR_G0, CHIP_B},
+    {SINS_SENSOR_AX}, {SINS_SENSOR_AY}, {SINS_SENSOR_AZ}, {SINS_SENSOR_A0},
+    {SINS_SENSOR_GX}, {SINS_SENSOR_GY}, {SINS_SENSOR_GZ}, {SINS_SENSOR_G0},
 };
 
-/* The four sensors of the quad starting at ctx's (AX or GX) in one call:
- * x, y, z on chip A, the diagonal on chip B (sins_hal.h read_quad). */
+/* The four sensors of the quad starting at ctx's (AX or GX) in one call
+ * (sins_hal.h read_quad): counts as latched, 0 where a read failed. */
 static uint32_t stm32_sensor_read_quad(void *ctx, int32_t counts[4])
 {
     const stm32_sensor_ctx_t *c = ctx;
-    const int32_t *v = &st.latched[c->idx];
-    uint32_t err = 0u;
+    const int32_t *v = &st.latched.v[c->idx];
+    const uint32_t err = (st.latched.err >> c->idx) & 15u;
     counts[0] = v[0];
     counts[1] = v[1];
     counts[2] = v[2];
     counts[3] = v[3];
-    if (!st.chip_ok[CHIP_A]) {
-        counts[0] = 0;
-        counts[1] = 0;
-        counts[2] = 0;
-        err = 7u;
-    }
-    if (!st.chip_ok[CHIP_B]) {
-        counts[3] = 0;
-        err |= 8u;
-    }
     return err;
 }
 
@@ -356,8 +580,8 @@ const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
     if ((uint32_t)id >= SINS_SENSOR_COUNT) {
         return NULL;
     }
-    /* chip B holds only the diagonal sensors: without it they are absent */
-    if ((id == SINS_SENSOR_A0 || id == SINS_SENSOR_G0) && !st.chip_ok[CHIP_B]) {
+    /* chip B holds only the diagonal sensors: missing at start-up, they are absent */
+    if ((id == SINS_SENSOR_A0 || id == SINS_SENSOR_G0) && chip_up[CHIP_B] == 0u) {
         return NULL;
     }
     return &sensors[id];
@@ -396,6 +620,8 @@ static int32_t can_init(void)
             return -SINS_EIO; /* no bus: 11 recessive bits never seen */
         }
     }
+    CAN_IER = CAN_IER_TMEIE;
+    irq_enable(IRQ_CAN1_TX, 0x40u);
     return SINS_OK;
 }
 
@@ -403,6 +629,65 @@ static uint32_t can_word(const uint8_t *d)
 {
     return (uint32_t)d[0] | ((uint32_t)d[1] << 8) | ((uint32_t)d[2] << 16) |
            ((uint32_t)d[3] << 24);
+}
+
+static bool expired(uint32_t deadline, uint32_t now)
+{
+    return (int32_t)(now - deadline) > 0;
+}
+
+static void can_load(uint32_t m, const sins_can_frame_t *f, uint32_t deadline)
+{
+    txq.mb_deadline[m] = deadline;
+    CAN_TDTR(m) = f->dlc;
+    CAN_TDLR(m) = can_word(&f->data[0]);
+    CAN_TDHR(m) = can_word(&f->data[4]);
+    CAN_TIR(m) = (f->id << 21) | CAN_TIR_TXRQ;
+}
+
+/* Completed mailboxes counted, frames past their deadline aborted or
+ * dropped, empty mailboxes refilled from the queue in order (TXFP: the
+ * mailboxes leave in request order). CAN TX interrupt masked or ISR. */
+static void can_service(void)
+{
+    const uint32_t now = DWT_CYCCNT;
+    uint32_t tsr = CAN_TSR;
+    for (uint32_t m = 0u; m < 3u; m++) {
+        const uint32_t rq = CAN_TSR_RQCP0 << (8u * m);
+        if ((tsr & rq) != 0u) {
+            if ((tsr & (CAN_TSR_TXOK0 << (8u * m))) != 0u) {
+                st.diag.tx_sent++;
+            } else {
+                st.diag.tx_drops++; /* aborted: past its deadline */
+            }
+            CAN_TSR = rq;
+        } else if ((tsr & (CAN_TSR_TME0 << m)) == 0u && expired(txq.mb_deadline[m], now)) {
+            CAN_TSR = CAN_TSR_ABRQ0 << (8u * m); /* completes as not sent */
+        } else {
+            /* pending and in time, or empty */
+        }
+    }
+    tsr = CAN_TSR;
+    for (uint32_t m = 0u; m < 3u && txq.n > 0u; m++) {
+        if ((tsr & (CAN_TSR_TME0 << m)) == 0u) {
+            continue;
+        }
+        while (txq.n > 0u) {
+            const uint32_t i = txq.head;
+            txq.head = (i + 1u) % CAN_TXQ_LEN;
+            txq.n--;
+            if (!expired(txq.deadline[i], now)) {
+                can_load(m, &txq.f[i], txq.deadline[i]);
+                break;
+            }
+            st.diag.tx_drops++;
+        }
+    }
+}
+
+void stm32_can1_tx_handler(void)
+{
+    can_service();
 }
 
 int32_t hal_can_send(const sins_can_frame_t *f)
@@ -413,17 +698,40 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     if (!st.can_ok) {
         return -SINS_EIO;
     }
+    irq_disable(IRQ_CAN1_TX);
+    can_service();
+    int32_t rc = SINS_OK;
+    const uint32_t deadline = DWT_CYCCNT + CAN_TX_DEADLINE_MS * CYC_PER_MS;
     const uint32_t tsr = CAN_TSR;
-    for (uint32_t m = 0u; m < 3u; m++) {
-        if ((tsr & (CAN_TSR_TME0 << m)) != 0u) {
-            CAN_TDTR(m) = f->dlc;
-            CAN_TDLR(m) = can_word(&f->data[0]);
-            CAN_TDHR(m) = can_word(&f->data[4]);
-            CAN_TIR(m) = (f->id << 21) | CAN_TIR_TXRQ;
-            return SINS_OK;
+    uint32_t m = 3u;
+    for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
+        if ((tsr & (CAN_TSR_TME0 << k)) != 0u) {
+            m = k;
+            break;
         }
     }
-    return -SINS_EBUSY;
+    if (m < 3u) {
+        can_load(m, f, deadline);
+    } else if (txq.n < CAN_TXQ_LEN) {
+        const uint32_t i = (txq.head + txq.n) % CAN_TXQ_LEN;
+        txq.f[i] = *f;
+        txq.deadline[i] = deadline;
+        txq.n++;
+    } else {
+        st.diag.tx_drops++;
+        st.diag.tx_refused++;
+        rc = -SINS_EBUSY;
+    }
+    irq_enable(IRQ_CAN1_TX, 0x40u);
+    return rc;
+}
+
+/* The HAL's drops for the application's STATUS flag (sins_hal.h). The
+ * frames refused above are counted by the application itself, so only the
+ * ones dropped after they were accepted are reported. */
+uint32_t hal_can_tx_dropped(void)
+{
+    return st.diag.tx_drops - st.diag.tx_refused;
 }
 
 int32_t hal_can_recv(sins_can_frame_t *f)
@@ -447,6 +755,12 @@ int32_t hal_can_recv(sins_can_frame_t *f)
     return 1;
 }
 
+bool stm32_can_idle(void)
+{
+    const uint32_t all = CAN_TSR_TME0 | (CAN_TSR_TME0 << 1) | (CAN_TSR_TME0 << 2);
+    return !st.can_ok || (txq.n == 0u && (CAN_TSR & all) == all);
+}
+
 /* ---- GPIO ---- */
 
 void hal_gpio_write(sins_gpio_t pin, bool level)
@@ -458,6 +772,7 @@ void hal_gpio_write(sins_gpio_t pin, bool level)
 
 static void iwdg_init(void)
 {
+    DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG; /* stopped while a debugger halts the core */
     IWDG_KR = IWDG_KEY_UNLOCK;
     IWDG_PR = 3u;
     IWDG_RLR = 100u;
@@ -472,11 +787,22 @@ void hal_watchdog_kick(void)
 
 /* ---- flash store (RM0090 3.6: sector erase, programming) ---- */
 
-/* Wait for the end of a flash operation. Runs from RAM: code fetches from
- * flash stall while it erases, so this loop can keep the watchdog fed.
- * Returns the error bits of FLASH_SR. */
-__attribute__((section(".ramfunc"), noinline, long_call)) static uint32_t flash_wait(void)
+/* One flash operation, started and waited for from RAM: while the flash is
+ * busy every fetch from it stalls the core, so the instruction that sets
+ * STRT (or programs a byte) and the wait must not be in flash. The loop
+ * feeds the watchdog. The caller masks interrupts around an erase (the
+ * vector table and handlers are in flash). Returns FLASH_SR's error bits.
+ * Nothing here may reach flash: no calls, constants in the RAM literal pool. */
+__attribute__((section(".ramfunc"), noinline, long_call)) static uint32_t flash_op_ram(
+    uint32_t cr, volatile uint8_t *dst, uint8_t val)
 {
+    if (dst == NULL) {
+        FLASH_CR = cr;
+        FLASH_CR = cr | FLASH_CR_STRT;
+    } else {
+        FLASH_CR = cr;
+        *dst = val;
+    }
     while ((FLASH_SR & FLASH_SR_BSY) != 0u) {
         IWDG_KR = IWDG_KEY_RELOAD;
     }
@@ -515,6 +841,10 @@ static bool nvm_range(uint32_t addr, uint32_t len)
     return addr <= NVM_SIZE && len <= NVM_SIZE - addr;
 }
 
+/* A sector erase takes 1 s typical, 2 s at most (128 KiB, x32; DS8626
+ * table 40): interrupts are masked for its length (outside flight: the
+ * calibration mode), the watchdog fed from RAM. Samples meanwhile are
+ * lost (counted as overruns when the FIFO is read again). */
 int32_t hal_nvm_erase(uint32_t addr, uint32_t len)
 {
     if (!nvm_range(addr, len) || addr % NVM_SECTOR_SIZE != 0u || len == 0u) {
@@ -524,9 +854,9 @@ int32_t hal_nvm_erase(uint32_t addr, uint32_t len)
     uint32_t err = 0u;
     for (uint32_t a = addr; a < addr + len && err == 0u; a += NVM_SECTOR_SIZE) {
         const uint32_t snb = NVM_FIRST_SECTOR + a / NVM_SECTOR_SIZE;
-        FLASH_CR = FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (snb << FLASH_CR_SNB_SHIFT);
-        FLASH_CR |= FLASH_CR_STRT;
-        err = flash_wait();
+        __asm__ volatile("cpsid i" ::: "memory");
+        err = flash_op_ram(FLASH_CR_PSIZE_X32 | FLASH_CR_SER | (snb << FLASH_CR_SNB_SHIFT), NULL, 0u);
+        __asm__ volatile("cpsie i" ::: "memory");
     }
     flash_lock();
     return err == 0u ? SINS_OK : -SINS_EIO;
@@ -539,11 +869,10 @@ int32_t hal_nvm_write(uint32_t addr, const void *src, uint32_t len)
     }
     const uint8_t *s = src;
     flash_unlock();
-    FLASH_CR = FLASH_CR_PSIZE_X8 | FLASH_CR_PG;
     uint32_t err = 0u;
     for (uint32_t i = 0u; i < len && err == 0u; i++) {
-        *(volatile uint8_t *)(uintptr_t)(NVM_BASE + addr + i) = s[i];
-        err = flash_wait();
+        err = flash_op_ram(FLASH_CR_PSIZE_X8 | FLASH_CR_PG,
+                           (volatile uint8_t *)(uintptr_t)(NVM_BASE + addr + i), s[i]);
     }
     flash_lock();
     if (err == 0u && memcmp((const void *)(uintptr_t)(NVM_BASE + addr), src, len) != 0) {
@@ -571,44 +900,91 @@ int32_t hal_init(void)
     gpio_mode(GPIOB_BASE, 0u, GPIO_MODE_OUT, 0u);
     gpio_mode(GPIOB_BASE, 1u, GPIO_MODE_OUT, 0u);
     iwdg_init();
-    int32_t rc = clock_init();
-    if (rc < 0) {
-        return rc;
+    st.reset_flags = (uint8_t)(RCC_CSR >> RCC_CSR_FLAGS_SHIFT);
+    RCC_CSR |= RCC_CSR_RMVF;
+    st.init_rc = clock_init();
+    if (st.init_rc < 0) {
+        return st.init_rc;
     }
     timers_init();
+    /* CAN first: a board whose sensors fail still says so on the bus.
+     * Without a bus the IMU still runs (sends then fail with -SINS_EIO). */
+    st.can_ok = can_init() == SINS_OK;
+    clkin_init();
     spi_init();
-    st.chip_ok[CHIP_A] = icm_init(CHIP_A);
-    st.chip_ok[CHIP_B] = icm_init(CHIP_B);
+    delay_us(1000u); /* CLKIN running before the chips are switched to it */
+    (void)chip_init(CHIP_A);
+    (void)chip_init(CHIP_B);
     hal_watchdog_kick();
-    if (!st.chip_ok[CHIP_A]) {
-        return -SINS_EIO; /* no triads: nothing to run */
+    if (chip_up[CHIP_A] == 0u) {
+        st.init_rc = -SINS_EIO;
+        return st.init_rc; /* no triads: nothing to run */
     }
     dma_init();
     exti_init();
-    /* Without CAN the IMU still runs (outputs unsent, commands unheard);
-     * sends then fail with -SINS_EIO. */
-    st.can_ok = can_init() == SINS_OK;
     st.t_cyc_last = DWT_CYCCNT;
-    st.running = true;
+    st.init_rc = SINS_OK;
     return SINS_OK;
+}
+
+/* Re-initialise a chip from the thread: the sample chain stopped, polled
+ * SPI, then the chain back. Counted; the samples meanwhile are lost. */
+static void chip_reinit(uint32_t chip)
+{
+    irq_disable(IRQ_EXTI4);
+    while (st.busy != 0u) {
+    }
+    st.diag.reinits++;
+    st.want_init[chip] = 0u;
+    (void)chip_init(chip);
+    EXTI_PR = 1u << INT_A_PIN;
+    irq_enable(IRQ_EXTI4, 0x40u);
 }
 
 int32_t hal_wait_sample(void)
 {
-    const uint32_t t0 = st.ms;
-    while (st.seq == st.consumed) {
+    uint32_t t0 = st.ms;
+    for (;;) {
+        if (st.head != st.tail) {
+            break;
+        }
+        for (uint32_t c = 0u; c < CHIP_N; c++) {
+            if (st.want_init[c] != 0u) {
+                chip_reinit(c);
+                t0 = st.ms;
+            }
+        }
+        if (chip_up[CHIP_B] == 0u && chips[CHIP_B].whoami == ICM_WHO_AM_I_VALUE &&
+            ++st.b_retry >= CHIP_B_RETRY) {
+            st.b_retry = 0u;
+            st.want_init[CHIP_B] = 1u; /* chip B was there at start-up: try again */
+        }
         if (st.ms - t0 > SAMPLE_TIMEOUT_MS) {
-            return -SINS_EIO;
+            /* chip A's data-ready stopped: a sample of read errors, then a re-init */
+            if (++st.drdy_reinits > DRDY_REINITS_MAX) {
+                return -SINS_EIO;
+            }
+            const int32_t v[SINS_SENSOR_COUNT] = {0};
+            __asm__ volatile("cpsid i" ::: "memory");
+            ring_push(v, ERR_CHIP_A | ERR_CHIP_B, DWT_CYCCNT);
+            __asm__ volatile("cpsie i" ::: "memory");
+            st.want_init[CHIP_A] = 1u;
+            break;
         }
         __asm__ volatile("wfi");
     }
     __asm__ volatile("cpsid i" ::: "memory");
+    const volatile stm32_sample_t *s = &ring[st.tail % RING_LEN];
     for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
-        st.latched[i] = st.pending[i];
+        st.latched.v[i] = s->v[i];
     }
-    const uint32_t t = st.t_cyc_pending;
-    st.consumed = st.seq;
+    st.latched.err = s->err;
+    const uint32_t t = s->t_cyc;
+    st.tail++;
     __asm__ volatile("cpsie i" ::: "memory");
+    if ((st.latched.err & ERR_CHIP_A) == 0u) {
+        st.drdy_reinits = 0u;
+    }
     /* 64-bit microseconds from the 32-bit cycle counter (wraps every 25.6 s) */
     st.t_cyc_rem += t - st.t_cyc_last;
     st.t_cyc_last = t;
@@ -625,4 +1001,28 @@ uint64_t hal_time_us(void)
 void hal_output(const struct sins_output *o)
 {
     (void)o; /* on the board the outputs leave as CAN frames */
+}
+
+/* ---- the board's own reports (hal_stm32f4.h) ---- */
+
+void stm32_boot_info(stm32_boot_t *b)
+{
+    b->reset_flags = st.reset_flags;
+    b->whoami_a = chips[CHIP_A].whoami;
+    b->whoami_b = chips[CHIP_B].whoami;
+    b->chip_a_up = chip_up[CHIP_A] != 0u;
+    b->chip_b_up = chip_up[CHIP_B] != 0u;
+    b->can_ok = st.can_ok;
+    b->init_rc = st.init_rc;
+}
+
+void stm32_diag(stm32_diag_t *d)
+{
+    *d = st.diag;
+    const uint32_t esr = CAN_ESR;
+    d->tec = (uint8_t)((esr >> CAN_ESR_TEC_SHIFT) & 0xFFu);
+    d->rec = (uint8_t)((esr >> CAN_ESR_REC_SHIFT) & 0xFFu);
+    d->bus_off = (esr & CAN_ESR_BOFF) != 0u;
+    d->temp_cdeg[0] = st.temp_cdeg[CHIP_A];
+    d->temp_cdeg[1] = st.temp_cdeg[CHIP_B];
 }

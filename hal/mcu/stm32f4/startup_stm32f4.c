@@ -83,7 +83,7 @@ __attribute__((section(".isr_vector"), used)) static const stm32_vector_t stm32_
     stm32_default_handler,
     stm32_default_handler,
     stm32_default_handler,
-    stm32_default_handler,
+    stm32_can1_tx_handler, /* IRQ 19 */
     stm32_default_handler,
     stm32_default_handler,
     stm32_default_handler,

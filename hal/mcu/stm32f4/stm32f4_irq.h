@@ -13,6 +13,7 @@ void stm32_fault_handler(void);
 void stm32_systick_handler(void);
 void stm32_exti4_handler(void);
 void stm32_dma2_s0_handler(void);
+void stm32_can1_tx_handler(void);
 
 /* Raise FAULT, stop kicking the watchdog and wait for its reset. */
 void stm32_fatal(void) __attribute__((noreturn));

@@ -19,11 +19,15 @@
 #define SYST_RVR STM32_REG(0xE000E014u)
 #define SYST_CVR STM32_REG(0xE000E018u)
 #define NVIC_ISER(n) STM32_REG(0xE000E100u + 4u * (n)) /* PM0214 4.3 */
+#define NVIC_ICER(n) STM32_REG(0xE000E180u + 4u * (n))
 #define NVIC_IPR_BYTE(irq) (*(volatile uint8_t *)(0xE000E400u + (irq)))
 #define DEMCR STM32_REG(0xE000EDFCu)       /* ARMv7-M C1.6.5, TRCENA bit 24 */
 #define DWT_CTRL STM32_REG(0xE0001000u)    /* ARMv7-M C1.8.7, CYCCNTENA bit 0 */
 #define DWT_CYCCNT STM32_REG(0xE0001004u)
 #define DWT_LAR STM32_REG(0xE0001FB0u)
+/* DBGMCU (RM0090 38.16.4): stop the IWDG while the core is halted by a debugger */
+#define DBGMCU_APB1_FZ STM32_REG(0xE0042008u)
+#define DBGMCU_APB1_FZ_IWDG (1u << 12)
 
 /* ---- RCC (RM0090 section 6.3) ---- */
 #define RCC_BASE 0x40023800u
@@ -45,6 +49,7 @@
 #define RCC_AHB1ENR_GPIOB (1u << 1)
 #define RCC_AHB1ENR_GPIOC (1u << 2)
 #define RCC_AHB1ENR_DMA2 (1u << 22)
+#define RCC_APB2ENR_TIM1 (1u << 0)
 #define RCC_APB1ENR STM32_REG(RCC_BASE + 0x40u)
 #define RCC_APB1ENR_CAN1 (1u << 25)
 #define RCC_APB1ENR_PWR (1u << 28)
@@ -52,6 +57,8 @@
 #define RCC_APB2ENR_SPI1 (1u << 12)
 #define RCC_APB2ENR_SYSCFG (1u << 14)
 #define RCC_CSR STM32_REG(RCC_BASE + 0x74u)
+#define RCC_CSR_RMVF (1u << 24)
+#define RCC_CSR_FLAGS_SHIFT 25u /* BORRSTF 25, PINRSTF 26, PORRSTF 27, SFTRSTF 28, IWDGRSTF 29, WWDGRSTF 30, LPWRRSTF 31 */
 
 /* ---- PWR (RM0090 section 5.4.1): voltage scale 1 for 168 MHz ---- */
 #define PWR_CR STM32_REG(0x40007000u)
@@ -70,6 +77,11 @@
 #define FLASH_KEY2 0xCDEF89ABu
 #define FLASH_SR STM32_REG(FLASH_BASE_R + 0x0Cu)
 #define FLASH_SR_EOP (1u << 0)
+#define FLASH_SR_OPERR (1u << 1)
+#define FLASH_SR_WRPERR (1u << 4)
+#define FLASH_SR_PGAERR (1u << 5)
+#define FLASH_SR_PGPERR (1u << 6)
+#define FLASH_SR_PGSERR (1u << 7)
 #define FLASH_SR_ERRORS 0xF2u /* OPERR, WRPERR, PGAERR, PGPERR, PGSERR */
 #define FLASH_SR_BSY (1u << 16)
 #define FLASH_CR STM32_REG(FLASH_BASE_R + 0x10u)
@@ -96,6 +108,23 @@
 #define GPIO_MODE_OUT 1u
 #define GPIO_MODE_AF 2u
 
+/* ---- TIM1 (RM0090 section 14.4): the 32 kHz CLKIN of both sensors on PA8 ---- */
+#define TIM1_BASE 0x40010000u
+#define TIM1_CR1 STM32_REG(TIM1_BASE + 0x00u)
+#define TIM_CR1_CEN (1u << 0)
+#define TIM1_EGR STM32_REG(TIM1_BASE + 0x14u)
+#define TIM_EGR_UG (1u << 0)
+#define TIM1_CCMR1 STM32_REG(TIM1_BASE + 0x18u)
+#define TIM_CCMR1_OC1M_PWM1 (6u << 4)
+#define TIM_CCMR1_OC1PE (1u << 3)
+#define TIM1_CCER STM32_REG(TIM1_BASE + 0x20u)
+#define TIM_CCER_CC1E (1u << 0)
+#define TIM1_PSC STM32_REG(TIM1_BASE + 0x28u)
+#define TIM1_ARR STM32_REG(TIM1_BASE + 0x2Cu)
+#define TIM1_CCR1 STM32_REG(TIM1_BASE + 0x34u)
+#define TIM1_BDTR STM32_REG(TIM1_BASE + 0x44u)
+#define TIM_BDTR_MOE (1u << 15)
+
 /* ---- SYSCFG (RM0090 section 9.2) and EXTI (section 12.3) ---- */
 #define SYSCFG_EXTICR2 STM32_REG(0x40013800u + 0x0Cu) /* EXTI4..7 */
 #define EXTI_BASE 0x40013C00u
@@ -112,6 +141,7 @@
 #define DMA_SPAR(s) STM32_REG(DMA2_BASE + 0x18u + 0x18u * (s))
 #define DMA_SM0AR(s) STM32_REG(DMA2_BASE + 0x1Cu + 0x18u * (s))
 #define DMA_SCR_EN (1u << 0)
+#define DMA_SCR_TEIE (1u << 2)
 #define DMA_SCR_TCIE (1u << 4)
 #define DMA_SCR_DIR_M2P (1u << 6)
 #define DMA_SCR_MINC (1u << 10)
@@ -121,6 +151,7 @@
 #define DMA_S0_TCIF (1u << 5)
 #define DMA_S0_TEIF (1u << 3)
 #define DMA_S3_ALL (0x3Du << 22)
+#define DMA_S3_TEIF (1u << 25)
 
 /* ---- SPI1 (RM0090 section 28.5) ---- */
 #define SPI1_BASE 0x40013000u
@@ -153,10 +184,20 @@
 #define CAN_MSR_INAK (1u << 0)
 #define CAN_MSR_SLAK (1u << 1)
 #define CAN_TSR STM32_REG(CAN1_BASE + 0x008u)
+#define CAN_TSR_RQCP0 (1u << 0) /* mailbox m: bit 8 m */
+#define CAN_TSR_TXOK0 (1u << 1)
+#define CAN_TSR_ABRQ0 (1u << 7)
 #define CAN_TSR_TME0 (1u << 26)
 #define CAN_RF0R STM32_REG(CAN1_BASE + 0x00Cu)
 #define CAN_RF0R_FMP0 3u
+#define CAN_RF0R_FOVR0 (1u << 4)
 #define CAN_RF0R_RFOM0 (1u << 5)
+#define CAN_IER STM32_REG(CAN1_BASE + 0x014u)
+#define CAN_IER_TMEIE (1u << 0)
+#define CAN_ESR STM32_REG(CAN1_BASE + 0x018u)
+#define CAN_ESR_BOFF (1u << 2)
+#define CAN_ESR_TEC_SHIFT 16u
+#define CAN_ESR_REC_SHIFT 24u
 #define CAN_BTR STM32_REG(CAN1_BASE + 0x01Cu)
 #define CAN_TIR(m) STM32_REG(CAN1_BASE + 0x180u + 0x10u * (m))
 #define CAN_TDTR(m) STM32_REG(CAN1_BASE + 0x184u + 0x10u * (m))
@@ -189,6 +230,7 @@
 
 /* ---- interrupt numbers (RM0090 section 12.2, table 61) ---- */
 #define IRQ_EXTI4 10u
+#define IRQ_CAN1_TX 19u
 #define IRQ_DMA2_STREAM0 56u
 #define IRQ_COUNT 82u
 
