@@ -1,0 +1,65 @@
+/*
+ * sins-cal2store - the calibration store slot of a sins-cal/1 file, as the
+ * board image's COMMIT writes it into an empty store (docs/store.md): the
+ * firmware's own store_write (slot A, sequence 1) over the simulation
+ * HAL's NVM, whose first slot is then written out: header and payload. The calibration is judged first by the one admission for the
+ * board (1 kHz, 8192 LSB/g, 131 LSB/dps, 524287 counts; without
+ * --no-diagonal all eight sensors), so that what the emulator puts in the
+ * store is what the board would accept.
+ *   sins-cal2store CAL.json OUT.bin|- [--no-diagonal]
+ * Exit 0, or 2 with "FILE:LINE: reason" on stderr.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "cal_json.h"
+#include "hal_sim.h"
+#include "sins_hal.h"
+#include "sins/store.h"
+
+int main(int argc, char **argv)
+{
+    bool diag = true;
+    if (argc == 4 && strcmp(argv[3], "--no-diagonal") == 0) {
+        diag = false;
+    } else if (argc != 3) {
+        fputs("usage: sins-cal2store CAL.json OUT.bin|- [--no-diagonal]\n", stderr);
+        return 2;
+    }
+    char err[1024];
+    sins_cal_t cal;
+    if (cal_json_load(argv[1], &cal, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    cal_board_t board;
+    const uint8_t present = diag ? 15u : 7u;
+    if (cal_board_init(&board, 1000u, 8192.0, 131.0, SINS_G_DEFAULT, 524287, 524287, present, present) < 0) {
+        fputs("sins-cal2store: board description refused\n", stderr);
+        return 2;
+    }
+    if (cal_json_check(argv[1], &cal, &board, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    uint8_t *nvm = hal_sim_nvm();
+    memset(nvm, 0xFF, hal_nvm_size());
+    store_info_t info;
+    if (store_write(&cal, &info) < 0 || info.slot != 0) {
+        fputs("sins-cal2store: the store refused the calibration\n", stderr);
+        return 2;
+    }
+    const uint32_t len = STORE_HDR_LEN + STORE_PAYLOAD_LEN;
+    const bool out_std = strcmp(argv[2], "-") == 0;
+    FILE *f = out_std ? stdout : fopen(argv[2], "wb");
+    if (f == NULL) {
+        fprintf(stderr, "%s: cannot create\n", argv[2]);
+        return 2;
+    }
+    const size_t n = fwrite(nvm, 1u, len, f);
+    if (n != len || (out_std ? fflush(f) : fclose(f)) != 0) {
+        fprintf(stderr, "%s: write error\n", argv[2]);
+        return 2;
+    }
+    return 0;
+}

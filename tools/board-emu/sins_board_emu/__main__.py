@@ -1,0 +1,5 @@
+import sys
+
+from .emu import main
+
+sys.exit(main())

@@ -1,0 +1,229 @@
+"""ICM-42688-P register model (datasheet DS-000347 rev 1.8), host-agnostic.
+
+One chip on a byte-wise SPI bus: cs(False/True) frames a transaction; each
+byte() exchanges one byte (the first of a transaction is the address, bit 7
+set for a read; reads auto-increment, except at FIFO_DATA, which pops the
+FIFO). Banks 0-4 with the reset values the driver relies on; soft reset
+(DEVICE_CONFIG bit 0) restores them and sets RESET_DONE; INT_STATUS clears
+on read. The owner calls sample() at each output-data instant with the
+counts (20-bit, native units) and the temperature: a FIFO packet is queued
+when the sensors are on and the FIFO enabled, and data_ready() tells whether
+INT1 pulses (UI_DRDY routed to INT1, push-pull, active high).
+
+No time of its own: the host (the board emulator, or a spidev front end)
+drives it. Faults for tests: whoami (a wrong WHO_AM_I), all_ones (MISO stuck
+high), powered (False: the chip does not answer, MISO reads 0xFF).
+"""
+
+BANK0_RESET = {
+    0x11: 0x00,  # DEVICE_CONFIG
+    0x13: 0x05,  # DRIVE_CONFIG
+    0x14: 0x00,  # INT_CONFIG
+    0x16: 0x00,  # FIFO_CONFIG: bypass
+    0x4B: 0x00,  # SIGNAL_PATH_RESET
+    0x4C: 0x30,  # INTF_CONFIG0
+    0x4D: 0x91,  # INTF_CONFIG1: AFSR 10 (on), CLKSEL 01
+    0x4E: 0x00,  # PWR_MGMT0: sensors off
+    0x4F: 0x06,  # GYRO_CONFIG0
+    0x50: 0x06,  # ACCEL_CONFIG0
+    0x51: 0x16,  # GYRO_CONFIG1
+    0x52: 0x11,  # GYRO_ACCEL_CONFIG0
+    0x53: 0x0D,  # ACCEL_CONFIG1
+    0x5F: 0x00,  # FIFO_CONFIG1
+    0x60: 0x00,
+    0x61: 0x00,
+    0x63: 0x00,  # INT_CONFIG0
+    0x64: 0x10,  # INT_CONFIG1: INT_ASYNC_RESET 1
+    0x65: 0x10,  # INT_SOURCE0: RESET_DONE_INT1_EN
+    0x76: 0x00,  # REG_BANK_SEL
+}
+BANK1_RESET = {0x0B: 0xA0, 0x0C: 0x0D, 0x0D: 0xAA, 0x0E: 0x80, 0x7B: 0x00}
+BANK2_RESET = {0x03: 0x30, 0x04: 0x40, 0x05: 0x62}
+
+WHO_AM_I = 0x75
+INT_STATUS = 0x2D
+FIFO_COUNTH = 0x2E
+FIFO_COUNTL = 0x2F
+FIFO_DATA = 0x30
+REG_BANK_SEL = 0x76
+FIFO_BYTES = 2048
+PKT4 = 20
+READ_ONLY = {WHO_AM_I, INT_STATUS, FIFO_COUNTH, FIFO_COUNTL, FIFO_DATA}
+
+
+def temp_raw(cdeg):
+    """The FIFO temperature word of a temperature in centi-degrees."""
+    v = int(round((cdeg / 100.0 - 25.0) * 132.48))
+    return max(-32768, min(32767, v))
+
+
+class Icm42688:
+    def __init__(self, name, whoami=0x47):
+        self.name = name
+        self.whoami_value = whoami
+        self.all_ones = False
+        self.powered = True
+        self.packets = 0      # packets queued in all
+        self.overflows = 0    # packets lost to a full FIFO
+        self.resets = 0
+        self.reset()
+
+    # ---- state ----
+    def reset(self):
+        self.banks = [dict(BANK0_RESET), dict(BANK1_RESET), dict(BANK2_RESET), {}, {}]
+        self.int_status = 0x10  # RESET_DONE
+        self.fifo = bytearray()
+        self.in_xfer = False
+        self.addr = None
+        self.read = False
+        self.tmst = 0
+        self.resets += 1
+
+    def reg(self, addr, bank=0):
+        return self.banks[bank].get(addr, 0)
+
+    def bank(self):
+        return self.banks[0].get(REG_BANK_SEL, 0) & 7
+
+    # ---- configuration as the data path sees it ----
+    def sensors_on(self):
+        p = self.reg(0x4E)
+        return (p & 0x03) == 0x03 and (p & 0x0C) == 0x0C  # accel LN, gyro LN
+
+    def fifo_on(self):
+        return (self.reg(0x16) >> 6) != 0 and (self.reg(0x5F) & 0x03) == 0x03
+
+    def hires(self):
+        return (self.reg(0x5F) & 0x10) != 0
+
+    def rtc_mode(self):
+        """RTC mode with pin 9 as CLKIN: the chip samples on the CLKIN clock."""
+        return (self.reg(0x4D) & 0x04) != 0 and ((self.reg(0x7B, 1) >> 1) & 3) == 2
+
+    def afsr_off(self):
+        return (self.reg(0x4D) >> 6) == 1
+
+    def aaf(self):
+        """(gyro enabled, delt, deltsqr, bitshift), (accel ...)."""
+        g = ((self.reg(0x0B, 1) & 1) == 0, self.reg(0x0C, 1) & 0x3F,
+             self.reg(0x0D, 1) | ((self.reg(0x0E, 1) & 0x0F) << 8), self.reg(0x0E, 1) >> 4)
+        a = ((self.reg(0x03, 2) & 1) == 0, (self.reg(0x03, 2) >> 1) & 0x3F,
+             self.reg(0x04, 2) | ((self.reg(0x05, 2) & 0x0F) << 8), self.reg(0x05, 2) >> 4)
+        return g, a
+
+    def drdy_on_int1(self):
+        """INT1 gives a rising edge on data ready: routed, push-pull, active high."""
+        return (self.reg(0x65) & 0x08) != 0 and (self.reg(0x14) & 0x03) == 0x03
+
+    def odr_1khz(self):
+        return (self.reg(0x4F) & 0x0F) == 6 and (self.reg(0x50) & 0x0F) == 6
+
+    # ---- data ----
+    def sample(self, accel, gyro, temp_cdeg, dt_us=1000):
+        """One output-data instant. Returns True when INT1 pulses."""
+        if not self.powered or not self.sensors_on():
+            return False
+        self.tmst = (self.tmst + dt_us) & 0xFFFF
+        self.int_status |= 0x08  # DATA_RDY
+        if self.fifo_on():
+            pkt = self.packet(accel, gyro, temp_cdeg)
+            if len(self.fifo) + len(pkt) > FIFO_BYTES:
+                if (self.reg(0x16) >> 6) == 1:      # stream: the oldest packet goes
+                    del self.fifo[:len(pkt)]
+                else:                               # stop on full: the new one is lost
+                    pkt = b''
+                self.overflows += 1
+                self.int_status |= 0x02             # FIFO_FULL
+            self.fifo += pkt
+            self.packets += 1
+        return self.drdy_on_int1()
+
+    def packet(self, accel, gyro, temp_cdeg):
+        t = temp_raw(temp_cdeg) & 0xFFFF
+        if self.hires():
+            out = bytearray([0x78])
+            for v in accel:
+                u = v & 0xFFFFF
+                out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
+            for v in gyro:
+                u = v & 0xFFFFF
+                out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
+            out += bytes([t >> 8, t & 0xFF, self.tmst >> 8, self.tmst & 0xFF])
+            for a, g in zip(accel, gyro):
+                out.append(((a & 0xF) << 4) | (g & 0xF))
+            return bytes(out)
+        # packet 3: 16-bit data (the 20-bit value's high bits), 8-bit temperature
+        out = bytearray([0x68])
+        for v in list(accel) + list(gyro):
+            u = (v >> 4) & 0xFFFF
+            out += bytes([u >> 8, u & 0xFF])
+        out.append(max(-128, min(127, int(round((temp_cdeg / 100.0 - 25.0) * 2.07)))) & 0xFF)
+        out += bytes([self.tmst >> 8, self.tmst & 0xFF])
+        return bytes(out)
+
+    # ---- SPI ----
+    def cs(self, active):
+        if active:
+            self.in_xfer = True
+            self.addr = None
+        else:
+            self.in_xfer = False
+
+    def byte(self, b):
+        if not self.powered or self.all_ones:
+            return 0xFF
+        if not self.in_xfer:
+            return 0xFF
+        if self.addr is None:
+            self.read = (b & 0x80) != 0
+            self.addr = b & 0x7F
+            return 0x00
+        a = self.addr
+        bank = self.bank()
+        if self.read:
+            v = self.read_reg(a, bank)
+            if not (bank == 0 and a == FIFO_DATA):
+                self.addr = (a + 1) & 0x7F
+            return v
+        self.write_reg(a, bank, b)
+        self.addr = (a + 1) & 0x7F
+        return 0x00
+
+    def read_reg(self, a, bank):
+        if a == REG_BANK_SEL:
+            return self.banks[0].get(REG_BANK_SEL, 0)
+        if bank == 0:
+            if a == WHO_AM_I:
+                return self.whoami_value
+            if a == INT_STATUS:
+                v = self.int_status
+                self.int_status = 0
+                return v
+            if a == FIFO_COUNTH:
+                return (len(self.fifo) >> 8) & 0xFF
+            if a == FIFO_COUNTL:
+                return len(self.fifo) & 0xFF
+            if a == FIFO_DATA:
+                if not self.fifo:
+                    return 0x80  # HEADER_MSG: empty
+                v = self.fifo[0]
+                del self.fifo[0]
+                return v
+        return self.banks[bank].get(a, 0)
+
+    def write_reg(self, a, bank, v):
+        if a == REG_BANK_SEL:
+            self.banks[0][REG_BANK_SEL] = v & 7
+            return
+        if bank == 0 and a in READ_ONLY:
+            return
+        if bank == 0 and a == 0x11 and (v & 1):
+            self.reset()  # soft reset: every register to its default, RESET_DONE
+            return
+        if bank == 0 and a == 0x4B:
+            if v & 0x02:
+                self.fifo = bytearray()  # FIFO_FLUSH
+            return
+        if bank == 0 and a == 0x16 and (v >> 6) == 0:
+            self.fifo = bytearray()
+        self.banks[bank][a] = v & 0xFF
