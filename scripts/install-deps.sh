@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages a make target needs, only those missing.
 #   scripts/install-deps.sh TARGET...   (TARGET: test demo bench firmware vm)
-# Non-interactive; needs root when something is missing.
+# Non-interactive; needs root when something is missing. For test and bench
+# it also makes the board emulator's Python venv (build/venv: Unicorn,
+# pyelftools, cmsis-svd at the versions pinned in
+# tools/board-emu/requirements.txt, from PyPI) when it is missing or stale.
 set -euo pipefail
 
 declare -A PKGS
@@ -13,14 +16,16 @@ PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qe
 PKGS[fuzz]="clang libclang-rt-14-dev"
 PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
 PKGS[bare]="mmdebstrap mount git"
+PKGS[emu]="python3-venv"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
 
 want=""
+venv=0
 for t in "$@"; do
     case "$t" in
-    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]}" ;;
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[emu]}"; venv=1 ;;
     demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
-    bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]}" ;;
+    bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[emu]}"; venv=1 ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
     vm) want+=" ${PKGS[vm]}" ;;
     *) echo "install-deps: unknown target '$t'" >&2; exit 2 ;;
@@ -33,7 +38,31 @@ for p in $(printf '%s\n' $want | sort -u); do
         missing+=("$p")
     fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+# The board emulator's venv (after the Debian packages, which give python3-venv).
+make_venv() {
+    [ "$venv" = 1 ] || return 0
+    local root req dir
+    root=$(cd "$(dirname "$0")/.." && pwd)
+    req=$root/tools/board-emu/requirements.txt
+    dir=$root/build/venv
+    if [ -x "$dir/bin/python3" ] && cmp -s "$req" "$dir/requirements.txt"; then
+        return 0
+    fi
+    echo "install-deps: making $dir (pip: $(grep -v '^#' "$req" | tr '\n' ' '))" >&2
+    rm -rf "$dir"
+    /usr/bin/python3 -m venv "$dir"
+    if ! "$dir/bin/pip" install --disable-pip-version-check -q -r "$req" >/tmp/sins-pip.log 2>&1; then
+        echo "install-deps: pip install failed; see /tmp/sins-pip.log" >&2
+        tail -20 /tmp/sins-pip.log >&2
+        exit 1
+    fi
+    cp "$req" "$dir/requirements.txt"
+}
+
+if [ ${#missing[@]} -eq 0 ]; then
+    make_venv
+    exit 0
+fi
 
 if [ "$(id -u)" -ne 0 ]; then
     echo "install-deps: these Debian packages are missing: ${missing[*]}" >&2
@@ -50,3 +79,4 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
         exit 1
     }
 fi
+make_venv

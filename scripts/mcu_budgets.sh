@@ -21,7 +21,7 @@ qe=$xb/bin/sins-qemu.elf
 FLASH_MAX=29240       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 28520; issue 10: no worse than 29240; target 24576: missed)
 RAM_MAX=9484          # bytes: .data + .bss + the reserved stack (now 9412; issue 10: no worse than 9484; target 8192: missed)
 STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
-STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
+STACK_IMAGE_MAX=1152  # bytes: deepest thread path + deepest ISR + exception frame (now 1084: the boot load through the admission 888 + the sample DMA chain's ISR 88 + 108; issue 13: the ISR decodes the FIFO packets and runs the chain, was 24; the reserved stack is 1280, the emulator measures the low-water mark)
 ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 816.7; issue 10: no worse than 824; target 250: missed)
 
 for f in "$fw" "$qe"; do
@@ -53,11 +53,14 @@ check_stack() {
         --root app_step --root stm32_reset_handler \
         --root hal_nvm_erase --root hal_nvm_write --root hal_can_send --root hal_can_recv \
         --isr stm32_exti4_handler --isr stm32_dma2_s0_handler --isr stm32_systick_handler \
+        --isr stm32_can1_tx_handler \
         --isr stm32_default_handler --isr stm32_hardfault_handler --isr stm32_nmi_handler \
         --isr stm32_fault_handler \
         --indirect app_step=stm32_sensor_read --indirect app_read_quad=stm32_sensor_read \
         --indirect app_step=stm32_sensor_read_quad --indirect app_read_quad=stm32_sensor_read_quad \
         --indirect app_read=stm32_sensor_read --indirect app_read=stm32_sensor_read_quad \
+        --indirect icm_init=stm32_icm_xfer --indirect icm_init=stm32_icm_delay \
+        --indirect icm_read_reg=stm32_icm_xfer --indirect icm_write_reg=stm32_icm_xfer \
         --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
 }
 

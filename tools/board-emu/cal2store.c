@@ -44,6 +44,7 @@ int main(int argc, char **argv)
     }
     uint8_t *nvm = hal_sim_nvm();
     memset(nvm, 0xFF, hal_nvm_size());
+    hal_sim_nvm_cut_after(UINT32_MAX); /* no power cut */
     store_info_t info;
     if (store_write(&cal, &info) < 0 || info.slot != 0) {
         fputs("sins-cal2store: the store refused the calibration\n", stderr);

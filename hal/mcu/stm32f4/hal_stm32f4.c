@@ -93,6 +93,9 @@ static struct {
 } st;
 
 static volatile stm32_sample_t ring[RING_LEN];
+/* The packets of the sample in flight, decoded by the DMA ISR (all the
+ * sample interrupts share one priority: never two at once). */
+static icm_sample_t dec[CHIP_N][ICM_FIFO_PKTS];
 static icm_dev_t chips[CHIP_N];
 static volatile uint8_t chip_up[CHIP_N];
 
@@ -351,73 +354,80 @@ static void exti_init(void)
     irq_enable(IRQ_EXTI4, 0x40u); /* same priority as the DMA and CAN: no nesting */
 }
 
-/* Push one sample into the ring (ISR context); a full ring is an overrun. */
-static void ring_push(const int32_t v[SINS_SENSOR_COUNT], uint32_t err, uint32_t t_cyc)
+/* The next free ring slot (ISR context, or the thread with interrupts
+ * masked), or NULL when the ring is full (an overrun). ring_commit() makes
+ * it visible to hal_wait_sample. */
+static volatile stm32_sample_t *ring_slot(void)
 {
-    const uint32_t h = st.head;
-    if (h - st.tail >= RING_LEN) {
+    if (st.head - st.tail >= RING_LEN) {
         st.diag.overruns++;
+        return NULL;
+    }
+    return &ring[st.head % RING_LEN];
+}
+
+static void ring_commit(void)
+{
+    st.head = st.head + 1u;
+}
+
+/* A sample of read errors (a chip silent, a DMA error) at time t_cyc. */
+static void ring_push_error(uint32_t err, uint32_t t_cyc)
+{
+    volatile stm32_sample_t *s = ring_slot();
+    if (s == NULL) {
         return;
     }
-    volatile stm32_sample_t *s = &ring[h % RING_LEN];
     for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
-        s->v[i] = v[i];
+        s->v[i] = 0;
     }
     s->err = err;
     s->t_cyc = t_cyc;
-    st.head = h + 1u;
+    ring_commit();
 }
 
 #define ERR_CHIP_A 0x77u /* sensor ids AX AY AZ GX GY GZ */
 #define ERR_CHIP_B 0x88u /* A0 G0 */
 
-/* Decode both FIFO reads into samples (ISR context, after the chain). */
+/* Both chips' packets (decoded in chain_fifo_done) into samples (ISR
+ * context, at the end of the chain). */
 static void chain_finish(void)
 {
-    icm_sample_t a[ICM_FIFO_PKTS];
-    icm_sample_t b[ICM_FIFO_PKTS];
-    uint32_t bl = 0u;
-    uint8_t is = 0u;
     const int32_t na = st.npk[CHIP_A];
     const int32_t nb = st.npk[CHIP_B];
-    int32_t v[SINS_SENSOR_COUNT] = {0};
-    if (na > 0) {
-        (void)icm_fifo_decode((const uint8_t *)spi_rx_fifo[CHIP_A], a, &bl, &is);
-    }
     if (nb > 0) {
-        (void)icm_fifo_decode((const uint8_t *)spi_rx_fifo[CHIP_B], b, &bl, &is);
-        st.temp_cdeg[CHIP_B] = b[nb - 1].temp_cdeg;
+        st.temp_cdeg[CHIP_B] = dec[CHIP_B][nb - 1].temp_cdeg;
     }
     if (na <= 0) {
-        ring_push(v, ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
+        ring_push_error(ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
         return;
     }
-    st.temp_cdeg[CHIP_A] = a[na - 1].temp_cdeg;
+    st.temp_cdeg[CHIP_A] = dec[CHIP_A][na - 1].temp_cdeg;
     for (int32_t k = 0; k < na; k++) {
-        uint32_t err = 0u;
+        volatile stm32_sample_t *s = ring_slot();
+        if (s == NULL) {
+            return;
+        }
+        const icm_sample_t *a = &dec[CHIP_A][k];
         for (uint32_t j = 0u; j < 3u; j++) {
-            v[SINS_SENSOR_AX + j] = a[k].accel[j];
-            v[SINS_SENSOR_GX + j] = a[k].gyro[j];
+            s->v[SINS_SENSOR_AX + j] = a->accel[j];
+            s->v[SINS_SENSOR_GX + j] = a->gyro[j];
         }
-        if (k < nb) {
-            v[SINS_SENSOR_A0] = b[k].accel[0];
-            v[SINS_SENSOR_G0] = b[k].gyro[0];
-        } else {
-            v[SINS_SENSOR_A0] = 0;
-            v[SINS_SENSOR_G0] = 0;
-            err = ERR_CHIP_B;
-        }
-        ring_push(v, err, st.t_cyc_drdy - (uint32_t)(na - 1 - k) * CYC_PER_MS);
+        const bool b_ok = k < nb;
+        s->v[SINS_SENSOR_A0] = b_ok ? dec[CHIP_B][k].accel[0] : 0;
+        s->v[SINS_SENSOR_G0] = b_ok ? dec[CHIP_B][k].gyro[0] : 0;
+        s->err = b_ok ? 0u : ERR_CHIP_B;
+        s->t_cyc = st.t_cyc_drdy - (uint32_t)(na - 1 - k) * CYC_PER_MS;
+        ring_commit();
     }
 }
 
-/* Decode one chip's FIFO read for its packet count and backlog. */
+/* Decode one chip's FIFO read: its packets, backlog and health. */
 static void chain_fifo_done(uint32_t chip)
 {
-    icm_sample_t s[ICM_FIFO_PKTS];
     uint32_t bl = 0u;
     uint8_t is = 0u;
-    const int32_t n = icm_fifo_decode((const uint8_t *)spi_rx_fifo[chip], s, &bl, &is);
+    const int32_t n = icm_fifo_decode((const uint8_t *)spi_rx_fifo[chip], dec[chip], &bl, &is);
     st.npk[chip] = n;
     st.backlog[chip] = n < 0 ? 0u : bl;
     if (n > 0 && bl > 0u) {
@@ -509,8 +519,7 @@ void stm32_dma2_s0_handler(void)
         DMA_SCR(0u) &= ~DMA_SCR_EN;
         DMA_SCR(3u) &= ~DMA_SCR_EN;
         st.diag.dma_errors++;
-        const int32_t v[SINS_SENSOR_COUNT] = {0};
-        ring_push(v, ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
+        ring_push_error(ERR_CHIP_A | ERR_CHIP_B, st.t_cyc_drdy);
         st.busy = 0u;
         return;
     }
@@ -964,9 +973,8 @@ int32_t hal_wait_sample(void)
             if (++st.drdy_reinits > DRDY_REINITS_MAX) {
                 return -SINS_EIO;
             }
-            const int32_t v[SINS_SENSOR_COUNT] = {0};
             __asm__ volatile("cpsid i" ::: "memory");
-            ring_push(v, ERR_CHIP_A | ERR_CHIP_B, DWT_CYCCNT);
+            ring_push_error(ERR_CHIP_A | ERR_CHIP_B, DWT_CYCCNT);
             __asm__ volatile("cpsie i" ::: "memory");
             st.want_init[CHIP_A] = 1u;
             break;

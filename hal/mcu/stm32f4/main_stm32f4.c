@@ -24,8 +24,10 @@
 
 static sins_app_t app;
 static canp_t board_can; /* the codec state of the board-only frames */
+static sins_output_t out;
 
-static void boot_report(uint32_t slot)
+/* Out of line: their frames stay off the start-up path's stack (docs/mcu.md). */
+__attribute__((noinline)) static void boot_report(uint32_t slot)
 {
     stm32_boot_t b;
     stm32_boot_info(&b);
@@ -54,7 +56,7 @@ static void fail(void)
     stm32_fatal();
 }
 
-static void diag_report(void)
+__attribute__((noinline)) static void diag_report(void)
 {
     stm32_diag_t d;
     stm32_diag(&d);
@@ -98,7 +100,6 @@ int main(void)
     hal_gpio_write(SINS_GPIO_STATUS, true);
     const uint32_t per_s = hal_board_info()->rate_hz;
     uint32_t n = 0u;
-    sins_output_t out;
     for (;;) {
         if (hal_wait_sample() < 0) {
             break;

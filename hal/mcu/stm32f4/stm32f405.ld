@@ -19,7 +19,7 @@ MEMORY
 ENTRY(stm32_reset_handler)
 
 /* The stack budget (docs/mcu.md): checked by scripts/mcu_stack.py. */
-STACK_SIZE = 1024;
+STACK_SIZE = 1280;
 
 SECTIONS
 {

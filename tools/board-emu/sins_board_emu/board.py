@@ -122,6 +122,12 @@ class Board:
         self.flash_max = opts.get('flash_timing') == 'max'
         self.reset_peripherals()
 
+    def attach(self, wfi_addrs):
+        """Hooks and memory-mapped I/O on the core (after the image is loaded)."""
+        self.core.install_hooks(wfi_addrs, self.flash_prog)
+        self.uc.mmio_map(0x40000000, 0x80000, self.mmio_read, 0x40000000, self.mmio_write, 0x40000000)
+        self.uc.mmio_map(0xE0000000, 0x100000, self.mmio_read, 0xE0000000, self.mmio_write, 0xE0000000)
+
     # ---- reset ----
     def reset_peripherals(self):
         self.rcc = {0x00: 0x83, 0x04: 0x24003010, 0x08: 0, 0x30: 0x00100000, 0x40: 0, 0x44: 0}

@@ -72,6 +72,7 @@ class Core:
         self.reset_request = None
         self.done = False
         self.exceptions_taken = 0
+        self.sp_min = 1 << 32  # lowest stack pointer seen at an exception entry
         self.wfi_trigger = None  # (lo, hi, fn): fn() the first time a WFI in [lo, hi) runs
 
     # ---- time ----
@@ -99,20 +100,21 @@ class Core:
         self.next_due = d
 
     def run_due(self):
-        """Run every event and deadline due at self.ticks."""
+        """Run every event and deadline due at self.ticks, in time order."""
         while True:
             self._due()
             if self.next_due > self.ticks or self.reset_request is not None or self.done:
                 return
-            if self.events and self.events[0][0] <= self.ticks:
+            first = None
+            for name, t in self.deadlines.items():
+                if first is None or t < self.deadlines[first]:
+                    first = name
+            if self.events and (first is None or self.events[0][0] <= self.deadlines[first]):
                 _, _, fn = heapq.heappop(self.events)
                 fn()
-                continue
-            for name, t in list(self.deadlines.items()):
-                if t <= self.ticks:
-                    del self.deadlines[name]
-                    self.deadline_fn[name]()
-                    break
+            else:
+                del self.deadlines[first]
+                self.deadline_fn[first]()
 
     def advance(self, ticks):
         """Time passes without instructions (sleep, a stall, a halt)."""
@@ -264,6 +266,8 @@ class Core:
         except UcError:
             raise EmuError('exception %d: stack frame at %#x outside RAM' % (exc, frame_sp))
         uc.reg_write(UC_ARM_REG_SP, frame_sp)
+        if frame_sp < self.sp_min:
+            self.sp_min = frame_sp
         base = 0xFFFFFFE1 if fp else 0xFFFFFFF1
         if not self.active:
             base |= 0x8  # return to thread mode, main stack

@@ -203,9 +203,7 @@ def main(argv=None):
             print("%s: no _store_start symbol: where is the calibration store?" % a['elf'], file=sys.stderr)
             return 2
         board.uc.mem_write(base, img)
-    core.install_hooks(wfi, board.flash_prog)
-    board.uc.mmio_map(0x40000000, 0x80000, board.mmio_read, 0x40000000, board.mmio_write, 0x40000000)
-    board.uc.mmio_map(0xE0000000, 0x100000, board.mmio_read, 0xE0000000, board.mmio_write, 0xE0000000)
+    board.attach(wfi)
 
     def keep(fn):
         fn.keep = True
@@ -377,6 +375,8 @@ def main(argv=None):
             'chip_packets': [c.packets for c in board.chip],
             'chip_overflows': [c.overflows for c in board.chip],
             'chips_locked': board.chips_locked(),
+            'stack_low': core.sp_min,
+            'stack_top': board.core.rd32(FLASH_BASE),
             'status': status,
         }
         with open(a['report'], 'w') as f:
