@@ -83,19 +83,23 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out)
     if (app->decim == 0u) {
         return;
     }
+    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
     if (app->decim_left > 1u) {
         app->decim_left--;
         return;
     }
     app->decim_left = app->decim;
-    /* a frame dropped since the last STATUS: flag 28 on this one (CAN only) */
+    /* since the last STATUS: a frame dropped (flag 28), a sensor event (29); CAN only */
     const uint32_t drops = app->st.tx_drop + hal_can_tx_dropped();
+    const uint32_t extra = (drops != app->drops_seen ? SINS_F_TX_DROP : 0u) |
+                           (app->events != 0u ? SINS_F_SENSOR_EVENT : 0u);
+    app->drops_seen = drops;
+    app->events = 0u;
     const sins_output_t *o = out;
     sins_output_t flagged;
-    if (drops != app->drops_seen) {
-        app->drops_seen = drops;
+    if (extra != 0u) {
         flagged = *out;
-        flagged.flags |= SINS_F_TX_DROP;
+        flagged.flags |= extra;
         o = &flagged;
     }
     sins_can_frame_t f[CANP_N_OUT];

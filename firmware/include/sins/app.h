@@ -59,6 +59,7 @@ typedef struct sins_app {
     uint32_t decim;          /* output frames every decim samples (app_config_t), 0: none */
     uint32_t decim_left;     /* samples to the next output frames */
     uint32_t drops_seen;     /* tx_drop + hal_can_tx_dropped() at the last STATUS frame */
+    uint32_t events;         /* flags 18, 21 seen since the last STATUS frame */
     canp_t can;              /* protocol codec state */
     calmode_t calm;          /* calibration mode */
     app_pending_t pending;

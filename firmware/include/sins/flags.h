@@ -34,6 +34,10 @@
  * pipeline's output record): a CAN frame was dropped since the previous
  * STATUS frame (the HAL's queue was full, or a frame missed its deadline). */
 #define SINS_F_TX_DROP (1u << 28)
+/* Set by the application on a STATUS frame (CAN only): a sample since the
+ * previous STATUS frame had a failed read (18) or came late (21), so that
+ * an event of one sample is not lost to the output decimation. */
+#define SINS_F_SENSOR_EVENT (1u << 29)
 /* The FAULT GPIO is high while any of these is set. */
 #define SINS_F_FDI_FAULT_MASK                                                                 \
     (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |          \

@@ -36,7 +36,7 @@
 #define CYC_PER_MS (HCLK_HZ / 1000u)
 #define SAMPLE_TIMEOUT_MS 5u   /* five periods at 1 kHz: chip A's data-ready has stopped */
 #define DRDY_REINITS_MAX 3u    /* consecutive re-initialisations of chip A without a sample: fatal */
-#define CHIP_B_RETRY 1000u     /* samples between attempts to bring a failed chip B back */
+#define CHIP_B_RETRY 100u      /* samples between attempts to bring a failed chip B back */
 
 #define NVM_BASE 0x080C0000u
 #define NVM_SECTOR_SIZE 0x20000u
@@ -90,6 +90,7 @@ static struct {
     int32_t init_rc;
     uint8_t reset_flags;
     bool can_ok;
+    bool b_was_up;
 } st;
 
 static volatile stm32_sample_t ring[RING_LEN];
@@ -678,7 +679,9 @@ static void can_service(void)
     }
     tsr = CAN_TSR;
     for (uint32_t m = 0u; m < 3u && txq.n > 0u; m++) {
-        if ((tsr & (CAN_TSR_TME0 << m)) == 0u) {
+        /* empty, and its completion counted: a new request would clear an
+         * RQCP not yet seen (an abort just requested above), losing the count */
+        if ((tsr & (CAN_TSR_TME0 << m)) == 0u || (tsr & (CAN_TSR_RQCP0 << (8u * m))) != 0u) {
             continue;
         }
         while (txq.n > 0u) {
@@ -714,7 +717,7 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     const uint32_t tsr = CAN_TSR;
     uint32_t m = 3u;
     for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
-        if ((tsr & (CAN_TSR_TME0 << k)) != 0u) {
+        if ((tsr & (CAN_TSR_TME0 << k)) != 0u && (tsr & (CAN_TSR_RQCP0 << (8u * k))) == 0u) {
             m = k;
             break;
         }
@@ -925,6 +928,7 @@ int32_t hal_init(void)
     (void)chip_init(CHIP_A);
     (void)chip_init(CHIP_B);
     hal_watchdog_kick();
+    st.b_was_up = chip_up[CHIP_B] != 0u;
     if (chip_up[CHIP_A] == 0u) {
         st.init_rc = -SINS_EIO;
         return st.init_rc; /* no triads: nothing to run */
@@ -963,11 +967,6 @@ int32_t hal_wait_sample(void)
                 t0 = st.ms;
             }
         }
-        if (chip_up[CHIP_B] == 0u && chips[CHIP_B].whoami == ICM_WHO_AM_I_VALUE &&
-            ++st.b_retry >= CHIP_B_RETRY) {
-            st.b_retry = 0u;
-            st.want_init[CHIP_B] = 1u; /* chip B was there at start-up: try again */
-        }
         if (st.ms - t0 > SAMPLE_TIMEOUT_MS) {
             /* chip A's data-ready stopped: a sample of read errors, then a re-init */
             if (++st.drdy_reinits > DRDY_REINITS_MAX) {
@@ -992,6 +991,11 @@ int32_t hal_wait_sample(void)
     __asm__ volatile("cpsie i" ::: "memory");
     if ((st.latched.err & ERR_CHIP_A) == 0u) {
         st.drdy_reinits = 0u;
+    }
+    /* chip B was there at start-up and failed since: try again now and then */
+    if (st.b_was_up && chip_up[CHIP_B] == 0u && ++st.b_retry >= CHIP_B_RETRY) {
+        st.b_retry = 0u;
+        st.want_init[CHIP_B] = 1u;
     }
     /* 64-bit microseconds from the 32-bit cycle counter (wraps every 25.6 s) */
     st.t_cyc_rem += t - st.t_cyc_last;

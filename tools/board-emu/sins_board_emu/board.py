@@ -1069,7 +1069,8 @@ class Board:
         if self.trace:
             self.trace('debugger halt %.1f ms (IWDG %s)' % (ticks / TICK_HZ * 1e3,
                        'frozen' if self.dbg_fz & (1 << 12) else 'running'), c.ticks)
-        if self.dbg_fz & (1 << 12) and 'iwdg' in c.deadlines:
+        frozen = self.dbg_fz & (1 << 12) and self.opts.get('dbg_freeze') != 'off'
+        if frozen and 'iwdg' in c.deadlines:
             c.deadlines['iwdg'] += ticks
         c.advance(ticks)
 

@@ -35,7 +35,7 @@ import time
 from elftools.elf.elffile import ELFFile
 
 from . import candump
-from .board import Board, CSR_PIN
+from .board import Board, CSR_PIN, can_bits
 from .core import EmuError, FLASH_BASE, FLASH_SIZE, TICK_HZ, TICKS_PER_US
 from .recording import InputError, Recording
 
@@ -122,13 +122,13 @@ def load_elf(path):
         f.close()
 
 
-def cal_store(cal_path):
+def cal_store(cal_path, diagonal):
     """The store slot image of CAL.json, made by sins-cal2store beside this tool."""
     here = os.environ.get('SINS_BIN') or os.path.dirname(os.path.abspath(sys.argv[0]))
     tool = os.path.join(here, 'sins-cal2store')
     if not os.path.exists(tool):
         raise EmuError("sins-cal2store not found beside sins-board-emu (%s)" % here)
-    p = subprocess.run([tool, cal_path, '-'], capture_output=True)
+    p = subprocess.run([tool, cal_path, '-'] + ([] if diagonal else ['--no-diagonal']), capture_output=True)
     if p.returncode != 0:
         sys.stderr.buffer.write(p.stderr)
         sys.exit(2)
@@ -180,6 +180,8 @@ def main(argv=None):
                 boot_ms = int(v)
             elif k == 'until':
                 until = int(v)
+            elif k == 'dbg-freeze':
+                opts['dbg_freeze'] = v
         except ValueError:
             usage("--inject %s=%s: not a number" % (k, v))
     trace_f = open(a['trace'], 'w') if 'trace' in a else None
@@ -197,7 +199,7 @@ def main(argv=None):
     board = Board(segs, rec, opts, log)
     core = board.core
     if 'cal' in a:
-        img = cal_store(a['cal'])
+        img = cal_store(a['cal'], rec.chip_b)
         base = syms.get('_store_start')
         if base is None:
             print("%s: no _store_start symbol: where is the calibration store?" % a['elf'], file=sys.stderr)
@@ -211,8 +213,14 @@ def main(argv=None):
 
     rows = rec.rows
 
+    started = []
+
     def start():
         """The board waits for its first sample: the recording starts 1 ms later."""
+        if started:
+            return
+        started.append(1)
+        core.wfi_trigger = None
         board.t0_tick = core.ticks + 1000 * TICKS_PER_US
         schedule()
 
@@ -314,7 +322,7 @@ def main(argv=None):
         for k, t, v in inj:
             if k == 'can-load':
                 pct = float(v)
-                fb = 111  # a foreign 8-byte frame of about 111 bits at 1 Mbit/s
+                fb = can_bits(0x080, bytes(8))  # a foreign 8-byte frame, bits with stuffing
                 gap = fb / max(pct / 100.0, 1e-6)
                 tt = 0.0
                 end = rows[-1][0] - rows[0][0] + TAIL_US
@@ -341,6 +349,10 @@ def main(argv=None):
     if wait is not None and 'boot-ms' not in [k for k, _, _ in inj]:
         core.wfi_trigger = (wait[0], wait[0] + wait[1], start)
         board.t0_tick = 1 << 60  # not yet known
+        # a board that never waits for a sample (it fails at start-up): the recording starts anyway
+        fallback = start
+        fallback.keep = True
+        core.at(boot_ms * 1000 * TICKS_PER_US, fallback)
     else:
         board.t0_tick = boot_ms * 1000 * TICKS_PER_US
         schedule()

@@ -1,0 +1,474 @@
+#!/usr/bin/env python3
+"""The board image itself (build/cross/bin/sins-fw.elf, unmodified) on the
+emulated board (sins-board-emu), against the host replay (sins-replay) of
+the same recordings. One case per ctest test:
+  test_board.py CASE HOST_BIN CROSS_BIN SRC_ROOT
+CASE: replay, cal_over_can, commit_resets, bus_off, output_1khz, sensor_faults,
+debug_freeze, clkin, deterministic, refusals.
+Recordings are made by sins-sim from tests/board/data/*.scenario.json in the
+board's native units (20-bit, 8192 LSB/g, 131 LSB/dps). Frames are compared
+in order, byte for byte (identifier and data); the frames only the board
+sends (BOOT 0x112, DIAG 0x113, HEALTH 0x114) are taken apart and checked on
+their own."""
+import concurrent.futures
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+case, hbin, xbin, root = sys.argv[1:5]
+sys.path.insert(0, os.path.join(root, 'tests', 'can'))
+from canlib import frame_crc, read_candump, candump_line  # noqa: E402
+
+ELF = os.path.join(xbin, 'sins-fw.elf')
+EMU = os.path.join(hbin, 'sins-board-emu')
+DATA = os.path.join(root, 'tests', 'board', 'data')
+BASE = 0x100
+BOOT, DIAG, HEALTH = BASE + 0x12, BASE + 0x13, BASE + 0x14
+BOARD_ONLY = {BOOT, DIAG, HEALTH}
+STATUS, CMD, REPLY = BASE + 4, BASE + 0x10, BASE + 0x11
+F_READ_ERROR, F_LATE, F_NO_CAL, F_TX_DROP, F_EVENT = 1 << 18, 1 << 21, 1 << 15, 1 << 28, 1 << 29
+ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL = 1, 2, 3, 4, 7
+tmp = tempfile.mkdtemp(prefix='board-')
+fails = 0
+
+
+def check(cond, what):
+    global fails
+    print(('ok   ' if cond else 'FAIL ') + what, flush=True)
+    if not cond:
+        fails += 1
+    return cond
+
+
+def word(d):
+    return int.from_bytes(bytes(d[:7]), 'little')
+
+
+def boot(d):
+    w = word(d)
+    return {'reset': w & 0xFF, 'whoami_a': (w >> 8) & 0xFF, 'whoami_b': (w >> 16) & 0xFF,
+            'version': ((w >> 24) & 0xFF, (w >> 32) & 0xFF, (w >> 40) & 0xFF), 'slot': (w >> 48) & 3,
+            'a_up': (w >> 50) & 1, 'b_up': (w >> 51) & 1}
+
+
+def diag(d):
+    w = word(d)
+    return {'overruns': w & 0xFFF, 'dma_errors': (w >> 12) & 0xFF, 'tx_drops': (w >> 20) & 0xFFF,
+            'tec': (w >> 32) & 0xFF, 'rec': (w >> 40) & 0xFF, 'reinits': (w >> 48) & 0xF}
+
+
+def health(d):
+    w = word(d)
+
+    def s16(v):
+        return v - 65536 if v >= 32768 else v
+    return {'temp_a': s16(w & 0xFFFF), 'temp_b': s16((w >> 16) & 0xFFFF), 'fifo_full': (w >> 32) & 0xFFF,
+            'bus_off': (w >> 44) & 1, 'a_up': (w >> 45) & 1, 'b_up': (w >> 46) & 1}
+
+
+def status_flags(d):
+    return word(d) & 0xFFFFFFFF
+
+
+def reply(d):
+    return {'code': d[0], 'err': d[1] & 15, 'aux': d[2], 'payload': int.from_bytes(d[3:7], 'little')}
+
+
+def sim(name, seed=None):
+    rec = os.path.join(tmp, name + ('_%d' % seed if seed else '') + '.csv')
+    cal = rec[:-4] + '.cal.json'
+    if not os.path.exists(rec):
+        args = [os.path.join(hbin, 'sins-sim'), os.path.join(DATA, name + '.scenario.json'), '-o', rec,
+                '--cal-out', cal] + (['--seed', str(seed)] if seed else [])
+        subprocess.run(args, check=True, capture_output=True)
+    return rec, cal
+
+
+def strip_diagonal(rec):
+    out = rec[:-4] + '.nodiag.csv'
+    with open(rec) as f, open(out, 'w') as g:
+        idx = None
+        for line in f:
+            if line.startswith('#'):
+                g.write(line)
+                continue
+            cols = line.rstrip('\n').split(',')
+            if idx is None:
+                idx = [i for i, c in enumerate(cols) if c not in ('a0', 'g0')]
+            g.write(','.join(cols[i] for i in idx) + '\n')
+    return out
+
+
+def emu(tag, rec, cal=None, can_in=None, inject=()):
+    out = os.path.join(tmp, tag + '.board.log')
+    rep = os.path.join(tmp, tag + '.report.json')
+    args = [EMU, ELF, rec, '--can-out', out, '--report', rep, '--trace', os.path.join(tmp, tag + '.trace')]
+    if cal:
+        args += ['--cal', cal]
+    if can_in:
+        args += ['--can-in', can_in]
+    for i in inject:
+        args += ['--inject', i]
+    p = subprocess.run(args, capture_output=True, text=True, timeout=1200)
+    frames = read_candump(out) if os.path.exists(out) else []
+    report = json.load(open(rep)) if os.path.exists(rep) else {}
+    return p.returncode, frames, report, p.stderr
+
+
+def replay(tag, rec, cal=None, can_in=None):
+    out = os.path.join(tmp, tag + '.replay.log')
+    args = [os.path.join(hbin, 'sins-replay')] + (['--cal', cal] if cal else []) + \
+        (['--can-in', can_in] if can_in else []) + ['--can-out', out, rec, '-o', os.path.join(tmp, tag + '.csv')]
+    subprocess.run(args, check=True, capture_output=True)
+    return read_candump(out)
+
+
+def same(board, host):
+    """The board's frames but its own, against the host's: in order, identifier and bytes."""
+    b = [(i, d) for _, i, d in board if i not in BOARD_ONLY]
+    h = [(i, d) for _, i, d in host]
+    if b == h:
+        return True, '%d frames identical' % len(h)
+    n = next((k for k in range(min(len(b), len(h))) if b[k] != h[k]), min(len(b), len(h)))
+    return False, '%d board / %d host frames, first difference at frame %d' % (len(b), len(h), n)
+
+
+def cmd(t_us, code, ctr, aux=0):
+    d = bytearray([code, (ctr & 15) << 4, aux, 0, 0, 0, 0, 0])
+    d[7] = frame_crc(CMD, d)
+    return candump_line(t_us, CMD, d)
+
+
+# ---------------------------------------------------------------------------
+def case_replay():
+    seed = int(os.environ.get('SINS_BOARD_SEED', '4711'))
+    jobs = []
+    for name, s in (('board_clean', None), ('board_fault', None), ('board_fault', seed)):
+        rec, cal = sim(name, s)
+        tag = os.path.basename(rec)[:-4]
+        jobs.append((tag + ' (no cal)', rec, None))
+        jobs.append((tag + ' (cal)', rec, cal))
+    rec, cal = sim('board_clean')
+    jobs.append(('board_clean without a0, g0 (cal)', strip_diagonal(rec), cal))
+
+    def one(j):
+        tag, rec, cal = j
+        safe = tag.replace(' ', '_').replace('(', '').replace(')', '').replace(',', '')
+        rc, frames, rep, err = emu(safe, rec, cal)
+        return tag, rc, frames, rep, err, replay(safe, rec, cal)
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        for tag, rc, frames, rep, err, host in ex.map(one, jobs):
+            ok, why = same(frames, host)
+            check(rc == 0 and ok, '%s: %s (rc %d %s)' % (tag, why, rc, err.strip()[:200]))
+            boots = [boot(d) for _, i, d in frames if i == BOOT]
+            check(len(boots) == 1 and not rep.get('resets'), '%s: one boot, no reset' % tag)
+            if 'seed' in tag or '4711' in tag:
+                print('     (seed %d: a recording made for this run)' % seed)
+    for g in sorted(os.listdir(os.path.join(root, 'tests', 'golden'))):
+        if g.endswith('.rec.csv'):
+            rc, _, _, err = emu('golden_' + g, os.path.join(root, 'tests', 'golden', g))
+            check(rc == 2 and 'native value' in err and ':' in err.split(' ')[0],
+                  'golden %s (16-bit units): refused, %s' % (g, err.strip().split('\n')[0][-90:]))
+
+
+def pose_log(path, extra=(), t_commit=None):
+    """ENTER, a CAPTURE in each of the six poses, COMPUTE, COMMIT, READ_CAL."""
+    # poses: static 3.0 s each, moves of 0.7 s between (board_poses.scenario.json)
+    lines, ctr = [], 0
+    lines.append(cmd(50000, ENTER, ctr))
+    for p in range(6):
+        ctr += 1
+        lines.append(cmd(int((p * 3.7 + 0.4) * 1e6), CAPTURE, ctr))
+    t = int((5 * 3.7 + 2.8) * 1e6)
+    ctr += 1
+    lines.append(cmd(t, COMPUTE, ctr))
+    ctr += 1
+    lines.append(cmd(t + 100000 if t_commit is None else t_commit, COMMIT, ctr))
+    for t2, code, aux in extra:
+        ctr += 1
+        lines.append(cmd(t2, code, ctr, aux))
+    with open(path, 'w') as f:
+        f.writelines(lines)
+    return t + 100000
+
+
+def replies(frames):
+    return [(t, reply(d)) for t, i, d in frames if i == REPLY]
+
+
+def case_cal_over_can():
+    rec, _ = sim('board_poses')
+    log = os.path.join(tmp, 'poses.in.log')
+    t_commit = pose_log(log, extra=[(t, READ_CAL, 16) for t in (22200000, )])
+    host = replay('poses', rec, None, log)
+    jobs = [('typ', ()), ('max', ('flash=max',))]
+
+    def one(j):
+        return j[0], emu('poses_' + j[0], rec, None, log, j[1])
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        res = dict(ex.map(one, jobs))
+    rc, frames, rep, err = res['typ']
+    check(rc == 0, 'calibration over CAN on the board: exit 0 %s' % err.strip()[:200])
+    hr = replies(host)
+    br = replies(frames)
+    upto = [r for t, r in br if t < t_commit]
+    check(upto == [r for t, r in hr if t < t_commit] and len(upto) >= 13,
+          'every reply and event up to COMMIT is the host\'s (%d: ENTER, six CAPTUREs with their '
+          'progress and pose events, COMPUTE)' % len(upto))
+    b_before = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and t < t_commit]
+    h_before = [(i, d) for t, i, d in host if t < t_commit]
+    check(b_before == h_before, 'every frame up to COMMIT identical to the host\'s (%d)' % len(h_before))
+    com = [(t, r) for t, r in br if r['code'] == COMMIT]
+    hcom = [r for t, r in hr if r['code'] == COMMIT]
+    check(len(com) == 1 and com[0][1] == hcom[0] and com[0][1]['err'] == 0,
+          'COMMIT: OK, slot %d, sequence %d, as on the host' % (com[0][1]['aux'], com[0][1]['payload'])
+          if com else 'COMMIT replied')
+    rd = [r for t, r in br if r['code'] == READ_CAL]
+    hrd = [r for t, r in hr if r['code'] == READ_CAL]
+    check(rd == hrd and rd and rd[0]['err'] == 0, 'READ_CAL after COMMIT: the value the host has in force')
+    for kind in ('typ', 'max'):
+        rc, frames, rep, err = res[kind]
+        com = [(t, r) for t, r in replies(frames) if r['code'] == COMMIT]
+        er = rep.get('erases', [])
+        t_cmd = t_commit
+        dt = (com[0][0] - t_cmd) / 1e3 if com else -1
+        check(rc == 0 and not rep.get('resets') and len(er) == 1 and er[0]['sector'] == 10 and com
+              and com[0][1]['err'] == 0,
+              'COMMIT under the 100 ms watchdog, erase %s (%.1f s, sector %d): no reset, COMMIT took %.0f ms'
+              % (kind, er[0]['seconds'] if er else 0, er[0]['sector'] if er else -1, dt))
+        d = [diag(x) for _, i, x in frames if i == DIAG]
+        check(d and d[-1]['overruns'] > 0, 'COMMIT %s: the samples lost during the erase are counted (%d)'
+              % (kind, d[-1]['overruns'] if d else -1))
+    # after a reset the stored calibration is in force
+    log2 = os.path.join(tmp, 'poses2.in.log')
+    pose_log(log2, extra=[(t, READ_CAL, 16) for t in (22500000, )])
+    rc, frames, rep, err = emu('poses_reset', rec, None, log2, ('reset@22000000',))
+    boots = [(t, boot(d)) for t, i, d in frames if i == BOOT]
+    rd = [r for t, r in replies(frames) if r['code'] == READ_CAL]
+    check(rc == 0 and len(boots) == 2 and boots[1][1]['slot'] == 0 and boots[1][1]['reset'] & 2,
+          'reset after COMMIT: the boot report says reset pin, slot 0 in force')
+    check(rd == hrd, 'reset after COMMIT: READ_CAL gives the committed value')
+
+
+def case_commit_resets():
+    """A reset at instants through COMMIT, over a store that holds a calibration:
+    after the reboot the old (slot 0) or the new (slot 1) one, never none."""
+    rec, cal = sim('board_poses')
+    log = os.path.join(tmp, 'cr.in.log')
+    t_commit = pose_log(log)
+    rc, frames, rep, err = emu('cr_ref', rec, cal, log, ('until=%d' % (t_commit + 1300000),))
+    er = rep.get('erases', [])
+    com = [(t, r) for t, r in replies(frames) if r['code'] == COMMIT]
+    if not check(rc == 0 and len(er) == 1 and com and com[0][1]['err'] == 0 and com[0][1]['aux'] == 1,
+                 'COMMIT over a stored calibration goes to slot 1 (%s)' % err.strip()[:200]):
+        return
+    e0 = er[0]['t_us']
+    e1 = e0 + int(er[0]['seconds'] * 1e6)
+    t_rep = com[0][0]
+    instants = [e0 + 300, e0 + 400000, e1 - 300, e1 + 2000, e1 + 9000, (e1 + t_rep) // 2, t_rep + 2000]
+
+    def one(t):
+        return t, emu('cr_%d' % t, rec, cal, log, ('reset@%d' % t, 'until=%d' % (t + 400000)))
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        res = list(ex.map(one, instants))
+    seen = set()
+    for t, (rc, frames, rep, err) in res:
+        boots = [(bt, boot(d)) for bt, i, d in frames if i == BOOT]
+        after = [status_flags(d) for bt, i, d in frames if i == STATUS and bt > t + 200000]
+        slot = boots[-1][1]['slot'] if len(boots) >= 2 else None
+        seen.add(slot)
+        check(rc == 0 and len(boots) == 2 and slot in (0, 1) and after and not any(f & F_NO_CAL for f in after),
+              'reset at %+d us from the erase: reboots with slot %s in force, flag 15 clear' % (t - e0, slot))
+    check(seen == {0, 1}, 'the resets saw both the old and the new calibration')
+
+
+def case_bus_off():
+    rec, cal = sim('board_clean')
+    rc, frames, rep, err = emu('busoff', rec, cal, None, ('can-fault@400000:40',))
+    host = replay('busoff', rec, cal)
+    gap = [t for t, i, d in frames if 400000 <= t < 440000]
+    first_after = min([t for t, i, d in frames if t >= 440000] or [0])
+    trace = open(os.path.join(tmp, 'busoff.trace')).read()
+    check(rc == 0 and not rep.get('resets'), 'bus fault of 40 ms: the board runs on, no reset')
+    check('bus-off' in trace and 'bus-off recovered' in trace, 'transmit errors drive the controller bus-off, '
+          'and it recovers (128 x 11 recessive bits)')
+    check(len(gap) <= 1 and 0 < first_after - 440000 < 12000,
+          'no frame on the faulty bus; frames again %.1f ms after it is healthy' % ((first_after - 440000) / 1e3))
+    fl = [status_flags(d) for t, i, d in frames if i == STATUS and t > 440000]
+    check(any(f & F_TX_DROP for f in fl), 'the STATUS after recovery carries flag 28 (frames dropped)')
+    dg = [diag(d) for t, i, d in frames if i == DIAG]
+    check(dg and dg[-1]['tx_drops'] > 0 and dg[-1]['tec'] < 8,
+          'DIAG: %d frames dropped, TEC back to %d' % (dg[-1]['tx_drops'], dg[-1]['tec']) if dg else 'DIAG sent')
+    # what left is the host's, in order (STATUS with flag 28 apart)
+    b = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and i != STATUS]
+    h = [(i, d) for t, i, d in host if i != STATUS]
+    it = iter(h)
+    check(all(x in it for x in b), 'the frames that left are the host\'s, in order (%d of %d)' % (len(b), len(h)))
+
+
+def case_output_1khz():
+    rec, cal = sim('board_clean')
+    rc, frames, rep, err = emu('out1k', rec, cal)
+    host = replay('out1k', rec, cal)
+    ok, why = same(frames, host)
+    check(rc == 0 and ok, 'at 1 kHz every output frame leaves: %s' % why)
+    outs = [(t, i) for t, i, d in frames if BASE <= i <= STATUS]
+    hosts = [t for t, i, d in host if BASE <= i <= STATUS]
+    late = [bt - ht for (bt, _), ht in zip(outs, hosts)]
+    check(late and min(late) >= 0 and max(late) < 1000,
+          'each output frame is on the bus %.0f to %.0f us after its sample (deadline 10 ms)'
+          % (min(late), max(late)) if late else 'frames')
+    per = {}
+    for t, i, d in host:
+        if BASE <= i <= STATUS:
+            per.setdefault(t, []).append(i)
+    check(all(v == [BASE, BASE + 1, BASE + 2, BASE + 3, STATUS] for v in per.values()),
+          'all five output frames per interval (ACCEL_XY, ACCEL_Z, RATE_XY, RATE_Z, STATUS), %d intervals' % len(per))
+    dg = [diag(d) for t, i, d in frames if i == DIAG]
+    check(dg and dg[-1]['tx_drops'] == 0, 'DIAG: no frame dropped')
+    rc, frames, rep, err = emu('out1k_load', rec, cal, None, ('can-load=96',))
+    dg = [diag(d) for t, i, d in frames if i == DIAG]
+    fl = [status_flags(d) for t, i, d in frames if i == STATUS]
+    check(rc == 0 and dg and dg[-1]['tx_drops'] > 0 and any(f & F_TX_DROP for f in fl),
+          'a bus 96 %% full of higher-priority traffic: %d frames dropped past their deadline, counted, '
+          'flag 28 on STATUS' % (dg[-1]['tx_drops'] if dg else -1))
+    b = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and i != STATUS]
+    h = [(i, d) for t, i, d in host if i != STATUS]
+    it = iter(h)
+    check(all(x in it for x in b), 'under load the frames that leave are the host\'s, in order')
+
+
+def case_sensor_faults():
+    rec, cal = sim('board_clean')
+    jobs = [('whoami_a', ('whoami-a=0x12', 'until=300000')), ('whoami_b', ('whoami-b=0x00',)),
+            ('ones_b', ('ones-b@500000:30',)), ('drdy', ('drdy-stop@500000:30',)),
+            ('reset_b', ('reset-b@500000',)), ('reset_a', ('reset-a@500000',)),
+            ('dma', ('dma-error@500000',))]
+
+    def one(j):
+        return j[0], emu('sf_' + j[0], rec, cal, None, j[1])
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        res = dict(ex.map(one, jobs))
+
+    rc, frames, rep, err = res['whoami_a']
+    boots = [boot(d) for t, i, d in frames if i == BOOT]
+    outs = [i for t, i, d in frames if i not in BOARD_ONLY]
+    fault = [g for g in rep.get('gpio', []) if g['pin'] == 'FAULT' and g['level'] == 1]
+    check(len(boots) >= 2 and all(b['whoami_a'] == 0x12 and not b['a_up'] for b in boots) and
+          boots[1]['reset'] & 0x10 and not outs and fault,
+          'chip A answering WHO_AM_I 0x12: a boot report (0x%02x) every boot, FAULT high, watchdog resets '
+          '(%d boots), no output' % (boots[0]['whoami_a'] if boots else 0, len(boots)))
+
+    rc, frames, rep, err = res['whoami_b']
+    boots = [boot(d) for t, i, d in frames if i == BOOT]
+    host = replay('sf_nodiag', strip_diagonal(rec), cal)
+    ok, why = same(frames, host)
+    check(boots and boots[0]['whoami_b'] == 0 and not boots[0]['b_up'] and ok,
+          'chip B missing (WHO_AM_I 0x00): reported, a0 g0 absent, frames = the host\'s without them: ' + why)
+
+    for tag, what in (('ones_b', 'chip B\'s MISO stuck high for 30 ms'),
+                      ('drdy', 'chip A\'s data-ready stopped for 30 ms'),
+                      ('reset_b', 'chip B reset itself'), ('reset_a', 'chip A reset itself')):
+        rc, frames, rep, err = res[tag]
+        fl = [(t, status_flags(d)) for t, i, d in frames if i == STATUS]
+        err_t = [t for t, f in fl if f & (F_READ_ERROR | F_LATE | F_EVENT)]
+        dg = [diag(d) for t, i, d in frames if i == DIAG]
+        hl = [health(d) for t, i, d in frames if i == HEALTH]
+        clean_end = fl and not fl[-1][1] & (F_READ_ERROR | F_LATE | F_EVENT)
+        check(rc == 0 and not rep.get('resets') and err_t and min(err_t) >= 500000 and clean_end and dg and
+              dg[-1]['reinits'] >= 1 and hl and hl[-1]['a_up'] and hl[-1]['b_up'],
+              '%s: flagged (18/21/29 from %.3f s), re-initialised (%d), running again, no reset'
+              % (what, min(err_t) / 1e6 if err_t else -1, dg[-1]['reinits'] if dg else -1))
+
+    rc, frames, rep, err = res['dma']
+    dg = [diag(d) for t, i, d in frames if i == DIAG]
+    check(rc == 0 and not rep.get('resets') and dg and dg[-1]['dma_errors'] == 1,
+          'a DMA transfer error: counted in DIAG (1), that sample flagged, no reset')
+    hl = [health(d) for t, i, d in res['reset_b'][1] if i == HEALTH]
+    check(hl and 2400 <= hl[0]['temp_a'] <= 2600, 'HEALTH: chip temperatures read from the FIFO (%.2f C)'
+          % (hl[0]['temp_a'] / 100 if hl else 0))
+
+
+def case_debug_freeze():
+    rec, cal = sim('board_clean')
+    rc, frames, rep, err = emu('halt', rec, cal, None, ('halt@500000:500',))
+    check(rc == 0 and not rep.get('resets'), 'a debugger halts the core for 500 ms: the watchdog is frozen, no reset')
+    rc, frames, rep, err = emu('halt_nofreeze', rec, cal, None, ('halt@500000:500', 'dbg-freeze=off'))
+    check(rc == 0 and rep.get('resets'), 'the same with the freeze ignored by the model: a watchdog reset '
+          '(the check can fail)')
+
+
+def case_clkin():
+    rec, cal = sim('board_fault')
+    rc, frames, rep, err = emu('clk_locked', rec, cal)
+    host = replay('clk', rec, cal)
+    ok, why = same(frames, host)
+    check(rc == 0 and ok and rep.get('chips_locked'), 'both chips on the one CLKIN: chip B in step, ' + why)
+    rc, frames, rep, err = emu('clk_free', rec, cal, None, ('chip-b-clock=free',))
+    ok, why = same(frames, host)
+    check(rc == 0 and not ok and not rep.get('chips_locked'),
+          'chip B on its own oscillator (0.4 ms, +500 ppm): the frames differ from the host\'s (%s)' % why)
+
+
+def case_deterministic():
+    rec, cal = sim('board_fault')
+    runs = [emu('det%d' % k, rec, cal, None, ('reset-b@700000',)) for k in (1, 2)]
+    a, b = runs
+
+    def strip(r):
+        return {k: v for k, v in r.items() if k != 'wall_s'}
+    check(a[0] == 0 and a[1] == b[1] and strip(a[2]) == strip(b[2]),
+          'two runs: the same frames at the same times, the same report (%d instructions, %.2f s emulated in '
+          '%.2f s)' % (a[2].get('instructions', 0), a[2].get('emulated_s', 0), a[2].get('wall_s', 0)))
+
+
+def case_refusals():
+    rec, cal = sim('board_clean')
+    lines = open(rec).read().split('\n')
+    hdr = next(k for k, l in enumerate(lines) if l.startswith('t_us'))
+
+    def variant(name, fn):
+        p = os.path.join(tmp, name + '.csv')
+        with open(p, 'w') as f:
+            f.write('\n'.join(fn(list(lines))))
+        return p
+
+    def big(ls):
+        f = ls[hdr + 5].split(',')
+        f[1] = '600000'
+        ls[hdr + 5] = ','.join(f)
+        return ls
+    cases = [
+        ('a count beyond 20 bits', variant('big', big), ':%d: ax: 600000 is beyond' % (hdr + 6)),
+        ('a0 without g0', variant('half', lambda ls: ls[:hdr] + [ls[hdr].replace(',g0', ',x0')] + ls[hdr + 1:]),
+         ':%d: a0 and g0 come from one chip' % (hdr + 1)),
+        ('16-bit metadata', variant('units', lambda ls: [l.replace('accel_lsb_per_g=8192', 'accel_lsb_per_g=4096')
+                                                         for l in ls]), ':3: accel_lsb_per_g=4096'),
+        ('200 Hz rows', variant('rate', lambda ls: [l.replace('rate_hz=1000', 'rate_hz=200') for l in ls]),
+         ':2: rate_hz=200'),
+        ('no such file', os.path.join(tmp, 'missing.csv'), 'missing.csv: cannot open'),
+    ]
+    for what, path, want in cases:
+        rc, _, _, err = emu('bad', path)
+        check(rc == 2 and want in err and 'Traceback' not in err, 'refused: %s (%s)' % (what, err.strip()[:100]))
+    demo_cal = os.path.join(root, 'tests', 'data', 'demo_poses.cal.json')
+    rc, _, _, err = emu('badcal', rec, demo_cal)
+    check(rc == 2 and 'demo_poses.cal.json:' in err and 'scale' in err,
+          'refused: a 16-bit calibration for the board (%s)' % err.strip()[:100])
+    p = subprocess.run([EMU, os.path.join(root, 'README.md'), rec, '--can-out', os.path.join(tmp, 'x.log')],
+                       capture_output=True, text=True)
+    check(p.returncode == 2 and 'README.md:' in p.stderr and 'Traceback' not in p.stderr,
+          'refused: an image that is not an ELF (%s)' % p.stderr.strip()[:80])
+    p = subprocess.run([EMU, ELF, rec], capture_output=True, text=True)
+    check(p.returncode == 2 and 'usage' in p.stderr, 'usage error without --can-out')
+    bad_log = os.path.join(tmp, 'bad.log')
+    open(bad_log, 'w').write('(0.000100) can0 110#0100\nnot a line\n')
+    rc, _, _, err = emu('badlog', rec, None, bad_log)
+    check(rc == 2 and 'bad.log:2:' in err, 'refused: a malformed --can-in line (%s)' % err.strip()[:80])
+
+
+globals()['case_' + case]()
+print('%d failed' % fails)
+sys.exit(1 if fails else 0)
