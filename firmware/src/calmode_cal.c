@@ -14,7 +14,13 @@ void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_coun
     cfg->win = r / 10u > 0u ? r / 10u : 1u;
     cfg->avg_n = 2u * r;
     cfg->timeout_n = 30u * r;
-    cfg->var_max = 100;
+    /* sigma 10 counts at 4096 LSB/g (2.4 mg), the same in g at any scale:
+     * a 20-bit 8192 LSB/g board's own noise (about 12 counts) is still */
+    const double k = accel_counts_per_g / 4096.0;
+    cfg->var_max = (int64_t)llround(100.0 * k * k);
+    if (cfg->var_max < 1) {
+        cfg->var_max = 1;
+    }
     cfg->up_min = (int32_t)lround(0.9 * accel_counts_per_g);
     cfg->up_max = (int32_t)lround(1.1 * accel_counts_per_g);
     cfg->side_max = (int32_t)lround(sin(10.0 * SINS_PI / 180.0) * accel_counts_per_g);

@@ -201,7 +201,7 @@ def replies(frames):
 def case_cal_over_can():
     rec, _ = sim('board_poses')
     log = os.path.join(tmp, 'poses.in.log')
-    t_commit = pose_log(log, extra=[(t, READ_CAL, 16) for t in (22200000, )])
+    t_commit = pose_log(log, extra=[(t, READ_CAL, 16) for t in (22600000, )])
     host = replay('poses', rec, None, log)
     jobs = [('typ', ()), ('max', ('flash=max',))]
 
@@ -243,8 +243,8 @@ def case_cal_over_can():
               % (kind, d[-1]['overruns'] if d else -1))
     # after a reset the stored calibration is in force
     log2 = os.path.join(tmp, 'poses2.in.log')
-    pose_log(log2, extra=[(t, READ_CAL, 16) for t in (22500000, )])
-    rc, frames, rep, err = emu('poses_reset', rec, None, log2, ('reset@22000000',))
+    pose_log(log2, extra=[(t, READ_CAL, 16) for t in (23500000, )])
+    rc, frames, rep, err = emu('poses_reset', rec, None, log2, ('reset@23000000', 'until=24000000'))
     boots = [(t, boot(d)) for t, i, d in frames if i == BOOT]
     rd = [r for t, r in replies(frames) if r['code'] == READ_CAL]
     check(rc == 0 and len(boots) == 2 and boots[1][1]['slot'] == 0 and boots[1][1]['reset'] & 2,

@@ -80,7 +80,8 @@ typedef struct {
 } calmode_t;
 
 /* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
- * 100 counts^2, drift 2 mg (at least 2 counts), up within +-10 % of g,
+ * 100 counts^2 at 4096 LSB/g, scaled with the square of the scale (sigma
+ * 2.4 mg: 400 counts^2 on the 8192 LSB/g board), drift 2 mg (at least 2 counts), up within +-10 % of g,
  * sides within sin(10 deg) g. (The eq. 9 tolerance is CAL_EQ9_TOL_MPS2,
  * cal_six.h, as everywhere.) Not per sample (double). */
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g);
