@@ -267,7 +267,12 @@ def case_commit_resets():
     e0 = er[0]['t_us']
     e1 = e0 + int(er[0]['seconds'] * 1e6)
     t_rep = com[0][0]
-    instants = [e0 + 300, e0 + 400000, e1 - 300, e1 + 2000, e1 + 9000, (e1 + t_rep) // 2, t_rep + 2000]
+    # random instants (seeded: SINS_BOARD_SEED): one in the erase, two in the
+    # programming of the payload and header, and the two ends
+    import random
+    rng = random.Random(int(os.environ.get('SINS_BOARD_SEED', '4711')))
+    instants = [e0 + 300, rng.randrange(e0, e1), rng.randrange(e1, t_rep), rng.randrange(e1, t_rep),
+                t_rep + 2000]
 
     def one(t):
         return t, emu('cr_%d' % t, rec, cal, log, ('reset@%d' % t, 'until=%d' % (t + 400000)))

@@ -785,6 +785,9 @@ void hal_gpio_write(sins_gpio_t pin, bool level)
 static void iwdg_init(void)
 {
     DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG; /* stopped while a debugger halts the core */
+    /* CYCCNT times the samples and the core sleeps in WFI between them:
+     * keep its clock running in sleep (docs/board.md) */
+    DBGMCU_CR |= DBGMCU_CR_DBG_SLEEP;
     IWDG_KR = IWDG_KEY_UNLOCK;
     IWDG_PR = 3u;
     IWDG_RLR = 100u;

@@ -26,6 +26,8 @@
 #define DWT_CYCCNT STM32_REG(0xE0001004u)
 #define DWT_LAR STM32_REG(0xE0001FB0u)
 /* DBGMCU (RM0090 38.16.4): stop the IWDG while the core is halted by a debugger */
+#define DBGMCU_CR STM32_REG(0xE0042004u)
+#define DBGMCU_CR_DBG_SLEEP (1u << 0) /* the core clock (and DWT CYCCNT) keep running in WFI sleep */
 #define DBGMCU_APB1_FZ STM32_REG(0xE0042008u)
 #define DBGMCU_APB1_FZ_IWDG (1u << 12)
 

@@ -44,8 +44,8 @@ FIELDS = {
     ('RCC', 'PLLCFGR', 'PLLM0'): (0, 1), ('RCC', 'PLLCFGR', 'PLLN0'): (6, 1),
     ('RCC', 'PLLCFGR', 'PLLP0'): (16, 1), ('RCC', 'PLLCFGR', 'PLLSRC'): (22, 1),
     ('RCC', 'PLLCFGR', 'PLLQ0'): (24, 1),
-    ('RCC', 'CFGR', 'SW0'): (0, 1), ('RCC', 'CFGR', 'SWS0'): (2, 1), ('RCC', 'CFGR', 'PPRE10'): (10, 1),
-    ('RCC', 'CFGR', 'PPRE20'): (13, 1),
+    ('RCC', 'CFGR', 'SW0'): (0, 1), ('RCC', 'CFGR', 'SWS0'): (2, 1), ('RCC', 'CFGR', 'PPRE1'): (10, 3),
+    ('RCC', 'CFGR', 'PPRE2'): (13, 3), ('RCC', 'CFGR', 'HPRE'): (4, 4),
     ('RCC', 'AHB1ENR', 'GPIOAEN'): (0, 1), ('RCC', 'AHB1ENR', 'GPIOBEN'): (1, 1),
     ('RCC', 'AHB1ENR', 'GPIOCEN'): (2, 1), ('RCC', 'AHB1ENR', 'DMA2EN'): (22, 1),
     ('RCC', 'APB1ENR', 'CAN1EN'): (25, 1), ('RCC', 'APB1ENR', 'PWREN'): (28, 1),
@@ -54,7 +54,6 @@ FIELDS = {
     ('RCC', 'CSR', 'RMVF'): (24, 1), ('RCC', 'CSR', 'BORRSTF'): (25, 1), ('RCC', 'CSR', 'PADRSTF'): (26, 1),
     ('RCC', 'CSR', 'PORRSTF'): (27, 1), ('RCC', 'CSR', 'SFTRSTF'): (28, 1), ('RCC', 'CSR', 'WDGRSTF'): (29, 1),
     ('RCC', 'CSR', 'WWDGRSTF'): (30, 1), ('RCC', 'CSR', 'LPWRRSTF'): (31, 1),
-    ('PWR', 'CR', 'VOS'): (14, 1),
     ('FLASH', 'ACR', 'LATENCY'): (0, 3), ('FLASH', 'ACR', 'PRFTEN'): (8, 1), ('FLASH', 'ACR', 'ICEN'): (9, 1),
     ('FLASH', 'ACR', 'DCEN'): (10, 1), ('FLASH', 'ACR', 'DCRST'): (12, 1),
     ('FLASH', 'SR', 'EOP'): (0, 1), ('FLASH', 'SR', 'OPERR'): (1, 1), ('FLASH', 'SR', 'WRPERR'): (4, 1),
@@ -90,6 +89,10 @@ FIELDS = {
     ('TIM1', 'BDTR', 'MOE'): (15, 1),
     ('DBG', 'DBGMCU_CR', 'DBG_SLEEP'): (0, 1), ('DBG', 'DBGMCU_APB1_FZ', 'DBG_IWDEG_STOP'): (12, 1),
 }
+
+# Fields ST's STM32F40x.svd lacks, from RM0090 (section 5.4.1): checked by
+# hand, listed so that no one looks for them in the SVD.
+NOT_IN_SVD = {('PWR', 'CR', 'VOS'): (14, 1)}
 
 # Interrupt numbers (SVD <interrupt>): name -> number
 IRQS = {'EXTI4': 10, 'CAN1_TX': 19, 'DMA2_Stream0': 56}
