@@ -18,8 +18,13 @@ qe=$xb/bin/sins-qemu.elf
 # isolation (issue 7) in the image: their budgets sit just above what the
 # image reaches now, so that growth is caught; docs/performance.md says by
 # how much each target is missed and why.
-FLASH_MAX=29240       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 28520; issue 10: no worse than 29240; target 24576: missed)
-RAM_MAX=9484          # bytes: .data + .bss + the reserved stack (now 9412; issue 10: no worse than 9484; target 8192: missed)
+# Issue 13 (the board brought up: the ICM-42688 driver with FIFO, health
+# checks and re-initialisation, the CAN transmit queue, the boot, DIAG and
+# HEALTH frames, the erase-safe COMMIT, CLKIN) allows 48 KiB of flash and
+# 16 KiB of RAM with all it adds; the budgets sit just above what it takes,
+# under that ceiling, so that growth is still caught.
+FLASH_MAX=32768       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 32092: issue 10's 28520 + 3572 for issue 13; ceiling 49152)
+RAM_MAX=11264         # bytes: .data + .bss + the reserved stack (now 10608: issue 10's 9412 + 256 more stack + the sample ring, the FIFO buffers and the CAN queue; ceiling 16384)
 STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
 STACK_IMAGE_MAX=1152  # bytes: deepest thread path + deepest ISR + exception frame (now 1084: the boot load through the admission 888 + the sample DMA chain's ISR 88 + 108; issue 13: the ISR decodes the FIFO packets and runs the chain, was 24; the reserved stack is 1280, the emulator measures the low-water mark)
 ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 816.7; issue 10: no worse than 824; target 250: missed)

@@ -19,7 +19,7 @@ import tempfile
 
 case, hbin, xbin, root = sys.argv[1:5]
 sys.path.insert(0, os.path.join(root, 'tests', 'can'))
-from canlib import frame_crc, read_candump, candump_line  # noqa: E402
+from canlib import frame_crc, read_candump, candump_line, load_dbc  # noqa: E402
 
 ELF = os.path.join(xbin, 'sins-fw.elf')
 EMU = os.path.join(hbin, 'sins-board-emu')
@@ -166,6 +166,27 @@ def case_replay():
             check(len(boots) == 1 and not rep.get('resets'), '%s: one boot, no reset' % tag)
             if 'seed' in tag or '4711' in tag:
                 print('     (seed %d: a recording made for this run)' % seed)
+    # the board-only frames through the DBC: the same fields as the decoders here, CRC right
+    dbc = load_dbc(os.path.join(root, 'docs', 'can', 'sins.dbc'))
+    rc, frames, rep, err = emu('dbc', *sim('board_fault'))
+    names = {BOOT: ('SINS_BOOT', boot, {'reset': 'ResetCause', 'whoami_a': 'WhoAmIA', 'slot': 'CalSlot',
+                                          'a_up': 'ChipAUp', 'b_up': 'ChipBUp'}),
+             DIAG: ('SINS_DIAG', diag, {'overruns': 'Overruns', 'dma_errors': 'DmaErrors', 'tx_drops': 'TxDrops',
+                                          'tec': 'Tec', 'rec': 'Rec', 'reinits': 'Reinits'}),
+             HEALTH: ('SINS_HEALTH', health, {'temp_a': 'TempA', 'temp_b': 'TempB', 'fifo_full': 'FifoFull',
+                                                'bus_off': 'BusOff', 'a_up': 'ChipAUp', 'b_up': 'ChipBUp'})}
+    seen = 0
+    good = True
+    for t, i, d in frames:
+        if i in names:
+            msg, fn, m = names[i]
+            raw = dbc[msg].decode(d)
+            mine = fn(d)
+            good = good and dbc[msg].id == i and all(raw[v] == mine[k] for k, v in m.items()) and \
+                frame_crc(i, d) == d[7]
+            seen += 1
+    check(rc == 0 and seen >= 3 and good, 'BOOT, DIAG, HEALTH (%d frames) decode through docs/can/sins.dbc, '
+          'CRC right' % seen)
     for g in sorted(os.listdir(os.path.join(root, 'tests', 'golden'))):
         if g.endswith('.rec.csv'):
             rc, _, _, err = emu('golden_' + g, os.path.join(root, 'tests', 'golden', g))

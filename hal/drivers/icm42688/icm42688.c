@@ -18,8 +18,6 @@
 #define ICM_INT_SOURCE0_VAL 0x08u  /* UI_DRDY_INT1_EN */
 #define ICM_FIFO_CONFIG1_VAL 0x17u /* HIRES, TEMP, GYRO, ACCEL */
 #define ICM_FIFO_CONFIG_VAL 0x40u  /* stream-to-FIFO */
-#define ICM_FS_2000DPS 0x00u       /* GYRO_FS_SEL 000 */
-#define ICM_FS_16G 0x00u           /* ACCEL_FS_SEL 000 */
 #define ICM_PWR_MGMT0_VAL 0x0Fu    /* gyro and accel low-noise */
 #define ICM_PIN9_CLKIN 0x04u       /* INTF_CONFIG5[2:1] = 10 */
 
@@ -58,8 +56,8 @@ void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg)
         ICM_INT_SOURCE0_VAL,
         ICM_FIFO_CONFIG1_VAL,
         ICM_FIFO_CONFIG_VAL,
-        (uint8_t)((ICM_FS_2000DPS << 5) | odr),
-        (uint8_t)((ICM_FS_16G << 5) | odr),
+        odr, /* GYRO_FS_SEL 000: +-2000 dps */
+        odr, /* ACCEL_FS_SEL 000: +-16 g */
         ICM_PWR_MGMT0_VAL,
     };
     for (uint32_t i = 0u; i < ICM_N_CHECKED; i++) {
@@ -223,6 +221,7 @@ int32_t icm_fifo_decode(const uint8_t rx[ICM_FIFO_XFER_LEN], icm_sample_t s[ICM_
     }
     const uint32_t avail = count / ICM_PKT_LEN;
     const uint32_t n = avail < ICM_FIFO_PKTS ? avail : ICM_FIFO_PKTS;
+    /* cppcheck-suppress knownConditionTrueFalse ; it follows a caller's zeroed buffer */
     for (uint32_t k = 0u; k < n; k++) {
         if (icm_pkt_decode(&rx[4u + k * ICM_PKT_LEN], &s[k]) != 1) {
             return -SINS_EIO;

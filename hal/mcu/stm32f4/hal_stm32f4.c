@@ -144,6 +144,7 @@ static void delay_us(uint32_t us)
     if (us >= 1000u) {
         const uint32_t t0 = st.ms;
         const uint32_t n = (us + 999u) / 1000u;
+        /* cppcheck-suppress [duplicateExpression, unsignedPositive] ; st.ms is volatile (SysTick) */
         while (st.ms - t0 <= n) {
             IWDG_KR = IWDG_KEY_RELOAD;
             __asm__ volatile("wfi");
