@@ -20,8 +20,9 @@ high), dma-error@T (the next DMA transfer fails), can-fault@T:MS (every
 transmission fails: error frames, bus-off), and whoami-a=V, whoami-b=V,
 can-load=PERCENT (higher-priority traffic of other nodes), flash=max
 (erase at the datasheet's maximum time), chip-b-clock=free (chip B on its
-own oscillator), boot-ms=MS (power-on to the first data-ready, default 300),
-until=T (stop at REC time T instead of the end).
+own oscillator), dbg-freeze=off (the model ignores the debug freeze),
+boot-ms=MS (power-on to the first data-ready when the image never waits for
+a sample, default 300), until=T (stop at REC time T instead of the end).
 
 Exit status 0, 2 on bad input or usage (FILE:LINE: reason), 3 when the
 image cannot be emulated (it faulted outside the models).
