@@ -19,6 +19,10 @@ foreach(case replay cal_over_can commit_resets bus_off output_1khz sensor_faults
            COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_board.py ${case} ${SINS_BOARD_ARGS})
   set_tests_properties(board.${case} PROPERTIES TIMEOUT 1500)
 endforeach()
+# These run two emulators at once: they take both cores of the 2-core
+# machines (ctest then runs nothing beside them, e.g. the VM suite).
+set_tests_properties(board.replay board.cal_over_can board.commit_resets board.sensor_faults
+                     PROPERTIES PROCESSORS 2)
 
 # The portable ICM-42688-P driver against the same chip model (host, ASan+UBSan):
 # configuration, FIFO decoding, health checks, re-initialisation.
