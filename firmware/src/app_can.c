@@ -6,6 +6,7 @@
  */
 #include "sins/app.h"
 
+#include "sins/flags.h"
 #include "sins_hal.h"
 
 #include "app_impl.h"
@@ -15,6 +16,13 @@ _Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one
 /* canp_encode_outputs fills at most CANP_N_OUT frames: the four pairs, STATUS. */
 _Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
                "output frame offsets 0..4, STATUS last");
+
+/* The default of the optional HAL function (sins_hal.h): a target without
+ * a transmit queue of its own drops nothing after accepting a frame. */
+__attribute__((weak)) uint32_t hal_can_tx_dropped(void)
+{
+    return 0u;
+}
 
 void app_reply(sins_app_t *app, const canp_reply_t *r)
 {
@@ -75,14 +83,28 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out)
     if (app->decim == 0u) {
         return;
     }
+    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
     if (app->decim_left > 1u) {
         app->decim_left--;
         return;
     }
     app->decim_left = app->decim;
+    /* since the last STATUS: a frame dropped (flag 28), a sensor event (29); CAN only */
+    const uint32_t drops = app->st.tx_drop + hal_can_tx_dropped();
+    const uint32_t extra = (drops != app->drops_seen ? SINS_F_TX_DROP : 0u) |
+                           (app->events != 0u ? SINS_F_SENSOR_EVENT : 0u);
+    app->drops_seen = drops;
+    app->events = 0u;
+    const sins_output_t *o = out;
+    sins_output_t flagged;
+    if (extra != 0u) {
+        flagged = *out;
+        flagged.flags |= extra;
+        o = &flagged;
+    }
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
-    const uint32_t n = canp_encode_outputs(&app->can, out, cm->state, cm->mask, cm->percent, f);
+    const uint32_t n = canp_encode_outputs(&app->can, o, cm->state, cm->mask, cm->percent, f);
     for (uint32_t i = 0u; i < n; i++) {
         if (hal_can_send(&f[i]) < 0) {
             app->st.tx_drop++;
