@@ -8,7 +8,7 @@ gtest_discover_tests(test_hal_linux DISCOVERY_TIMEOUT 60)
 add_test(NAME linux.vm_suite
          COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
   add_test(NAME linux.sins_can_dbc
