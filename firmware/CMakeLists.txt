@@ -18,6 +18,9 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/app_step.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/app_can.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/incr.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/dcan.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/app_dcan.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fx.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/lever.h
@@ -27,6 +30,8 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/flags.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/canp.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/incr.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/dcan.h
     CACHE INTERNAL "per-sample sources")
 
 add_library(sins_core STATIC
@@ -34,6 +39,7 @@ add_library(sins_core STATIC
     src/lever.c
     src/fdi.c
     src/fmt.c
+    src/incr.c
     src/cal.c
     src/cal_six.c
     src/fdi_cal.c
@@ -49,8 +55,10 @@ endif()
 add_library(sins_app STATIC
     src/app_step.c
     src/app_can.c
+    src/app_dcan.c
     src/app_cold.c
     src/canp.c
+    src/dcan.c
     src/calmode.c
     src/calmode_cal.c
     src/store.c)

@@ -134,4 +134,10 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len);
  * output is the CAN frames). */
 void hal_output(const sins_output_t *o);
 
+/* Hand one closed output interval (its increments and means, sins/incr.h)
+ * to the target's sink: an increments row in simulation (sins-replay
+ * --increments) and on the emulated Cortex-M, nothing on the board (there
+ * the output is the CAN frames). */
+void hal_output_interval(const sins_interval_t *iv);
+
 #endif /* SINS_HAL_H */

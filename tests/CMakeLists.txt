@@ -43,6 +43,7 @@ add_subdirectory(replay)
 add_subdirectory(sim)
 add_subdirectory(golden)
 add_subdirectory(can)
+add_subdirectory(incr)
 add_subdirectory(import)
 add_subdirectory(corpus)
 

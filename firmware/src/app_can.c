@@ -16,15 +16,20 @@ _Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one
 _Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
                "output frame offsets 0..4, STATUS last");
 
-void app_reply(sins_app_t *app, const canp_reply_t *r)
+void app_send(sins_app_t *app, const sins_can_frame_t *f)
 {
-    sins_can_frame_t f;
-    canp_encode_reply(&app->can, r, &f);
-    if (hal_can_send(&f) < 0) {
+    if (hal_can_send(f) < 0) {
         app->st.tx_drop++;
     } else {
         app->st.tx++;
     }
+}
+
+void app_reply(sins_app_t *app, const canp_reply_t *r)
+{
+    sins_can_frame_t f;
+    canp_encode_reply(&app->can, r, &f);
+    app_send(app, &f);
 }
 
 /* A received command: the calibration mode's own ones are answered now;
@@ -59,7 +64,9 @@ void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_
     sins_can_frame_t f;
     canp_cmd_t cmd;
     for (uint32_t k = 0u; k < APP_CAN_RX_MAX && hal_can_recv(&f) == 1; k++) {
-        if (canp_rx(&app->can, &f, &cmd) == 1) {
+        if ((f.id & SINS_CAN_EFF) != 0u) {
+            (void)app_dcan_rx(app, &f); /* DroneCAN's (29-bit); the sins commands stay 11-bit */
+        } else if (canp_rx(&app->can, &f, &cmd) == 1) {
             app_command(app, &cmd);
         }
     }
@@ -69,26 +76,31 @@ void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_
     }
 }
 
-/* After the pipeline: the output frames every cfg.can_decim samples. */
-void app_can_tx(sins_app_t *app, const sins_output_t *out)
+/* After the pipeline: the output frames of each closed interval (every
+ * cfg.can_decim samples): the interval's means and ORed flags. */
+void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
 {
-    if (app->decim == 0u) {
+    if (iv == NULL) {
         return;
     }
-    if (app->decim_left > 1u) {
-        app->decim_left--;
+    if (app->proto == APP_PROTO_DRONECAN) {
+        app_dcan_tx(app, out, iv);
         return;
     }
-    app->decim_left = app->decim;
+    sins_output_t m;
+    m.t_us = iv->t_us;
+    for (uint32_t i = 0u; i < 3u; i++) {
+        m.accel_q11_20[i] = iv->accel_q11_20[i];
+        m.gyro_q10_21[i] = iv->gyro_q10_21[i];
+    }
+    m.ra_q11_20 = iv->ra_q11_20;
+    m.rg_q10_21 = iv->rg_q10_21;
+    m.flags = iv->flags;
+    m.avail = iv->avail;
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
-    const uint32_t n = canp_encode_outputs(&app->can, out, cm->state, cm->mask, cm->percent, f);
+    const uint32_t n = canp_encode_outputs(&app->can, &m, cm->state, cm->mask, cm->percent, f);
     for (uint32_t i = 0u; i < n; i++) {
-        if (hal_can_send(&f[i]) < 0) {
-            app->st.tx_drop++;
-        } else {
-            app->st.tx++;
-        }
+        app_send(app, &f[i]);
     }
 }
-

@@ -19,6 +19,11 @@ void app_config_default(app_config_t *cfg)
     cfg->can_base = CANP_BASE_DEFAULT;
     cfg->can_decim = CANP_DECIM_DEFAULT;
     cfg->cal_avg_ms = 0u;
+    cfg->can_proto = APP_PROTO_SINS;
+    cfg->node_id = DCAN_NODE_ID_DEFAULT;
+    for (uint32_t i = 0u; i < 16u; i++) {
+        cfg->uid[i] = 0u;
+    }
 }
 
 static uint8_t app_present(sins_sensor_id_t first)
@@ -85,7 +90,15 @@ int32_t app_init(sins_app_t *app, const app_config_t *cfg)
     const canp_cfg_t cc = {cfg->can_base};
     canp_init(&app->can, &cc);
     app->decim = cfg->can_decim;
-    app->decim_left = cfg->can_decim;
+    if (cfg->can_decim != 0u && incr_config(&app->incr_cfg, bi->rate_hz, cfg->can_decim) < 0) {
+        return -SINS_EINVAL; /* an interval longer than INCR_T_MAX_US */
+    }
+    incr_reset(&app->incr);
+    if (cfg->can_proto > APP_PROTO_DRONECAN || cfg->node_id < 1u || cfg->node_id > DCAN_NODE_ID_MAX) {
+        return -SINS_EINVAL;
+    }
+    app->proto = cfg->can_proto;
+    app_dcan_init(app, (uint8_t)cfg->node_id, cfg->uid);
     calmode_cfg_t mc;
     calmode_cfg_default(&mc, bi->rate_hz, bi->accel_lsb_per_g);
     if (cfg->cal_avg_ms != 0u) {

@@ -16,8 +16,20 @@ void app_reply(sins_app_t *app, const canp_reply_t *r);
 
 /* app_can.c, called by app_step: before the pipeline, the received frames
  * (at most APP_CAN_RX_MAX) and the calibration mode's sample (so that flag
- * 14 is right on this very sample); after it, the output frames. */
+ * 14 is right on this very sample); after it, the output frames of an
+ * interval that this sample closed (iv; NULL when none). */
 void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_g[QUAD_N]);
-void app_can_tx(sins_app_t *app, const sins_output_t *out);
+void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv);
+
+/* app_dcan.c: the DroneCAN mode. Init (node ID, unique ID; an all-zero
+ * uid takes the default); a received frame (a GetNodeInfo request is
+ * answered; 1 when the frame was DroneCAN's); the frames of a closed
+ * interval (RawIMU, sins.FdiStatus, at 1 Hz GlobalTimeSync and NodeStatus). */
+void app_dcan_init(sins_app_t *app, uint8_t node_id, const uint8_t uid[16]);
+int32_t app_dcan_rx(sins_app_t *app, const sins_can_frame_t *f);
+void app_dcan_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv);
+
+/* Hand one frame to the HAL (counted in app->st). */
+void app_send(sins_app_t *app, const sins_can_frame_t *f);
 
 #endif /* SINS_APP_IMPL_H */

@@ -89,8 +89,13 @@ void app_step(sins_app_t *app, sins_output_t *out)
         app->fault_gpio = fault;
     }
     app->st.samples++;
-    app_can_tx(app, out);
+    /* after the pipeline: the output interval's increments and means */
+    const bool closed = incr_step(&app->incr_cfg, &app->incr, out, &app->iv) != 0u;
+    app_can_tx(app, out, closed ? &app->iv : NULL);
     hal_output(out);
+    if (closed) {
+        hal_output_interval(&app->iv);
+    }
 }
 
 int32_t app_run(sins_app_t *app)

@@ -744,6 +744,11 @@ void hal_output(const struct sins_output *o)
     csv_sink_row(&lnx.rows, o);
 }
 
+void hal_output_interval(const struct sins_interval *iv)
+{
+    (void)iv; /* on Linux the intervals leave as CAN frames */
+}
+
 const char *hal_linux_rec_error(void)
 {
     return rec_source_error(&lnx.src);

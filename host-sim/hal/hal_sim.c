@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "csv_sink.h"
+#include "sins/fmt.h"
 #include "fdout.h"
 #include "rec_source.h"
 #include "sins_hal.h"
@@ -36,7 +37,12 @@ static struct {
     size_t can_next;
     fdout_t can_out;
     char can_buf[SIM_CANBUF];
-} sim = {.rows = {.out = {.fd = -1}}, .can_out = {.fd = -1}};
+    /* increments */
+    csv_sink_t incs;
+    char ibuf[SIM_OUTBUF];
+    hal_sim_interval_sink_t isink;
+    void *isink_ctx;
+} sim = {.rows = {.out = {.fd = -1}}, .can_out = {.fd = -1}, .incs = {.out = {.fd = -1}}};
 
 /* The descriptor behind a stdio stream, its buffer written first; -1 for NULL. */
 static int sim_fd_of(FILE *f)
@@ -54,6 +60,8 @@ int hal_sim_open_fd(const char *rec_path, int out_fd)
     sim.sink = NULL;
     csv_sink_init(&sim.rows, out_fd, sim.obuf, sizeof sim.obuf);
     fdout_init(&sim.can_out, -1, sim.can_buf, sizeof sim.can_buf); /* hal_sim_can_open sets it */
+    csv_sink_init(&sim.incs, -1, sim.ibuf, sizeof sim.ibuf);      /* hal_sim_inc_open sets it */
+    sim.isink = NULL;
     memset(sim.nvm, 0xFF, sizeof sim.nvm);
     sim.nvm_budget = UINT32_MAX;
     /* no read_quad: the host replays take the per-sensor path of app_step, the
@@ -209,13 +217,20 @@ int hal_sim_can_parse(const char *line, uint64_t *t_us, sins_can_frame_t *f, con
         *why = "expected ID#DATA";
         return -1;
     }
-    if (p - id != 3) {
-        *why = "identifier is not 3 hex digits (only 11-bit identifiers)";
+    if (p - id != 3 && p - id != 8) {
+        *why = "identifier is not 3 hex digits (11-bit) or 8 (29-bit)";
         return -1;
     }
-    if (v > 0x7FFu) {
+    if (p - id == 3 && v > 0x7FFu) {
         *why = "identifier beyond 0x7FF";
         return -1;
+    }
+    if (p - id == 8) {
+        if (v > SINS_CAN_EFF_MASK) {
+            *why = "identifier beyond 0x1FFFFFFF";
+            return -1;
+        }
+        v |= SINS_CAN_EFF;
     }
     p++;
     if (*p == '#') {
@@ -346,8 +361,10 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     }
     const uint64_t t = sim.src.row.t_us;
     char buf[64];
-    int n = snprintf(buf, sizeof buf, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
-                     (unsigned long long)(t % 1000000u), (unsigned)(f->id & 0x7FFu));
+    const bool eff = (f->id & SINS_CAN_EFF) != 0u;
+    int n = snprintf(buf, sizeof buf, eff ? "(%llu.%06llu) can0 %08X#" : "(%llu.%06llu) can0 %03X#",
+                     (unsigned long long)(t / 1000000u), (unsigned long long)(t % 1000000u),
+                     (unsigned)(f->id & (eff ? SINS_CAN_EFF_MASK : 0x7FFu)));
     for (uint8_t i = 0u; i < f->dlc && i < 8u; i++) {
         n += snprintf(buf + n, sizeof buf - (size_t)n, "%02X", f->data[i]);
     }
@@ -415,6 +432,33 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len)
     }
     memcpy(dst, sim.nvm + addr, len);
     return SINS_OK;
+}
+
+void hal_sim_inc_open_fd(int fd)
+{
+    csv_sink_init(&sim.incs, fd, sim.ibuf, sizeof sim.ibuf);
+    csv_sink_puts(&sim.incs, SINS_FMT_INC_HEADER);
+}
+
+int hal_sim_inc_close(void)
+{
+    const int rc = csv_sink_flush(&sim.incs);
+    csv_sink_init(&sim.incs, -1, sim.ibuf, sizeof sim.ibuf);
+    return rc;
+}
+
+void hal_sim_set_interval_sink(hal_sim_interval_sink_t sink, void *ctx)
+{
+    sim.isink = sink;
+    sim.isink_ctx = ctx;
+}
+
+void hal_output_interval(const struct sins_interval *iv)
+{
+    if (sim.isink != NULL) {
+        sim.isink(iv, sim.isink_ctx);
+    }
+    csv_sink_interval(&sim.incs, iv); /* a write error is kept: hal_sim_inc_close */
 }
 
 void hal_output(const struct sins_output *o)

@@ -26,6 +26,15 @@ void csv_sink_row(csv_sink_t *s, const sins_output_t *o)
     fdout_commit(&s->out, sins_fmt_row(p, o));
 }
 
+void csv_sink_interval(csv_sink_t *s, const sins_interval_t *iv)
+{
+    if (s->out.fd < 0) {
+        return;
+    }
+    char *p = fdout_reserve(&s->out, SINS_FMT_INC_ROW_MAX);
+    fdout_commit(&s->out, sins_fmt_interval_row(p, iv));
+}
+
 int csv_sink_flush(csv_sink_t *s)
 {
     return fdout_flush(&s->out);

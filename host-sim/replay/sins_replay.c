@@ -1,9 +1,11 @@
 /*
  * sins-replay - runs the unchanged firmware application over the simulation
- * HAL (shared INTERFACES.md section 4):
- *   sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log] IN.csv -o OUT.csv
+ * HAL (shared INTERFACES.md sections 4 and 7):
+ *   sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log]
+ *               [--increments INC.csv [--decim N]] [--can-proto sins|dronecan]
+ *               [--node-id N] IN.csv -o OUT.csv
  * Exit 0 on success, 2 on bad input, a write error or usage: "FILE:LINE:
- * reason", "FILE: reason" or a usage error on stderr. OUT.csv and
+ * reason", "FILE: reason" or a usage error on stderr. OUT.csv, INC.csv and
  * --can-out's log are written to temporary files and renamed only on
  * success (out_file.h), so a failed run leaves no partial file and does not
  * clobber an older one.
@@ -19,8 +21,9 @@
 #include "sins_hal.h"
 
 #define USAGE                                                                                  \
-    "usage: sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log] IN.csv -o "   \
-    "OUT.csv\n"
+    "usage: sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log]\n"              \
+    "                   [--increments INC.csv [--decim N]] [--can-proto sins|dronecan]\n"     \
+    "                   [--node-id N] IN.csv -o OUT.csv\n"
 
 /* A usage error: "sins-replay: WHY[ ARG]" and the usage line. */
 static int usage_arg(const char *why, const char *arg)
@@ -36,6 +39,26 @@ static int usage(const char *why)
 
 static sins_app_t app;
 
+/* A decimal number in [lo, hi]: 0, or -1. */
+static int parse_num(const char *s, uint32_t lo, uint32_t hi, uint32_t *v)
+{
+    uint32_t x = 0u;
+    if (*s == '\0') {
+        return -1;
+    }
+    for (; *s != '\0'; s++) {
+        if (*s < '0' || *s > '9' || x > (UINT32_MAX - 9u) / 10u) {
+            return -1;
+        }
+        x = x * 10u + (uint32_t)(*s - '0');
+    }
+    if (x < lo || x > hi) {
+        return -1;
+    }
+    *v = x;
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *cal_path = NULL;
@@ -43,6 +66,10 @@ int main(int argc, char **argv)
     const char *out_path = NULL;
     const char *can_in = NULL;
     const char *can_out = NULL;
+    const char *inc_path = NULL;
+    const char *decim_s = NULL;
+    const char *proto_s = NULL;
+    const char *node_s = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char **dst = NULL;
@@ -54,6 +81,14 @@ int main(int argc, char **argv)
             dst = &can_in;
         } else if (strcmp(a, "--can-out") == 0) {
             dst = &can_out;
+        } else if (strcmp(a, "--increments") == 0) {
+            dst = &inc_path;
+        } else if (strcmp(a, "--decim") == 0) {
+            dst = &decim_s;
+        } else if (strcmp(a, "--can-proto") == 0) {
+            dst = &proto_s;
+        } else if (strcmp(a, "--node-id") == 0) {
+            dst = &node_s;
         } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             fputs(USAGE, stdout);
             return 0;
@@ -76,6 +111,23 @@ int main(int argc, char **argv)
     if (in_path == NULL || out_path == NULL) {
         return usage("IN.csv and -o OUT.csv are required");
     }
+    app_config_t acfg;
+    app_config_default(&acfg);
+    if (decim_s != NULL && parse_num(decim_s, 1u, INCR_N_MAX, &acfg.can_decim) < 0) {
+        return usage_arg("--decim: not a number of samples 1..1000:", decim_s);
+    }
+    if (proto_s != NULL) {
+        if (strcmp(proto_s, "sins") == 0) {
+            acfg.can_proto = APP_PROTO_SINS;
+        } else if (strcmp(proto_s, "dronecan") == 0) {
+            acfg.can_proto = APP_PROTO_DRONECAN;
+        } else {
+            return usage_arg("--can-proto: not sins or dronecan:", proto_s);
+        }
+    }
+    if (node_s != NULL && parse_num(node_s, 1u, DCAN_NODE_ID_MAX, &acfg.node_id) < 0) {
+        return usage_arg("--node-id: not a node ID 1..125:", node_s);
+    }
 
     char err[1024];
     sins_cal_t cal;
@@ -85,7 +137,7 @@ int main(int argc, char **argv)
     }
 
     /* both outputs go to temporaries, renamed only when the whole run succeeded */
-    out_file_t out, can;
+    out_file_t out, can, inc;
     if (out_file_open(&out, out_path, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         return 2;
@@ -93,6 +145,14 @@ int main(int argc, char **argv)
     if (can_out != NULL && out_file_open(&can, can_out, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         out_file_abort(&out);
+        return 2;
+    }
+    if (inc_path != NULL && out_file_open(&inc, inc_path, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        out_file_abort(&out);
+        if (can_out != NULL) {
+            out_file_abort(&can);
+        }
         return 2;
     }
     bool ok = false;
@@ -104,7 +164,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         goto done;
     }
-    int32_t rc = app_init(&app, NULL);
+    if (inc_path != NULL) {
+        hal_sim_inc_open_fd(out_file_fd(&inc));
+    }
+    int32_t rc = app_init(&app, &acfg);
+    if (rc == -SINS_EINVAL && decim_s != NULL) {
+        fprintf(stderr, "sins-replay: --decim %s: an interval of %s samples at %u Hz is longer than %u ms\n" USAGE,
+                decim_s, decim_s, (unsigned)hal_board_info()->rate_hz, (unsigned)(INCR_T_MAX_US / 2000u));
+        goto done;
+    }
     if (rc < 0) {
         fprintf(stderr, "%s: %s\n", in_path, sins_strerror(rc));
         goto done;
@@ -131,8 +199,13 @@ int main(int argc, char **argv)
 done:;
     /* a write error of the run (the buffers flushed mid-run too) shows here */
     const int can_werr = hal_sim_can_close();
+    const int inc_werr = hal_sim_inc_close();
     const int out_werr = hal_sim_close();
     if (ok && can_out != NULL && out_file_close(&can, can_werr, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
+    }
+    if (ok && inc_path != NULL && out_file_close(&inc, inc_werr, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         ok = false;
     }
@@ -144,6 +217,10 @@ done:;
         fprintf(stderr, "%s\n", err);
         ok = false;
     }
+    if (ok && inc_path != NULL && out_file_rename(&inc, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
+        ok = false;
+    }
     if (ok && out_file_rename(&out, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         ok = false;
@@ -152,6 +229,9 @@ done:;
         out_file_abort(&out);
         if (can_out != NULL) {
             out_file_abort(&can);
+        }
+        if (inc_path != NULL) {
+            out_file_abort(&inc);
         }
         return 2;
     }

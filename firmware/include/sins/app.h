@@ -19,6 +19,8 @@
 #include "cal.h"
 #include "calmode.h"
 #include "canp.h"
+#include "dcan.h"
+#include "incr.h"
 #include "output.h"
 #include "pipeline.h"
 #include "sins_types.h"
@@ -31,7 +33,27 @@ typedef struct {
     uint32_t can_base;   /* first CAN identifier (canp.h), CANP_BASE_DEFAULT */
     uint32_t can_decim;  /* output frames every can_decim samples; 0: replies only */
     uint32_t cal_avg_ms; /* calibration mode: averaging time per pose; 0: default (2 s) */
+    uint32_t can_proto;  /* APP_PROTO_SINS (docs/can.md) or APP_PROTO_DRONECAN */
+    uint32_t node_id;    /* DroneCAN node ID 1..DCAN_NODE_ID_MAX */
+    uint8_t uid[16];     /* DroneCAN unique ID (GetNodeInfo); all zero: the default */
 } app_config_t;
+
+#define APP_PROTO_SINS 0u
+#define APP_PROTO_DRONECAN 1u
+
+/* The DroneCAN side's state (app_dcan.c). */
+typedef struct {
+    uint8_t node_id;
+    uint8_t uid[16];
+    uint8_t tid_raw;         /* transfer IDs, per data type */
+    uint8_t tid_fdi;
+    uint8_t tid_status;
+    uint8_t tid_sync;
+    bool started;            /* the first interval has been sent */
+    uint64_t next_1hz_us;    /* time of the next NodeStatus and GlobalTimeSync */
+    uint64_t prev_sync_us;   /* when the previous GlobalTimeSync was queued (0: none yet) */
+    uint32_t last_flags;     /* the last interval's flags (NodeStatus, GetNodeInfo) */
+} app_dcan_t;
 
 /* Counters for the target's report. */
 typedef struct {
@@ -56,8 +78,14 @@ typedef struct sins_app {
     sins_cal_t cal;          /* calibration in force (valid if cal_valid) */
     bool cal_valid;
     bool fault_gpio;         /* level last written to SINS_GPIO_FAULT */
-    uint32_t decim;          /* output frames every decim samples (app_config_t), 0: none */
-    uint32_t decim_left;     /* samples to the next output frames */
+    uint32_t decim;          /* output interval in samples (app_config_t), 0: no output frames */
+    incr_cfg_t incr_cfg;     /* the output interval (sins/incr.h); n 0 when decim is 0 */
+    incr_state_t incr;       /* its increments and means so far */
+    sins_interval_t iv;      /* the last closed interval */
+    uint32_t proto;          /* APP_PROTO_* in force */
+    app_dcan_t dc;           /* DroneCAN side */
+    uint64_t next_sync_us;   /* sins protocol: time of the next SYNC and TEMP frames */
+    uint64_t prev_sync_us;   /* when the previous SYNC was queued (0: none yet) */
     canp_t can;              /* protocol codec state */
     calmode_t calm;          /* calibration mode */
     app_pending_t pending;

@@ -17,6 +17,17 @@
 #define SINS_FMT_ROW_MAX 192u /* longest row, with its LF */
 #define SINS_FMT_HEADER "t_us,ax,ay,az,gx,gy,gz,ra,rg,flags\n"
 
+/* The increments row (sins-replay --increments, docs/formats.md): one per
+ * output interval, t_us and dt_us, the angle increment (rad), the velocity
+ * increment (m/s), each to 9 decimals from the exact fixed-point value
+ * (empty for a triad the board lacks), flags as 0x%08x. */
+#define SINS_FMT_INC_ROW_MAX 224u
+#define SINS_FMT_INC_HEADER "t_us,dt_us,dax,day,daz,dvx,dvy,dvz,flags\n"
+
+/* Write one increments row into buf (at least SINS_FMT_INC_ROW_MAX bytes);
+ * returns its length. */
+size_t sins_fmt_interval_row(char *buf, const sins_interval_t *iv);
+
 /* Write one row into buf (at least SINS_FMT_ROW_MAX bytes); returns its length. */
 size_t sins_fmt_row(char *buf, const sins_output_t *o);
 

@@ -633,3 +633,8 @@ void hal_output(const struct sins_output *o)
 {
     (void)o; /* on the board the outputs leave as CAN frames */
 }
+
+void hal_output_interval(const struct sins_interval *iv)
+{
+    (void)iv; /* on the board the intervals leave as CAN frames */
+}

@@ -1,7 +1,8 @@
 /*
  * hal_sim.h - the simulation HAL: sensors from a recording v1 (the shared
  * recording source, rec_source.h), output rows to the shared CSV sink
- * (csv_sink.h), CAN frames from and to candump logs, NVM in memory. Host
+ * (csv_sink.h), CAN frames from and to candump logs (11-bit identifiers as 3 hex digits,
+ * 29-bit ones as 8), NVM in memory. Host
  * only; implements hal/sins_hal.h.
  */
 #ifndef SINS_HAL_SIM_H
@@ -65,6 +66,16 @@ int hal_sim_can_close(void);
 /* Parse one candump line (no line end): 0 with *t_us and *f, or -1 with the
  * reason in why. */
 int hal_sim_can_parse(const char *line, uint64_t *t_us, sins_can_frame_t *f, const char **why);
+
+/* Increments rows (sins-replay --increments): the header now, then one row
+ * per closed output interval to fd (-1: none). hal_sim_inc_close writes
+ * what is buffered: 0, or -errno of the first write that failed. */
+void hal_sim_inc_open_fd(int fd);
+int hal_sim_inc_close(void);
+
+/* A callback for every closed output interval (tests); NULL: none. */
+typedef void (*hal_sim_interval_sink_t)(const sins_interval_t *iv, void *ctx);
+void hal_sim_set_interval_sink(hal_sim_interval_sink_t sink, void *ctx);
 
 /* Rows written, and the output callback used instead of CSV when set. */
 typedef void (*hal_sim_sink_t)(const sins_output_t *o, void *ctx);

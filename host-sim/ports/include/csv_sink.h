@@ -36,6 +36,9 @@ void csv_sink_puts(csv_sink_t *s, const char *text);
 /* One row. */
 void csv_sink_row(csv_sink_t *s, const sins_output_t *o);
 
+/* One increments row (sins_fmt_interval_row). */
+void csv_sink_interval(csv_sink_t *s, const sins_interval_t *iv);
+
 /* Write what is buffered. 0, or -errno of the first write that failed
  * since csv_sink_init (mid-run ones included). */
 int csv_sink_flush(csv_sink_t *s);

@@ -13,6 +13,8 @@
 #include <unistd.h>
 
 #include "csv_sink.h"
+#include "fdout.h"
+#include "sins/fmt.h"
 #include "rec_source.h"
 #include "sins_hal.h"
 
@@ -24,7 +26,15 @@ static struct {
     csv_sink_t rows;
     char err[REC_ERR_MAX + 64u];
     char obuf[QEMU_OUTBUF];
-} qh = {.out_fd = -1, .rows = {.out = {.fd = -1}}};
+    /* increments rows and sent CAN frames (optional) */
+    int inc_fd;
+    csv_sink_t incs;
+    char ibuf[4096];
+    int can_fd;
+    fdout_t can;
+    char cbuf[4096];
+} qh = {.out_fd = -1, .rows = {.out = {.fd = -1}}, .inc_fd = -1, .incs = {.out = {.fd = -1}},
+        .can_fd = -1, .can = {.fd = -1}};
 
 int32_t hal_qemu_open(const char *rec_path, const char *out_path)
 {
@@ -59,9 +69,51 @@ void hal_qemu_puts(const char *s)
     csv_sink_puts(&qh.rows, s);
 }
 
+int32_t hal_qemu_open_extra(const char *inc_path, const char *can_path)
+{
+    qh.inc_fd = -1;
+    qh.can_fd = -1;
+    if (inc_path != NULL) {
+        qh.inc_fd = open(inc_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (qh.inc_fd < 0) {
+            (void)snprintf(qh.err, sizeof qh.err, "%s: cannot create: %s", inc_path, strerror(errno));
+            return -1;
+        }
+    }
+    if (can_path != NULL) {
+        qh.can_fd = open(can_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (qh.can_fd < 0) {
+            (void)snprintf(qh.err, sizeof qh.err, "%s: cannot create: %s", can_path, strerror(errno));
+            return -1;
+        }
+    }
+    csv_sink_init(&qh.incs, qh.inc_fd, qh.ibuf, sizeof qh.ibuf);
+    if (inc_path != NULL) {
+        csv_sink_puts(&qh.incs, SINS_FMT_INC_HEADER);
+    }
+    fdout_init(&qh.can, qh.can_fd, qh.cbuf, sizeof qh.cbuf);
+    return 0;
+}
+
+/* Flush and close one extra output; keeps the first error in *rc. */
+static void qemu_close_fd(int *fd, int flush_rc, int32_t *rc)
+{
+    if (flush_rc < 0 && *rc == 0) {
+        *rc = flush_rc;
+    }
+    if (*fd >= 0 && close(*fd) != 0 && *rc == 0) {
+        *rc = -errno;
+    }
+    *fd = -1;
+}
+
 int32_t hal_qemu_close(void)
 {
     int32_t rc = csv_sink_flush(&qh.rows);
+    qemu_close_fd(&qh.inc_fd, csv_sink_flush(&qh.incs), &rc);
+    qemu_close_fd(&qh.can_fd, fdout_flush(&qh.can), &rc);
+    csv_sink_init(&qh.incs, -1, qh.ibuf, sizeof qh.ibuf);
+    fdout_init(&qh.can, -1, qh.cbuf, sizeof qh.cbuf);
     rec_source_close(&qh.src);
     if (qh.out_fd >= 0 && close(qh.out_fd) != 0 && rc == 0) {
         rc = -errno;
@@ -187,9 +239,53 @@ void hal_watchdog_kick(void)
 {
 }
 
+/* Decimal digits of v (no stdio: newlib-nano's printf lacks 64 bits). */
+static size_t qemu_dec(char *b, uint64_t v, size_t min_digits)
+{
+    char t[24];
+    size_t n = 0u;
+    do {
+        t[n++] = (char)('0' + (int)(v % 10u));
+        v /= 10u;
+    } while (v != 0u || n < min_digits);
+    for (size_t i = 0u; i < n; i++) {
+        b[i] = t[n - 1u - i];
+    }
+    return n;
+}
+
+static size_t qemu_hex(char *b, uint32_t v, size_t digits)
+{
+    static const char hx[] = "0123456789ABCDEF";
+    for (size_t i = 0u; i < digits; i++) {
+        b[i] = hx[(v >> (4u * (digits - 1u - i))) & 0xFu];
+    }
+    return digits;
+}
+
+/* The sent frames in the candump format of sins-replay --can-out. */
 int32_t hal_can_send(const sins_can_frame_t *f)
 {
-    (void)f;
+    if (qh.can_fd < 0) {
+        return SINS_OK;
+    }
+    char b[64];
+    const uint64_t t = qh.src.row.t_us;
+    size_t n = 0u;
+    b[n++] = '(';
+    n += qemu_dec(b + n, t / 1000000u, 1u);
+    b[n++] = '.';
+    n += qemu_dec(b + n, t % 1000000u, 6u);
+    memcpy(b + n, ") can0 ", 7u);
+    n += 7u;
+    const bool eff = (f->id & SINS_CAN_EFF) != 0u;
+    n += qemu_hex(b + n, f->id & (eff ? SINS_CAN_EFF_MASK : 0x7FFu), eff ? 8u : 3u);
+    b[n++] = '#';
+    for (uint32_t i = 0u; i < f->dlc && i < 8u; i++) {
+        n += qemu_hex(b + n, f->data[i], 2u);
+    }
+    b[n++] = '\n';
+    fdout_put(&qh.can, b, n);
     return SINS_OK;
 }
 
@@ -236,4 +332,9 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len)
 void hal_output(const struct sins_output *o)
 {
     csv_sink_row(&qh.rows, o); /* a write error is kept: hal_qemu_close */
+}
+
+void hal_output_interval(const struct sins_interval *iv)
+{
+    csv_sink_interval(&qh.incs, iv); /* a write error is kept: hal_qemu_close */
 }

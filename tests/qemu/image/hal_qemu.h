@@ -15,6 +15,10 @@
  * 0, or -1 with the reason in hal_qemu_error(). */
 int32_t hal_qemu_open(const char *rec_path, const char *out_path);
 const char *hal_qemu_error(void);
+/* Also write the increments rows (inc_path) and the sent CAN frames in
+ * candump format (can_path); either may be NULL. Call after hal_qemu_open.
+ * 0, or -1 with the reason in hal_qemu_error(). */
+int32_t hal_qemu_open_extra(const char *inc_path, const char *can_path);
 /* Flush and close; 0, or -errno of the first write that failed. */
 int32_t hal_qemu_close(void);
 /* Write raw bytes to the output (the header line). */

@@ -1,7 +1,9 @@
 /*
  * main_qemu.c - the mps2-an386 test image: the unchanged application over
  * the semihosting HAL.
- *   sins-qemu IN.csv OUT.csv [CAL.txt]        replay, like sins-replay
+ *   sins-qemu [--inc INC.csv] [--can CAN.log] [--dronecan] IN.csv OUT.csv [CAL.txt]
+ *                                             replay, like sins-replay (with
+ *                                             --increments, --can-out, --can-proto)
  *   sins-qemu --count IN.csv [CAL.txt]        instructions per app_step
  *   sins-qemu --count-f32 IN.csv [CAL.txt]    the same for the float32 build
  * Exit 0, or 2 on bad input (reason on stderr, "FILE:LINE: reason").
@@ -58,12 +60,30 @@ int qemu_main(int argc, char **argv)
 {
     int a = 1;
     int mode = 0;
-    if (argc > 1 && strcmp(argv[1], "--count") == 0) {
+    const char *inc_path = NULL;
+    const char *can_path = NULL;
+    app_config_t acfg;
+    app_config_default(&acfg);
+    while (argc - a >= 2 && (strcmp(argv[a], "--inc") == 0 || strcmp(argv[a], "--can") == 0 ||
+                             strcmp(argv[a], "--dronecan") == 0)) {
+        if (strcmp(argv[a], "--dronecan") == 0) {
+            acfg.can_proto = APP_PROTO_DRONECAN;
+            a++;
+            continue;
+        }
+        if (strcmp(argv[a], "--inc") == 0) {
+            inc_path = argv[a + 1];
+        } else {
+            can_path = argv[a + 1];
+        }
+        a += 2;
+    }
+    if (argc > a && strcmp(argv[a], "--count") == 0) {
         mode = 1;
-        a = 2;
-    } else if (argc > 1 && strcmp(argv[1], "--count-f32") == 0) {
+        a++;
+    } else if (argc > a && strcmp(argv[a], "--count-f32") == 0) {
         mode = 2;
-        a = 2;
+        a++;
     }
     const int need = mode == 0 ? 2 : 1;
     if (argc - a < need || argc - a > need + 1) {
@@ -76,11 +96,11 @@ int qemu_main(int argc, char **argv)
     if (calp != NULL && hal_qemu_load_cal(calp, &cal) < 0) {
         return fail(hal_qemu_error());
     }
-    if (hal_qemu_open(in, outp) < 0 || hal_init() < 0) {
+    if (hal_qemu_open(in, outp) < 0 || hal_qemu_open_extra(inc_path, can_path) < 0 || hal_init() < 0) {
         return fail(hal_qemu_error());
     }
     char msg[256];
-    int32_t rc = app_init(&app, NULL);
+    int32_t rc = app_init(&app, &acfg);
     if (rc < 0) {
         (void)snprintf(msg, sizeof msg, "%s: %s", in, sins_strerror(rc));
         return fail(msg);
