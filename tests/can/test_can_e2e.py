@@ -195,6 +195,40 @@ last_ctr = {}
 scale = {'AccelX': 1, 'AccelY': 2, 'AccelZ': 3, 'AccelResidual': 7, 'RateX': 4, 'RateY': 5,
          'RateZ': 6, 'RateResidual': 8}
 n_out = 0
+# Issue 14 changed what the output frames carry on purpose: no longer the
+# interval's last sample (which aliased whatever vibrates above the output
+# rate) but the interval's means (docs/can.md): the trapezoidal mean of the
+# rates and specific force over the interval (from the previous interval's
+# last sample to this one), the mean residual of its samples, its flags
+# ORed. So each frame is compared with the means of the CSV rows; the
+# means are rounded once to the output Q format before the frame's own
+# rounding, hence half an LSB plus 2^-21.
+DECIM = 10
+row_t = sorted(out_rows)
+row_i = {t_: i for i, t_ in enumerate(row_t)}
+
+
+def interval_means(t_end):
+    i1 = row_i[t_end]
+    i0 = max(i1 - DECIM, 0)
+    T = row_t[i1] - row_t[i0]
+    m = {}
+    for col in (1, 2, 3, 4, 5, 6):
+        acc = sum((float(out_rows[row_t[k - 1]][col]) + float(out_rows[row_t[k]][col])) / 2
+                  * (row_t[k] - row_t[k - 1]) for k in range(i0 + 1, i1 + 1))
+        m[col] = acc / T
+    first = i0 if i1 - DECIM < 0 else i0 + 1
+    for col in (7, 8):
+        vals = [float(out_rows[row_t[k]][col]) for k in range(first, i1 + 1) if out_rows[row_t[k]][col]]
+        m[col] = sum(vals) / len(vals) if vals else 0.0
+    fl = 0
+    for k in range(first, i1 + 1):
+        fl |= int(out_rows[row_t[k]][9], 16)
+    m[9] = fl
+    return m
+
+
+means = {}
 for t_us, cid, d in frames:
     if frame_crc(cid, d) != d[7] or len(d) != 8:
         bad_crc += 1
@@ -204,16 +238,18 @@ for t_us, cid, d in frames:
     if cid in last_ctr and c != (last_ctr[cid] + 1) % 16:
         ctr_gaps += 1
     last_ctr[cid] = c
-    row = out_rows[t_us]
+    if t_us not in means:
+        means[t_us] = interval_means(t_us)
+    row = means[t_us]
     for name, col in scale.items():
         if name in vals:
             n_out += 1
             lsb = msg.signals[name].factor
-            if abs(vals[name] - float(row[col])) > lsb / 2 + 1e-9:
+            if abs(vals[name] - row[col]) > lsb / 2 + 2.0 ** -21 + 1e-9:
                 mism += 1
     if 'Flags' in vals:
         n_out += 1
-        if int(vals['Flags']) != int(row[9], 16):
+        if int(vals['Flags']) != row[9]:
             mism += 1
 # a real candump reader (python-can) reads OUT.log the same way
 import can  # noqa: E402
@@ -223,7 +259,7 @@ check(pc == frames, 'python-can reads OUT.log as the same %d frames' % len(pc))
 check(bad_crc == 0, 'every frame sent has DLC 8 and a valid CRC-8 (%d frames)' % len(frames))
 check(ctr_gaps == 0, 'rolling counters advance by one per identifier')
 check(n_out > 5000 and mism == 0,
-      'DBC decode of %d output signals equals the CSV rows within half an LSB (%d mismatches)'
+      'DBC decode of %d output signals equals the interval means of the CSV rows within half an LSB (%d mismatches)'
       % (n_out, mism))
 n_status = sum(1 for _, cid, _ in frames if cid == dbc['SINS_STATUS'].id)
 check(n_status == len(out_rows) // 10, 'outputs at 1/10 of the sample rate (%d status frames)' % n_status)
@@ -272,7 +308,7 @@ check(all(int(r[9], 16) & 0x4000 == 0 for t_, r in rows2.items() if t_ > t_abort
 for text, why in [('(0.000100) can0 110#0102\n(x) can0 1#00\n', 'timestamp'),
                   ('(0.000100) can0 110#0102\n(0.000050) can0 110#00\n', 'backwards'),
                   ('(0.000100) can0 110#010\n', 'hex'),
-                  ('(0.000100) can0 12345678#00\n', '11-bit'),
+                  ('(0.000100) can0 12345#00\n', '8 (29-bit)'),
                   ('(0.000100) can0 110#000102030405060708\n', '8 data bytes')]:
     p = os.path.join(tmp, 'badlog.log')
     open(p, 'w').write(text)
