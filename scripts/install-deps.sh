@@ -11,7 +11,7 @@ PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen
 PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
-PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
+PKGS[py]="python3 python3-numpy python3-matplotlib python3-can python3-venv"
 PKGS[bare]="mmdebstrap mount git"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
 
@@ -27,13 +27,22 @@ for t in "$@"; do
     esac
 done
 
+# The DroneCAN tests' reference implementation (PyPI, pinned): a venv under
+# build/, after the Debian packages (python3-venv).
+venv_step() {
+    case " $TARGETS " in
+    *" test "* | *" vm "*) "$(dirname "$0")/dronecan-venv.sh" ;;
+    esac
+}
+TARGETS="$*"
+
 missing=()
 for p in $(printf '%s\n' $want | sort -u); do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
         missing+=("$p")
     fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -eq 0 ]; then venv_step; exit 0; fi
 
 if [ "$(id -u)" -ne 0 ]; then
     echo "install-deps: these Debian packages are missing: ${missing[*]}" >&2
@@ -50,3 +59,4 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
         exit 1
     }
 fi
+venv_step

@@ -64,7 +64,7 @@ check_stack() {
 check_size() {
     local flash ram
     read -r flash ram < <(arm-none-eabi-size -A "$fw" | awk '
-        $1 == ".isr_vector" || $1 == ".text" || $1 == ".ARM.exidx" { f += $2 }
+        $1 == ".isr_vector" || $1 == ".text" || $1 == ".text_cold" || $1 == ".ARM.exidx" { f += $2 }
         $1 == ".data" { f += $2; r += $2 }
         $1 == ".bss" || $1 == ".stack" { r += $2 }
         END { print f + 0, r + 0 }')

@@ -19,9 +19,10 @@ qemu() { # args... (run from $tmp: semihosting paths are relative to it)
         -serial none -semihosting-config enable=on,target=native -kernel "$elf" -append "$*")
 }
 
-# compare NAME REC [CAL.json]
+# compare NAME REC [CAL.json [dronecan]]: the rows, the increments rows and
+# the CAN frames sent (sins protocol, or DroneCAN) must be byte-identical
 compare() {
-    local name=$1 rec=$2 cal=${3:-}
+    local name=$1 rec=$2 cal=${3:-} proto=${4:-sins}
     cp "$rec" "$tmp/in.csv"
     local hargs=() qcal=""
     if [ -n "$cal" ]; then
@@ -29,10 +30,13 @@ compare() {
         hargs=(--cal "$cal")
         qcal=cal.txt
     fi
-    "$hbin/sins-replay" "${hargs[@]}" "$tmp/in.csv" -o "$tmp/host.csv" 2> "$tmp/herr"
+    local qproto=""
+    [ "$proto" = dronecan ] && qproto=--dronecan
+    "$hbin/sins-replay" "${hargs[@]}" --increments "$tmp/host.inc" --can-out "$tmp/host.can" \
+        --can-proto "$proto" "$tmp/in.csv" -o "$tmp/host.csv" 2> "$tmp/herr"
     local hrc=$?
-    rm -f "$tmp/qemu.csv"
-    qemu in.csv qemu.csv $qcal 2> "$tmp/qerr"
+    rm -f "$tmp/qemu.csv" "$tmp/qemu.inc" "$tmp/qemu.can"
+    qemu --inc qemu.inc --can qemu.can $qproto in.csv qemu.csv $qcal 2> "$tmp/qerr"
     local qrc=$?
     if [ $hrc -ne 0 ]; then
         # host refused the input: the target must refuse it too, same reason
@@ -43,10 +47,11 @@ compare() {
         fi
         return
     fi
-    if [ $qrc -eq 0 ] && [ -s "$tmp/host.csv" ] && cmp -s "$tmp/host.csv" "$tmp/qemu.csv"; then
-        ok "$name: $(($(wc -l < "$tmp/host.csv") - 1)) rows byte-identical"
+    if [ $qrc -eq 0 ] && [ -s "$tmp/host.csv" ] && cmp -s "$tmp/host.csv" "$tmp/qemu.csv" &&
+       cmp -s "$tmp/host.inc" "$tmp/qemu.inc" && cmp -s "$tmp/host.can" "$tmp/qemu.can"; then
+        ok "$name: $(($(wc -l < "$tmp/host.csv") - 1)) rows, $(($(wc -l < "$tmp/host.inc") - 1)) increments, $(wc -l < "$tmp/host.can") $proto frames byte-identical"
     else
-        ko "$name: qemu rc=$qrc $(cat "$tmp/qerr"); $(cmp "$tmp/host.csv" "$tmp/qemu.csv" 2>&1 | head -1)"
+        ko "$name: qemu rc=$qrc $(cat "$tmp/qerr"); $(cmp "$tmp/host.csv" "$tmp/qemu.csv" 2>&1 | head -1) $(cmp "$tmp/host.inc" "$tmp/qemu.inc" 2>&1 | head -1) $(cmp "$tmp/host.can" "$tmp/qemu.can" 2>&1 | head -1)"
     fi
 }
 
@@ -61,6 +66,7 @@ while IFS= read -r rec; do
     rel=${rec#"$root"/}
     compare "$rel (no cal)" "$rec"
     [ -n "$cal" ] && compare "$rel (cal ${cal#"$root"/})" "$rec" "$cal"
+    [ -n "$cal" ] && compare "$rel (cal, DroneCAN)" "$rec" "$cal" dronecan
 done < <(find "$root/tests/data" "$root/tests/golden" -name '*.csv' 2>/dev/null | sort)
 [ $found -gt 0 ] && ok "$found recordings found" || ko "no recordings found"
 
@@ -70,6 +76,11 @@ printf '# sins-recording v1\n# rate_hz=1000\n# accel_fs_counts=4000\n# gyro_fs_c
 awk 'BEGIN { srand(7); for (i = 0; i < 2000; i++) { printf "18446744073709%06d", i;
      for (j = 0; j < 8; j++) printf ",%d", int((rand() - 0.5) * 70000); printf "\n" } }' >> "$tmp/sat.csv"
 compare "generated: saturation, 64-bit times" "$tmp/sat.csv" "$demo"
+compare "generated: saturation, 64-bit times, DroneCAN" "$tmp/sat.csv" "$demo" dronecan
+# coning and sculling (the increments' own test motion, 3 s)
+"$hbin/sins-coning" --seconds 3 --quiet --rec "$tmp/coning.csv" > /dev/null
+compare "generated: coning + sculling" "$tmp/coning.csv"
+compare "generated: coning + sculling, DroneCAN" "$tmp/coning.csv" "" dronecan
 printf '# sins-recording v1\n# rate_hz=100\nt_us,az,ay,ax,gx,gy,gz\n10,4096,0,0,1,2,3\n20,0,4096,0,-4,5,6\n' > "$tmp/nodiag.csv"
 compare "generated: no diagonal sensors" "$tmp/nodiag.csv" "$demo"
 compare "generated: no diagonal sensors, no cal" "$tmp/nodiag.csv"

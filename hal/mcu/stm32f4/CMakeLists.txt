@@ -20,5 +20,6 @@ target_link_options(sins-fw.elf PRIVATE
 set_target_properties(sins-fw.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
 sins_c_warnings(sins-fw.elf)
 add_custom_command(TARGET sins-fw.elf POST_BUILD
-    COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:sins-fw.elf> ${CMAKE_BINARY_DIR}/bin/sins-fw.bin
+    COMMAND ${CMAKE_OBJCOPY} -O binary -R .text_cold $<TARGET_FILE:sins-fw.elf> ${CMAKE_BINARY_DIR}/bin/sins-fw.bin
+    COMMAND ${CMAKE_OBJCOPY} -O binary -j .text_cold $<TARGET_FILE:sins-fw.elf> ${CMAKE_BINARY_DIR}/bin/sins-fw-s4.bin
     COMMENT "sins-fw.bin")

@@ -39,7 +39,7 @@ void qemu_fault(void)
     qemu_exit(3);
 }
 
-#define QEMU_MAX_ARGS 8
+#define QEMU_MAX_ARGS 16
 static char qemu_cmdline[1024];
 
 void qemu_reset(void)
