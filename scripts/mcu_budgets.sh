@@ -18,11 +18,11 @@ qe=$xb/bin/sins-qemu.elf
 # isolation (issue 7) in the image: their budgets sit just above what the
 # image reaches now, so that growth is caught; docs/performance.md says by
 # how much each target is missed and why.
-FLASH_MAX=29696       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 29452: issue 10 reached 28520, +932 for the calibration's thermal and noise models in the store (v2) and the admission; target 24576: missed)
-RAM_MAX=11264         # bytes: .data + .bss + the reserved stack (now 11236: issue 10 reached 9412, +1824 for the thermal and noise models: three sins_cal_t copies (in force, computed, scratch) and the store buffer; target 8192: missed)
-STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
+FLASH_MAX=33792       # bytes: .isr_vector + .text + .text_cold + .rodata + .ARM.exidx + .data image (now 33504: issue 10 reached 29452, issue 14 +4052 for the increments (incr.c), the DroneCAN frame layer and messages (dcan.c, app_dcan.c) and the increments row; the cold calibration code moved to sector 4 to fit; target 24576: missed)
+RAM_MAX=11776         # bytes: .data + .bss + the reserved stack (now 11692: issue 10 reached 11236, issue 14 +456: the increments state and the last interval (incr_state_t, sins_interval_t), the DroneCAN state with its 64-byte payload buffer (off the sample stack); target 8192: missed)
+STACK_SAMPLE_MAX=528  # bytes: app_step and everything it calls (now 524: issue 10 reached 420, issue 14 +104: incr_step's 32-bit operands and 64-bit increments of one sample)
 STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
-ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 808.4: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
+ICOUNT_MAX=1280       # instructions per sample: app_step without the CAN step (now 1271.6: issue 10 reached 808.4 (budget 824); issue 14 +463 for the increments: incr_step 413 per sample (two 64-bit trapezoidal increments per axis, the coning and the rotation+sculling cross products on 32-bit operands, their 64-bit accumulators, the interval means at the end of each interval), its call and the interval hand-over; docs/performance.md; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }
@@ -93,10 +93,11 @@ check_icount() {
         --exclude=app_can_rx,app_can_tx $mix) || return 2
     local full core
     full=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt") || return 2
-    # Like for like with the float32 build (which has no FDI): the quads,
-    # both parity checks and the flag assembly, without fdi_step and lever_step.
+    # Like for like with the float32 build (which has no FDI and no
+    # increments): the quads, both parity checks and the flag assembly,
+    # without fdi_step, lever_step and app_publish (the increments).
     core=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" \
-        --exclude=app_can_rx,app_can_tx,fdi_step,lever_step) || return 2
+        --exclude=app_can_rx,app_can_tx,fdi_step,lever_step,app_publish) || return 2
     echo "icount: with the CAN output and calibration-mode step: $(echo "$full" | awk '/instructions\/sample/ { print $3 }') per sample (not budgeted)"
     f32=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" --f32 $mix) || return 2
     echo "$fx"

@@ -21,7 +21,7 @@ import subprocess
 import sys
 import tempfile
 
-EXCLUDE = {"hal_output"}
+EXCLUDE = {"hal_output", "hal_output_interval"}
 # The sensor operations reached through the ops table: the shared recording
 # source's (host-sim/ports/rec_source.c) in the QEMU image.
 _OPS = ["rec_source_read", "rec_source_read_quad"]

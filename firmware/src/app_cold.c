@@ -66,7 +66,7 @@ int32_t app_load_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where)
 int32_t app_init(sins_app_t *app, const app_config_t *cfg)
 {
     memset(app, 0, sizeof *app);
-    app_config_t defaults;
+    static app_config_t defaults; /* off the stack: the boot path is the image's deepest */
     if (cfg == NULL) {
         app_config_default(&defaults);
         cfg = &defaults;

@@ -18,6 +18,9 @@
 #define APP_SW_MAJOR 1u
 #define APP_SW_MINOR 4u
 
+_Static_assert(DCAN_RAW_IMU_LEN <= DCAN_PAYLOAD_MAX && DCAN_NODE_INFO_LEN <= DCAN_PAYLOAD_MAX,
+               "the payload buffer holds every message");
+
 void app_dcan_init(sins_app_t *app, uint8_t node_id, const uint8_t uid[16])
 {
     app_dcan_t *d = &app->dc;
@@ -84,7 +87,7 @@ int32_t app_dcan_rx(sins_app_t *app, const sins_can_frame_t *f)
     if (app->proto != APP_PROTO_DRONECAN || dcan_rx_node_info_req(f, app->dc.node_id, &src, &tid) != 1) {
         return 0;
     }
-    uint8_t p[DCAN_NODE_INFO_LEN];
+    uint8_t *p = app->dc.buf;
     dcan_status_t st;
     app_dcan_status(app, hal_time_us(), &st);
     const uint32_t n = dcan_node_info(&st, app->dc.uid, APP_SW_MAJOR, APP_SW_MINOR, p);
@@ -97,7 +100,7 @@ int32_t app_dcan_rx(sins_app_t *app, const sins_can_frame_t *f)
 void app_dcan_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
 {
     app_dcan_t *d = &app->dc;
-    uint8_t p[DCAN_RAW_IMU_LEN];
+    uint8_t *p = d->buf;
     const bool tick = !d->started || iv->t_us >= d->next_1hz_us;
     if (tick) { /* the time reference first: the transmission time of the previous one */
         const uint32_t n = dcan_time_sync(d->prev_sync_us, p);

@@ -75,6 +75,20 @@ void app_read(pipe_in_t *in)
     app_read_in(in);
 }
 
+/* After the pipeline: the output interval's increments and means
+ * (sins/incr.h), the CAN frames of a closed interval, the record and the
+ * interval to the HAL. Not inlined: the budgets count it apart
+ * (scripts/mcu_budgets.sh). */
+__attribute__((noinline)) static void app_publish(sins_app_t *app, const sins_output_t *out)
+{
+    const bool closed = incr_step(&app->incr_cfg, &app->incr, out, &app->iv) != 0u;
+    app_can_tx(app, out, closed ? &app->iv : NULL);
+    hal_output(out);
+    if (closed) {
+        hal_output_interval(&app->iv);
+    }
+}
+
 void app_step(sins_app_t *app, sins_output_t *out)
 {
     pipe_in_t in;
@@ -89,13 +103,7 @@ void app_step(sins_app_t *app, sins_output_t *out)
         app->fault_gpio = fault;
     }
     app->st.samples++;
-    /* after the pipeline: the output interval's increments and means */
-    const bool closed = incr_step(&app->incr_cfg, &app->incr, out, &app->iv) != 0u;
-    app_can_tx(app, out, closed ? &app->iv : NULL);
-    hal_output(out);
-    if (closed) {
-        hal_output_interval(&app->iv);
-    }
+    app_publish(app, out);
 }
 
 int32_t app_run(sins_app_t *app)

@@ -63,21 +63,32 @@ static int64_t incr_mul_q32(int64_t x, uint32_t k)
     return neg ? -r : r;
 }
 
-/* x / d rounded to nearest (ties away from zero), d > 0, saturated to the
- * 32-bit range. */
-static int32_t incr_div(int64_t x, uint64_t d)
+/* x / d rounded to nearest (ties away from zero), 0 < d < 2^20, saturated
+ * to the 32-bit range. Long division in three 32-bit steps (the hardware
+ * divide; no 64-bit division routine): exact for |x| < 2^52. */
+static int32_t incr_div(int64_t x, uint32_t d)
 {
     const bool neg = x < 0;
-    const uint64_t m = neg ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
-    const uint64_t q = (m + d / 2u) / d;
+    const uint64_t m = (neg ? (uint64_t)0 - (uint64_t)x : (uint64_t)x) + d / 2u;
+    if ((m >> 52u) != 0u) {
+        return neg ? -INT32_MAX : INT32_MAX;
+    }
+    uint32_t a = (uint32_t)(m >> 20u);
+    uint64_t q = a / d;
+    uint32_t r = a % d;
+    a = (r << 10u) | (uint32_t)((m >> 10u) & 1023u); /* r < 2^20: no overflow */
+    q = (q << 10u) | (a / d);
+    r = a % d;
+    a = (r << 10u) | (uint32_t)(m & 1023u);
+    q = (q << 10u) | (a / d);
     const int64_t v = q > (uint64_t)INT32_MAX ? INT32_MAX : (int64_t)q;
-    return fx_sat32(neg ? -v : v);
+    return neg ? (int32_t)-v : (int32_t)v;
 }
 
 /* The interval's end: the corrections converted and added, the means. */
 static void incr_finish(incr_state_t *s, const sins_output_t *o, sins_interval_t *iv)
 {
-    const uint64_t t2 = 2u * (uint64_t)s->t_len;
+    const uint32_t t2 = 2u * s->t_len; /* < 2^20: t_len <= INCR_T_MAX_US */
     for (uint32_t i = 0u; i < 3u; i++) {
         iv->dtheta_q22[i] = s->alpha[i] + incr_mul_q32(s->beta[i], INCR_K_BETA);
         iv->dv_q21[i] = s->ups[i] + incr_mul_q32(s->gam[i], INCR_K_GAMMA);

@@ -53,6 +53,7 @@ typedef struct {
     uint64_t next_1hz_us;    /* time of the next NodeStatus and GlobalTimeSync */
     uint64_t prev_sync_us;   /* when the previous GlobalTimeSync was queued (0: none yet) */
     uint32_t last_flags;     /* the last interval's flags (NodeStatus, GetNodeInfo) */
+    uint8_t buf[DCAN_PAYLOAD_MAX]; /* the payload being sent (here, not on the sample stack) */
 } app_dcan_t;
 
 /* Counters for the target's report. */
