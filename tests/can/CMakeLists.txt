@@ -8,3 +8,12 @@ gtest_discover_tests(test_can DISCOVERY_TIMEOUT 60)
 add_test(NAME can.end_to_end_replay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_can_e2e.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
+
+# DroneCAN mode (issue 14): sins-replay --can-proto dronecan decoded by the
+# reference implementation (PyPI dronecan, pinned: scripts/dronecan-venv.sh,
+# run by make test through install-deps.sh).
+set(SINS_DRONECAN_PY ${PROJECT_SOURCE_DIR}/build/dronecan-venv/bin/python CACHE FILEPATH
+    "python of the venv with the pinned dronecan")
+add_test(NAME can.dronecan_reference_decode
+         COMMAND ${SINS_DRONECAN_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_dronecan.py ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR}/docs/can/dsdl/sins)
