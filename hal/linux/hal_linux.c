@@ -139,13 +139,19 @@ static int can_open(char *err, size_t errlen)
         return -1;
     }
     hal_linux_can_filter_t f[LNX_MAX_FILTERS];
-    struct can_filter kf[LNX_MAX_FILTERS];
-    const uint32_t n = hal_linux_can_filters(lnx.cfg.can_rx_first, lnx.cfg.can_rx_count, f,
-                                             LNX_MAX_FILTERS);
+    struct can_filter kf[LNX_MAX_FILTERS + 1u];
+    uint32_t n = hal_linux_can_filters(lnx.cfg.can_rx_first, lnx.cfg.can_rx_count, f,
+                                       LNX_MAX_FILTERS);
     for (uint32_t i = 0u; i < n; i++) {
         /* Standard-format data frames only: EFF and RTR must be clear. */
         kf[i].can_id = f[i].id;
         kf[i].can_mask = f[i].mask | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    }
+    if (lnx.cfg.can_rx_dronecan != 0 && n > 0u) {
+        /* DroneCAN service frames (29-bit, service flag bit 7): GetNodeInfo requests */
+        kf[n].can_id = CAN_EFF_FLAG | 0x80u;
+        kf[n].can_mask = CAN_EFF_FLAG | CAN_RTR_FLAG | 0x80u;
+        n++;
     }
     const can_err_mask_t emask = CAN_ERR_MASK;
     struct sockaddr_can addr;
@@ -233,12 +239,13 @@ static void can_drain(void)
             }
             continue;
         }
-        if ((kf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0u || kf.len > 8u) {
+        const bool eff = (kf.can_id & CAN_EFF_FLAG) != 0u && lnx.cfg.can_rx_dronecan != 0;
+        if (((kf.can_id & CAN_EFF_FLAG) != 0u && !eff) || (kf.can_id & CAN_RTR_FLAG) != 0u || kf.len > 8u) {
             lnx.st.can_rx_ignored++;
             continue;
         }
         sins_can_frame_t *f = &lnx.ring[(lnx.ring_head + lnx.ring_len) % LNX_RX_RING];
-        f->id = kf.can_id & CAN_SFF_MASK;
+        f->id = eff ? (SINS_CAN_EFF | (kf.can_id & CAN_EFF_MASK)) : (kf.can_id & CAN_SFF_MASK);
         f->dlc = kf.len;
         memset(f->data, 0, sizeof f->data);
         memcpy(f->data, kf.data, kf.len);
@@ -250,13 +257,14 @@ static void can_drain(void)
 int32_t hal_can_send(const sins_can_frame_t *f)
 {
     can_maybe_reopen();
-    if (lnx.can_fd < 0 || lnx.can_broken || f->dlc > 8u || f->id > CAN_SFF_MASK) {
+    const bool eff = (f->id & SINS_CAN_EFF) != 0u;
+    if (lnx.can_fd < 0 || lnx.can_broken || f->dlc > 8u || (!eff && f->id > CAN_SFF_MASK)) {
         lnx.st.can_tx_dropped++;
         return -SINS_EBUSY;
     }
     struct can_frame kf;
     memset(&kf, 0, sizeof kf);
-    kf.can_id = f->id;
+    kf.can_id = eff ? (CAN_EFF_FLAG | (f->id & CAN_EFF_MASK)) : f->id; /* DroneCAN: 29-bit */
     kf.len = f->dlc;
     memcpy(kf.data, f->data, f->dlc);
     const ssize_t n = write(lnx.can_fd, &kf, sizeof kf);

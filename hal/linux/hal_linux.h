@@ -33,6 +33,7 @@ typedef struct {
     const char *can_ifname;   /* e.g. "vcan0" (required) */
     uint32_t can_rx_first;    /* first 11-bit id accepted from the bus */
     uint32_t can_rx_count;    /* number of consecutive ids accepted (>= 1) */
+    int can_rx_dronecan;      /* nonzero: also DroneCAN service frames (29-bit), e.g. GetNodeInfo */
     const char *gpiochip;     /* path, name, label or number (libgpiod lookup) */
     const char *drdy_line;    /* line number or line name (required) */
     const char *fault_line;   /* line number or name (required) */

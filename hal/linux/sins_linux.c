@@ -41,7 +41,7 @@ static void usage(void)
         "                  [--status LINE] [--recording FILE] [--store FILE]\n"
         "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n"
         "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n"
-        "                  [--samples N]\n"
+        "                  [--samples N] [--can-proto sins|dronecan] [--node-id N]\n"
         "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
 }
 
@@ -90,6 +90,8 @@ int main(int argc, char **argv)
     uint32_t decim = acfg.can_decim;
     uint32_t cal_avg_ms = 0u;
     uint32_t max_samples = 0u;
+    uint32_t proto = acfg.can_proto;
+    uint32_t node_id = acfg.node_id;
     const char *out_path = NULL;
     const char *lat_path = NULL;
     for (int i = 1; i < argc; i++) {
@@ -147,6 +149,20 @@ int main(int argc, char **argv)
                 (void)fprintf(stderr, "sins-linux: --samples %s: not a number\n", v);
                 return 2;
             }
+        } else if (strcmp(a, "--can-proto") == 0) {
+            if (strcmp(v, "sins") == 0) {
+                proto = APP_PROTO_SINS;
+            } else if (strcmp(v, "dronecan") == 0) {
+                proto = APP_PROTO_DRONECAN;
+            } else {
+                (void)fprintf(stderr, "sins-linux: --can-proto %s: not sins or dronecan\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--node-id") == 0) {
+            if (parse_u32(v, &node_id) < 0 || node_id < 1u || node_id > DCAN_NODE_ID_MAX) {
+                (void)fprintf(stderr, "sins-linux: --node-id %s: not a node ID 1..%u\n", v, DCAN_NODE_ID_MAX);
+                return 2;
+            }
         } else if (strcmp(a, "--idle-exit") == 0) {
             if (parse_u32(v, &cfg.idle_timeout_ms) < 0) {
                 (void)fprintf(stderr, "sins-linux: --idle-exit %s: not a number of ms\n", v);
@@ -163,6 +179,8 @@ int main(int argc, char **argv)
                       (unsigned)can_base);
         return 2;
     }
+
+    cfg.can_rx_dronecan = proto == APP_PROTO_DRONECAN;
 
     /* Signals: blocked, then read through a signalfd polled by the HAL. */
     sigset_t mask;
@@ -208,6 +226,8 @@ int main(int argc, char **argv)
     acfg.can_base = can_base;
     acfg.can_decim = decim;
     acfg.cal_avg_ms = cal_avg_ms;
+    acfg.can_proto = proto;
+    acfg.node_id = node_id;
     int32_t rc = hal_init();
     if (rc == SINS_OK) {
         rc = app_init(&app, &acfg);
