@@ -105,4 +105,4 @@ cat "$out/report.txt"
 echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png" >&2
 
 # issue 14: the increments on a coning motion against the exact solution
-"$root/scripts/demo_coning.sh" "$bin" "$out" | tee "$out/coning.txt"
+"$root/scripts/demo_coning.sh" "$bin" "$out" | tee -a "$out/report.txt"

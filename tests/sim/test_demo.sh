@@ -10,7 +10,8 @@ rc=$?
 [ $rc -eq 0 ] && ok "demo.sh exits 0" || { ko "demo.sh rc=$rc: $(tail -5 "$tmp/stderr")"; }
 r=$tmp/report.txt
 cmp -s "$r" "$tmp/stdout" && ok "report on stdout and in report.txt" || ko "report.txt vs stdout"
-for s in "1. Calibration" "2. |a| - g per pose" "3. Flight" "flagged:" "isolated:" "threshold k*sigma"; do
+for s in "1. Calibration" "2. |a| - g per pose" "3. Flight" "flagged:" "isolated:" "threshold k*sigma" \
+         "Navigation increments" "attitude drift < summing / 10"; do
     grep -qF -- "$s" "$r" && ok "section '$s'" || ko "section '$s' missing"
 done
 grep -q '^demo: ' "$tmp/stderr" && ! grep -q '^demo: ' "$tmp/stdout" && ok "progress on stderr only" ||
