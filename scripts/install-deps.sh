@@ -14,7 +14,7 @@ PKGS[base]="cmake ninja-build gcc g++ make pkg-config perl libgtest-dev libeigen
 PKGS[lint]="cppcheck clang-tidy"
 PKGS[cross]="gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 PKGS[fuzz]="clang libclang-rt-14-dev"
-PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
+PKGS[py]="python3 python3-numpy python3-matplotlib python3-can python3-venv"
 PKGS[bare]="mmdebstrap mount git"
 PKGS[emu]="python3-venv"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
@@ -31,6 +31,15 @@ for t in "$@"; do
     *) echo "install-deps: unknown target '$t'" >&2; exit 2 ;;
     esac
 done
+
+# The DroneCAN tests' reference implementation (PyPI, pinned): a venv under
+# build/, after the Debian packages (python3-venv).
+venv_step() {
+    case " $TARGETS " in
+    *" test "* | *" vm "*) "$(dirname "$0")/dronecan-venv.sh" ;;
+    esac
+}
+TARGETS="$*"
 
 missing=()
 for p in $(printf '%s\n' $want | sort -u); do
@@ -61,6 +70,7 @@ make_venv() {
 
 if [ ${#missing[@]} -eq 0 ]; then
     make_venv
+    venv_step
     exit 0
 fi
 
@@ -80,3 +90,4 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
     }
 fi
 make_venv
+venv_step
