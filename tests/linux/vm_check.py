@@ -1,11 +1,13 @@
 #!/usr/bin/python3
 """Checks of the Linux VM suite (run in the guest, no python-can import).
 
-  vm_check.py frames SINS_CAN DBC LOG ROWS.csv DECIM [--allow-gaps-after T]
+  vm_check.py frames SINS_CAN DBC LOG ROWS.csv DECIM [--rate HZ]
       the board's frames in a candump -L log, decoded with the DBC by
       sins-can's reader: every CRC good, each output id's rolling counter
       without a gap, one frame set per DECIM samples, and the decoded values
-      equal to the rows sins-linux computed (within one frame LSB).
+      equal to the interval means of the rows sins-linux computed
+      (within one frame LSB). HZ is the board's nominal rate (the
+      recording's rate_hz; by default the rows' median step).
   vm_check.py store FILE [SIZE]
       the store file: at least one slot valid (magic, version 1 or 2, length, CRC-32);
       prints "slot=N seq=S" of the newest.
@@ -38,12 +40,15 @@ def frames(argv):
     sc = load_sins_can(argv[0])
     msgs = sc.load_dbc(argv[1])
     decim = int(argv[4])
+    rate = None
+    if "--rate" in argv:
+        rate = int(argv[argv.index("--rate") + 1])
     base = 0x100
     rows = []
     with open(argv[3], encoding="utf-8") as f:
         for line in f:
             p = line.strip().split(",")
-            rows.append([float(x) if x else None for x in p[1:9]] + [int(p[9], 16)])
+            rows.append([float(p[0])] + [float(x) if x else None for x in p[1:9]] + [int(p[9], 16)])
     per_id = {}
     with open(argv[2], encoding="utf-8") as f:
         for n, line in enumerate(f, 1):
@@ -69,32 +74,78 @@ def frames(argv):
         for i in range(1, len(ctr)):
             if ctr[i] != (ctr[i - 1] + 1) & 0x0F:
                 fail("id %03X: counter gap at frame %d: %d -> %d" % (fid, i, ctr[i - 1], ctr[i]))
-    # Values: frame set k is sample k*decim + phase for one phase.
+    # Values: frame set k closes at row k*decim + phase for one phase. The
+    # frames carry the interval's means as the firmware forms them
+    # (docs/increments.md): accel and rate trapezoidal over time from the
+    # previous interval's last sample (steps clipped at twice the nominal
+    # period), the residuals plain means of the interval's samples, the
+    # flags ORed (bit 21 also when a step was clipped; 28 and 29 are the
+    # STATUS frame's own).
     dec = {fid: [msgs[fid].decode(d) for d in lst] for fid, lst in per_id.items()}
+    steps = sorted(rows[i][0] - rows[i - 1][0] for i in range(1, len(rows)))
+    period = steps[len(steps) // 2] if steps else 0.0
+    if rate is None:
+        rate = round(1e6 / period) if period > 0 else 1
+    dt_max = (2000000 + rate - 1) // rate
+
+    def expect(end):
+        beg = end - decim + 1
+        if beg < 0:
+            return None
+        tr = [0.0] * 6
+        tlen = 0.0
+        late = False
+        for j in range(beg, end + 1):
+            if j == 0:
+                continue
+            h = rows[j][0] - rows[j - 1][0]
+            if h > dt_max:
+                h, late = dt_max, True
+            tlen += h
+            for c in range(6):
+                if rows[j][c + 1] is None or rows[j - 1][c + 1] is None:
+                    tr[c] = None
+                elif tr[c] is not None:
+                    tr[c] += (rows[j - 1][c + 1] + rows[j][c + 1]) * h / 2.0
+        mean = [None if t is None else (t / tlen if tlen > 0 else rows[end][c + 1])
+                for c, t in enumerate(tr)]
+        res = []
+        for c in (7, 8):
+            v = [rows[j][c] for j in range(beg, end + 1)]
+            res.append(None if None in v else sum(v) / len(v))
+        flags = 0
+        for j in range(beg, end + 1):
+            flags |= rows[j][9]
+        return mean + res, flags, late
+
     best = None
     for phase in range(decim):
         bad = 0
         for k in range(nset):
-            j = k * decim + phase
-            if j >= len(rows):
+            e = expect(k * decim + phase)
+            if e is None:
                 bad += 1
                 continue
-            r = rows[j]
+            want, flags, late = e
             a, z, g, gz, st = (dec[base][k], dec[base + 1][k], dec[base + 2][k], dec[base + 3][k],
                                dec[base + 4][k])
-            pairs = [(a["AccelX"], r[0], 6.2e-5), (a["AccelY"], r[1], 6.2e-5),
-                     (z["AccelZ"], r[2], 6.2e-5), (z["AccelResidual"], r[6], 6.2e-5),
-                     (g["RateX"], r[3], 3.1e-5), (g["RateY"], r[4], 3.1e-5),
-                     (gz["RateZ"], r[5], 3.1e-5), (gz["RateResidual"], r[7], 3.1e-5)]
-            if any(want is not None and abs(got - want) > tol for got, want, tol in pairs) or \
-                    int(st["Flags"]) != r[8]:
+            got = [a["AccelX"], a["AccelY"], z["AccelZ"], g["RateX"], g["RateY"], gz["RateZ"],
+                   z["AccelResidual"], gz["RateResidual"]]
+            tol = [6.2e-5] * 3 + [3.1e-5] * 3 + [6.2e-5, 3.1e-5]
+            fl = int(st["Flags"]) & ~((1 << 28) | (1 << 29))
+            if late:
+                fl &= ~(1 << 21)
+                flags &= ~(1 << 21)
+            if any(w is not None and abs(x - w) > t for x, w, t in zip(got, want, tol)) or \
+                    fl != flags:
                 bad += 1
         if best is None or bad < best[1]:
             best = (phase, bad)
     if best[1] != 0:
-        fail("decoded values differ from sins-linux's rows in %d of %d frame sets" % (best[1], nset))
+        fail("decoded values differ from the interval means of sins-linux's rows in %d of %d "
+             "frame sets" % (best[1], nset))
     print("ok: %d samples, %d frame sets x 5 ids, counters gap-free, CRCs good, values equal "
-          "the rows (phase %d)" % (len(rows), nset, best[0]))
+          "the rows' interval means (phase %d)" % (len(rows), nset, best[0]))
 
 
 def store(argv):

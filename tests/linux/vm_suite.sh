@@ -12,6 +12,7 @@ py=/usr/bin/python3
 toggle="$SINS_VM_TOOLS/gpiosim-toggle"
 data="$SINS_REPO/tests/data"
 rec="$data/demo_poses.csv"
+rate=$(sed -n "s/^# rate_hz=//p" "$rec")
 work=$(mktemp -d)
 sim=$SINS_GPIOSIM_DIR
 failed=()
@@ -158,7 +159,7 @@ if [[ -f $dbc ]]; then
         sleep 0.3
         stop_linux
         stop_dump
-        if out=$($check frames "$sc" "$dbc" "$work/dump4.log" "$work/rows4.csv" $decim); then
+        if out=$($check frames "$sc" "$dbc" "$work/dump4.log" "$work/rows4.csv" $decim --rate "$rate"); then
             pass "output frames at 1/$decim of the samples ($out)"
         else
             fail "output frames" "$out"
@@ -217,7 +218,7 @@ if [[ -f $dbc ]]; then
         sleep 0.3
         stop_linux
         stop_dump
-        if out=$($check frames "$sc" "$dbc" "$work/dump6.log" "$work/rows6.csv" $decim) &&
+        if out=$($check frames "$sc" "$dbc" "$work/dump6.log" "$work/rows6.csv" $decim --rate "$rate") &&
             [[ $(stat edges) == $(wc -l < "$work/rows6.csv") && $(stat can_rx) == 0 && $(stat tx_dropped) == 0 ]]; then
             pass "flood of 30000 foreign frames (id 7FF, cangen -g 0): none reached the app, no sample or frame lost ($out)"
         else
