@@ -28,6 +28,8 @@ extern "C" {
 #include "sins/cal_six.h"
 }
 
+#include "noise.hpp"
+
 namespace {
 
 constexpr double kPi = SINS_PI;
@@ -384,6 +386,7 @@ json_t *jarr(const double *v, int n)
 void usage()
 {
     std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] -o CAL.json\n");
+    std::fprintf(stderr, "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n");
 }
 
 struct Options {
@@ -727,6 +730,11 @@ int run(const Options &o)
 
 int main(int argc, char **argv)
 {
+    // --method noise has its own options (calib/noise.cpp)
+    for (int i = 1; i < argc; i++)
+        if (std::strcmp(argv[i], "--method=noise") == 0 ||
+            (std::strcmp(argv[i], "--method") == 0 && i + 1 < argc && std::strcmp(argv[i + 1], "noise") == 0))
+            return noise_main(argc, argv);
     Options o;
     for (int i = 1; i < argc; i++) {
         const std::string a = argv[i];

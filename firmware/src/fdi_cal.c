@@ -124,6 +124,46 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
     return SINS_OK;
 }
 
+/* The bias wander allowance (sins/fdi.h, docs/fdi.md section 1) from the
+ * quad's noise model: sensor j's bias moves from its calibrated value by
+ * sigma_wj(t)^2 = B_j^2 + K_j^2 t (SI units, t seconds since the load,
+ * up to FDI_WANDER_T_MAX_S), independently per sensor, so the residual's
+ * wander is sigma_wr^2 = sum_j (c_rj s_j)^2 sigma_wj^2; the allowance is
+ * W = 3 sigma_wr / sigma_r (Q16), capped at 16 and where the threshold
+ * would leave int32. sr: sigma_r in output units; sq: sigma_r, Q(F);
+ * d->thr_q already set. Without "allan" the allowance stays off. */
+static void fdi_wander_build(const cal_quad_t *q, double cn[QUAD_N][QUAD_N], double sr, double sq,
+                             uint32_t rate_hz, fdi_quad_par_t *d)
+{
+    d->wander = false;
+    if (!q->has_allan) {
+        return;
+    }
+    double vb = 0.0;
+    double vk = 0.0;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        const double c = cn[QUAD_ROW_R][j] * q->scale[j];
+        vb += (c * q->allan.bias_instability[j]) * (c * q->allan.bias_instability[j]);
+        vk += (c * q->allan.random_walk[j]) * (c * q->allan.random_walk[j]);
+    }
+    const double q32 = 9.0 * 4294967296.0 / (sr * sr); /* (3 / sigma_r)^2, Q32 */
+    const double wmax = fmin(1048576.0, floor((2147483647.0 - (double)d->thr_q) * 65536.0 / (sq + 1.0)));
+    const double a = fmin(vb * q32, wmax * wmax);
+    const double c = fmin(vk * q32 * ldexp(1.0, (int)FDI_BLOCK_LOG2) / (double)rate_hz, 1099511627776.0);
+    double nmax = floor(FDI_WANDER_T_MAX_S * (double)rate_hz / ldexp(1.0, (int)FDI_BLOCK_LOG2));
+    if (c > 0.0) {
+        nmax = fmin(nmax, ceil((wmax * wmax - a) / c));
+    } else {
+        nmax = 0.0;
+    }
+    d->wan_a_q32 = (uint64_t)llround(a);
+    d->wan_c_q32 = (uint64_t)llround(c);
+    d->wan_n_max = (uint32_t)fmax(0.0, nmax);
+    d->wan_max_q16 = (int32_t)fmax(0.0, wmax);
+    d->sig_q = (int32_t)llround(sq);
+    d->wander = true;
+}
+
 int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *nom,
                        uint32_t rate_hz, bool lever, fdi_quad_cfg_t *out, lever_cfg_t *lev,
                        cal_where_t *where)
@@ -198,6 +238,7 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
         return fdi_fail(where, -SINS_ECAL_NOISE, "noise", -1);
     }
     d->thr_q = (int32_t)llround(sq * FDI_K_THR_X100 / 100.0);
+    fdi_wander_build(q, cn, sqrt(s2), sq, rate_hz, d);
     /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
      * isig_m, high word: z = r 2^16 / sigma_r. */
     const double rcl = 17.0 * sq;

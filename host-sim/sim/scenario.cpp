@@ -276,6 +276,54 @@ bool get_pose(json_t *obj, const std::string &base, Eigen::Quaterniond &q)
 const char *const kTriad[2] = {"accel", "gyro"};
 const char *const kIdx[4] = {"x", "y", "z", "0"};
 
+/* The slow noise processes of one sensor (docs/scenario.md "Slow noise"):
+ * bias_instability and its band, random_walk (the bias random walk of
+ * bias_rw, in physical units); resolved into counts by resolve_slow_noise. */
+void parse_slow_noise(json_t *obj, const std::string &path, sensor_t &s)
+{
+    const bool has_rw = json_object_get(obj, "bias_rw") != nullptr;
+    if (json_object_get(obj, "random_walk") != nullptr) {
+        if (has_rw) {
+            fail(join(path, "random_walk"), "give either random_walk or bias_rw, not both");
+        }
+        s.rw_phys = get_num(obj, path, "random_walk", 0.0, false, 0.0, 1e7);
+    } else if (has_rw) {
+        s.rw_phys = -1.0; /* bias_rw (counts) given here: it wins over an "all" random_walk */
+    }
+    s.bi_phys = get_num(obj, path, "bias_instability", s.bi_phys, false, 0.0, 1e7);
+    json_t *band = json_object_get(obj, "bias_instability_tau_s");
+    if (band != nullptr) {
+        const std::string p = join(path, "bias_instability_tau_s");
+        if (!json_is_array(band) || json_array_size(band) != 2u) {
+            fail(p, "must be an array of 2 numbers [shortest, longest] correlation time, s");
+        }
+        for (size_t i = 0u; i < 2u; i++) {
+            json_t *e = json_array_get(band, i);
+            const double d = json_is_number(e) ? json_number_value(e) : -1.0;
+            if (!std::isfinite(d) || d <= 0.0 || d > 1e7) {
+                fail(p + "[" + std::to_string(i) + "]", "must be a number in (0, 1e7] s");
+            }
+            s.bi_tau_s[i] = d;
+        }
+        if (!(s.bi_tau_s[1] >= s.bi_tau_s[0])) {
+            fail(p, "the longest correlation time is below the shortest");
+        }
+    }
+}
+
+/* Physical slow-noise keys into counts (after the scales are known). */
+void resolve_slow_noise(sensor_t &s, int triad, double g, double rate)
+{
+    const double b_unit = triad == 0 ? 1e-6 * g : kDeg / 3600.0;         /* ug, deg/h */
+    const double k_unit = triad == 0 ? 1e-6 * g : kDeg / 3600.0 / 60.0;  /* ug/sqrt(s), deg/h/sqrt(h) */
+    s.bi = s.bi_phys * b_unit * s.scale;
+    if (s.rw_phys >= 0.0) {
+        s.rw = s.rw_phys * k_unit * s.scale;
+    }
+    s.bi_tau_s[0] = std::fmax(s.bi_tau_s[0], 2.0 / rate);
+    s.bi_tau_s[1] = std::fmax(s.bi_tau_s[1], s.bi_tau_s[0]);
+}
+
 /* One sensor's keys over what s holds already (defaults or "all"). */
 void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sensor_t &s,
                   double scale_nom)
@@ -283,7 +331,7 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
     want_object(obj, path);
     check_keys(obj, path,
                {"axis", "misalign_deg", "scale_err", "bias", "pos_m", "noise_density", "noise_counts",
-                "bias_rw"});
+                "bias_rw", "bias_instability", "bias_instability_tau_s", "random_walk"});
     Eigen::Vector3d v;
     const bool has_axis = get_vec3(obj, path, "axis", v, 1e3);
     Eigen::Vector3d mis;
@@ -324,6 +372,7 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
         s.sigma = -get_num(obj, path, "noise_density", 0.0, false, 0.0, 1e7);
     }
     s.rw = get_num(obj, path, "bias_rw", s.rw, false, 0.0, 1e5);
+    parse_slow_noise(obj, path, s);
 }
 
 void parse_triad(json_t *root, scenario_t &sc, int triad, double scale_nom, double radius)
@@ -537,6 +586,7 @@ void parse_root(json_t *root, scenario_t &sc)
                 const double unit = t == 0 ? 1e-6 * sc.g : 1e-3 * kDeg;
                 s.sigma = -s.sigma * unit * std::sqrt(rate / 2.0) * s.scale;
             }
+            resolve_slow_noise(s, t, sc.g, rate);
             sc.has_pos = sc.has_pos || s.pos.squaredNorm() > 0.0;
         }
     }

@@ -72,7 +72,86 @@ void min_jerk(double x, double &s, double &s1, double &s2)
     s2 = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
 }
 
+/* Correlation times of the bias instability terms: two per decade over the
+ * band (at least one). */
+std::vector<double> flicker_taus(const sensor_t &s)
+{
+    std::vector<double> t;
+    const double lo = s.bi_tau_s[0], hi = s.bi_tau_s[1];
+    const int n = 1 + static_cast<int>(std::floor(2.0 * std::log10(hi / lo) + 1e-9));
+    for (int k = 0; k < n; k++) {
+        t.push_back(lo * std::pow(10.0, 0.5 * k));
+    }
+    return t;
+}
+
+double gm_avar(double q, double T, double tau)
+{
+    const double x = tau / T;
+    return q * (2.0 * x - 3.0 + 4.0 * std::exp(-x) - std::exp(-2.0 * x)) / (x * x);
+}
+
+/* Variance of each term for B = 1 count: the log-mean of the summed Allan
+ * variance over [2 lo, hi] equals 0.664^2 (2 ln 2 / pi). */
+double flicker_q_unit(const sensor_t &s)
+{
+    const std::vector<double> T = flicker_taus(s);
+    const double a = std::log10(2.0 * s.bi_tau_s[0]);
+    const double b = std::log10(std::fmax(s.bi_tau_s[1], 2.0 * s.bi_tau_s[0]));
+    double sl = 0.0;
+    int n = 0;
+    for (double l = a; l <= b + 1e-9; l += 0.05) {
+        double v = 0.0;
+        for (double t : T) {
+            v += gm_avar(1.0, t, std::pow(10.0, l));
+        }
+        sl += std::log(v);
+        n++;
+    }
+    return 2.0 * std::log(2.0) / kPi / std::exp(sl / n);
+}
+
 } // namespace
+
+double flicker_avar_unit(const sensor_t &s, double tau)
+{
+    const double q = flicker_q_unit(s);
+    double v = 0.0;
+    for (double t : flicker_taus(s)) {
+        v += gm_avar(q, t, tau);
+    }
+    return v;
+}
+
+void simulator::flicker_init(int a, int b, uint64_t seed)
+{
+    const sensor_t &s = sc_.s[a][b];
+    flick_[a][b] = normal_gen(splitmix64(seed * 64u + 40u + static_cast<uint64_t>(a * 4 + b) +
+                                         0x9E3779B97F4A7C15ull));
+    if (!(s.bi > 0.0)) {
+        return;
+    }
+    const double sd = s.bi * std::sqrt(flicker_q_unit(s));
+    const double dt = 1.0 / static_cast<double>(sc_.rate_hz);
+    flicker_t &f = fl_[a][b];
+    for (double T : flicker_taus(s)) {
+        const double e = std::exp(-dt / T);
+        f.a.push_back(e);
+        f.c.push_back(std::sqrt(1.0 - e * e) * sd);
+        f.x.push_back(sd * flick_[a][b].next()); /* stationary from the start */
+    }
+}
+
+double simulator::flicker_next(int a, int b)
+{
+    flicker_t &f = fl_[a][b];
+    double v = 0.0;
+    for (size_t k = 0u; k < f.x.size(); k++) {
+        v += f.x[k];
+        f.x[k] = f.a[k] * f.x[k] + f.c[k] * flick_[a][b].next();
+    }
+    return v;
+}
 
 xoshiro256::xoshiro256(uint64_t seed)
 {
@@ -123,6 +202,7 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
             white_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 0x9E3779B97F4A7C15ull));
             walk_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 1u + 0x9E3779B97F4A7C15ull));
             burst_[t][i] = normal_gen(splitmix64(seed * 64u + k * 3u + 2u + 0x9E3779B97F4A7C15ull));
+            flicker_init(t, i, seed);
         }
     }
 }
@@ -263,6 +343,9 @@ void simulator::next(sample_t &out)
             }
             if (s.sigma > 0.0) {
                 v += s.sigma * white_[a][b].next();
+            }
+            if (s.bi > 0.0) {
+                v += flicker_next(a, b);
             }
             v += add[a][b];
             v = v > fs ? fs : (v < -fs ? -fs : v);

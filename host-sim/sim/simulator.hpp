@@ -11,6 +11,8 @@
 
 #include "scenario.hpp"
 
+#include <vector>
+
 
 namespace sim {
 
@@ -82,10 +84,25 @@ class simulator {
     normal_gen white_[2][4];
     normal_gen walk_[2][4];
     normal_gen burst_[2][4];
+    /* bias instability: a sum of first-order Gauss-Markov processes with
+     * log-spaced correlation times (flicker_init, flicker_next) */
+    struct flicker_t {
+        std::vector<double> x, a, c; /* state, e^(-dt/T), sqrt(1 - a^2) sigma */
+    };
+    void flicker_init(int a, int b, uint64_t seed);
+    double flicker_next(int a, int b);
+    normal_gen flick_[2][4];
+    flicker_t fl_[2][4];
     double rw_[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     int32_t prev_[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     bool have_prev_ = false;
 };
+
+/* The Allan variance of the bias instability process of a sensor with B = 1
+ * count at cluster time tau (s), the sum over its Gauss-Markov terms of
+ * q T^2 / tau^2 (2 tau / T - 3 + 4 e^(-tau/T) - e^(-2 tau/T)): what the
+ * simulator normalises to 0.664^2 over the band (docs/scenario.md). */
+double flicker_avar_unit(const sensor_t &s, double tau);
 
 /* The true calibration of the scenario's board, as sins-cal/1 (cal_json.h):
  * axes, scales, biases, positions, and the per-sample noise in counts

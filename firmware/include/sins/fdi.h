@@ -98,6 +98,17 @@ typedef struct {
     uint32_t isig_sh;         /* z_q16 = (rc << isig_sh) * isig_m >> 32 */
     int32_t isig_m;
     int32_t fs;               /* full scale, counts */
+    /* Bias wander allowance from the calibration's noise model ("allan";
+     * docs/fdi.md section 1): n = min(blocks since the load, wan_n_max),
+     * W = min(sqrt(wan_a_q32 + wan_c_q32 n), wan_max_q16), Q16 sigma_r (3
+     * standard deviations of the residual's bias wander); the CUSUM
+     * reference and the threshold grow by W and W sig_q. a + c n < 2^42. */
+    uint64_t wan_a_q32;
+    uint64_t wan_c_q32;
+    uint32_t wan_n_max;
+    int32_t wan_max_q16;
+    int32_t sig_q;            /* sigma_r, Q(F) */
+    bool wander;              /* the allowance is on (the quad has "allan") */
     uint8_t present;          /* sensors j present */
     bool has_resid;           /* diagonal present: parity and reconfiguration */
     bool enabled;
@@ -127,6 +138,8 @@ typedef struct {
     bool hit_many;            /* more than one (non-isolated) sensor fails */
     int32_t cus_p;
     int32_t cus_n;
+    int32_t wan_q16;          /* bias wander allowance W now, Q16 sigma_r (0: none) */
+    int32_t wan_thr;          /* W sigma_r, Q(F): added to thr_q */
     uint32_t quiet_n;
     bool parity;
     int64_t sum_x[3];
@@ -156,6 +169,7 @@ typedef struct {
 typedef struct {
     fdi_quad_state_t q[2];
     uint32_t blk_n;
+    uint32_t blocks;          /* blocks since the load (saturating) */
     uint64_t t_prev;
     bool t_ok;
     fdi_status_t st;

@@ -18,6 +18,7 @@
 #define FDI_EARTH_RATE_RADS 7.292115e-5
 #define FDI_STILL_RATE_RADS 0.02 /* gyro bound of a quasi-static block */
 #define FDI_RATE_MAX_HZ 100000u  /* largest sample rate FDI accepts */
+#define FDI_WANDER_T_MAX_S 86400.0 /* the bias wander allowance grows for a day after the load */
 
 /*
  * Build quad qi's configuration (FDI_ACCEL or FDI_GYRO) from its quad q
