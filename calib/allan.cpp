@@ -74,10 +74,16 @@ void oadev(const double *y, size_t n, double rate_hz, const std::vector<uint64_t
     }
 }
 
-double edf(size_t n, uint64_t m)
+double edf(size_t n, uint64_t m, int alpha)
 {
-    const double N = double(n) + 1.0, md = double(m);
-    const double e = (3.0 * (N - 1.0) / (2.0 * md) - 2.0 * (N - 2.0) / N) * 4.0 * md * md / (4.0 * md * md + 5.0);
+    const double N = double(n) + 1.0, md = double(m);  // phase points
+    double e;
+    if (alpha == -2)
+        e = (N - 2.0) / (md * (N - 3.0) * (N - 3.0)) * ((N - 1.0) * (N - 1.0) - 3.0 * md * (N - 1.0) + 4.0 * md * md);
+    else if (alpha == -1)
+        e = md == 1 ? 2.0 * (N - 2.0) / (2.3 * N - 4.9) : 5.0 * N * N / (4.0 * md * (N + 3.0 * md));
+    else
+        e = (3.0 * (N - 1.0) / (2.0 * md) - 2.0 * (N - 2.0) / N) * 4.0 * md * md / (4.0 * md * md + 5.0);
     return std::max(1.0, e);
 }
 
@@ -153,6 +159,7 @@ Fit fit(const std::vector<double> &tau, const std::vector<double> &adev, const s
         a[r] = adev[k] * adev[k];
         w[r] = std::sqrt(edf(n, ms[k]));
     }
+    // after the first pass: each point weighted by the edf of its dominant term
     Eigen::VectorXd ref = a;  // relative errors: against the data first, then the model
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
     for (int it = 0; it < 4; it++) {
@@ -170,7 +177,12 @@ Fit fit(const std::vector<double> &tau, const std::vector<double> &adev, const s
         p = nnls3(A, b);
         for (int j = 0; j < 3; j++) p[j] = cn[j] > 0 ? p[j] / cn[j] : 0.0;
         const Eigen::VectorXd m = Phi * p;
-        for (Eigen::Index r = 0; r < R; r++) ref[r] = m[r] > 0 ? m[r] : a[r];
+        for (Eigen::Index r = 0; r < R; r++) {
+            ref[r] = m[r] > 0 ? m[r] : a[r];
+            const double c[3] = {p[0] * Phi(r, 0), p[1], p[2] * Phi(r, 2)};
+            const int dom = int(std::max_element(c, c + 3) - c);
+            w[r] = std::sqrt(edf(n, ms[use[size_t(r)]], -dom));
+        }
     }
     f.white.value = std::sqrt(std::max(0.0, p[0]));
     f.bias_inst.value = std::sqrt(std::max(0.0, p[1])) / kFloor;

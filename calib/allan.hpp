@@ -39,8 +39,10 @@ void oadev(const double *y, size_t n, double rate_hz, const std::vector<uint64_t
            std::vector<double> &adev);
 
 // Equivalent degrees of freedom of an overlapping avar estimate with n
-// samples and cluster m (the white-noise approximation, used as a weight).
-double edf(size_t n, uint64_t m);
+// samples and cluster m, for the noise that dominates there (Riley,
+// NIST SP 1065 "simple" forms): alpha 0 white FM, -1 flicker FM, -2 random
+// walk FM. Used as the weight of a point.
+double edf(size_t n, uint64_t m, int alpha = 0);
 
 struct Term {
     double value = 0;              // N (unit sqrt(s)), B (unit), K (unit / sqrt(s))

@@ -32,7 +32,7 @@ struct sensor_t {
      * (the Allan floor is 0.664 B) over the band of correlation times
      * [bi_tau_s[0], bi_tau_s[1]]; the keys in physical units until resolved. */
     double bi = 0.0;
-    double bi_tau_s[2] = {0.1, 10000.0};
+    double bi_tau_s[2] = {0.0, 10000.0}; /* 0: two samples */
     double bi_phys = 0.0;         /* bias_instability: ug (accel), deg/h (gyro) */
     double rw_phys = -1.0;        /* random_walk: ug/sqrt(s), deg/h/sqrt(h); < 0: not given */
 };

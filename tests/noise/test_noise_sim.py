@@ -52,13 +52,13 @@ def board(rng, flicker):
         g = {"noise_counts": round(rng.uniform(1.0, 4.0), 2),
              "random_walk": round(rng.uniform(25.0, 90.0), 1),       # deg/h/sqrt(h)
              "scale_err": round(rng.uniform(-0.02, 0.02), 4), "bias": rng.randint(-30, 30)}
-        if flicker:
-            a["bias_instability"] = round(rng.uniform(40.0, 120.0), 1)   # ug
+        if flicker:  # the floor between the white noise and a random walk below it
+            a["bias_instability"] = round(rng.uniform(30.0, 80.0), 1)   # ug
             a["random_walk"] = round(rng.uniform(0.3, 1.0), 2)
-            a["noise_counts"] = round(rng.uniform(1.0, 2.5), 2)
-            g["bias_instability"] = round(rng.uniform(15.0, 40.0), 1)   # deg/h
+            a["noise_counts"] = round(rng.uniform(2.0, 5.0), 2)
+            g["bias_instability"] = round(rng.uniform(10.0, 30.0), 1)   # deg/h
             g["random_walk"] = round(rng.uniform(2.0, 6.0), 2)
-            g["noise_counts"] = round(rng.uniform(1.0, 2.0), 2)
+            g["noise_counts"] = round(rng.uniform(1.0, 3.0), 2)
         acc[name], gyr[name] = a, g
     return acc, gyr
 
@@ -114,7 +114,10 @@ def case(bin_dir, tmp, seed, hours, rate, flicker):
             worst["K"] = max(worst["K"], abs(ek))
             if abs(en) > 0.05:
                 bad["N"].append("%s %+.1f%%" % (sn, 100 * en))
-            if abs(ek) > 0.5:
+            print("     %s N %+.2f%% K %+.1f%% (K truth %.3g, K sqrt(tau/3) = N/sqrt(tau) at %.0f s)%s" % (
+                sn, 100 * en, 100 * ek, t["K"], math.sqrt(3.0) * t["N"] / t["K"],
+                (" B %+.1f%%" % (100 * (b / t["B"] - 1.0))) if flicker else ""))
+            if abs(ek) > 0.5 and not flicker:  # flicker cases: the walk stays below the floor
                 bad["K"].append("%s %+.0f%%" % (sn, 100 * ek))
             if flicker:
                 eb = b / t["B"] - 1.0
@@ -125,7 +128,8 @@ def case(bin_dir, tmp, seed, hours, rate, flicker):
             if abs(noise / (n * math.sqrt(rate) * t["scale"]) - 1.0) > 1e-9:
                 bad["noise"].append(sn)
     check(not bad["N"], "%s: N within 5 %% of the truth (worst %.2f %%) %s" % (label, 100 * worst["N"], bad["N"]))
-    check(not bad["K"], "%s: K within 50 %% of the truth (worst %.1f %%) %s" % (label, 100 * worst["K"], bad["K"]))
+    if not flicker:
+        check(not bad["K"], "%s: K within 50 %% of the truth (worst %.1f %%) %s" % (label, 100 * worst["K"], bad["K"]))
     if flicker:
         check(not bad["B"], "%s: B within 35 %% of the truth (worst %.1f %%) %s" % (label, 100 * worst["B"], bad["B"]))
     check(not bad["noise"], "%s: noise per sample = N sqrt(rate) scale %s" % (label, bad["noise"]))
