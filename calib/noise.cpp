@@ -99,19 +99,16 @@ void read_rec(const char *path, Rec &r)
     rec_row_t row;
     int rc;
     uint64_t prev = 0;
+    std::string gap;  // the first gap, reported after the rate itself is checked
     while ((rc = rec_next(rd.get(), &row)) == 1) {
         if (r.n == 0) {
             r.t0_us = row.t_us;
             r.line0 = row.line;
-        } else if (double(row.t_us - prev) > 1.5 * period_us) {
-            const std::string m = fmt("%s:%llu: rows missing: t_us jumps by %llu us after %.6f s "
-                                      "(rate_hz=%u: %.0f us); the Allan deviation needs evenly "
-                                      "spaced samples",
-                                      path, (unsigned long long)row.line,
-                                      (unsigned long long)(row.t_us - prev), double(prev) * 1e-6,
-                                      r.hdr.rate_hz, period_us);
-            rec_close(rd.get());
-            throw Bad{m};
+        } else if (gap.empty() && double(row.t_us - prev) > 1.5 * period_us) {
+            gap = fmt("%s:%llu: rows missing: t_us jumps by %llu us after %.6f s (rate_hz=%u: %.0f us); "
+                      "the Allan deviation needs evenly spaced samples",
+                      path, (unsigned long long)row.line, (unsigned long long)(row.t_us - prev),
+                      double(prev) * 1e-6, r.hdr.rate_hz, period_us);
         }
         prev = row.t_us;
         for (int s = 0; s < REC_NKNOWN; s++)
@@ -132,6 +129,7 @@ void read_rec(const char *path, Rec &r)
                           "the recording's rate is wrong",
                           path, mean_us, r.hdr.rate_hz, period_us)};
     }
+    if (!gap.empty()) throw Bad{gap};
 }
 
 bool constant(const std::vector<int32_t> &v)
@@ -140,17 +138,21 @@ bool constant(const std::vector<int32_t> &v)
 }
 
 // Motion: windows of kWindowS whose variance is far above the sensor's
-// still level (the median window), or whose mean jumps from the previous
-// window's by more than kJumpSigmas. Throws with the first moving stretch
-// named by time and line, and the longest still stretch.
-void check_still(const char *path, const Rec &r, const bool use[8])
+// still level (the median window), whose mean jumps from the previous
+// window's by more than kJumpSigmas, or whose mean is off the recording's
+// median by more than that plus kOffRate (gyro: a turn at a steady rate)
+// or kOffAccel (a tilt). Throws with the first moving stretch named by time
+// and line, and the longest still stretch. scale: counts per SI unit.
+constexpr double kOffRate = 0.01;  // rad/s (0.57 deg/s; a warm-up moves a bias far less)
+constexpr double kOffAccel = 0.2;  // m/s^2 (1.2 deg of tilt)
+void check_still(const char *path, const Rec &r, const bool use[8], const double scale[8])
 {
     const size_t W = std::max<size_t>(16, size_t(std::lround(kWindowS * r.hdr.rate_hz)));
     const size_t nw = r.n / W;
     if (nw < 3) return;
     std::vector<uint8_t> moving(nw, 0);
-    std::vector<int> why(nw, -1);
-    std::vector<double> ratio(nw, 0.0);
+    std::vector<std::string> why(nw);
+    std::vector<uint8_t> event(nw, 0);  // a variance or jump (not only off the median)
     for (int s = 0; s < 8; s++) {
         if (!use[s]) continue;
         std::vector<double> mean(nw), var(nw);
@@ -170,18 +172,25 @@ void check_still(const char *path, const Rec &r, const bool use[8])
         std::nth_element(tmp.begin(), tmp.begin() + long(nw / 2), tmp.end());
         const double still = std::max(tmp[nw / 2], 1.0 / 12.0);
         const double jump = kJumpSigmas * std::sqrt(2.0 * still / double(W)) + 1.0;
+        tmp = mean;
+        std::nth_element(tmp.begin(), tmp.begin() + long(nw / 2), tmp.end());
+        const double med = tmp[nw / 2];
+        const double off = jump + (s < 4 ? kOffAccel : kOffRate) * scale[s];
         for (size_t w = 0; w < nw; w++) {
+            if (moving[w]) continue;
             const double rv = var[w] / still;
-            const bool mv = rv > kVarFactor || (w > 0 && std::fabs(mean[w] - mean[w - 1]) > jump);
-            if (mv && !moving[w]) {
-                moving[w] = 1;
-                why[w] = s;
-                ratio[w] = rv;
-            }
+            if (rv > kVarFactor)
+                why[w] = fmt("%s: window variance %.1f x its still level", kSensor[s], rv);
+            else if (w > 0 && std::fabs(mean[w] - mean[w - 1]) > jump)
+                why[w] = fmt("%s: window mean jumps by %.1f counts", kSensor[s], mean[w] - mean[w - 1]);
+            event[w] = !why[w].empty();
+            if (!event[w] && std::fabs(mean[w] - med) > off)
+                why[w] = fmt("%s: window mean %.1f counts off the recording's median", kSensor[s], mean[w] - med);
+            moving[w] = !why[w].empty();
         }
     }
     size_t best0 = 0, best1 = 0;  // the longest still run of windows
-    std::string first;
+    std::string first, first_any;  // the first stretch with an event in it, else the first one
     size_t nmove = 0;
     for (size_t w = 0; w < nw;) {
         size_t e = w;
@@ -191,16 +200,20 @@ void check_still(const char *path, const Rec &r, const bool use[8])
             best1 = e;
         }
         if (moving[w]) {
-            if (nmove == 0)
-                first = fmt("%s:%llu: motion at t = %.2f-%.2f s (%s: window variance %.1f x its still "
-                            "level, or its mean jumps)",
-                            path, (unsigned long long)(r.line0 + w * W), r.t_of(w * W), r.t_of(e * W),
-                            kSensor[why[w]], ratio[w]);
+            size_t ev = w;
+            while (ev < e && !event[ev]) ev++;
+            const size_t at = ev < e ? ev : w;
+            const std::string m = fmt("%s:%llu: motion at t = %.2f-%.2f s (%s)", path,
+                                      (unsigned long long)(r.line0 + at * W), r.t_of(at * W), r.t_of(e * W),
+                                      why[at].c_str());
+            if (first_any.empty()) first_any = m;
+            if (first.empty() && ev < e) first = m;
             nmove++;
         }
         w = e;
     }
     if (nmove == 0) return;
+    if (first.empty()) first = first_any;
     throw Bad{first + fmt("%s; the noise method needs the board at rest: the longest still stretch is "
                           "t = %.2f-%.2f s (lines %llu-%llu)",
                           nmove > 1 ? fmt(" and %zu more moving stretches", nmove - 1).c_str() : "",
@@ -326,7 +339,12 @@ int run(const Opts &o)
                                    kSensor[s], r.v[s].front()));
         }
     }
-    check_still(o.in, r, use);
+    double scale[8];
+    for (int j = 0; j < 4; j++) {
+        scale[j] = cal.accel.scale[j];
+        scale[4 + j] = cal.gyro.scale[j];
+    }
+    check_still(o.in, r, use, scale);
 
     const std::vector<uint64_t> ms = allan::cluster_sizes(r.n, rate);
     std::vector<double> tau(ms.size());

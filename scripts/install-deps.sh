@@ -14,11 +14,14 @@ PKGS[fuzz]="clang libclang-rt-14-dev"
 PKGS[py]="python3 python3-numpy python3-matplotlib python3-can"
 PKGS[bare]="mmdebstrap mount git"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
+# venv: the venv of PyPI packages Debian lacks (py_venv below; its numpy and
+# scipy from Debian)
+PKGS[venv]="python3-venv python3-numpy python3-scipy"
 
 want=""
 for t in "$@"; do
     case "$t" in
-    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]}" ;;
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[venv]}" ;;
     demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
     bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]}" ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
@@ -27,13 +30,31 @@ for t in "$@"; do
     esac
 done
 
+# PyPI packages Debian lacks, for the tests only: pinned with hashes
+# (scripts/requirements-allan.txt) into build/venv-allan, made once.
+py_venv() {
+    case " $* " in *" test "*) ;; *) return 0 ;; esac
+    local root venv
+    root=$(cd "$(dirname "$0")/.." && pwd)
+    venv=$root/build/venv-allan
+    "$venv/bin/python3" -c 'import allantools' 2>/dev/null && return 0
+    echo "install-deps: allantools (PyPI, pinned) into $venv" >&2
+    rm -rf "$venv" && mkdir -p "$root/build" &&
+        /usr/bin/python3 -m venv --system-site-packages "$venv" &&
+        "$venv/bin/python3" -m pip install -q --disable-pip-version-check --no-deps --require-hashes \
+            -r "$root/scripts/requirements-allan.txt" || {
+        echo "install-deps: pip install of scripts/requirements-allan.txt failed" >&2
+        exit 1
+    }
+}
+
 missing=()
 for p in $(printf '%s\n' $want | sort -u); do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
         missing+=("$p")
     fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+[ ${#missing[@]} -eq 0 ] && { py_venv "$@"; exit 0; }
 
 if [ "$(id -u)" -ne 0 ]; then
     echo "install-deps: these Debian packages are missing: ${missing[*]}" >&2
@@ -50,3 +71,4 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
         exit 1
     }
 fi
+py_venv "$@"

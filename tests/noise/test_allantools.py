@@ -85,6 +85,7 @@ def one(bin_dir, tmp, label, scenario, base_edit):
     r = read_rec(rec)
     rate = scenario["rate_hz"]
     worst = 0.0
+    raw_diff = 0.0  # what the thermal model changes (0 without one)
     for tri, cols in (("accel", ("ax", "ay", "az", "a0")), ("gyro", ("gx", "gy", "gz", "g0"))):
         al = res[tri]["allan"]
         taus = al["tau_s"]
@@ -95,8 +96,16 @@ def one(bin_dir, tmp, label, scenario, base_edit):
                 k = min(range(len(taus)), key=lambda i: abs(taus[i] - tk))
                 mine = al["adev"][j][k]
                 worst = max(worst, abs(mine / a - 1.0))
+            if "thermal" in base[tri]:
+                plain = dict(base[tri])
+                del plain["thermal"]
+                _, ad0, _, _ = allantools.oadev(series(r, plain, j, c), rate=rate, data_type="freq", taus=[100.0])
+                raw_diff = max(raw_diff, abs(ad0[0] / ad[-1] - 1.0))
     check(worst < 0.01, "%s: adev at tau 1, 10, 100 s within 1 %% of allantools %s oadev (worst %.2e)"
           % (label, allantools.__version__, worst))
+    if base_edit:
+        check(raw_diff > 0.1, "%s: the thermal model matters (adev at 100 s without it off by %.0f %%)"
+              % (label, 100 * raw_diff))
 
 
 def main():
