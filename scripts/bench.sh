@@ -41,6 +41,26 @@ done
 printf 'sins-sim: %.2f M rows/s wall, %.2f M rows/s of user CPU (best of 3: %.3f s wall, %.3f s user for 4x10^6 rows; target >= 2 M rows/s)\n' \
     "$(echo "4 / $best" | bc -l)" "$(echo "4 / $best_cpu" | bc -l)" "$best" "$best_cpu"
 
+echo "== sins-calib --method noise on one hour at 1 kHz (3.6x10^6 rows, 8 sensors; target < 10 s)"
+cat > "$tmp/noise_1h.json" <<'JSON'
+{"format": "sins-scenario/1", "rate_hz": 1000, "seed": 16,
+ "accel": {"all": {"noise_density": 120, "bias_instability": 40, "random_walk": 4}},
+ "gyro": {"all": {"noise_density": 5, "bias_instability": 8, "random_walk": 30}},
+ "segments": [{"type": "static", "face_up": "+z", "duration_s": 3600}]}
+JSON
+[ -s "$tmp/noise_1h.csv" ] || "$bin/sins-sim" "$tmp/noise_1h.json" -o "$tmp/noise_1h.csv"
+best=""
+TIMEFORMAT='%R %U'
+for _ in 1 2 3; do
+    read -r t u < <({ time "$bin/sins-calib" "$tmp/noise_1h.csv" --method noise -o "$tmp/noise_1h.cal.json" \
+        > "$tmp/noise_1h.txt"; } 2>&1)
+    if [ -z "$best" ] || [ "$(echo "$t < $best" | bc -l)" = 1 ]; then best=$t; best_u=$u; fi
+done
+printf 'sins-calib --method noise: %.2f s wall, %.2f s user for %s rows, %s cluster times (best of 3; target < 10 s)\n' \
+    "$best" "$best_u" "$(grep -c -v -e '^#' -e '^t_us' "$tmp/noise_1h.csv")" \
+    "$(sed -n 's/.* \([0-9]*\) cluster times.*/\1/p' "$tmp/noise_1h.txt")"
+echo
+
 echo "== MCU image: heap, flash, RAM, stack, instructions per sample (QEMU mps2-an386)"
 cmake --preset cross >/dev/null && cmake --build --preset cross >/dev/null
 "$root/scripts/mcu_budgets.sh" all "$root/build/cross" "$bin" || true

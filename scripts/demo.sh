@@ -102,4 +102,7 @@ echo "demo: report and plots" >&2
 /usr/bin/python3 "$root/scripts/demo_report.py" "$out" "$fault_t" "accel.y" "bias_step of 150 counts" \
     "$cal_source" > "$out/report.txt"
 cat "$out/report.txt"
-echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png" >&2
+# 4. Noise characterisation: 30 minutes at rest, Allan deviation, table and plots
+/usr/bin/python3 "$root/scripts/demo_noise.py" "$bin" "$out" "$seed" "$board" "$out/lsq.cal.json" |
+    tee -a "$out/report.txt"
+echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png, $out/allan_accel.png, $out/allan_gyro.png" >&2

@@ -18,11 +18,11 @@ qe=$xb/bin/sins-qemu.elf
 # isolation (issue 7) in the image: their budgets sit just above what the
 # image reaches now, so that growth is caught; docs/performance.md says by
 # how much each target is missed and why.
-FLASH_MAX=29696       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 29452: issue 10 reached 28520, +932 for the calibration's thermal and noise models in the store (v2) and the admission; target 24576: missed)
-RAM_MAX=11264         # bytes: .data + .bss + the reserved stack (now 11236: issue 10 reached 9412, +1824 for the thermal and noise models: three sins_cal_t copies (in force, computed, scratch) and the store buffer; target 8192: missed)
+FLASH_MAX=30720       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 30508: issue 10 reached 28520, +932 for the calibration's thermal and noise models in the store (v2) and the admission, +1056 for the FDI bias wander allowance from the noise model (issue 16: fdi_wander_build in soft double, fdi_wander); target 24576: missed)
+RAM_MAX=11392         # bytes: .data + .bss + the reserved stack (now 11332: issue 10 reached 9412, +1824 for the thermal and noise models: three sins_cal_t copies (in force, computed, scratch) and the store buffer, +96 for the bias wander allowance: 28 bytes of fdi_quad_par_t x 3 (two quads, the scratch sink), thresholds in force per quad and the block count (issue 16); target 8192: missed)
 STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
 STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
-ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 808.4: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
+ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 811.7, issue 16: thresholds in force read from the state, +3.3; was 808.4: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }

@@ -167,12 +167,12 @@ static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int3
  * [0, 2h] (< 2^22): int32 throughout. */
 static bool fdi_detect(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, q31_t r, fdi_quad_status_t *st)
 {
-    const bool over = fdi_abs32(r) > c->p.thr_q + q->wan_thr; /* < 2^31: fdi_build_quad */
+    const bool over = fdi_abs32(r) > q->thr_q; /* thr_q + W sigma_r < 2^31: fdi_build_quad */
     const int32_t rc = fx_clip(r, c->p.rclip);
     int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * c->p.isig_m, 32u);
     z = fx_clip(z, FDI_Z_CLIP_Q16);
-    int32_t p = q->cus_p + z - FDI_CUSUM_K_Q16 - q->wan_q16; /* W < 2^21 */
-    int32_t n = q->cus_n - z - FDI_CUSUM_K_Q16 - q->wan_q16;
+    int32_t p = q->cus_p + z - q->cus_k_q16; /* reference < 2^21 */
+    int32_t n = q->cus_n - z - q->cus_k_q16;
     p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
     n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
     q->cus_p = p;
@@ -383,24 +383,31 @@ static void fdi_decide(const fdi_quad_cfg_t *cf, fdi_quad_state_t *q, uint8_t c)
     }
 }
 
-/* The bias wander allowance of a quad at `blocks` blocks since the load
- * (sins/fdi.h, docs/fdi.md section 1). a + c n < 2^42 and W <= wan_max_q16
- * <= 2^20 (load time): W sig_q < 2^51. */
+/* The threshold and CUSUM reference in force for a quad at `blocks` blocks
+ * since the load: the calibration's, plus the bias wander allowance W when
+ * the quad has a noise model (sins/fdi.h, docs/fdi.md section 1).
+ * a + c n < 2^42 and W <= wan_max_q16 <= 2^20 (load time): W sig_q < 2^51,
+ * thr_q + W sig_q 2^-16 < 2^31. */
 static void fdi_wander(const fdi_quad_par_t *p, fdi_quad_state_t *q, uint32_t blocks)
 {
-    const uint32_t n = (blocks < p->wan_n_max) ? blocks : p->wan_n_max;
-    uint32_t w = fdi_isqrt(p->wan_a_q32 + p->wan_c_q32 * n);
-    if (w > (uint32_t)p->wan_max_q16) {
-        w = (uint32_t)p->wan_max_q16;
+    uint32_t w = 0u;
+    if (p->wander) {
+        const uint32_t n = (blocks < p->wan_n_max) ? blocks : p->wan_n_max;
+        w = fdi_isqrt(p->wan_a_q32 + p->wan_c_q32 * n);
+        if (w > (uint32_t)p->wan_max_q16) {
+            w = (uint32_t)p->wan_max_q16;
+        }
     }
-    q->wan_q16 = (int32_t)w;
-    q->wan_thr = (int32_t)fx_asr((int64_t)w * p->sig_q, 16u);
+    q->cus_k_q16 = FDI_CUSUM_K_Q16 + (int32_t)w;
+    q->thr_q = p->thr_q + (int32_t)fx_asr((int64_t)w * p->sig_q, 16u);
 }
 
-static void fdi_wander_both(const fdi_cfg_t *cf, fdi_state_t *f)
+/* Both quads (all: at the first sample after a load; else those with a
+ * noise model, whose allowance grows). */
+static void fdi_wander_both(const fdi_cfg_t *cf, fdi_state_t *f, bool all)
 {
     for (uint32_t qi = 0u; qi < 2u; qi++) {
-        if (cf->q[qi].p.wander) {
+        if (all || cf->q[qi].p.wander) {
             fdi_wander(&cf->q[qi].p, &f->q[qi], f->blocks);
         }
     }
@@ -450,7 +457,7 @@ static void fdi_block(const fdi_cfg_t *cf, fdi_state_t *f)
     if (f->blocks < UINT32_MAX) {
         f->blocks++;
     }
-    fdi_wander_both(cf, f);
+    fdi_wander_both(cf, f, false);
     for (uint32_t qi = 0u; qi < 2u; qi++) {
         fdi_quad_state_t *q = &f->q[qi];
         for (uint32_t j = 0u; j < QUAD_N; j++) {
@@ -483,7 +490,7 @@ uint32_t fdi_step(const fdi_cfg_t *c, fdi_state_t *f, uint64_t t_us, const int32
         f->st.late++;
     }
     if (!f->t_ok) {
-        fdi_wander_both(c, f); /* first sample after the load: the allowance at t = 0 */
+        fdi_wander_both(c, f, true); /* first sample after the load: thresholds in force */
     }
     f->t_prev = t_us;
     f->t_ok = true;

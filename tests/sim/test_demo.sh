@@ -34,7 +34,11 @@ grep -q '^   isolated: accel.y first at' "$r" && ok "accel.y isolated" || ko "is
 awk '/reconfigured \(bit 12\)/ { for (i = 1; i <= NF; i++) { if ($i == "rms") { v[++k] = $(i + 1) + 0 } } }
      END { exit !(k == 2 && v[1] <= 1.5 * v[2]) }' "$r" &&
     ok "reconfigured output error <= 1.5 x healthy" || ko "reconfiguration: $(grep reconfigured "$r")"
-for p in poses residual; do
+# 4. noise characterisation: a line per sensor with N within 5 % of the truth, the Allan plots
+awk '/^    (accel|gyro)\.[xyz0] / { n++; t = $3; gsub(/[()]/, "", t); d = $2 / t; if (d < 0.95 || d > 1.05) bad = 1 }
+     END { exit !(n == 8 && !bad) }' "$r" && ok "noise: 8 sensors, N within 5 % of the truth" ||
+    ko "noise table: $(grep -A10 '^4. Noise' "$r")"
+for p in poses residual allan_accel allan_gyro; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
 done

@@ -138,8 +138,8 @@ typedef struct {
     bool hit_many;            /* more than one (non-isolated) sensor fails */
     int32_t cus_p;
     int32_t cus_n;
-    int32_t wan_q16;          /* bias wander allowance W now, Q16 sigma_r (0: none) */
-    int32_t wan_thr;          /* W sigma_r, Q(F): added to thr_q */
+    int32_t cus_k_q16;        /* CUSUM reference in force: FDI_CUSUM_K_Q16 + W (Q16) */
+    int32_t thr_q;            /* threshold in force: thr_q + W sigma_r, Q(F) */
     uint32_t quiet_n;
     bool parity;
     int64_t sum_x[3];
