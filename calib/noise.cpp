@@ -52,6 +52,7 @@ constexpr double kWindowS = 0.5;        // motion check window
 constexpr double kVarFactor = 10.0;     // moving: window variance > 10 x the still level
 constexpr double kJumpSigmas = 8.0;     // or a window mean jumps by > 8 sigma of the difference
 constexpr double kRateTol = 0.02;       // the rows' mean spacing within 2 % of 1/rate_hz
+constexpr double kGridPeriods = 2.0;    // and every row within 2 periods of the even grid
 const char *const kSensor[8] = {"accel.x", "accel.y", "accel.z", "accel.0",
                                 "gyro.x",  "gyro.y",  "gyro.z",  "gyro.0"};
 
@@ -85,6 +86,9 @@ struct Rec {
     uint64_t line0 = 1;  // physical line of the first row (rows follow line by line)
     size_t n = 0;
     std::vector<int32_t> v[REC_NKNOWN];
+    std::vector<uint64_t> t_us;  // while reading (the spacing check)
+    size_t ngaps = 0;            // rows more than 1.5 periods after the previous one
+    uint64_t gap_line = 0;       // the first of them
     double t_of(size_t k) const { return (double(t0_us) + double(k) * 1e6 / hdr.rate_hz) * 1e-6; }
 };
 
@@ -104,13 +108,15 @@ void read_rec(const char *path, Rec &r)
         if (r.n == 0) {
             r.t0_us = row.t_us;
             r.line0 = row.line;
-        } else if (gap.empty() && double(row.t_us - prev) > 1.5 * period_us) {
+        } else if (double(row.t_us - prev) > 1.5 * period_us && r.ngaps++ == 0) {
+            r.gap_line = row.line;
             gap = fmt("%s:%llu: rows missing: t_us jumps by %llu us after %.6f s (rate_hz=%u: %.0f us); "
                       "the Allan deviation needs evenly spaced samples",
                       path, (unsigned long long)row.line, (unsigned long long)(row.t_us - prev),
                       double(prev) * 1e-6, r.hdr.rate_hz, period_us);
         }
         prev = row.t_us;
+        r.t_us.push_back(row.t_us);
         for (int s = 0; s < REC_NKNOWN; s++)
             if (r.hdr.present[s]) r.v[s].push_back(row.v[s]);
         r.n++;
@@ -128,8 +134,27 @@ void read_rec(const char *path, Rec &r)
             throw Bad{fmt("%s: the rows are %.1f us apart on average, but rate_hz=%u means %.1f us: "
                           "the recording's rate is wrong",
                           path, mean_us, r.hdr.rate_hz, period_us)};
+        // Samples are taken as evenly spaced at their mean spacing: refused
+        // when a row's time departs from that grid by more than kGridPeriods
+        // periods (missing rows, a varying rate). Jitter and coarse time
+        // stamps (a logger's rounding) stay within it.
+        size_t worst = 0;
+        double dmax = 0;
+        for (size_t k = 0; k < r.n; k++) {
+            const double d = std::fabs(double(r.t_us[k] - r.t0_us) - double(k) * mean_us);
+            if (d > dmax) {
+                dmax = d;
+                worst = k;
+            }
+        }
+        if (dmax > kGridPeriods * mean_us) {
+            if (!gap.empty()) throw Bad{gap};
+            throw Bad{fmt("%s:%llu: the rows' times depart from an even spacing (%.1f us, their mean) by %.0f us "
+                          "(%.1f periods) here: the rate varies; the Allan deviation needs evenly spaced samples",
+                          path, (unsigned long long)(r.line0 + worst), mean_us, dmax, dmax / mean_us)};
+        }
     }
-    if (!gap.empty()) throw Bad{gap};
+    std::vector<uint64_t>().swap(r.t_us);
 }
 
 bool constant(const std::vector<int32_t> &v)
@@ -195,10 +220,7 @@ void check_still(const char *path, const Rec &r, const bool use[8], const double
     for (size_t w = 0; w < nw;) {
         size_t e = w;
         while (e < nw && moving[e] == moving[w]) e++;
-        if (!moving[w] && e - w > best1 - best0) {
-            best0 = w;
-            best1 = e;
-        }
+
         if (moving[w]) {
             size_t ev = w;
             while (ev < e && !event[ev]) ev++;
@@ -214,6 +236,16 @@ void check_still(const char *path, const Rec &r, const bool use[8], const double
     }
     if (nmove == 0) return;
     if (first.empty()) first = first_any;
+    // the longest stretch without a variance rise or a jump
+    for (size_t w = 0; w < nw;) {
+        size_t e = w;
+        while (e < nw && event[e] == event[w]) e++;
+        if (!event[w] && e - w > best1 - best0) {
+            best0 = w;
+            best1 = e;
+        }
+        w = e;
+    }
     throw Bad{first + fmt("%s; the noise method needs the board at rest: the longest still stretch is "
                           "t = %.2f-%.2f s (lines %llu-%llu)",
                           nmove > 1 ? fmt(" and %zu more moving stretches", nmove - 1).c_str() : "",
@@ -354,6 +386,11 @@ int run(const Opts &o)
                 o.in, r.n, r.hdr.rate_hz, dur, ms.size(), tau.front(), tau.back());
     if (o.base) std::printf("base calibration: %s\n", o.base);
     else std::printf("no base calibration: nominal scales and zero biases\n");
+    if (r.ngaps > 0)
+        warnings.push_back(fmt("%zu rows come more than 1.5 periods after the previous one (the first at line "
+                               "%llu), but every row stays within %.0f periods of an even spacing: taken as "
+                               "evenly spaced (coarse or jittery time stamps)",
+                               r.ngaps, (unsigned long long)r.gap_line, kGridPeriods));
     if (dur < 3600.0)
         warnings.push_back(fmt("%.0f s recorded: the random walk shows at long cluster times; an hour or "
                                "more is recommended",
