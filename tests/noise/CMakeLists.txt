@@ -24,3 +24,8 @@ set_tests_properties(noise.cli PROPERTIES TIMEOUT 600)
 add_test(NAME noise.fdi_wander COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fdi_wander.py
                                        ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(noise.fdi_wander PROPERTIES TIMEOUT 900)
+
+add_executable(test_sim_slow test_sim_slow.cpp)
+target_link_libraries(test_sim_slow PRIVATE sins_simlib sins_allan sins_core GTest::gtest_main)
+sins_cxx_warnings(test_sim_slow)
+gtest_discover_tests(test_sim_slow DISCOVERY_TIMEOUT 60)
