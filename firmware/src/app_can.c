@@ -16,6 +16,7 @@ _Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one
 /* canp_encode_outputs fills at most CANP_N_OUT frames: the four pairs, STATUS. */
 _Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
                "output frame offsets 0..4, STATUS last");
+_Static_assert(CANP_N_NAV <= CANP_N_OUT && CANP_N_1HZ <= CANP_N_OUT, "one frame buffer for every kind");
 
 /* The default of the optional HAL function (sins_hal.h): a target without
  * a transmit queue of its own drops nothing after accepting a frame. */
@@ -54,6 +55,7 @@ static void app_command(sins_app_t *app, const canp_cmd_t *cmd)
         if (!busy) {
             p->cmd[p->n] = cmd->cmd;
             p->aux[p->n] = cmd->aux;
+            p->arg[p->n] = cmd->arg;
             p->n++;
             return;
         }
@@ -114,7 +116,30 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     m.avail = iv->avail;
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
-    const uint32_t n = canp_encode_outputs(&app->can, &m, cm->state, cm->mask, cm->percent, f);
+    /* the time reference first (1 Hz of the board clock, and the first
+     * interval): the queueing time of the previous SYNC, then the sites'
+     * temperatures */
+    if (!app->sync_started || iv->t_us >= app->next_sync_us) {
+        canp_encode_sync(&app->can, app->prev_sync_us, &f[0]);
+        app_send(app, &f[0]);
+        app->prev_sync_us = iv->t_us;
+        int32_t cdeg[4] = {0, 0, 0, 0};
+        uint32_t have = 0u;
+        for (uint32_t s = 0u; s < 4u; s++) {
+            if (hal_temp_read((sins_site_t)s, &cdeg[s]) == SINS_OK) {
+                have |= 1u << s;
+            }
+        }
+        canp_encode_temp(&app->can, cdeg, have, &f[1]);
+        app_send(app, &f[1]);
+        app->sync_started = true;
+        app->next_sync_us = (iv->t_us - iv->t_us % 1000000u) + 1000000u;
+    }
+    uint32_t n = canp_encode_outputs(&app->can, &m, cm->state, cm->mask, cm->percent, f);
+    for (uint32_t i = 0u; i < n; i++) {
+        app_send(app, &f[i]);
+    }
+    n = canp_encode_nav(&app->can, iv, f);
     for (uint32_t i = 0u; i < n; i++) {
         app_send(app, &f[i]);
     }

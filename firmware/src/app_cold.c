@@ -24,6 +24,7 @@ void app_config_default(app_config_t *cfg)
     for (uint32_t i = 0u; i < 16u; i++) {
         cfg->uid[i] = 0u;
     }
+    cfg->out_fixed = false;
 }
 
 static uint8_t app_present(sins_sensor_id_t first)
@@ -113,10 +114,89 @@ int32_t app_init(sins_app_t *app, const app_config_t *cfg)
      * calibration mode's result buffer is free at boot: load into it. */
     sins_cal_t *stored = &app->calm.result;
     app->st.boot_rc = store_load(stored, &app->st.store);
+    app->out_stored = app->st.store.out_cfg;
     if (app->st.boot_rc >= 0) {
         app->st.boot_rc = app_load_cal(app, stored, NULL);
     }
+    /* a stored output configuration wins over the target's defaults (not
+     * over options it was given explicitly); one impossible here is left */
+    if (!cfg->out_fixed && STORE_OUT_SET(app->out_stored)) {
+        (void)app_set_output(app, STORE_OUT_PROTO(app->out_stored), STORE_OUT_DECIM(app->out_stored));
+    }
     return SINS_OK;
+}
+
+int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim)
+{
+    const uint32_t rate = hal_board_info()->rate_hz;
+    incr_cfg_t ic = {0};
+    if (proto > APP_PROTO_DRONECAN || decim > INCR_N_MAX ||
+        (decim != 0u && incr_config(&ic, rate, decim) < 0)) {
+        return -SINS_EINVAL;
+    }
+    if (canp_bus_load_permille(proto, rate, decim) > CANP_LOAD_MAX_PERMILLE) {
+        return -SINS_ENOSPC;
+    }
+    app->decim = decim;
+    app->incr_cfg = ic;
+    incr_reset(&app->incr);
+    if (proto != app->proto) {
+        app->proto = proto;
+        app_dcan_init(app, app->dc.node_id, app->dc.uid); /* GlobalTimeSync and NodeStatus first */
+        app->sync_started = false;                  /* SYNC and TEMP first */
+        app->prev_sync_us = 0u;
+    }
+    return SINS_OK;
+}
+
+/* CONFIG: a read (aux CANP_CFG_KEEP, arg 0) or a change, applied now and
+ * kept in the store with the calibration in force (an uncalibrated board
+ * applies it until reset and stores it with its first COMMIT). Reply: aux
+ * bit 0 stored, payload decimation bits 0-15, protocol 16-17, bus load in
+ * per mille 20-31. */
+static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_reply_t *rep)
+{
+    const uint32_t rate = hal_board_info()->rate_hz;
+    uint32_t proto = aux == CANP_CFG_KEEP ? app->proto : aux;
+    uint32_t decim = app->decim;
+    rep->code = CANP_CMD_CONFIG;
+    rep->err = CANP_OK;
+    rep->aux = 0u;
+    const uint32_t d = arg & 0xFFFFu;
+    const uint32_t hz = arg >> 16u;
+    if (d != 0u) {
+        decim = d;
+    } else if (hz != 0u) {
+        decim = hz <= rate && rate % hz == 0u ? rate / hz : 0u; /* 0: refused below */
+    } else {
+        /* keep the decimation */
+    }
+    const bool change = proto != app->proto || decim != app->decim;
+    if (change) {
+        const int32_t rc = (hz != 0u && decim == 0u) ? -SINS_EINVAL : app_set_output(app, proto, decim);
+        if (rc < 0) {
+            rep->err = rc == -SINS_ENOSPC ? CANP_ERR_LOAD : CANP_ERR_RANGE;
+            proto = app->proto;
+            decim = app->decim;
+        } else {
+            const uint16_t w = STORE_OUT_WORD(proto, decim);
+            store_info_t info;
+            if (app->cal_valid && app->st.store.slot >= 0 && store_write_out(&app->cal, w, &info) == SINS_OK) {
+                app->st.store = info;
+                app->out_stored = w;
+            } else if (app->cal_valid && app->st.store.slot >= 0) {
+                rep->err = CANP_ERR_NVM; /* in force, but not kept */
+            } else {
+                app->out_pending = true; /* nothing stored to carry it: COMMIT stores it */
+            }
+        }
+    }
+    rep->aux = (uint8_t)(STORE_OUT_SET(app->out_stored) &&
+                                 app->out_stored == STORE_OUT_WORD(app->proto, app->decim)
+                             ? 1u
+                             : 0u);
+    rep->payload = (decim & 0xFFFFu) | ((proto & 3u) << 16u) |
+                   ((canp_bus_load_permille(proto, rate, decim) & 0xFFFu) << 20u);
 }
 
 /* COMMIT: admit, then write, then swap. A refused calibration never reaches
@@ -138,10 +218,16 @@ static void app_commit(sins_app_t *app, canp_reply_t *rep)
         return;
     }
     store_info_t info;
-    if (store_write(&cm->result, &info) < 0) {
+    /* the output configuration in force goes with it when one was set */
+    const uint16_t w = STORE_OUT_SET(app->out_stored) || app->out_pending
+                           ? STORE_OUT_WORD(app->proto, app->decim)
+                           : (uint16_t)STORE_OUT_NONE;
+    if (store_write_out(&cm->result, w, &info) < 0) {
         rep->err = CANP_ERR_NVM;
         return;
     }
+    app->out_stored = w;
+    app->out_pending = false;
     app->st.store = info;
     app_swap(app, &cm->result);
     cm->state = CALMODE_IDLE;
@@ -166,6 +252,8 @@ uint32_t app_idle(sins_app_t *app)
             }
         } else if (cmd == CANP_CMD_COMMIT) {
             app_commit(app, &rep);
+        } else if (cmd == CANP_CMD_CONFIG) {
+            app_config_cmd(app, p->aux[i], p->arg[i], &rep);
         } else { /* CANP_CMD_READ_CAL */
             rep.code = cmd;
             rep.aux = p->aux[i];

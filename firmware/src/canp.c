@@ -4,6 +4,8 @@
  */
 #include "sins/canp.h"
 
+#include "fx.h"
+
 #define CANP_I26_MAX ((int32_t)((1u << 25) - 1u))
 #define CANP_I26_MASK ((uint64_t)((1u << 26) - 1u))
 
@@ -65,13 +67,20 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg)
     for (uint32_t i = 0u; i < CANP_N_BOARD; i++) {
         c->ctr_board[i] = 0u;
     }
+    for (uint32_t i = 0u; i < CANP_N_NAV + CANP_N_1HZ; i++) {
+        c->ctr_nav[i] = 0u;
+    }
+    for (uint32_t i = 0u; i < 3u; i++) {
+        c->carry_th[i] = 0;
+        c->carry_v[i] = 0;
+    }
     c->last_cmd_ctr = 0u;
     c->have_cmd_ctr = false;
 }
 
 static bool canp_cmd_known(uint8_t cmd)
 {
-    return cmd >= CANP_CMD_ENTER && cmd <= CANP_CMD_READ_CAL;
+    return cmd >= CANP_CMD_ENTER && cmd <= CANP_CMD_CONFIG;
 }
 
 int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
@@ -100,8 +109,18 @@ int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
     }
     const uint8_t aux = f->data[2];
     const uint32_t arg = canp_get_u32(&f->data[3]);
-    const bool aux_ok = (code == CANP_CMD_READ_CAL) ? (aux < CANP_CAL_PAGES) : (aux == 0u);
-    if ((f->data[1] & 0x0Fu) != 0u || arg != 0u || !aux_ok) {
+    bool aux_ok = aux == 0u;
+    bool arg_ok = arg == 0u;
+    if (code == CANP_CMD_READ_CAL) {
+        aux_ok = aux < CANP_CAL_PAGES;
+    } else if (code == CANP_CMD_CONFIG) {
+        /* a protocol (0 sins, 1 DroneCAN) or keep; a decimation or a rate, not both */
+        aux_ok = aux <= 1u || aux == CANP_CFG_KEEP;
+        arg_ok = (arg & 0xFFFFu) == 0u || (arg >> 16u) == 0u;
+    } else {
+        /* the other commands take no argument */
+    }
+    if ((f->data[1] & 0x0Fu) != 0u || !arg_ok || !aux_ok) {
         c->st.rej_arg++;
         return -SINS_EFRAME_ARG;
     }
@@ -304,4 +323,88 @@ void canp_encode_health(canp_t *c, const canp_health_t *h, sins_can_frame_t *f)
                        ((uint64_t)(h->chip_a_up ? 1u : 0u) << 45u) |
                        ((uint64_t)(h->chip_b_up ? 1u : 0u) << 46u);
     canp_board_frame(c, CANP_OFF_HEALTH, w, f);
+}
+
+/* ---- navigation, time and temperature frames ---- */
+
+/* A navigation / 1 Hz frame (offset 0x05..0x0B) from its 52-bit word. */
+static void canp_nav_frame(canp_t *c, uint32_t off, uint64_t w, sins_can_frame_t *f)
+{
+    const uint32_t k = off - CANP_OFF_DANG_XY;
+    f->id = (c->cfg.base + off) & 0x7FFu;
+    f->dlc = 8u;
+    canp_put_u56(f, w | ((uint64_t)c->ctr_nav[k] << 52u));
+    f->data[7] = canp_frame_crc(f);
+    c->ctr_nav[k] = (uint8_t)((c->ctr_nav[k] + 1u) & 0x0Fu);
+}
+
+/* One increment to its int26 field: x plus the carried remainder, rounded
+ * to nearest at CANP_INCR_SHIFT, the new remainder kept; clipped to int26
+ * (the remainder then dropped: a clipped field is not continued). */
+static uint64_t canp_incr_field(int64_t x, int32_t *carry)
+{
+    const int64_t v = x + *carry;
+    int64_t q = fx_asr_b(v + (INT64_C(1) << (CANP_INCR_SHIFT - 1u)), CANP_INCR_SHIFT);
+    if (q > CANP_I26_MAX || q < -CANP_I26_MAX - 1) {
+        q = q > 0 ? CANP_I26_MAX : -CANP_I26_MAX - 1;
+        *carry = 0;
+    } else {
+        *carry = (int32_t)(v - q * (INT64_C(1) << CANP_INCR_SHIFT));
+    }
+    return (uint64_t)q & CANP_I26_MASK;
+}
+
+uint32_t canp_encode_nav(canp_t *c, const sins_interval_t *iv, sins_can_frame_t f[CANP_N_NAV])
+{
+    uint32_t n = 0u;
+    if ((iv->avail & SINS_OUT_GYRO) != 0u) {
+        const uint64_t x = canp_incr_field(iv->dtheta_q22[0], &c->carry_th[0]);
+        const uint64_t y = canp_incr_field(iv->dtheta_q22[1], &c->carry_th[1]);
+        const uint64_t z = canp_incr_field(iv->dtheta_q22[2], &c->carry_th[2]);
+        canp_nav_frame(c, CANP_OFF_DANG_XY, x | (y << 26u), &f[n++]);
+        canp_nav_frame(c, CANP_OFF_DANG_Z, z | (canp_clip_u(iv->dt_us, 26u) << 26u), &f[n++]);
+    }
+    if ((iv->avail & SINS_OUT_ACCEL) != 0u) {
+        const uint64_t x = canp_incr_field(iv->dv_q21[0], &c->carry_v[0]);
+        const uint64_t y = canp_incr_field(iv->dv_q21[1], &c->carry_v[1]);
+        const uint64_t z = canp_incr_field(iv->dv_q21[2], &c->carry_v[2]);
+        canp_nav_frame(c, CANP_OFF_DVEL_XY, x | (y << 26u), &f[n++]);
+        canp_nav_frame(c, CANP_OFF_DVEL_Z, z | (canp_clip_u(iv->n, 10u) << 26u), &f[n++]);
+    }
+    canp_nav_frame(c, CANP_OFF_TIME, iv->t_us & ((UINT64_C(1) << 48u) - 1u), &f[n++]);
+    return n;
+}
+
+void canp_encode_sync(canp_t *c, uint64_t prev_us, sins_can_frame_t *f)
+{
+    canp_nav_frame(c, CANP_OFF_SYNC, prev_us & ((UINT64_C(1) << 48u) - 1u), f);
+}
+
+void canp_encode_temp(canp_t *c, const int32_t cdeg[4], uint32_t have, sins_can_frame_t *f)
+{
+    uint64_t w = 0u;
+    for (uint32_t i = 0u; i < 4u; i++) {
+        int32_t t = CANP_TEMP_NONE;
+        if ((have & (1u << i)) != 0u) {
+            /* centi-degrees to 0.05 C: /5 rounded half away from zero, clipped */
+            const int32_t a = cdeg[i] < 0 ? -cdeg[i] : cdeg[i];
+            const int32_t q = a > 20475 ? 4095 : (a + 2) / 5;
+            t = cdeg[i] < 0 ? -q : q;
+        }
+        w |= ((uint64_t)(uint32_t)t & 0x1FFFu) << (13u * i);
+    }
+    canp_nav_frame(c, CANP_OFF_TEMP, w, f);
+}
+
+uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim)
+{
+    /* bits of one frame with worst-case stuffing: 11-bit 135, 29-bit 160 */
+    const uint64_t per_iv = proto == 0u ? (CANP_N_OUT + CANP_N_NAV) * 135u : 8u * 160u;
+    const uint64_t per_s = proto == 0u ? CANP_N_1HZ * 135u : 2u * 160u;
+    uint64_t bits = per_s;
+    if (decim != 0u) {
+        bits += (per_iv * rate_hz + decim - 1u) / decim;
+    }
+    const uint64_t pm = (bits + 999u) / 1000u; /* per mille of 10^6 bit/s, rounded up */
+    return pm > UINT32_MAX ? UINT32_MAX : (uint32_t)pm;
 }

@@ -202,7 +202,8 @@ static uint32_t store_slot_len(void)
 
 /* Read and check one slot: 0 with *seq, *version and buf (the payload), or
  * -SINS_ENOENT. Versions 1 and 2 are read (their own payload lengths). */
-static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint8_t *buf)
+static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint16_t *out,
+                               uint8_t *buf)
 {
     uint8_t hdr[STORE_HDR_LEN];
     const uint32_t base = slot * store_slot_len();
@@ -225,6 +226,7 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, 
     }
     *seq = store_get_u32(&hdr[8]);
     *version = ver;
+    *out = (uint16_t)((uint32_t)hdr[6] | ((uint32_t)hdr[7] << 8u));
     return SINS_OK;
 }
 
@@ -240,6 +242,7 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     info->slot = -1;
     info->seq = 0u;
     info->version = 0u;
+    info->out_cfg = STORE_OUT_NONE;
     if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
         return -SINS_ENOSPC;
     }
@@ -247,8 +250,10 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     uint32_t s1 = 0u;
     uint32_t v0 = 0u;
     uint32_t v1 = 0u;
-    const bool ok0 = store_read_slot(0u, &s0, &v0, buf) == SINS_OK;
-    const bool ok1 = store_read_slot(1u, &s1, &v1, buf) == SINS_OK;
+    uint16_t o0 = STORE_OUT_NONE;
+    uint16_t o1 = STORE_OUT_NONE;
+    const bool ok0 = store_read_slot(0u, &s0, &v0, &o0, buf) == SINS_OK;
+    const bool ok1 = store_read_slot(1u, &s1, &v1, &o1, buf) == SINS_OK;
     if (!ok0 && !ok1) {
         return -SINS_ENOENT;
     }
@@ -256,14 +261,16 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
         info->slot = 1; /* buf holds slot 1 already */
         info->seq = s1;
         info->version = v1;
+        info->out_cfg = o1;
         return SINS_OK;
     }
-    if (store_read_slot(0u, &s0, &v0, buf) != SINS_OK) {
+    if (store_read_slot(0u, &s0, &v0, &o0, buf) != SINS_OK) {
         return -SINS_EIO; /* slot 0 changed under us */
     }
     info->slot = 0;
     info->seq = s0;
     info->version = v0;
+    info->out_cfg = o0;
     return SINS_OK;
 }
 
@@ -280,6 +287,11 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
 
 int32_t store_write(const sins_cal_t *cal, store_info_t *info)
 {
+    return store_write_out(cal, STORE_OUT_NONE, info);
+}
+
+int32_t store_write_out(const sins_cal_t *cal, uint16_t out_cfg, store_info_t *info)
+{
     uint8_t *buf = sins_scratch.u.store;
     store_info_t cur;
     int32_t rc = store_find(&cur, buf);
@@ -294,8 +306,8 @@ int32_t store_write(const sins_cal_t *cal, store_info_t *info)
     store_put_u32(hdr, STORE_MAGIC);
     hdr[4] = (uint8_t)STORE_VERSION;
     hdr[5] = 0u;
-    hdr[6] = 0xFFu;
-    hdr[7] = 0xFFu;
+    hdr[6] = (uint8_t)(out_cfg & 0xFFu);
+    hdr[7] = (uint8_t)(out_cfg >> 8u);
     store_put_u32(&hdr[8], seq);
     store_put_u32(&hdr[12], STORE_PAYLOAD_LEN);
     uint32_t crc = store_crc32(0u, hdr, 16u);
@@ -314,11 +326,14 @@ int32_t store_write(const sins_cal_t *cal, store_info_t *info)
     /* verify what the store now holds */
     uint32_t got = 0u;
     uint32_t ver = 0u;
-    if (store_read_slot(slot, &got, &ver, buf) != SINS_OK || got != seq || ver != STORE_VERSION) {
+    uint16_t out = STORE_OUT_NONE;
+    if (store_read_slot(slot, &got, &ver, &out, buf) != SINS_OK || got != seq || ver != STORE_VERSION ||
+        out != out_cfg) {
         return -SINS_EIO;
     }
     info->slot = (int32_t)slot;
     info->seq = seq;
     info->version = ver;
+    info->out_cfg = out_cfg;
     return SINS_OK;
 }

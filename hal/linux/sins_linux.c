@@ -135,6 +135,7 @@ int main(int argc, char **argv)
                 return 2;
             }
         } else if (strcmp(a, "--decim") == 0) {
+            acfg.out_fixed = true; /* given: wins over a stored CONFIG */
             if (parse_u32(v, &decim) < 0) {
                 (void)fprintf(stderr, "sins-linux: --decim %s: not a number\n", v);
                 return 2;
@@ -150,6 +151,7 @@ int main(int argc, char **argv)
                 return 2;
             }
         } else if (strcmp(a, "--can-proto") == 0) {
+            acfg.out_fixed = true;
             if (strcmp(v, "sins") == 0) {
                 proto = APP_PROTO_SINS;
             } else if (strcmp(v, "dronecan") == 0) {

@@ -4,6 +4,8 @@
   sins-can calibrate --can IFACE [--base ID] [--yes] [--script]
   sins-can monitor   --can IFACE [--base ID] [--count N] [--timeout S]
   sins-can read-cal  --can IFACE [--base ID] [-o CAL.json]
+  sins-can config    --can IFACE [--base ID] [--proto sins|dronecan] [--decim N | --rate HZ]
+                     (the output configuration: set, or read without options)
   sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
 
 The frames are described by docs/can/sins.dbc; this tool carries its own
@@ -29,7 +31,8 @@ DBC_BASE = 0x100  # the DBC lists the identifiers at the default base
 
 # Offsets from the base identifier (docs/can.md).
 OFF_CMD, OFF_REPLY, OFF_STATUS = 0x10, 0x11, 0x04
-CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7}
+CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7,
+       "config": 8}
 EV_PROGRESS, EV_POSE = 0x40, 0x41
 ERR_TEXT = {
     0: "ok",
@@ -44,7 +47,10 @@ ERR_TEXT = {
     9: "writing the calibration to storage failed",
     10: "no calibration is stored",
     11: "a capture is already running",
+    12: "refused: the bus load of that configuration would exceed 50 % of 1 Mbit/s",
+    13: "refused: that decimation or rate is not possible at this sample rate",
 }
+PROTO = {"sins": 0, "dronecan": 1}
 POSES = ["+X up", "-X up (X down)", "+Y up", "-Y up (Y down)", "+Z up", "-Z up (Z down)"]
 CAL_PAGES = 47
 
@@ -250,11 +256,12 @@ class Board:
     def close(self):
         self.bus.shutdown()
 
-    def send(self, cmd, aux=0):
+    def send(self, cmd, aux=0, arg=0):
         self.ctr = (self.ctr + 1) & 0x0F
         fid = self.base + OFF_CMD
         data = bytearray(8)
         data[0], data[1], data[2] = cmd, self.ctr << 4, aux
+        data[3:7] = struct.pack("<I", arg)
         data[7] = frame_crc(fid, data)
         self.bus.send(self.can.Message(arbitration_id=fid, data=bytes(data), is_extended_id=False))
 
@@ -273,11 +280,11 @@ class Board:
             if off in (OFF_REPLY, OFF_STATUS) and crc_ok(m.arbitration_id, data):
                 return off, data
 
-    def command(self, name, aux=0, timeout=3.0, retries=3):
+    def command(self, name, aux=0, timeout=3.0, retries=3, arg=0):
         """Send a command; its reply as (err, aux, payload). Events seen meanwhile are queued."""
         code = CMD[name]
         for _ in range(retries):
-            self.send(code, aux)
+            self.send(code, aux, arg)
             end = time.monotonic() + timeout
             while time.monotonic() < end:
                 r = self.recv(end - time.monotonic())
@@ -322,6 +329,28 @@ def read_cal(board):
                      "scale": q[15:19], "bias": q[19:23]}
     cal["source"] = "read over CAN (float32 pages)"
     return cal
+
+
+def config(board, args):
+    """CONFIG: set what was asked (or nothing), print what is in force."""
+    if args.decim is not None and args.rate is not None:
+        print("sins-can: config: --decim and --rate exclude each other", file=sys.stderr)
+        return 2
+    for name, v in (("--decim", args.decim), ("--rate", args.rate)):
+        if v is not None and not 1 <= v <= 0xFFFF:
+            print("sins-can: config: %s %d: not in 1..65535" % (name, v), file=sys.stderr)
+            return 2
+    aux = PROTO[args.proto] if args.proto else 0xFF
+    arg = (args.decim or 0) | ((args.rate or 0) << 16)
+    err, stored, payload = board.command("config", aux=aux, arg=arg)
+    proto = {v: k for k, v in PROTO.items()}.get((payload >> 16) & 3, "?")
+    print("protocol %s, decimation %d, bus load %.1f %%, %s" %
+          (proto, payload & 0xFFFF, (payload >> 20) / 10.0,
+           "kept in the store" if stored & 1 else "not stored (no stored calibration to carry it)"))
+    if err:
+        print("sins-can: config: the board says: %s" % ERR_TEXT.get(err, "error %d" % err), file=sys.stderr)
+        return 1
+    return 0
 
 
 def bar(pct, width=30):
@@ -482,7 +511,7 @@ def write_atomic(path, text):
 def main(argv):
     p = argparse.ArgumentParser(prog="sins-can", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ("calibrate", "monitor", "read-cal", "decode"):
+    for name in ("calibrate", "monitor", "read-cal", "config", "decode"):
         s = sub.add_parser(name)
         if name != "decode":
             s.add_argument("--can", required=True, metavar="IFACE")
@@ -499,6 +528,10 @@ def main(argv):
             s.add_argument("--timeout", type=float, default=0)
         if name == "read-cal":
             s.add_argument("-o", dest="out")
+        if name == "config":
+            s.add_argument("--proto", choices=sorted(PROTO))
+            s.add_argument("--decim", type=int)
+            s.add_argument("--rate", type=int, metavar="HZ")
         if name == "decode":
             s.add_argument("log", nargs="?")
     try:
@@ -527,6 +560,8 @@ def main(argv):
                 else:
                     sys.stdout.write(text)
                 return 0
+            if args.cmd == "config":
+                return config(board, args)
             return calibrate(board, args)
         finally:
             board.close()

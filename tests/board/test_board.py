@@ -27,6 +27,11 @@ DATA = os.path.join(root, 'tests', 'board', 'data')
 BASE = 0x100
 BOOT, DIAG, HEALTH = BASE + 0x12, BASE + 0x13, BASE + 0x14
 BOARD_ONLY = {BOOT, DIAG, HEALTH}
+# TEMP (issue 14) carries what each target measures: the chips' FIFO
+# temperatures on the board (one for x, y, z, one for the diagonal), the
+# recording's per-site columns in sins-replay; checked apart below.
+TEMP = BASE + 0x0B
+BOARD_OWN = BOARD_ONLY | {TEMP}
 STATUS, CMD, REPLY = BASE + 4, BASE + 0x10, BASE + 0x11
 F_READ_ERROR, F_LATE, F_NO_CAL, F_TX_DROP, F_EVENT = 1 << 18, 1 << 21, 1 << 15, 1 << 28, 1 << 29
 ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL = 1, 2, 3, 4, 7
@@ -127,8 +132,8 @@ def replay(tag, rec, cal=None, can_in=None):
 
 def same(board, host):
     """The board's frames but its own, against the host's: in order, identifier and bytes."""
-    b = [(i, d) for _, i, d in board if i not in BOARD_ONLY]
-    h = [(i, d) for _, i, d in host]
+    b = [(i, d) for _, i, d in board if i not in BOARD_OWN]
+    h = [(i, d) for _, i, d in host if i != TEMP]
     if b == h:
         return True, '%d frames identical' % len(h)
     n = next((k for k in range(min(len(b), len(h))) if b[k] != h[k]), min(len(b), len(h)))
@@ -187,6 +192,21 @@ def case_replay():
             seen += 1
     check(rc == 0 and seen >= 3 and good, 'BOOT, DIAG, HEALTH (%d frames) decode through docs/can/sins.dbc, '
           'CRC right' % seen)
+    # TEMP: sites x, y, z read chip A, site 0 chip B: the temperatures
+    # HEALTH reports (centi-degrees) in 0.05 C steps
+    last_health = None
+    tgood, tseen = True, 0
+    for t, i, d in frames:
+        if i == HEALTH:
+            last_health = dbc['SINS_HEALTH'].decode(d)
+        elif i == TEMP and last_health is not None:
+            v = dbc['SINS_TEMP'].decode(d)
+            a, b = last_health['TempA'], last_health['TempB']
+            tgood = tgood and v['TempX'] == v['TempY'] == v['TempZ'] and \
+                abs(v['TempX'] * 5 - a) <= 50 and abs(v['Temp0'] * 5 - b) <= 50
+            tseen += 1
+    check(tseen >= 2 and tgood, 'TEMP on the board (%d frames): the chips\' temperatures, as HEALTH '
+          'reports them within 0.5 C' % tseen)
     for g in sorted(os.listdir(os.path.join(root, 'tests', 'golden'))):
         if g.endswith('.rec.csv'):
             rc, _, _, err = emu('golden_' + g, os.path.join(root, 'tests', 'golden', g))
@@ -238,8 +258,8 @@ def case_cal_over_can():
     check(upto == [r for t, r in hr if t < t_commit] and len(upto) >= 13,
           'every reply and event up to COMMIT is the host\'s (%d: ENTER, six CAPTUREs with their '
           'progress and pose events, COMPUTE)' % len(upto))
-    b_before = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and t < t_commit]
-    h_before = [(i, d) for t, i, d in host if t < t_commit]
+    b_before = [(i, d) for t, i, d in frames if i not in BOARD_OWN and t < t_commit]
+    h_before = [(i, d) for t, i, d in host if i != TEMP and t < t_commit]
     check(b_before == h_before, 'every frame up to COMMIT identical to the host\'s (%d)' % len(h_before))
     com = [(t, r) for t, r in br if r['code'] == COMMIT]
     hcom = [r for t, r in hr if r['code'] == COMMIT]
@@ -328,8 +348,8 @@ def case_bus_off():
     check(dg and dg[-1]['tx_drops'] > 0 and dg[-1]['tec'] < 8,
           'DIAG: %d frames dropped, TEC back to %d' % (dg[-1]['tx_drops'], dg[-1]['tec']) if dg else 'DIAG sent')
     # what left is the host's, in order (STATUS with flag 28 apart)
-    b = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and i != STATUS]
-    h = [(i, d) for t, i, d in host if i != STATUS]
+    b = [(i, d) for t, i, d in frames if i not in BOARD_OWN and i != STATUS]
+    h = [(i, d) for t, i, d in host if i not in (STATUS, TEMP)]
     it = iter(h)
     check(all(x in it for x in b), 'the frames that left are the host\'s, in order (%d of %d)' % (len(b), len(h)))
 
@@ -360,8 +380,8 @@ def case_output_1khz():
     check(rc == 0 and dg and dg[-1]['tx_drops'] > 0 and any(f & F_TX_DROP for f in fl),
           'a bus 96 %% full of higher-priority traffic: %d frames dropped past their deadline, counted, '
           'flag 28 on STATUS' % (dg[-1]['tx_drops'] if dg else -1))
-    b = [(i, d) for t, i, d in frames if i not in BOARD_ONLY and i != STATUS]
-    h = [(i, d) for t, i, d in host if i != STATUS]
+    b = [(i, d) for t, i, d in frames if i not in BOARD_OWN and i != STATUS]
+    h = [(i, d) for t, i, d in host if i not in (STATUS, TEMP)]
     it = iter(h)
     check(all(x in it for x in b), 'under load the frames that leave are the host\'s, in order')
 

@@ -5,6 +5,13 @@ target_compile_definitions(test_can PRIVATE SINS_TEST_DATA="${PROJECT_SOURCE_DIR
 sins_cxx_warnings(test_can)
 gtest_discover_tests(test_can DISCOVERY_TIMEOUT 60)
 
+# Issue 14: the navigation, time and temperature frames, CONFIG.
+add_executable(test_can_nav test_can_nav.cpp)
+target_link_libraries(test_can_nav PRIVATE sins_sim sins_caljson GTest::gtest_main)
+target_compile_definitions(test_can_nav PRIVATE SINS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+sins_cxx_warnings(test_can_nav)
+gtest_discover_tests(test_can_nav DISCOVERY_TIMEOUT 60)
+
 add_test(NAME can.end_to_end_replay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_can_e2e.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)

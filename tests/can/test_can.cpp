@@ -59,17 +59,19 @@ TEST(Canp, Crc8IsSaeJ1850)
 TEST(Canp, EveryCommandRoundTrips)
 {
     canp_t c = fresh();
-    for (uint8_t code = CANP_CMD_ENTER; code <= CANP_CMD_READ_CAL; code++) {
-        const uint8_t aux = code == CANP_CMD_READ_CAL ? 46 : 0;
-        sins_can_frame_t f = cmd_frame(code, code, aux);
+    for (uint8_t code = CANP_CMD_ENTER; code <= CANP_CMD_CONFIG; code++) {
+        const uint8_t aux = code == CANP_CMD_READ_CAL ? 46 : (code == CANP_CMD_CONFIG ? 1 : 0);
+        const uint32_t arg = code == CANP_CMD_CONFIG ? 5u : 0u;
+        sins_can_frame_t f = cmd_frame(code, code, aux, arg);
         EXPECT_EQ(f.id, CANP_BASE_DEFAULT + CANP_OFF_CMD);
         canp_cmd_t got{};
         ASSERT_EQ(canp_rx(&c, &f, &got), 1) << int(code);
         EXPECT_EQ(got.cmd, code);
         EXPECT_EQ(got.counter, code);
         EXPECT_EQ(got.aux, aux);
+        EXPECT_EQ(got.arg, arg);
     }
-    EXPECT_EQ(c.st.rx_cmd, 7u);
+    EXPECT_EQ(c.st.rx_cmd, 8u);
 }
 
 TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
@@ -88,7 +90,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     f = cmd_frame(CANP_CMD_ENTER, 3);
     f.data[7] ^= 1;
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CRC));
-    for (uint8_t bad : {0, 8, 0x40, 0xFF}) {
+    for (uint8_t bad : {0, 9, 0x40, 0xFF}) {
         f = cmd_frame(bad, 3);
         EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CMD));
     }
@@ -97,6 +99,10 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     f = cmd_frame(CANP_CMD_ENTER, 3, 1); // aux must be 0
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CAPTURE, 3, 0, 5); // reserved argument
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
+    f = cmd_frame(CANP_CMD_CONFIG, 3, 2, 5); // no protocol 2
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
+    f = cmd_frame(CANP_CMD_CONFIG, 3, CANP_CFG_KEEP, 5u | (100u << 16u)); // a decimation and a rate
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     EXPECT_EQ(got.cmd, 0xEE) << "a rejected frame never reaches the caller";
     // counter: the same value as the last accepted command is a duplicate
@@ -111,7 +117,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     EXPECT_EQ(c.st.rej_dlc, 2u);
     EXPECT_EQ(c.st.rej_crc, 2u);
     EXPECT_EQ(c.st.rej_cmd, 4u);
-    EXPECT_EQ(c.st.rej_arg, 3u);
+    EXPECT_EQ(c.st.rej_arg, 5u);
     EXPECT_EQ(c.st.rej_counter, 1u);
     EXPECT_EQ(c.st.rx_cmd, 2u);
     EXPECT_EQ(c.st.rx_other, 1u);
@@ -197,7 +203,7 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
     const uint32_t n = 200000;
     uint32_t ok = 0;
     for (uint32_t i = 0; i < n; i++) {
-        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 9), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
+        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 10), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
         if (rnd() % 4 == 0) {
             f.dlc = uint8_t(rnd() % 9);
         }
@@ -209,9 +215,13 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
         ASSERT_NE(rc, 0);
         if (rc == 1) {
             ok++;
-            ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_READ_CAL);
+            ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_CONFIG);
             ASSERT_EQ(f.dlc, 8);
-            ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
+            if (got.cmd == CANP_CMD_CONFIG) {
+                ASSERT_TRUE(got.aux <= 1u || got.aux == CANP_CFG_KEEP);
+            } else {
+                ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
+            }
         }
     }
     const canp_stats_t &s = c.st;

@@ -304,6 +304,98 @@ t_abort = int(round(T(6, 3.2) * 1e6))
 check(all(int(r[9], 16) & 0x4000 == 0 for t_, r in rows2.items() if t_ > t_abort or t_ < 50000),
       'flag 14 only between ENTER and ABORT')
 
+# ---- 2b. navigation frames, time, temperatures (issue 14) ---------------------
+# The same recording with site temperatures; sins-replay writes the
+# increments rows (the exact fixed-point values to 9 decimals) beside the
+# frames, and every DANG/DVEL/TIME frame is checked against its row.
+from decimal import Decimal  # noqa: E402
+rec_t = os.path.join(tmp, 'rec_t.csv')
+with open(rec_t, 'w') as fh:
+    fh.write('# sins-recording v1\n# rate_hz=%d\n# accel_lsb_per_g=4096\n'
+             '# gyro_lsb_per_dps=16.4\nt_us,ax,ay,az,a0,gx,gy,gz,g0,temp_x,temp_y,temp_z,temp_0\n' % RATE)
+    temps = {}
+    for k, r in enumerate(rows):
+        tt = [2000 + k // 7, 2100 + k // 5, -1000 + k // 3, 3333 - k // 11]  # centi-degrees
+        temps[r[0]] = tt
+        fh.write(','.join(str(v) for v in r + tt) + '\n')
+inc_csv = os.path.join(tmp, 'inc.csv')
+nav_log = os.path.join(tmp, 'nav.out.log')
+p = subprocess.run([replay, '--cal', os.path.join(data_dir, 'demo_poses.cal.json'), '--can-out', nav_log,
+                    '--increments', inc_csv, rec_t, '-o', os.path.join(tmp, 'nav.csv')],
+                   capture_output=True, text=True)
+check(p.returncode == 0, 'navigation frames: sins-replay exit 0 (%s)' % p.stderr.strip())
+inc = []
+with open(inc_csv) as fh:
+    next(fh)
+    for line in fh:
+        f = line.rstrip('\n').split(',')
+        inc.append((int(f[0]), int(f[1]), [int(Decimal(x) * 10 ** 9) for x in f[2:8]]))
+nav = {}
+by_name = {m.id: m for m in dbc.values()}
+syncs, temp_frames = [], []
+for t_us, cid, d in read_candump(nav_log):
+    m = by_name.get(cid)
+    if m is None:
+        continue
+    if m.name == 'SINS_SYNC':
+        syncs.append((t_us, m.decode(d)['PrevSyncUs']))
+    elif m.name == 'SINS_TEMP':
+        temp_frames.append((t_us, m.decode(d)))
+    elif m.name in ('SINS_DANG_XY', 'SINS_DANG_Z', 'SINS_DVEL_XY', 'SINS_DVEL_Z', 'SINS_TIME'):
+        nav.setdefault(t_us, {}).update(m.decode(d))
+check(len(nav) == len(inc) and sorted(nav) == [r[0] for r in inc],
+      'one set of navigation frames per increments row (%d, %d rows)' % (len(nav), len(inc)))
+LSB_TH, LSB_V = 250, 500  # nano-rad, nano-m/s
+worst_one, worst_sum = 0, 0
+sums = [0] * 6
+exact = [0] * 6
+time_ok = True
+for t_us, dt_us, e in inc:
+    v = nav.get(t_us, {})
+    got = [v.get('DeltaAngleX', 0) * LSB_TH, v.get('DeltaAngleY', 0) * LSB_TH, v.get('DeltaAngleZ', 0) * LSB_TH,
+           v.get('DeltaVelX', 0) * LSB_V, v.get('DeltaVelY', 0) * LSB_V, v.get('DeltaVelZ', 0) * LSB_V]
+    for i in range(6):
+        lsb = LSB_TH if i < 3 else LSB_V
+        worst_one = max(worst_one, abs(got[i] - e[i]) / lsb)
+        sums[i] += got[i]
+        exact[i] += e[i]
+        worst_sum = max(worst_sum, abs(sums[i] - exact[i]) / lsb)
+    time_ok = time_ok and v.get('TimeUs') == t_us and v.get('IntervalUs') == dt_us and \
+        v.get('Samples') == (DECIM if t_us != inc[0][0] else DECIM)
+n_inc = len(inc)
+# each frame within one LSB of its row (half for the rounding, half the
+# carried remainder); the running sums within half an LSB plus the rows'
+# own printing (0.5e-9 each, n_inc of them) - plain rounding would drift
+# by sqrt(n) x 0.29 LSB (about 9 LSB here)
+check(worst_one <= 1.0 + 1.0 / LSB_TH, 'each increment frame within one LSB of its row (worst %.3f LSB)' % worst_one)
+check(worst_sum <= 0.5 + 0.5 * n_inc / LSB_TH,
+      'running sums of %d intervals within half an LSB of the exact sums (worst %.3f LSB): the remainder is carried'
+      % (n_inc, worst_sum))
+check(time_ok, 'TIME is the interval\'s last sample time, DANG_Z its length, DVEL_Z its %d samples' % DECIM)
+# SYNC: with the first interval, then once per second of the board clock;
+# each carries the time of the interval the previous one went with
+first_t = inc[0][0]
+ok = bool(syncs) and syncs[0] == (first_t, 0)
+for k in range(1, len(syncs)):
+    ok = ok and syncs[k][1] == syncs[k - 1][0] and syncs[k][0] // 1000000 == syncs[k - 1][0] // 1000000 + 1
+dur_s = (inc[-1][0] - first_t) / 1e6
+check(ok and abs(len(syncs) - dur_s) <= 1.0,
+      'SYNC at 1 Hz (%d over %.1f s), each with the previous one\'s time' % (len(syncs), dur_s))
+tok = len(temp_frames) == len(syncs)
+for t_us, v in temp_frames:
+    want = temps[t_us]
+    for name, c in zip(('TempX', 'TempY', 'TempZ', 'Temp0'), want):
+        # 0.05 C steps, nearest (half away from zero)
+        q = int((abs(c) + 2) // 5) * (1 if c >= 0 else -1)
+        tok = tok and v[name] == q
+check(tok, 'TEMP with every SYNC: the four sites\' temperatures of that sample in 0.05 C (%d frames)'
+      % len(temp_frames))
+# a recording without temperature columns: every TEMP site says none
+frames_nt = read_candump(os.path.join(tmp, 'good.out.log'))
+tn = [dbc['SINS_TEMP'].decode(d) for _, cid, d in frames_nt if cid == dbc['SINS_TEMP'].id]
+check(tn and all(v[k] == -4096 for v in tn for k in ('TempX', 'TempY', 'TempZ', 'Temp0')),
+      'no temperature columns: TEMP says none for every site (-204.8 C)')
+
 # ---- 3. bad logs: FILE:LINE: reason, exit 2 -------------------------------------
 for text, why in [('(0.000100) can0 110#0102\n(x) can0 1#00\n', 'timestamp'),
                   ('(0.000100) can0 110#0102\n(0.000050) can0 110#00\n', 'backwards'),

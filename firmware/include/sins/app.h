@@ -36,6 +36,8 @@ typedef struct {
     uint32_t can_proto;  /* APP_PROTO_SINS (docs/can.md) or APP_PROTO_DRONECAN */
     uint32_t node_id;    /* DroneCAN node ID 1..DCAN_NODE_ID_MAX */
     uint8_t uid[16];     /* DroneCAN unique ID (GetNodeInfo); all zero: the default */
+    bool out_fixed;      /* true: can_decim and can_proto win over a stored output
+                            configuration (a target given them explicitly) */
 } app_config_t;
 
 #define APP_PROTO_SINS 0u
@@ -65,10 +67,11 @@ typedef struct {
     uint64_t samples;    /* samples processed */
 } app_stats_t;
 
-/* The commands waiting for app_idle (COMPUTE, COMMIT, READ_CAL). */
+/* The commands waiting for app_idle (COMPUTE, COMMIT, READ_CAL, CONFIG). */
 typedef struct {
     uint8_t cmd[APP_CAN_RX_MAX]; /* CANP_CMD_* */
-    uint8_t aux[APP_CAN_RX_MAX]; /* READ_CAL: the page */
+    uint8_t aux[APP_CAN_RX_MAX]; /* READ_CAL: the page; CONFIG: the protocol */
+    uint32_t arg[APP_CAN_RX_MAX]; /* CONFIG: decimation / rate */
     uint8_t n;
 } app_pending_t;
 
@@ -87,6 +90,9 @@ typedef struct sins_app {
     app_dcan_t dc;           /* DroneCAN side */
     uint64_t next_sync_us;   /* sins protocol: time of the next SYNC and TEMP frames */
     uint64_t prev_sync_us;   /* when the previous SYNC was queued (0: none yet) */
+    bool sync_started;       /* the first SYNC has been sent */
+    uint16_t out_stored;     /* the output configuration word in the store (STORE_OUT_NONE) */
+    bool out_pending;        /* a CONFIG applied but not stored yet (the next COMMIT stores it) */
     uint32_t drops_seen;     /* tx_drop + hal_can_tx_dropped() at the last STATUS frame */
     uint32_t events;         /* flags 18, 21 seen since the last STATUS frame */
     canp_t can;              /* protocol codec state */
@@ -127,7 +133,18 @@ void app_step(sins_app_t *app, sins_output_t *out);
  * the float32 comparison build. Integer only, O(1). */
 void app_read(pipe_in_t *in);
 
-/* Between samples: run the queued COMPUTE, COMMIT and READ_CAL commands and
+/*
+ * Put an output configuration in force (CAN CONFIG, docs/can.md): proto
+ * APP_PROTO_*, decim 0..INCR_N_MAX (0: no output frames). The interval
+ * being integrated is discarded and the next starts at the next sample.
+ * Returns 0, -SINS_EINVAL (impossible: an interval longer than
+ * INCR_T_MAX_US, a bad protocol) or -SINS_ENOSPC (the bus load of the
+ * combination above CANP_LOAD_MAX_PERMILLE); nothing changes on an error.
+ * Not per sample.
+ */
+int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim);
+
+/* Between samples: run the queued COMPUTE, COMMIT, READ_CAL and CONFIG commands and
  * send their replies. Bounded (APP_CAN_RX_MAX commands); not per sample.
  * Returns the commands run. */
 uint32_t app_idle(sins_app_t *app);

@@ -9,6 +9,13 @@
  *   0x02 RATE_XY   gx, gy  int26 Q10.15 rad/s (3.05e-5 rad/s, +-1024 rad/s)
  *   0x03 RATE_Z    gz, rg  int26 Q10.15 rad/s
  *   0x04 STATUS    flags u32, cal state u4, pose mask u6, progress u7 (%)
+ *   0x05 DANG_XY   angle increment x, y   int26, 0.25 urad (+-8.39 rad)
+ *   0x06 DANG_Z    angle increment z int26, interval length u26 (us)
+ *   0x07 DVEL_XY   velocity increment x, y int26, 0.5 um/s (+-16.7 m/s)
+ *   0x08 DVEL_Z    velocity increment z int26, samples in the interval u10
+ *   0x09 TIME      the interval's last sample time u48 (us, the board's clock)
+ *   0x0A SYNC      1 Hz: the board time at which the previous SYNC was queued u48
+ *   0x0B TEMP      1 Hz: the four sensor sites' temperatures, int13 x 4, 0.05 C
  *   0x10 CMD       host -> board
  *   0x11 REPLY     board -> host (replies and calibration events)
  *   0x12 BOOT      board -> host, once after reset (the board image only)
@@ -41,6 +48,24 @@
 #define CANP_OFF_CMD 0x10u
 #define CANP_OFF_REPLY 0x11u
 #define CANP_N_OUT 5u /* output frame kinds (offsets 0..4) */
+/* The navigation frames of each interval (offsets 0x05..0x09) and the
+ * 1 Hz time and temperature frames (0x0A, 0x0B); sins protocol, every
+ * target. */
+#define CANP_OFF_DANG_XY 0x05u
+#define CANP_OFF_DANG_Z 0x06u
+#define CANP_OFF_DVEL_XY 0x07u
+#define CANP_OFF_DVEL_Z 0x08u
+#define CANP_OFF_TIME 0x09u
+#define CANP_OFF_SYNC 0x0Au
+#define CANP_OFF_TEMP 0x0Bu
+#define CANP_N_NAV 5u  /* navigation frame kinds (offsets 0x05..0x09) */
+#define CANP_N_1HZ 2u  /* SYNC, TEMP */
+/* Increment fields: the interval's Q22 (urad) / Q21 (um/s) increments
+ * shifted right by CANP_INCR_SHIFT, rounded with the remainder carried to
+ * the next interval (so that the frames' sum never drifts from the exact
+ * sum), clipped to int26. */
+#define CANP_INCR_SHIFT 20u
+#define CANP_TEMP_NONE (-4096) /* TEMP field of a site without a temperature */
 /* Frames only the board image sends (their own identifiers; sins-replay
  * never sends them). base + 0x14 must be <= 0x7FF for them. */
 #define CANP_OFF_BOOT 0x12u
@@ -57,6 +82,10 @@
 #define CANP_CMD_ABORT 5u
 #define CANP_CMD_STATUS 6u
 #define CANP_CMD_READ_CAL 7u
+#define CANP_CMD_CONFIG 8u /* output protocol and decimation (or rate); aux 0xFF, arg 0: read */
+#define CANP_CFG_KEEP 0xFFu /* CONFIG aux: keep the protocol */
+/* The most bus load a configuration may take, per mille of 1 Mbit/s. */
+#define CANP_LOAD_MAX_PERMILLE 500u
 /* Events (REPLY byte 0, sent by the board on its own). */
 #define CANP_EV_PROGRESS 0x40u
 #define CANP_EV_POSE 0x41u
@@ -74,6 +103,8 @@
 #define CANP_ERR_NVM 9u        /* commit: storage write failed */
 #define CANP_ERR_NO_CAL 10u    /* read: no calibration in force */
 #define CANP_ERR_BUSY 11u      /* a capture is running */
+#define CANP_ERR_LOAD 12u      /* config refused: the bus load would exceed 50 % */
+#define CANP_ERR_RANGE 13u     /* config refused: decimation or rate impossible */
 
 /* READ_CAL pages: one float32 each (docs/can.md lists them). */
 #define CANP_CAL_PAGES 47u
@@ -98,6 +129,9 @@ typedef struct {
     uint8_t ctr_out[CANP_N_OUT]; /* rolling counters of the output frames */
     uint8_t ctr_reply;
     uint8_t ctr_board[CANP_N_BOARD]; /* rolling counters of BOOT, DIAG, HEALTH */
+    uint8_t ctr_nav[CANP_N_NAV + CANP_N_1HZ]; /* of DANG_XY .. TIME, SYNC, TEMP */
+    int32_t carry_th[3]; /* increments' rounding remainders (Q22 / Q21 units, |x| <= 2^19) */
+    int32_t carry_v[3];
     uint8_t last_cmd_ctr;
     bool have_cmd_ctr;
 } canp_t;
@@ -106,8 +140,9 @@ typedef struct {
 typedef struct {
     uint8_t cmd;     /* CANP_CMD_* */
     uint8_t counter; /* 0..15 */
-    uint8_t aux;     /* READ_CAL: page; otherwise 0 */
-    uint32_t arg;    /* reserved: 0 */
+    uint8_t aux;     /* READ_CAL: page; CONFIG: protocol or CANP_CFG_KEEP; otherwise 0 */
+    uint32_t arg;    /* CONFIG: decimation bits 0-15, output rate in Hz bits 16-31 (0 keep,
+                        never both); otherwise reserved, 0 */
 } canp_cmd_t;
 
 /* A reply or event (board -> host). */
@@ -168,6 +203,30 @@ void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t 
  */
 uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_state,
                              uint32_t pose_mask, uint32_t percent, sins_can_frame_t f[CANP_N_OUT]);
+
+/*
+ * Encode the navigation frames of one interval: DANG_XY, DANG_Z (with the
+ * interval length) when the gyro triad is available, DVEL_XY, DVEL_Z (with
+ * the sample count) when the accel triad is, then TIME. Increments rounded
+ * with their remainders carried (CANP_INCR_SHIFT). Writes up to CANP_N_NAV
+ * frames, returns how many. Advances their counters. O(1).
+ */
+uint32_t canp_encode_nav(canp_t *c, const sins_interval_t *iv, sins_can_frame_t f[CANP_N_NAV]);
+
+/* SYNC: prev_us, the board time at which the previous SYNC was queued (0
+ * for the first), u48 bits 0-47. TEMP: cdeg[4] centi-degrees C of the
+ * sites x, y, z, 0 as int13 in 0.05 C (rounded, clipped to +-204.75 C),
+ * bits 0-12, 13-25, 26-38, 39-51; a site whose bit in have (1 << site) is
+ * clear gets CANP_TEMP_NONE. Each advances its counter. */
+void canp_encode_sync(canp_t *c, uint64_t prev_us, sins_can_frame_t *f);
+void canp_encode_temp(canp_t *c, const int32_t cdeg[4], uint32_t have, sins_can_frame_t *f);
+
+/* Bus load of an output configuration, per mille of 1 Mbit/s with worst-
+ * case bit stuffing (docs/can.md, "Bus load"): proto APP_PROTO_* numbering
+ * (0 sins: 10 frames of 135 bits per interval and 2 a second; 1 DroneCAN:
+ * 8 frames of 160 bits per interval and 2 a second). decim 0: the 1 Hz
+ * frames only. Not per sample. */
+uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim);
 
 /* BOOT: what a person bringing up a board needs first (docs/board.md). */
 typedef struct {

@@ -2,7 +2,9 @@
  * store.h - the calibration store: two slots of hal_nvm_size()/2 bytes.
  *
  * Slot layout (little-endian): header of 20 bytes
- *   0 magic u32 0x434C4153 ("SALC")   4 version u16 (1)   6 reserved u16 (0xFFFF)
+ *   0 magic u32 0x434C4153 ("SALC")   4 version u16   6 output configuration u16
+ *     (STORE_OUT_*: 0xFFFF none, the target's own; written as 0xFFFF before
+ *     issue 14, so every older slot reads as none)
  *   8 sequence u32                   12 payload length u32
  *  16 CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes 0..15 and the payload
  * then the payload: sins_cal_t serialised field by field (store.c), doubles
@@ -30,10 +32,20 @@
 /* v1 + 2 * (thermal: 1 + 8 + 4 + 4 + 24 * 8; allan: 1 + 12 * 8) */
 #define STORE_PAYLOAD_LEN (STORE_PAYLOAD_V1_LEN + 2u * (1u + 8u + 4u + 4u + 24u * 8u + 1u + 12u * 8u))
 
+/* The output configuration word (CAN CONFIG, docs/can.md): bits 0-9 the
+ * decimation (1..INCR_N_MAX, 0 off), bits 10-11 the protocol (APP_PROTO_*),
+ * bits 12-15 zero; STORE_OUT_NONE (bits 12-15 set): none stored. */
+#define STORE_OUT_NONE 0xFFFFu
+#define STORE_OUT_WORD(proto, decim) ((uint16_t)(((uint32_t)(proto) & 3u) << 10u | ((uint32_t)(decim) & 0x3FFu)))
+#define STORE_OUT_SET(w) (((uint32_t)(w) & 0xF000u) == 0u)
+#define STORE_OUT_DECIM(w) ((uint32_t)(w) & 0x3FFu)
+#define STORE_OUT_PROTO(w) (((uint32_t)(w) >> 10u) & 3u)
+
 typedef struct {
     int32_t slot;     /* slot in force (0, 1) or -1 */
     uint32_t seq;     /* its sequence number */
     uint32_t version; /* its payload version (1, 2) */
+    uint16_t out_cfg; /* its output configuration word (STORE_OUT_NONE: none) */
 } store_info_t;
 
 /* CRC-32 (IEEE) continuing from crc (start with 0). O(n). */
@@ -53,5 +65,9 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info);
 /* Write cal to the slot not in force with the next sequence number.
  * Returns 0 (info updated) or a negated error. */
 int32_t store_write(const sins_cal_t *cal, store_info_t *info);
+
+/* The same with an output configuration word in the header (store_write
+ * writes STORE_OUT_NONE). */
+int32_t store_write_out(const sins_cal_t *cal, uint16_t out_cfg, store_info_t *info);
 
 #endif /* SINS_STORE_H */
