@@ -23,9 +23,9 @@ qe=$xb/bin/sins-qemu.elf
 # HEALTH frames, the erase-safe COMMIT, CLKIN) allows 48 KiB of flash and
 # 16 KiB of RAM with all it adds; the budgets sit just above what it takes,
 # under that ceiling, so that growth is still caught.
-FLASH_MAX=37888       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 37084: issue 10's 28520 + 932 for the thermal and noise models (store v2, admission) + 3584 for issue 13 + 4048 for issue 14 (increments, DroneCAN); ceiling 49152)
+FLASH_MAX=39424       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 38628: issue 10's 28520 + 932 for the thermal and noise models (store v2, admission) + 3584 for issue 13 + 4048 for issue 14 (increments, DroneCAN) + 1544 for issue 14's navigation, SYNC and TEMP frames and CONFIG; ceiling 49152)
 RAM_MAX=13312         # bytes: .data + .bss + the reserved stack (now 12904: issue 10's 9412 + 1824 for the thermal and noise models (three sins_cal_t copies, the store buffer) + 1204 for issue 13 (256 more stack, the sample ring, the FIFO buffers, the CAN queue) + 464 for issue 14 (the increments state, the last interval, the DroneCAN state); ceiling 16384)
-STACK_SAMPLE_MAX=576  # bytes: app_step and everything it calls (now 552: issue 10 reached 420; issue 14: the output interval's DroneCAN frames through the board's CAN queue, app_publish -> app_can_tx -> app_dcan_tx -> ... -> hal_can_send)
+STACK_SAMPLE_MAX=576  # bytes: app_step and everything it calls (now 472 with the sins frames in app_sins_tx; was 552: issue 10 reached 420; issue 14: the output interval's DroneCAN frames through the board's CAN queue, app_publish -> app_can_tx -> app_dcan_tx -> ... -> hal_can_send)
 STACK_IMAGE_MAX=1152  # bytes: deepest thread path + deepest ISR + exception frame (now 1076: the boot load through the admission 880 + the sample DMA chain's ISR 88 + 108; issue 13: the ISR decodes the FIFO packets and runs the chain, was 24; the reserved stack is 1280, the emulator measures the low-water mark)
 ICOUNT_MAX=1280       # instructions per sample: app_step without the CAN step (now 1268.6; issue 10 reached 808.4 (budget 824); issue 14 +460 for the increments (incr_step: the trapezoidal increments, the coning and rotation+sculling cross products, their 64-bit accumulators), docs/performance.md; target 250: missed)
 

@@ -86,18 +86,10 @@ void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_
     }
 }
 
-/* After the pipeline: the output frames of each closed interval (every
- * cfg.can_decim samples): the interval's means and ORed flags. */
-void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
+/* The sins protocol's frames of a closed interval (a function of its own:
+ * its frame buffers are not on the DroneCAN path's stack). */
+static __attribute__((noinline)) void app_sins_tx(sins_app_t *app, const sins_interval_t *iv)
 {
-    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
-    if (iv == NULL) {
-        return;
-    }
-    if (app->proto == APP_PROTO_DRONECAN) {
-        app_dcan_tx(app, out, iv);
-        return;
-    }
     /* since the last STATUS: a frame dropped (flag 28), a sensor event (29); CAN only */
     const uint32_t drops = app->st.tx_drop + hal_can_tx_dropped();
     const uint32_t extra = (drops != app->drops_seen ? SINS_F_TX_DROP : 0u) |
@@ -117,21 +109,13 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
     /* the time reference first (1 Hz of the board clock, and the first
-     * interval): the queueing time of the previous SYNC, then the sites'
-     * temperatures */
-    if (!app->sync_started || iv->t_us >= app->next_sync_us) {
+     * interval): the queueing time of the previous SYNC; the sites'
+     * temperatures go last (TEMP), not time-critical */
+    const bool tick = !app->sync_started || iv->t_us >= app->next_sync_us;
+    if (tick) {
         canp_encode_sync(&app->can, app->prev_sync_us, &f[0]);
         app_send(app, &f[0]);
         app->prev_sync_us = iv->t_us;
-        int32_t cdeg[4] = {0, 0, 0, 0};
-        uint32_t have = 0u;
-        for (uint32_t s = 0u; s < 4u; s++) {
-            if (hal_temp_read((sins_site_t)s, &cdeg[s]) == SINS_OK) {
-                have |= 1u << s;
-            }
-        }
-        canp_encode_temp(&app->can, cdeg, have, &f[1]);
-        app_send(app, &f[1]);
         app->sync_started = true;
         app->next_sync_us = (iv->t_us - iv->t_us % 1000000u) + 1000000u;
     }
@@ -143,4 +127,30 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     for (uint32_t i = 0u; i < n; i++) {
         app_send(app, &f[i]);
     }
+    if (tick) {
+        int32_t cdeg[4] = {0, 0, 0, 0};
+        uint32_t have = 0u;
+        for (uint32_t s = 0u; s < 4u; s++) {
+            if (hal_temp_read((sins_site_t)s, &cdeg[s]) == SINS_OK) {
+                have |= 1u << s;
+            }
+        }
+        canp_encode_temp(&app->can, cdeg, have, &f[0]);
+        app_send(app, &f[0]);
+    }
+}
+
+/* After the pipeline: the output frames of each closed interval (every
+ * cfg.can_decim samples): the interval's means and ORed flags. */
+void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
+{
+    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
+    if (iv == NULL) {
+        return;
+    }
+    if (app->proto == APP_PROTO_DRONECAN) {
+        app_dcan_tx(app, out, iv);
+        return;
+    }
+    app_sins_tx(app, iv);
 }
