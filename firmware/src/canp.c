@@ -261,6 +261,8 @@ uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_sta
                              uint32_t pose_mask, uint32_t percent, sins_can_frame_t f[CANP_N_OUT])
 {
     uint32_t n = 0u;
+    /* STATUS first: on a loaded bus the flags are the last frame to lose */
+    canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f[n++]);
     if ((o->avail & SINS_OUT_ACCEL) != 0u) {
         canp_encode_pair(c, CANP_OFF_ACCEL_XY, o->accel_q11_20[0], o->accel_q11_20[1], &f[n++]);
         canp_encode_pair(c, CANP_OFF_ACCEL_Z, o->accel_q11_20[2], o->ra_q11_20, &f[n++]);
@@ -269,7 +271,6 @@ uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_sta
         canp_encode_pair(c, CANP_OFF_RATE_XY, o->gyro_q10_21[0], o->gyro_q10_21[1], &f[n++]);
         canp_encode_pair(c, CANP_OFF_RATE_Z, o->gyro_q10_21[2], o->rg_q10_21, &f[n++]);
     }
-    canp_encode_status(c, o->flags, cal_state, pose_mask, percent, &f[n++]);
     return n;
 }
 

@@ -31,7 +31,12 @@ BOARD_ONLY = {BOOT, DIAG, HEALTH}
 # temperatures on the board (one for x, y, z, one for the diagonal), the
 # recording's per-site columns in sins-replay; checked apart below.
 TEMP = BASE + 0x0B
-BOARD_OWN = BOARD_ONLY | {TEMP}
+# TIME and SYNC carry the board's own microsecond clock, which starts at
+# reset, before the first sample (sins-replay's is the recording's t_us):
+# the same frames with times shifted by one constant, checked apart.
+TIME, SYNC = BASE + 0x09, BASE + 0x0A
+BOARD_OWN = BOARD_ONLY | {TEMP, TIME, SYNC}
+HOST_APART = {TEMP, TIME, SYNC}
 STATUS, CMD, REPLY = BASE + 4, BASE + 0x10, BASE + 0x11
 F_READ_ERROR, F_LATE, F_NO_CAL, F_TX_DROP, F_EVENT = 1 << 18, 1 << 21, 1 << 15, 1 << 28, 1 << 29
 ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL = 1, 2, 3, 4, 7
@@ -130,14 +135,29 @@ def replay(tag, rec, cal=None, can_in=None):
     return read_candump(out)
 
 
+def u48(d):
+    return int.from_bytes(d[:6], 'little')
+
+
 def same(board, host):
-    """The board's frames but its own, against the host's: in order, identifier and bytes."""
+    """The board's frames but its own, against the host's: in order, identifier and bytes;
+    TIME and SYNC equal but for one constant clock offset."""
     b = [(i, d) for _, i, d in board if i not in BOARD_OWN]
-    h = [(i, d) for _, i, d in host if i != TEMP]
-    if b == h:
-        return True, '%d frames identical' % len(h)
-    n = next((k for k in range(min(len(b), len(h))) if b[k] != h[k]), min(len(b), len(h)))
-    return False, '%d board / %d host frames, first difference at frame %d' % (len(b), len(h), n)
+    h = [(i, d) for _, i, d in host if i not in HOST_APART]
+    bt = [u48(d) for _, i, d in board if i == TIME]
+    ht = [u48(d) for _, i, d in host if i == TIME]
+    off = {x - y for x, y in zip(bt, ht)}
+    bs = [u48(d) for _, i, d in board if i == SYNC]
+    hs = [u48(d) for _, i, d in host if i == SYNC]
+    soff = {x - y for x, y in zip(bs[1:], hs[1:])}
+    if b == h and len(bt) == len(ht) and len(off) == 1 and len(bs) == len(hs) and soff <= off:
+        return True, '%d frames identical, %d TIME and %d SYNC frames at the board clock\'s offset %d us' % (
+            len(h), len(bt), len(bs), next(iter(off)))
+    if b != h:
+        n = next((k for k in range(min(len(b), len(h))) if b[k] != h[k]), min(len(b), len(h)))
+        return False, '%d board / %d host frames, first difference at frame %d' % (len(b), len(h), n)
+    return False, 'TIME offsets %s, SYNC offsets %s (%d / %d TIME, %d / %d SYNC)' % (
+        sorted(off)[:4], sorted(soff)[:4], len(bt), len(ht), len(bs), len(hs))
 
 
 def cmd(t_us, code, ctr, aux=0):
@@ -194,14 +214,13 @@ def case_replay():
           'CRC right' % seen)
     # TEMP: sites x, y, z read chip A, site 0 chip B: the temperatures
     # HEALTH reports (centi-degrees) in 0.05 C steps
-    last_health = None
-    tgood, tseen = True, 0
+    healths = [(t, dbc['SINS_HEALTH'].decode(d)) for t, i, d in frames if i == HEALTH]
+    tgood, tseen = bool(healths), 0
     for t, i, d in frames:
-        if i == HEALTH:
-            last_health = dbc['SINS_HEALTH'].decode(d)
-        elif i == TEMP and last_health is not None:
+        if i == TEMP and healths:
             v = dbc['SINS_TEMP'].decode(d)
-            a, b = last_health['TempA'], last_health['TempB']
+            h = min(healths, key=lambda x: abs(x[0] - t))[1]  # the nearest HEALTH (both 1 Hz)
+            a, b = h['TempA'], h['TempB']
             tgood = tgood and v['TempX'] == v['TempY'] == v['TempZ'] and \
                 abs(v['TempX'] * 5 - a) <= 50 and abs(v['Temp0'] * 5 - b) <= 50
             tseen += 1
@@ -259,7 +278,7 @@ def case_cal_over_can():
           'every reply and event up to COMMIT is the host\'s (%d: ENTER, six CAPTUREs with their '
           'progress and pose events, COMPUTE)' % len(upto))
     b_before = [(i, d) for t, i, d in frames if i not in BOARD_OWN and t < t_commit]
-    h_before = [(i, d) for t, i, d in host if i != TEMP and t < t_commit]
+    h_before = [(i, d) for t, i, d in host if i not in HOST_APART and t < t_commit]
     check(b_before == h_before, 'every frame up to COMMIT identical to the host\'s (%d)' % len(h_before))
     com = [(t, r) for t, r in br if r['code'] == COMMIT]
     hcom = [r for t, r in hr if r['code'] == COMMIT]
@@ -349,7 +368,7 @@ def case_bus_off():
           'DIAG: %d frames dropped, TEC back to %d' % (dg[-1]['tx_drops'], dg[-1]['tec']) if dg else 'DIAG sent')
     # what left is the host's, in order (STATUS with flag 28 apart)
     b = [(i, d) for t, i, d in frames if i not in BOARD_OWN and i != STATUS]
-    h = [(i, d) for t, i, d in host if i not in (STATUS, TEMP)]
+    h = [(i, d) for t, i, d in host if i != STATUS and i not in HOST_APART]
     it = iter(h)
     check(all(x in it for x in b), 'the frames that left are the host\'s, in order (%d of %d)' % (len(b), len(h)))
 
@@ -363,25 +382,27 @@ def case_output_1khz():
     outs = [(t, i) for t, i, d in frames if BASE <= i <= STATUS]
     hosts = [t for t, i, d in host if BASE <= i <= STATUS]
     late = [bt - ht for (bt, _), ht in zip(outs, hosts)]
-    check(late and min(late) >= 0 and max(late) < 1000,
+    # within 1.5 ms: at most SYNC, DIAG and HEALTH (1 Hz) and the frames of
+    # the interval ahead of it (deadline 10 ms)
+    check(late and min(late) >= 0 and max(late) < 1500,
           'each output frame is on the bus %.0f to %.0f us after its sample (deadline 10 ms)'
           % (min(late), max(late)) if late else 'frames')
     per = {}
     for t, i, d in host:
         if BASE <= i <= STATUS:
             per.setdefault(t, []).append(i)
-    check(all(v == [BASE, BASE + 1, BASE + 2, BASE + 3, STATUS] for v in per.values()),
-          'all five output frames per interval (ACCEL_XY, ACCEL_Z, RATE_XY, RATE_Z, STATUS), %d intervals' % len(per))
+    check(all(v == [STATUS, BASE, BASE + 1, BASE + 2, BASE + 3] for v in per.values()),
+          'all five output frames per interval (STATUS, ACCEL_XY, ACCEL_Z, RATE_XY, RATE_Z), %d intervals' % len(per))
     dg = [diag(d) for t, i, d in frames if i == DIAG]
     check(dg and dg[-1]['tx_drops'] == 0, 'DIAG: no frame dropped')
     rc, frames, rep, err = emu('out1k_load', rec, cal, None, ('can-load=96',))
     dg = [diag(d) for t, i, d in frames if i == DIAG]
     fl = [status_flags(d) for t, i, d in frames if i == STATUS]
     check(rc == 0 and dg and dg[-1]['tx_drops'] > 0 and any(f & F_TX_DROP for f in fl),
-          'a bus 96 %% full of higher-priority traffic: %d frames dropped past their deadline, counted, '
+          'a bus 96 %% full of higher-priority traffic (the board needs 13.5 %%): %d frames dropped past their deadline, counted, '
           'flag 28 on STATUS' % (dg[-1]['tx_drops'] if dg else -1))
     b = [(i, d) for t, i, d in frames if i not in BOARD_OWN and i != STATUS]
-    h = [(i, d) for t, i, d in host if i not in (STATUS, TEMP)]
+    h = [(i, d) for t, i, d in host if i != STATUS and i not in HOST_APART]
     it = iter(h)
     check(all(x in it for x in b), 'under load the frames that leave are the host\'s, in order')
 

@@ -319,6 +319,82 @@ if [[ -f $dbc ]]; then
             stop_linux
         fi
     fi
+
+    # ---- 9. CONFIG live: sins-can config sets the decimation, kept in the store ----
+    if [[ -s $store ]] && start_linux --store "$store" --loop; then
+        "$pulse" "$pull" 100000 200 > /dev/null &
+        tpid=$!
+        cout=$(timeout 20 "$sc" config --can "$SINS_CAN" --decim 5 2>&1)
+        crc=$?
+        start_dump "$work/dump9.log"
+        sleep 2
+        stop_dump
+        kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
+        stop_linux
+        st9=$(grep -c "$SINS_CAN 104#" "$work/dump9.log")
+        # 200 Hz at decimation 5: 40 STATUS frames a second (20 before)
+        if [[ $crc -eq 0 ]] && grep -q 'decimation 5, .*kept in the store' <<< "$cout" && ((st9 >= 60 && st9 <= 90)) &&
+            sout=$($check store "$store"); then
+            pass "CONFIG over CAN: '$cout'; $st9 STATUS frames in 2 s after it ($sout)"
+        else
+            fail "CONFIG over CAN" "rc=$crc '$cout' status=$st9"
+        fi
+        if start_linux --store "$store"; then
+            "$pulse" "$pull" 200 200 > /dev/null
+            cout=$(timeout 20 "$sc" config --can "$SINS_CAN" 2>&1)
+            stop_linux
+            if grep -q 'protocol sins, decimation 5,' <<< "$cout"; then
+                pass "CONFIG kept: after a restart the stored decimation is in force ('$cout')"
+            else
+                fail "CONFIG kept" "'$cout'"
+            fi
+        fi
+    fi
+
+    # ---- 10. DroneCAN live: a python-dronecan node on the bus reads sins-linux ----
+    dpy="$SINS_REPO/build/dronecan-venv/bin/python"
+    if [[ ! -x $dpy ]]; then
+        fail "DroneCAN live" "no $dpy (scripts/dronecan-venv.sh makes it: make test runs it)"
+    elif start_linux --can-proto dronecan --node-id 42 --decim 10 --out "$work/rows10.csv"; then
+        "$dpy" "$SINS_REPO/tests/linux/vm_dronecan.py" "$SINS_CAN" 42 6 "$SINS_REPO/docs/can/dsdl/sins" \
+            > "$work/dc.json" 2> "$work/dc.err" &
+        dcpid=$!
+        sleep 1.5                      # the node is up and listening
+        "$pulse" "$pull" 600 200 > /dev/null
+        wait "$dcpid"
+        stop_linux
+        if out=$($py - "$work/dc.json" "$work/rows10.csv" <<'PYEOF'
+import json, sys
+st = json.load(open(sys.argv[1]))
+rows = open(sys.argv[2]).read().splitlines()
+n = len(rows) // 10
+why = []
+if not n - 1 <= st["raw_imu"] <= n + 1:
+    why.append("%d RawIMU for %d intervals" % (st["raw_imu"], n))
+if st["fdi"] != st["raw_imu"]:
+    why.append("%d FdiStatus for %d RawIMU" % (st["fdi"], st["raw_imu"]))
+ts = st["raw_ts_us"]
+if any(b <= a for a, b in zip(ts, ts[1:])) or any(d <= 0 for d in st["raw_dt_us"]):
+    why.append("timestamps not increasing or empty intervals")
+span = (ts[-1] - ts[0]) / 1e6 if ts else 0
+if st["node_status"] < int(span) or st["time_sync"] < int(span):
+    why.append("%d NodeStatus, %d GlobalTimeSync over %.1f s" % (st["node_status"], st["time_sync"], span))
+info = st["info"]
+if not isinstance(info, dict) or info["name"] != "org.sins-imu.board":
+    why.append("GetNodeInfo: %r" % (info,))
+if why:
+    print("; ".join(why))
+    sys.exit(1)
+print("%d RawIMU (one per interval of %d rows), %d FdiStatus, %d NodeStatus and %d GlobalTimeSync over %.1f s, "
+      "GetNodeInfo '%s' %d.%d" % (st["raw_imu"], len(rows), st["fdi"], st["node_status"], st["time_sync"], span,
+                                 info["name"], info["sw"][0], info["sw"][1]))
+PYEOF
+        ); then
+            pass "DroneCAN live, python-dronecan node 100 reading node 42: $out"
+        else
+            fail "DroneCAN live" "$out $(tail -3 "$work/dc.err")"
+        fi
+    fi
 else
     fail "protocol cases" "no docs/can/sins.dbc: the CAN protocol is not merged"
 fi

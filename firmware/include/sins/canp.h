@@ -196,9 +196,10 @@ void canp_encode_status(canp_t *c, uint32_t flags, uint32_t cal_state, uint32_t 
                         uint32_t percent, sins_can_frame_t *f);
 
 /*
- * Encode one set of output frames for o: the pairs whose data are available
- * (o->avail, SINS_OUT_*), then STATUS with the calibration-mode state, pose
- * mask and progress. Writes up to CANP_N_OUT frames into f, in sending
+ * Encode one set of output frames for o: STATUS with the calibration-mode
+ * state, pose mask and progress first (on a loaded bus the flags are the
+ * last to lose), then the pairs whose data are available (o->avail,
+ * SINS_OUT_*). Writes up to CANP_N_OUT frames into f, in sending
  * order; returns how many. Advances their counters.
  */
 uint32_t canp_encode_outputs(canp_t *c, const sins_output_t *o, uint32_t cal_state,

@@ -742,6 +742,47 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     return rc;
 }
 
+/* The board's own reports (BOOT, DIAG, HEALTH) go first: at the head of
+ * the queue, behind only the frames already in the mailboxes, with a
+ * deadline of 100 ms, and when the queue is full the newest queued frame
+ * makes room (counted as dropped). A loaded bus must not starve the very
+ * frames that report the loss. */
+int32_t stm32_can_send_first(const sins_can_frame_t *f)
+{
+    if (f->id > 0x7FFu || f->dlc > 8u) {
+        return -SINS_EINVAL;
+    }
+    if (!st.can_ok) {
+        return -SINS_EIO;
+    }
+    irq_disable(IRQ_CAN1_TX);
+    can_service();
+    /* a 1 Hz report is still worth its bus time 100 ms late */
+    const uint32_t deadline = DWT_CYCCNT + 10u * CAN_TX_DEADLINE_MS * CYC_PER_MS;
+    const uint32_t tsr = CAN_TSR;
+    uint32_t m = 3u;
+    for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
+        if ((tsr & (CAN_TSR_TME0 << k)) != 0u && (tsr & (CAN_TSR_RQCP0 << (8u * k))) == 0u) {
+            m = k;
+            break;
+        }
+    }
+    if (m < 3u) {
+        can_load(m, f, deadline);
+    } else {
+        if (txq.n == CAN_TXQ_LEN) {
+            txq.n--; /* the newest queued frame gives way */
+            st.diag.tx_drops++;
+        }
+        txq.head = (txq.head + CAN_TXQ_LEN - 1u) % CAN_TXQ_LEN;
+        txq.f[txq.head] = *f;
+        txq.deadline[txq.head] = deadline;
+        txq.n++;
+    }
+    irq_enable(IRQ_CAN1_TX, 0x40u);
+    return SINS_OK;
+}
+
 /* The HAL's drops for the application's STATUS flag (sins_hal.h). The
  * frames refused above are counted by the application itself, so only the
  * ones dropped after they were accepted are reported. */

@@ -6,6 +6,7 @@
 #ifndef SINS_HAL_STM32F4_H
 #define SINS_HAL_STM32F4_H
 
+#include "sins/can_frame.h"
 #include "sins/sins_types.h"
 
 typedef struct {
@@ -40,5 +41,9 @@ void stm32_diag(stm32_diag_t *d);
 
 /* True when the transmit queue and the mailboxes are empty (or no CAN). */
 bool stm32_can_idle(void);
+
+/* hal_can_send for the board's own reports: ahead of the queued output
+ * frames (the newest queued one dropped when the queue is full). */
+int32_t stm32_can_send_first(const sins_can_frame_t *f);
 
 #endif /* SINS_HAL_STM32F4_H */

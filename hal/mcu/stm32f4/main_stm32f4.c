@@ -78,10 +78,11 @@ __attribute__((noinline)) static void diag_report(void)
         .chip_b_up = b.chip_b_up,
     };
     sins_can_frame_t f;
-    canp_encode_diag(&board_can, &dg, &f);
-    (void)hal_can_send(&f);
+    /* each goes to the head of the queue: HEALTH first, so DIAG leaves first */
     canp_encode_health(&board_can, &h, &f);
-    (void)hal_can_send(&f);
+    (void)stm32_can_send_first(&f);
+    canp_encode_diag(&board_can, &dg, &f);
+    (void)stm32_can_send_first(&f);
 }
 
 int main(void)
