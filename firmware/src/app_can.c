@@ -16,6 +16,7 @@ _Static_assert(CALMODE_NS == (uint32_t)SINS_SENSOR_COUNT, "calibration mode: one
 /* canp_encode_outputs fills at most CANP_N_OUT frames: the four pairs, STATUS. */
 _Static_assert(CANP_N_OUT == CANP_OFF_STATUS + 1u && CANP_OFF_RATE_Z + 1u == CANP_OFF_STATUS,
                "output frame offsets 0..4, STATUS last");
+_Static_assert(CANP_N_NAV <= CANP_N_OUT && CANP_N_1HZ <= CANP_N_OUT, "one frame buffer for every kind");
 
 /* The default of the optional HAL function (sins_hal.h): a target without
  * a transmit queue of its own drops nothing after accepting a frame. */
@@ -54,6 +55,7 @@ static void app_command(sins_app_t *app, const canp_cmd_t *cmd)
         if (!busy) {
             p->cmd[p->n] = cmd->cmd;
             p->aux[p->n] = cmd->aux;
+            p->arg[p->n] = cmd->arg;
             p->n++;
             return;
         }
@@ -84,18 +86,10 @@ void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_
     }
 }
 
-/* After the pipeline: the output frames of each closed interval (every
- * cfg.can_decim samples): the interval's means and ORed flags. */
-void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
+/* The sins protocol's frames of a closed interval (a function of its own:
+ * its frame buffers are not on the DroneCAN path's stack). */
+static __attribute__((noinline)) void app_sins_tx(sins_app_t *app, const sins_interval_t *iv)
 {
-    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
-    if (iv == NULL) {
-        return;
-    }
-    if (app->proto == APP_PROTO_DRONECAN) {
-        app_dcan_tx(app, out, iv);
-        return;
-    }
     /* since the last STATUS: a frame dropped (flag 28), a sensor event (29); CAN only */
     const uint32_t drops = app->st.tx_drop + hal_can_tx_dropped();
     const uint32_t extra = (drops != app->drops_seen ? SINS_F_TX_DROP : 0u) |
@@ -114,8 +108,49 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     m.avail = iv->avail;
     sins_can_frame_t f[CANP_N_OUT];
     const calmode_t *cm = &app->calm;
-    const uint32_t n = canp_encode_outputs(&app->can, &m, cm->state, cm->mask, cm->percent, f);
+    /* the time reference first (1 Hz of the board clock, and the first
+     * interval): the queueing time of the previous SYNC; the sites'
+     * temperatures go last (TEMP), not time-critical */
+    const bool tick = !app->sync_started || iv->t_us >= app->next_sync_us;
+    if (tick) {
+        canp_encode_sync(&app->can, app->prev_sync_us, &f[0]);
+        app_send(app, &f[0]);
+        app->prev_sync_us = iv->t_us;
+        app->sync_started = true;
+        app->next_sync_us = (iv->t_us - iv->t_us % 1000000u) + 1000000u;
+    }
+    uint32_t n = canp_encode_outputs(&app->can, &m, cm->state, cm->mask, cm->percent, f);
     for (uint32_t i = 0u; i < n; i++) {
         app_send(app, &f[i]);
     }
+    n = canp_encode_nav(&app->can, iv, f);
+    for (uint32_t i = 0u; i < n; i++) {
+        app_send(app, &f[i]);
+    }
+    if (tick) {
+        int32_t cdeg[4] = {0, 0, 0, 0};
+        uint32_t have = 0u;
+        for (uint32_t s = 0u; s < 4u; s++) {
+            if (hal_temp_read((sins_site_t)s, &cdeg[s]) == SINS_OK) {
+                have |= 1u << s;
+            }
+        }
+        canp_encode_temp(&app->can, cdeg, have, &f[0]);
+        app_send(app, &f[0]);
+    }
+}
+
+/* After the pipeline: the output frames of each closed interval (every
+ * cfg.can_decim samples): the interval's means and ORed flags. */
+void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv)
+{
+    app->events |= out->flags & (SINS_F_READ_ERROR | SINS_F_LATE);
+    if (iv == NULL) {
+        return;
+    }
+    if (app->proto == APP_PROTO_DRONECAN) {
+        app_dcan_tx(app, out, iv);
+        return;
+    }
+    app_sins_tx(app, iv);
 }
