@@ -258,7 +258,7 @@ if [[ -f $dbc ]]; then
     if start_linux --store "$store" --loop --cal-avg-ms 500; then
         "$pulse" "$pull" 100000 1000 > /dev/null &
         tpid=$!
-        timeout 100 "$sc" monitor --can "$SINS_CAN" --count 40 --timeout 90 > "$work/mon.out" 2>&1 &
+        timeout 100 "$sc" monitor --can "$SINS_CAN" --count 120 --timeout 90 > "$work/mon.out" 2>&1 &
         mpid=$!
         printf '\n\n\n\n\n\n' | timeout 150 "$sc" calibrate --can "$SINS_CAN" --script --yes > "$work/cal.out" 2>&1
         crc=$?
@@ -324,24 +324,30 @@ if [[ -f $dbc ]]; then
     if [[ -s $store ]] && start_linux --store "$store" --loop; then
         "$pulse" "$pull" 100000 200 > /dev/null &
         tpid=$!
+        start_dump "$work/dump9a.log"
+        sleep 2
+        stop_dump
         cout=$(timeout 20 "$sc" config --can "$SINS_CAN" --decim 5 2>&1)
         crc=$?
-        start_dump "$work/dump9.log"
+        start_dump "$work/dump9b.log"
         sleep 2
         stop_dump
         kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
         stop_linux
-        st9=$(grep -c "$SINS_CAN 104#" "$work/dump9.log")
-        # 200 Hz at decimation 5: 40 STATUS frames a second (20 before)
-        if [[ $crc -eq 0 ]] && grep -q 'decimation 5, .*kept in the store' <<< "$cout" && ((st9 >= 60 && st9 <= 90)) &&
-            sout=$($check store "$store"); then
-            pass "CONFIG over CAN: '$cout'; $st9 STATUS frames in 2 s after it ($sout)"
+        # decimation 10 -> 5: twice the STATUS frames for the same edges
+        sa=$(grep -c "$SINS_CAN 104#" "$work/dump9a.log")
+        sb=$(grep -c "$SINS_CAN 104#" "$work/dump9b.log")
+        if [[ $crc -eq 0 ]] && grep -q 'decimation 5, .*kept in the store' <<< "$cout" &&
+            ((sa > 10 && 10 * sb >= 16 * sa && 10 * sb <= 24 * sa)) && sout=$($check store "$store"); then
+            pass "CONFIG over CAN: '$cout'; STATUS frames in 2 s: $sa before, $sb after ($sout)"
         else
-            fail "CONFIG over CAN" "rc=$crc '$cout' status=$st9"
+            fail "CONFIG over CAN" "rc=$crc '$cout' status $sa before, $sb after"
         fi
-        if start_linux --store "$store"; then
-            "$pulse" "$pull" 200 200 > /dev/null
+        if start_linux --store "$store" --loop; then
+            "$pulse" "$pull" 100000 200 > /dev/null &
+            tpid=$!
             cout=$(timeout 20 "$sc" config --can "$SINS_CAN" 2>&1)
+            kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
             stop_linux
             if grep -q 'protocol sins, decimation 5,' <<< "$cout"; then
                 pass "CONFIG kept: after a restart the stored decimation is in force ('$cout')"
