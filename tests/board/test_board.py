@@ -315,6 +315,53 @@ def case_cal_over_can():
     check(rd == hrd, 'reset after COMMIT: READ_CAL gives the committed value')
 
 
+def case_dronecan():
+    """CONFIG switches the board to DroneCAN over CAN; its 29-bit frames leave
+    (bxCAN's extended identifiers) as sins-replay's do; a GetNodeInfo
+    request (29-bit, received through filter bank 1) is answered."""
+    from canlib import EFF
+    rec, cal = sim('board_clean')
+    log = os.path.join(tmp, 'dcan.in.log')
+    d = bytearray([8, 1 << 4, 1, 0, 0, 0, 0, 0])  # CONFIG: protocol 1 (DroneCAN), decimation kept
+    d[7] = frame_crc(CMD, d)
+    # GetNodeInfo request: service 1, request, to node 42 from node 100, priority 30;
+    # no payload, the tail byte only (start, end, transfer ID 0)
+    req = EFF | (30 << 24) | (1 << 16) | (1 << 15) | (42 << 8) | (1 << 7) | 100
+    with open(log, 'w') as f:
+        f.write(candump_line(300000, CMD, d))
+        f.write(candump_line(700000, req, bytes([0xC0])))
+    # uncalibrated: nothing stored, no erase: the board's frames are the host's
+    rc, frames, rep, err = emu('dcan', rec, None, log)
+    host = replay('dcan', rec, None, log)
+    be = [(t, i, x) for t, i, x in frames if i & EFF]
+    he = [(t, i, x) for t, i, x in host if i & EFF]
+    check(rc == 0 and len(be) > 100 and [i for _, i, _ in be] == [i for _, i, _ in he],
+          'after CONFIG the board sends DroneCAN: %d 29-bit frames with the host\'s identifiers, in order '
+          '(%d on the host) %s' % (len(be), len(he), err.strip()[:200]))
+
+    def type_of(i):
+        return (i >> 8) & 0xFFFF if not (i >> 7) & 1 else -((i >> 16) & 0xFF)
+    fdi_b = [x for _, i, x in be if type_of(i) == 20720]
+    fdi_h = [x for _, i, x in he if type_of(i) == 20720]
+    check(fdi_b and fdi_b == fdi_h, 'sins.FdiStatus frames byte-identical to the host\'s (%d)' % len(fdi_b))
+    info_b = [x for _, i, x in be if type_of(i) == -1]
+    info_h = [x for _, i, x in he if type_of(i) == -1]
+    check(len(info_b) >= 3 and len(info_b) == len(info_h) and info_b[1:] == info_h[1:],
+          'GetNodeInfo answered by the board in %d frames, as on the host (but the status\'s uptime)'
+          % len(info_b))
+    outs = [i for t, i, x in frames if not i & EFF and BASE <= i <= BASE + 0x0B and t > 400000]
+    check(not outs, 'no sins output frames after the switch (%d)' % len(outs))
+    # calibrated: CONFIG is kept in the store (a sector erase, like COMMIT's, under the watchdog)
+    rc, frames, rep, err = emu('dcan_cal', rec, cal, log)
+    rp = [r for t, r in replies(frames) if r['code'] == 8]
+    er = rep.get('erases', [])
+    n_eff = sum(1 for t, i, x in frames if i & EFF)
+    check(rc == 0 and rp and rp[0]['err'] == 0 and rp[0]['aux'] & 1 and len(er) == 1 and
+          not rep.get('resets') and n_eff > 30,
+          'calibrated board: CONFIG kept in the store (erase of sector %s), no reset, DroneCAN after it (%d frames)'
+          % (er[0]['sector'] if er else '-', n_eff))
+
+
 def case_commit_resets():
     """A reset at instants through COMMIT, over a store that holds a calibration:
     after the reboot the old (slot 0) or the new (slot 1) one, never none."""

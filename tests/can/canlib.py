@@ -86,15 +86,22 @@ def frame_crc(can_id, data):
 
 def read_candump(path):
     out = []
-    pat = re.compile(r'^\((\d+)\.(\d{6})\) (\S+) ([0-9A-Fa-f]{3})#([0-9A-Fa-f]*)$')
+    pat = re.compile(r'^\((\d+)\.(\d{6})\) (\S+) ([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})#([0-9A-Fa-f]*)$')
     for n, line in enumerate(open(path), 1):
         m = pat.match(line.rstrip('\n'))
         if not m:
             raise ValueError('%s:%d: not a candump line: %r' % (path, n, line))
-        out.append((int(m[1]) * 1000000 + int(m[2]), int(m[4], 16), bytes.fromhex(m[5])))
+        cid = int(m[4], 16) | (EFF if len(m[4]) == 8 else 0)
+        out.append((int(m[1]) * 1000000 + int(m[2]), cid, bytes.fromhex(m[5])))
     return out
 
 
+EFF = 0x80000000  # a 29-bit identifier (8 hex digits in the log), as SINS_CAN_EFF
+
+
 def candump_line(t_us, can_id, data):
+    if can_id & EFF:
+        return '(%d.%06d) can0 %08X#%s\n' % (t_us // 1000000, t_us % 1000000, can_id & 0x1FFFFFFF,
+                                             bytes(data).hex().upper())
     return '(%d.%06d) can0 %03X#%s\n' % (t_us // 1000000, t_us % 1000000, can_id,
                                          bytes(data).hex().upper())

@@ -45,6 +45,7 @@
 
 #define CAN_CMD_ID 0x110u   /* canp base 0x100 + command offset 0x10 */
 #define CAN_CMD_MASK 0x7F0u /* accepts 0x110..0x11F, standard data frames */
+#define CAN_DCAN_SRV_BIT (1u << (7u + 3u)) /* a 29-bit identifier's bit 7 in the RIR / FR layout */
 #define CAN_TXQ_LEN 16u     /* software queue behind the three mailboxes */
 #define CAN_TX_DEADLINE_MS 10u /* a frame not on the bus within this is dropped (one output interval) */
 
@@ -625,7 +626,14 @@ static int32_t can_init(void)
     CAN_FFA1R &= ~1u; /* to FIFO 0 */
     CAN_FR1(0u) = CAN_CMD_ID << 21;
     CAN_FR2(0u) = (CAN_CMD_MASK << 21) | CAN_RIR_IDE | CAN_RIR_RTR;
-    CAN_FA1R |= 1u;
+    /* bank 1: DroneCAN service transfers (29-bit, service bit 7 set: a
+     * GetNodeInfo request); the application checks the destination */
+    CAN_FM1R &= ~2u;
+    CAN_FS1R |= 2u;
+    CAN_FFA1R &= ~2u;
+    CAN_FR1(1u) = CAN_DCAN_SRV_BIT | CAN_RIR_IDE;
+    CAN_FR2(1u) = CAN_DCAN_SRV_BIT | CAN_RIR_IDE | CAN_RIR_RTR;
+    CAN_FA1R |= 3u;
     CAN_FMR &= ~CAN_FMR_FINIT;
     CAN_MCR &= ~CAN_MCR_INRQ;
     n = 0u;
@@ -650,13 +658,23 @@ static bool expired(uint32_t deadline, uint32_t now)
     return (int32_t)(now - deadline) > 0;
 }
 
+/* An 11-bit identifier, or SINS_CAN_EFF with a 29-bit one. */
+static bool can_id_ok(uint32_t id)
+{
+    return (id & SINS_CAN_EFF) != 0u ? (id & ~(SINS_CAN_EFF | SINS_CAN_EFF_MASK)) == 0u : id <= 0x7FFu;
+}
+
 static void can_load(uint32_t m, const sins_can_frame_t *f, uint32_t deadline)
 {
     txq.mb_deadline[m] = deadline;
     CAN_TDTR(m) = f->dlc;
     CAN_TDLR(m) = can_word(&f->data[0]);
     CAN_TDHR(m) = can_word(&f->data[4]);
-    CAN_TIR(m) = (f->id << 21) | CAN_TIR_TXRQ;
+    if ((f->id & SINS_CAN_EFF) != 0u) { /* DroneCAN: EXID in bits 3-31, IDE */
+        CAN_TIR(m) = ((f->id & SINS_CAN_EFF_MASK) << 3) | CAN_RIR_IDE | CAN_TIR_TXRQ;
+    } else {
+        CAN_TIR(m) = (f->id << 21) | CAN_TIR_TXRQ;
+    }
 }
 
 /* Completed mailboxes counted, frames past their deadline aborted or
@@ -708,7 +726,7 @@ void stm32_can1_tx_handler(void)
 
 int32_t hal_can_send(const sins_can_frame_t *f)
 {
-    if (f->id > 0x7FFu || f->dlc > 8u) {
+    if (!can_id_ok(f->id) || f->dlc > 8u) {
         return -SINS_EINVAL;
     }
     if (!st.can_ok) {
@@ -749,7 +767,7 @@ int32_t hal_can_send(const sins_can_frame_t *f)
  * frames that report the loss. */
 int32_t stm32_can_send_first(const sins_can_frame_t *f)
 {
-    if (f->id > 0x7FFu || f->dlc > 8u) {
+    if (!can_id_ok(f->id) || f->dlc > 8u) {
         return -SINS_EINVAL;
     }
     if (!st.can_ok) {
@@ -799,7 +817,7 @@ int32_t hal_can_recv(sins_can_frame_t *f)
     const uint32_t rir = CAN_RI0R;
     const uint32_t lo = CAN_RDL0R;
     const uint32_t hi = CAN_RDH0R;
-    f->id = rir >> 21;
+    f->id = (rir & CAN_RIR_IDE) != 0u ? (((rir >> 3) & SINS_CAN_EFF_MASK) | SINS_CAN_EFF) : (rir >> 21);
     f->dlc = (uint8_t)(CAN_RDT0R & 0xFu);
     if (f->dlc > 8u) {
         f->dlc = 8u;

@@ -51,12 +51,38 @@ def sector_base(n):
     return FLASH_BASE + sum(SECTOR_KB[:n]) * 1024
 
 
+EFF, EFF_MASK = 0x80000000, 0x1FFFFFFF
+
+
+def can_word(fid):
+    """The identifier as bxCAN's TIR / RIR / filter register holds it."""
+    if fid & EFF:
+        return ((fid & EFF_MASK) << 3) | 4  # EXID, IDE
+    return fid << 21
+
+
+def can_fid(word):
+    return ((word >> 3) & EFF_MASK) | EFF if word & 4 else word >> 21
+
+
+def can_prio(fid):
+    """Arbitration order: the 11 base bits first, then (extended) the 18 more."""
+    return fid & EFF_MASK if fid & EFF else (fid << 18) | 0x3FFFF
+
+
 def can_bits(fid, data):
-    """Bits on the wire of a standard data frame, with stuff bits, and the
-    interframe space."""
+    """Bits on the wire of a standard or extended data frame, with stuff
+    bits, and the interframe space."""
     bits = [0]
-    bits += [(fid >> (10 - i)) & 1 for i in range(11)]
-    bits += [0, 0, 0]  # RTR, IDE, r0
+    if fid & EFF:
+        i29 = fid & EFF_MASK
+        bits += [(i29 >> (28 - i)) & 1 for i in range(11)]
+        bits += [1, 1]  # SRR, IDE
+        bits += [(i29 >> (17 - i)) & 1 for i in range(18)]
+        bits += [0, 0, 0]  # RTR, r1, r0
+    else:
+        bits += [(fid >> (10 - i)) & 1 for i in range(11)]
+        bits += [0, 0, 0]  # RTR, IDE, r0
     dlc = len(data)
     bits += [(dlc >> (3 - i)) & 1 for i in range(4)]
     for b in data:
@@ -708,7 +734,7 @@ class Board:
             fid, data = self.rxfifo[0]
             r = o - 0x1B0
             d = bytes(data).ljust(8, b'\0')
-            return [fid << 21, len(data), struct.unpack('<I', d[:4])[0], struct.unpack('<I', d[4:])[0]][r // 4]
+            return [can_word(fid), len(data), struct.unpack('<I', d[:4])[0], struct.unpack('<I', d[4:])[0]][r // 4]
         if o == 0x200:
             return c['fmr']
         if o == 0x204:
@@ -811,7 +837,7 @@ class Board:
             return None
         if self.can['mcr'] & 4:  # TXFP: request order
             return min(pend, key=lambda m: self.mb[m]['order'])
-        return min(pend, key=lambda m: (self.mb[m]['tir'] >> 21, m))
+        return min(pend, key=lambda m: (can_prio(can_fid(self.mb[m]['tir'])), m))
 
     def can_kick(self):
         """Start the next frame on the bus when it is free."""
@@ -823,8 +849,8 @@ class Board:
         m = self.can_next_mailbox()
         now = core.ticks
         # foreign traffic due now wins arbitration when its identifier is lower
-        if self.foreign and self.foreign[0][0] <= now and (m is None or self.foreign[0][1] <
-                                                             (self.mb[m]['tir'] >> 21)):
+        if self.foreign and self.foreign[0][0] <= now and (m is None or can_prio(self.foreign[0][1]) <
+                                                             can_prio(can_fid(self.mb[m]['tir']))):
             _, fid, dlc = self.foreign.pop(0)
             self.bus_busy_until = now + can_bits(fid, bytes(dlc)) * self.can_bit_ticks()
             core.at(self.bus_busy_until, self.can_kick)
@@ -832,7 +858,7 @@ class Board:
         if m is None:
             return
         mb = self.mb[m]
-        fid = mb['tir'] >> 21
+        fid = can_fid(mb['tir'])
         dlc = min(mb['tdtr'] & 0xF, 8)
         data = (struct.pack('<II', mb['tdlr'], mb['tdhr']))[:dlc]
         bt = self.can_bit_ticks()
@@ -908,7 +934,7 @@ class Board:
         c = self.can
         if c['fmr'] & 1:
             return False
-        word = fid << 21
+        word = can_word(fid)
         for b in range(14):
             if not (c['fa1r'] >> b) & 1 or (c['ffa1r'] >> b) & 1:
                 continue  # inactive, or to FIFO 1 (not modelled)
