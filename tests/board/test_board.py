@@ -346,9 +346,16 @@ def case_dronecan():
     check(fdi_b and fdi_b == fdi_h, 'sins.FdiStatus frames byte-identical to the host\'s (%d)' % len(fdi_b))
     info_b = [x for _, i, x in be if type_of(i) == -1]
     info_h = [x for _, i, x in he if type_of(i) == -1]
-    check(len(info_b) >= 3 and len(info_b) == len(info_h) and info_b[1:] == info_h[1:],
-          'GetNodeInfo answered by the board in %d frames, as on the host (but the status\'s uptime)'
-          % len(info_b))
+    # the transfer's payload: the frames without their tail bytes, the
+    # first frame's transfer CRC (2 bytes) off; unique_id at 24..39
+    # (NodeStatus 7, SoftwareVersion 15, hardware major and minor 2)
+    pb = b''.join(x[:-1] for x in info_b)[2:]
+    ph = b''.join(x[:-1] for x in info_h)[2:]
+    emu_uid = bytes([0x2A, 0x00, 0x11, 0x00, 0x07]) + b'SINSEMU' + bytes(4)  # core.py's UID, 4 zero bytes
+    check(len(info_b) >= 3 and len(pb) == len(ph) and pb[24:40] == emu_uid and ph[24:40] == b'sins-imu' + bytes(7) + b'\x01'
+          and pb[4:24] == ph[4:24] and pb[40:] == ph[40:],
+          'GetNodeInfo answered by the board in %d frames: its unique ID is the MCU\'s device ID (%s), '
+          'the rest as on the host' % (len(info_b), pb[24:36].hex()))
     outs = [i for t, i, x in frames if not i & EFF and BASE <= i <= BASE + 0x0B and t > 400000]
     check(not outs, 'no sins output frames after the switch (%d)' % len(outs))
     # calibrated: CONFIG is kept in the store (a sector erase, like COMMIT's, under the watchdog)

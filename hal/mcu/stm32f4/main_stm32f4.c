@@ -14,6 +14,10 @@
 #include "sins_hal.h"
 #include "stm32f4_irq.h"
 
+/* The 96-bit unique device ID (RM0090 39.1): 12 bytes in system memory. */
+#define STM32_UID_BASE 0x1FFF7A10u
+#define STM32_UID_LEN 12u
+
 #ifndef SINS_FW_VERSION_MAJOR
 #define SINS_FW_VERSION_MAJOR 0
 #define SINS_FW_VERSION_MINOR 0
@@ -92,7 +96,15 @@ int main(void)
         boot_report(CANP_SLOT_NONE);
         fail();
     }
-    if (app_init(&app, NULL) < 0) {
+    /* the board's defaults; DroneCAN's unique ID (GetNodeInfo) is the
+     * MCU's 96-bit device ID, then four zero bytes */
+    static app_config_t acfg;
+    app_config_default(&acfg);
+    const volatile uint8_t *uid = (const volatile uint8_t *)STM32_UID_BASE;
+    for (uint32_t i = 0u; i < STM32_UID_LEN; i++) {
+        acfg.uid[i] = uid[i];
+    }
+    if (app_init(&app, &acfg) < 0) {
         boot_report(CANP_SLOT_NONE);
         fail();
     }

@@ -37,6 +37,11 @@ TICKS_PER_US = TICK_HZ // 1_000_000
 FLASH_BASE, FLASH_SIZE = 0x08000000, 1 << 20
 SRAM_BASE, SRAM_SIZE = 0x20000000, 128 << 10
 CCM_BASE, CCM_SIZE = 0x10000000, 64 << 10
+SYSMEM_BASE, SYSMEM_SIZE = 0x1FFF0000, 64 << 10
+# the emulated chip's unique device ID: wafer X, Y (u16 each), wafer number,
+# lot number (7 ASCII bytes), as ST lays it out
+UID_BASE = 0x1FFF7A10
+UID = bytes([0x2A, 0x00, 0x11, 0x00, 0x07]) + b'SINSEMU'
 EXC_SYSTICK = 15
 EXC_HARDFAULT = 3
 
@@ -132,6 +137,9 @@ class Core:
         uc.mem_map(SRAM_BASE, SRAM_SIZE, UC_PROT_ALL)
         uc.mem_map(CCM_BASE, CCM_SIZE, UC_PROT_READ | UC_PROT_WRITE)
         uc.mem_write(FLASH_BASE, b'\xff' * FLASH_SIZE)
+        # system memory with the 96-bit unique device ID (RM0090 39.1)
+        uc.mem_map(SYSMEM_BASE, SYSMEM_SIZE, UC_PROT_READ)
+        uc.mem_write(UID_BASE, UID)
 
     def rd32(self, a):
         return struct.unpack('<I', self.uc.mem_read(a, 4))[0]
