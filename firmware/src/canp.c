@@ -288,15 +288,21 @@ static uint64_t canp_clip_i16(int32_t v)
     return (uint64_t)(uint16_t)(int16_t)c;
 }
 
+/* A frame at base + off from its 52-bit word: the counter *ctr in bits
+ * 52-55 (then advanced), the CRC in byte 7. */
+static void canp_word_frame(const canp_t *c, uint32_t off, uint64_t w, uint8_t *ctr, sins_can_frame_t *f)
+{
+    f->id = (c->cfg.base + off) & 0x7FFu;
+    f->dlc = 8u;
+    canp_put_u56(f, w | ((uint64_t)*ctr << 52u));
+    f->data[7] = canp_frame_crc(f);
+    *ctr = (uint8_t)((*ctr + 1u) & 0x0Fu);
+}
+
 /* A board frame from its 52-bit word: counter, CRC; advances the counter. */
 static void canp_board_frame(canp_t *c, uint32_t off, uint64_t w, sins_can_frame_t *f)
 {
-    const uint32_t k = off - CANP_OFF_BOOT;
-    f->id = (c->cfg.base + off) & 0x7FFu;
-    f->dlc = 8u;
-    canp_put_u56(f, w | ((uint64_t)c->ctr_board[k] << 52u));
-    f->data[7] = canp_frame_crc(f);
-    c->ctr_board[k] = (uint8_t)((c->ctr_board[k] + 1u) & 0x0Fu);
+    canp_word_frame(c, off, w, &c->ctr_board[off - CANP_OFF_BOOT], f);
 }
 
 void canp_encode_boot(canp_t *c, const canp_boot_t *b, sins_can_frame_t *f)
@@ -331,12 +337,7 @@ void canp_encode_health(canp_t *c, const canp_health_t *h, sins_can_frame_t *f)
 /* A navigation / 1 Hz frame (offset 0x05..0x0B) from its 52-bit word. */
 static void canp_nav_frame(canp_t *c, uint32_t off, uint64_t w, sins_can_frame_t *f)
 {
-    const uint32_t k = off - CANP_OFF_DANG_XY;
-    f->id = (c->cfg.base + off) & 0x7FFu;
-    f->dlc = 8u;
-    canp_put_u56(f, w | ((uint64_t)c->ctr_nav[k] << 52u));
-    f->data[7] = canp_frame_crc(f);
-    c->ctr_nav[k] = (uint8_t)((c->ctr_nav[k] + 1u) & 0x0Fu);
+    canp_word_frame(c, off, w, &c->ctr_nav[off - CANP_OFF_DANG_XY], f);
 }
 
 /* One increment to its int26 field: x plus the carried remainder, rounded

@@ -724,7 +724,27 @@ void stm32_can1_tx_handler(void)
     can_service();
 }
 
-int32_t hal_can_send(const sins_can_frame_t *f)
+/* An empty mailbox whose completion has been counted, when nothing waits
+ * in the queue (the queue keeps request order); 3: none. */
+static uint32_t can_free_mailbox(void)
+{
+    const uint32_t tsr = CAN_TSR;
+    for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
+        if ((tsr & (CAN_TSR_TME0 << k)) != 0u && (tsr & (CAN_TSR_RQCP0 << (8u * k))) == 0u) {
+            return k;
+        }
+    }
+    return 3u;
+}
+
+/* One frame to a mailbox or the queue. first: the board's own reports
+ * (BOOT, DIAG, HEALTH) go first: at the head of the queue, behind only
+ * the frames already in the mailboxes, with a deadline of 100 ms (a 1 Hz
+ * report is still worth its bus time then), and when the queue is full
+ * the newest queued frame makes room (counted as dropped): a loaded bus
+ * must not starve the very frames that report the loss. Otherwise at the
+ * tail with the 10 ms deadline, refused when the queue is full. */
+static int32_t can_send(const sins_can_frame_t *f, bool first)
 {
     if (!can_id_ok(f->id) || f->dlc > 8u) {
         return -SINS_EINVAL;
@@ -735,17 +755,19 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     irq_disable(IRQ_CAN1_TX);
     can_service();
     int32_t rc = SINS_OK;
-    const uint32_t deadline = DWT_CYCCNT + CAN_TX_DEADLINE_MS * CYC_PER_MS;
-    const uint32_t tsr = CAN_TSR;
-    uint32_t m = 3u;
-    for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
-        if ((tsr & (CAN_TSR_TME0 << k)) != 0u && (tsr & (CAN_TSR_RQCP0 << (8u * k))) == 0u) {
-            m = k;
-            break;
-        }
-    }
+    const uint32_t deadline = DWT_CYCCNT + (first ? 10u : 1u) * CAN_TX_DEADLINE_MS * CYC_PER_MS;
+    const uint32_t m = can_free_mailbox();
     if (m < 3u) {
         can_load(m, f, deadline);
+    } else if (first) {
+        if (txq.n == CAN_TXQ_LEN) {
+            txq.n--; /* the newest queued frame gives way */
+            st.diag.tx_drops++;
+        }
+        txq.head = (txq.head + CAN_TXQ_LEN - 1u) % CAN_TXQ_LEN;
+        txq.f[txq.head] = *f;
+        txq.deadline[txq.head] = deadline;
+        txq.n++;
     } else if (txq.n < CAN_TXQ_LEN) {
         const uint32_t i = (txq.head + txq.n) % CAN_TXQ_LEN;
         txq.f[i] = *f;
@@ -760,45 +782,14 @@ int32_t hal_can_send(const sins_can_frame_t *f)
     return rc;
 }
 
-/* The board's own reports (BOOT, DIAG, HEALTH) go first: at the head of
- * the queue, behind only the frames already in the mailboxes, with a
- * deadline of 100 ms, and when the queue is full the newest queued frame
- * makes room (counted as dropped). A loaded bus must not starve the very
- * frames that report the loss. */
+int32_t hal_can_send(const sins_can_frame_t *f)
+{
+    return can_send(f, false);
+}
+
 int32_t stm32_can_send_first(const sins_can_frame_t *f)
 {
-    if (!can_id_ok(f->id) || f->dlc > 8u) {
-        return -SINS_EINVAL;
-    }
-    if (!st.can_ok) {
-        return -SINS_EIO;
-    }
-    irq_disable(IRQ_CAN1_TX);
-    can_service();
-    /* a 1 Hz report is still worth its bus time 100 ms late */
-    const uint32_t deadline = DWT_CYCCNT + 10u * CAN_TX_DEADLINE_MS * CYC_PER_MS;
-    const uint32_t tsr = CAN_TSR;
-    uint32_t m = 3u;
-    for (uint32_t k = 0u; k < 3u && txq.n == 0u; k++) {
-        if ((tsr & (CAN_TSR_TME0 << k)) != 0u && (tsr & (CAN_TSR_RQCP0 << (8u * k))) == 0u) {
-            m = k;
-            break;
-        }
-    }
-    if (m < 3u) {
-        can_load(m, f, deadline);
-    } else {
-        if (txq.n == CAN_TXQ_LEN) {
-            txq.n--; /* the newest queued frame gives way */
-            st.diag.tx_drops++;
-        }
-        txq.head = (txq.head + CAN_TXQ_LEN - 1u) % CAN_TXQ_LEN;
-        txq.f[txq.head] = *f;
-        txq.deadline[txq.head] = deadline;
-        txq.n++;
-    }
-    irq_enable(IRQ_CAN1_TX, 0x40u);
-    return SINS_OK;
+    return can_send(f, true);
 }
 
 /* The HAL's drops for the application's STATUS flag (sins_hal.h). The
