@@ -13,6 +13,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/quad.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/lever.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fdi.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/therm.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/canp.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
@@ -22,6 +23,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/lever.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/therm.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/pipeline.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/output.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
@@ -38,6 +40,8 @@ add_library(sins_core STATIC
     src/cal_six.c
     src/fdi_cal.c
     src/admit.c
+    src/therm.c
+    src/therm_cal.c
     src/errors.c
     src/scratch.c)
 target_include_directories(sins_core PUBLIC include)

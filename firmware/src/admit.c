@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "sins/fdi_cal.h"
+#include "sins/therm_cal.h"
 
 #include "scratch.h"
 
@@ -59,7 +60,7 @@ static int32_t admit_fail(cal_where_t *w, int32_t err, const char *triad, const 
  * NULL). q NULL: the nominal quad (the calibration lacks the triad). */
 static int32_t admit_quad(uint32_t qi, const cal_quad_t *q, const cal_board_t *b,
                           quad_coef_t *coef, fdi_quad_cfg_t *fq, lever_cfg_t *lev,
-                          cal_where_t *where)
+                          therm_quad_cfg_t *th, cal_where_t *where)
 {
     const bool gyro = qi == FDI_GYRO;
     const cal_nominal_t *nom = gyro ? &b->gyro : &b->accel;
@@ -74,6 +75,9 @@ static int32_t admit_quad(uint32_t qi, const cal_quad_t *q, const cal_board_t *b
         q = ideal;
     }
     int32_t rc = cal_quad_to_coef(q, nom, gyro ? SINS_GYRO_FRAC : SINS_ACCEL_FRAC, coef, where);
+    if (rc >= 0) {
+        rc = therm_build_quad(q, nom, th, where); /* off without a model or a gyro triad */
+    }
     if (rc < 0 || (gyro && nom->present == 0u)) {
         return rc; /* no gyro triad: no gyro FDI */
     }
@@ -93,15 +97,17 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
     }
     int32_t rc = admit_quad(FDI_ACCEL, cal->has_accel ? &cal->accel : NULL, b,
                             cfg != NULL ? &cfg->accel : NULL, cfg != NULL ? &cfg->fdi.q[FDI_ACCEL] : NULL,
-                            cfg != NULL ? &cfg->lever : NULL, where);
+                            cfg != NULL ? &cfg->lever : NULL, cfg != NULL ? &cfg->therm.q[0] : NULL,
+                            where);
     if (rc >= 0) {
         rc = admit_quad(FDI_GYRO, cal->has_gyro ? &cal->gyro : NULL, b,
                         cfg != NULL ? &cfg->gyro : NULL, cfg != NULL ? &cfg->fdi.q[FDI_GYRO] : NULL,
-                        NULL, where);
+                        NULL, cfg != NULL ? &cfg->therm.q[1] : NULL, where);
     }
     if (rc < 0 || cfg == NULL) {
         return rc;
     }
+    cfg->therm.on = cfg->therm.q[0].on || cfg->therm.q[1].on;
     cfg->lever.on = cal->has_accel && cal->accel.has_pos && b->gyro.present != 0u;
     cfg->fdi.g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
     cfg->fdi.period_us = 1000000u / b->rate_hz;

@@ -18,6 +18,8 @@ _Static_assert(SINS_SENSOR_AY == SINS_SENSOR_AX + QUAD_Y && SINS_SENSOR_AZ == SI
                "sensor ids: accel x, y, z, 0 then gyro x, y, z, 0");
 _Static_assert(FDI_ACCEL == (uint32_t)SINS_SENSOR_AX / QUAD_N && FDI_GYRO == (uint32_t)SINS_SENSOR_GX / QUAD_N,
                "FDI quad index = sensor id / QUAD_N");
+_Static_assert((uint32_t)SINS_SITE_COUNT == THERM_SITES && (uint32_t)SINS_SITE_0 == QUAD_D,
+               "temperature site j = sensor j of each quad");
 
 /* hal_sensor() of every id, looked up once by app_init (app_sensors_bind)
  * rather than per sample; NULL for an absent sensor. One HAL per image. */
@@ -75,10 +77,28 @@ void app_read(pipe_in_t *in)
     app_read_in(in);
 }
 
+/* The site temperatures, on the samples where the pipeline wants them
+ * (pipe_temp_due: once every THERM_PERIOD samples with a thermal model).
+ * A site whose read fails has none (compensated at t_ref_c, flagged). */
+static void app_read_temps(pipe_in_t *in)
+{
+    uint32_t ok = 0u;
+    for (uint32_t s = 0u; s < THERM_SITES; s++) {
+        in->temp_cdeg[s] = 0;
+        if (hal_temp_read((sins_site_t)s, &in->temp_cdeg[s]) >= 0) {
+            ok |= 1u << s;
+        }
+    }
+    in->temp_ok = ok;
+}
+
 void app_step(sins_app_t *app, sins_output_t *out)
 {
     pipe_in_t in;
     app_read_in(&in);
+    if (pipe_temp_due(&app->pipe, &app->ps)) {
+        app_read_temps(&in);
+    }
     app_can_rx(app, in.raw_a, in.raw_g);
     in.flags |= (app->cal_valid ? 0u : SINS_F_NO_CAL) |
                 (calmode_active(&app->calm) ? SINS_F_CAL_MODE : 0u);

@@ -98,10 +98,12 @@ static const struct {
     {"noise", (uint16_t)offsetof(cal_quad_t, noise), 4u, 1u},  /* index 6: when has_noise */
 };
 
-/* The thermal and noise models, when present: finite, the degrees within
- * CAL_POLY_MAX, t_ref_c within CAL_T_MIN_C..CAL_T_MAX_C, the noise
- * coefficients >= 0. (Whether the compensation fits its fixed-point formats
- * is the pipeline build's to say.) */
+/* The thermal and noise models and the residuals, when present: finite,
+ * the degrees within CAL_POLY_MAX, t_ref_c within CAL_T_MIN_C..CAL_T_MAX_C,
+ * the noise coefficients and the calibration's residuals >= 0. (The
+ * model's range and fit residuals, and whether the compensation fits its
+ * fixed-point formats over the range, are the admission's thermal build's
+ * to say: therm_build_quad, sins/therm_cal.h.) */
 static int32_t cal_models_check(const cal_quad_t *q, cal_where_t *where)
 {
     if (q->has_thermal) {
@@ -119,6 +121,11 @@ static int32_t cal_models_check(const cal_quad_t *q, cal_where_t *where)
                 }
             }
         }
+    }
+    /* NaN fails the comparisons; 1e9 bounds any residual of a valid quad */
+    if (q->has_resid && !(q->resid.parity >= 0.0 && q->resid.parity < 1e9 && q->resid.norm >= 0.0 &&
+                          q->resid.norm < 1e9)) {
+        return cal_fail(where, -SINS_ECAL_NOISE, "resid", -1);
     }
     if (q->has_allan) {
         for (uint32_t i = 0u; i < 4u; i++) {

@@ -354,7 +354,7 @@ static uint8_t fdi_earth(const fdi_quad_cfg_t *c, const fdi_quad_state_t *q)
     uint32_t nhi = 0u;
     uint32_t nlo = 0u;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const int64_t e = fdi_abs64(q->sum_raw[j] * 16 - c->p.bsum_q4[j]);
+        const int64_t e = fdi_abs64(q->sum_raw[j] * 16 - c->p.bsum_q4[j] - q->tb_q4[j]);
         if (e <= c->p.tol_lo_q4[j]) {
             nlo++;
         } else if (e > 2 * c->p.tol_lo_q4[j]) {
@@ -405,7 +405,7 @@ static void fdi_block(const fdi_cfg_t *cf, fdi_state_t *f)
     if (gc->p.enabled) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
             if ((gc->p.present & (1u << j)) != 0u && j != g->iso &&
-                fdi_abs64(g->sum_raw[j] * 16 - gc->p.bsum_q4[j]) > gc->p.tol_still_q4[j]) {
+                fdi_abs64(g->sum_raw[j] * 16 - gc->p.bsum_q4[j] - g->tb_q4[j]) > gc->p.tol_still_q4[j]) {
                 gyro_quiet = false;
             }
         }

@@ -29,6 +29,7 @@
 #include "sins/lever.h"
 #include "sins/quad.h"
 #include "sins/store.h"
+#include "sins/therm.h"
 
 /* cal_quad_to_coef (cal.c): real rows, offsets, the fixed-point result. */
 typedef struct {
@@ -58,6 +59,7 @@ typedef struct {
         struct {
             cal_quad_t ideal;     /* admit_quad (admit.c): the nominal quad of an absent triad */
             sins_scratch_fdi_t fdi; /* fdi_build_quad, fdi_lever_set */
+            therm_quad_cfg_t therm; /* therm_build_quad (therm_cal.c): a check's result */
         } load;
         struct {
             cal_pose_t poses[CAL_SIX_POSES]; /* calmode_compute (calmode_cal.c) */

@@ -135,6 +135,32 @@ static void store_get_quad_v2(store_cur_t *c, cal_quad_t *q)
     }
 }
 
+/* Version 3's additions of one quad: the thermal fit's residuals and range,
+ * the calibration's own residuals. */
+static void store_put_quad_v3(store_cur_t *c, const cal_quad_t *q)
+{
+    for (uint32_t i = 0u; i < 4u; i++) {
+        store_put_d(c, q->thermal.resid[i]);
+    }
+    store_put_d(c, q->thermal.t_min_c);
+    store_put_d(c, q->thermal.t_max_c);
+    c->p[c->off++] = q->has_resid ? 1u : 0u;
+    store_put_d(c, q->resid.parity);
+    store_put_d(c, q->resid.norm);
+}
+
+static void store_get_quad_v3(store_cur_t *c, cal_quad_t *q)
+{
+    for (uint32_t i = 0u; i < 4u; i++) {
+        q->thermal.resid[i] = store_get_d(c);
+    }
+    q->thermal.t_min_c = store_get_d(c);
+    q->thermal.t_max_c = store_get_d(c);
+    q->has_resid = c->q[c->off++] != 0u;
+    q->resid.parity = store_get_d(c);
+    q->resid.norm = store_get_d(c);
+}
+
 static void store_get_quad(store_cur_t *c, cal_quad_t *q)
 {
     for (uint32_t i = 0u; i < 3u; i++) {
@@ -166,6 +192,12 @@ static void store_get_quad(store_cur_t *c, cal_quad_t *q)
     q->has_noise = c->q[c->off++] != 0u;
 }
 
+/* The payload length of a version (1..STORE_VERSION). */
+static uint32_t store_payload_len(uint32_t version)
+{
+    return version == 1u ? STORE_PAYLOAD_V1_LEN : (version == 2u ? STORE_PAYLOAD_V2_LEN : STORE_PAYLOAD_LEN);
+}
+
 void store_pack(const sins_cal_t *cal, uint8_t *buf)
 {
     store_cur_t c = {buf, buf, 0u};
@@ -176,6 +208,8 @@ void store_pack(const sins_cal_t *cal, uint8_t *buf)
     store_put_quad(&c, &cal->gyro);
     store_put_quad_v2(&c, &cal->accel);
     store_put_quad_v2(&c, &cal->gyro);
+    store_put_quad_v3(&c, &cal->accel);
+    store_put_quad_v3(&c, &cal->gyro);
     SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
 }
 
@@ -192,7 +226,18 @@ void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal)
         store_get_quad_v2(&c, &cal->accel);
         store_get_quad_v2(&c, &cal->gyro);
     }
-    SINS_ASSERT(c.off == (version >= 2u ? STORE_PAYLOAD_LEN : STORE_PAYLOAD_V1_LEN));
+    for (uint32_t k = 0u; k < 2u; k++) { /* a version 2 thermal model: the default range */
+        cal_quad_t *q = k == 0u ? &cal->accel : &cal->gyro;
+        if (q->has_thermal) {
+            q->thermal.t_min_c = CAL_THERM_T_MIN_C;
+            q->thermal.t_max_c = CAL_THERM_T_MAX_C;
+        }
+    }
+    if (version >= 3u) {
+        store_get_quad_v3(&c, &cal->accel);
+        store_get_quad_v3(&c, &cal->gyro);
+    }
+    SINS_ASSERT(c.off == store_payload_len(version));
 }
 
 static uint32_t store_slot_len(void)
@@ -201,7 +246,7 @@ static uint32_t store_slot_len(void)
 }
 
 /* Read and check one slot: 0 with *seq, *version and buf (the payload), or
- * -SINS_ENOENT. Versions 1 and 2 are read (their own payload lengths). */
+ * -SINS_ENOENT. Versions 1 to 3 are read (their own payload lengths). */
 static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint8_t *buf)
 {
     uint8_t hdr[STORE_HDR_LEN];
@@ -210,8 +255,8 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, 
         return -SINS_EIO;
     }
     const uint32_t ver = hdr[4];
-    const uint32_t len = ver == 1u ? STORE_PAYLOAD_V1_LEN : STORE_PAYLOAD_LEN;
-    if (store_get_u32(hdr) != STORE_MAGIC || (ver != 1u && ver != STORE_VERSION) || hdr[5] != 0u ||
+    const uint32_t len = store_payload_len(ver);
+    if (store_get_u32(hdr) != STORE_MAGIC || ver < 1u || ver > STORE_VERSION || hdr[5] != 0u ||
         store_get_u32(&hdr[12]) != len) {
         return -SINS_ENOENT;
     }

@@ -308,6 +308,42 @@ static int cal_models(const cal_ctx_t *c, json_t *o, const char *name, cal_quad_
             cal_poly(c, t, name, "scale_poly", q->thermal.scale_poly, q->thermal.scale_deg) < 0) {
             return -1;
         }
+        /* optional: the fit's residual per sensor (counts) and the range */
+        json_t *rs = json_object_get(t, "resid");
+        if (rs != NULL) {
+            if (!json_is_array(rs) || json_array_size(rs) != 4u) {
+                return cal_err(c, name, "thermal", "thermal.resid: must be an array of 4 numbers");
+            }
+            for (size_t i = 0u; i < 4u; i++) {
+                json_t *v = json_array_get(rs, i);
+                if (!json_is_number(v)) {
+                    return cal_err(c, name, "thermal", "holds a value that is not a number");
+                }
+                q->thermal.resid[i] = json_number_value(v);
+            }
+        }
+        q->thermal.t_min_c = CAL_THERM_T_MIN_C;
+        q->thermal.t_max_c = CAL_THERM_T_MAX_C;
+        json_t *rg = json_object_get(t, "t_range_c");
+        if (rg != NULL) {
+            if (!json_is_array(rg) || json_array_size(rg) != 2u ||
+                !json_is_number(json_array_get(rg, 0u)) || !json_is_number(json_array_get(rg, 1u))) {
+                return cal_err(c, name, "thermal", "thermal.t_range_c: must be an array of 2 numbers");
+            }
+            q->thermal.t_min_c = json_number_value(json_array_get(rg, 0u));
+            q->thermal.t_max_c = json_number_value(json_array_get(rg, 1u));
+        }
+    }
+    json_t *re = json_object_get(o, "resid");
+    q->has_resid = re != NULL;
+    if (re != NULL) {
+        json_t *rp = json_object_get(re, "parity");
+        json_t *rn = json_object_get(re, "norm");
+        if (!json_is_object(re) || !json_is_number(rp) || (rn != NULL && !json_is_number(rn))) {
+            return cal_err(c, name, "resid", "must be an object with a number parity (and norm)");
+        }
+        q->resid.parity = json_number_value(rp);
+        q->resid.norm = rn != NULL ? json_number_value(rn) : 0.0;
     }
     json_t *al = json_object_get(o, "allan");
     q->has_allan = al != NULL;
@@ -500,7 +536,16 @@ static json_t *cal_jquad(const cal_quad_t *q)
         }
         json_object_set_new(t, "bias_poly", bp);
         json_object_set_new(t, "scale_poly", sp);
+        json_object_set_new(t, "resid", cal_jvec(q->thermal.resid, 4u));
+        const double rg[2] = {q->thermal.t_min_c, q->thermal.t_max_c};
+        json_object_set_new(t, "t_range_c", cal_jvec(rg, 2u));
         json_object_set_new(o, "thermal", t);
+    }
+    if (q->has_resid) {
+        json_t *r = json_object();
+        json_object_set_new(r, "parity", json_real(q->resid.parity));
+        json_object_set_new(r, "norm", json_real(q->resid.norm));
+        json_object_set_new(o, "resid", r);
     }
     if (q->has_allan) {
         json_t *a = json_object();

@@ -803,6 +803,11 @@ sins_cal_t with_models()
     sins_cal_t c = demo_cal();
     c.accel.has_thermal = true;
     c.accel.thermal.t_ref_c = 25.0;
+    c.accel.thermal.t_min_c = -20.0;
+    c.accel.thermal.t_max_c = 70.0;
+    c.accel.has_resid = true;
+    c.accel.resid.parity = 2e-4;
+    c.accel.resid.norm = 3e-4;
     for (int i = 0; i < 4; i++) {
         c.accel.thermal.bias_deg[i] = uint8_t(1 + i % 3);
         c.accel.thermal.scale_deg[i] = uint8_t(i % 2);
@@ -810,6 +815,7 @@ sins_cal_t with_models()
             c.accel.thermal.bias_poly[i][k] = k < c.accel.thermal.bias_deg[i] ? 0.6 / (k + 1) - 0.1 * i : 0.0;
             c.accel.thermal.scale_poly[i][k] = k < c.accel.thermal.scale_deg[i] ? 5e-5 * (i + 1) : 0.0;
         }
+        c.accel.thermal.resid[i] = 0.1 * (i + 1);
     }
     c.gyro.has_allan = true;
     for (int i = 0; i < 4; i++) {

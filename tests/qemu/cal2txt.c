@@ -26,6 +26,19 @@ static void put_quad(FILE *f, const cal_quad_t *q)
     put_arr(f, &q->pos_m[0][0], 12u);
     put_arr(f, q->noise, 4u);
     fprintf(f, " %d %d\n", q->has_pos ? 1 : 0, q->has_noise ? 1 : 0);
+    const cal_thermal_t *t = &q->thermal;
+    fprintf(f, " %d %.17g %.17g %.17g", q->has_thermal ? 1 : 0, t->t_ref_c, t->t_min_c, t->t_max_c);
+    for (size_t i = 0u; i < 4u; i++) {
+        fprintf(f, " %u", (unsigned)t->bias_deg[i]);
+    }
+    for (size_t i = 0u; i < 4u; i++) {
+        fprintf(f, " %u", (unsigned)t->scale_deg[i]);
+    }
+    fputc('\n', f);
+    put_arr(f, &t->bias_poly[0][0], 4u * CAL_POLY_MAX);
+    put_arr(f, &t->scale_poly[0][0], 4u * CAL_POLY_MAX);
+    put_arr(f, t->resid, 4u);
+    fprintf(f, " %d %.17g %.17g\n", q->has_resid ? 1 : 0, q->resid.parity, q->resid.norm);
 }
 
 int main(int argc, char **argv)

@@ -33,9 +33,28 @@ typedef struct {
     double t_ref_c;
     double bias_poly[4][CAL_POLY_MAX];  /* counts / degC^(k+1) */
     double scale_poly[4][CAL_POLY_MAX]; /* 1 / degC^(k+1) */
+    double resid[4];  /* RMS of the fit's residual per sensor, counts (0: not known) */
+    double t_min_c;   /* the range the model holds over: the compensation clamps */
+    double t_max_c;   /* the site temperature to it (default CAL_THERM_T_MIN/MAX_C) */
     uint8_t bias_deg[4];
     uint8_t scale_deg[4];
 } cal_thermal_t;
+
+/* The range of a thermal model that does not state one: the ICM-42688's
+ * operating range. */
+#define CAL_THERM_T_MIN_C (-40.0)
+#define CAL_THERM_T_MAX_C 85.0
+
+/*
+ * What a calibration could not explain, from its own still poses (sins-cal/1
+ * "resid"; docs/fdi.md, the floors of the fault thresholds), SI units (m/s^2
+ * or rad/s): the RMS over the poses of the mean parity residual, and (accel
+ * only, 0 for the gyro) the RMS of |x| - g.
+ */
+typedef struct {
+    double parity;
+    double norm;
+} cal_resid_t;
 
 /*
  * A quad's noise characterisation from an Allan deviation (sins-cal/1
@@ -61,10 +80,12 @@ typedef struct {
     double noise[4];    /* one-sample noise, counts (1 sigma) */
     cal_thermal_t thermal; /* valid if has_thermal */
     cal_allan_t allan;     /* valid if has_allan */
+    cal_resid_t resid;     /* valid if has_resid */
     bool has_pos;
     bool has_noise;
     bool has_thermal;
     bool has_allan;
+    bool has_resid;
 } cal_quad_t;
 
 typedef struct {
@@ -96,7 +117,8 @@ typedef struct {
  * triad.field, e.g. "accel" "scale") and the row or sensor index. */
 typedef struct {
     const char *triad; /* "accel", "gyro", or NULL for a top-level field */
-    const char *field; /* "g_mps2", "K", "Kp", "K0", "scale", "bias", "pos_m", "noise" */
+    const char *field; /* "g_mps2", "K", "Kp", "K0", "scale", "bias", "pos_m", "noise",
+                          "thermal", "allan", "resid" */
     int32_t index;     /* row of K, sensor x, y, z, 0 as 0..3, or -1 (the whole field) */
 } cal_where_t;
 

@@ -132,6 +132,9 @@ typedef struct {
     int64_t sum_x[3];
     int64_t sum_r;
     int64_t sum_raw[4];
+    int64_t tb_q4[4];         /* thermal bias change since the calibration, 16 * 2^B counts
+                                 (the pipeline's thermal update; 0 without a thermal model):
+                                 the raw-count tests compare sum_raw with bsum_q4 + tb_q4 */
     int32_t last_x[3];        /* previous block mean, Q(F) */
     bool last_ok;
     bool still;               /* the last block was quasi-static */

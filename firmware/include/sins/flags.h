@@ -30,6 +30,15 @@
 #define SINS_F_ACCEL_KIND_SHIFT 22u       /* bits 22-24: accel fault kind, FDI_KIND_* (sins/fdi.h) */
 #define SINS_F_GYRO_KIND_SHIFT 25u        /* bits 25-27: gyro fault kind */
 #define SINS_F_KIND_MASK 7u
+/* Thermal compensation (sins/therm.h, docs/flags.md): a site's temperature
+ * is missing (compensated at t_ref_c) or outside the model's range
+ * (clamped to it), until the next update (every THERM_PERIOD samples). */
+#define SINS_F_THERM_DEGRADED (1u << 29)
+/* The gyro calibration has nominal axes (never calibrated, e.g. a
+ * six-position calibration only): the gyro parity check allows for their
+ * uncertainty in proportion to the rate, so it is less sensitive in turns
+ * (docs/fdi.md). Set on every sample while such a calibration is in force. */
+#define SINS_F_GYRO_NOMINAL_AXES (1u << 30)
 /* The FAULT GPIO is high while any of these is set. */
 #define SINS_F_FDI_FAULT_MASK                                                                 \
     (SINS_F_ACCEL_PARITY | SINS_F_GYRO_PARITY | (0xFFu << SINS_F_ACCEL_ISO_SHIFT) |          \

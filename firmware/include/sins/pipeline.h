@@ -4,9 +4,10 @@
  * (app.h), the FDI test simulator and the benchmarks all call it.
  *
  *   raw counts -> quad_run (accel, gyro; fdi_coef's set: normal, or without
- *   the isolated sensor) -> lever_step (accel) -> fdi_step -> output record
- *   (saturation, FDI and caller flags; residuals of reconfigured quads not
- *   published)
+ *   the isolated sensor, folded with the thermal compensation when the
+ *   calibration has a thermal model, therm.h) -> lever_step (accel) ->
+ *   fdi_step -> output record (saturation, FDI, thermal and caller flags;
+ *   residuals of reconfigured quads not published)
  *
  * Configuration (pipe_cfg_t: coefficients, FDI and lever-arm set-up) is
  * built by the admission (sins/admit.h) and read-only per sample; the state
@@ -21,18 +22,21 @@
 #include "lever.h"
 #include "output.h"
 #include "quad.h"
+#include "therm.h"
 
 typedef struct {
     quad_coef_t accel; /* normal coefficient sets (all four sensors) */
     quad_coef_t gyro;
     fdi_cfg_t fdi;
     lever_cfg_t lever;
+    therm_cfg_t therm; /* thermal compensation (off without a thermal model) */
     uint8_t avail; /* SINS_OUT_* the board can produce */
 } pipe_cfg_t;
 
 typedef struct {
     fdi_state_t fdi;
     lever_state_t lever;
+    therm_state_t therm;
 } pipe_state_t;
 
 /* One sample's input. */
@@ -42,7 +46,20 @@ typedef struct {
     int32_t raw_g[QUAD_N];   /* gyro counts */
     uint32_t read_err;       /* bit j: accel sensor j, bit 4 + j: gyro sensor j failed to read */
     uint32_t flags;          /* the caller's flag bits (14, 15, 18), ORed into the output */
+    /* The site temperatures, read by the caller only on the samples where
+     * pipe_temp_due (once every THERM_PERIOD samples with a thermal model;
+     * never without one): centi-degrees C of sites x, y, z, 0, bit s of
+     * temp_ok set when site s has one (sins_hal.h hal_temp_read). */
+    int32_t temp_cdeg[THERM_SITES];
+    uint32_t temp_ok;
 } pipe_in_t;
+
+/* Whether pipe_step wants this sample's site temperatures (in temp_cdeg,
+ * temp_ok); on the other samples they are not read. */
+static inline bool pipe_temp_due(const pipe_cfg_t *c, const pipe_state_t *s)
+{
+    return therm_due(&c->therm, &s->therm);
+}
 
 /* The saturation flags of both quads' quad_run results (the gyro's only
  * when the board has a gyro triad). */
@@ -75,9 +92,19 @@ SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pi
 {
     quad_out_t qa;
     quad_out_t qg;
-    const uint32_t sa = quad_run(fdi_coef(&c->fdi, &s->fdi, FDI_ACCEL, &c->accel), in->raw_a, &qa);
-    const uint32_t sg = quad_run(fdi_coef(&c->fdi, &s->fdi, FDI_GYRO, &c->gyro), in->raw_g, &qg);
-    uint32_t flags = in->flags | pipe_sat_flags(sa, sg, c->avail);
+    const quad_coef_t *ca = fdi_coef(&c->fdi, &s->fdi, FDI_ACCEL, &c->accel);
+    const quad_coef_t *cg = fdi_coef(&c->fdi, &s->fdi, FDI_GYRO, &c->gyro);
+    uint32_t flags = in->flags;
+    if (c->therm.on) {
+        if (s->therm.left == 0u) { /* once per THERM_PERIOD: the gyro's bias change to the FDI too */
+            therm_update(&c->therm, &s->therm, in->temp_cdeg, in->temp_ok, s->fdi.q[FDI_ACCEL].tb_q4,
+                         s->fdi.q[FDI_GYRO].tb_q4);
+        }
+        flags |= therm_step(&c->therm, &s->therm, &ca, &cg);
+    }
+    const uint32_t sa = quad_run(ca, in->raw_a, &qa);
+    const uint32_t sg = quad_run(cg, in->raw_g, &qg);
+    flags |= pipe_sat_flags(sa, sg, c->avail);
     if (c->lever.on) {
         lever_step(&c->lever, &s->lever, s->fdi.q[FDI_ACCEL].iso, &qg, &qa);
     }

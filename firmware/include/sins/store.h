@@ -7,9 +7,12 @@
  *  16 CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes 0..15 and the payload
  * then the payload: sins_cal_t serialised field by field (store.c), doubles
  * as little-endian IEEE 754 binary64, booleans and degrees as one byte.
- * Version 2 (written) adds per quad the thermal model and the noise
- * characterisation after version 1's fields; version 1 slots (638 bytes of
- * payload, no thermal model, no noise model) are still read.
+ * Version 2 adds per quad the thermal model and the noise characterisation
+ * after version 1's fields; version 3 (written) adds per quad the thermal
+ * fit's residuals and range and the calibration's own residuals after
+ * version 2's. Version 1 slots (638 bytes of payload, no thermal model, no
+ * noise model) and version 2 slots are still read (the missing fields take
+ * their defaults: no residuals, the default thermal range).
  *
  * The newest valid slot wins (sequence compared modulo 2^32). A write goes
  * to the other slot: erase, program the payload, program the header last,
@@ -24,24 +27,26 @@
 #include "sins_types.h"
 
 #define STORE_MAGIC 0x434C4153u
-#define STORE_VERSION 2u
+#define STORE_VERSION 3u
 #define STORE_HDR_LEN 20u
 #define STORE_PAYLOAD_V1_LEN 638u /* 8 + 2 + 2 * (39 * 8 + 2) */
 /* v1 + 2 * (thermal: 1 + 8 + 4 + 4 + 24 * 8; allan: 1 + 12 * 8) */
-#define STORE_PAYLOAD_LEN (STORE_PAYLOAD_V1_LEN + 2u * (1u + 8u + 4u + 4u + 24u * 8u + 1u + 12u * 8u))
+#define STORE_PAYLOAD_V2_LEN (STORE_PAYLOAD_V1_LEN + 2u * (1u + 8u + 4u + 4u + 24u * 8u + 1u + 12u * 8u))
+/* v2 + 2 * (thermal residuals and range: 6 * 8; residuals: 1 + 2 * 8) */
+#define STORE_PAYLOAD_LEN (STORE_PAYLOAD_V2_LEN + 2u * (6u * 8u + 1u + 2u * 8u))
 
 typedef struct {
     int32_t slot;     /* slot in force (0, 1) or -1 */
     uint32_t seq;     /* its sequence number */
-    uint32_t version; /* its payload version (1, 2) */
+    uint32_t version; /* its payload version (1, 2, 3) */
 } store_info_t;
 
 /* CRC-32 (IEEE) continuing from crc (start with 0). O(n). */
 uint32_t store_crc32(uint32_t crc, const uint8_t *d, uint32_t n);
 
 /* Serialise (the current version's payload; buf STORE_PAYLOAD_LEN bytes) /
- * deserialise a payload of the given version (1 or 2; buf that version's
- * length). */
+ * deserialise a payload of the given version (1, 2 or 3; buf that
+ * version's length). */
 void store_pack(const sins_cal_t *cal, uint8_t *buf);
 void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal);
 

@@ -109,13 +109,49 @@ static bool qemu_cal_flag(char **s, bool *b)
     return true;
 }
 
+/* A polynomial degree, 0..CAL_POLY_MAX. */
+static bool qemu_cal_deg(char **s, uint8_t *d)
+{
+    double v = 0.0;
+    if (!qemu_cal_num(s, &v) || !(v >= 0.0 && v <= (double)CAL_POLY_MAX) || v != (double)(uint8_t)v) {
+        return false;
+    }
+    *d = (uint8_t)v;
+    return true;
+}
+
+/* has_thermal t_ref_c t_min_c t_max_c bias_deg[4] scale_deg[4]
+ * bias_poly[4][3] scale_poly[4][3] resid[4] has_resid parity norm */
+static bool qemu_cal_models(char **s, cal_quad_t *q)
+{
+    cal_thermal_t *t = &q->thermal;
+    if (!qemu_cal_flag(s, &q->has_thermal) || !qemu_cal_num(s, &t->t_ref_c) ||
+        !qemu_cal_num(s, &t->t_min_c) || !qemu_cal_num(s, &t->t_max_c)) {
+        return false;
+    }
+    for (size_t i = 0u; i < 4u; i++) {
+        if (!qemu_cal_deg(s, &t->bias_deg[i])) {
+            return false;
+        }
+    }
+    for (size_t i = 0u; i < 4u; i++) {
+        if (!qemu_cal_deg(s, &t->scale_deg[i])) {
+            return false;
+        }
+    }
+    return qemu_cal_arr(s, &t->bias_poly[0][0], 4u * CAL_POLY_MAX) &&
+           qemu_cal_arr(s, &t->scale_poly[0][0], 4u * CAL_POLY_MAX) && qemu_cal_arr(s, t->resid, 4u) &&
+           qemu_cal_flag(s, &q->has_resid) && qemu_cal_num(s, &q->resid.parity) &&
+           qemu_cal_num(s, &q->resid.norm);
+}
+
 static bool qemu_cal_quad(char **s, cal_quad_t *q)
 {
     return qemu_cal_arr(s, &q->K[0][0], 9u) && qemu_cal_arr(s, q->Kp, 3u) &&
            qemu_cal_arr(s, q->K0, 3u) && qemu_cal_arr(s, q->scale, 4u) &&
            qemu_cal_arr(s, q->bias, 4u) && qemu_cal_arr(s, &q->pos_m[0][0], 12u) &&
            qemu_cal_arr(s, q->noise, 4u) && qemu_cal_flag(s, &q->has_pos) &&
-           qemu_cal_flag(s, &q->has_noise);
+           qemu_cal_flag(s, &q->has_noise) && qemu_cal_models(s, q);
 }
 
 int32_t hal_qemu_load_cal(const char *path, sins_cal_t *cal)
