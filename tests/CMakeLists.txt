@@ -53,5 +53,6 @@ set_tests_properties(fuzz.readers PROPERTIES TIMEOUT 300 ENVIRONMENT "FUZZ_SECON
 add_subdirectory(qemu)
 add_subdirectory(calib)
 add_subdirectory(fdi)
+add_subdirectory(thermal)
 add_subdirectory(linux)
 add_subdirectory(bare)

@@ -96,12 +96,14 @@ void app_step(sins_app_t *app, sins_output_t *out)
 {
     pipe_in_t in;
     app_read_in(&in);
-    if (pipe_temp_due(&app->pipe, &app->ps)) {
-        app_read_temps(&in);
-    }
     app_can_rx(app, in.raw_a, in.raw_g);
     in.flags |= (app->cal_valid ? 0u : SINS_F_NO_CAL) |
                 (calmode_active(&app->calm) ? SINS_F_CAL_MODE : 0u);
+    /* right before the pipeline, whose own test of the same flag the
+     * compiler then folds into this one (docs/performance.md) */
+    if (pipe_temp_due(&app->pipe, &app->ps)) {
+        app_read_temps(&in);
+    }
     pipe_step(&app->pipe, &app->ps, &in, out);
     const bool fault = (out->flags & SINS_F_FAULT_LINE_MASK) != 0u;
     if (fault != app->fault_gpio) {

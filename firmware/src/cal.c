@@ -123,8 +123,8 @@ static int32_t cal_models_check(const cal_quad_t *q, cal_where_t *where)
         }
     }
     /* NaN fails the comparisons; 1e9 bounds any residual of a valid quad */
-    if (q->has_resid && !(q->resid.parity >= 0.0 && q->resid.parity < 1e9 && q->resid.norm >= 0.0 &&
-                          q->resid.norm < 1e9)) {
+    if (q->has_resid &&
+        !(q->resid.parity >= 0.0 && q->resid.norm >= 0.0 && q->resid.parity + q->resid.norm < 1e9)) {
         return cal_fail(where, -SINS_ECAL_NOISE, "resid", -1);
     }
     if (q->has_allan) {

@@ -171,15 +171,28 @@ static bool fdi_detect(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, q31_t r, fd
     const int32_t rc = fx_clip(r, c->p.rclip);
     int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * c->p.isig_m, 32u);
     z = fx_clip(z, FDI_Z_CLIP_Q16);
-    int32_t p = q->cus_p + z - FDI_CUSUM_K_Q16;
-    int32_t n = q->cus_n - z - FDI_CUSUM_K_Q16;
+    int32_t p = q->cus_p + z - c->p.cus_k_q16;
+    int32_t n = q->cus_n - z - c->p.cus_k_q16;
     p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
     n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
     q->cus_p = p;
     q->cus_n = n;
-    st->r = r;
     st->z_q16 = z;
     return over || p > FDI_CUSUM_H_Q16 || n > FDI_CUSUM_H_Q16;
+}
+
+/* The residual of a gyro quad with nominal axes, soft-thresholded by the
+ * allowance for their uncertainty: |r| reduced by e |w|_1 (not below 0),
+ * e = runc_q16 / 2^16, w the quad's own rate (Q21, |w|_1 < 2^33, the
+ * product < 2^49). */
+static q31_t fdi_allow(q31_t r, const q31_t w[3], int32_t runc_q16)
+{
+    const int64_t l1 = (int64_t)fdi_abs32(w[0]) + fdi_abs32(w[1]) + fdi_abs32(w[2]);
+    const int64_t m = (int64_t)fdi_abs32(r) - ((l1 * runc_q16) >> 16);
+    if (m <= 0) {
+        return 0;
+    }
+    return r < 0 ? -(q31_t)m : (q31_t)m;
 }
 
 /* Flag bits of quad qi from its state. */
@@ -219,11 +232,17 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
     if ((n & 1u) != qi) {
         fdi_sensors(c, q, raw, err4, n >> 1);
     }
+    q31_t r = o->r;
+    uint32_t fl0 = 0u;
     if (c->p.raw_sums) { /* gyro: block sums for the Earth-rate test (< 2^39) */
         q->sum_raw[0] += raw[0];
         q->sum_raw[1] += raw[1];
         q->sum_raw[2] += raw[2];
         q->sum_raw[3] += raw[3];
+        if (c->p.runc_q16 != 0) { /* nominal gyro axes: the allowance, and its flag */
+            r = fdi_allow(r, o->x, c->p.runc_q16);
+            fl0 = SINS_F_GYRO_NOMINAL_AXES;
+        }
     } else { /* accel: block means of the triad and residual */
         q->sum_x[0] += o->x[0];
         q->sum_x[1] += o->x[1];
@@ -231,7 +250,8 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
         q->sum_r += o->r;
     }
     const uint8_t hit = q->hit;
-    const bool trig = c->p.has_resid && fdi_detect(c, q, o->r, st);
+    const bool trig = c->p.has_resid && fdi_detect(c, q, r, st);
+    st->r = o->r; /* the status reports the residual itself (0 without a diagonal) */
     if (trig) {
         if (!q->parity) {
             st->alarms++;
@@ -247,7 +267,7 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
     st->parity = trig ? 1u : 0u;
     if (q->iso == FDI_NONE && hit == FDI_NONE && !q->parity) {
         st->state = FDI_ST_OK; /* the healthy fast path */
-        return 0u;
+        return fl0;
     }
 
     const uint8_t hit_kind = q->hit_kind;
@@ -286,7 +306,7 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
     st->state = (q->iso != FDI_NONE) ? FDI_ST_ISOLATED : (untrusted ? FDI_ST_DETECTED : FDI_ST_OK);
     st->sensor = q->iso;
     st->kind = kind;
-    return fdi_flags(q, qi, untrusted, kind);
+    return fl0 | fdi_flags(q, qi, untrusted, kind);
 }
 
 /* Gravity test on the block means (xm Q20, rm Q20): the unique k whose
@@ -326,7 +346,10 @@ static uint8_t fdi_gravity(const fdi_quad_cfg_t *q, const int32_t xm[3], int32_t
             s2 += nq[a] * fx_asr(t, 15u);
         }
         s2 = fx_asr(s2, 15u); /* Q40 variance of the block-mean norm */
-        const int64_t d = norm - g_q20;
+        /* |d| beyond the floor (what the calibration cannot know, fdi_floors):
+         * in when |d| <= 3 sigma + floor, out when |d| > 4 sigma + floor */
+        int64_t d = fdi_abs64(norm - g_q20) - q->alt[k].gfloor_q20;
+        d = d < 0 ? 0 : d;
         const int64_t d2 = d * d;
         in[k] = d2 <= 9 * s2;
         out[k] = d2 > 16 * s2;

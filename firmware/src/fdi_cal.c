@@ -65,6 +65,99 @@ double fdi_noise_counts(const cal_quad_t *q, uint32_t j, bool gyro)
     return (gyro ? FDI_NOISE_DEFAULT_GYRO_RADS : FDI_NOISE_DEFAULT_ACCEL_MPS2) * q->scale[j];
 }
 
+/* ---- Floors: what the calibration cannot know (docs/fdi.md, "Floors").
+ * Each test's tolerance is the noise the calibration measured plus a floor
+ * from the calibration's own residuals (sins-cal/1 "resid": the parity
+ * residual and |x| - g left over its still poses) and from the thermal
+ * fit's residual per sensor ("thermal.resid", counts). Without them every
+ * floor is 0 and the thresholds are the noise's alone. ---- */
+
+/* sum_j (a[j] b[j])^2 over n entries (the floors' root-sum-squares). */
+static double fdi_ss(const double *a, const double *b, uint32_t n)
+{
+    double v = 0.0;
+    for (uint32_t j = 0u; j < n; j++) {
+        const double t = a[j] * b[j];
+        v += t * t;
+    }
+    return v;
+}
+
+/* The floors of one quad with rows cn (output units per count): the parity
+ * residual's (the calibration's parity residual and each sensor's thermal
+ * residual through the residual row), and the two terms of the gravity
+ * test's for the leave-k-out triads x + g_k r, whose error is the triad's
+ * plus g_k times the residual's: ex2 = (|x| - g left by the calibration)^2
+ * + the thermal residuals through the triad's rows (bounding the error's
+ * projection on any direction), root-sum-square; then the floor of triad k
+ * is sqrt(ex2 + |g_k|^2 parity^2) (fdi_build_quad). */
+typedef sins_scratch_floor_t fdi_floor_t; /* tres (counts), parity (output units), ex2 */
+
+static void fdi_floors(const cal_quad_t *q, double cn[QUAD_N][QUAD_N], fdi_floor_t *f)
+{
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        f->tres[j] = q->has_thermal ? q->thermal.resid[j] : 0.0;
+    }
+    const double rp = q->has_resid ? q->resid.parity : 0.0;
+    const double rn = q->has_resid ? q->resid.norm : 0.0;
+    f->parity = sqrt(rp * rp + fdi_ss(cn[QUAD_ROW_R], f->tres, QUAD_N));
+    f->ex2 = rn * rn + fdi_ss(cn[0], f->tres, QUAD_N) + fdi_ss(cn[1], f->tres, QUAD_N) +
+             fdi_ss(cn[2], f->tres, QUAD_N);
+}
+
+/* The single-sample threshold in sigma_r for a residual bias of up to beta
+ * sigma_r: k' = k + sqrt(beta^2 + c^2) - c (c = FDI_FLOOR_C), which keeps
+ * the two-sided false-alarm rate at or below that of k without a bias
+ * (about k + 2.6 beta^2 for small beta, k + beta - 0.13 for large). */
+static double fdi_thr_k(double beta)
+{
+    const double c = FDI_FLOOR_C;
+    return (double)FDI_K_THR_X100 / 100.0 + sqrt(beta * beta + c * c) - c;
+}
+
+/* A gyro quad whose axes were never calibrated: K the identity and Kp the
+ * ideal diagonal 1/sqrt(3), bit for bit (a six-position calibration keeps
+ * the gyro axes it was given; the nominal quad has them; sins-cal/1 writes
+ * doubles with 17 digits, so they read back exactly). */
+static bool fdi_axes_nominal(const cal_quad_t *q)
+{
+    const double d = 1.0 / sqrt(3.0);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            uint64_t u; /* compared as bits: one integer compare each */
+            memcpy(&u, &q->K[i][j], sizeof u);
+            if (u != (i == j ? UINT64_C(0x3FF0000000000000) : 0u)) {
+                return false;
+            }
+        }
+    }
+    return memcmp(q->Kp, (const double[3]){d, d, d}, sizeof q->Kp) == 0;
+}
+
+/* The allowance of a gyro residual for nominal axes, per rad/s of |w|_1:
+ * each sensor's axis and scale off by up to FDI_NOMINAL_AXIS_UNC (relative)
+ * through the residual row (sum_j |c_rj| s_j: 2.73 for the board's
+ * geometry); 0 for calibrated axes. */
+static double fdi_rate_unc(const cal_quad_t *q, const double cr[QUAD_N])
+{
+    if (!fdi_axes_nominal(q)) {
+        return 0.0;
+    }
+    double e = 0.0;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        e += fabs(cr[j]) * q->scale[j];
+    }
+    return FDI_NOMINAL_AXIS_UNC * e;
+}
+
+/* ceil(x) for 0 <= x < 2^31, exactly (newlib's ceil costs 256 bytes of
+ * flash; llround is linked anyway). */
+static int32_t fdi_ceil(double x)
+{
+    int32_t v = (int32_t)llround(x);
+    return ((double)v < x) ? v + 1 : v;
+}
+
 static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
 {
     const double x = ldexp(v, bits);
@@ -124,6 +217,48 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
     return SINS_OK;
 }
 
+/* The detection's thresholds of a quad with a diagonal (sins/fdi.h
+ * fdi_quad_par_t): the single-sample threshold and the CUSUM reference from
+ * the residual's noise and its floor, the z scaling, and for a gyro with
+ * nominal axes the rate allowance. 0 or -SINS_ECAL_NOISE / -SINS_ECAL_FIXED
+ * with *where. */
+static int32_t fdi_build_detect(fdi_quad_par_t *d, const cal_quad_t *q, double cn[QUAD_N][QUAD_N],
+                                const double sig[QUAD_N], uint32_t frac, bool gyro,
+                                const fdi_floor_t *fl, cal_where_t *where)
+{
+    /* Residual noise: sigma_r^2 = sum_j (c_rj sigma_j)^2, in output units. */
+    const double s2 = fdi_ss(cn[QUAD_ROW_R], sig, QUAD_N);
+    const double sq = ldexp(sqrt(s2), (int)frac);
+    /* the floor in sigma_r: the threshold and the CUSUM reference allow
+     * for a residual bias of that size (fdi_floor_parity) */
+    const double beta = ldexp(fl->parity, (int)frac) / sq;
+    const double kthr = fdi_thr_k(beta);
+    if (!(sq >= 1.0) || !(sq * kthr < 2147483647.0) || !(beta < FDI_FLOOR_MAX)) {
+        return fdi_fail(where, -SINS_ECAL_NOISE, beta < FDI_FLOOR_MAX ? "noise" : "resid", -1);
+    }
+    d->thr_q = (int32_t)llround(sq * kthr);
+    d->cus_k_q16 = (int32_t)llround(ldexp((double)FDI_CUSUM_K_Q16 / 65536.0 + beta, 16));
+    if (gyro) {
+        /* nominal gyro axes: allowance per rad/s of |w|_1, in Q16 */
+        d->runc_q16 = (int32_t)llround(ldexp(fdi_rate_unc(q, cn[QUAD_ROW_R]), 16));
+    }
+    /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
+     * isig_m, high word: z = r 2^16 / sigma_r. */
+    const double rcl = 17.0 * sq;
+    d->rclip = rcl < 2147483647.0 ? fdi_ceil(rcl) : 2147483647;
+    uint32_t sh = 0u;
+    while (sh < 30u && ldexp((double)d->rclip, (int)sh + 1) < 2147483647.0) {
+        sh++;
+    }
+    d->isig_sh = sh;
+    const double m = ldexp(1.0, 48 - (int)sh) / sq;
+    if (!(m >= 1.0 && m < 2147483647.0)) {
+        return fdi_fail(where, -SINS_ECAL_FIXED, "noise", -1);
+    }
+    d->isig_m = (int32_t)llround(m);
+    return SINS_OK;
+}
+
 int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *nom,
                        uint32_t rate_hz, bool lever, fdi_quad_cfg_t *out, lever_cfg_t *lev,
                        cal_where_t *where)
@@ -142,6 +277,8 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
     double(*const cn)[QUAD_N] = s->cn;
     double *const on = s->on;
     cal_quad_rows(q, diag, cn, on);
+    fdi_floor_t *const fl = &s->floor;
+    fdi_floors(q, cn, fl);
     double *const sig = s->sig;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         sig[j] = fdi_noise_counts(q, j, gyro);
@@ -159,9 +296,9 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
     d->raw_sums = gyro;
     const double blk = ldexp(1.0, (int)FDI_BLOCK_LOG2);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        d->d2_thr[j] = (int32_t)ceil(3.0 * sqrt(6.0) * sig[j]);
+        d->d2_thr[j] = fdi_ceil(3.0 * sqrt(6.0) * sig[j]);
         double p = 1.0 / (2.0 * sig[j] * sqrt(SINS_PI));
-        p = fmin(p, 0.9);
+        p = p < 0.9 ? p : 0.9; /* p > 0: fmin without its 78 bytes */
         /* a run of n equal counts has probability p^(n-1) < 1e-12: n is the
          * smallest with p^n <= 1e-12, i.e. ceil(12 ln 10 / -ln p), found by
          * multiplying (no log on the board: 1.2 KB of flash); whole
@@ -180,7 +317,10 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
         }
         const double sm = sig[j] / sqrt(blk);
         d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
-        d->tol_lo_q4[j] = (int64_t)llround(16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm));
+        /* quiet bound: Earth rate, 5 sigma of the block mean, the floor of 3
+         * thermal-fit residuals (the bias the model may miss) */
+        d->tol_lo_q4[j] = (int64_t)llround(
+            16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm + 3.0 * fl->tres[j]));
         d->tol_still_q4[j] = (int64_t)llround(16.0 * blk * FDI_STILL_RATE_RADS * q->scale[j]);
     }
     if (!diag) {
@@ -188,34 +328,12 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
          * stays without coefficients (lever_cfg_t zero) */
         return SINS_OK;
     }
-    /* Residual noise: sigma_r^2 = sum_j (c_rj sigma_j)^2, in output units. */
-    double s2 = 0.0;
-    for (uint32_t j = 0u; j < QUAD_N; j++) {
-        s2 += (cn[QUAD_ROW_R][j] * sig[j]) * (cn[QUAD_ROW_R][j] * sig[j]);
+    int32_t rc0 = fdi_build_detect(d, q, cn, sig, frac, gyro, fl, where);
+    if (rc0 < 0) {
+        return rc0;
     }
-    const double sq = ldexp(sqrt(s2), (int)frac);
-    if (!(sq >= 1.0) || !(sq * FDI_K_THR_X100 / 100.0 < 2147483647.0)) {
-        return fdi_fail(where, -SINS_ECAL_NOISE, "noise", -1);
-    }
-    d->thr_q = (int32_t)llround(sq * FDI_K_THR_X100 / 100.0);
-    /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
-     * isig_m, high word: z = r 2^16 / sigma_r. */
-    const double rcl = 17.0 * sq;
-    d->rclip = (int32_t)fmin(2147483647.0, ceil(rcl));
-    uint32_t sh = 0u;
-    while (sh < 30u && ldexp((double)d->rclip, (int)sh + 1) < 2147483647.0) {
-        sh++;
-    }
-    d->isig_sh = sh;
-    const double m = ldexp(1.0, 48 - (int)sh) / sq;
-    if (!(m >= 1.0 && m < 2147483647.0)) {
-        return fdi_fail(where, -SINS_ECAL_FIXED, "noise", -1);
-    }
-    d->isig_m = (int32_t)llround(m);
-    double rr = 0.0;
-    for (uint32_t j = 0u; j < QUAD_N; j++) {
-        rr += cn[QUAD_ROW_R][j] * cn[QUAD_ROW_R][j];
-    }
+    static const double one[QUAD_N] = {1.0, 1.0, 1.0, 1.0};
+    const double rr = fdi_ss(cn[QUAD_ROW_R], one, QUAD_N);
     for (uint32_t k = 0u; k < QUAD_N; k++) {
         double(*const ca)[QUAD_N] = s->ca;
         double *const oa = s->oa;
@@ -228,12 +346,14 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
         if (rc < 0) {
             return fdi_fail(where, rc, "K", (int32_t)k);
         }
+        double gk[3];
         for (uint32_t i = 0u; i < 3u; i++) {
             double num = 0.0;
             for (uint32_t j = 0u; j < QUAD_N; j++) {
                 num += (ca[i][j] - cn[i][j]) * cn[QUAD_ROW_R][j];
             }
-            rc = fdi_q(num / rr, 16, 1073741824.0, &alt->gk_q16[i]);
+            gk[i] = num / rr;
+            rc = fdi_q(gk[i], 16, 1073741824.0, &alt->gk_q16[i]);
             if (rc < 0) {
                 return fdi_fail(where, rc, "K", (int32_t)k);
             }
@@ -249,6 +369,10 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
                 }
                 alt->cov_q40[i][b] = (int64_t)llround(v);
             }
+        }
+        if (fdi_q(sqrt(fl->ex2 + fdi_ss(gk, one, 3u) * fl->parity * fl->parity), 20, 2147483647.0,
+                  &alt->gfloor_q20) < 0) {
+            return fdi_fail(where, -SINS_ECAL_FIXED, "resid", -1);
         }
         if (lever) {
             rc = fdi_lever_set(q, ca, rate_hz, dry ? s->lev : lev->c[1u + k]);

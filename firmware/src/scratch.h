@@ -40,6 +40,13 @@ typedef struct {
 
 /* fdi_build_quad and fdi_lever_set (fdi_cal.c). */
 typedef struct {
+    double tres[QUAD_N]; /* fdi_floors: the floors of the thresholds */
+    double parity;
+    double ex2;
+} sins_scratch_floor_t;
+
+typedef struct {
+    sins_scratch_floor_t floor;
     double cn[QUAD_N][QUAD_N]; /* normal rows */
     double on[QUAD_N];
     double sig[QUAD_N];        /* sensor noise, counts */

@@ -135,30 +135,28 @@ static void store_get_quad_v2(store_cur_t *c, cal_quad_t *q)
     }
 }
 
-/* Version 3's additions of one quad: the thermal fit's residuals and range,
- * the calibration's own residuals. */
-static void store_put_quad_v3(store_cur_t *c, const cal_quad_t *q)
+/* Version 3's additions of one quad, written (put) or read: the thermal
+ * fit's residuals and range, the calibration's own residuals. One walk for
+ * both directions (flash). */
+static void store_quad_v3(store_cur_t *c, cal_quad_t *q, bool put)
 {
-    for (uint32_t i = 0u; i < 4u; i++) {
-        store_put_d(c, q->thermal.resid[i]);
+    double *const v[8] = {&q->thermal.resid[0], &q->thermal.resid[1], &q->thermal.resid[2],
+                          &q->thermal.resid[3], &q->thermal.t_min_c, &q->thermal.t_max_c,
+                          &q->resid.parity, &q->resid.norm};
+    for (uint32_t i = 0u; i < 8u; i++) {
+        if (i == 6u) {
+            if (put) {
+                c->p[c->off++] = q->has_resid ? 1u : 0u;
+            } else {
+                q->has_resid = c->q[c->off++] != 0u;
+            }
+        }
+        if (put) {
+            store_put_d(c, *v[i]);
+        } else {
+            *v[i] = store_get_d(c);
+        }
     }
-    store_put_d(c, q->thermal.t_min_c);
-    store_put_d(c, q->thermal.t_max_c);
-    c->p[c->off++] = q->has_resid ? 1u : 0u;
-    store_put_d(c, q->resid.parity);
-    store_put_d(c, q->resid.norm);
-}
-
-static void store_get_quad_v3(store_cur_t *c, cal_quad_t *q)
-{
-    for (uint32_t i = 0u; i < 4u; i++) {
-        q->thermal.resid[i] = store_get_d(c);
-    }
-    q->thermal.t_min_c = store_get_d(c);
-    q->thermal.t_max_c = store_get_d(c);
-    q->has_resid = c->q[c->off++] != 0u;
-    q->resid.parity = store_get_d(c);
-    q->resid.norm = store_get_d(c);
 }
 
 static void store_get_quad(store_cur_t *c, cal_quad_t *q)
@@ -208,8 +206,8 @@ void store_pack(const sins_cal_t *cal, uint8_t *buf)
     store_put_quad(&c, &cal->gyro);
     store_put_quad_v2(&c, &cal->accel);
     store_put_quad_v2(&c, &cal->gyro);
-    store_put_quad_v3(&c, &cal->accel);
-    store_put_quad_v3(&c, &cal->gyro);
+    store_quad_v3(&c, (cal_quad_t *)&cal->accel, true); /* put: *cal is only read */
+    store_quad_v3(&c, (cal_quad_t *)&cal->gyro, true);
     SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
 }
 
@@ -234,8 +232,8 @@ void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal)
         }
     }
     if (version >= 3u) {
-        store_get_quad_v3(&c, &cal->accel);
-        store_get_quad_v3(&c, &cal->gyro);
+        store_quad_v3(&c, &cal->accel, false);
+        store_quad_v3(&c, &cal->gyro, false);
     }
     SINS_ASSERT(c.off == store_payload_len(version));
 }

@@ -83,6 +83,7 @@ typedef struct {
     quad_coef_t coef;       /* rows x,y,z without sensor k; row r = the full residual */
     int64_t cov_q40[3][3];  /* covariance of the block mean of that triad, Q40 */
     int32_t gk_q16[3];      /* leave-k-out triad = x + g_k r, Q16 */
+    int32_t gfloor_q20;     /* the gravity test's floor for that triad, Q20 m/s^2 (fdi_floors) */
     bool ok;                /* k can be reconfigured around */
 } fdi_alt_t;
 
@@ -93,7 +94,10 @@ typedef struct {
     int64_t tol_still_q4[4];  /* still-board bound (0.02 rad/s), same units */
     int32_t d2_thr[4];        /* 3 sigma of the second difference, counts */
     uint16_t stuck_n[4];      /* mini-blocks without any change that mean "stuck" */
-    int32_t thr_q;            /* k sigma_r, Q(F) */
+    int32_t thr_q;            /* k' sigma_r, Q(F) (k' >= k with a floor, docs/fdi.md) */
+    int32_t cus_k_q16;        /* CUSUM reference, sigma_r units Q16 (0.4 + the floor) */
+    int32_t runc_q16;         /* gyro with nominal axes: residual allowance per rad/s of
+                                 |w|_1, Q16 (0: none); fdi_quad_step soft-thresholds r by it */
     int32_t rclip;            /* r clipped to 17 sigma_r before scaling, Q(F) */
     uint32_t isig_sh;         /* z_q16 = (rc << isig_sh) * isig_m >> 32 */
     int32_t isig_m;

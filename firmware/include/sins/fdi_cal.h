@@ -18,6 +18,13 @@
 #define FDI_EARTH_RATE_RADS 7.292115e-5
 #define FDI_STILL_RATE_RADS 0.02 /* gyro bound of a quasi-static block */
 #define FDI_RATE_MAX_HZ 100000u  /* largest sample rate FDI accepts */
+/* Floors (docs/fdi.md, "Floors"): the threshold's shape constant, the
+ * largest parity floor accepted (in sigma_r: beyond it the parity check
+ * would be meaningless, the calibration is refused at "resid"), and the
+ * relative axis-and-scale uncertainty of a gyro whose axes are nominal. */
+#define FDI_FLOOR_C 0.13
+#define FDI_FLOOR_MAX 3.0
+#define FDI_NOMINAL_AXIS_UNC 0.02
 
 /*
  * Build quad qi's configuration (FDI_ACCEL or FDI_GYRO) from its quad q

@@ -23,11 +23,14 @@
  * (|u| < 185/256: every range and t_ref_c lie in [-60, 125] C); the
  * polynomials in u, P(u) = a1 u + a2 u^2 + a3 u^3, with each polynomial's
  * coefficients in its own Q(m) (int32, the largest in [2^29, 2^30)), by
- * Horner in int64 (|acc| < 3 * 2^30, products < 2^62); P_b in Q8 counts,
- * |h| < 2^22 counts (h in Q8, int32); P_s in Q30 with |P_s| <= 1/16, g in
+ * Horner in int64 (|acc| < 3 * 2^30, products < 2^62); P_b in Q16 counts
+ * (|P_b| < 2^21 counts), h in Q16 (|h| < 2^22 counts; both int64, the
+ * products split in two below 2^55); P_s in Q30 with |P_s| <= 1/16, g in
  * Q30 by one rounded 64/32 division, g in [16/17, 16/15]; folded
- * coefficients c g (|c| < 2^30: < 2^31, int32), offsets o + sum c h
- * (|sum c h| < 2^54, |o| < 2^57: within the quad's offset bound). The
+ * coefficients c g (|c| <= 2^30: < 2^31, int32), offsets o + sum c h
+ * rounded once (|sum c h| < 2^54, |o| < 2^57: within the quad's offset
+ * bound). Error of the compensation itself: 2^-17 counts of h per sensor,
+ * 2^-31 relative of g (docs/fixed-point.md). The
  * admission (therm_build, therm_cal.h) proves these bounds over the range
  * from the coefficients before a model is used; nothing saturates at run
  * time.
@@ -63,7 +66,7 @@ typedef struct {
 typedef struct {
     therm_poly_t pb[QUAD_N]; /* bias change, counts */
     therm_poly_t ps[QUAD_N]; /* relative scale change */
-    int64_t bias_q8[QUAD_N]; /* bias_j, counts Q8 (|.| < 2^32) */
+    int64_t bias_q16[QUAD_N]; /* bias_j, counts Q16 (|.| < 2^40) */
     int64_t tref_q38;        /* t_ref_c * 2^38 */
     int32_t tmin_cdeg;       /* the model's range, centi-degrees C */
     int32_t tmax_cdeg;
@@ -81,8 +84,8 @@ typedef struct {
     quad_coef_t cur[2];         /* the folded sets the quads run with */
     const quad_coef_t *src[2];  /* the sets they were folded from (NULL: refold) */
     int32_t g_q30[2][QUAD_N];   /* 1 / (1 + P_s), Q30 */
-    int32_t h_q8[2][QUAD_N];    /* bias_j (1 - g) - g P_b, counts Q8 */
-    int32_t pb_q8[2][QUAD_N];   /* P_b: the bias change at T, counts Q8 */
+    int64_t h_q16[2][QUAD_N];   /* bias_j (1 - g) - g P_b, counts Q16 (|.| < 2^38) */
+    int64_t pb_q16[2][QUAD_N];  /* P_b: the bias change at T, counts Q16 (|.| < 2^37) */
     int32_t t_cdeg[THERM_SITES]; /* the temperatures used (after clamping), 0.01 C */
     uint32_t left;              /* samples until the next update */
     uint32_t flags;             /* SINS_F_THERM_DEGRADED or 0, until the next update */
@@ -99,6 +102,11 @@ typedef struct {
  */
 void therm_update(const therm_cfg_t *c, therm_state_t *s, const int32_t temp_cdeg[THERM_SITES],
                   uint32_t temp_ok, int64_t tb_a_q4[QUAD_N], int64_t tb_g_q4[QUAD_N]);
+
+/* P(u) of p in Q(m) at u (Q30, |u| < 1) by Horner, rounded to Q(f)
+ * (f 16 or 30): what the update evaluates (the admission bounds |P| with it).
+ * Integer only, O(1). */
+int64_t therm_eval(const therm_poly_t *p, int32_t u_q30, uint32_t f);
 
 /* Fold quad q's set src with the current g and h into s->cur[q]; src is
  * remembered. Integer only, O(1) (32 multiplications). */

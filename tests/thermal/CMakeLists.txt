@@ -1,0 +1,6 @@
+# Thermal compensation, calibration and the detector on boards that drift
+# (issue 11; docs/fixed-point.md, docs/calibration.md, docs/fdi.md).
+add_executable(test_therm test_therm.cpp)
+target_link_libraries(test_therm PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
+sins_cxx_warnings(test_therm)
+gtest_discover_tests(test_therm DISCOVERY_TIMEOUT 60)
