@@ -194,7 +194,7 @@ TEST(Therm, CompensationMatchesTheModelForEverySet)
 }
 
 // A recording without a site's temperature: that site at t_ref_c, flagged
-// (bit 29) on every sample until a temperature comes; out of the model's
+// (bit 30) on every sample until a temperature comes; out of the model's
 // range: clamped to it, flagged.
 TEST(Therm, MissingOrOutOfRangeTemperatureIsCompensatedAtTrefOrClampedAndFlagged)
 {

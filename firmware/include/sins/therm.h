@@ -37,7 +37,7 @@
  *
  * A site without a temperature (the HAL has none, hal_temp_read < 0) is
  * compensated at t_ref_c, and a temperature outside the model's range is
- * clamped to it; either raises SINS_F_THERM_DEGRADED (bit 29) until the
+ * clamped to it; either raises SINS_F_THERM_DEGRADED (bit 30) until the
  * next update (docs/flags.md).
  */
 #ifndef SINS_THERM_H
