@@ -4,3 +4,10 @@ add_executable(test_therm test_therm.cpp)
 target_link_libraries(test_therm PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_therm)
 gtest_discover_tests(test_therm DISCOVERY_TIMEOUT 60)
+
+# The drifting board: a warming, manoeuvring flight through the pipeline,
+# with and without the thermal model, and faults on it.
+add_executable(test_drift test_drift.cpp)
+target_link_libraries(test_drift PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
+sins_cxx_warnings(test_drift)
+gtest_discover_tests(test_drift DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
