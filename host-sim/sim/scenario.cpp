@@ -273,6 +273,102 @@ bool get_pose(json_t *obj, const std::string &base, Eigen::Quaterniond &q)
     return false;
 }
 
+/* A thermal polynomial: an array of 1 to 3 numbers (the terms dT, dT^2,
+ * dT^3), |term k| <= lim / 10^(2k); absent: left as it is. */
+void get_poly(json_t *obj, const std::string &base, const char *key, double out[3], double lim)
+{
+    json_t *v = json_object_get(obj, key);
+    if (v == nullptr) {
+        return;
+    }
+    const std::string path = join(base, key);
+    if (!json_is_array(v) || json_array_size(v) < 1u || json_array_size(v) > 3u) {
+        fail(path, "must be an array of 1 to 3 numbers (the terms in dT, dT^2, dT^3)");
+    }
+    for (size_t i = 0u; i < 3u; i++) {
+        out[i] = 0.0;
+    }
+    for (size_t i = 0u; i < json_array_size(v); i++) {
+        json_t *e = json_array_get(v, i);
+        const std::string ep = path + "[" + std::to_string(i) + "]";
+        if (!json_is_number(e)) {
+            fail(ep, "must be a number");
+        }
+        const double d = json_number_value(e);
+        const double l = lim * std::pow(10.0, -2.0 * static_cast<double>(i));
+        if (!std::isfinite(d) || std::fabs(d) > l) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, "out of range (|value| <= %g)", l);
+            fail(ep, buf);
+        }
+        out[i] = d;
+    }
+}
+
+/* "temperature" (docs/scenario.md): the profile, its parameters, the lag
+ * per site. */
+void parse_temperature(json_t *root, scenario_t &sc)
+{
+    json_t *t = json_object_get(root, "temperature");
+    if (t == nullptr) {
+        return;
+    }
+    const std::string p = "temperature";
+    want_object(t, p);
+    check_keys(t, p, {"profile", "start_c", "end_c", "tau_s", "ramp_s", "period_s", "t_ref_c", "lag_s"});
+    temperature_t &m = sc.temp;
+    m.on = true;
+    const std::string prof = get_str(t, p, "profile", true);
+    if (prof == "constant") {
+        m.profile = temp_profile::constant;
+        check_keys(t, p, {"profile", "start_c", "t_ref_c", "lag_s"});
+    } else if (prof == "warmup") {
+        m.profile = temp_profile::warmup;
+        check_keys(t, p, {"profile", "start_c", "end_c", "tau_s", "t_ref_c", "lag_s"});
+    } else if (prof == "ramp") {
+        m.profile = temp_profile::ramp;
+        check_keys(t, p, {"profile", "start_c", "end_c", "ramp_s", "t_ref_c", "lag_s"});
+    } else if (prof == "cycle") {
+        m.profile = temp_profile::cycle;
+        check_keys(t, p, {"profile", "start_c", "end_c", "period_s", "t_ref_c", "lag_s"});
+    } else {
+        fail(join(p, "profile"), "unknown profile '" + prof + "' (constant, warmup, ramp, cycle)");
+    }
+    /* the range a thermal model may hold over (sins/cal.h CAL_T_MIN_C..) */
+    m.start_c = get_num(t, p, "start_c", 25.0, true, CAL_T_MIN_C, CAL_T_MAX_C);
+    m.end_c = m.profile == temp_profile::constant
+                  ? m.start_c
+                  : get_num(t, p, "end_c", 25.0, true, CAL_T_MIN_C, CAL_T_MAX_C);
+    if (m.profile == temp_profile::warmup) {
+        m.tau_s = get_num(t, p, "tau_s", 0.0, true, 0.0, 1e6, true);
+    } else if (m.profile == temp_profile::ramp) {
+        m.ramp_s = get_num(t, p, "ramp_s", 0.0, true, 0.0, 1e6, true);
+    } else if (m.profile == temp_profile::cycle) {
+        m.period_s = get_num(t, p, "period_s", 0.0, true, 0.0, 1e6, true);
+    }
+    m.t_ref_c = get_num(t, p, "t_ref_c", 25.0, false, CAL_T_MIN_C, CAL_T_MAX_C);
+    json_t *lag = json_object_get(t, "lag_s");
+    if (lag != nullptr && json_is_array(lag)) {
+        if (json_array_size(lag) != 4u) {
+            fail(join(p, "lag_s"), "must be a number or an array of 4 (sites x, y, z, 0)");
+        }
+        for (size_t i = 0u; i < 4u; i++) {
+            json_t *e = json_array_get(lag, i);
+            const std::string ep = join(p, "lag_s") + "[" + std::to_string(i) + "]";
+            if (!json_is_number(e) || !std::isfinite(json_number_value(e)) || json_number_value(e) < 0.0 ||
+                json_number_value(e) > 1e6) {
+                fail(ep, "must be a number in [0, 1e6]");
+            }
+            m.lag_s[i] = json_number_value(e);
+        }
+    } else {
+        const double l = get_num(t, p, "lag_s", 0.0, false, 0.0, 1e6);
+        for (double &x : m.lag_s) {
+            x = l;
+        }
+    }
+}
+
 const char *const kTriad[2] = {"accel", "gyro"};
 const char *const kIdx[4] = {"x", "y", "z", "0"};
 
@@ -283,7 +379,7 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
     want_object(obj, path);
     check_keys(obj, path,
                {"axis", "misalign_deg", "scale_err", "bias", "pos_m", "noise_density", "noise_counts",
-                "bias_rw"});
+                "bias_rw", "bias_tc", "scale_tc"});
     Eigen::Vector3d v;
     const bool has_axis = get_vec3(obj, path, "axis", v, 1e3);
     Eigen::Vector3d mis;
@@ -324,6 +420,8 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
         s.sigma = -get_num(obj, path, "noise_density", 0.0, false, 0.0, 1e7);
     }
     s.rw = get_num(obj, path, "bias_rw", s.rw, false, 0.0, 1e5);
+    get_poly(obj, path, "bias_tc", s.bias_tc, 1e4);
+    get_poly(obj, path, "scale_tc", s.scale_tc, 1e-2);
 }
 
 void parse_triad(json_t *root, scenario_t &sc, int triad, double scale_nom, double radius)
@@ -496,7 +594,7 @@ void parse_root(json_t *root, scenario_t &sc)
     check_keys(root, "",
                {"format", "name", "rate_hz", "seed", "g_mps2", "accel_lsb_per_g", "gyro_lsb_per_dps",
                 "accel_fs_counts", "gyro_fs_counts", "board_radius_m", "initial", "accel", "gyro",
-                "segments", "faults"});
+                "segments", "faults", "temperature"});
     const std::string fmt = get_str(root, "", "format", true);
     if (fmt != "sins-scenario/1") {
         fail("format", "expected \"sins-scenario/1\", got \"" + fmt + "\"");
@@ -542,6 +640,10 @@ void parse_root(json_t *root, scenario_t &sc)
     }
     parse_segments(root, sc);
     parse_faults(root, sc);
+    parse_temperature(root, sc);
+    if (sc.has_thermal() && !sc.temp.on) {
+        fail("", "thermal coefficients (bias_tc, scale_tc) need a \"temperature\" object");
+    }
     const double dur = sc.duration_s();
     if (dur * rate > 1e9) {
         fail("segments", "the scenario is longer than 10^9 samples");
@@ -585,6 +687,35 @@ bool face_up_quat(const std::string &face, Eigen::Quaterniond &q)
         }
     }
     return false;
+}
+
+bool scenario_t::has_thermal() const
+{
+    for (const auto &t : s) {
+        for (const sensor_t &x : t) {
+            for (int k = 0; k < 3; k++) {
+                if (x.bias_tc[k] != 0.0 || x.scale_tc[k] != 0.0) {
+                    return true;
+                }
+            }
+        }
+    }
+    return false;
+}
+
+double temperature_t::profile_at(double t) const
+{
+    switch (profile) {
+    case temp_profile::constant: break;
+    case temp_profile::warmup: return end_c + (start_c - end_c) * std::exp(-t / tau_s);
+    case temp_profile::ramp: return start_c + (end_c - start_c) * (t < ramp_s ? t / ramp_s : 1.0);
+    case temp_profile::cycle: {
+        const double ph = std::fmod(t, period_s) / period_s; /* [0, 1) */
+        const double x = ph < 0.5 ? 2.0 * ph : 2.0 - 2.0 * ph;
+        return start_c + (end_c - start_c) * x;
+    }
+    }
+    return start_c;
 }
 
 double scenario_t::duration_s() const

@@ -28,6 +28,29 @@ struct sensor_t {
     Eigen::Vector3d pos{0, 0, 0}; /* m (accel only) */
     double sigma = 0.0;           /* white noise, counts per sample (1 sigma) */
     double rw = 0.0;              /* bias random walk, counts / sqrt(s) */
+    /* thermal truth (docs/scenario.md "temperature"): bias += sum_k
+     * bias_tc[k] dT^(k+1) counts, scale *= 1 + sum_k scale_tc[k] dT^(k+1),
+     * dT = the site's temperature - temperature.t_ref_c; zeros: none */
+    double bias_tc[3] = {0.0, 0.0, 0.0};
+    double scale_tc[3] = {0.0, 0.0, 0.0};
+};
+
+enum class temp_profile { constant, warmup, ramp, cycle };
+
+/* The board's temperature (docs/scenario.md): a profile P(t) and a
+ * first-order lag per sensor site (x, y, z, 0; the accelerometer and the gyro
+ * of a site share it). Absent (on false): no temperature columns, no drift. */
+struct temperature_t {
+    bool on = false;
+    temp_profile profile = temp_profile::constant;
+    double start_c = 25.0;  /* P(0) */
+    double end_c = 25.0;    /* warmup: the asymptote; ramp: the end; cycle: the other extreme */
+    double tau_s = 0.0;     /* warmup: time constant */
+    double ramp_s = 0.0;    /* ramp: its length (then end_c) */
+    double period_s = 0.0;  /* cycle: triangle start -> end -> start */
+    double t_ref_c = 25.0;  /* the thermal truth's reference */
+    double lag_s[4] = {0.0, 0.0, 0.0, 0.0};
+    double profile_at(double t) const;
 };
 
 struct segment_t {
@@ -64,6 +87,8 @@ struct scenario_t {
     Eigen::Quaterniond q_init{1, 0, 0, 0};
     std::vector<segment_t> seg;
     std::vector<fault_t> faults;
+    temperature_t temp;
+    bool has_thermal() const; /* a sensor with a thermal coefficient */
     double duration_s() const;
 };
 

@@ -117,6 +117,9 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
     }
     q_start_ = sc.q_init;
     q_flight_ = sc.q_init;
+    for (double &t : temp_) {
+        t = sc.temp.profile_at(0.0);
+    }
     for (int t = 0; t < 2; t++) {
         for (int i = 0; i < 4; i++) {
             const uint64_t k = static_cast<uint64_t>(t * 4 + i);
@@ -243,6 +246,16 @@ void simulator::next(sample_t &out)
         }
     }
     const double sqdt = std::sqrt(1.0 / rate);
+    if (sc_.temp.on) { /* the sites follow the profile through their lag (exact first order) */
+        const double pt = sc_.temp.profile_at(t);
+        for (int b = 0; b < 4; b++) {
+            if (i_ > 0u) {
+                const double l = sc_.temp.lag_s[b];
+                temp_[b] = l > 0.0 ? temp_[b] + (pt - temp_[b]) * -std::expm1(-1.0 / (rate * l)) : pt;
+            }
+            out.temp_c[b] = temp_[b];
+        }
+    }
     for (int a = 0; a < 2; a++) {
         const double fs = static_cast<double>(sc_.fs[a]);
         for (int b = 0; b < 4; b++) {
@@ -256,7 +269,14 @@ void simulator::next(sample_t &out)
             } else {
                 fi = w;
             }
-            double v = s.scale * scale_k[a][b] * s.u.dot(fi) + s.bias;
+            double sc_t = 1.0;
+            double b_t = 0.0;
+            if (sc_.temp.on) { /* the thermal truth at the site's temperature */
+                const double d = temp_[b] - sc_.temp.t_ref_c;
+                sc_t += d * (s.scale_tc[0] + d * (s.scale_tc[1] + d * s.scale_tc[2]));
+                b_t = d * (s.bias_tc[0] + d * (s.bias_tc[1] + d * s.bias_tc[2]));
+            }
+            double v = s.scale * sc_t * scale_k[a][b] * s.u.dot(fi) + s.bias + b_t;
             if (s.rw > 0.0) {
                 v += rw_[a][b];
                 rw_[a][b] += s.rw * sqdt * walk_[a][b].next();

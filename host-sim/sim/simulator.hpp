@@ -57,6 +57,7 @@ struct sample_t {
     Eigen::Vector3d f{0, 0, 0};                     /* true specific force at the origin, m/s^2 */
     Eigen::Vector3d w{0, 0, 0};                     /* true rate, rad/s */
     uint32_t active = 0u;                           /* bit k: faults[k] active (k < 32) */
+    double temp_c[4] = {0, 0, 0, 0};                /* site temperatures (scenario temperature.on) */
 };
 
 class simulator {
@@ -85,6 +86,7 @@ class simulator {
     double rw_[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     int32_t prev_[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     bool have_prev_ = false;
+    double temp_[4] = {0, 0, 0, 0}; /* the sites' temperatures, C (lagged) */
 };
 
 /* The true calibration of the scenario's board, as sins-cal/1 (cal_json.h):

@@ -18,6 +18,7 @@ extern "C" {
 }
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -119,7 +120,8 @@ int main(int argc, char **argv)
     rec_writer_preamble(rec.get(), &h, REC_WRITE_FS);
     rec_writer_meta(rec.get(), "generator", "sins-sim");
     rec_writer_meta_u64(rec.get(), "seed", seed);
-    const bool all[REC_NKNOWN] = {true, true, true, true, true, true, true, true, false, false, false, false};
+    const bool tc = sc.temp.on; /* the temperature columns only with a temperature */
+    const bool all[REC_NKNOWN] = {true, true, true, true, true, true, true, true, tc, tc, tc, tc};
     rec_writer_header(rec.get(), all);
     if (want_truth) {
         static const char kTruthHeader[] = "t_us,fx,fy,fz,wx,wy,wz,in_rec,faults\n";
@@ -137,6 +139,9 @@ int main(int argc, char **argv)
                     for (int b = 0; b < 4; b++) {
                         v[a * 4 + b] = smp.m[a][b];
                     }
+                }
+                for (int b = 0; tc && b < 4; b++) { /* centi-degrees, rounded */
+                    v[REC_TX + b] = static_cast<int32_t>(std::lround(smp.temp_c[b] * 100.0));
                 }
                 rec_writer_row(rec.get(), smp.t_us, v);
             }

@@ -48,6 +48,26 @@ bool scenario_true_cal(const scenario_t &sc, const std::string &scen_path, const
         }
         q.has_noise = true;
         q.has_pos = a == 0 && sc.has_pos;
+        if (sc.has_thermal()) { /* the thermal truth: it holds everywhere; the
+                                   part's range, widened to the profile's */
+            cal_thermal_t &t = q.thermal;
+            q.has_thermal = true;
+            t.t_ref_c = sc.temp.t_ref_c;
+            t.t_min_c = std::fmin(CAL_THERM_T_MIN_C, std::fmin(sc.temp.start_c, sc.temp.end_c));
+            t.t_max_c = std::fmax(CAL_THERM_T_MAX_C, std::fmax(sc.temp.start_c, sc.temp.end_c));
+            for (int i = 0; i < 4; i++) {
+                uint8_t db = 0, ds = 0;
+                for (int k = 0; k < 3; k++) {
+                    t.bias_poly[i][k] = sc.s[a][i].bias_tc[k];
+                    t.scale_poly[i][k] = sc.s[a][i].scale_tc[k];
+                    db = sc.s[a][i].bias_tc[k] != 0.0 ? static_cast<uint8_t>(k + 1) : db;
+                    ds = sc.s[a][i].scale_tc[k] != 0.0 ? static_cast<uint8_t>(k + 1) : ds;
+                }
+                t.bias_deg[i] = db;
+                t.scale_deg[i] = ds;
+                t.resid[i] = 0.0;
+            }
+        }
     }
     char ebuf[512];
     std::string name;
