@@ -8,6 +8,6 @@ target_link_libraries(sins_ref INTERFACE Eigen3::Eigen)
 
 # sins-calib: poses from a recording, six-position (cal_six_compute, the
 # board's function) or least squares; writes sins-cal/1.
-add_executable(sins-calib sins_calib.cpp)
+add_executable(sins-calib sins_calib.cpp thermal.cpp)
 target_link_libraries(sins-calib PRIVATE sins_core sins_rec sins_caljson Eigen3::Eigen)
 sins_cxx_warnings(sins-calib)

@@ -28,6 +28,8 @@ extern "C" {
 #include "sins/cal_six.h"
 }
 
+#include "thermal.hpp"
+
 namespace {
 
 constexpr double kPi = SINS_PI;
@@ -383,7 +385,9 @@ json_t *jarr(const double *v, int n)
 
 void usage()
 {
-    std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] -o CAL.json\n");
+    std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] -o CAL.json\n"
+                         "       sins-calib SWEEP.csv --method thermal --base CAL.json -o OUT.json [--degree N] "
+                         "[--t-ref C] [--plot DIR]\n");
 }
 
 struct Options {
@@ -728,9 +732,32 @@ int run(const Options &o)
 int main(int argc, char **argv)
 {
     Options o;
+    thermal_opts th;
     for (int i = 1; i < argc; i++) {
         const std::string a = argv[i];
-        if (a == "-o" && i + 1 < argc) {
+        if (a == "--method" && i + 1 < argc && std::strcmp(argv[i + 1], "thermal") == 0) {
+            o.method = argv[++i];  // --method thermal: calib/thermal.cpp
+        } else if (a == "--base" && i + 1 < argc) {
+            th.base = argv[++i];
+        } else if (a == "--plot" && i + 1 < argc) {
+            th.plot_dir = argv[++i];
+        } else if ((a == "--degree" || a == "--t-ref") && i + 1 < argc) {
+            char *end = nullptr;
+            const double v = std::strtod(argv[++i], &end);
+            if (end == argv[i] || *end != '\0' || !std::isfinite(v) ||
+                (a == "--degree" && (v != std::floor(v) || v < 1 || v > CAL_POLY_MAX))) {
+                std::fprintf(stderr, "%s '%s': %s\n", a.c_str(), argv[i],
+                             a == "--degree" ? "must be 1, 2 or 3" : "must be a number (degrees C)");
+                usage();
+                return 2;
+            }
+            if (a == "--degree") {
+                th.degree = int(v);
+            } else {
+                th.has_t_ref = true;
+                th.t_ref_c = v;
+            }
+        } else if (a == "-o" && i + 1 < argc) {
             o.out = argv[++i];
         } else if (a == "--method" && i + 1 < argc) {
             o.method = argv[++i];
@@ -754,6 +781,16 @@ int main(int argc, char **argv)
         }
     }
     if (o.in == nullptr || o.out == nullptr) {
+        usage();
+        return 2;
+    }
+    if (o.method == "thermal") {
+        th.in = o.in;
+        th.out = o.out;
+        return calib_thermal(th);
+    }
+    if (th.base != nullptr || th.plot_dir != nullptr || th.has_t_ref || th.degree != 3) {
+        std::fprintf(stderr, "--base, --degree, --t-ref and --plot are options of --method thermal\n");
         usage();
         return 2;
     }

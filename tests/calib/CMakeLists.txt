@@ -36,3 +36,15 @@ sins_c_warnings(m4_case_host)
 add_test(NAME calib.cal_six_bit_identical_on_cortex_m4
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/m4/test_m4_bitexact.sh $<TARGET_FILE:m4_case_host>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/m4)
+
+# sins-calib --method thermal on sins-sim sweeps (issue 11): the fitted
+# model against the thermal truth on another warm-up, bias only, refusals.
+add_executable(test_calib_thermal test_calib_thermal.cpp)
+target_link_libraries(test_calib_thermal PRIVATE sins_core sins_caljson GTest::gtest_main)
+target_compile_definitions(test_calib_thermal PRIVATE
+    SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
+    SINS_REPLAY_BIN="$<TARGET_FILE:sins-replay>"
+    SINS_SIM_BIN="$<TARGET_FILE:sins-sim>")
+add_dependencies(test_calib_thermal sins-calib sins-sim sins-replay)
+sins_cxx_warnings(test_calib_thermal)
+gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,313 @@
+// sins-calib --method thermal on sins-sim boards whose thermal truth is not
+// the base's (the base has none, or a wrong one): a 20-minute sweep, six
+// poses cycled while the board goes from -20 to +70 C, fitted; the fitted
+// model on ANOTHER warm-up (-10 to +55 C, at rest, other seed, other lags)
+// through sins-replay, every 10 s mean of the output against the truth
+// (targets 0.5 mg and 0.005 deg/s; the base alone misses them by far); the
+// polynomials against the truth; one pose: bias only, said; refusals.
+#include <gtest/gtest.h>
+#include <jansson.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "cal_json.h"
+}
+
+namespace {
+
+constexpr double kG = SINS_G_DEFAULT;
+constexpr double kPi = SINS_PI;
+
+struct ToolRun {
+    int rc = -1;
+    std::string out, err;
+};
+
+std::string slurp(const std::string &p)
+{
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+ToolRun run(const std::string &bin, const std::string &args, const std::string &tag)
+{
+    const std::string o = tag + ".stdout", e = tag + ".stderr";
+    const int st = std::system((bin + " " + args + " >" + o + " 2>" + e).c_str());
+    ToolRun r;
+    r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.out = slurp(o);
+    r.err = slurp(e);
+    return r;
+}
+
+void write(const std::string &p, const std::string &text)
+{
+    std::ofstream f(p);
+    f << text;
+}
+
+// The board of these tests: misaligned axes, scale errors, biases, and an
+// ICM-42688-class thermal truth per sensor (bias ~0.6 counts/C = 0.15 mg/C
+// with curvature, scale 30-60 ppm/C; gyro ~0.08 counts/C = 0.005 deg/s/C).
+const char *kBoard = R"(
+ "accel": {"all": {"noise_counts": 4.5},
+  "x": {"bias": 20, "misalign_deg": [0.3, 0, 0.2], "scale_err": 0.01, "bias_tc": [0.6, 0.004, -2e-5], "scale_tc": [5e-5, 2e-7]},
+  "y": {"bias": -30, "misalign_deg": [0, 0.2, 0.1], "scale_err": -0.005, "bias_tc": [-0.5, 0.003], "scale_tc": [-4e-5]},
+  "z": {"bias": 10, "scale_err": 0.008, "bias_tc": [0.7, -0.002], "scale_tc": [6e-5, 1e-7]},
+  "0": {"bias": 5, "misalign_deg": [0.2, 0.2, 0], "bias_tc": [-0.65, 0.001], "scale_tc": [3e-5]}},
+ "gyro": {"all": {"noise_counts": 0.75},
+  "x": {"bias": 3, "bias_tc": [0.08]}, "y": {"bias": -2, "bias_tc": [-0.07, 0.0004]},
+  "z": {"bias_tc": [0.09, -0.0002]}, "0": {"bias": 1, "bias_tc": [-0.085]}},
+)";
+
+std::string scenario(const std::string &name, int seed, const std::string &temp, const std::string &segs)
+{
+    return "{\"format\": \"sins-scenario/1\", \"name\": \"" + name + "\", \"rate_hz\": 1000, \"seed\": " +
+           std::to_string(seed) + ",\n" + (temp.empty() ? "" : " \"temperature\": " + temp + ",\n") + kBoard +
+           " \"segments\": [" + segs + "]}\n";
+}
+
+// Six faces cycled, 15 s each with 2 s moves, for about t seconds.
+std::string six_cycled(double t)
+{
+    const char *f[6] = {"+z", "-z", "+x", "-x", "+y", "-y"};
+    std::string s;
+    int k = 0;
+    for (double c = 0; c < t; c += 17.0, k++) {
+        s += std::string(k ? ", " : "") + "{\"type\": \"static\", \"duration_s\": 15, \"move_s\": 2, \"face_up\": \"" +
+             f[k % 6] + "\"}";
+    }
+    return s;
+}
+
+const std::string kSweepTemp = R"({"profile": "ramp", "start_c": -20, "end_c": 70, "ramp_s": 1200, "lag_s": [0, 3, 6, 9]})";
+const std::string kWarmTemp = R"({"profile": "warmup", "start_c": -10, "end_c": 55, "tau_s": 120, "lag_s": [0, 5, 10, 20]})";
+
+// The calibration at path without its thermal blocks (what the board had
+// before the thermal calibration), or with a wrong model (every
+// coefficient negated), written to out.
+void base_of(const std::string &path, const std::string &out, bool wrong)
+{
+    sins_cal_t c{};
+    char e[512];
+    ASSERT_EQ(cal_json_load(path.c_str(), &c, e, sizeof e), 0) << e;
+    for (cal_quad_t *q : {&c.accel, &c.gyro}) {
+        if (!wrong) {
+            q->has_thermal = false;
+            continue;
+        }
+        for (int j = 0; j < 4; j++)
+            for (int k = 0; k < 3; k++) {
+                q->thermal.bias_poly[j][k] = -q->thermal.bias_poly[j][k];
+                q->thermal.scale_poly[j][k] = -q->thermal.scale_poly[j][k];
+            }
+    }
+    ASSERT_EQ(cal_json_save(out.c_str(), &c, nullptr, e, sizeof e), 0) << e;
+}
+
+// The largest error of a 10 s mean of sins-replay's output against a level
+// board at rest (f = (0, 0, g), w = 0): mg and deg/s.
+void mean_errors(const std::string &out_csv, double &mg, double &dps)
+{
+    std::ifstream f(out_csv);
+    std::string line;
+    std::getline(f, line);  // t_us,ax,ay,az,gx,gy,gz,ra,rg,flags
+    double s[6] = {0};
+    long n = 0;
+    mg = dps = 0;
+    while (std::getline(f, line)) {
+        double v[6];
+        ASSERT_EQ(std::sscanf(line.c_str(), "%*[^,],%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]), 6);
+        for (int i = 0; i < 6; i++) s[i] += v[i];
+        if (++n == 10000) {
+            s[2] -= kG * double(n);
+            for (int i = 0; i < 3; i++) mg = std::fmax(mg, std::fabs(s[i] / double(n)) / kG * 1e3);
+            for (int i = 3; i < 6; i++) dps = std::fmax(dps, std::fabs(s[i] / double(n)) * 180.0 / kPi);
+            for (double &x : s) x = 0;
+            n = 0;
+        }
+    }
+}
+
+struct Thermal : ::testing::Test {
+    static std::string dir;
+    static void SetUpTestSuite()
+    {
+        // one directory per process: ctest runs these tests at once
+        dir = ::testing::TempDir() + "calib_thermal." + std::to_string(getpid());
+        std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+        write(dir + "/sweep.json", scenario("sweep", 5, kSweepTemp, six_cycled(1200.0)));
+        write(dir + "/warm.json", scenario("warm", 9, kWarmTemp, "{\"type\": \"static\", \"duration_s\": 400, \"face_up\": \"+z\"}"));
+        ToolRun r = run(SINS_SIM_BIN, dir + "/sweep.json -o " + dir + "/sweep.csv --cal-out " + dir + "/truth.json",
+                        dir + "/sim1");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        r = run(SINS_SIM_BIN, dir + "/warm.json -o " + dir + "/warm.csv", dir + "/sim2");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        base_of(dir + "/truth.json", dir + "/base.json", false);
+        base_of(dir + "/truth.json", dir + "/wrong.json", true);
+    }
+    static void TearDownTestSuite() { std::system(("rm -rf " + dir).c_str()); }
+};
+std::string Thermal::dir;
+
+}  // namespace
+
+TEST_F(Thermal, SweepFitMeetsTheTargetsOnAnotherWarmup)
+{
+    for (const char *b : {"base", "wrong"}) {
+        const std::string fit = dir + "/fit_" + b + ".json";
+        ToolRun r = run(SINS_CALIB_BIN,
+                        dir + "/sweep.csv --method thermal --base " + dir + "/" + b + ".json -o " + fit + " --plot " +
+                            dir + "/plot",
+                        dir + "/cal_" + b);
+        ASSERT_EQ(r.rc, 0) << r.err << r.out;
+        std::printf("%s", r.out.c_str());
+        r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/warm.csv -o " + dir + "/out_fit.csv", dir + "/rep");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        double mg, dps;
+        mean_errors(dir + "/out_fit.csv", mg, dps);
+        std::printf("base %s: fitted model on another warm-up: 10 s means within %.4f mg, %.5f deg/s\n", b, mg, dps);
+        EXPECT_LE(mg, 0.5);
+        EXPECT_LE(dps, 0.005);
+        // the model against the truth over the sweep's range
+        sins_cal_t t{}, f{};
+        char e[512];
+        ASSERT_EQ(cal_json_load((dir + "/truth.json").c_str(), &t, e, sizeof e), 0);
+        ASSERT_EQ(cal_json_load(fit.c_str(), &f, e, sizeof e), 0);
+        for (int q = 0; q < 2; q++) {
+            const cal_thermal_t &tt = q ? t.gyro.thermal : t.accel.thermal;
+            const cal_thermal_t &ft = q ? f.gyro.thermal : f.accel.thermal;
+            EXPECT_NEAR(ft.t_min_c, -20.0, 0.5);
+            EXPECT_NEAR(ft.t_max_c, 70.0, 0.5);
+            for (int j = 0; j < 4; j++) {
+                double eb = 0, es = 0;
+                for (double T = -20; T <= 70; T += 1) {
+                    double bt = 0, bf = 0, st = 0, sf = 0, p = T - 25.0, pk = p;
+                    for (int k = 0; k < 3; k++, pk *= p) {
+                        bt += tt.bias_poly[j][k] * pk;
+                        bf += ft.bias_poly[j][k] * pk;
+                        st += tt.scale_poly[j][k] * pk;
+                        sf += ft.scale_poly[j][k] * pk;
+                    }
+                    eb = std::fmax(eb, std::fabs(bt - bf));
+                    es = std::fmax(es, std::fabs(st - sf));
+                }
+                // 0.1 mg (0.41 counts) of accel bias, 20 ppm of scale; 0.001 deg/s of gyro bias
+                EXPECT_LT(eb, q ? 0.0164 : 0.41) << "quad " << q << " sensor " << j;
+                if (!q) {
+                    EXPECT_LT(es, 20e-6) << "sensor " << j;
+                }
+                EXPECT_GT(ft.resid[j], 0.0);
+                EXPECT_LT(ft.resid[j], q ? 0.1 : 0.5) << "block means: noise / sqrt(500)";
+            }
+        }
+    }
+    // the base alone on that warm-up: far off (what the test would miss)
+    ToolRun r = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm.csv -o " + dir + "/out_base.csv",
+                    dir + "/rep0");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    double mg, dps;
+    mean_errors(dir + "/out_base.csv", mg, dps);
+    std::printf("the base without a model: %.3f mg, %.4f deg/s\n", mg, dps);
+    EXPECT_GT(mg, 3.0);
+    EXPECT_GT(dps, 0.1);
+    // the plot's data
+    const std::string csv = slurp(dir + "/plot/thermal_fit.csv");
+    EXPECT_EQ(csv.rfind("sensor,temp_c,bias_change_counts,fit_counts\n", 0), 0u);
+    EXPECT_NE(csv.find("\ngyro.0,"), std::string::npos);
+}
+
+// One pose during a warm-up: the scale cannot be told from the bias: bias
+// only, said in the report and on stdout; the fit still meets the target
+// on the same pose.
+TEST_F(Thermal, OnePoseFitsBiasOnlyAndSaysSo)
+{
+    const std::string fit = dir + "/fit_one.json";
+    ToolRun r = run(SINS_CALIB_BIN, dir + "/warm.csv --method thermal --base " + dir + "/base.json -o " + fit,
+                    dir + "/one");
+    ASSERT_EQ(r.rc, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find("accel.x bias"), std::string::npos);
+    EXPECT_NE(r.out.find("warning: accel.x: bias only: the poses do not show this sensor gravity both ways"),
+              std::string::npos)
+        << r.out;
+    json_error_t je;
+    json_t *root = json_load_file(fit.c_str(), 0, &je);
+    ASSERT_NE(root, nullptr);
+    json_t *sens = json_object_get(json_object_get(root, "report"), "sensors");
+    ASSERT_EQ(json_array_size(sens), 8u);
+    for (size_t k = 0; k < 8; k++) EXPECT_FALSE(json_is_true(json_object_get(json_array_get(sens, k), "scale_fitted")));
+    json_decref(root);
+    sins_cal_t f{};
+    char e[512];
+    ASSERT_EQ(cal_json_load(fit.c_str(), &f, e, sizeof e), 0);
+    for (int j = 0; j < 4; j++) EXPECT_EQ(f.accel.thermal.scale_deg[j], 0);
+    r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/warm.csv -o " + dir + "/out_one.csv", dir + "/rep1");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    double mg, dps;
+    mean_errors(dir + "/out_one.csv", mg, dps);
+    EXPECT_LE(mg, 0.5);
+    EXPECT_LE(dps, 0.005);
+}
+
+// Bad input: exit 2, the file and the reason, no output written.
+TEST_F(Thermal, RefusesWhatCannotBeFittedWithTheReason)
+{
+    const std::string out = dir + "/refused.json";
+    // no temperature column: a recording from a scenario without a
+    // temperature (and so without thermal coefficients)
+    write(dir + "/notemp.json", "{\"format\": \"sins-scenario/1\", \"rate_hz\": 1000, \"segments\": "
+                                "[{\"type\": \"static\", \"duration_s\": 30, \"face_up\": \"+z\"}]}");
+    ToolRun r = run(SINS_SIM_BIN, dir + "/notemp.json -o " + dir + "/notemp.csv", dir + "/simn");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    r = run(SINS_CALIB_BIN, dir + "/notemp.csv --method thermal --base " + dir + "/base.json -o " + out, dir + "/r1");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_EQ(r.err, dir + "/notemp.csv: no temperature column temp_x (a thermal calibration needs the temperature "
+                           "of every sensor site)\n");
+    // a range too narrow for the degree: 20 -> 32 C, degree 3 refused, 1 fitted
+    write(dir + "/narrow.json",
+          scenario("narrow", 2, R"({"profile": "ramp", "start_c": 20, "end_c": 32, "ramp_s": 100})",
+                   "{\"type\": \"static\", \"duration_s\": 100, \"face_up\": \"+z\"}"));
+    r = run(SINS_SIM_BIN, dir + "/narrow.json -o " + dir + "/narrow.csv", dir + "/sim3");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --method thermal --base " + dir + "/base.json -o " + out, dir + "/r2");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find(dir + "/narrow.csv: the still poses cover 11.9 C at temp_x"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("too narrow for degree 3 (at least 30 C; lower --degree)"), std::string::npos) << r.err;
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --method thermal --degree 1 --base " + dir + "/base.json -o " + out,
+            dir + "/r3");
+    EXPECT_EQ(r.rc, 0) << r.err;
+    std::remove(out.c_str());
+    // usage: no --base, a bad degree, --base without the method
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --method thermal -o " + out, dir + "/r4");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("--method thermal needs --base CAL.json"), std::string::npos) << r.err;
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --method thermal --degree 4 --base " + dir + "/base.json -o " + out,
+            dir + "/r5");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("--degree '4': must be 1, 2 or 3"), std::string::npos) << r.err;
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --base " + dir + "/base.json -o " + out, dir + "/r6");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("options of --method thermal"), std::string::npos) << r.err;
+    // a base that cannot be read: its own error line
+    write(dir + "/bad_base.json", "{\"format\": \"sins-cal/1\",\n \"g_mps2\": \"x\"}\n");
+    r = run(SINS_CALIB_BIN, dir + "/narrow.csv --method thermal --degree 1 --base " + dir + "/bad_base.json -o " + out,
+            dir + "/r7");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_EQ(r.err.rfind(dir + "/bad_base.json:", 0), 0u) << r.err;
+    // a sweep that does not exist
+    r = run(SINS_CALIB_BIN, dir + "/none.csv --method thermal --base " + dir + "/base.json -o " + out, dir + "/r8");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_EQ(r.err.rfind(dir + "/none.csv: ", 0), 0u) << r.err;
+    std::ifstream f(out);
+    EXPECT_FALSE(f.good()) << "nothing written on a refusal";
+}
