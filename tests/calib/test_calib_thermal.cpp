@@ -311,3 +311,35 @@ TEST_F(Thermal, RefusesWhatCannotBeFittedWithTheReason)
     std::ifstream f(out);
     EXPECT_FALSE(f.good()) << "nothing written on a refusal";
 }
+
+// A recording with temperature columns and a calibration without a thermal
+// model: the same bytes out as the same recording without the columns.
+TEST_F(Thermal, TemperatureColumnsWithoutAModelChangeNoByte)
+{
+    std::ifstream in(dir + "/warm.csv");
+    std::ofstream out(dir + "/warm_nocol.csv");
+    std::string line;
+    long rows = 0;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] != '#') {  // drop the last four columns
+            for (int k = 0; k < 4; k++) line.erase(line.rfind(','));
+            rows++;
+        }
+        out << line << "\n";
+    }
+    out.close();
+    ASSERT_GT(rows, 1000);
+    ASSERT_EQ(slurp(dir + "/warm_nocol.csv").find("temp_"), std::string::npos);
+    ToolRun a = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm.csv -o " + dir + "/o_col.csv", dir + "/ra");
+    ToolRun b = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm_nocol.csv -o " + dir + "/o_nocol.csv",
+                    dir + "/rb");
+    ASSERT_EQ(a.rc, 0) << a.err;
+    ASSERT_EQ(b.rc, 0) << b.err;
+    const std::string x = slurp(dir + "/o_col.csv"), y = slurp(dir + "/o_nocol.csv");
+    EXPECT_GT(x.size(), 100000u);
+    EXPECT_TRUE(x == y) << "outputs differ";
+    // and with the model the columns do change them (the check can fail)
+    ToolRun c = run(SINS_REPLAY_BIN, "--cal " + dir + "/truth.json " + dir + "/warm.csv -o " + dir + "/o_th.csv", dir + "/rc");
+    ASSERT_EQ(c.rc, 0) << c.err;
+    EXPECT_FALSE(slurp(dir + "/o_th.csv") == x);
+}

@@ -308,3 +308,72 @@ TEST(Sim, TruthIsGravityAndRateOfTheMotion)
 }
 
 } // namespace
+
+// Temperatures (docs/scenario.md "temperature"): each profile's shape, the
+// first-order lag of each site, and the thermal truth: the readings of a
+// noise-free board follow bias + sum c_k dT^k and scale (1 + sum k_k dT^k)
+// at the site's own temperature exactly; without a temperature object the
+// samples carry none and nothing drifts.
+TEST(Sim, TemperatureProfilesLagsAndThermalTruth)
+{
+    const std::string head = R"({"format": "sins-scenario/1", "rate_hz": 100, "temperature": )";
+    const std::string tail = R"(, "accel": {"x": {"bias": 10, "bias_tc": [0.5, 0.01], "scale_tc": [1e-4, 1e-6]},
+                                           "z": {"bias_tc": [-0.3, 0, 1e-5]}},
+        "gyro": {"0": {"bias_tc": [0.08]}},
+        "segments": [{"type": "static", "face_up": "+z", "duration_s": 100}]})";
+    struct P {
+        const char *json;
+        double (*f)(double t);
+    } prof[] = {
+        {R"({"profile": "warmup", "start_c": -10, "end_c": 55, "tau_s": 20, "t_ref_c": 20})",
+         [](double t) { return 55.0 - 65.0 * std::exp(-t / 20.0); }},
+        {R"({"profile": "ramp", "start_c": -20, "end_c": 70, "ramp_s": 60, "t_ref_c": 20})",
+         [](double t) { return t < 60.0 ? -20.0 + 1.5 * t : 70.0; }},
+        {R"({"profile": "cycle", "start_c": 0, "end_c": 40, "period_s": 40, "t_ref_c": 20})",
+         [](double t) {
+             const double ph = std::fmod(t, 40.0) / 40.0;
+             return 40.0 * (ph < 0.5 ? 2.0 * ph : 2.0 - 2.0 * ph);
+         }},
+        {R"({"profile": "constant", "start_c": 33, "t_ref_c": 20})", [](double) { return 33.0; }},
+    };
+    for (const P &p : prof) {
+        const sim::scenario_t sc = parse(head + p.json + tail);
+        ASSERT_TRUE(sc.temp.on);
+        ASSERT_TRUE(sc.has_thermal());
+        const auto v = run(sc, 1);
+        ASSERT_EQ(v.size(), 10000u);
+        for (size_t k = 0; k < v.size(); k += 37) {
+            const double t = double(k) / 100.0;
+            ASSERT_NEAR(v[k].temp_c[0], p.f(t), 1e-9) << p.json << " t " << t;
+            for (int j = 0; j < 4; j++) ASSERT_EQ(v[k].temp_c[j], v[k].temp_c[0]) << "no lag: every site";
+            const double d = v[k].temp_c[0] - 20.0;
+            const double sx = sc.s[0][0].scale * (1.0 + 1e-4 * d + 1e-6 * d * d);
+            const double mx = sx * sc.s[0][0].u.dot(v[k].f) + 10.0 + 0.5 * d + 0.01 * d * d;
+            ASSERT_EQ(v[k].m[0][0], sensor_model::quantise(mx, 32767)) << "accel.x at " << t;
+            const double mz = sc.s[0][2].scale * sc.s[0][2].u.dot(v[k].f) - 0.3 * d + 1e-5 * d * d * d;
+            ASSERT_EQ(v[k].m[0][2], sensor_model::quantise(mz, 32767)) << "accel.z at " << t;
+            ASSERT_EQ(v[k].m[1][3], sensor_model::quantise(0.08 * d, 32767)) << "gyro.0 at " << t;
+        }
+    }
+    // the lag: a step (constant 40 C after a start at 0 is a ramp of 1 sample)
+    const sim::scenario_t sl = parse(head +
+                                     R"({"profile": "ramp", "start_c": 0, "end_c": 40, "ramp_s": 0.01, "lag_s": [0, 1, 2, 5]})" +
+                                     tail);
+    const auto w = run(sl, 1);
+    const double lag[4] = {0, 1, 2, 5};
+    for (size_t k = 100; k < w.size(); k += 100) {
+        const double t = double(k) / 100.0;
+        EXPECT_NEAR(w[k].temp_c[0], 40.0, 1e-9);
+        for (int j = 1; j < 4; j++) {
+            // the exact discrete first-order lag of the step (sample 1 on):
+            // 40 (1 - exp(-t / lag)) at the sample times
+            EXPECT_NEAR(w[k].temp_c[j], 40.0 * (1.0 - std::exp(-t / lag[j])), 1e-9) << j << " " << t;
+        }
+    }
+    // no temperature: none in the samples, no drift
+    const sim::scenario_t s0 = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+        "segments": [{"type": "static", "face_up": "+z", "duration_s": 1}]})");
+    EXPECT_FALSE(s0.temp.on);
+    EXPECT_FALSE(s0.has_thermal());
+    for (const auto &x : run(s0, 1)) ASSERT_EQ(x.temp_c[0], 0.0);
+}
