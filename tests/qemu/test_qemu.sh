@@ -81,6 +81,23 @@ compare "generated: saturation, 64-bit times, DroneCAN" "$tmp/sat.csv" "$demo" d
 "$hbin/sins-coning" --seconds 3 --quiet --rec "$tmp/coning.csv" > /dev/null
 compare "generated: coning + sculling" "$tmp/coning.csv"
 compare "generated: coning + sculling, DroneCAN" "$tmp/coning.csv" "" dronecan
+# thermal compensation (issue 11): a board warming -10 -> +55 C in 8 s with
+# its thermal truth; the same with a temperature column missing (the site at
+# t_ref, flagged) and without any
+cat > "$tmp/warm.json" <<'EOF2'
+{"format": "sins-scenario/1", "rate_hz": 1000, "seed": 4,
+ "temperature": {"profile": "warmup", "start_c": -10, "end_c": 55, "tau_s": 2, "lag_s": [0, 0.5, 1, 2]},
+ "accel": {"all": {"noise_counts": 4.5, "bias_tc": [0.6, 0.004, -2e-5], "scale_tc": [5e-5, 2e-7, -1e-9]},
+           "y": {"bias": -30, "bias_tc": [-0.5, 0.003]}},
+ "gyro": {"all": {"noise_counts": 0.75, "bias_tc": [0.08, -0.0004]}},
+ "segments": [{"type": "flight", "duration_s": 8}]}
+EOF2
+"$hbin/sins-sim" "$tmp/warm.json" -o "$tmp/warm.csv" --cal-out "$tmp/warm.cal.json"
+compare "generated: thermal compensation, warm-up" "$tmp/warm.csv" "$tmp/warm.cal.json"
+awk -F, 'BEGIN { OFS = "," } /^#/ { print; next } { NF = NF - 1; print }' "$tmp/warm.csv" > "$tmp/warm3.csv"
+compare "generated: thermal compensation, temp_0 missing" "$tmp/warm3.csv" "$tmp/warm.cal.json"
+awk -F, 'BEGIN { OFS = "," } /^#/ { print; next } { NF = NF - 4; print }' "$tmp/warm.csv" > "$tmp/warm0.csv"
+compare "generated: thermal model, no temperatures" "$tmp/warm0.csv" "$tmp/warm.cal.json"
 printf '# sins-recording v1\n# rate_hz=100\nt_us,az,ay,ax,gx,gy,gz\n10,4096,0,0,1,2,3\n20,0,4096,0,-4,5,6\n' > "$tmp/nodiag.csv"
 compare "generated: no diagonal sensors" "$tmp/nodiag.csv" "$demo"
 compare "generated: no diagonal sensors, no cal" "$tmp/nodiag.csv"
