@@ -131,7 +131,16 @@ static bool fdi_axes_nominal(const cal_quad_t *q)
             }
         }
     }
-    return memcmp(q->Kp, (const double[3]){d, d, d}, sizeof q->Kp) == 0;
+    uint64_t ud;
+    memcpy(&ud, &d, sizeof ud);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        uint64_t u;
+        memcpy(&u, &q->Kp[i], sizeof u);
+        if (u != ud) {
+            return false;
+        }
+    }
+    return true;
 }
 
 /* The allowance of a gyro residual for nominal axes, per rad/s of |w|_1:
