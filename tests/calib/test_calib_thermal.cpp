@@ -59,6 +59,10 @@ void write(const std::string &p, const std::string &text)
 // The board of these tests: misaligned axes, scale errors, biases, and an
 // ICM-42688-class thermal truth per sensor (bias ~0.6 counts/C = 0.15 mg/C
 // with curvature, scale 30-60 ppm/C; gyro ~0.08 counts/C = 0.005 deg/s/C).
+// The gyro axes are misaligned too: the base is a calibration with gyro
+// axes, so the gyro parity check runs at full sensitivity in turns (with
+// nominal axes it allows for their uncertainty, docs/fdi.md "Floors", and
+// a 2-sigma gyro step in a turn takes longer than 200 samples).
 const char *kBoard = R"(
  "accel": {"all": {"noise_counts": 4.5},
   "x": {"bias": 20, "misalign_deg": [0.3, 0, 0.2], "scale_err": 0.01, "bias_tc": [0.6, 0.004, -2e-5], "scale_tc": [5e-5, 2e-7]},
@@ -66,8 +70,9 @@ const char *kBoard = R"(
   "z": {"bias": 10, "scale_err": 0.008, "bias_tc": [0.7, -0.002], "scale_tc": [6e-5, 1e-7]},
   "0": {"bias": 5, "misalign_deg": [0.2, 0.2, 0], "bias_tc": [-0.65, 0.001], "scale_tc": [3e-5]}},
  "gyro": {"all": {"noise_counts": 0.75},
-  "x": {"bias": 3, "bias_tc": [0.08]}, "y": {"bias": -2, "bias_tc": [-0.07, 0.0004]},
-  "z": {"bias_tc": [0.09, -0.0002]}, "0": {"bias": 1, "bias_tc": [-0.085]}},
+  "x": {"bias": 3, "misalign_deg": [0, 0.3, 0.1], "bias_tc": [0.08]},
+  "y": {"bias": -2, "misalign_deg": [0.2, 0, 0.2], "bias_tc": [-0.07, 0.0004]},
+  "z": {"misalign_deg": [0.1, 0.1, 0], "bias_tc": [0.09, -0.0002]}, "0": {"bias": 1, "bias_tc": [-0.085]}},
 )";
 
 std::string scenario(const std::string &name, int seed, const std::string &temp, const std::string &segs)
@@ -342,4 +347,88 @@ TEST_F(Thermal, TemperatureColumnsWithoutAModelChangeNoByte)
     ToolRun c = run(SINS_REPLAY_BIN, "--cal " + dir + "/truth.json " + dir + "/warm.csv -o " + dir + "/o_th.csv", dir + "/rc");
     ASSERT_EQ(c.rc, 0) << c.err;
     EXPECT_FALSE(slurp(dir + "/o_th.csv") == x);
+}
+
+// Parity-alarm episodes (rising edges of flag 0 or 1) and isolated samples
+// in sins-replay's OUT.csv; the first row at or after t0 with the parity
+// flag of quad q (-1: none), as a sample offset.
+struct Alarms {
+    int episodes = 0;
+    long isolated = 0, rows = 0, first = -1;
+};
+Alarms alarms(const std::string &out_csv, uint64_t t0_us = UINT64_MAX, int quad = 0)
+{
+    std::ifstream f(out_csv);
+    std::string line;
+    std::getline(f, line);
+    Alarms a;
+    bool prev = false;
+    long after = 0;
+    while (std::getline(f, line)) {
+        const size_t c = line.rfind(',');
+        const unsigned long fl = std::stoul(line.substr(c + 1), nullptr, 16);
+        const uint64_t t = std::stoull(line.substr(0, line.find(',')));
+        const bool p = (fl & 3u) != 0;
+        a.episodes += p && !prev;
+        prev = p;
+        a.isolated += (fl & 0xFF0u) != 0;
+        a.rows++;
+        if (t >= t0_us) {
+            if (a.first < 0 && (fl & (1u << quad)) != 0) a.first = after;
+            after++;
+        }
+    }
+    return a;
+}
+
+// The target flight: 1000 s at 1 kHz, warming -10 -> +55 C while flying,
+// with the model FITTED by sins-calib from the sweep: at most one alarm
+// episode, no isolation; without the model: alarms all along. Faults on
+// that board: a 25-sigma step flagged on its first sample, a 2-sigma step
+// within 200 samples.
+TEST_F(Thermal, WarmingFlightWithTheFittedModelHolds)
+{
+    const std::string fit = dir + "/fit_flight.json";
+    ToolRun r = run(SINS_CALIB_BIN, dir + "/sweep.csv --method thermal --base " + dir + "/base.json -o " + fit, dir + "/cf");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string temp = R"({"profile": "warmup", "start_c": -10, "end_c": 55, "tau_s": 250, "lag_s": [0, 10, 20, 40]})";
+    write(dir + "/flight.json", scenario("flight", 11, temp, "{\"type\": \"flight\", \"duration_s\": 1000}"));
+    r = run(SINS_SIM_BIN, dir + "/flight.json -o " + dir + "/flight.csv", dir + "/sf");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/flight.csv -o " + dir + "/of.csv", dir + "/rf");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const Alarms a = alarms(dir + "/of.csv");
+    r = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/flight.csv -o " + dir + "/ob.csv", dir + "/rb");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const Alarms b = alarms(dir + "/ob.csv");
+    std::printf("1000 s warming flight: fitted model %d episodes, %ld isolated samples; base alone %d episodes\n",
+                a.episodes, a.isolated, b.episodes);
+    EXPECT_EQ(a.rows, 1000000);
+    EXPECT_LE(a.episodes, 1);
+    EXPECT_EQ(a.isolated, 0);
+    EXPECT_GT(b.episodes, 5) << "the drift must matter without the model";
+    // faults: accel.y 25 sigma (4.5 counts noise: 113 counts) at 400 s, gyro.x 2 sigma at 700 s
+    struct F {
+        const char *sensor;
+        double counts;
+        double t;
+        int quad;
+        long within;
+    } fs[] = {{"accel.y", 25 * 4.5, 400.0, 0, 0}, {"gyro.z", 25 * 0.75, 500.0, 1, 0},
+              {"accel.x", -2 * 4.5, 600.0, 0, 200}, {"gyro.x", 2 * 0.75, 700.0, 1, 200}};
+    for (const F &x : fs) {
+        const std::string fj = "{\"type\": \"flight\", \"duration_s\": " + std::to_string(x.t + 5) +
+                               "}], \"faults\": [{\"sensor\": \"" + x.sensor +
+                               "\", \"kind\": \"bias_step\", \"t_s\": " + std::to_string(x.t) +
+                               ", \"value\": " + std::to_string(x.counts) + "}";
+        write(dir + "/ff.json", scenario("fault", 11, temp, fj));
+        r = run(SINS_SIM_BIN, dir + "/ff.json -o " + dir + "/ff.csv", dir + "/sff");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/ff.csv -o " + dir + "/off.csv", dir + "/rff");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        const Alarms c = alarms(dir + "/off.csv", uint64_t(x.t * 1e6), x.quad);
+        std::printf("%s step of %.1f counts at %.0f s: flagged after %ld samples\n", x.sensor, x.counts, x.t, c.first);
+        EXPECT_GE(c.first, 0) << x.sensor;
+        EXPECT_LE(c.first, x.within) << x.sensor;
+    }
 }
