@@ -106,3 +106,6 @@ echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png" >&2
 
 # issue 14: the increments on a coning motion against the exact solution
 "$root/scripts/demo_coning.sh" "$bin" "$out" | tee -a "$out/report.txt"
+
+# issue 11: thermal calibration and compensation on a warming board
+"$root/scripts/demo_thermal.sh" "$bin" "$out" | tee -a "$out/report.txt"

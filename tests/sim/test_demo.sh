@@ -35,7 +35,14 @@ grep -q '^   isolated: accel.y first at' "$r" && ok "accel.y isolated" || ko "is
 awk '/reconfigured \(bit 12\)/ { for (i = 1; i <= NF; i++) { if ($i == "rms") { v[++k] = $(i + 1) + 0 } } }
      END { exit !(k == 2 && v[1] <= 1.5 * v[2]) }' "$r" &&
     ok "reconfigured output error <= 1.5 x healthy" || ko "reconfiguration: $(grep reconfigured "$r")"
-for p in poses residual; do
+# issue 11: the thermal section, compensated warm-up without alarms, the
+# residual's worst mean per 5 C at most 0.3 mg / 0.003 deg/s once compensated
+grep -qF "== Thermal calibration and compensation" "$r" && ok "section 'Thermal calibration'" || ko "thermal section missing"
+grep -q '^compensated *: parity flagged on 0.0 % of samples, a sensor isolated on 0.0 %' "$r" &&
+    ok "thermal: no alarm once compensated" || ko "thermal alarms: $(grep 'parity flagged on' "$r")"
+awk '/^largest mean per 5 C:/ { a = $9 + 0; g = $14 + 0; n++ } END { exit !(n == 1 && a <= 0.3 && g <= 0.003) }' "$r" &&
+    ok "thermal: residual means within 0.3 mg, 0.003 deg/s" || ko "thermal residuals: $(grep "^largest mean per 5 C" "$r")"
+for p in poses residual residual_vs_temp thermal_fit; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
 done
