@@ -107,4 +107,7 @@ cat "$out/report.txt"
 # 4. Noise characterisation: 30 minutes at rest, Allan deviation, table and plots
 /usr/bin/python3 "$root/scripts/demo_noise.py" "$bin" "$out" "$seed" "$board" "$out/lsq.cal.json" |
     tee -a "$out/report.txt"
-echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png, $out/allan_accel.png, $out/allan_gyro.png" >&2
+
+# issue 11: thermal calibration and compensation on a warming board
+"$root/scripts/demo_thermal.sh" "$bin" "$out" | tee -a "$out/report.txt"
+echo "demo: wrote $out/report.txt, $out/poses.png, $out/residual.png, $out/allan_accel.png, $out/allan_gyro.png, $out/residual_vs_temp.png, $out/thermal_fit.png" >&2

@@ -19,6 +19,13 @@
 #define FDI_STILL_RATE_RADS 0.02 /* gyro bound of a quasi-static block */
 #define FDI_RATE_MAX_HZ 100000u  /* largest sample rate FDI accepts */
 #define FDI_WANDER_T_MAX_S 86400.0 /* the bias wander allowance grows for a day after the load */
+/* Floors (docs/fdi.md, "Floors"): the threshold's shape constant, the
+ * largest parity floor accepted (in sigma_r: beyond it the parity check
+ * would be meaningless, the calibration is refused at "resid"), and the
+ * relative axis-and-scale uncertainty of a gyro whose axes are nominal. */
+#define FDI_FLOOR_C 0.13
+#define FDI_FLOOR_MAX 3.0
+#define FDI_NOMINAL_AXIS_UNC 0.02
 
 /*
  * Build quad qi's configuration (FDI_ACCEL or FDI_GYRO) from its quad q

@@ -1,0 +1,129 @@
+// A board that drifts (issue 11, targets "a warming, manoeuvring flight"):
+// the counts come from the tests' sensor model with a thermal truth of the
+// ICM-42688 class (accel bias ~0.15 mg/C and scale ~50 ppm/C, gyro bias
+// ~0.005 deg/s/C, each sensor its own sign and curvature), the sites
+// warming from -10 C to +55 C with their own time constants, the board
+// turning and accelerating all the time. The firmware's pipeline (pipe_step)
+// runs it three ways: with the calibration that has no thermal model (the
+// issue measured 75 % of samples in alarm), with the exact thermal model
+// (no alarm, no isolation), and with the model and a fault (a 25-sigma step
+// flagged on its first sample and isolated; a 2-sigma step within 200
+// samples). The thermal truth is not the calibration the pipeline is given
+// in the first run, and in the last the model is the fitted-like truth
+// plus a perturbation of its own (what a fit leaves), with that residual as
+// the floor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "drift_board.hpp"
+
+using namespace drift;
+
+// The flight of the issue, 1000 s at 1 kHz warming -10 -> +55 C: without the
+// thermal model most samples are in alarm (the issue: 75 %); with the exact
+// model none is and nothing is isolated (target: at most one episode).
+TEST(Drift, WarmingFlightAlarmsWithoutCompensationAndNotWithIt)
+{
+    const long n = 1000L * kRate;
+    Flight raw(21);
+    raw.given.accel.has_thermal = raw.given.gyro.has_thermal = false;
+    ASSERT_EQ(raw.load(), 0);
+    const Result a = fly(raw, n, Fault{});
+    const double fa = double(a.parity[0]) / double(n), fg = double(a.parity[1]) / double(n);
+    std::printf("without the model: parity accel %.1f %% (%u episodes), gyro %.1f %% (%u episodes)\n", 100 * fa,
+                a.episodes[0], 100 * fg, a.episodes[1]);
+    EXPECT_GT(std::fmax(fa, fg), 0.5) << "the drift must matter, or this test proves nothing";
+
+    Flight comp(21);
+    ASSERT_EQ(comp.load(), 0);
+    ASSERT_TRUE(comp.pc.therm.on);
+    const Result b = fly(comp, n, Fault{});
+    std::printf("with the model: parity accel %ld samples (%u episodes), gyro %ld (%u), isolated %ld %ld\n",
+                b.parity[0], b.episodes[0], b.parity[1], b.episodes[1], b.isolated[0], b.isolated[1]);
+    EXPECT_LE(b.episodes[0] + b.episodes[1], 1u);
+    EXPECT_EQ(b.isolated[0] + b.isolated[1], 0);
+}
+
+// A model that is not exact (each coefficient off by up to 10 % of the
+// truth's: what a fit may leave) with that error's size as the fit
+// residual (the floor): still no more than one episode, no isolation.
+TEST(Drift, ImperfectModelWithItsResidualHolds)
+{
+    const long n = 400L * kRate;
+    Flight f(22);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (cal_quad_t *q : {&f.given.accel, &f.given.gyro}) {
+        for (int j = 0; j < 4; j++) {
+            double emax = 0.0;
+            double e[CAL_POLY_MAX];
+            for (int k = 0; k < int(CAL_POLY_MAX); k++) {
+                e[k] = 0.1 * u(f.rng) * q->thermal.bias_poly[j][k];
+                q->thermal.bias_poly[j][k] += e[k];
+            }
+            for (double T = -10.0; T <= 55.0; T += 1.0) emax = std::fmax(emax, std::fabs(poly(e, 2, T - 25.0)));
+            q->thermal.resid[j] = emax / std::sqrt(3.0); // RMS of a uniform error of that bound
+        }
+    }
+    ASSERT_EQ(f.load(), 0);
+    const Result b = fly(f, n, Fault{});
+    std::printf("imperfect model: parity accel %ld samples (%u episodes), gyro %ld (%u)\n", b.parity[0],
+                b.episodes[0], b.parity[1], b.episodes[1]);
+    EXPECT_LE(b.episodes[0] + b.episodes[1], 1u);
+    EXPECT_EQ(b.isolated[0] + b.isolated[1], 0);
+}
+
+// Faults on the compensated warming flight: a 25-sigma step flagged on its
+// first sample, for each quad and each sensor; a 2-sigma step within 200
+// samples. (Bias steps are isolated by the gravity and Earth-rate tests on
+// quasi-static blocks, docs/fdi.md: in the manoeuvring flight a step is
+// detected and the output not trusted; isolation is the next test's.)
+TEST(Drift, FaultsOnTheWarmingFlightAreFound)
+{
+    for (int qi = 0; qi < 2; qi++) {
+        for (int j = 0; j < 4; j++) {
+            Flight f(30 + uint64_t(4 * qi + j));
+            ASSERT_EQ(f.load(), 0);
+            Fault fl{qi, j, (j & 1) ? 25.0 : -25.0, 60L * kRate + 137L * j};
+            const Result r = fly(f, fl.at + 2000, fl);
+            EXPECT_EQ(r.first_flag, 0) << "quad " << qi << " sensor " << j;
+        }
+    }
+    for (int qi = 0; qi < 2; qi++) {
+        int found = 0, trials = 0;
+        for (int j = 0; j < 3; j++) {
+            Flight f(50 + uint64_t(4 * qi + j));
+            ASSERT_EQ(f.load(), 0);
+            Fault fl{qi, j, (j & 1) ? 2.0 : -2.0, 90L * kRate + 311L * j};
+            const Result r = fly(f, fl.at + 400, fl);
+            trials++;
+            found += r.first_flag >= 0 && r.first_flag <= 200;
+            std::printf("2-sigma step quad %d sensor %d: flagged after %ld samples\n", qi, j, r.first_flag);
+        }
+        EXPECT_EQ(found, trials) << "quad " << qi;
+    }
+}
+
+// The board at rest while it warms, compensated: no alarm for 300 s; a
+// 25-sigma bias step on any sensor is flagged on its first sample and
+// isolated to that very sensor by the gravity test (accel, with the floors)
+// or the Earth-rate test (gyro).
+TEST(Drift, StepOnTheWarmingBoardAtRestIsIsolated)
+{
+    Flight f0(40);
+    ASSERT_EQ(f0.load(), 0);
+    const Result q = fly(f0, 300L * kRate, Fault{}, true);
+    EXPECT_EQ(q.episodes[0] + q.episodes[1], 0u);
+    EXPECT_EQ(q.isolated[0] + q.isolated[1], 0);
+    for (int qi = 0; qi < 2; qi++) {
+        for (int j = 0; j < 4; j++) {
+            Flight f(60 + uint64_t(4 * qi + j));
+            ASSERT_EQ(f.load(), 0);
+            Fault fl{qi, j, (j & 1) ? 25.0 : -25.0, 40L * kRate + 137L * j};
+            const Result r = fly(f, fl.at + 5000, fl, true);
+            EXPECT_EQ(r.first_flag, 0) << "quad " << qi << " sensor " << j;
+            EXPECT_EQ(r.iso_sensor, j) << "quad " << qi << " sensor " << j;
+        }
+    }
+}
