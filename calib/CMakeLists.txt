@@ -7,7 +7,11 @@ target_include_directories(sins_ref INTERFACE include)
 target_link_libraries(sins_ref INTERFACE Eigen3::Eigen)
 
 # sins-calib: poses from a recording, six-position (cal_six_compute, the
-# board's function) or least squares; writes sins-cal/1.
-add_executable(sins-calib sins_calib.cpp)
+# board's function) or least squares (lsq*.cpp); writes sins-cal/1.
+add_executable(sins-calib sins_calib.cpp segment.cpp gravity.cpp lsq.cpp lsq_accel.cpp lsq_gyro.cpp
+                          lsq_pos.cpp)
 target_link_libraries(sins-calib PRIVATE sins_core sins_rec sins_caljson Eigen3::Eigen)
 sins_cxx_warnings(sins-calib)
+# The fits integrate every turn many times: optimised even in the Debug
+# (sanitizer) build, so the tests on long recordings stay quick.
+target_compile_options(sins-calib PRIVATE -O2)

@@ -1,0 +1,77 @@
+// lsq.hpp (private to calib/) - the parts of the lsq method, each in its
+// own file: the accel triad and A_0 from the pose means (lsq_accel.cpp),
+// the gyro triad from the turns and G_0 against it (lsq_gyro.cpp), the
+// accelerometer positions from the turns (lsq_pos.cpp). lsq.cpp runs them
+// in that order (docs/calibration.md).
+#pragma once
+
+#include "calib.hpp"
+
+namespace sins_calib {
+
+// ---- accel (lsq_accel.cpp)
+struct AccelLsq {
+    Eigen::Matrix<double, 9, 1> p;   // k_yx k_zx k_zy s_x s_y s_z b_x b_y b_z
+    Eigen::Matrix<double, 9, 1> se;  // standard errors
+    double cond = 0, rms = 0;
+    int iters = 0;
+};
+
+// Fits the accel triad (9 parameters) over the pose means and A_0 against
+// it; writes cal.accel (K, Kp, K0, scale, bias) and params; prints the
+// parameters. Refuses too few or too alike poses.
+AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
+                   sins_cal_t &cal, json_t *params);
+
+// Leave-one-pose-out of the accel fit: for each pose, the 9 parameters and
+// A_0 refitted without it, then |a| - g and the A_0 parity residual of the
+// held-out pose (m/s^2). Writes params.loo_accel and prints the RMS.
+void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
+                   const AccelLsq &fit, json_t *params);
+
+// ---- gyro (lsq_gyro.cpp)
+// A still run as the gyro fit sees it: sample-exact edges, the gravity
+// direction (unit, calibrated accel frame) and the gyro mean.
+struct StillRun {
+    size_t i0 = 0, i1 = 0;  // [i0, i1)
+    int pose = -1;
+    Eigen::Vector3d g_unit = Eigen::Vector3d::Zero();
+    Eigen::Vector3d gyro_mean = Eigen::Vector3d::Zero();  // counts
+    double n = 0;
+};
+
+// A transition between two consecutive still runs: the rotation is
+// integrated over samples [a, b] (a the last still sample before, b the
+// first after).
+struct Turn {
+    size_t a = 0, b = 0;
+    int from = -1, to = -1;  // still runs
+    double weight = 1.0;     // robust weight of the last fit
+    double err_rad = 0;      // gravity direction error, in-sample
+    double loo_rad = -1;     // held out (leave-one-pose-out), -1: not evaluated
+};
+
+struct GyroLsq {
+    std::vector<StillRun> runs;
+    std::vector<Turn> turns;
+    Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // rows: unit axes, accel frame
+    Eigen::Vector3d s = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+    bool fitted = false;
+};
+
+// The gyro triad from the turns (axes, scales, biases in the accelerometers'
+// frame), then G_0 against the calibrated triad; writes cal.gyro and params.
+// Refuses turns about too few axes or too few turns. cal.accel must hold
+// the calibrated accel quad.
+GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
+                 json_t *params, json_t *warnings);
+
+// ---- positions (lsq_pos.cpp)
+// The accelerometer positions from the accel parity residual during the
+// turns (relative to A_x's, or absolute with a board description); writes
+// cal.accel.pos_m and params. Needs A_0 and the calibrated gyro triad;
+// without them, no positions (and says why).
+void lsq_positions(const Data &d, const GyroLsq &gy, const LsqOptions &opt, sins_cal_t &cal,
+                   json_t *params, json_t *warnings);
+
+}  // namespace sins_calib

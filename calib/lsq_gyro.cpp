@@ -1,0 +1,704 @@
+// lsq_gyro.cpp - the gyro triad without a rate table: the rotation
+// integrated from the calibrated gyros between two still poses must carry
+// the gravity direction measured before the turn onto the one measured
+// after it (docs/calibration.md "Gyro triad from the turns"). Then G_0
+// against the calibrated triad. Everything in the accelerometers' frame.
+#include "lsq.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace sins_calib {
+
+namespace {
+
+constexpr size_t kMinTurns = 8;        // 12 parameters, 2 constraints per turn, margin
+constexpr double kAxisRmsMin = 0.1;    // rad: RMS rotation about the weakest direction
+constexpr double kCondMax = 1e8;       // column-scaled J^T J
+constexpr double kHuber = 2.5;         // robust loss: quadratic within 2.5 sigma
+constexpr double kEdgeAlpha = 1e-3;    // still edges: false-cut probability per run
+constexpr double kEdgeWinS = 0.02;     // still edges: moving mean over 20 ms (at least 4 samples)
+constexpr int kNp = 12;                // a[6] (axes), s[3], b[3]
+
+using Vec12 = Eigen::Matrix<double, kNp, 1>;
+using Mat12 = Eigen::Matrix<double, kNp, kNp>;
+
+Eigen::Matrix3d axes_of(const Vec12 &th)
+{
+    Eigen::Matrix3d K;
+    K.row(0) = Eigen::RowVector3d(1, th[0], th[1]).normalized();
+    K.row(1) = Eigen::RowVector3d(th[2], 1, th[3]).normalized();
+    K.row(2) = Eigen::RowVector3d(th[4], th[5], 1).normalized();
+    return K;
+}
+
+// omega = A (m - b), A = K^-1 D^-1.
+Eigen::Matrix3d a_of(const Vec12 &th)
+{
+    const Eigen::Vector3d s = th.segment<3>(6);
+    return axes_of(th).inverse() * s.cwiseInverse().asDiagonal();
+}
+
+// The samples the fit reads: times (s), gyro counts, and the counts
+// interpolated at the middle of each sample interval (cubic Lagrange
+// through samples i-1 .. i+2: fourth-order midpoint values for the
+// Runge-Kutta step; linear in the counts, so A (mid - b) is the rate).
+struct Series {
+    std::vector<double> t;
+    std::vector<Eigen::Vector3d> m;
+    std::vector<Eigen::Vector3d> mid;  // mid[i]: at (t[i] + t[i+1]) / 2
+};
+
+Eigen::Vector4d qmul_vec(const Eigen::Vector4d &q, const Eigen::Vector3d &w)
+{
+    // 0.5 q (x) (0, w), q = (w, x, y, z)
+    return 0.5 * Eigen::Vector4d(-q[1] * w[0] - q[2] * w[1] - q[3] * w[2],
+                                 q[0] * w[0] + q[2] * w[2] - q[3] * w[1],
+                                 q[0] * w[1] - q[1] * w[2] + q[3] * w[0],
+                                 q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
+}
+
+Eigen::Matrix3d rot_of(const Eigen::Vector4d &q)
+{
+    return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+}
+
+// The counts at time x by Lagrange interpolation through the samples
+// i-1 .. i+2 (those inside the recording).
+Eigen::Vector3d counts_at(const Series &s, size_t i, double x)
+{
+    const size_t lo = i > 0 ? i - 1 : i;
+    const size_t hi = std::min(s.t.size() - 1, i + 2);
+    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    for (size_t j = lo; j <= hi; j++) {
+        double l = 1.0;
+        for (size_t k = lo; k <= hi; k++)
+            if (k != j) l *= (x - s.t[k]) / (s.t[j] - s.t[k]);
+        y += l * s.m[j];
+    }
+    return y;
+}
+
+// The rotation over samples [a, b]: C (body at a -> body at b, a vector in
+// frame b is C^T times it in frame a), by fourth-order Runge-Kutta on the
+// quaternion with midpoint rates from cubic interpolation. With M and P:
+// the integrals (trapezoidal) of C_f(t) (x) (m - b)^T and of C_f(t), C_f
+// the rotation from a to t, for the Jacobian.
+Eigen::Matrix3d integrate(const Series &s, size_t a, size_t b, const Eigen::Matrix3d &A,
+                          const Eigen::Vector3d &bias, Eigen::Matrix<double, 3, 9> *M, Eigen::Matrix3d *P)
+{
+    Eigen::Vector4d q(1, 0, 0, 0);
+    Eigen::Matrix3d Cprev = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d yprev = s.m[a] - bias;
+    if (M != nullptr) {
+        M->setZero();
+        P->setZero();
+    }
+    Eigen::Vector3d w0 = A * yprev;
+    for (size_t i = a; i < b; i++) {
+        const double h = s.t[i + 1] - s.t[i];
+        const Eigen::Vector3d y1 = s.m[i + 1] - bias;
+        const Eigen::Vector3d w1 = A * y1;
+        const Eigen::Vector3d wm = A * (s.mid[i] - bias);
+        const Eigen::Vector4d k1 = qmul_vec(q, w0);
+        const Eigen::Vector4d k2 = qmul_vec(q + 0.5 * h * k1, wm);
+        const Eigen::Vector4d k3 = qmul_vec(q + 0.5 * h * k2, wm);
+        const Eigen::Vector4d k4 = qmul_vec(q + h * k3, w1);
+        q += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        q.normalize();
+        if (M != nullptr) {
+            const Eigen::Matrix3d C = rot_of(q);
+            for (int ax = 0; ax < 3; ax++)
+                for (int c = 0; c < 3; c++)
+                    M->col(3 * ax + c) += 0.5 * h * (Cprev.col(ax) * yprev[c] + C.col(ax) * y1[c]);
+            *P += 0.5 * h * (Cprev + C);
+            Cprev = C;
+        }
+        yprev = y1;
+        w0 = w1;
+    }
+    return rot_of(q);
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d &v)
+{
+    Eigen::Matrix3d S;
+    S << 0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0;
+    return S;
+}
+
+double angle_between(const Eigen::Vector3d &u, const Eigen::Vector3d &v)
+{
+    return std::atan2(u.cross(v).norm(), u.dot(v));
+}
+
+struct Problem {
+    const Series *s = nullptr;
+    std::vector<StillRun> *runs = nullptr;
+    std::vector<Turn> *turns = nullptr;
+    std::vector<uint8_t> use_turn;  // 0: left out (held out, or saturated)
+    double sig_w = 1e-3;            // still residual, one sample, rad/s
+    double sig_t = 1e-3;            // turn residual, rad
+    std::vector<double> w_run;      // robust weights of the stills
+};
+
+// Residuals (normalised: turn (3 each), then stills (3 each)) and, with J,
+// their Jacobian (analytic for the turns through the integrals M and P,
+// dA by differences of the 3x3).
+double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::MatrixXd *J, bool robust)
+{
+    const Eigen::Matrix3d A = a_of(th);
+    const Eigen::Vector3d bias = th.segment<3>(9);
+    const auto &turns = *pb.turns;
+    const auto &runs = *pb.runs;
+    const Eigen::Index nr = Eigen::Index(3 * (turns.size() + runs.size()));
+    if (r != nullptr) r->setZero(nr);
+    if (J != nullptr) J->setZero(nr, kNp);
+    Eigen::Matrix3d dA[9];
+    if (J != nullptr) {
+        for (int j = 0; j < 9; j++) {
+            const double hstep = j < 6 ? 1e-7 : 1e-7 * th[j];
+            Vec12 p1 = th, p2 = th;
+            p1[j] += hstep;
+            p2[j] -= hstep;
+            dA[j] = (a_of(p1) - a_of(p2)) / (2 * hstep);
+        }
+    }
+    double cost = 0;
+    for (size_t k = 0; k < turns.size(); k++) {
+        if (!pb.use_turn[k]) continue;
+        const Turn &tn = turns[k];
+        Eigen::Matrix<double, 3, 9> M;
+        Eigen::Matrix3d P;
+        const Eigen::Matrix3d C = integrate(*pb.s, tn.a, tn.b, A, bias, J ? &M : nullptr, J ? &P : nullptr);
+        const Eigen::Vector3d p = C.transpose() * runs[size_t(tn.from)].g_unit;
+        const Eigen::Vector3d e = runs[size_t(tn.to)].g_unit - p;
+        const double w = robust ? std::sqrt(tn.weight) : 1.0;
+        const double sc = w / pb.sig_t;
+        cost += (sc * e).squaredNorm();
+        if (r != nullptr) r->segment<3>(Eigen::Index(3 * k)) = sc * e;
+        if (J != nullptr) {
+            const Eigen::Matrix3d Ct = C.transpose();
+            const Eigen::Matrix3d dr = -skew(p) * Ct;  // d e / d phi(in frame a)
+            for (int j = 0; j < 9; j++) {
+                Eigen::Matrix<double, 9, 1> v;
+                for (int ax = 0; ax < 3; ax++)
+                    for (int c = 0; c < 3; c++) v[3 * ax + c] = dA[j](ax, c);
+                J->block<3, 1>(Eigen::Index(3 * k), j) = sc * dr * (M * v);
+            }
+            J->block<3, 3>(Eigen::Index(3 * k), 9) = sc * dr * (-P * A);
+        }
+    }
+    const Eigen::Index off = Eigen::Index(3 * turns.size());
+    for (size_t j = 0; j < runs.size(); j++) {
+        const StillRun &sr = runs[j];
+        const double w = robust ? std::sqrt(pb.w_run[j]) : 1.0;
+        const double sc = w * std::sqrt(sr.n) / pb.sig_w;
+        const Eigen::Vector3d y = sr.gyro_mean - bias;
+        const Eigen::Vector3d e = A * y;
+        cost += (sc * e).squaredNorm();
+        if (r != nullptr) r->segment<3>(off + Eigen::Index(3 * j)) = sc * e;
+        if (J != nullptr) {
+            for (int q = 0; q < 9; q++) J->block<3, 1>(off + Eigen::Index(3 * j), q) = sc * dA[q] * y;
+            J->block<3, 3>(off + Eigen::Index(3 * j), 9) = -sc * A;
+        }
+    }
+    return cost;
+}
+
+// Levenberg-Marquardt with Marquardt's diagonal scaling.
+Vec12 solve(const Problem &pb, Vec12 th, int max_it, int *iters)
+{
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    double cost = evaluate(pb, th, &r, &J, true);
+    double lambda = 1e-3;
+    int it = 0;
+    for (; it < max_it; it++) {
+        const Mat12 H = J.transpose() * J;
+        const Vec12 gr = J.transpose() * r;
+        bool improved = false;
+        Vec12 step = Vec12::Zero();
+        for (int tries = 0; tries < 20 && !improved; tries++) {
+            Mat12 Hl = H;
+            for (int j = 0; j < kNp; j++) Hl(j, j) += lambda * std::max(H(j, j), 1e-300);
+            step = Hl.ldlt().solve(-gr);
+            Vec12 tn = th + step;
+            if (!(tn.segment<3>(6).minCoeff() > 0)) {
+                lambda *= 10;
+                continue;
+            }
+            const double cn = evaluate(pb, tn, nullptr, nullptr, true);
+            if (std::isfinite(cn) && cn <= cost) {
+                th = tn;
+                const bool flat = cost - cn <= 1e-10 * cost;
+                cost = evaluate(pb, th, &r, &J, true);
+                lambda = std::max(lambda / 10, 1e-12);
+                improved = true;
+                if (flat) max_it = it + 1;
+            } else {
+                lambda *= 10;
+            }
+        }
+        if (!improved) break;
+        bool small = true;  // far below any standard error
+        for (int j = 0; j < kNp; j++) {
+            const double typ = j < 6 ? 1e-8 : (j < 9 ? 1e-8 * th[j] : 1e-5);
+            small = small && std::fabs(step[j]) < typ;
+        }
+        if (small) break;
+    }
+    if (iters != nullptr) *iters = it;
+    return th;
+}
+
+// Robust weights (Huber on the norm of each turn's and each still's
+// normalised residual) and the two noise scales from the residuals (1.4826
+// MAD, never below the floors).
+void reweight(Problem &pb, const Vec12 &th, double sig_t_floor, double sig_w_floor)
+{
+    const Eigen::Matrix3d A = a_of(th);
+    const Eigen::Vector3d bias = th.segment<3>(9);
+    auto &turns = *pb.turns;
+    const auto &runs = *pb.runs;
+    std::vector<double> et, ew;
+    std::vector<double> en(turns.size(), 0.0);
+    for (size_t k = 0; k < turns.size(); k++) {
+        if (!pb.use_turn[k]) continue;
+        const Eigen::Matrix3d C = integrate(*pb.s, turns[k].a, turns[k].b, A, bias, nullptr, nullptr);
+        const Eigen::Vector3d e = runs[size_t(turns[k].to)].g_unit - C.transpose() * runs[size_t(turns[k].from)].g_unit;
+        en[k] = e.norm();
+        et.push_back(e.norm());
+    }
+    std::vector<double> eg(runs.size(), 0.0);
+    for (size_t j = 0; j < runs.size(); j++) {
+        eg[j] = (A * (runs[j].gyro_mean - bias)).norm() * std::sqrt(runs[j].n);
+        ew.push_back(eg[j]);
+    }
+    // a 2-d (turn) or 3-d (still) residual norm: its median is about 1.18 / 1.54 sigma
+    pb.sig_t = std::max(sig_t_floor, quantile(et, 0.5) / 1.18);
+    pb.sig_w = std::max(sig_w_floor, quantile(ew, 0.5) / 1.54);
+    for (size_t k = 0; k < turns.size(); k++) {
+        const double z = en[k] / pb.sig_t;
+        turns[k].weight = z <= kHuber ? 1.0 : kHuber / z;
+    }
+    pb.w_run.assign(runs.size(), 1.0);
+    for (size_t j = 0; j < runs.size(); j++) {
+        const double z = eg[j] / pb.sig_w;
+        pb.w_run[j] = z <= kHuber ? 1.0 : kHuber / z;
+    }
+}
+
+// The full robust fit from th: Huber IRLS around Levenberg-Marquardt.
+Vec12 robust_fit(Problem &pb, Vec12 th, double sig_t_floor, double sig_w_floor, int max_outer, int *iters)
+{
+    int total = 0;
+    std::vector<double> wprev;
+    for (int o = 0; o < max_outer; o++) {
+        reweight(pb, th, sig_t_floor, sig_w_floor);
+        std::vector<double> w;
+        for (const Turn &t : *pb.turns) w.push_back(t.weight);
+        w.insert(w.end(), pb.w_run.begin(), pb.w_run.end());
+        bool same = o > 0 && w.size() == wprev.size();
+        for (size_t k = 0; same && k < w.size(); k++) same = std::fabs(w[k] - wprev[k]) < 1e-3;
+        if (same) break;  // the weights settled: the last solve stands
+        wprev = w;
+        int it = 0;
+        th = solve(pb, th, 30, &it);
+        total += it;
+    }
+    reweight(pb, th, sig_t_floor, sig_w_floor);
+    if (iters != nullptr) *iters = total;
+    return th;
+}
+
+Eigen::Vector3d rotvec(const Eigen::Matrix3d &C)
+{
+    const Eigen::AngleAxisd aa(C);
+    return aa.axis() * aa.angle();
+}
+
+// Sample-exact still edges: within each still run, the moving mean of L
+// samples of every gyro and accel axis must stay within z sigma / sqrt(L)
+// of the run's mean, z chosen for a false cut with probability kEdgeAlpha
+// per run (Bonferroni over its samples and the six axes). The first
+// failure on each side of the run's middle is an edge.
+std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Series &s, double *z_out,
+                                 size_t *L_out, size_t *trimmed)
+{
+    std::vector<std::pair<std::pair<size_t, size_t>, int>> all;
+    for (size_t p = 0; p < sg.poses.size(); p++)
+        for (const auto &r : sg.poses[p].runs) all.push_back({r, int(p)});
+    std::sort(all.begin(), all.end());
+    const size_t L = std::max<size_t>(4, size_t(std::lround(kEdgeWinS * d.hdr.rate_hz)));
+    *L_out = L;
+    *trimmed = 0;
+    std::vector<StillRun> out;
+    double zmax = 0;
+    for (const auto &e : all) {
+        const Pose &p = sg.poses[size_t(e.second)];
+        size_t i0 = e.first.first, i1 = e.first.second;
+        if (i1 - i0 < 2 * L) continue;
+        const double N = double(i1 - i0);
+        const double z = std::sqrt(2.0 * std::log(6.0 * N / kEdgeAlpha));
+        zmax = std::max(zmax, z);
+        double mu[6], th[6];
+        const int col[6] = {REC_GX, REC_GY, REC_GZ, REC_AX, REC_AY, REC_AZ};
+        for (int c = 0; c < 6; c++) {
+            double sum = 0;
+            for (size_t i = i0; i < i1; i++) sum += d.v[col[c]][i];
+            mu[c] = sum / N;
+            th[c] = z * std::sqrt(std::max(p.var[col[c]], 1.0 / 12.0) / double(L)) * double(L);
+        }
+        // moving sums over [i, i + L)
+        const size_t nw = i1 - i0 - L + 1;
+        std::vector<uint8_t> bad(nw, 0);
+        double ms[6] = {0};
+        for (size_t i = i0; i < i0 + L; i++)
+            for (int c = 0; c < 6; c++) ms[c] += d.v[col[c]][i] - mu[c];
+        for (size_t w = 0; w < nw; w++) {
+            for (int c = 0; c < 6; c++)
+                if (std::fabs(ms[c]) > th[c]) bad[w] = 1;
+            if (w + 1 < nw)
+                for (int c = 0; c < 6; c++) ms[c] += double(d.v[col[c]][i0 + w + L]) - double(d.v[col[c]][i0 + w]);
+        }
+        const size_t mid = nw / 2;
+        size_t a = 0, b = nw;  // windows [a, b) pass on both sides of mid
+        for (size_t w = mid + 1; w-- > 0;)
+            if (bad[w]) {
+                a = w + 1;
+                break;
+            }
+        for (size_t w = mid; w < nw; w++)
+            if (bad[w]) {
+                b = w;
+                break;
+            }
+        const size_t n0 = i0 + a, n1 = b > a ? i0 + b - 1 + L : n0;
+        if (n0 != i0 || n1 != i1) (*trimmed)++;
+        if (n1 <= n0 || double(n1 - n0) < 0.25 * d.hdr.rate_hz) continue;
+        StillRun sr;
+        sr.i0 = n0;
+        sr.i1 = n1;
+        sr.pose = e.second;
+        sr.n = double(n1 - n0);
+        Eigen::Vector3d am = Eigen::Vector3d::Zero(), gm = Eigen::Vector3d::Zero();
+        for (size_t i = n0; i < n1; i++) {
+            am += Eigen::Vector3d(d.v[REC_AX][i], d.v[REC_AY][i], d.v[REC_AZ][i]);
+            gm += s.m[i];
+        }
+        sr.g_unit = am / sr.n;  // counts for now; corrected by the caller
+        sr.gyro_mean = gm / sr.n;
+        out.push_back(sr);
+    }
+    *z_out = zmax;
+    return out;
+}
+
+}  // namespace
+
+GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
+                 json_t *params, json_t *warnings)
+{
+    (void)warnings;
+    GyroLsq out;
+    Series s;
+    s.t.resize(d.n);
+    s.m.resize(d.n);
+    for (size_t i = 0; i < d.n; i++) {
+        s.t[i] = double(d.t_us[i] - d.t_us[0]) * 1e-6;
+        s.m[i] = Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]);
+    }
+    s.mid.resize(d.n);
+    for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
+    double z = 0;
+    size_t L = 0, trimmed = 0;
+    out.runs = still_runs(d, sg, s, &z, &L, &trimmed);
+    for (StillRun &r : out.runs) r.g_unit = correct(cal.accel, r.g_unit).normalized();
+    std::printf("gyro triad from the turns: %zu still runs, edges to the sample (moving mean of %zu "
+                "samples within %.2f sigma of the run's mean; %zu runs trimmed)\n",
+                out.runs.size(), L, z, trimmed);
+    // Turns between consecutive still runs; a saturated one is left out.
+    const double fs = d.hdr.gyro_fs_counts;
+    size_t nsat = 0;
+    for (size_t k = 0; k + 1 < out.runs.size(); k++) {
+        Turn t;
+        t.a = out.runs[k].i1 - 1;
+        t.b = out.runs[k + 1].i0;
+        t.from = int(k);
+        t.to = int(k + 1);
+        bool sat = false;
+        for (size_t i = t.a; i <= t.b && !sat; i++)
+            for (int j = 0; j < 3; j++) sat = sat || std::fabs(s.m[i][j]) >= fs;
+        if (sat) {
+            nsat++;
+            continue;
+        }
+        out.turns.push_back(t);
+    }
+    if (out.turns.size() < kMinTurns)
+        refuse("gyro: too few turns between still poses: %zu usable (%zu saturated; need >= %zu); "
+               "turn the board between more poses",
+               out.turns.size(), nsat, kMinTurns);
+
+    Problem pb;
+    pb.s = &s;
+    pb.runs = &out.runs;
+    pb.turns = &out.turns;
+    pb.use_turn.assign(out.turns.size(), 1);
+    pb.w_run.assign(out.runs.size(), 1.0);
+    // Noise floors: one gyro sample (rad/s, nominal scale), and the gravity
+    // direction of a still run (accel noise over its samples, twice).
+    double vg = 0, va = 0, wn = 0;
+    for (const Pose &p : sg.poses) {
+        for (int j = 0; j < 3; j++) {
+            vg += p.var[REC_GX + j] * p.n;
+            va += p.var[REC_AX + j] * p.n;
+        }
+        wn += 3.0 * p.n;
+    }
+    const double sig_w_floor = std::sqrt(std::max(vg / wn, 1.0 / 12.0)) / nom.scale_nom;
+    double nmin = 1e300;
+    for (const StillRun &r : out.runs) nmin = std::min(nmin, r.n);
+    const double sig_t_floor =
+        0.5 * std::sqrt(std::max(va / wn, 1.0 / 12.0) / nmin) / (cal.accel.scale[0] * cal.g_mps2);
+
+    // Start: nominal axes, biases from the stills, and the common scale
+    // factor that best turns gravity (a search over 0.4 .. 2.5 x nominal:
+    // convergence from scales far off).
+    Vec12 th = Vec12::Zero();
+    Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
+    double nsum = 0;
+    for (const StillRun &r : out.runs) {
+        b0 += r.gyro_mean * r.n;
+        nsum += r.n;
+    }
+    b0 /= nsum;
+    th.segment<3>(9) = b0;
+    double best = HUGE_VAL, best_c = 1.0;
+    for (int k = 0; k <= 24; k++) {
+        const double c = std::exp(std::log(0.4) + (std::log(2.5) - std::log(0.4)) * k / 24.0);
+        Vec12 t2 = th;
+        t2.segment<3>(6).setConstant(nom.scale_nom * c);
+        const Eigen::Matrix3d A = a_of(t2);
+        std::vector<double> e;
+        for (const Turn &tn : out.turns) {
+            const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, b0, nullptr, nullptr);
+            e.push_back(angle_between(out.runs[size_t(tn.to)].g_unit, C.transpose() * out.runs[size_t(tn.from)].g_unit));
+        }
+        const double med = quantile(e, 0.5);
+        if (med < best) {
+            best = med;
+            best_c = c;
+        }
+    }
+    th.segment<3>(6).setConstant(nom.scale_nom * best_c);
+    // Observability: the turns' rotations must reach every direction.
+    {
+        const Eigen::Matrix3d A = a_of(th);
+        Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+        for (const Turn &tn : out.turns) {
+            const Eigen::Vector3d f = rotvec(integrate(s, tn.a, tn.b, A, b0, nullptr, nullptr));
+            S += f * f.transpose();
+        }
+        S /= double(out.turns.size());
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+        const double lmin = std::sqrt(std::max(0.0, es.eigenvalues()[0]));
+        const Eigen::Vector3d v = es.eigenvectors().col(0);
+        json_object_set_new(params, "gyro_weakest_rotation_rad", json_real(lmin));
+        if (lmin < kAxisRmsMin)
+            refuse("gyro: the turns are about too few axes: about (%.2f, %.2f, %.2f) only %.3f rad RMS "
+                   "over %zu turns (need >= %.1f); turn the board about all three axes",
+                   v[0], v[1], v[2], lmin, out.turns.size(), kAxisRmsMin);
+    }
+    int iters = 0;
+    th = robust_fit(pb, th, sig_t_floor, sig_w_floor, 8, &iters);
+    // Standard errors and the condition of the column-scaled J^T J.
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    const double cost = evaluate(pb, th, &r, &J, true);
+    const Mat12 H = J.transpose() * J;
+    const Vec12 cn = H.diagonal().cwiseSqrt().cwiseMax(1e-300);
+    const Mat12 Hn = cn.cwiseInverse().asDiagonal() * H * cn.cwiseInverse().asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Mat12> es(Hn);
+    const double lmn = es.eigenvalues().minCoeff(), lmx = es.eigenvalues().maxCoeff();
+    const double cond = lmn > 0 ? lmx / lmn : HUGE_VAL;
+    if (!(cond < kCondMax))
+        refuse("gyro: the turns cannot separate the parameters: condition of J^T J %.3g (max %.0e); "
+               "turn the board about all three axes, both ways", cond, kCondMax);
+    const double dof = 2.0 * double(out.turns.size()) + 3.0 * double(out.runs.size()) - kNp;
+    const double chi = dof > 0 ? cost / dof : 1.0;
+    const Mat12 cov = H.inverse() * std::max(1.0, chi);
+    const Vec12 se = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+
+    out.K = axes_of(th);
+    out.s = th.segment<3>(6);
+    out.b = th.segment<3>(9);
+    out.fitted = true;
+    const Eigen::Matrix3d A = a_of(th);
+    json_t *jt = json_array();
+    double ss = 0, mx = 0, nw = 0;
+    size_t down = 0;
+    for (Turn &tn : out.turns) {
+        const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, out.b, nullptr, nullptr);
+        tn.err_rad = angle_between(out.runs[size_t(tn.to)].g_unit, C.transpose() * out.runs[size_t(tn.from)].g_unit);
+        ss += tn.err_rad * tn.err_rad;
+        mx = std::max(mx, tn.err_rad);
+        nw += 1;
+        if (tn.weight < 1.0) down++;
+    }
+    const double rms = std::sqrt(ss / nw);
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) cal.gyro.K[i][j] = out.K(i, j);
+        cal.gyro.scale[i] = out.s[i];
+        cal.gyro.bias[i] = out.b[i];
+    }
+    std::printf("gyro: %zu turns, %d iterations, condition of scaled J^T J %.3g, start %.3f x nominal "
+                "scale; robust loss (Huber, %.1f sigma): %zu turns down-weighted\n",
+                out.turns.size(), iters, cond, best_c, kHuber, down);
+    std::printf("gyro parameters (the accelerometers' frame), +- 1 standard error:\n");
+    const char *an[6] = {"G_x toward y", "G_x toward z", "G_y toward x", "G_y toward z", "G_z toward x",
+                         "G_z toward y"};
+    for (int j = 0; j < 6; j++) std::printf("  axis %-13s %10.1f +- %.1f urad\n", an[j], th[j] * 1e6, se[j] * 1e6);
+    for (int j = 0; j < 3; j++)
+        std::printf("  scale G_%c %12.5f +- %.5f counts/(rad/s)  (%+.0f ppm of nominal)\n", "xyz"[j],
+                    out.s[j], se[6 + j], (out.s[j] / nom.scale_nom - 1) * 1e6);
+    for (int j = 0; j < 3; j++)
+        std::printf("  bias  G_%c %12.4f +- %.4f counts  (%.5f deg/s)\n", "xyz"[j], out.b[j], se[9 + j],
+                    out.b[j] / out.s[j] * 180.0 / kPi);
+    std::printf("gyro fit residual: gravity direction after each turn, RMS %.4f deg, max %.4f deg over "
+                "%zu turns\n",
+                rms * 180 / kPi, mx * 180 / kPi, out.turns.size());
+    json_object_set_new(params, "gyro_p", jarr(th.data(), kNp));
+    json_object_set_new(params, "gyro_stderr", jarr(se.data(), kNp));
+    json_object_set_new(params, "gyro_names",
+                        json_pack("[ssssssssssss]", "a_xy", "a_xz", "a_yx", "a_yz", "a_zx", "a_zy", "s_x",
+                                  "s_y", "s_z", "b_x", "b_y", "b_z"));
+    json_object_set_new(params, "gyro_cond", json_real(cond));
+    json_object_set_new(params, "gyro_turn_rms_rad", json_real(rms));
+    json_object_set_new(params, "gyro_turn_max_rad", json_real(mx));
+    json_object_set_new(params, "gyro_start_scale_factor", json_real(best_c));
+    json_object_set_new(params, "gyro_edge_window", json_integer(json_int_t(L)));
+    json_object_set_new(params, "gyro_edge_z", json_real(z));
+
+    // Leave-one-pose-out: without the turns into and out of each pose, the
+    // parameters by one Gauss-Newton step from the full solution (exact to
+    // first order: at the optimum J^T r = 0, so the step is
+    // (H - J_p^T J_p)^-1 J_p^T r_p), then those turns' gravity direction
+    // error.
+    {
+        double s2 = 0;
+        size_t n2 = 0;
+        for (size_t p = 0; p < sg.poses.size(); p++) {
+            Mat12 Hp = H;
+            Vec12 gp = Vec12::Zero();
+            std::vector<size_t> held;
+            for (size_t k = 0; k < out.turns.size(); k++) {
+                const bool touch = out.runs[size_t(out.turns[k].from)].pose == int(p) ||
+                                   out.runs[size_t(out.turns[k].to)].pose == int(p);
+                if (!touch) continue;
+                held.push_back(k);
+                const auto Jk = J.block<3, kNp>(Eigen::Index(3 * k), 0);
+                Hp -= Jk.transpose() * Jk;
+                gp += Jk.transpose() * r.segment<3>(Eigen::Index(3 * k));
+            }
+            for (size_t j = 0; j < out.runs.size(); j++) {
+                if (out.runs[j].pose != int(p)) continue;
+                const Eigen::Index o = Eigen::Index(3 * (out.turns.size() + j));
+                const auto Jk = J.block<3, kNp>(o, 0);
+                Hp -= Jk.transpose() * Jk;
+                gp += Jk.transpose() * r.segment<3>(o);
+            }
+            if (held.empty()) continue;
+            const Vec12 tl = th + Hp.ldlt().solve(gp);
+            const Eigen::Matrix3d Al = a_of(tl);
+            for (size_t k : held) {
+                const Turn &tn = out.turns[k];
+                const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, Al, tl.segment<3>(9), nullptr, nullptr);
+                const double e = angle_between(out.runs[size_t(tn.to)].g_unit,
+                                               C.transpose() * out.runs[size_t(tn.from)].g_unit);
+                out.turns[k].loo_rad = std::max(out.turns[k].loo_rad, e);
+            }
+        }
+        for (const Turn &tn : out.turns)
+            if (tn.loo_rad >= 0) {
+                s2 += tn.loo_rad * tn.loo_rad;
+                n2++;
+            }
+        const double lr = n2 ? std::sqrt(s2 / double(n2)) : 0.0;
+        json_object_set_new(params, "gyro_loo_rms_rad", json_real(lr));
+        std::printf("gyro held out (leave-one-pose-out): gravity direction after each turn, RMS %.4f deg "
+                    "over %zu turns\n",
+                    lr * 180 / kPi, n2);
+    }
+    for (const Turn &tn : out.turns) {
+        json_t *e = json_object();
+        json_object_set_new(e, "t0_s", json_real(s.t[tn.a]));
+        json_object_set_new(e, "t1_s", json_real(s.t[tn.b]));
+        json_object_set_new(e, "err_rad", json_real(tn.err_rad));
+        json_object_set_new(e, "loo_rad", json_real(tn.loo_rad));
+        json_object_set_new(e, "weight", json_real(tn.weight));
+        json_array_append_new(jt, e);
+    }
+    json_object_set_new(params, "gyro_turns", jt);
+
+    // G_0 against the calibrated triad, over the stills and the turns the
+    // triad fit trusted (weight 1): m_0 = c . omega + b_0, Huber IRLS.
+    if (d.has(REC_G0)) {
+        std::vector<std::pair<size_t, size_t>> spans;
+        for (const StillRun &sr : out.runs) spans.push_back({sr.i0, sr.i1});
+        for (const Turn &tn : out.turns)
+            if (tn.weight >= 1.0) spans.push_back({tn.a + 1, tn.b});
+        double sd0 = 0, nn = 0;
+        for (const Pose &p : sg.poses) {
+            sd0 += p.var[REC_G0] * p.n;
+            nn += p.n;
+        }
+        sd0 = std::sqrt(std::max(sd0 / nn, 1.0 / 12.0));
+        Eigen::Vector4d c(0, 0, 0, 0);
+        Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+        double ssr = 0, wsum = 0;
+        size_t cnt = 0;
+        for (int pass = 0; pass < 4; pass++) {
+            N.setZero();
+            Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+            ssr = 0;
+            wsum = 0;
+            cnt = 0;
+            for (const auto &sp : spans)
+                for (size_t i = sp.first; i < sp.second; i++) {
+                    const Eigen::Vector3d w = A * (s.m[i] - out.b);
+                    const Eigen::Vector4d x(w[0], w[1], w[2], 1.0);
+                    const double y = d.v[REC_G0][i];
+                    double wt = 1.0;
+                    if (pass > 0) {
+                        const double e = std::fabs(y - c.dot(x)) / sd0;
+                        wt = e <= kHuber ? 1.0 : kHuber / e;
+                        ssr += wt * (y - c.dot(x)) * (y - c.dot(x));
+                        wsum += wt;
+                    }
+                    N += wt * x * x.transpose();
+                    rhs += wt * x * y;
+                    cnt++;
+                }
+            c = N.ldlt().solve(rhs);
+        }
+        const double s2 = wsum > 4 ? ssr / (wsum - 4) : 0.0;
+        const Eigen::Vector4d se0 = (N.inverse().diagonal() * s2).cwiseSqrt();
+        const Eigen::Vector3d w = c.head<3>();
+        for (int j = 0; j < 3; j++) cal.gyro.Kp[j] = w[j] / w.norm();
+        cal.gyro.scale[3] = w.norm();
+        cal.gyro.bias[3] = c[3];
+        std::printf("  G_0 against the calibrated triad (%zu samples): u_0 = (%.6f, %.6f, %.6f), scale "
+                    "%.4f counts/(rad/s) +- %.4f, bias %.4f +- %.4f counts, fit residual %.3f counts RMS\n",
+                    cnt, cal.gyro.Kp[0], cal.gyro.Kp[1], cal.gyro.Kp[2], w.norm(), se0.head<3>().maxCoeff(),
+                    c[3], se0[3], std::sqrt(s2));
+        json_object_set_new(params, "g0_c_b0", jarr(c.data(), 4));
+        json_object_set_new(params, "g0_stderr", jarr(se0.data(), 4));
+    }
+    set_k0(cal.gyro);
+    return out;
+}
+
+}  // namespace sins_calib
