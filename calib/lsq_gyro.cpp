@@ -422,7 +422,9 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     // Turns between consecutive still runs; a saturated one is left out.
     const double fs = d.hdr.gyro_fs_counts;
     size_t nsat = 0;
+    // (consecutive runs of one pose are a bump, not a turn: left out)
     for (size_t k = 0; k + 1 < out.runs.size(); k++) {
+        if (out.runs[k].pose == out.runs[k + 1].pose) continue;
         Turn t;
         t.a = out.runs[k].i1 - 1;
         t.b = out.runs[k + 1].i0;
