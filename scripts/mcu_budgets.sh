@@ -18,11 +18,16 @@ qe=$xb/bin/sins-qemu.elf
 # isolation (issue 7) in the image: their budgets sit just above what the
 # image reaches now, so that growth is caught; docs/performance.md says by
 # how much each target is missed and why.
-FLASH_MAX=29696       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 29452: issue 10 reached 28520, +932 for the calibration's thermal and noise models in the store (v2) and the admission; target 24576: missed)
-RAM_MAX=11264         # bytes: .data + .bss + the reserved stack (now 11236: issue 10 reached 9412, +1824 for the thermal and noise models: three sins_cal_t copies (in force, computed, scratch) and the store buffer; target 8192: missed)
-STACK_SAMPLE_MAX=448  # bytes: app_step and everything it calls (now 420: quads, FDI, CAN step, cal-mode accumulation)
-STACK_IMAGE_MAX=1024  # bytes: deepest thread path + deepest ISR + exception frame (now 1004: the boot load through the admission; the target)
-ICOUNT_MAX=824        # instructions per sample: app_step without the CAN step (now 808.4: the shared recording source reads a quad in 4 loads, 8 fewer per sample than the QEMU HAL did; issue 10: no worse than 824; target 250: missed)
+# Issue 13 (the board brought up: the ICM-42688 driver with FIFO, health
+# checks and re-initialisation, the CAN transmit queue, the boot, DIAG and
+# HEALTH frames, the erase-safe COMMIT, CLKIN) allows 48 KiB of flash and
+# 16 KiB of RAM with all it adds; the budgets sit just above what it takes,
+# under that ceiling, so that growth is still caught.
+FLASH_MAX=37888       # bytes: .isr_vector + .text + .rodata + .ARM.exidx + .data image (now 37084: issue 10's 28520 + 932 for the thermal and noise models (store v2, admission) + 3584 for issue 13 + 4048 for issue 14 (increments, DroneCAN); ceiling 49152)
+RAM_MAX=13312         # bytes: .data + .bss + the reserved stack (now 12904: issue 10's 9412 + 1824 for the thermal and noise models (three sins_cal_t copies, the store buffer) + 1204 for issue 13 (256 more stack, the sample ring, the FIFO buffers, the CAN queue) + 464 for issue 14 (the increments state, the last interval, the DroneCAN state); ceiling 16384)
+STACK_SAMPLE_MAX=576  # bytes: app_step and everything it calls (now 552: issue 10 reached 420; issue 14: the output interval's DroneCAN frames through the board's CAN queue, app_publish -> app_can_tx -> app_dcan_tx -> ... -> hal_can_send)
+STACK_IMAGE_MAX=1152  # bytes: deepest thread path + deepest ISR + exception frame (now 1076: the boot load through the admission 880 + the sample DMA chain's ISR 88 + 108; issue 13: the ISR decodes the FIFO packets and runs the chain, was 24; the reserved stack is 1280, the emulator measures the low-water mark)
+ICOUNT_MAX=1280       # instructions per sample: app_step without the CAN step (now 1268.6; issue 10 reached 808.4 (budget 824); issue 14 +460 for the increments (incr_step: the trapezoidal increments, the coning and rotation+sculling cross products, their 64-bit accumulators), docs/performance.md; target 250: missed)
 
 for f in "$fw" "$qe"; do
     [ -f "$f" ] || { echo "mcu_budgets: $f missing (make cross)" >&2; exit 2; }
@@ -53,11 +58,14 @@ check_stack() {
         --root app_step --root stm32_reset_handler \
         --root hal_nvm_erase --root hal_nvm_write --root hal_can_send --root hal_can_recv \
         --isr stm32_exti4_handler --isr stm32_dma2_s0_handler --isr stm32_systick_handler \
+        --isr stm32_can1_tx_handler \
         --isr stm32_default_handler --isr stm32_hardfault_handler --isr stm32_nmi_handler \
         --isr stm32_fault_handler \
         --indirect app_step=stm32_sensor_read --indirect app_read_quad=stm32_sensor_read \
         --indirect app_step=stm32_sensor_read_quad --indirect app_read_quad=stm32_sensor_read_quad \
         --indirect app_read=stm32_sensor_read --indirect app_read=stm32_sensor_read_quad \
+        --indirect icm_init=stm32_icm_xfer --indirect icm_init=stm32_icm_delay \
+        --indirect icm_read_reg=stm32_icm_xfer --indirect icm_write_reg=stm32_icm_xfer \
         --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
 }
 
@@ -93,10 +101,11 @@ check_icount() {
         --exclude=app_can_rx,app_can_tx $mix) || return 2
     local full core
     full=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt") || return 2
-    # Like for like with the float32 build (which has no FDI): the quads,
-    # both parity checks and the flag assembly, without fdi_step and lever_step.
+    # Like for like with the float32 build (which has no FDI and no
+    # increments): the quads, both parity checks and the flag assembly,
+    # without fdi_step, lever_step and app_publish (the increments).
     core=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" \
-        --exclude=app_can_rx,app_can_tx,fdi_step,lever_step) || return 2
+        --exclude=app_can_rx,app_can_tx,fdi_step,lever_step,app_publish) || return 2
     echo "icount: with the CAN output and calibration-mode step: $(echo "$full" | awk '/instructions\/sample/ { print $3 }') per sample (not budgeted)"
     f32=$(/usr/bin/python3 "$root/scripts/mcu_icount.py" "$qe" "$tmp/rec.csv" "$tmp/cal.txt" --f32 $mix) || return 2
     echo "$fx"
