@@ -467,8 +467,9 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         0.5 * std::sqrt(std::max(va / wn, 1.0 / 12.0) / nmin) / (cal.accel.scale[0] * cal.g_mps2);
 
     // Start: nominal axes, biases from the stills, and the common scale
-    // factor that best turns gravity (a search over 0.4 .. 2.5 x nominal:
-    // convergence from scales far off).
+    // factor that best turns gravity (a search over 0.1 .. 10 x nominal,
+    // 61 steps of 8 %: convergence from scales far off; LM takes it from
+    // within 4 %).
     Vec12 th = Vec12::Zero();
     Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
     double nsum = 0;
@@ -479,8 +480,8 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     b0 /= nsum;
     th.segment<3>(9) = b0;
     double best = HUGE_VAL, best_c = 1.0;
-    for (int k = 0; k <= 24; k++) {
-        const double c = std::exp(std::log(0.4) + (std::log(2.5) - std::log(0.4)) * k / 24.0);
+    for (int k = 0; k <= 60; k++) {
+        const double c = std::exp(std::log(0.1) + (std::log(10.0) - std::log(0.1)) * k / 60.0);
         Vec12 t2 = th;
         t2.segment<3>(6).setConstant(nom.scale_nom * c);
         const Eigen::Matrix3d A = a_of(t2);

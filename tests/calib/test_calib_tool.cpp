@@ -106,6 +106,13 @@ struct Scenario {
     double pose_s = 10.0;
     std::vector<std::string> poses;
     double g = 0.0; // local gravity of the scenario (0: sins-sim's default)
+    // Issue 12's gyro scenarios (defaults: the accel scenarios above).
+    int rate_hz = 1000;
+    double move_s = 2.0;
+    double gyro_mis_min_deg = -1;  // >= 0: each gyro axis rotated by |v| in [min, max] deg, random direction
+    double gyro_mis_max_deg = -1;
+    std::string faults = "";       // JSON array body for "faults", or empty
+    int gyro_fs = 0;               // gyro_fs_counts (0: sins-sim's default)
 };
 
 std::string rpy(double r, double p, double y)
@@ -124,11 +131,25 @@ sins_cal_t simulate(const Scenario &sc)
     std::mt19937 rng(sc.seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const double mis_deg = 0.01 / std::sqrt(3.0) * 180.0 / kPi;  // per component
-    auto sensors = [&](double bias_max, double density) {
+    auto sensors = [&](double bias_max, double density, bool gyro) {
         std::string s = "{\"all\": {\"noise_density\": " + std::to_string(density) + "}";
         const char *names[4] = {"x", "y", "z", "0"};
         for (const char *n : names) {
             char b[256];
+            if (gyro && sc.gyro_mis_min_deg >= 0) {
+                // a random direction, magnitude uniform in [min, max]
+                Eigen::Vector3d v = Eigen::Vector3d::Zero();
+                while (v.norm() < 1e-3) v = Eigen::Vector3d(u(rng), u(rng), u(rng));
+                const double mag = sc.gyro_mis_min_deg + (sc.gyro_mis_max_deg - sc.gyro_mis_min_deg) * 0.5 * (1.0 + u(rng));
+                v = v.normalized() * mag;
+                const double se = 0.03 * u(rng), bi = bias_max * u(rng);
+                std::snprintf(b, sizeof b,
+                              ", \"%s\": {\"misalign_deg\": [%.9f, %.9f, %.9f], \"scale_err\": %.9f, "
+                              "\"bias\": %.6f}",
+                              n, v[0], v[1], v[2], se, bi);
+                s += b;
+                continue;
+            }
             std::snprintf(b, sizeof b,
                           ", \"%s\": {\"misalign_deg\": [%.9f, %.9f, %.9f], \"scale_err\": %.9f, "
                           "\"bias\": %.6f}",
@@ -139,18 +160,21 @@ sins_cal_t simulate(const Scenario &sc)
         return s + "}";
     };
     std::string j = "{\"format\": \"sins-scenario/1\", \"name\": \"" + sc.tag +
-                    "\", \"rate_hz\": 1000, \"seed\": " + std::to_string(sc.seed) +
+                    "\", \"rate_hz\": " + std::to_string(sc.rate_hz) + ", \"seed\": " + std::to_string(sc.seed) +
+                    (sc.gyro_fs > 0 ? ", \"gyro_fs_counts\": " + std::to_string(sc.gyro_fs) : std::string()) +
                     (sc.g > 0.0 ? ", \"g_mps2\": " + std::to_string(sc.g) : std::string()) +
                     ", \"accel_lsb_per_g\": 4096, \"gyro_lsb_per_dps\": 16.4";
-    j += ", \"accel\": " + sensors(0.04 * 4096.0, 70.0);
-    j += ", \"gyro\": " + sensors(50.0, 2.8);
+    j += ", \"accel\": " + sensors(0.04 * 4096.0, 70.0, false);
+    j += ", \"gyro\": " + sensors(50.0, 2.8, true);
     j += ", \"segments\": [";
     for (size_t k = 0; k < sc.poses.size(); k++) {
         char b[64];
-        std::snprintf(b, sizeof b, ", \"move_s\": 2, \"duration_s\": %.3f}", sc.pose_s);
+        std::snprintf(b, sizeof b, ", \"move_s\": %.3f, \"duration_s\": %.3f}", sc.move_s, sc.pose_s);
         j += std::string(k ? ", " : "") + "{\"type\": \"static\", " + sc.poses[k] + b;
     }
-    j += "]}\n";
+    j += "]";
+    if (!sc.faults.empty()) j += ", \"faults\": [" + sc.faults + "]";
+    j += "}\n";
     {
         std::ofstream f(sc.tag + ".scn.json");
         f << j;
@@ -295,6 +319,47 @@ TEST(CalibTool, SixPositionOnATiltedSurfaceWarnsAndDegrades)
 
 namespace {
 
+// Gyro errors against the truth, in the accelerometers' frame R (truth's
+// axes are in the housing frame): axes (rad), scales (relative), biases
+// (deg/s), for G_x, G_y, G_z, G_0.
+struct GyroErr {
+    double axis[4] = {0}, scale[4] = {0}, bias_dps[4] = {0};
+    double worst_axis() const { return std::fmax(std::fmax(axis[0], axis[1]), std::fmax(axis[2], axis[3])); }
+    void print(const char *tag) const
+    {
+        std::printf("%s gyro: axis errors %.1f %.1f %.1f %.1f urad, scale %.1f %.1f %.1f %.1f ppm, bias "
+                    "%.5f %.5f %.5f %.5f deg/s\n",
+                    tag, axis[0] * 1e6, axis[1] * 1e6, axis[2] * 1e6, axis[3] * 1e6, scale[0] * 1e6,
+                    scale[1] * 1e6, scale[2] * 1e6, scale[3] * 1e6, bias_dps[0], bias_dps[1], bias_dps[2],
+                    bias_dps[3]);
+    }
+    // Issue 12's targets: axes within 150 urad, scales within 200 ppm,
+    // biases within 0.002 deg/s.
+    void expect_targets() const
+    {
+        for (int i = 0; i < 4; i++) {
+            EXPECT_LT(axis[i], 150e-6) << "gyro " << i;
+            EXPECT_LT(std::fabs(scale[i]), 200e-6) << "gyro " << i;
+            EXPECT_LT(std::fabs(bias_dps[i]), 0.002) << "gyro " << i;
+        }
+    }
+};
+
+GyroErr gyro_errors(const sins_cal_t &c, const sins_cal_t &t, const Eigen::Matrix3d &R)
+{
+    GyroErr e;
+    for (int i = 0; i < 4; i++) {
+        const Eigen::Vector3d ue = i < 3 ? row(c.gyro.K, i) : vec(c.gyro.Kp);
+        const Eigen::Vector3d ut = i < 3 ? row(t.gyro.K, i) : vec(t.gyro.Kp);
+        // the format's unit axes (sins-cal/1): K rows and Kp of length 1
+        EXPECT_NEAR(ue.norm(), 1.0, 1e-9) << "gyro axis " << i << " is not a unit vector";
+        e.axis[i] = angle(ue, R * ut.normalized());
+        e.scale[i] = c.gyro.scale[i] / t.gyro.scale[i] - 1.0;
+        e.bias_dps[i] = (c.gyro.bias[i] - t.gyro.bias[i]) / t.gyro.scale[i] * 180.0 / kPi;
+    }
+    return e;
+}
+
 void check_lsq(unsigned seed, size_t npose)
 {
     std::mt19937 rng(seed + 1000u);
@@ -327,14 +392,12 @@ void check_lsq(unsigned seed, size_t npose)
     }
     // K0 is frame-free.
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 100e-6);
-    // Gyro: the fitted s_0 u_0 against the corrected (nominal) triad equals
-    // the truth's s_0 u_0 K^-1 D^-1 D_nom.
-    const double sg_nom = cal_scale_nom_gyro(16.4);
-    const Eigen::Vector3d dn(sg_nom / t.gyro.scale[0], sg_nom / t.gyro.scale[1], sg_nom / t.gyro.scale[2]);
-    const Eigen::RowVector3d ct =
-        t.gyro.scale[3] * vec(t.gyro.Kp).transpose() * mat(t.gyro.K).inverse() * dn.asDiagonal();
-    const Eigen::RowVector3d ce = c.gyro.scale[3] * vec(c.gyro.Kp).transpose();
-    EXPECT_LT((ce - ct).norm() / ct.norm(), 2e-3) << ce << " vs " << ct;
+    // Gyro (issue 12): the four gyro axes, scales and biases against the
+    // truth in the accelerometers' frame (one joint frame), at the issue's
+    // targets (this scenario has 23 turns of 2 s at 1 kHz).
+    const GyroErr ge = gyro_errors(c, t, R);
+    ge.print(tag.c_str());
+    ge.expect_targets();
 }
 
 // Rewrites a recording v1 without the a0 and g0 columns.
@@ -575,3 +638,221 @@ TEST(CalibTool, SixPositionRefusesWhatTheBoardRefusesOneEq9Tolerance)
     EXPECT_NE(r.err.find("(tolerance 2.0 mg)"), std::string::npos) << r.err;
 }
 
+
+// ---- Issue 12: the gyro triad and G_0 from the turns, local gravity.
+namespace {
+
+// The issue's board: gyro axes 0.2-1.5 deg off (random directions), scales
+// +-3 %, 36 random poses of 4 s joined by 2.5 s minimum-jerk turns at
+// 500 Hz, ICM-42688-class noise. The truth (sins-sim's --cal-out) is the
+// simulator's sensor model, with lever arms (2 cm), quantisation and
+// noise the fit does not model.
+Scenario gyro_board(const std::string &tag, unsigned seed)
+{
+    std::mt19937 rng(seed + 2000u);
+    Scenario sc{tag, seed, 4.0, random_poses(rng, 36)};
+    sc.rate_hz = 500;
+    sc.move_s = 2.5;
+    sc.gyro_mis_min_deg = 0.2;
+    sc.gyro_mis_max_deg = 1.5;
+    return sc;
+}
+
+json_t *report_params(const std::string &json_path)
+{
+    json_error_t je;
+    json_t *root = json_load_file(json_path.c_str(), 0, &je);
+    EXPECT_NE(root, nullptr) << je.text;
+    return root;
+}
+
+json_t *params_of(json_t *root) { return json_object_get(json_object_get(root, "report"), "params"); }
+
+// Copies a recording with its nominal gyro scale (header gyro_lsb_per_dps)
+// replaced: the first guess the fit starts from.
+void set_gyro_lsb(const std::string &in, const std::string &out, double lsb)
+{
+    std::ifstream f(in);
+    std::ofstream o(out);
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.rfind("# gyro_lsb_per_dps=", 0) == 0) {
+            char b[64];
+            std::snprintf(b, sizeof b, "# gyro_lsb_per_dps=%.9g", lsb);
+            line = b;
+        }
+        o << line << '\n';
+    }
+}
+
+void expect_accel_axes(const sins_cal_t &c, const sins_cal_t &t, const Eigen::Matrix3d &R, double tol)
+{
+    for (int i = 0; i < 3; i++) EXPECT_LT(angle(row(c.accel.K, i), R * row(t.accel.K, i)), tol) << i;
+    EXPECT_LT(angle(vec(c.accel.Kp), R * vec(t.accel.Kp)), tol);
+}
+
+}  // namespace
+
+TEST(CalibTool, GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame)
+{
+    for (const unsigned seed : {61u, 62u}) {
+        const std::string tag = "gyro_t" + std::to_string(seed);
+        const sins_cal_t t = simulate(gyro_board(tag, seed));
+        const ToolRun r = calib(tag + ".csv -o " + tag + ".json", tag);
+        ASSERT_EQ(r.rc, 0) << r.out << r.err;
+        EXPECT_NE(r.out.find("gyro: 35 turns"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("gyro fit residual"), std::string::npos);
+        EXPECT_NE(r.out.find("gyro held out (leave-one-pose-out)"), std::string::npos);
+        const sins_cal_t c = load(tag + ".json");
+        const Eigen::Matrix3d R = lsq_frame(t.accel);  // the accelerometers' frame
+        print_errors(tag.c_str(), c, t, R);
+        const GyroErr e = gyro_errors(c, t, R);
+        e.print(tag.c_str());
+        e.expect_targets();
+        expect_accel_axes(c, t, R, 60e-6);
+        // Before the fit, the nominal gyro axes are 0.2-1.5 deg off: the test
+        // can tell a fitted triad from a nominal one.
+        GyroErr nominal;
+        for (int i = 0; i < 3; i++) nominal.axis[i] = angle(Eigen::Vector3d::Unit(i), R * row(t.gyro.K, i));
+        EXPECT_GT(nominal.worst_axis(), 0.2 * kPi / 180.0 * 0.99);
+        // Standard errors stated for every parameter, and the truth within 5 of them.
+        json_t *root = report_params(tag + ".json");
+        json_t *se = json_object_get(params_of(root), "gyro_stderr");
+        ASSERT_EQ(json_array_size(se), 12u);
+        for (size_t k = 0; k < 12; k++) EXPECT_GT(read_real(se, k), 0.0) << k;
+        for (int i = 0; i < 3; i++)
+            EXPECT_LT(std::fabs(c.gyro.scale[i] - t.gyro.scale[i]), 5 * read_real(se, size_t(6 + i)) + 1e-12) << i;
+        const double loo = json_number_value(json_object_get(params_of(root), "gyro_loo_rms_rad"));
+        const double fit = json_number_value(json_object_get(params_of(root), "gyro_turn_rms_rad"));
+        std::printf("%s: gravity direction after the turns RMS %.4f deg fitted, %.4f deg held out\n",
+                    tag.c_str(), fit * 180 / kPi, loo * 180 / kPi);
+        EXPECT_GE(loo, fit);
+        EXPECT_LT(loo, 0.01 * kPi / 180.0);
+        json_decref(root);
+    }
+}
+
+TEST(CalibTool, GyroConvergesFromNominalScales50PercentOff)
+{
+    const std::string tag = "gyro_far";
+    const sins_cal_t t = simulate(gyro_board(tag, 63));
+    const Eigen::Matrix3d R = lsq_frame(t.accel);
+    // true / nominal = 1.5 and 1 / 1.5: the recording claims a gyro LSB
+    // 1.5 times too small or too large.
+    for (const double f : {1.0 / 1.5, 1.5}) {
+        const std::string tg = tag + (f < 1 ? "_lo" : "_hi");
+        set_gyro_lsb(tag + ".csv", tg + ".csv", 16.4 * f);
+        const ToolRun r = calib(tg + ".csv -o " + tg + ".json", tg);
+        ASSERT_EQ(r.rc, 0) << r.out << r.err;
+        const sins_cal_t c = load(tg + ".json");
+        const GyroErr e = gyro_errors(c, t, R);
+        e.print(tg.c_str());
+        e.expect_targets();
+    }
+    // Five times off: the fit finds the scale, but the admission's range
+    // (nominal / 2 .. 2 nominal) refuses it, with the reason.
+    set_gyro_lsb(tag + ".csv", tag + "_x5.csv", 16.4 / 5.0);
+    const ToolRun r = calib(tag + "_x5.csv -o " + tag + "_x5.json", tag + "_x5");
+    EXPECT_EQ(r.rc, 2);
+    EXPECT_NE(r.err.find("gyro.scale"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("REFUSED"), std::string::npos);
+}
+
+TEST(CalibTool, GyroOneBadTurnDoesNotSpoilTheFit)
+{
+    // Turn 10 (t = 65.0 .. 67.5 s) with a 30-count bias step on G_x: about
+    // 4.5 deg of rotation that never happened. The robust loss must
+    // down-weight that turn and keep the targets.
+    Scenario sc = gyro_board("gyro_bad", 64);
+    sc.faults = R"({"sensor": "gyro.x", "kind": "bias_step", "t_s": 65.05, "duration_s": 2.4, "value": 30})";
+    const sins_cal_t t = simulate(sc);
+    const ToolRun r = calib("gyro_bad.csv -o gyro_bad.json", "gyro_bad");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    const sins_cal_t c = load("gyro_bad.json");
+    const Eigen::Matrix3d R = lsq_frame(t.accel);
+    const GyroErr e = gyro_errors(c, t, R);
+    e.print("gyro_bad");
+    e.expect_targets();
+    json_t *root = report_params("gyro_bad.json");
+    json_t *turns = json_object_get(params_of(root), "gyro_turns");
+    bool found = false;
+    for (size_t k = 0; k < json_array_size(turns); k++) {
+        json_t *tn = json_array_get(turns, k);
+        const double t0 = json_number_value(json_object_get(tn, "t0_s"));
+        const double w = json_number_value(json_object_get(tn, "weight"));
+        if (t0 > 64.0 && t0 < 65.5) {
+            found = true;
+            EXPECT_LT(w, 0.2) << "the bad turn keeps weight " << w;
+            EXPECT_GT(json_number_value(json_object_get(tn, "err_rad")), 2.0 * kPi / 180.0);
+        }
+    }
+    EXPECT_TRUE(found);
+    json_decref(root);
+}
+
+TEST(CalibTool, GyroRefusesTurnsAboutTooFewAxes)
+{
+    // Every turn is about body x (roll) or body y (pitch at zero roll):
+    // gravity reaches every direction (the accel fit is fine), but nothing
+    // turns about z, so G_z's scale is not observable.
+    std::mt19937 rng(65);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    Scenario sc{"gyro_2ax", 65, 4.0, {}};
+    sc.rate_hz = 500;
+    sc.move_s = 2.5;
+    for (int k = 0; k < 6; k++) {
+        const double p = 80.0 * u(rng), rr = 170.0 * u(rng);
+        sc.poses.push_back(rpy(0, p, 0));
+        sc.poses.push_back(rpy(rr, p, 0));
+        sc.poses.push_back(rpy(0, p, 0));
+    }
+    simulate(sc);
+    const ToolRun r = calib("gyro_2ax.csv -o gyro_2ax.json", "gyro_2ax");
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.err.find("gyro: the turns are about too few axes"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("REFUSED"), std::string::npos);
+}
+
+TEST(CalibTool, GyroRefusesTooFewTurnsWhenTheTurnsSaturate)
+{
+    // gyro full scale 400 counts (24 deg/s): nearly every 2.5 s turn between
+    // random poses saturates; too few usable turns are left.
+    std::mt19937 rng(66);
+    Scenario sc{"gyro_sat", 66, 4.0, random_poses(rng, 12)};
+    sc.rate_hz = 500;
+    sc.move_s = 2.5;
+    sc.gyro_fs = 400;
+    simulate(sc);
+    const ToolRun r = calib("gyro_sat.csv -o gyro_sat.json", "gyro_sat");
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.err.find("gyro: too few turns between still poses"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("saturated"), std::string::npos) << r.err;
+}
+
+TEST(CalibTool, RealXsensGyroPredictsGravityAcrossTheTurnsBetterThanImuTk)
+{
+    // The issue's command: nominal scales 31 % off as the first guess.
+    ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
+    const std::string R = SINS_REAL_DATA;
+    const ToolRun im = run(SINS_IMPORT_BIN,
+                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 --gyro-lsb 109.2 -o xsens_g.csv",
+                           "xsens_g_import");
+    ASSERT_EQ(im.rc, 0) << im.err;
+    const ToolRun r = calib("xsens_g.csv -o xsens_g.json", "xsens_g");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    json_t *root = report_params("xsens_g.json");
+    json_t *p = params_of(root);
+    const double rms = json_number_value(json_object_get(p, "gyro_turn_rms_rad")) * 180 / kPi;
+    const double mx = json_number_value(json_object_get(p, "gyro_turn_max_rad")) * 180 / kPi;
+    const double loo = json_number_value(json_object_get(p, "gyro_loo_rms_rad")) * 180 / kPi;
+    const size_t n = json_array_size(json_object_get(p, "gyro_turns"));
+    std::printf("xsens gyro: %zu turns, gravity direction RMS %.4f deg (max %.4f), held out %.4f deg; "
+                "imu_tk 0.52 deg\n", n, rms, mx, loo);
+    EXPECT_EQ(n, 37u);
+    EXPECT_LT(rms, 0.52);
+    EXPECT_LT(mx, 1.0);
+    json_decref(root);
+    // the triad is in the accelerometers' frame and the axes are unit vectors
+    const sins_cal_t c = load("xsens_g.json");
+    for (int i = 0; i < 3; i++) EXPECT_NEAR(row(c.gyro.K, i).norm(), 1.0, 1e-12);
+}
