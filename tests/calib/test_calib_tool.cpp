@@ -113,6 +113,7 @@ struct Scenario {
     double gyro_mis_max_deg = -1;
     std::string faults = "";       // JSON array body for "faults", or empty
     int gyro_fs = 0;               // gyro_fs_counts (0: sins-sim's default)
+    double radius = 0;             // board_radius_m (0: all sensors at the origin)
 };
 
 std::string rpy(double r, double p, double y)
@@ -162,6 +163,7 @@ sins_cal_t simulate(const Scenario &sc)
     std::string j = "{\"format\": \"sins-scenario/1\", \"name\": \"" + sc.tag +
                     "\", \"rate_hz\": " + std::to_string(sc.rate_hz) + ", \"seed\": " + std::to_string(sc.seed) +
                     (sc.gyro_fs > 0 ? ", \"gyro_fs_counts\": " + std::to_string(sc.gyro_fs) : std::string()) +
+                    (sc.radius > 0 ? ", \"board_radius_m\": " + std::to_string(sc.radius) : std::string()) +
                     (sc.g > 0.0 ? ", \"g_mps2\": " + std::to_string(sc.g) : std::string()) +
                     ", \"accel_lsb_per_g\": 4096, \"gyro_lsb_per_dps\": 16.4";
     j += ", \"accel\": " + sensors(0.04 * 4096.0, 70.0, false);
@@ -544,8 +546,11 @@ TEST(CalibTool, RealXsensThroughSinsImportLsqLeavesAtMost0p15MgRms)
     ASSERT_TRUE(real_file("xsens_acc.mat")) << SINS_REAL_DATA;
     ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
     const std::string R = SINS_REAL_DATA;
+    // --gyro-lsb 109.2 (issue 12): lsq now fits the gyro triad, and at the
+    // default 16.4 LSB/dps the fitted scale (5 x nominal) is refused by the
+    // admission's range (nominal / 2 .. 2 nominal).
     const ToolRun im = run(SINS_IMPORT_BIN,
-                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 -o xsens.csv",
+                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 --gyro-lsb 109.2 -o xsens.csv",
                            "xsens_import");
     ASSERT_EQ(im.rc, 0) << im.err;
     const RealRms m = calib_real("xsens");
@@ -855,4 +860,166 @@ TEST(CalibTool, RealXsensGyroPredictsGravityAcrossTheTurnsBetterThanImuTk)
     // the triad is in the accelerometers' frame and the axes are unit vectors
     const sins_cal_t c = load("xsens_g.json");
     for (int i = 0; i < 3; i++) EXPECT_NEAR(row(c.gyro.K, i).norm(), 1.0, 1e-12);
+}
+
+namespace {
+
+// Copies a recording with its header's g_mps2 replaced (a board that
+// assumes standard gravity writes 9.80665 wherever it stands).
+void set_header_g(const std::string &in, const std::string &out, double g)
+{
+    std::ifstream f(in);
+    std::ofstream o(out);
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.rfind("# g_mps2=", 0) == 0) {
+            char b[64];
+            std::snprintf(b, sizeof b, "# g_mps2=%.9g", g);
+            line = b;
+        }
+        o << line << '\n';
+    }
+}
+
+// Normal gravity by the 1980 international gravity formula (a series, not
+// the closed form sins-calib uses): an independent expectation, within
+// 1e-5 m/s^2 of WGS 84.
+double gravity_1980(double lat_deg)
+{
+    const double s = std::sin(lat_deg * kPi / 180.0), s2 = std::sin(2.0 * lat_deg * kPi / 180.0);
+    return 9.780327 * (1.0 + 0.0053024 * s * s - 0.0000058 * s2 * s2);
+}
+
+double worst_accel_scale(const sins_cal_t &c, const sins_cal_t &t, double *mean)
+{
+    double w = 0, m = 0;
+    for (int i = 0; i < 3; i++) {
+        const double e = c.accel.scale[i] / t.accel.scale[i] - 1.0;
+        w = std::fmax(w, std::fabs(e));
+        m += e / 3.0;
+    }
+    if (mean != nullptr) *mean = m;
+    return w;
+}
+
+}  // namespace
+
+TEST(CalibTool, LocalGravityFromLatitudeAndTheCostOfStandardG)
+{
+    // A board at 50 deg N, sea level, whose recording says standard g.
+    const double g50 = gravity_1980(50.0);
+    std::mt19937 rng(71);
+    Scenario sc{"lat50s", 71, 6.0, random_poses(rng, 24)};
+    sc.g = g50;
+    const sins_cal_t t = simulate(sc);
+    set_header_g("lat50s.csv", "lat50.csv", kG);
+
+    // --lat 50: the local g, stated, and the scales right.
+    ToolRun r = calib("lat50.csv --lat 50 -o lat50_lat.json", "lat50_lat");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("normal gravity (WGS 84) at 50.0000 deg, 0.0 m"), std::string::npos) << r.out;
+    sins_cal_t c = load("lat50_lat.json");
+    EXPECT_NEAR(c.g_mps2, g50, 1e-5);
+    {
+        json_t *root = report_params("lat50_lat.json");
+        json_t *jg = json_object_get(json_object_get(root, "report"), "gravity");
+        EXPECT_NEAR(json_number_value(json_object_get(jg, "g_mps2")), g50, 1e-5);
+        EXPECT_NE(std::string(json_string_value(json_object_get(jg, "source"))).find("50.0000 deg"), std::string::npos);
+        json_decref(root);
+    }
+    double mean = 0;
+    EXPECT_LT(worst_accel_scale(c, t, &mean), 100e-6);
+    const double k_lat = c.accel.scale[0];
+
+    // --g with the same value: the same calibration.
+    r = calib("lat50.csv --g " + std::to_string(c.g_mps2) + " -o lat50_g.json", "lat50_g");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("(--g)"), std::string::npos) << r.out;
+    EXPECT_NEAR(load("lat50_g.json").accel.scale[0] / k_lat - 1.0, 0.0, 1e-6);
+
+    // Standard g: every scale too large by g50 / g - 1 = 420 ppm, and the
+    // eq. 9 fit residual cannot see it.
+    r = calib("lat50.csv -o lat50_std.json", "lat50_std");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("the recording's g_mps2"), std::string::npos) << r.out;
+    c = load("lat50_std.json");
+    (void)worst_accel_scale(c, t, &mean);
+    std::printf("standard g at 50 deg N: accel scales off by %.0f ppm (expected %.0f)\n", mean * 1e6,
+                (g50 / kG - 1.0) * 1e6);
+    EXPECT_NEAR(mean, g50 / kG - 1.0, 60e-6);
+    EXPECT_GT(mean, 350e-6);
+    {
+        json_t *root = report_params("lat50_std.json");
+        EXPECT_LT(json_number_value(json_object_get(json_object_get(root, "report"), "rms_after_mps2")),
+                  0.02e-3 * kG);
+        json_decref(root);
+    }
+
+    // Height: the free-air gradient, about -3.086e-6 m/s^2 per metre.
+    r = calib("lat50.csv --lat 50 --height 1000 -o lat50_h.json", "lat50_h");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("at 50.0000 deg, 1000.0 m"), std::string::npos) << r.out;
+    EXPECT_NEAR(load("lat50_h.json").g_mps2, g50 - 3.086e-3, 3e-5);
+
+    // Bad options: exit 2, the reason on its own line.
+    struct Bad {
+        const char *args, *why;
+    } bad[] = {{"--g 9.81 --lat 50", "--g and --lat: give one of them"},
+               {"--height 100", "--height needs --lat"},
+               {"--lat 91", "latitude within [-90, 90] deg"},
+               {"--lat 50 --height 30000", "height within [-1000, 20000] m"},
+               {"--g 9.5", "outside the one gravity range"},
+               {"--lat north", "'north' is not a number"}};
+    for (const Bad &b : bad) {
+        r = calib(std::string("lat50.csv ") + b.args + " -o lat50_bad.json", "lat50_bad");
+        EXPECT_EQ(r.rc, 2) << b.args;
+        EXPECT_NE(r.err.find(b.why), std::string::npos) << b.args << ": " << r.err;
+    }
+}
+
+TEST(CalibTool, SixPositionTakesTheLocalGravityToo)
+{
+    const double g50 = gravity_1980(50.0);
+    Scenario sc{"six_lat50s", 72, 6.0, {}};
+    sc.g = g50;
+    for (const char *f : kFaces) sc.poses.push_back(face(f));
+    const sins_cal_t t = simulate(sc);
+    set_header_g("six_lat50s.csv", "six_lat50.csv", kG);
+    ToolRun r = calib("six_lat50.csv --method six-position --lat 50 -o six_lat50.json", "six_lat50");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("normal gravity (WGS 84) at 50.0000 deg"), std::string::npos) << r.out;
+    double mean = 0;
+    EXPECT_LT(worst_accel_scale(load("six_lat50.json"), t, &mean), 100e-6);
+    r = calib("six_lat50.csv --method six-position -o six_lat50_std.json", "six_lat50_std");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    (void)worst_accel_scale(load("six_lat50_std.json"), t, &mean);
+    EXPECT_NEAR(mean, g50 / kG - 1.0, 60e-6);
+}
+
+TEST(CalibTool, PositionsFromTheTurnsWithin1MmOfTheTruthRelativeToAx)
+{
+    // The demo's board: A_x, A_y, A_z 2 cm out on their axes, A_0 at
+    // (2, 2, 2) cm. Only differences are observable: relative to A_x.
+    Scenario sc = gyro_board("pos_t", 67);
+    sc.radius = 0.02;
+    const sins_cal_t t = simulate(sc);
+    const ToolRun r = calib("pos_t.csv -o pos_t.json", "pos_t");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("positions from"), std::string::npos) << r.out;
+    const sins_cal_t c = load("pos_t.json");
+    ASSERT_TRUE(c.accel.has_pos);
+    const Eigen::Matrix3d R = lsq_frame(t.accel);
+    double worst = 0;
+    for (int i = 1; i < 4; i++) {
+        const Eigen::Vector3d dt = R * (vec(t.accel.pos_m[i]) - vec(t.accel.pos_m[0]));
+        const Eigen::Vector3d de = vec(c.accel.pos_m[i]) - vec(c.accel.pos_m[0]);
+        worst = std::fmax(worst, (de - dt).norm());
+        EXPECT_LT((de - dt).norm(), 1e-3) << "sensor " << i << ": " << de.transpose() << " vs " << dt.transpose();
+        EXPECT_GT(dt.norm(), 0.019);  // the truth is not the trivial zero
+    }
+    std::printf("pos_t: worst position error relative to A_x %.3f mm\n", worst * 1e3);
+    // the lever arms do not disturb the gyro triad
+    const GyroErr e = gyro_errors(c, t, R);
+    e.print("pos_t");
+    e.expect_targets();
 }
