@@ -1018,6 +1018,25 @@ TEST(CalibTool, PositionsFromTheTurnsWithin1MmOfTheTruthRelativeToAx)
         EXPECT_GT(dt.norm(), 0.019);  // the truth is not the trivial zero
     }
     std::printf("pos_t: worst position error relative to A_x %.3f mm\n", worst * 1e3);
+    // --positions: absolute, shifted onto a board description (the
+    // nominal 2 cm layout, in the housing frame).
+    {
+        std::ofstream f("pos_t.board.json");
+        f << "{\"pos_m\": [[0.02, 0, 0], [0, 0.02, 0], [0, 0, 0.02], [0.02, 0.02, 0.02]]}\n";
+    }
+    const ToolRun ra = calib("pos_t.csv --positions pos_t.board.json -o pos_t_abs.json", "pos_t_abs");
+    ASSERT_EQ(ra.rc, 0) << ra.out << ra.err;
+    EXPECT_NE(ra.out.find("absolute: shifted onto the board description"), std::string::npos) << ra.out;
+    const sins_cal_t ca = load("pos_t_abs.json");
+    for (int i = 0; i < 4; i++)
+        EXPECT_LT((vec(ca.accel.pos_m[i]) - R * vec(t.accel.pos_m[i])).norm(), 1e-3) << i;
+    {
+        std::ofstream f("pos_t.bad.json");
+        f << "{\"pos_m\": [[0.02, 0, 0],\n [0, 0.02]]}\n";
+    }
+    const ToolRun rb = calib("pos_t.csv --positions pos_t.bad.json -o pos_t_bad.json", "pos_t_bad");
+    EXPECT_EQ(rb.rc, 2);
+    EXPECT_NE(rb.err.find("pos_t.bad.json"), std::string::npos) << rb.err;
     // the lever arms do not disturb the gyro triad
     const GyroErr e = gyro_errors(c, t, R);
     e.print("pos_t");
