@@ -50,7 +50,7 @@ struct Series {
     std::vector<Eigen::Vector3d> mid;  // mid[i]: at (t[i] + t[i+1]) / 2
 };
 
-Eigen::Vector4d qmul_vec(const Eigen::Vector4d &q, const Eigen::Vector3d &w)
+inline Eigen::Vector4d qmul_vec(const Eigen::Vector4d &q, const Eigen::Vector3d &w)
 {
     // 0.5 q (x) (0, w), q = (w, x, y, z)
     return 0.5 * Eigen::Vector4d(-q[1] * w[0] - q[2] * w[1] - q[3] * w[2],
@@ -105,8 +105,11 @@ Eigen::Matrix3d integrate(const Series &s, size_t a, size_t b, const Eigen::Matr
         const Eigen::Vector4d k2 = qmul_vec(q + 0.5 * h * k1, wm);
         const Eigen::Vector4d k3 = qmul_vec(q + 0.5 * h * k2, wm);
         const Eigen::Vector4d k4 = qmul_vec(q + h * k3, w1);
-        q += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        q.normalize();
+        q += (h * (1.0 / 6.0)) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        // RK4 keeps |q| = 1 to O((h w)^5) per step: renormalised every 32
+        // steps (and at the end), not every step (a divide and a root per
+        // step were a third of sins-calib's time on an hour at 1 kHz).
+        if (((i - a) & 31u) == 31u) q.normalize();
         if (M != nullptr) {
             const Eigen::Matrix3d C = rot_of(q);
             for (int ax = 0; ax < 3; ax++)
@@ -118,6 +121,7 @@ Eigen::Matrix3d integrate(const Series &s, size_t a, size_t b, const Eigen::Matr
         yprev = y1;
         w0 = w1;
     }
+    q.normalize();
     return rot_of(q);
 }
 
@@ -467,9 +471,11 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         0.5 * std::sqrt(std::max(va / wn, 1.0 / 12.0) / nmin) / (cal.accel.scale[0] * cal.g_mps2);
 
     // Start: nominal axes, biases from the stills, and the common scale
-    // factor that best turns gravity (a search over 0.1 .. 10 x nominal,
-    // 61 steps of 8 %: convergence from scales far off; LM takes it from
-    // within 4 %).
+    // factor that best turns gravity: the median gravity-direction error
+    // over (at most 40, evenly spread) turns, searched over 0.1 .. 10 x
+    // nominal in 13 steps of x 1.47, then over +- one step around the best
+    // in 16 steps of 5 %: convergence from scales far off; LM takes it
+    // from within 3 %.
     Vec12 th = Vec12::Zero();
     Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
     double nsum = 0;
@@ -479,18 +485,33 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     }
     b0 /= nsum;
     th.segment<3>(9) = b0;
-    double best = HUGE_VAL, best_c = 1.0;
-    for (int k = 0; k <= 60; k++) {
-        const double c = std::exp(std::log(0.1) + (std::log(10.0) - std::log(0.1)) * k / 60.0);
+    const size_t stride = (out.turns.size() + 39) / 40;
+    auto median_err = [&](double c) {
         Vec12 t2 = th;
         t2.segment<3>(6).setConstant(nom.scale_nom * c);
         const Eigen::Matrix3d A = a_of(t2);
         std::vector<double> e;
-        for (const Turn &tn : out.turns) {
+        for (size_t k = 0; k < out.turns.size(); k += stride) {
+            const Turn &tn = out.turns[k];
             const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, b0, nullptr, nullptr);
             e.push_back(angle_between(out.runs[size_t(tn.to)].g_unit, C.transpose() * out.runs[size_t(tn.from)].g_unit));
         }
-        const double med = quantile(e, 0.5);
+        return quantile(e, 0.5);
+    };
+    double best = HUGE_VAL, best_c = 1.0;
+    const double lstep = (std::log(10.0) - std::log(0.1)) / 12.0;
+    for (int k = 0; k <= 12; k++) {
+        const double c = std::exp(std::log(0.1) + lstep * k);
+        const double med = median_err(c);
+        if (med < best) {
+            best = med;
+            best_c = c;
+        }
+    }
+    const double c0 = best_c;
+    for (int k = -8; k <= 8; k++) {
+        const double c = c0 * std::exp(lstep * k / 8.0);
+        const double med = k == 0 ? best : median_err(c);
         if (med < best) {
             best = med;
             best_c = c;
