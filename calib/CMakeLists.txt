@@ -7,11 +7,20 @@ target_include_directories(sins_ref INTERFACE include)
 target_link_libraries(sins_ref INTERFACE Eigen3::Eigen)
 
 # sins-calib: poses from a recording, six-position (cal_six_compute, the
-# board's function) or least squares (lsq*.cpp); writes sins-cal/1.
+# board's function) or least squares (lsq*.cpp), or the Allan deviation
+# (--method noise: noise.cpp, allan.cpp); writes sins-cal/1.
 add_executable(sins-calib sins_calib.cpp segment.cpp gravity.cpp lsq.cpp lsq_accel.cpp lsq_gyro.cpp
-                          lsq_pos.cpp)
+                          lsq_pos.cpp noise.cpp allan.cpp)
 target_link_libraries(sins-calib PRIVATE sins_core sins_rec sins_caljson Eigen3::Eigen)
 sins_cxx_warnings(sins-calib)
 # The fits integrate every turn many times: optimised even in the Debug
 # (sanitizer) build, so the tests on long recordings stay quick.
 target_compile_options(sins-calib PRIVATE -O2)
+
+# The Allan deviation (allan.hpp) for the tests and benchmarks, and the plot
+# of sins-calib --method noise --plot (python3 + matplotlib), beside the binary.
+add_library(sins_allan STATIC allan.cpp)
+target_include_directories(sins_allan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sins_allan PUBLIC Eigen3::Eigen)
+sins_cxx_warnings(sins_allan)
+configure_file(sins_allan_plot.py ${CMAKE_BINARY_DIR}/bin/sins-allan-plot COPYONLY)

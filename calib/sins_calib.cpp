@@ -32,6 +32,8 @@ extern "C" {
 #include "sins/cal_six.h"
 }
 
+#include "noise.hpp"
+
 namespace {
 
 using namespace sins_calib;
@@ -49,6 +51,7 @@ void usage()
 {
     std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG "
                          "[--height M]] [--positions FILE] -o CAL.json\n");
+    std::fprintf(stderr, "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n");
 }
 
 struct Options {
@@ -267,6 +270,11 @@ int run(const Options &o)
 
 int main(int argc, char **argv)
 {
+    // --method noise has its own options (calib/noise.cpp)
+    for (int i = 1; i < argc; i++)
+        if (std::strcmp(argv[i], "--method=noise") == 0 ||
+            (std::strcmp(argv[i], "--method") == 0 && i + 1 < argc && std::strcmp(argv[i + 1], "noise") == 0))
+            return noise_main(argc, argv);
     Options o;
     double g_opt = 0, lat = 0, height = 0;
     bool have_g = false, have_lat = false, have_h = false;
