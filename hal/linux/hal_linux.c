@@ -1,6 +1,7 @@
 /*
  * hal_linux.c - the Linux HAL (see hal_linux.h): SocketCAN, libgpiod 1.6,
- * a recording as the sensor source, a store file.
+ * a recording or the ICM-42688-P chips on spidev as the sensor source, a
+ * store file, a watchdog.
  */
 #include "hal_linux.h"
 
@@ -23,8 +24,11 @@
 #include <unistd.h>
 
 #include "csv_sink.h"
+#include "imu_spi.h"
+#include "lnx_watchdog.h"
 #include "rec_source.h"
 #include "sins/app.h"
+#include "spidev_bus.h"
 
 #define LNX_CONSUMER "sins-linux"
 #define LNX_NVM_MAX 65536u
@@ -32,6 +36,7 @@
 #define LNX_MAX_FILTERS 24u
 #define LNX_BACKOFF_MIN_MS 20u
 #define LNX_BACKOFF_MAX_MS 250u
+#define LNX_EVENTS 16u /* data-ready events read at once (the kernel queues 16) */
 
 static struct {
     hal_linux_config_t cfg;
@@ -55,13 +60,24 @@ static struct {
     uint64_t first_tx_ns;
     /* sensors: the shared recording source (host-sim/ports/) */
     rec_source_t src;
+    /* or the chips on spidev */
+    bool spi;
+    spidev_bus_t sbus[IMU_CHIPS];
+    imu_spi_t imu;
+    imu_sample_t cur;  /* the latched sample */
+    bool have_cur;
+    uint64_t wake_ns;  /* the edge (or the poll) of the wake-up that read the FIFOs */
+    uint64_t next_poll_ns;
+    char spi_err[HAL_LINUX_ERR_MAX];
+    lnx_watchdog_t wd;
     /* NVM */
     uint32_t nvm_size;
     uint8_t nvm[LNX_NVM_MAX];
     /* optional output rows: the shared CSV sink */
     csv_sink_t rows;
     char obuf[1u << 14];
-} lnx = {.can_fd = -1, .stop_fd = -1, .out_level = {-1, -1}, .rows = {.out = {.fd = -1}}};
+} lnx = {.can_fd = -1, .stop_fd = -1, .out_level = {-1, -1}, .rows = {.out = {.fd = -1}},
+         .sbus = {{.fd = -1}, {.fd = -1}}, .wd = {.fd = -1}};
 
 /* ---- small helpers ---- */
 
@@ -484,14 +500,115 @@ int32_t hal_nvm_read(uint32_t addr, void *dst, uint32_t len)
 
 /* ---- sensors ---- */
 
+/* The chips' native units (icm42688.h), as on the board. */
+static const sins_board_info_t spi_info = {
+    .rate_hz = 1000000u / ICM_PERIOD_US,
+    .accel_lsb_per_g = ICM_ACCEL_LSB_PER_G,
+    .gyro_lsb_per_dps = ICM_GYRO_LSB_PER_DPS,
+    .g_mps2 = SINS_G_DEFAULT,
+    .accel_fs_counts = ICM_FS_COUNTS,
+    .gyro_fs_counts = ICM_FS_COUNTS,
+};
+
+static int32_t spi_sensor_read(void *ctx, int32_t *counts)
+{
+    const uint32_t id = *(const uint32_t *)ctx;
+    *counts = lnx.cur.v[id];
+    return (lnx.cur.err & (1u << id)) == 0u ? SINS_OK : -SINS_EIO;
+}
+
+static uint32_t spi_sensor_read_quad(void *ctx, int32_t counts[4])
+{
+    const uint32_t id = *(const uint32_t *)ctx;
+    for (uint32_t j = 0u; j < 4u; j++) {
+        counts[j] = lnx.cur.v[id + j];
+    }
+    return (lnx.cur.err >> id) & 15u;
+}
+
+static const uint32_t spi_ids[SINS_SENSOR_COUNT] = {0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u};
+static const sins_sensor_ops_t spi_sensor_ops = {spi_sensor_read, spi_sensor_read_quad};
+static const sins_sensor_t spi_sensors[SINS_SENSOR_COUNT] = {
+    {&spi_sensor_ops, (void *)&spi_ids[0]}, {&spi_sensor_ops, (void *)&spi_ids[1]},
+    {&spi_sensor_ops, (void *)&spi_ids[2]}, {&spi_sensor_ops, (void *)&spi_ids[3]},
+    {&spi_sensor_ops, (void *)&spi_ids[4]}, {&spi_sensor_ops, (void *)&spi_ids[5]},
+    {&spi_sensor_ops, (void *)&spi_ids[6]}, {&spi_sensor_ops, (void *)&spi_ids[7]},
+};
+
 const sins_board_info_t *hal_board_info(void)
 {
-    return &lnx.src.info;
+    return lnx.spi ? &spi_info : &lnx.src.info;
 }
 
 const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
 {
+    if (lnx.spi) {
+        if ((uint32_t)id >= SINS_SENSOR_COUNT) {
+            return NULL;
+        }
+        /* without chip B the diagonal sensors are absent */
+        if ((id == SINS_SENSOR_A0 || id == SINS_SENSOR_G0) && lnx.cfg.spi_b == NULL) {
+            return NULL;
+        }
+        return &spi_sensors[id];
+    }
     return rec_source_sensor(&lnx.src, id); /* no block read: one row, eight reads */
+}
+
+static void spi_log(const char *msg)
+{
+    (lnx.log != NULL ? lnx.log : lnx_log_default)(msg);
+}
+
+/* Open the spidevs and start the chips. 0, or -1 with err filled. */
+static int spi_open(char *err, size_t errlen)
+{
+    const char *dev[IMU_CHIPS] = {lnx.cfg.spi_a, lnx.cfg.spi_b};
+    imu_spi_cfg_t ic;
+    memset(&ic, 0, sizeof ic);
+    for (uint32_t c = 0u; c < IMU_CHIPS; c++) {
+        if (dev[c] == NULL) {
+            continue;
+        }
+        if (spidev_bus_open(&lnx.sbus[c], dev[c], lnx.cfg.spi_hz, err, errlen) < 0) {
+            return -1;
+        }
+        ic.bus[c] = spidev_bus(&lnx.sbus[c]);
+        ic.name[c] = dev[c];
+    }
+    ic.has_b = dev[IMU_CHIP_B] != NULL;
+    ic.clkin = lnx.cfg.clkin != 0;
+    ic.t0_set = lnx.cfg.t0_set != 0;
+    ic.t0_us = lnx.cfg.t0_us;
+    ic.log = spi_log;
+    if (imu_spi_start(&lnx.imu, &ic, err, errlen) < 0) {
+        return -1;
+    }
+    lnx.have_cur = false;
+    lnx.next_poll_ns = lnx_now_ns() + (uint64_t)(lnx.cfg.drdy_timeout_ms != 0u
+                                                     ? lnx.cfg.drdy_timeout_ms
+                                                     : HAL_LINUX_DRDY_TIMEOUT_MS_DEFAULT) *
+                                          1000000u;
+    return 0;
+}
+
+static void spi_close(void)
+{
+    for (uint32_t c = 0u; c < IMU_CHIPS; c++) {
+        spidev_bus_close(&lnx.sbus[c]);
+    }
+}
+
+const imu_spi_stats_t *hal_linux_spi_stats(void)
+{
+    return lnx.spi ? &lnx.imu.st : NULL;
+}
+
+int hal_linux_spi_temps(int32_t *temp_a, int32_t *temp_b)
+{
+    *temp_a = lnx.have_cur ? lnx.cur.temp_a : 0;
+    *temp_b = lnx.have_cur && lnx.cur.temp_b_ok ? lnx.cur.temp_b : 0;
+    return lnx.have_cur ? 0 : -1;
 }
 
 /* Latch the next row; 0, -SINS_EEND at the end, -SINS_EIO on a bad row. */
@@ -524,8 +641,17 @@ hal_linux_err_t hal_linux_open(const hal_linux_config_t *cfg, char err[HAL_LINUX
         (void)snprintf(err, el, "--can, --gpiochip, --drdy and --fault are required");
         return HAL_LINUX_E_ARG;
     }
-    if (cfg->recording == NULL) {
-        (void)snprintf(err, el, "--recording is required (this build has no SPI sensor backend)");
+    lnx.spi = cfg->spi_a != NULL;
+    if (cfg->recording == NULL && cfg->spi_a == NULL) {
+        (void)snprintf(err, el, "a sensor source is required: --recording FILE or --spi DEV_A[,DEV_B]");
+        return HAL_LINUX_E_ARG;
+    }
+    if (cfg->recording != NULL && cfg->spi_a != NULL) {
+        (void)snprintf(err, el, "--recording and --spi: one sensor source, not both");
+        return HAL_LINUX_E_ARG;
+    }
+    if (cfg->loop_recording && cfg->spi_a != NULL) {
+        (void)snprintf(err, el, "--loop replays a recording: not with --spi");
         return HAL_LINUX_E_ARG;
     }
     hal_linux_can_filter_t f[LNX_MAX_FILTERS];
@@ -534,7 +660,7 @@ hal_linux_err_t hal_linux_open(const hal_linux_config_t *cfg, char err[HAL_LINUX
                        (unsigned)cfg->can_rx_count);
         return HAL_LINUX_E_ARG;
     }
-    if (rec_source_open(&lnx.src, cfg->recording, false) < 0) {
+    if (!lnx.spi && rec_source_open(&lnx.src, cfg->recording, false) < 0) {
         (void)snprintf(err, el, "%s", rec_source_error(&lnx.src));
         return HAL_LINUX_E_REC;
     }
@@ -582,6 +708,13 @@ hal_linux_err_t hal_linux_open(const hal_linux_config_t *cfg, char err[HAL_LINUX
         lnx.out[SINS_GPIO_STATUS] = lines[2];
         lnx.out_level[0] = lnx.out_level[1] = 0;
     }
+    if (rc == HAL_LINUX_OK && lnx.spi && spi_open(err, el) < 0) {
+        rc = HAL_LINUX_E_SPI;
+    }
+    if (rc == HAL_LINUX_OK && cfg->watchdog != NULL &&
+        lnx_watchdog_open(&lnx.wd, cfg->watchdog, cfg->watchdog_timeout_s, err, el) < 0) {
+        rc = HAL_LINUX_E_WDOG;
+    }
     if (rc != HAL_LINUX_OK) {
         hal_linux_close();
     }
@@ -602,6 +735,10 @@ void hal_linux_close(void)
     }
     can_close();
     rec_source_close(&lnx.src);
+    spi_close();
+    if (lnx.wd.fd >= 0 && lnx_watchdog_close(&lnx.wd) < 0) {
+        lnx_logf("watchdog %s: %s", lnx.cfg.watchdog, "the magic close was refused: it stays armed");
+    }
 }
 
 void hal_linux_set_stop_fd(int fd)
@@ -631,13 +768,44 @@ uint64_t hal_linux_first_tx_ns(void)
 
 int32_t hal_init(void)
 {
-    return lnx.drdy != NULL && lnx.src.open ? SINS_OK : -SINS_EIO;
+    return lnx.drdy != NULL && (lnx.spi || lnx.src.open) ? SINS_OK : -SINS_EIO;
+}
+
+uint32_t hal_linux_watchdog_timeout(void)
+{
+    return lnx.wd.fd >= 0 ? lnx.wd.timeout_s : 0u;
+}
+
+/* SPI: latch the next queued sample (true), as of the wake-up that read it. */
+static bool spi_latch(void)
+{
+    if (!imu_spi_pop(&lnx.imu, &lnx.cur)) {
+        return false;
+    }
+    lnx.have_cur = true;
+    lnx.edge_ns = lnx.wake_ns; /* the latency is counted from the wake-up's edge */
+    lnx.first_tx_ns = 0u;
+    lnx.st.samples++;
+    return true;
+}
+
+/* SPI: read the FIFOs at wall time wake_ns; the next poll one timeout later. */
+static void spi_service(uint64_t wake_ns)
+{
+    const uint32_t t = lnx.cfg.drdy_timeout_ms != 0u ? lnx.cfg.drdy_timeout_ms
+                                                     : HAL_LINUX_DRDY_TIMEOUT_MS_DEFAULT;
+    lnx.wake_ns = wake_ns;
+    (void)imu_spi_service(&lnx.imu, wake_ns / 1000u);
+    lnx.next_poll_ns = lnx_now_ns() + (uint64_t)t * 1000000u;
 }
 
 int32_t hal_wait_sample(void)
 {
     if (lnx.drdy == NULL) {
         return -SINS_EIO;
+    }
+    if (lnx.spi && spi_latch()) {
+        return SINS_OK;
     }
     const int efd = gpiod_line_event_get_fd(lnx.drdy);
     uint64_t idle_deadline = 0u;
@@ -675,8 +843,22 @@ int32_t hal_wait_sample(void)
             const int t = (int)((idle_deadline - now) / 1000000u) + 1;
             timeout = timeout < 0 || t < timeout ? t : timeout;
         }
+        if (lnx.spi) {
+            /* data-ready silent: read the FIFOs anyway when the timeout is up */
+            if (now >= lnx.next_poll_ns) {
+                lnx.st.drdy_timeouts++;
+                spi_service(now);
+                if (spi_latch()) {
+                    return SINS_OK;
+                }
+                continue;
+            }
+            const int t = (int)((lnx.next_poll_ns - now) / 1000000u) + 1;
+            timeout = timeout < 0 || t < timeout ? t : timeout;
+        }
         const int r = poll(pf, n, timeout);
         if (r < 0 && errno != EINTR) {
+            (void)snprintf(lnx.spi_err, sizeof lnx.spi_err, "poll: %s", strerror(errno));
             return -SINS_EIO;
         }
         if (r <= 0) {
@@ -697,6 +879,30 @@ int32_t hal_wait_sample(void)
                 can_drain();
             }
         }
+        if ((pf[0].revents & POLLIN) != 0 && lnx.spi) {
+            /* every edge queued: the FIFOs hold their samples */
+            struct gpiod_line_event evs[LNX_EVENTS];
+            const int ne = gpiod_line_event_read_multiple(lnx.drdy, evs, LNX_EVENTS);
+            if (ne < 0) {
+                (void)snprintf(lnx.spi_err, sizeof lnx.spi_err, "GPIO line '%s': events: %s",
+                               lnx.cfg.drdy_line, strerror(errno));
+                return -SINS_EIO;
+            }
+            uint64_t ts = 0u;
+            for (int i = 0; i < ne; i++) {
+                if (evs[i].event_type == GPIOD_LINE_EVENT_RISING_EDGE) {
+                    lnx.st.drdy_edges++;
+                    ts = (uint64_t)evs[i].ts.tv_sec * 1000000000u + (uint64_t)evs[i].ts.tv_nsec;
+                }
+            }
+            if (ts != 0u) {
+                spi_service(ts);
+                if (spi_latch()) {
+                    return SINS_OK;
+                }
+            }
+            continue;
+        }
         if ((pf[0].revents & POLLIN) != 0) {
             struct gpiod_line_event ev;
             if (gpiod_line_event_read(lnx.drdy, &ev) < 0) {
@@ -708,23 +914,40 @@ int32_t hal_wait_sample(void)
             lnx.st.drdy_edges++;
             lnx.edge_ns = (uint64_t)ev.ts.tv_sec * 1000000000u + (uint64_t)ev.ts.tv_nsec;
             lnx.first_tx_ns = 0u;
-            return rec_latch();
+            const int32_t rc = rec_latch();
+            if (rc == SINS_OK) {
+                lnx.st.samples++;
+            }
+            return rc;
         }
     }
 }
 
 uint64_t hal_time_us(void)
 {
-    return lnx.edge_ns / 1000u;
+    return lnx.spi ? lnx.cur.t_us : lnx.edge_ns / 1000u;
 }
 
 int32_t hal_temp_read(sins_site_t s, int32_t *cdeg)
 {
-    return rec_source_temp(&lnx.src, s, cdeg);
+    if (!lnx.spi) {
+        return rec_source_temp(&lnx.src, s, cdeg);
+    }
+    /* chip A at x, y, z; chip B at 0, with its packet */
+    if ((uint32_t)s >= SINS_SITE_COUNT || !lnx.have_cur ||
+        (s == SINS_SITE_0 && !lnx.cur.temp_b_ok)) {
+        return -SINS_ENOENT;
+    }
+    *cdeg = s == SINS_SITE_0 ? lnx.cur.temp_b : lnx.cur.temp_a;
+    return SINS_OK;
 }
 
 void hal_watchdog_kick(void)
 {
+    if (lnx.wd.fd >= 0) {
+        lnx_watchdog_kick(&lnx.wd, lnx_now_ns());
+        lnx.st.wd_kicks = lnx.wd.kicks;
+    }
 }
 
 void hal_linux_set_output(int fd)
@@ -746,5 +969,5 @@ void hal_output(const struct sins_output *o)
 
 const char *hal_linux_rec_error(void)
 {
-    return rec_source_error(&lnx.src);
+    return lnx.spi ? lnx.spi_err : rec_source_error(&lnx.src);
 }

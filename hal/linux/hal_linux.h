@@ -5,9 +5,14 @@
  *            down / bus-off survived by reopening with backoff;
  *   GPIO     libgpiod 1.6: data-ready input as rising-edge events that pace
  *            hal_wait_sample, FAULT and STATUS outputs;
- *   sensors  a recording v1 through the shared recording source
+ *   sensors  either a recording v1 through the shared recording source
  *            (host-sim/ports/include/rec_source.h): every data-ready edge
- *            latches the next row (no SPI backend in this build);
+ *            latches the next row; or the board's two ICM-42688-P on
+ *            spidev (imu_spi.h over spidev_bus.h, the portable driver of
+ *            hal/drivers/icm42688): every wake-up (an edge, or the line
+ *            silent for drdy_timeout_ms) reads the whole FIFOs, and each
+ *            packet is one sample with its time from the FIFO;
+ *   watchdog /dev/watchdog kicked from hal_watchdog_kick when one is given;
  *   NVM      a file holding the board's store image, rewritten atomically
  *            (temp file, fsync, rename, fsync of the directory) after every
  *            erase and write.
@@ -20,6 +25,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "imu_spi.h"
 #include "sins_hal.h"
 
 #ifdef __cplusplus
@@ -37,13 +43,26 @@ typedef struct {
     const char *drdy_line;    /* line number or line name (required) */
     const char *fault_line;   /* line number or name (required) */
     const char *status_line;  /* line number or name, or NULL */
-    const char *recording;    /* recording v1 path (required: no SPI here) */
+    const char *recording;    /* recording v1 path, or NULL with spi_a */
     int loop_recording;       /* nonzero: rewind at the end instead of ending */
     const char *store_path;   /* store file, or NULL: no store (size 0) */
     uint32_t nvm_size;        /* store size in bytes (even), 0: default */
     uint32_t idle_timeout_ms; /* hal_wait_sample returns -SINS_EEND after this
                                * long without an edge; 0: wait for ever */
+    /* SPI sensors (instead of a recording) */
+    const char *spi_a;        /* chip A's spidev (e.g. /dev/spidev0.0), or NULL */
+    const char *spi_b;        /* chip B's, or NULL: no diagonal sensors */
+    uint32_t spi_hz;          /* SPI clock, 0: SPIDEV_BUS_HZ_DEFAULT */
+    int clkin;                /* nonzero: both chips on a 32 kHz CLKIN (RTC mode) */
+    uint32_t drdy_timeout_ms; /* data-ready silent this long: read the FIFOs anyway; 0: 20 */
+    int t0_set;               /* nonzero: the first sample's time is t0_us */
+    uint64_t t0_us;
+    /* watchdog */
+    const char *watchdog;     /* e.g. /dev/watchdog, or NULL */
+    uint32_t watchdog_timeout_s; /* set with WDIOC_SETTIMEOUT; 0: the driver's */
 } hal_linux_config_t;
+
+#define HAL_LINUX_DRDY_TIMEOUT_MS_DEFAULT 20u
 
 /* Counters, all since hal_linux_open. */
 typedef struct {
@@ -57,6 +76,9 @@ typedef struct {
     uint64_t can_reopens;     /* successful socket reopens after a failure */
     uint64_t nvm_persists;    /* atomic rewrites of the store file */
     uint64_t nvm_errors;      /* failed rewrites */
+    uint64_t samples;         /* samples handed to the application */
+    uint64_t drdy_timeouts;   /* SPI: wake-ups without an edge (the FIFOs read anyway) */
+    uint64_t wd_kicks;        /* watchdog keep-alives */
 } hal_linux_stats_t;
 
 /* What hal_linux_open failed on (exit status 2 either way). */
@@ -67,7 +89,9 @@ typedef enum {
     HAL_LINUX_E_LINE,      /* a line not found or not requestable */
     HAL_LINUX_E_REC,       /* recording unreadable or invalid */
     HAL_LINUX_E_STORE,     /* store file unreadable, wrong size */
-    HAL_LINUX_E_ARG        /* inconsistent configuration */
+    HAL_LINUX_E_ARG,       /* inconsistent configuration */
+    HAL_LINUX_E_SPI,       /* a spidev missing, or its chip absent or wrong (WHO_AM_I) */
+    HAL_LINUX_E_WDOG       /* the watchdog device cannot be opened or set */
 } hal_linux_err_t;
 
 /*
@@ -100,8 +124,18 @@ uint64_t hal_linux_first_tx_ns(void);
 typedef void (*hal_linux_log_t)(const char *msg);
 void hal_linux_set_log(hal_linux_log_t log);
 
-/* The reader's "FILE:LINE: reason" after hal_wait_sample returned -SINS_EIO. */
+/* The reader's "FILE:LINE: reason" after hal_wait_sample returned -SINS_EIO
+ * (with SPI sensors: what failed, e.g. the data-ready line's events). */
 const char *hal_linux_rec_error(void);
+
+/* SPI sensors: the reader's counters (imu_spi.h), or NULL with a recording. */
+const imu_spi_stats_t *hal_linux_spi_stats(void);
+
+/* SPI sensors: the last sample's temperatures (cdeg; 0 when not known). */
+int hal_linux_spi_temps(int32_t *temp_a, int32_t *temp_b);
+
+/* The watchdog's timeout in seconds once opened (0: none open). */
+uint32_t hal_linux_watchdog_timeout(void);
 
 /* Optional sink of output rows (the sins-replay CSV row format, without
  * header; the shared CSV sink, csv_sink.h) to the descriptor fd; -1: none

@@ -3,7 +3,13 @@
  * process on the Linux HAL (SocketCAN, libgpiod, a store file).
  *
  *   sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE
- *              [--status LINE] [--recording FILE] [--store FILE] [options]
+ *              [--status LINE] (--recording FILE | --spi DEV_A[,DEV_B])
+ *              [--store FILE] [--watchdog DEV] [options]
+ *
+ * With --spi the sensors are the board's two ICM-42688-P on spidev, their
+ * FIFOs read on each data-ready edge (docs/linux.md). The process asks for
+ * SCHED_FIFO and locked memory (--rt-prio, default 50) and says on stderr
+ * what it got.
  *
  * SIGINT / SIGTERM are blocked and read through a signalfd that the HAL
  * polls with the data-ready line, so a signal never interrupts a store
@@ -21,11 +27,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
 #include "fdout.h"
 #include "hal_linux.h"
+#include "lnx_rt.h"
 #include "out_file.h"
 #include "sins/app.h"
 #include "sins/flags.h"
@@ -42,6 +50,8 @@ static void usage(void)
         "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n"
         "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n"
         "                  [--samples N]\n"
+        "                  [--spi DEV_A[,DEV_B]] [--spi-hz HZ] [--clkin] [--drdy-timeout MS]\n"
+        "                  [--t0-us US] [--watchdog DEV] [--watchdog-timeout S] [--rt-prio N]\n"
         "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
 }
 
@@ -54,6 +64,34 @@ static int parse_u32(const char *s, uint32_t *v)
         return -1;
     }
     *v = (uint32_t)x;
+    return 0;
+}
+
+static int parse_u64(const char *s, uint64_t *v)
+{
+    char *end = NULL;
+    errno = 0;
+    const unsigned long long x = strtoull(s, &end, 10);
+    if (s[0] == '-' || end == s || *end != '\0' || errno != 0) {
+        return -1;
+    }
+    *v = (uint64_t)x;
+    return 0;
+}
+
+/* "DEV_A" or "DEV_A,DEV_B" into two paths (the second "" when absent). */
+static int parse_spi(const char *s, char out[2][256])
+{
+    const char *comma = strchr(s, ',');
+    const size_t la = comma != NULL ? (size_t)(comma - s) : strlen(s);
+    const char *b = comma != NULL ? comma + 1 : "";
+    if (la == 0u || la >= 256u || strlen(b) >= 256u || strchr(b, ',') != NULL ||
+        (comma != NULL && b[0] == '\0')) {
+        return -1;
+    }
+    memcpy(out[0], s, la);
+    out[0][la] = '\0';
+    (void)snprintf(out[1], 256u, "%s", b);
     return 0;
 }
 
@@ -80,6 +118,40 @@ static int write_latency(const char *path, uint32_t n, char *err, size_t errlen)
     return out_file_commit(&f, fdout_flush(&o), err, errlen);
 }
 
+/* The SPI sensors' diagnostics at exit (nothing with a recording). */
+static void report_spi(const hal_linux_stats_t *st)
+{
+    const imu_spi_stats_t *s = hal_linux_spi_stats();
+    if (s == NULL) {
+        return;
+    }
+    const uint64_t samples = st->samples;
+    const uint64_t lost_edges = samples > st->drdy_edges ? samples - st->drdy_edges : 0u;
+    int32_t ta = 0;
+    int32_t tb = 0;
+    (void)hal_linux_spi_temps(&ta, &tb);
+    (void)fprintf(stderr,
+                  "sins-linux: spi: packets_a=%llu packets_b=%llu fifo_reads=%llu empty_reads=%llu "
+                  "lost_edges=%llu drdy_timeouts=%llu max_backlog=%u fifo_overflows=%llu "
+                  "lost_samples=%llu lost_b=%llu read_errors_a=%llu read_errors_b=%llu "
+                  "check_fails_a=%llu check_fails_b=%llu reinits_a=%llu reinits_b=%llu "
+                  "init_fails_a=%llu init_fails_b=%llu b_missing=%llu b_dropped=%llu aligns=%llu "
+                  "queue_dropped=%llu temp_a=%d temp_b=%d\n",
+                  (unsigned long long)s->packets[0], (unsigned long long)s->packets[1],
+                  (unsigned long long)s->reads, (unsigned long long)s->empty_reads,
+                  (unsigned long long)lost_edges, (unsigned long long)st->drdy_timeouts,
+                  (unsigned)s->max_backlog,
+                  (unsigned long long)(s->fifo_full[0] + s->fifo_full[1]),
+                  (unsigned long long)s->lost[0], (unsigned long long)s->lost[1],
+                  (unsigned long long)s->read_errors[0], (unsigned long long)s->read_errors[1],
+                  (unsigned long long)s->check_fails[0], (unsigned long long)s->check_fails[1],
+                  (unsigned long long)s->reinits[0], (unsigned long long)s->reinits[1],
+                  (unsigned long long)s->init_fails[0], (unsigned long long)s->init_fails[1],
+                  (unsigned long long)s->b_missing, (unsigned long long)s->b_dropped,
+                  (unsigned long long)s->aligns, (unsigned long long)s->queue_dropped, (int)ta,
+                  (int)tb);
+}
+
 int main(int argc, char **argv)
 {
     hal_linux_config_t cfg;
@@ -92,11 +164,17 @@ int main(int argc, char **argv)
     uint32_t max_samples = 0u;
     const char *out_path = NULL;
     const char *lat_path = NULL;
+    static char spi_devs[2][256];
+    int rt_prio = 50;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--loop") == 0) {
             cfg.loop_recording = 1;
+            continue;
+        }
+        if (strcmp(a, "--clkin") == 0) {
+            cfg.clkin = 1;
             continue;
         }
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
@@ -152,6 +230,45 @@ int main(int argc, char **argv)
                 (void)fprintf(stderr, "sins-linux: --idle-exit %s: not a number of ms\n", v);
                 return 2;
             }
+        } else if (strcmp(a, "--spi") == 0) {
+            if (parse_spi(v, spi_devs) < 0) {
+                (void)fprintf(stderr, "sins-linux: --spi %s: DEV_A or DEV_A,DEV_B (spidev paths)\n", v);
+                return 2;
+            }
+            cfg.spi_a = spi_devs[0];
+            cfg.spi_b = spi_devs[1][0] != '\0' ? spi_devs[1] : NULL;
+        } else if (strcmp(a, "--spi-hz") == 0) {
+            if (parse_u32(v, &cfg.spi_hz) < 0 || cfg.spi_hz < 100000u || cfg.spi_hz > 24000000u) {
+                (void)fprintf(stderr, "sins-linux: --spi-hz %s: 100000 to 24000000\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--drdy-timeout") == 0) {
+            if (parse_u32(v, &cfg.drdy_timeout_ms) < 0 || cfg.drdy_timeout_ms == 0u ||
+                cfg.drdy_timeout_ms > 60000u) {
+                (void)fprintf(stderr, "sins-linux: --drdy-timeout %s: 1 to 60000 ms\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--t0-us") == 0) {
+            if (parse_u64(v, &cfg.t0_us) < 0) {
+                (void)fprintf(stderr, "sins-linux: --t0-us %s: not a number of us\n", v);
+                return 2;
+            }
+            cfg.t0_set = 1;
+        } else if (strcmp(a, "--watchdog") == 0) {
+            cfg.watchdog = v;
+        } else if (strcmp(a, "--watchdog-timeout") == 0) {
+            if (parse_u32(v, &cfg.watchdog_timeout_s) < 0 || cfg.watchdog_timeout_s == 0u ||
+                cfg.watchdog_timeout_s > 3600u) {
+                (void)fprintf(stderr, "sins-linux: --watchdog-timeout %s: 1 to 3600 s\n", v);
+                return 2;
+            }
+        } else if (strcmp(a, "--rt-prio") == 0) {
+            uint32_t p = 0u;
+            if (parse_u32(v, &p) < 0 || p > 99u) {
+                (void)fprintf(stderr, "sins-linux: --rt-prio %s: 0 (off) to 99\n", v);
+                return 2;
+            }
+            rt_prio = (int)p;
         } else {
             (void)fprintf(stderr, "sins-linux: unknown option %s\n", a);
             usage();
@@ -178,6 +295,11 @@ int main(int argc, char **argv)
         perror("sins-linux: signalfd");
         return 1;
     }
+
+    /* real time first: the HAL's buffers are then locked as they are made */
+    char rtmsg[320];
+    (void)lnx_rt_setup(rt_prio, rtmsg, sizeof rtmsg);
+    (void)fprintf(stderr, "sins-linux: %s\n", rtmsg);
 
     char err[HAL_LINUX_ERR_MAX];
     const hal_linux_err_t herr = hal_linux_open(&cfg, err);
@@ -213,13 +335,27 @@ int main(int argc, char **argv)
         rc = app_init(&app, &acfg);
     }
     if (rc != SINS_OK) {
-        (void)fprintf(stderr, "%s: %s\n", cfg.recording, sins_strerror(rc));
+        (void)fprintf(stderr, "%s: %s\n", cfg.recording != NULL ? cfg.recording : cfg.spi_a,
+                      sins_strerror(rc));
         if (out_path != NULL) {
             out_file_abort(&out);
         }
         hal_linux_close();
         (void)close(sfd);
         return 1;
+    }
+    if (cfg.spi_a != NULL) {
+        (void)fprintf(stderr, "sins-linux: sensors: ICM-42688-P chip A on %s%s%s, FIFO read on each "
+                      "data-ready edge (or after %u ms without one), %s\n",
+                      cfg.spi_a, cfg.spi_b != NULL ? ", chip B on " : ", no chip B",
+                      cfg.spi_b != NULL ? cfg.spi_b : "",
+                      (unsigned)(cfg.drdy_timeout_ms != 0u ? cfg.drdy_timeout_ms
+                                                           : HAL_LINUX_DRDY_TIMEOUT_MS_DEFAULT),
+                      cfg.clkin ? "CLKIN (RTC mode)" : "internal clocks");
+    }
+    if (cfg.watchdog != NULL) {
+        (void)fprintf(stderr, "sins-linux: watchdog %s armed, timeout %u s\n", cfg.watchdog,
+                      (unsigned)hal_linux_watchdog_timeout());
     }
     (void)fprintf(stderr,
                   "sins-linux: running on %s, chip %s, drdy %s, rate %u Hz, base 0x%03x, "
@@ -273,6 +409,17 @@ int main(int argc, char **argv)
                   (unsigned long long)st->can_reopens, (unsigned long long)st->nvm_persists,
                   (unsigned long long)st->nvm_errors);
     sins_lnx_proto_report(&app);
+    report_spi(st);
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) == 0) {
+        (void)fprintf(stderr, "sins-linux: cpu: user_ms=%ld system_ms=%ld\n",
+                      (long)ru.ru_utime.tv_sec * 1000L + (long)ru.ru_utime.tv_usec / 1000L,
+                      (long)ru.ru_stime.tv_sec * 1000L + (long)ru.ru_stime.tv_usec / 1000L);
+    }
+    if (cfg.watchdog != NULL) {
+        (void)fprintf(stderr, "sins-linux: watchdog: kicks=%llu, disarmed at exit (magic close)\n",
+                      (unsigned long long)st->wd_kicks);
+    }
     /* the rows: a write error of the run (a mid-run flush included) shows here */
     const int werr = hal_linux_flush_output();
     hal_linux_set_output(-1);

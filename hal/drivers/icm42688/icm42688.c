@@ -17,6 +17,7 @@
 #define ICM_INT_CONFIG1_VAL 0x00u  /* INT_ASYNC_RESET 0 (the datasheet requires it) */
 #define ICM_INT_SOURCE0_VAL 0x08u  /* UI_DRDY_INT1_EN */
 #define ICM_FIFO_CONFIG1_VAL 0x17u /* HIRES, TEMP, GYRO, ACCEL */
+#define ICM_FIFO_RESUME_PARTIAL_RD 0x40u
 #define ICM_FIFO_CONFIG_VAL 0x40u  /* stream-to-FIFO */
 #define ICM_PWR_MGMT0_VAL 0x0Fu    /* gyro and accel low-noise */
 #define ICM_PIN9_CLKIN 0x04u       /* INTF_CONFIG5[2:1] = 10 */
@@ -34,6 +35,7 @@ void icm_cfg_default(icm_cfg_t *cfg, bool clkin)
     cfg->aaf_delt = 6u;
     cfg->aaf_deltsqr = 36u;
     cfg->aaf_bitshift = 10u;
+    cfg->partial_rd = false;
 }
 
 void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg)
@@ -54,7 +56,7 @@ void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg)
         ICM_INT_CONFIG_VAL,
         ICM_INT_CONFIG1_VAL,
         ICM_INT_SOURCE0_VAL,
-        ICM_FIFO_CONFIG1_VAL,
+        (uint8_t)(ICM_FIFO_CONFIG1_VAL | (cfg->partial_rd ? ICM_FIFO_RESUME_PARTIAL_RD : 0u)),
         ICM_FIFO_CONFIG_VAL,
         odr, /* GYRO_FS_SEL 000: +-2000 dps */
         odr, /* ACCEL_FS_SEL 000: +-16 g */
@@ -171,6 +173,45 @@ void icm_fifo_cmd(uint8_t tx[ICM_FIFO_XFER_LEN])
     for (uint32_t i = 1u; i < ICM_FIFO_XFER_LEN; i++) {
         tx[i] = 0u;
     }
+}
+
+int32_t icm_fifo_head(const uint8_t rx[ICM_FIFO_HEAD_LEN], uint8_t *int_status)
+{
+    *int_status = rx[1];
+    const uint32_t count = ((uint32_t)rx[2] << 8) | rx[3];
+    if (count % ICM_PKT_LEN != 0u || count > ICM_FIFO_BYTES) {
+        return -SINS_EIO; /* all ones (no chip), not whole packets, beyond the FIFO */
+    }
+    return (int32_t)(count / ICM_PKT_LEN);
+}
+
+uint8_t icm_fifo_data_cmd(void)
+{
+    return (uint8_t)(ICM_FIFO_DATA | ICM_READ);
+}
+
+int32_t icm_read_lost(const icm_dev_t *d, uint16_t *lost)
+{
+    const uint8_t tx[3] = {(uint8_t)(ICM_FIFO_LOST_PKT0 | ICM_READ), 0u, 0u};
+    uint8_t rx[3] = {0u, 0u, 0u};
+    const int32_t rc = d->bus.ops->xfer(d->bus.ctx, tx, rx, 3u);
+    *lost = (uint16_t)(((uint32_t)rx[2] << 8) | rx[1]);
+    return rc < 0 ? -SINS_EIO : SINS_OK;
+}
+
+int32_t icm_fifo_flush(const icm_dev_t *d)
+{
+    return icm_write_reg(d, ICM_SIGNAL_PATH_RESET, ICM_FIFO_FLUSH) < 0 ? -SINS_EIO : SINS_OK;
+}
+
+uint32_t icm_tmst_delta(uint16_t prev, uint16_t now, uint32_t expect_us)
+{
+    uint32_t d = (uint32_t)(uint16_t)(now - prev);
+    /* the nearest to expect_us: add wraps while that brings it closer */
+    while (d + 32768u <= expect_us && d <= UINT32_MAX - 65536u) {
+        d += 65536u;
+    }
+    return d;
 }
 
 int32_t icm_temp_cdeg(int16_t raw)

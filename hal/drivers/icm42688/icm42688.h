@@ -46,6 +46,7 @@
 #define ICM_FIFO_CONFIG1 0x5Fu
 #define ICM_INT_CONFIG1 0x64u
 #define ICM_INT_SOURCE0 0x65u
+#define ICM_FIFO_LOST_PKT0 0x6Cu /* packets lost to a full FIFO, low byte; 0x6D high byte */
 #define ICM_WHO_AM_I 0x75u
 #define ICM_REG_BANK_SEL 0x76u
 #define ICM_B1_GYRO_CONFIG_STATIC2 0x0Bu /* bank 1; bit 1 NF_DIS, bit 0 AAF_DIS */
@@ -81,6 +82,16 @@
 #define ICM_FIFO_PKTS 2u
 #define ICM_FIFO_XFER_LEN (4u + ICM_FIFO_PKTS * ICM_PKT_LEN)
 
+/* The whole FIFO (a reader that takes every packet, e.g. Linux): 2 KiB,
+ * 102 packets; the head of a read is the command byte, INT_STATUS and the
+ * count (ICM_FIFO_HEAD_LEN bytes); a burst from FIFO_DATA (the address
+ * stays there) takes the rest. The FIFO's 16-bit timestamp counts
+ * microseconds (TMST_RES 0): ICM_PERIOD_US between packets at 1 kHz. */
+#define ICM_FIFO_BYTES 2048u
+#define ICM_FIFO_MAX_PKTS (ICM_FIFO_BYTES / ICM_PKT_LEN)
+#define ICM_FIFO_HEAD_LEN 4u
+#define ICM_PERIOD_US 1000u
+
 typedef struct {
     /* Full-duplex transfer of n bytes, chip select held throughout; rx may
      * equal NULL. 0 or -SINS_EIO. */
@@ -100,6 +111,11 @@ typedef struct {
     uint8_t aaf_delt;    /* anti-alias filter (datasheet table 5.3) */
     uint16_t aaf_deltsqr;
     uint8_t aaf_bitshift;
+    /* FIFO_CONFIG1 bit 6 FIFO_RESUME_PARTIAL_RD: a read that leaves packets
+     * in the FIFO resumes where it stopped (a reader that takes the whole
+     * count while new packets arrive); false (the board, which flushes any
+     * backlog) in icm_cfg_default. */
+    bool partial_rd;
 } icm_cfg_t;
 
 /* Registers checked while running, one per icm_check_next() call. */
@@ -131,7 +147,7 @@ typedef struct {
     uint16_t tmst;
 } icm_sample_t;
 
-/* The board configuration (above) with clkin as given. */
+/* The board configuration (above) with clkin as given, partial_rd false. */
 void icm_cfg_default(icm_cfg_t *cfg, bool clkin);
 
 /* Bind a device to its bus and configuration (not yet initialised). */
@@ -167,6 +183,29 @@ int32_t icm_fifo_decode(const uint8_t rx[ICM_FIFO_XFER_LEN], icm_sample_t s[ICM_
 /* One packet (ICM_PKT_LEN bytes). 1 decoded, 0 empty (HEADER_MSG), or
  * -SINS_EIO (bad header or invalid marker). */
 int32_t icm_pkt_decode(const uint8_t *p, icm_sample_t *s);
+
+/* ---- reading the whole FIFO (every packet; the Linux HAL) ---- */
+
+/* The head of a FIFO read, rx[0..3] of a transfer that started with
+ * icm_fifo_cmd's command byte: *int_status = INT_STATUS; returns the whole
+ * packets in the FIFO (0..ICM_FIFO_MAX_PKTS), or -SINS_EIO for a count no
+ * working chip gives (all ones, not whole packets, beyond the FIFO). */
+int32_t icm_fifo_head(const uint8_t rx[ICM_FIFO_HEAD_LEN], uint8_t *int_status);
+
+/* The command byte of a burst read from FIFO_DATA (tx[0]; zeros after). */
+uint8_t icm_fifo_data_cmd(void);
+
+/* FIFO_LOST_PKT: packets lost to a full FIFO since the last flush or reset
+ * (16 bits). 0 or -SINS_EIO. */
+int32_t icm_read_lost(const icm_dev_t *d, uint16_t *lost);
+
+/* SIGNAL_PATH_RESET FIFO_FLUSH: empties the FIFO (and its lost counter). */
+int32_t icm_fifo_flush(const icm_dev_t *d);
+
+/* Microseconds between two FIFO timestamps (16-bit, 1 us), the wraps
+ * resolved by the delta expected (e.g. (lost + 1) * ICM_PERIOD_US): the
+ * one of (now - prev) mod 65536 + k * 65536 nearest to it. */
+uint32_t icm_tmst_delta(uint16_t prev, uint16_t now, uint32_t expect_us);
 
 /* Temperature of a FIFO temperature word in centi-degrees (rounded). */
 int32_t icm_temp_cdeg(int16_t raw);

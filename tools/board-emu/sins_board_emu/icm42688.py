@@ -13,6 +13,12 @@ INT1 pulses (UI_DRDY routed to INT1, push-pull, active high).
 No time of its own: the host (the board emulator, or a spidev front end)
 drives it. Faults for tests: whoami (a wrong WHO_AM_I), all_ones (MISO stuck
 high), powered (False: the chip does not answer, MISO reads 0xFF).
+
+Two ways in: byte() one byte at a time (the board emulator's SPI1 and DMA),
+or stream()/xfer() a whole transfer at once (the spidev front end,
+tests/vm/spi-model), which gives exactly what byte() would, faster.
+FIFO_LOST_PKT0/1 (0x6C/0x6D, low byte first) count the packets lost to a
+full FIFO since the last reset or FIFO flush, saturating at 0xFFFF.
 """
 
 BANK0_RESET = {
@@ -45,10 +51,12 @@ INT_STATUS = 0x2D
 FIFO_COUNTH = 0x2E
 FIFO_COUNTL = 0x2F
 FIFO_DATA = 0x30
+FIFO_LOST_PKT0 = 0x6C
+FIFO_LOST_PKT1 = 0x6D
 REG_BANK_SEL = 0x76
 FIFO_BYTES = 2048
 PKT4 = 20
-READ_ONLY = {WHO_AM_I, INT_STATUS, FIFO_COUNTH, FIFO_COUNTL, FIFO_DATA}
+READ_ONLY = {WHO_AM_I, INT_STATUS, FIFO_COUNTH, FIFO_COUNTL, FIFO_DATA, FIFO_LOST_PKT0, FIFO_LOST_PKT1}
 
 
 def temp_raw(cdeg):
@@ -73,6 +81,7 @@ class Icm42688:
         self.banks = [dict(BANK0_RESET), dict(BANK1_RESET), dict(BANK2_RESET), {}, {}]
         self.int_status = 0x10  # RESET_DONE
         self.fifo = bytearray()
+        self.lost = 0  # FIFO_LOST_PKT
         self.in_xfer = False
         self.addr = None
         self.read = False
@@ -133,6 +142,7 @@ class Icm42688:
                 else:                               # stop on full: the new one is lost
                     pkt = b''
                 self.overflows += 1
+                self.lost = min(self.lost + 1, 0xFFFF)
                 self.int_status |= 0x02             # FIFO_FULL
             self.fifo += pkt
             self.packets += 1
@@ -189,6 +199,33 @@ class Icm42688:
         self.addr = (a + 1) & 0x7F
         return 0x00
 
+    def stream(self, tx):
+        """The bytes clocked out while tx is clocked in, inside a transaction
+        (chip select already active): what byte() gives one at a time, with
+        a read at FIFO_DATA popping the FIFO in one slice."""
+        n = len(tx)
+        if not self.powered or self.all_ones or not self.in_xfer:
+            return b'\xff' * n
+        out = bytearray(n)
+        i = 0
+        while i < n:
+            if self.read and self.addr == FIFO_DATA and self.bank() == 0:
+                take = self.fifo[:n - i]
+                del self.fifo[:n - i]
+                out[i:i + len(take)] = take
+                out[i + len(take):] = b'\x80' * (n - i - len(take))  # HEADER_MSG: empty
+                break
+            out[i] = self.byte(tx[i])
+            i += 1
+        return bytes(out)
+
+    def xfer(self, tx):
+        """One whole transaction: chip select active for the length of tx."""
+        self.cs(True)
+        rx = self.stream(tx)
+        self.cs(False)
+        return rx
+
     def read_reg(self, a, bank):
         if a == REG_BANK_SEL:
             return self.banks[0].get(REG_BANK_SEL, 0)
@@ -203,6 +240,10 @@ class Icm42688:
                 return (len(self.fifo) >> 8) & 0xFF
             if a == FIFO_COUNTL:
                 return len(self.fifo) & 0xFF
+            if a == FIFO_LOST_PKT0:
+                return self.lost & 0xFF
+            if a == FIFO_LOST_PKT1:
+                return (self.lost >> 8) & 0xFF
             if a == FIFO_DATA:
                 if not self.fifo:
                     return 0x80  # HEADER_MSG: empty
@@ -223,7 +264,9 @@ class Icm42688:
         if bank == 0 and a == 0x4B:
             if v & 0x02:
                 self.fifo = bytearray()  # FIFO_FLUSH
+                self.lost = 0
             return
         if bank == 0 and a == 0x16 and (v >> 6) == 0:
             self.fifo = bytearray()
+            self.lost = 0
         self.banks[bank][a] = v & 0xFF
