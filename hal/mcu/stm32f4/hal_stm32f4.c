@@ -1057,3 +1057,8 @@ void stm32_diag(stm32_diag_t *d)
     d->temp_cdeg[0] = st.temp_cdeg[CHIP_A];
     d->temp_cdeg[1] = st.temp_cdeg[CHIP_B];
 }
+
+void hal_output_interval(const struct sins_interval *iv)
+{
+    (void)iv; /* on the board the intervals leave as CAN frames */
+}
