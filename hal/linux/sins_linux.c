@@ -141,7 +141,7 @@ static void report_spi(const hal_linux_stats_t *st)
                   (unsigned long long)s->reads, (unsigned long long)s->empty_reads,
                   (unsigned long long)lost_edges, (unsigned long long)st->drdy_timeouts,
                   (unsigned)s->max_backlog,
-                  (unsigned long long)(s->fifo_full[0] + s->fifo_full[1]),
+                  (unsigned long long)s->fifo_full[0] + (unsigned long long)s->fifo_full[1],
                   (unsigned long long)s->lost[0], (unsigned long long)s->lost[1],
                   (unsigned long long)s->read_errors[0], (unsigned long long)s->read_errors[1],
                   (unsigned long long)s->check_fails[0], (unsigned long long)s->check_fails[1],

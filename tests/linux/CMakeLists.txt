@@ -5,10 +5,24 @@ target_link_libraries(test_hal_linux PRIVATE sins_hal_linux GTest::gtest_main)
 sins_cxx_warnings(test_hal_linux)
 gtest_discover_tests(test_hal_linux DISCOVERY_TIMEOUT 60)
 
+# The SPI sensor path on the host: imu_spi and the portable driver on a fake
+# chip, spidev_bus on a fake spidev (ioctl wrapped at link time).
+add_executable(test_imu_spi test_imu_spi.cpp)
+target_link_libraries(test_imu_spi PRIVATE sins_hal_linux GTest::gtest_main)
+target_link_options(test_imu_spi PRIVATE -Wl,--wrap=ioctl)
+sins_cxx_warnings(test_imu_spi)
+gtest_discover_tests(test_imu_spi DISCOVERY_TIMEOUT 60)
+
 add_test(NAME linux.vm_suite
          COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# The SPI path (issue 15) in a boot of its own: sins-linux --spi on the
+# kernel's spidev, the board emulator's chip model behind spi-sim.ko.
+add_test(NAME linux.vm_spi
+         COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_spi.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(linux.vm_spi PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
   add_test(NAME linux.sins_can_dbc
