@@ -29,13 +29,6 @@ static int32_t xfer(const imu_spi_t *m, uint32_t c, const uint8_t *tx, uint8_t *
     return b->ops->xfer(b->ctx, tx, rx, n);
 }
 
-/* Signed distance of two 16-bit timestamps (a - b), in [-32768, 32767]. */
-static int32_t tmst_diff(uint16_t a, uint16_t b)
-{
-    const uint32_t u = (uint16_t)(a - b);
-    return u >= 32768u ? (int32_t)u - 65536 : (int32_t)u;
-}
-
 /*
  * Read chip c's whole FIFO into pk[]: the head with the first packet in one
  * transfer, the rest in a burst from FIFO_DATA; the lost-packet counter
@@ -111,30 +104,32 @@ static void q_push(imu_spi_t *m, const imu_sample_t *s)
     m->q_n++;
 }
 
-/* Chip B's packet of chip A's packet a into s, or read errors on A0, G0. */
-static void pair_b(imu_spi_t *m, const icm_sample_t *a, imu_sample_t *s)
+/* Chip B's packet of chip A's sample s (its time t_a on chip A's clock)
+ * into s, or read errors on A0, G0. */
+static void pair_b(imu_spi_t *m, uint64_t t_a, imu_sample_t *s)
 {
     bool ok = false;
     if (m->up[IMU_CHIP_B] && !m->need_align) {
         while (m->bq_n > 0u) {
             const icm_sample_t *b = &m->bq[m->bq_head];
+            const uint64_t t_b = m->bq_t[m->bq_head];
             if (m->need_off) {
-                m->off = (uint16_t)(b->tmst - a->tmst); /* the first pair after the alignment */
+                m->off = (int64_t)(t_b - t_a); /* the first pair after the alignment */
                 m->need_off = false;
             }
-            const int32_t d = tmst_diff((uint16_t)(b->tmst - m->off), a->tmst);
-            if (d < -IMU_HALF_PERIOD) { /* older than a: chip A lost its partner */
+            const int64_t d = (int64_t)(t_b - t_a) - m->off;
+            if (d < -(int64_t)IMU_HALF_PERIOD) { /* older than a: chip A lost its partner */
                 m->bq_head = (m->bq_head + 1u) % IMU_SPI_BQ;
                 m->bq_n--;
                 m->st.b_dropped++;
                 continue;
             }
-            if (d <= IMU_HALF_PERIOD) {
+            if (d <= (int64_t)IMU_HALF_PERIOD) {
                 s->v[SINS_SENSOR_A0] = b->accel[0];
                 s->v[SINS_SENSOR_G0] = b->gyro[0];
                 s->temp_b = b->temp_cdeg;
                 s->temp_b_ok = true;
-                m->off = (uint16_t)(m->off + (uint16_t)(uint32_t)d); /* follows a free-running chip B */
+                m->off += d; /* follows a free-running chip B */
                 m->bq_head = (m->bq_head + 1u) % IMU_SPI_BQ;
                 m->bq_n--;
                 ok = true;
@@ -145,6 +140,30 @@ static void pair_b(imu_spi_t *m, const icm_sample_t *a, imu_sample_t *s)
     if (!ok) {
         s->err |= IMU_ERR_B;
         m->st.b_missing++;
+    }
+}
+
+/* Chip B's packets pb[0..n) behind the ones waiting, with their times. */
+static void queue_b(imu_spi_t *m, const icm_sample_t *pb, int32_t n, uint32_t lost)
+{
+    for (int32_t k = 0; k < n; k++) {
+        uint64_t t = 0u;
+        if (m->tb_ok) {
+            const uint32_t expect = (k == 0 ? lost + 1u : 1u) * ICM_PERIOD_US;
+            t = m->tb_prev + icm_tmst_delta(m->tb_tmst_prev, pb[k].tmst, expect);
+        }
+        m->tb_ok = true;
+        m->tb_tmst_prev = pb[k].tmst;
+        m->tb_prev = t;
+        if (m->bq_n == IMU_SPI_BQ) {
+            m->bq_head = (m->bq_head + 1u) % IMU_SPI_BQ;
+            m->bq_n--;
+            m->st.b_dropped++;
+        }
+        const uint32_t at = (m->bq_head + m->bq_n) % IMU_SPI_BQ;
+        m->bq[at] = pb[k];
+        m->bq_t[at] = t;
+        m->bq_n++;
     }
 }
 
@@ -179,7 +198,7 @@ static void emit(imu_spi_t *m, const icm_sample_t *pk, int32_t n, uint32_t lost,
         s.temp_a = a->temp_cdeg;
         s.t_us = t;
         if (m->cfg.has_b) {
-            pair_b(m, a, &s);
+            pair_b(m, t, &s);
         }
         q_push(m, &s);
     }
@@ -212,6 +231,7 @@ static bool align(imu_spi_t *m, bool keep_a, uint64_t now_us)
         }
         m->lost_prev[IMU_CHIP_B] = 0u;
         m->bq_n = 0u;
+        m->tb_ok = false; /* chip B's clock followed afresh from its next packet */
         const int32_t c = rd_count(m, IMU_CHIP_A);
         if (c < 0) {
             return false;
@@ -397,22 +417,13 @@ uint32_t imu_spi_service(imu_spi_t *m, uint64_t now_us)
     }
     if (m->cfg.has_b && m->up[IMU_CHIP_B]) {
         /* chip B's packets go behind the ones waiting for their chip A partner */
-        const icm_sample_t *pb = m->pkb;
         uint32_t lost_b = 0u;
         const int32_t nb = rd_fifo(m, IMU_CHIP_B, m->pkb, &lost_b);
         if (nb < 0) {
             bad_read(m, IMU_CHIP_B, now_us);
         } else {
             (void)icm_note_read(&m->dev[IMU_CHIP_B], true);
-            for (int32_t k = 0; k < nb; k++) {
-                if (m->bq_n == IMU_SPI_BQ) {
-                    m->bq_head = (m->bq_head + 1u) % IMU_SPI_BQ;
-                    m->bq_n--;
-                    m->st.b_dropped++;
-                }
-                m->bq[(m->bq_head + m->bq_n) % IMU_SPI_BQ] = pb[k];
-                m->bq_n++;
-            }
+            queue_b(m, m->pkb, nb, lost_b);
         }
     }
     emit(m, m->pk, n, lost, now_us);

@@ -18,8 +18,10 @@
  *     of chip A (its clock restarts) the step is the wall time elapsed.
  *   - chip B's packet of the same instant: chip B is aligned to chip A
  *     (drain A, flush B, A still empty: no sample instant in between), then
- *     paired by timestamp offset, so that a packet lost on one chip only
- *     shifts nothing; a chip A sample without its chip B packet has read
+ *     paired by time offset, so that a packet lost on one chip only shifts
+ *     nothing. Chip B's timestamps are unwrapped as chip A's (its own lost
+ *     count resolving the wraps), so that a packet of either chip that
+ *     waited across a stall longer than 32 ms still pairs by its true time; a chip A sample without its chip B packet has read
  *     errors on A0 and G0 (flag 18), as on the board.
  *   - temperatures: chip A's in each sample, chip B's with its packet.
  * Health, as on the board: one configured register checked per wake-up
@@ -100,12 +102,17 @@ typedef struct {
     uint32_t b_since_try;
     uint16_t lost_prev[IMU_CHIPS];
     uint8_t check_chip;
-    /* chip B's packets waiting for chip A's */
+    /* chip B's packets waiting for chip A's, each with its time on chip
+     * B's own clock (64-bit us, its timestamps unwrapped as chip A's) */
     icm_sample_t bq[IMU_SPI_BQ];
+    uint64_t bq_t[IMU_SPI_BQ];
     uint32_t bq_head, bq_n;
     bool need_align;
     bool need_off;
-    uint16_t off; /* chip B timestamp - chip A timestamp of one instant */
+    int64_t off; /* chip B time - chip A time of one instant */
+    bool tb_ok;  /* chip B's clock followed since the last alignment */
+    uint16_t tb_tmst_prev;
+    uint64_t tb_prev;
     /* time */
     bool t_ok;
     bool tmst_ok;

@@ -6,10 +6,11 @@ sins_cxx_warnings(test_hal_linux)
 gtest_discover_tests(test_hal_linux DISCOVERY_TIMEOUT 60)
 
 # The SPI sensor path on the host: imu_spi and the portable driver on a fake
-# chip, spidev_bus on a fake spidev (ioctl wrapped at link time).
+# chip, spidev_bus on a fake spidev and lnx_watchdog on a fake watchdog
+# (ioctl and write wrapped at link time).
 add_executable(test_imu_spi test_imu_spi.cpp)
 target_link_libraries(test_imu_spi PRIVATE sins_hal_linux GTest::gtest_main)
-target_link_options(test_imu_spi PRIVATE -Wl,--wrap=ioctl)
+target_link_options(test_imu_spi PRIVATE -Wl,--wrap=ioctl -Wl,--wrap=write)
 sins_cxx_warnings(test_imu_spi)
 gtest_discover_tests(test_imu_spi DISCOVERY_TIMEOUT 60)
 

@@ -7,7 +7,10 @@
 //    register sequence recorded and checked;
 //  - spidev_bus (hal/linux/spidev_bus.c) against a fake spidev: ioctl()
 //    wrapped at link time (-Wl,--wrap=ioctl), so that the mode, word size,
-//    speed and each SPI_IOC_MESSAGE(1) are seen as the kernel would.
+//    speed and each SPI_IOC_MESSAGE(1) are seen as the kernel would;
+//  - lnx_watchdog against a fake watchdog device the same way (ioctl and
+//    write wrapped): the timeout set and read back, keep-alives at most
+//    every quarter of it, the magic close.
 // The same code against the board emulator's chip model through the real
 // kernel spidev runs in the VM suite (tests/linux/vm_spi.sh).
 #include <gtest/gtest.h>
@@ -17,17 +20,20 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <fcntl.h>
 #include <linux/spi/spidev.h>
+#include <linux/watchdog.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
 extern "C" {
 #include "imu_spi.h"
+#include "lnx_watchdog.h"
 #include "spidev_bus.h"
 }
 
@@ -46,6 +52,7 @@ struct FakeChip {
     uint32_t resets = 0;
     std::vector<std::pair<int, uint8_t>> writes; // (bank << 8 | reg, value), every register write
     uint32_t xfers = 0;
+    std::function<void()> before_fifo_read; // called before each read starting at INT_STATUS
 
     void reset()
     {
@@ -158,6 +165,9 @@ struct FakeChip {
     int32_t xfer(const uint8_t *tx, uint8_t *rx, uint32_t n)
     {
         xfers++;
+        if (before_fifo_read && tx[0] == (ICM_INT_STATUS | ICM_READ)) {
+            before_fifo_read();
+        }
         if (silent) {
             if (rx != nullptr) {
                 std::memset(rx, 0xFF, n);
@@ -394,6 +404,46 @@ TEST(ImuSpi, TimestampWrapsResolvedAcrossLongStalls)
     EXPECT_EQ(check_row(v.back(), true), 400u);
 }
 
+TEST(ImuSpi, ChipBPacketWaitingAcrossALongStallPairsByItsTrueTime)
+{
+    // A sample instant falls between the reads of chip A and chip B, so one
+    // chip B packet waits for its chip A partner; then a stall of 150 rows
+    // (both FIFOs overflow). The waiting packet is 49 ms older than chip A's
+    // next: as 16-bit timestamps that distance wraps to +16.5 ms, as true
+    // times it is older, and goes. Every sample after the stall is paired.
+    Rig g;
+    g.b.tmst = 12345; // chip B's timer has its own origin
+    char err[256] = "";
+    ASSERT_EQ(g.start(err, sizeof err), SINS_OK) << err;
+    g.tick();
+    g.tick();
+    bool armed = true;
+    g.b.before_fifo_read = [&] {
+        if (armed) {
+            armed = false;
+            g.tick();
+        }
+    };
+    auto v = g.drain();
+    ASSERT_EQ(v.size(), 2u);
+    for (const auto &s : v) {
+        check_row(s, true);
+    }
+    for (int i = 0; i < 150; i++) {
+        g.tick();
+    }
+    v = g.drain();
+    ASSERT_EQ(v.size(), ICM_FIFO_MAX_PKTS);
+    EXPECT_EQ(g.m.st.lost[0], 49u);
+    EXPECT_EQ(g.m.st.lost[1], 48u);
+    uint32_t want = 51;
+    for (const auto &s : v) {
+        EXPECT_EQ(check_row(s, true), want++);
+    }
+    EXPECT_EQ(g.m.st.b_missing, 0u);
+    EXPECT_EQ(g.m.st.b_dropped, 1u); // the one that waited: its partner was lost
+}
+
 TEST(ImuSpi, ChipBLostPacketShiftsNothing)
 {
     Rig g;
@@ -513,7 +563,25 @@ struct FakeSpidev {
     int fail_errno = 0;
     int eintr = 0;
 } spi;
+
+struct FakeWatchdog {
+    int fd = -1;
+    int timeout = 60;
+    bool settable = true;
+    uint32_t keepalives = 0;
+    std::string written;
+} wd;
 } // namespace
+
+extern "C" ssize_t __real_write(int fd, const void *buf, size_t n); // NOLINT(bugprone-reserved-identifier)
+extern "C" ssize_t __wrap_write(int fd, const void *buf, size_t n)  // NOLINT(bugprone-reserved-identifier)
+{
+    if (wd.fd >= 0 && fd == wd.fd) {
+        wd.written.append(static_cast<const char *>(buf), n);
+        return static_cast<ssize_t>(n);
+    }
+    return __real_write(fd, buf, n);
+}
 
 extern "C" int __real_ioctl(int fd, unsigned long req, ...); // NOLINT(bugprone-reserved-identifier)
 extern "C" int __wrap_ioctl(int fd, unsigned long req, ...)  // NOLINT(bugprone-reserved-identifier)
@@ -522,6 +590,26 @@ extern "C" int __wrap_ioctl(int fd, unsigned long req, ...)  // NOLINT(bugprone-
     va_start(ap, req);
     void *arg = va_arg(ap, void *);
     va_end(ap);
+    if (wd.fd >= 0 && fd == wd.fd) {
+        switch (req) {
+        case WDIOC_SETTIMEOUT:
+            if (!wd.settable) {
+                errno = EINVAL;
+                return -1;
+            }
+            wd.timeout = *static_cast<int *>(arg);
+            return 0;
+        case WDIOC_GETTIMEOUT:
+            *static_cast<int *>(arg) = wd.timeout;
+            return 0;
+        case WDIOC_KEEPALIVE:
+            wd.keepalives++;
+            return 0;
+        default:
+            errno = ENOTTY;
+            return -1;
+        }
+    }
     if (fd != spi.fd || spi.fd < 0) {
         return __real_ioctl(fd, req, arg);
     }
@@ -621,4 +709,64 @@ TEST(SpidevBus, OpenErrorsNameTheDevice)
               std::string::npos)
         << err;
     EXPECT_EQ(b.fd, -1);
+}
+
+// ---- lnx_watchdog against a fake watchdog (ioctl and write wrapped) ----
+namespace {
+int next_fd()
+{
+    const int fd = open("/dev/null", O_WRONLY | O_CLOEXEC);
+    EXPECT_GE(fd, 0);
+    (void)close(fd);
+    return fd; // the descriptor the next open gets
+}
+} // namespace
+
+TEST(LnxWatchdog, TimeoutSetKeepAlivesSpacedMagicClose)
+{
+    wd = FakeWatchdog{};
+    wd.fd = next_fd();
+    lnx_watchdog_t w;
+    char err[256] = "";
+    ASSERT_EQ(lnx_watchdog_open(&w, "/dev/null", 8u, err, sizeof err), 0) << err;
+    EXPECT_EQ(w.fd, wd.fd);
+    EXPECT_EQ(wd.timeout, 8);
+    EXPECT_EQ(w.timeout_s, 8u);
+    EXPECT_EQ(wd.keepalives, 1u); // at open
+    // a kick per sample at 1 kHz for 10 s: keep-alives every 2 s (a quarter of 8 s)
+    const uint64_t t0 = 1000000000u;
+    for (uint64_t i = 0; i < 10000u; i++) {
+        lnx_watchdog_kick(&w, t0 + i * 1000000u);
+    }
+    EXPECT_EQ(wd.keepalives, 1u + 5u);
+    EXPECT_EQ(w.kicks, wd.keepalives);
+    EXPECT_TRUE(wd.written.empty());
+    EXPECT_EQ(lnx_watchdog_close(&w), 0);
+    EXPECT_EQ(wd.written, "V"); // the magic close: disarmed
+    EXPECT_EQ(w.fd, -1);
+    lnx_watchdog_kick(&w, t0 + 20000000000u); // closed: nothing
+    EXPECT_EQ(wd.keepalives, 6u);
+    wd.fd = -1;
+}
+
+TEST(LnxWatchdog, DriverTimeoutKeptAndRefusalsReported)
+{
+    wd = FakeWatchdog{};
+    wd.fd = next_fd();
+    wd.timeout = 30;
+    lnx_watchdog_t w;
+    char err[256] = "";
+    ASSERT_EQ(lnx_watchdog_open(&w, "/dev/null", 0u, err, sizeof err), 0) << err; // 0: the driver's
+    EXPECT_EQ(w.timeout_s, 30u);
+    EXPECT_EQ(lnx_watchdog_close(&w), 0);
+    // a timeout the driver refuses: an error naming it, and the device disarmed again
+    wd = FakeWatchdog{};
+    wd.fd = next_fd();
+    wd.settable = false;
+    EXPECT_EQ(lnx_watchdog_open(&w, "/dev/null", 5000u, err, sizeof err), -1);
+    EXPECT_STREQ(err, "/dev/null: cannot set a timeout of 5000 s (Invalid argument)");
+    EXPECT_EQ(wd.written, "V");
+    wd.fd = -1;
+    EXPECT_EQ(lnx_watchdog_open(&w, "/nonexistent/watchdog", 0u, err, sizeof err), -1);
+    EXPECT_STREQ(err, "/nonexistent/watchdog: No such file or directory");
 }

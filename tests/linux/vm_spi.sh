@@ -6,7 +6,8 @@
 # IMU_DRDY. vm_suite.sh runs it in its own boot; alone:
 #   tests/vm/run tests/linux/vm_spi.sh BUILD_BIN_DIR
 # Each case prints PASS or FAIL with the reason; exit 0 when all passed.
-# SINS_SPI_SEED=N replays a run's recording (the seed is printed).
+# SINS_SPI_SEED=N replays a run's recording (the seed is printed);
+# SINS_SPI_KEEP=DIR keeps the run's files in DIR (under $SINS_REPO to see them).
 #
 # Robust under load: nothing here is timed against the wall clock. The
 # model runs at its own pace (SINS_SPI_RATE rows per second at most; the
@@ -19,7 +20,8 @@ bin=$(cd "${1:?usage: vm_spi.sh BIN_DIR}" && pwd)
 py=/usr/bin/python3
 tools=$SINS_VM_TOOLS
 scen=$SINS_REPO/tests/linux/data/spi_flight.scenario.json
-work=$(mktemp -d)
+work=${SINS_SPI_KEEP:-$(mktemp -d)}  # SINS_SPI_KEEP=DIR: the run's files kept there
+mkdir -p "$work"
 failed=()
 export SINS_BIN=$bin
 
@@ -60,6 +62,8 @@ stall_at() {
     echo "$((r - r0)) $(((t1 - t0) / 1000))" > "$w/stall"
 }
 
+base0=(--can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" --drdy IMU_DRDY --fault IMU_FAULT)
+
 # ---- the recording: a seed nobody has seen, temperatures added ----
 # sins-sim's flight scenario in the board's native units; temperature
 # columns added here (chip A in x, y, z, a ramp; chip B in 0, a slower one).
@@ -80,10 +84,18 @@ rows=$((rows - 1))
     > "$work/replay.out" 2>&1 || fail "reference replay" "$(cat "$work/replay.out")"
 w1=$work/run1
 mkdir -p "$w1"
+# the kernel's software watchdog, told not to reboot when it fires (it says so)
+wdog=
+if modprobe -d "$SINS_VM_MODROOT" softdog soft_noboot=1 2> "$work/modprobe.err" && [[ -c /dev/watchdog ]]; then
+    wdog="--watchdog /dev/watchdog --watchdog-timeout 10"
+else
+    fail "softdog" "$(cat "$work/modprobe.err")"
+fi
+dmesg -c > /dev/null
 stall_at "$w1" 400 50 50 &
 spid=$!
 rc=0
-SINS_SPI_WORK=$w1 "$tools/spi-replay" "$work/rec.csv" "$work/cal.json" "$work/spi.log" 2> "$work/spi1.err" || rc=$?
+SINS_SPI_WORK=$w1 SINS_SPI_LINUX_ARGS="$wdog" "$tools/spi-replay" "$work/rec.csv" "$work/cal.json" "$work/spi.log" 2> "$work/spi1.err" || rc=$?
 wait "$spid"
 read -r srows sms < "$w1/stall" || srows=0 sms=0
 err=$w1/linux.err
@@ -98,6 +110,17 @@ if [[ $rc -eq 0 ]] && diff <(tail -n +2 "$work/ref.csv") "$w1/rows.csv" > /dev/n
     pass "sins-linux stopped (SIGSTOP) for $sms ms while the model sampled $srows rows ($srows ms of the chips' clock): no sample lost, rows (times included) equal to sins-replay's, largest FIFO read $(stat_of "$err" max_backlog) packets"
 else
     fail "a 50 ms stall loses no sample" "rc=$rc stall: $srows rows in $sms ms; samples=$(stat_of "$err" samples) of $rows, lost_samples=$(stat_of "$err" lost_samples)"
+fi
+# the watchdog: armed with its timeout, kept alive, disarmed by the magic close at exit
+if [[ -n $wdog ]]; then
+    dmesg > "$work/dmesg1"
+    kicks=$(sed -n 's/.*watchdog: kicks=\([0-9]*\).*/\1/p' "$err")
+    if grep -q 'watchdog /dev/watchdog armed, timeout 10 s' "$err" && ((${kicks:-0} >= 2)) &&
+        ! grep -qE 'did not stop|Triggered' "$work/dmesg1"; then
+        pass "watchdog (softdog): armed with a 10 s timeout, $kicks keep-alives, disarmed at exit (no 'did not stop' from the kernel)"
+    else
+        fail "watchdog kept alive and disarmed" "kicks=${kicks:-?} $(grep watchdog "$err") $(grep -E 'watchdog|softdog' "$work/dmesg1")"
+    fi
 fi
 # the temperatures through the FIFO: the last row's, both chips
 last=$(tail -1 "$work/rec.csv")
@@ -137,25 +160,62 @@ else
     fail "FIFO overflow counted" "rc=$rc stall $srows rows; samples=$took lost=$lost model=$mlost rows=$n2 wrong times=$bad_t; $(grep 'spi:' "$err")"
 fi
 # chip B: flagged (A0, G0 read errors: flag 18) while silent, re-initialised after
-# rows by index: in the silence (300-509), before it, between the re-initialisation
-# and the stall (650-689), around the stall (690-: chip B lost packets to its full FIFO too)
+# Rows by index: the silence (300-509); before it (the chip B packets of the
+# rows read in the wake-up that found chip B silent are lost with it: a run
+# of rows ending at 299); between the re-initialisation and the stall
+# (650-689: none); at the stall (690-: chip A samples whose chip B packet
+# its own full FIFO dropped, lost_b - lost_a of them).
 flag_rows=$(awk -F, 'NR == FNR { if ($0 !~ /^#/ && h++) r[$1] = k++; next }
     { i = r[$1]; d = index("0123456789abcdef", tolower(substr($NF, length($NF) - 4, 1))) - 1
       if (int(d / 4) % 2 != 1) next  # flag 18: bit 2 of the fifth hex digit
-      if (i < 300) pre++; else if (i <= 509) inside++; else if (i >= 650 && i < 690) mid++; else if (i >= 690) late++ }
-    END { print inside + 0, pre + 0, mid + 0, late + 0 }' "$work/rec2.csv" "$w2/rows.csv" 2>/dev/null)
-read -r fin fpre fmid flate <<< "${flag_rows:-0 0 0 0}"
+      if (i < 300) { pre++; if (lo == "" || i < lo) lo = i } else if (i <= 509) inside++
+      else if (i >= 650 && i < 690) mid++; else if (i >= 690) late++ }
+    END { print inside + 0, pre + 0, (lo == "" ? 300 : lo), mid + 0, late + 0 }' "$work/rec2.csv" "$w2/rows.csv" 2>/dev/null)
+read -r fin fpre fprelo fmid flate <<< "${flag_rows:-0 0 300 0 0}"
 lost_b=$(stat_of "$err" lost_b)
-if (($(stat_of "$err" read_errors_b) > 0 && $(stat_of "$err" reinits_b) >= 1 && fin >= 200 && fpre == 0 && fmid == 0 &&
-    flate <= ${lost_b:-0})) && grep -q 'chip B .*back: re-initialised' "$err"; then
-    pass "chip B silent for 200 rows: $(stat_of "$err" read_errors_b) bad reads, flag 18 on the $fin rows of the silence and its re-initialisation and on none before or after (but $flate at the FIFO overflow, where chip B lost $lost_b packets), $(grep -o 'chip B ([^)]*): back[^,]*' "$err" | head -1)"
+extra_b=$(( ${lost_b:-0} > ${lost:-0} ? ${lost_b:-0} - ${lost:-0} : 0 ))
+if (($(stat_of "$err" read_errors_b) > 0 && $(stat_of "$err" reinits_b) >= 1 && fin >= 200 &&
+    fprelo == 300 - fpre && fpre <= 102 && fmid == 0 && flate <= extra_b + 2)) &&
+    grep -q 'chip B .*back: re-initialised' "$err"; then
+    pass "chip B silent for 200 rows: $(stat_of "$err" read_errors_b) bad reads, flag 18 from row $fprelo (the rows read with the first bad read) through the silence to the re-initialisation, none after it but $flate at the overflow (chip B lost $extra_b more packets than chip A); $(grep -o 'chip B ([^)]*): back[^,]*' "$err" | head -1)"
 else
-    fail "a chip that stops answering" "flag 18 rows: silence $fin, before $fpre, after $fmid, overflow $flate (chip B lost ${lost_b:-?}); $(grep -E 'chip B|spi:' "$err" | head -6)"
+    fail "a chip that stops answering" "flag 18 rows: silence $fin, before $fpre from $fprelo, after $fmid, overflow $flate (chip B lost $extra_b more than chip A); $(grep -E 'chip B|spi:' "$err" | head -6)"
+fi
+
+# ---- 2b. the watchdog: kept alive while samples flow, fires once sins-linux is killed ----
+if [[ -n $wdog ]]; then
+    dmesg -c > /dev/null
+    "$bin/sins-linux" "${base0[@]}" --recording "$work/rec2.csv" --loop --watchdog /dev/watchdog \
+        --watchdog-timeout 3 2> "$work/wd.err" &
+    wpid=$!
+    for ((i = 0; i < 400; i++)); do
+        grep -q 'running on' "$work/wd.err" && break
+        sleep 0.05
+    done
+    "$bin/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" 1000000 200 > /dev/null &
+    ppid=$!
+    sleep 5                               # longer than the timeout: the keep-alives hold it
+    dmesg > "$work/dmesg2a"
+    kill -KILL "$wpid"
+    wait "$wpid" 2>/dev/null
+    for ((i = 0; i < 150; i++)); do
+        dmesg | grep -q 'Triggered' && break
+        sleep 0.1
+    done
+    kill "$ppid" 2>/dev/null
+    wait "$ppid" 2>/dev/null
+    dmesg > "$work/dmesg2"
+    if ! grep -q 'Triggered' "$work/dmesg2a" && grep -q 'did not stop' "$work/dmesg2" &&
+        grep -q 'softdog: Triggered - Reboot ignored' "$work/dmesg2"; then
+        pass "watchdog: 5 s of samples with a 3 s timeout held by the keep-alives; sins-linux killed (SIGKILL, no magic close): 'did not stop', and it fired"
+    else
+        fail "watchdog fires after a kill" "$(grep -E 'watchdog|softdog' "$work/dmesg2") $(head -3 "$work/wd.err")"
+    fi
 fi
 
 # ---- 3. start-up: a wrong WHO_AM_I, nothing answering, no such spidev ----
 spisim_up
-base=(--can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" --drdy IMU_DRDY --fault IMU_FAULT)
+base=("${base0[@]}")
 w3=$work/run3
 mkdir -p "$w3"
 check_start() {
@@ -186,7 +246,7 @@ else
     fail "a recording in other units refused" "rc=$rc $(tail -2 <<< "$out")"
 fi
 
-rm -rf "$work"
+[[ -n ${SINS_SPI_KEEP:-} ]] || rm -rf "$work"
 if ((${#failed[@]})); then
     echo "linux-vm: spi: ${#failed[@]} FAILED: ${failed[*]}"
     exit 1
