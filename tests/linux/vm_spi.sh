@@ -150,51 +150,38 @@ err=$w2/linux.err
 took=$(stat_of "$err" samples)
 lost=$(stat_of "$err" lost_samples)
 mlost=$($py -c "import json; print(json.load(open('$w2/model.json'))['chips'][0]['overflows'])" 2>/dev/null)
-# every sample's time is one of the recording's (the FIFO timestamps and the lost count place them)
-bad_t=$(awk -F, 'NR == FNR { if ($0 !~ /^#/ && h++) t[$1] = 1; next } !($1 in t) { n++ } END { print n + 0 }' \
-    "$work/rec2.csv" "$w2/rows.csv")
-if [[ -n $took && -n $lost ]] && ((srows > 102 && lost > 0 && took + lost == n2)) && [[ $lost == "$mlost" && $bad_t == 0 ]] &&
+chk=$($py "$SINS_REPO/tests/linux/vm_spi_check.py" "$work/rec2.csv" "$w2/rows.csv" "$w2/model.json" 300 499 2>&1)
+ov=$(grep 'overflow:' <<< "$chk")
+cb=$(grep 'chip B:' <<< "$chk")
+if [[ -n $took && -n $lost ]] && ((srows > 102 && lost > 0 && took + lost == n2)) && [[ $lost == "$mlost" && $ov == ok:* ]] &&
     (($(stat_of "$err" fifo_overflows) >= 1)); then
-    pass "FIFO overflow counted: stopped $sms ms over $srows rows, fifo_overflows=$(stat_of "$err" fifo_overflows), lost_samples=$lost (the model dropped $mlost), $took samples + $lost lost = $n2 rows, every sample at its recording time"
+    pass "FIFO overflow counted: stopped $sms ms over $srows rows, fifo_overflows=$(stat_of "$err" fifo_overflows), lost_samples=$lost (the model dropped $mlost), $took samples + $lost lost = $n2 rows; ${ov#ok: overflow: }"
 else
-    fail "FIFO overflow counted" "rc=$rc stall $srows rows; samples=$took lost=$lost model=$mlost rows=$n2 wrong times=$bad_t; $(grep 'spi:' "$err")"
+    fail "FIFO overflow counted" "rc=$rc stall $srows rows; samples=$took lost=$lost model=$mlost rows=$n2; $chk; $(grep 'spi:' "$err")"
 fi
 # chip B: flagged (A0, G0 read errors: flag 18) while silent, re-initialised after
-# Rows by index: the silence (300-509); before it (the chip B packets of the
-# rows read in the wake-up that found chip B silent are lost with it: a run
-# of rows ending at 299); between the re-initialisation and the stall
-# (650-689: none); at the stall (690-: chip A samples whose chip B packet
-# its own full FIFO dropped, lost_b - lost_a of them).
-flag_rows=$(awk -F, 'NR == FNR { if ($0 !~ /^#/ && h++) r[$1] = k++; next }
-    { i = r[$1]; d = index("0123456789abcdef", tolower(substr($NF, length($NF) - 4, 1))) - 1
-      if (int(d / 4) % 2 != 1) next  # flag 18: bit 2 of the fifth hex digit
-      if (i < 300) { pre++; if (lo == "" || i < lo) lo = i } else if (i <= 509) inside++
-      else if (i >= 650 && i < 690) mid++; else if (i >= 690) late++ }
-    END { print inside + 0, pre + 0, (lo == "" ? 300 : lo), mid + 0, late + 0 }' "$work/rec2.csv" "$w2/rows.csv" 2>/dev/null)
-read -r fin fpre fprelo fmid flate <<< "${flag_rows:-0 0 300 0 0}"
-lost_b=$(stat_of "$err" lost_b)
-extra_b=$(( ${lost_b:-0} > ${lost:-0} ? ${lost_b:-0} - ${lost:-0} : 0 ))
-if (($(stat_of "$err" read_errors_b) > 0 && $(stat_of "$err" reinits_b) >= 1 && fin >= 200 &&
-    fprelo == 300 - fpre && fpre <= 102 && fmid == 0 && flate <= extra_b + 2)) &&
+if (($(stat_of "$err" read_errors_b) > 0 && $(stat_of "$err" reinits_b) >= 1)) && [[ $cb == ok:* ]] &&
     grep -q 'chip B .*back: re-initialised' "$err"; then
-    pass "chip B silent for 200 rows: $(stat_of "$err" read_errors_b) bad reads, flag 18 from row $fprelo (the rows read with the first bad read) through the silence to the re-initialisation, none after it but $flate at the overflow (chip B lost $extra_b more packets than chip A); $(grep -o 'chip B ([^)]*): back[^,]*' "$err" | head -1)"
+    pass "chip B silent for 200 rows: $(stat_of "$err" read_errors_b) bad reads; ${cb#ok: chip B: }; $(grep -o 'chip B ([^)]*): back[^,]*' "$err" | head -1)"
 else
-    fail "a chip that stops answering" "flag 18 rows: silence $fin, before $fpre from $fprelo, after $fmid, overflow $flate (chip B lost $extra_b more than chip A); $(grep -E 'chip B|spi:' "$err" | head -6)"
+    fail "a chip that stops answering" "$chk; $(grep -E 'chip B|spi:' "$err" | head -6)"
 fi
 
 # ---- 2b. the watchdog: kept alive while samples flow, fires once sins-linux is killed ----
+# The pulses run before sins-linux starts, so that it kicks from its first
+# sample (it kicks only from the sample loop: no samples, no keep-alive).
 if [[ -n $wdog ]]; then
     dmesg -c > /dev/null
+    "$bin/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" 1000000 200 > /dev/null &
+    ppid=$!
     "$bin/sins-linux" "${base0[@]}" --recording "$work/rec2.csv" --loop --watchdog /dev/watchdog \
-        --watchdog-timeout 3 2> "$work/wd.err" &
+        --watchdog-timeout 5 2> "$work/wd.err" &
     wpid=$!
     for ((i = 0; i < 400; i++)); do
         grep -q 'running on' "$work/wd.err" && break
         sleep 0.05
     done
-    "$bin/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" 1000000 200 > /dev/null &
-    ppid=$!
-    sleep 5                               # longer than the timeout: the keep-alives hold it
+    sleep 6                               # longer than the timeout: the keep-alives hold it
     dmesg > "$work/dmesg2a"
     kill -KILL "$wpid"
     wait "$wpid" 2>/dev/null
@@ -207,9 +194,9 @@ if [[ -n $wdog ]]; then
     dmesg > "$work/dmesg2"
     if ! grep -q 'Triggered' "$work/dmesg2a" && grep -q 'did not stop' "$work/dmesg2" &&
         grep -q 'softdog: Triggered - Reboot ignored' "$work/dmesg2"; then
-        pass "watchdog: 5 s of samples with a 3 s timeout held by the keep-alives; sins-linux killed (SIGKILL, no magic close): 'did not stop', and it fired"
+        pass "watchdog: 6 s of samples with a 5 s timeout held by the keep-alives; sins-linux killed (SIGKILL, no magic close): 'did not stop', and it fired"
     else
-        fail "watchdog fires after a kill" "$(grep -E 'watchdog|softdog' "$work/dmesg2") $(head -3 "$work/wd.err")"
+        fail "watchdog fires after a kill" "before the kill: $(grep -E 'watchdog|softdog' "$work/dmesg2a"); after: $(grep -E 'watchdog|softdog' "$work/dmesg2") $(head -3 "$work/wd.err")"
     fi
 fi
 
