@@ -11,4 +11,4 @@ tests/vm/setup > /dev/null
 SINS_VM_TIMEOUT=${SINS_VM_TIMEOUT:-600} tests/vm/run tests/linux/bench_vm.sh build/release/bin "$n" "$hz"
 # The SPI path (issue 15): the FIFO reader on spidev, the chip model behind
 # spi-sim; its figures beside the edge-per-row path's above.
-SINS_VM_TIMEOUT=${SINS_VM_TIMEOUT:-600} tests/vm/run tests/linux/bench_vm_spi.sh build/release/bin "${SINS_BENCH_SPI_ROWS:-3000}"
+SINS_VM_TIMEOUT=${SINS_VM_TIMEOUT:-600} tests/vm/run tests/linux/bench_vm_spi.sh build/release/bin "${SINS_BENCH_SPI_ROWS:-1000000}"

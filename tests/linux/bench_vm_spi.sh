@@ -2,7 +2,7 @@
 # Latency bench of sins-linux on the SPI path (the FIFO reader), inside the
 # tests/vm guest (emulated: QEMU TCG, no KVM):
 #   tests/vm/run tests/linux/bench_vm_spi.sh BIN_DIR [ROWS]
-# The flight scenario (ROWS rows, default 3000) through tests/vm/spi-replay
+# The flight scenario (its first ROWS rows; default all, 2197) through tests/vm/spi-replay
 # with every sample publishing its frames (--decim 1). Latency per sample =
 # CLOCK_MONOTONIC from the data-ready edge's kernel timestamp of the
 # wake-up that read the sample from the FIFO to the return of write() of
@@ -12,7 +12,7 @@
 set -euo pipefail
 : "${SINS_VM:?run me through tests/vm/run}"
 bin=$(cd "$1" && pwd)
-rows=${2:-3000}
+rows=${2:-1000000}
 work=$(mktemp -d)
 scen=$SINS_REPO/tests/linux/data/spi_flight.scenario.json
 "$bin/sins-sim" "$scen" -o "$work/sim.csv" --cal-out "$work/cal.json" > /dev/null
