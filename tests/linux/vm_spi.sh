@@ -3,16 +3,18 @@
 # guest: sins-linux --spi on the kernel's spidev, the chips being the board
 # emulator's ICM-42688-P model behind the spi-sim controller
 # (tests/vm/spi-model, spi-sim/spi-sim.ko), data-ready on the gpio-sim line
-# IMU_DRDY. vm_suite.sh runs it in its own boot; alone:
+# IMU_DRDY. ctest linux.vm_spi runs it in a boot of its own:
 #   tests/vm/run tests/linux/vm_spi.sh BUILD_BIN_DIR
 # Each case prints PASS or FAIL with the reason; exit 0 when all passed.
 # SINS_SPI_SEED=N replays a run's recording (the seed is printed);
 # SINS_SPI_KEEP=DIR keeps the run's files in DIR (under $SINS_REPO to see them).
 #
-# Robust under load: nothing here is timed against the wall clock. The
-# model runs at its own pace (SINS_SPI_RATE rows per second at most; the
-# chips' FIFO timestamps say 1 kHz whatever the pace), and the stalls are
-# measured in rows the model sampled while sins-linux was stopped.
+# Robust under load: the SPI cases are not timed against the wall clock.
+# The model runs at its own pace (SINS_SPI_RATE rows per second at most;
+# the chips' FIFO timestamps say 1 kHz whatever the pace), and the stalls
+# are measured in rows the model sampled while sins-linux was stopped. The
+# watchdog cases are timed (that is what a watchdog is), with margins of
+# seconds against keep-alives due every 1.25 s.
 set -uo pipefail
 
 : "${SINS_VM:?run me through tests/vm/run}"
