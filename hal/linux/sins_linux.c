@@ -314,10 +314,10 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    /* real time first: the HAL's buffers are then locked as they are made */
+    /* real time first: the HAL's buffers are then locked as they are made;
+     * said once the start-up has succeeded (an error is one line alone) */
     char rtmsg[320];
     (void)lnx_rt_setup(rt_prio, rtmsg, sizeof rtmsg);
-    (void)fprintf(stderr, "sins-linux: %s\n", rtmsg);
 
     char err[HAL_LINUX_ERR_MAX];
     const hal_linux_err_t herr = hal_linux_open(&cfg, err);
@@ -364,6 +364,7 @@ int main(int argc, char **argv)
         (void)close(sfd);
         return 1;
     }
+    (void)fprintf(stderr, "sins-linux: %s\n", rtmsg);
     if (cfg.spi_a != NULL) {
         (void)fprintf(stderr, "sins-linux: sensors: ICM-42688-P chip A on %s%s%s, FIFO read on each "
                       "data-ready edge (or after %u ms without one), %s\n",
