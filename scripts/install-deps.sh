@@ -18,12 +18,15 @@ PKGS[py]="python3 python3-numpy python3-matplotlib python3-can python3-venv"
 PKGS[bare]="mmdebstrap mount git"
 PKGS[emu]="python3-venv"
 PKGS[vm]="qemu-system-x86 busybox-static kmod cpio can-utils python3-can libgpiod-dev gpiod iproute2"
+# venv: the venv of PyPI packages Debian lacks (py_venv below; its numpy and
+# scipy from Debian)
+PKGS[venv]="python3-venv python3-numpy python3-scipy"
 
 want=""
 venv=0
 for t in "$@"; do
     case "$t" in
-    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[emu]}"; venv=1 ;;
+    test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[emu]} ${PKGS[venv]}"; venv=1 ;;
     demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
     bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[emu]}"; venv=1 ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
@@ -40,6 +43,24 @@ venv_step() {
     esac
 }
 TARGETS="$*"
+
+# PyPI packages Debian lacks, for the tests only: pinned with hashes
+# (scripts/requirements-allan.txt) into build/venv-allan, made once.
+py_venv() {
+    case " $* " in *" test "*) ;; *) return 0 ;; esac
+    local root venv
+    root=$(cd "$(dirname "$0")/.." && pwd)
+    venv=$root/build/venv-allan
+    "$venv/bin/python3" -c 'import allantools' 2>/dev/null && return 0
+    echo "install-deps: allantools (PyPI, pinned) into $venv" >&2
+    rm -rf "$venv" && mkdir -p "$root/build" &&
+        /usr/bin/python3 -m venv --system-site-packages "$venv" &&
+        "$venv/bin/python3" -m pip install -q --disable-pip-version-check --no-deps --require-hashes \
+            -r "$root/scripts/requirements-allan.txt" || {
+        echo "install-deps: pip install of scripts/requirements-allan.txt failed" >&2
+        exit 1
+    }
+}
 
 missing=()
 for p in $(printf '%s\n' $want | sort -u); do
@@ -71,6 +92,7 @@ make_venv() {
 if [ ${#missing[@]} -eq 0 ]; then
     make_venv
     venv_step
+    py_venv "$@"
     exit 0
 fi
 
@@ -91,3 +113,4 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
 fi
 make_venv
 venv_step
+py_venv "$@"
