@@ -11,8 +11,9 @@
 #
 # Robust under load: the SPI cases are not timed against the wall clock.
 # The model runs at its own pace (SINS_SPI_RATE rows per second at most;
-# the chips' FIFO timestamps say 1 kHz whatever the pace), and the stalls
-# are measured in rows the model sampled while sins-linux was stopped. The
+# the chips' FIFO timestamps say 1 kHz whatever the pace), and it paces the
+# stalls itself (spi-model --stall): sins-linux stopped once it has caught
+# up, for a given number of rows the model samples meanwhile. The
 # watchdog cases are timed (that is what a watchdog is), with margins of
 # seconds against keep-alives due every 1.25 s.
 set -uo pipefail
@@ -35,34 +36,6 @@ fail() { echo "linux-vm: FAIL [${SECONDS}s] spi: $1: ${2:-}"; failed+=("spi: $1"
 
 # Value of a counter in sins-linux's end-of-run lines (FILE KEY).
 stat_of() { sed -n "s/.*[ ]$2=\([0-9-]*\).*/\1/p" "$1" | tail -1; }
-
-# Stop sins-linux (pid in WORK/linux.pid) once the model has sampled row
-# AT, for at least MS milliseconds and until the model has sampled ROWS more
-# rows (ROWS ms of the chips' own 1 kHz clock; the model's progress file
-# moves 10 rows at a time); "ROWS_DURING STOP_MS" in WORK/stall. Polls
-# without subshells (a fork costs tens of ms under TCG). In the background.
-stall_at() {
-    local w=$1 at=$2 ms=$3 rows=$4 i pid r=0 r0 t0 t1
-    for ((i = 0; i < 30000; i++)); do
-        [[ -f $w/started && -f $w/progress ]] && read -r r < "$w/progress"
-        ((r >= at)) && break
-        sleep 0.01
-    done
-    read -r pid < "$w/linux.pid" || return 1
-    read -r r0 < "$w/progress"
-    t0=${EPOCHREALTIME/[.,]/}
-    kill -STOP "$pid" || return 1
-    sleep "$(printf '0.%03d' "$ms")"
-    for ((i = 0; i < 30000; i++)); do
-        read -r r < "$w/progress"
-        ((r >= r0 + rows)) && break
-        [[ -f $w/done ]] && break
-        sleep 0.005
-    done
-    t1=${EPOCHREALTIME/[.,]/}
-    kill -CONT "$pid"
-    echo "$((r - r0)) $(((t1 - t0) / 1000))" > "$w/stall"
-}
 
 base0=(--can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" --drdy IMU_DRDY --fault IMU_FAULT)
 
@@ -94,11 +67,11 @@ else
     fail "softdog" "$(cat "$work/modprobe.err")"
 fi
 dmesg -c > /dev/null
-stall_at "$w1" 400 50 50 &
-spid=$!
+# the model stops sins-linux (SIGSTOP) at row 400 for 50 rows and 50 ms at least
 rc=0
-SINS_SPI_WORK=$w1 SINS_SPI_LINUX_ARGS="$wdog" "$tools/spi-replay" "$work/rec.csv" "$work/cal.json" "$work/spi.log" 2> "$work/spi1.err" || rc=$?
-wait "$spid"
+SINS_SPI_WORK=$w1 SINS_SPI_LINUX_ARGS="$wdog" \
+    SINS_SPI_MODEL_ARGS="--stall 400:50:50 --pid-file $w1/linux.pid --stall-out $w1/stall" \
+    "$tools/spi-replay" "$work/rec.csv" "$work/cal.json" "$work/spi.log" 2> "$work/spi1.err" || rc=$?
 read -r srows sms < "$w1/stall" || srows=0 sms=0
 err=$w1/linux.err
 if [[ $rc -ne 0 ]]; then
@@ -141,12 +114,13 @@ head -n "$(($(grep -c '^#' "$work/rec.csv") + 1 + 1200))" "$work/rec.csv" > "$wo
 n2=1200
 w2=$work/run2
 mkdir -p "$w2"
-stall_at "$w2" 700 50 160 &
-spid=$!
 rc=0
-SINS_SPI_WORK=$w2 SINS_SPI_MODEL_ARGS="--silent B:300:200" SINS_SPI_LINUX_ARGS="--idle-exit 4000" \
+# 100 rows/s: chip B's re-alignment needs no sample instant between two
+# transfers (flush B, count A), which the emulated bus (ms per transfer)
+# makes likely at the model's 250 rows/s (docs/linux.md)
+SINS_SPI_RATE=100 SINS_SPI_WORK=$w2 SINS_SPI_LINUX_ARGS="--idle-exit 4000" \
+    SINS_SPI_MODEL_ARGS="--silent B:300:200 --stall 700:160:50 --pid-file $w2/linux.pid --stall-out $w2/stall" \
     "$tools/spi-replay" "$work/rec2.csv" "$work/cal.json" "$work/spi2.log" 2> "$work/spi2.err" || rc=$?
-wait "$spid"
 read -r srows sms < "$w2/stall" || srows=0 sms=0
 err=$w2/linux.err
 took=$(stat_of "$err" samples)
