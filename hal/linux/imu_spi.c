@@ -81,6 +81,23 @@ static int32_t rd_fifo(imu_spi_t *m, uint32_t c, icm_sample_t *pk, uint32_t *los
     return n;
 }
 
+/* The step from timestamp prev to now, its wraps resolved by the packets
+ * known lost and not yet seen (*pend), which the step then accounts for.
+ * The counter can lag the gaps (a read stalled between its two transfers
+ * while the FIFO overflowed): the gap is then seen first, *pend goes
+ * negative, and the counter's later delta pays it back. */
+static uint32_t tmst_step(int32_t *pend, uint16_t prev, uint16_t now)
+{
+    const uint32_t ahead = *pend > 0 ? (uint32_t)*pend : 0u;
+    const uint32_t d = icm_tmst_delta(prev, now, (ahead + 1u) * ICM_PERIOD_US);
+    const int32_t seen = (int32_t)((d + ICM_PERIOD_US / 2u) / ICM_PERIOD_US) - 1;
+    *pend -= seen > 0 ? seen : 0;
+    if (*pend < -65536) {
+        *pend = -65536;
+    }
+    return d;
+}
+
 /* The FIFO count of chip c only (INT_STATUS read with it). */
 static int32_t rd_count(const imu_spi_t *m, uint32_t c)
 {
@@ -146,11 +163,11 @@ static void pair_b(imu_spi_t *m, uint64_t t_a, imu_sample_t *s)
 /* Chip B's packets pb[0..n) behind the ones waiting, with their times. */
 static void queue_b(imu_spi_t *m, const icm_sample_t *pb, int32_t n, uint32_t lost)
 {
+    m->pend[IMU_CHIP_B] += (int32_t)lost;
     for (int32_t k = 0; k < n; k++) {
         uint64_t t = 0u;
         if (m->tb_ok) {
-            const uint32_t expect = (k == 0 ? lost + 1u : 1u) * ICM_PERIOD_US;
-            t = m->tb_prev + icm_tmst_delta(m->tb_tmst_prev, pb[k].tmst, expect);
+            t = m->tb_prev + tmst_step(&m->pend[IMU_CHIP_B], m->tb_tmst_prev, pb[k].tmst);
         }
         m->tb_ok = true;
         m->tb_tmst_prev = pb[k].tmst;
@@ -170,6 +187,7 @@ static void queue_b(imu_spi_t *m, const icm_sample_t *pb, int32_t n, uint32_t lo
 /* Chip A's packets pk[0..n) as samples, with their times and chip B's. */
 static void emit(imu_spi_t *m, const icm_sample_t *pk, int32_t n, uint32_t lost, uint64_t now_us)
 {
+    m->pend[IMU_CHIP_A] += (int32_t)lost;
     for (int32_t k = 0; k < n; k++) {
         const icm_sample_t *a = &pk[k];
         uint64_t t;
@@ -182,8 +200,7 @@ static void emit(imu_spi_t *m, const icm_sample_t *pk, int32_t n, uint32_t lost,
             const uint64_t el = now_us > m->wall_prev ? now_us - m->wall_prev : 0u;
             t = m->t_prev + (el > ICM_PERIOD_US ? el : ICM_PERIOD_US);
         } else {
-            const uint32_t expect = (k == 0 ? lost + 1u : 1u) * ICM_PERIOD_US;
-            t = m->t_prev + icm_tmst_delta(m->tmst_prev, a->tmst, expect);
+            t = m->t_prev + tmst_step(&m->pend[IMU_CHIP_A], m->tmst_prev, a->tmst);
         }
         m->tmst_ok = true;
         m->tmst_prev = a->tmst;
@@ -232,6 +249,7 @@ static bool align(imu_spi_t *m, bool keep_a, uint64_t now_us)
         m->lost_prev[IMU_CHIP_B] = 0u;
         m->bq_n = 0u;
         m->tb_ok = false; /* chip B's clock followed afresh from its next packet */
+        m->pend[IMU_CHIP_B] = 0;
         const int32_t c = rd_count(m, IMU_CHIP_A);
         if (c < 0) {
             return false;
@@ -260,6 +278,7 @@ static int32_t chip_init(imu_spi_t *m, uint32_t c, char *err, size_t errlen)
     if (c == IMU_CHIP_A) {
         m->tmst_ok = false; /* its timestamp counter restarts */
     }
+    m->pend[c] = 0;
     if (rc == SINS_OK || err == NULL) {
         return rc;
     }

@@ -110,6 +110,8 @@ typedef struct {
     bool need_align;
     bool need_off;
     int64_t off; /* chip B time - chip A time of one instant */
+    int32_t pend[IMU_CHIPS]; /* packets lost (FIFO_LOST_PKT) not yet seen as gaps in the
+                              * timestamps; negative: gaps seen before the counter said so */
     bool tb_ok;  /* chip B's clock followed since the last alignment */
     uint16_t tb_tmst_prev;
     uint64_t tb_prev;

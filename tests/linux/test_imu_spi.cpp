@@ -53,6 +53,7 @@ struct FakeChip {
     std::vector<std::pair<int, uint8_t>> writes; // (bank << 8 | reg, value), every register write
     uint32_t xfers = 0;
     std::function<void()> before_fifo_read; // called before each read starting at INT_STATUS
+    std::function<void()> after_fifo_head;  // called after it
 
     void reset()
     {
@@ -192,6 +193,9 @@ struct FakeChip {
             if (!(rd && a == ICM_FIFO_DATA && bank() == 0u)) {
                 a = static_cast<uint8_t>((a + 1u) & 0x7Fu);
             }
+        }
+        if (after_fifo_head && tx[0] == (ICM_INT_STATUS | ICM_READ)) {
+            after_fifo_head();
         }
         return SINS_OK;
     }
@@ -442,6 +446,43 @@ TEST(ImuSpi, ChipBPacketWaitingAcrossALongStallPairsByItsTrueTime)
     }
     EXPECT_EQ(g.m.st.b_missing, 0u);
     EXPECT_EQ(g.m.st.b_dropped, 1u); // the one that waited: its partner was lost
+}
+
+TEST(ImuSpi, StallBetweenTheTwoTransfersOfARead)
+{
+    // Stopped after the head (count, first packet) of a read and before its
+    // burst, while the FIFO overflows: the gap shows in the timestamps before
+    // the lost counter does (it is read on the next read). Every time right.
+    Rig g;
+    char err[256] = "";
+    ASSERT_EQ(g.start(err, sizeof err, false), SINS_OK) << err;
+    for (int i = 0; i < 3; i++) {
+        g.tick();
+    }
+    ASSERT_EQ(g.drain().size(), 3u);
+    for (int i = 0; i < 3; i++) {
+        g.tick();
+    }
+    bool armed = true;
+    g.a.after_fifo_head = [&] {
+        if (armed) {
+            armed = false;
+            for (int i = 0; i < 160; i++) {
+                g.tick();
+            }
+        }
+    };
+    std::vector<imu_sample_t> v = g.drain();
+    for (int w = 0; w < 3; w++) {
+        g.tick();
+        const auto more = g.drain();
+        v.insert(v.end(), more.begin(), more.end());
+    }
+    for (const auto &s : v) {
+        check_row(s, false); // its time is its row's
+    }
+    EXPECT_EQ(v.size() + g.m.st.lost[0], 166u);
+    EXPECT_GT(g.m.st.lost[0], 0u);
 }
 
 TEST(ImuSpi, ChipBLostPacketShiftsNothing)
