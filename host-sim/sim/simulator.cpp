@@ -88,6 +88,11 @@ std::vector<double> flicker_taus(const sensor_t &s)
 double gm_avar(double q, double T, double tau)
 {
     const double x = tau / T;
+    if (x < 1e-3) {
+        /* the closed form cancels catastrophically for tau << T (a fast
+         * rate with the default band): its series, relative error < 1e-7 */
+        return q * x * (2.0 / 3.0 - x * (0.5 - x * 7.0 / 30.0));
+    }
     return q * (2.0 * x - 3.0 + 4.0 * std::exp(-x) - std::exp(-2.0 * x)) / (x * x);
 }
 

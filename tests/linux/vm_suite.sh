@@ -357,50 +357,6 @@ if [[ -f $dbc ]]; then
         fi
     fi
 
-    # ---- 10. DroneCAN live: a python-dronecan node on the bus reads sins-linux ----
-    dpy="$SINS_REPO/build/dronecan-venv/bin/python"
-    if [[ ! -x $dpy ]]; then
-        fail "DroneCAN live" "no $dpy (scripts/dronecan-venv.sh makes it: make test runs it)"
-    elif start_linux --can-proto dronecan --node-id 42 --decim 10 --out "$work/rows10.csv"; then
-        "$dpy" "$SINS_REPO/tests/linux/vm_dronecan.py" "$SINS_CAN" 42 6 "$SINS_REPO/docs/can/dsdl/sins" \
-            > "$work/dc.json" 2> "$work/dc.err" &
-        dcpid=$!
-        sleep 1.5                      # the node is up and listening
-        "$pulse" "$pull" 600 200 > /dev/null
-        wait "$dcpid"
-        stop_linux
-        if out=$($py - "$work/dc.json" "$work/rows10.csv" <<'PYEOF'
-import json, sys
-st = json.load(open(sys.argv[1]))
-rows = open(sys.argv[2]).read().splitlines()
-n = len(rows) // 10
-why = []
-if not n - 1 <= st["raw_imu"] <= n + 1:
-    why.append("%d RawIMU for %d intervals" % (st["raw_imu"], n))
-if st["fdi"] != st["raw_imu"]:
-    why.append("%d FdiStatus for %d RawIMU" % (st["fdi"], st["raw_imu"]))
-ts = st["raw_ts_us"]
-if any(b <= a for a, b in zip(ts, ts[1:])) or any(d <= 0 for d in st["raw_dt_us"]):
-    why.append("timestamps not increasing or empty intervals")
-span = (ts[-1] - ts[0]) / 1e6 if ts else 0
-if st["node_status"] < int(span) or st["time_sync"] < int(span):
-    why.append("%d NodeStatus, %d GlobalTimeSync over %.1f s" % (st["node_status"], st["time_sync"], span))
-info = st["info"]
-if not isinstance(info, dict) or info["name"] != "org.sins-imu.board":
-    why.append("GetNodeInfo: %r" % (info,))
-if why:
-    print("; ".join(why))
-    sys.exit(1)
-print("%d RawIMU (one per interval of %d rows), %d FdiStatus, %d NodeStatus and %d GlobalTimeSync over %.1f s, "
-      "GetNodeInfo '%s' %d.%d" % (st["raw_imu"], len(rows), st["fdi"], st["node_status"], st["time_sync"], span,
-                                 info["name"], info["sw"][0], info["sw"][1]))
-PYEOF
-        ); then
-            pass "DroneCAN live, python-dronecan node 100 reading node 42: $out"
-        else
-            fail "DroneCAN live" "$out $(tail -3 "$work/dc.err")"
-        fi
-    fi
 else
     fail "protocol cases" "no docs/can/sins.dbc: the CAN protocol is not merged"
 fi

@@ -44,6 +44,7 @@ UID_BASE = 0x1FFF7A10
 UID = bytes([0x2A, 0x00, 0x11, 0x00, 0x07]) + b'SINSEMU'
 EXC_SYSTICK = 15
 EXC_HARDFAULT = 3
+XPSR_IT_MASK = (3 << 25) | (0x3F << 10)  # EPSR.IT[1:0], EPSR.IT[7:2]
 
 GPRS = [getattr(arm, 'UC_ARM_REG_R%d' % i) for i in range(13)]
 SREGS = [getattr(arm, 'UC_ARM_REG_S%d' % i) for i in range(16)]
@@ -274,6 +275,11 @@ class Core:
         except UcError:
             raise EmuError('exception %d: stack frame at %#x outside RAM' % (exc, frame_sp))
         uc.reg_write(UC_ARM_REG_SP, frame_sp)
+        # exception entry clears the IT state (EPSR.IT, xPSR bits 26-25 and
+        # 15-10): an interrupt taken inside an IT block must not run its
+        # handler's first instructions under that block's condition; the
+        # frame keeps it and the return restores it (RM0090 / ARMv7-M B1.5.6)
+        uc.reg_write(UC_ARM_REG_XPSR, xpsr & ~XPSR_IT_MASK)
         if frame_sp < self.sp_min:
             self.sp_min = frame_sp
         base = 0xFFFFFFE1 if fp else 0xFFFFFFF1
