@@ -30,24 +30,32 @@ int32_t incr_config(incr_cfg_t *c, uint32_t rate_hz, uint32_t n)
     return SINS_OK;
 }
 
-void incr_reset(incr_state_t *s)
+/* A new interval's sums (the previous sample, d6 and the time stay). */
+static void incr_open(incr_state_t *s)
 {
     for (uint32_t i = 0u; i < 3u; i++) {
         s->alpha[i] = 0;
         s->beta[i] = 0;
         s->ups[i] = 0;
         s->gam[i] = 0;
-        s->d6[i] = 0;
-        s->w_prev[i] = 0;
-        s->f_prev[i] = 0;
     }
     s->ra_sum = 0;
     s->rg_sum = 0;
-    s->t_prev = 0u;
     s->t_len = 0u;
     s->k = 0u;
     s->flags = 0u;
     s->avail = 0xFFu;
+}
+
+void incr_reset(incr_state_t *s)
+{
+    incr_open(s);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        s->d6[i] = 0;
+        s->w_prev[i] = 0;
+        s->f_prev[i] = 0;
+    }
+    s->t_prev = 0u;
     s->have_prev = false;
 }
 
@@ -103,18 +111,7 @@ static void incr_finish(incr_state_t *s, const sins_output_t *o, sins_interval_t
     iv->n = s->k;
     iv->flags = s->flags;
     iv->avail = s->avail;
-    for (uint32_t i = 0u; i < 3u; i++) {
-        s->alpha[i] = 0;
-        s->beta[i] = 0;
-        s->ups[i] = 0;
-        s->gam[i] = 0;
-    }
-    s->ra_sum = 0;
-    s->rg_sum = 0;
-    s->t_len = 0u;
-    s->k = 0u;
-    s->flags = 0u;
-    s->avail = 0xFFu;
+    incr_open(s);
 }
 
 uint32_t incr_step(const incr_cfg_t *c, incr_state_t *s, const sins_output_t *o,
