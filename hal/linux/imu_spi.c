@@ -317,6 +317,21 @@ int32_t imu_spi_start(imu_spi_t *m, const imu_spi_cfg_t *cfg, char *err, size_t 
     return SINS_OK;
 }
 
+/* Chip c initialised again: count, log, realign. */
+static void reinit_done(imu_spi_t *m, uint32_t c, uint64_t now_us, const char *what)
+{
+    m->st.reinits[c]++;
+    m->down_logged[c] = false;
+    logf_chip(m, c, what);
+    if (c == IMU_CHIP_A) {
+        /* A's clock restarted: B is aligned again, its waiting packets go */
+        m->bq_n = 0u;
+        (void)align(m, false, now_us);
+    } else {
+        (void)align(m, true, now_us);
+    }
+}
+
 /* Re-initialise chip c (after ICM_CHECK_FAILS), realign, log. */
 static void reinit(imu_spi_t *m, uint32_t c, uint64_t now_us, const char *why)
 {
@@ -325,16 +340,7 @@ static void reinit(imu_spi_t *m, uint32_t c, uint64_t now_us, const char *why)
     logf_chip(m, c, msg);
     char err[256];
     if (chip_init(m, c, err, sizeof err) == SINS_OK) {
-        m->st.reinits[c]++;
-        m->down_logged[c] = false;
-        logf_chip(m, c, "re-initialised");
-        if (c == IMU_CHIP_A) {
-            /* A's clock restarted: B is aligned again, its waiting packets go */
-            m->bq_n = 0u;
-            (void)align(m, false, now_us);
-        } else {
-            (void)align(m, true, now_us);
-        }
+        reinit_done(m, c, now_us, "re-initialised");
         return;
     }
     m->st.init_fails[c]++;
@@ -352,15 +358,7 @@ static void retry(imu_spi_t *m, uint32_t c, uint64_t now_us)
 {
     char err[256];
     if (chip_init(m, c, err, sizeof err) == SINS_OK) {
-        m->st.reinits[c]++;
-        m->down_logged[c] = false;
-        logf_chip(m, c, "back: re-initialised");
-        if (c == IMU_CHIP_A) {
-            m->bq_n = 0u;
-            (void)align(m, false, now_us);
-        } else {
-            (void)align(m, true, now_us);
-        }
+        reinit_done(m, c, now_us, "back: re-initialised");
         return;
     }
     m->st.init_fails[c]++;
