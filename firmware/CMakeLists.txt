@@ -22,6 +22,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/incr.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/dcan.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/app_dcan.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/upload.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fx.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/quad.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/lever.h
@@ -34,6 +35,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/canp.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/incr.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/dcan.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/upload.h
     CACHE INTERNAL "per-sample sources")
 
 add_library(sins_core STATIC
@@ -65,7 +67,8 @@ add_library(sins_app STATIC
     src/dcan.c
     src/calmode.c
     src/calmode_cal.c
-    src/store.c)
+    src/store.c
+    src/upload.c)
 target_include_directories(sins_app PUBLIC include ${PROJECT_SOURCE_DIR}/hal)
 target_link_libraries(sins_app PUBLIC sins_core)
 sins_c_warnings(sins_app)

@@ -114,6 +114,13 @@ uint32_t hal_can_tx_dropped(void);
 /* Take one received frame: 1 when *f holds one, 0 when none is waiting. */
 int32_t hal_can_recv(sins_can_frame_t *f);
 
+/* Optional (the application's weak default is upload_nonce_mix(k), a
+ * deterministic sequence: the simulation, the emulated Cortex-M, replays
+ * byte-identical between them): the nonce of the k-th UNLOCK since
+ * start-up (k = 1, 2, ...), never 0. The board mixes its device ID, the
+ * clock and k; the Linux target reads getrandom. O(1). */
+uint32_t hal_nonce(uint32_t k);
+
 /* ---- GPIO --------------------------------------------------------------- */
 
 typedef enum { SINS_GPIO_FAULT = 0, SINS_GPIO_STATUS, SINS_GPIO_COUNT } sins_gpio_t;

@@ -46,7 +46,11 @@ void app_reply(sins_app_t *app, const canp_reply_t *r)
 static void app_command(sins_app_t *app, const canp_cmd_t *cmd)
 {
     canp_reply_t rep;
-    if (calmode_command(&app->calm, cmd, &rep) == 0) {
+    if (cmd->cmd == CANP_CMD_UNLOCK) {
+        upload_unlock(app, &rep);
+    } else if (upload_gate(app, cmd, &rep) == 0) {
+        /* refused: no valid nonce, or the board is not still */
+    } else if (calmode_command(&app->calm, cmd, &rep) == 0) {
         app_pending_t *p = &app->pending;
         bool busy = p->n >= APP_CAN_RX_MAX;
         for (uint32_t i = 0u; i < p->n; i++) {
@@ -76,6 +80,8 @@ void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_
     for (uint32_t k = 0u; k < APP_CAN_RX_MAX && hal_can_recv(&f) == 1; k++) {
         if ((f.id & SINS_CAN_EFF) != 0u) {
             (void)app_dcan_rx(app, &f); /* DroneCAN's (29-bit); the sins commands stay 11-bit */
+        } else if (f.id == app->can.cfg.base + CANP_OFF_UPLOAD) {
+            upload_rx(app, &f); /* an upload's data: queued for app_idle */
         } else if (canp_rx(&app->can, &f, &cmd) == 1) {
             app_command(app, &cmd);
         }

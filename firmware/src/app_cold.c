@@ -39,7 +39,7 @@ static uint8_t app_present(sins_sensor_id_t first)
 }
 
 /* The swap: the admitted calibration cal into the pipeline in force. */
-static void app_swap(sins_app_t *app, const sins_cal_t *cal)
+void app_swap(sins_app_t *app, const sins_cal_t *cal)
 {
     if (pipe_build(cal, &app->board, &app->pipe, &app->ps) < 0) {
         /* cannot happen after cal_admit (the same deterministic walk);
@@ -199,6 +199,31 @@ static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_repl
                    ((canp_bus_load_permille(proto, rate, decim) & 0xFFFu) << 20u);
 }
 
+int32_t app_commit_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where, canp_reply_t *rep)
+{
+    const int32_t rc = cal_admit(cal, &app->board, where);
+    if (rc < 0) {
+        rep->err = CANP_ERR_CALCHECK;
+        return rc;
+    }
+    store_info_t info;
+    /* the output configuration in force goes with it when one was set */
+    const uint16_t w = STORE_OUT_SET(app->out_stored) || app->out_pending
+                           ? STORE_OUT_WORD(app->proto, app->decim)
+                           : (uint16_t)STORE_OUT_NONE;
+    if (store_write_out(cal, w, &info) < 0) {
+        rep->err = CANP_ERR_NVM;
+        return -SINS_EIO;
+    }
+    app->out_stored = w;
+    app->out_pending = false;
+    app->st.store = info;
+    app_swap(app, cal);
+    rep->aux = (uint8_t)info.slot;
+    rep->payload = info.seq;
+    return SINS_OK;
+}
+
 /* COMMIT: admit, then write, then swap. A refused calibration never reaches
  * the store, and the pipeline in force survives a refusal or a failed
  * write. */
@@ -213,37 +238,27 @@ static void app_commit(sins_app_t *app, canp_reply_t *rep)
         rep->err = CANP_ERR_STATE;
         return;
     }
-    if (cal_admit(&cm->result, &app->board, NULL) < 0) {
-        rep->err = CANP_ERR_CALCHECK;
+    if (app_commit_cal(app, &cm->result, NULL, rep) < 0) {
         return;
     }
-    store_info_t info;
-    /* the output configuration in force goes with it when one was set */
-    const uint16_t w = STORE_OUT_SET(app->out_stored) || app->out_pending
-                           ? STORE_OUT_WORD(app->proto, app->decim)
-                           : (uint16_t)STORE_OUT_NONE;
-    if (store_write_out(&cm->result, w, &info) < 0) {
-        rep->err = CANP_ERR_NVM;
-        return;
-    }
-    app->out_stored = w;
-    app->out_pending = false;
-    app->st.store = info;
-    app_swap(app, &cm->result);
     cm->state = CALMODE_IDLE;
     cm->mask = 0u;
-    rep->aux = (uint8_t)info.slot;
-    rep->payload = info.seq;
 }
 
 uint32_t app_idle(sins_app_t *app)
 {
     app_pending_t *p = &app->pending;
     const uint32_t n = p->n;
+    upload_idle(app); /* the data frames received before the commands (an UPLOAD end) */
     for (uint32_t i = 0u; i < n; i++) {
         const uint8_t cmd = p->cmd[i];
         canp_reply_t rep;
-        if (cmd == CANP_CMD_COMPUTE) {
+        if (cmd != CANP_CMD_READ_CAL && cmd != CANP_CMD_UPLOAD) {
+            upload_close(app, UPLOAD_WHY_INTERRUPTED); /* they use the scratch too */
+        }
+        if (cmd == CANP_CMD_UPLOAD) {
+            upload_cmd(app, p->aux[i], p->arg[i], &rep);
+        } else if (cmd == CANP_CMD_COMPUTE) {
             calmode_compute(&app->calm, &app->board.accel, &app->board.gyro,
                             app->cal_valid ? &app->cal : NULL, hal_board_info()->g_mps2, &rep);
             /* the one admission: what COMMIT would put in force must pass it */

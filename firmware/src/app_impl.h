@@ -32,4 +32,25 @@ void app_dcan_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_
 /* Hand one frame to the HAL (counted in app->st). */
 void app_send(sins_app_t *app, const sins_can_frame_t *f);
 
+/* app_cold.c: the swap (an admitted calibration into the pipeline in
+ * force), and admit, write, swap (COMMIT and the upload's end: cal is
+ * admitted with *where (may be NULL), written to the store with the output
+ * configuration in force, then swapped in; rep gets err CANP_OK with aux
+ * the slot and payload the sequence, CANP_ERR_CALCHECK or CANP_ERR_NVM).
+ * Returns 0 or the negated error (the admission's, -SINS_EIO). */
+void app_swap(sins_app_t *app, const sins_cal_t *cal);
+int32_t app_commit_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where, canp_reply_t *rep);
+
+/* upload.c (sins/upload.h): per sample, a command that needs the unlock
+ * (COMPUTE, COMMIT, UPLOAD begin) is judged: 1 when it may run, 0 with
+ * *rep filled for a refusal; UNLOCK answered; a data frame queued. Between
+ * samples (app_idle): the queued data, the session's timeout, UPLOAD's
+ * begin and end; upload_close when another owner needs the scratch. */
+int32_t upload_gate(sins_app_t *app, const canp_cmd_t *cmd, canp_reply_t *rep);
+void upload_unlock(sins_app_t *app, canp_reply_t *rep);
+void upload_rx(sins_app_t *app, const sins_can_frame_t *f);
+void upload_idle(sins_app_t *app);
+void upload_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_reply_t *rep);
+void upload_close(sins_app_t *app, uint8_t why);
+
 #endif /* SINS_APP_IMPL_H */

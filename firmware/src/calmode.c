@@ -59,6 +59,7 @@ void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, ui
     cm->next_pct = 0u;
     cm->wait_n = 0u;
     cm->have_blk0 = false;
+    cm->still = false;
     calmode_blk_reset(cm);
     calmode_acc_reset(&cm->cur);
 }
@@ -135,6 +136,7 @@ static int32_t calmode_block(calmode_t *cm, const int32_t raw_a[4], int64_t sums
         sums[j] = cm->blk_sum[j] + n * cm->blk_ref[j];
     }
     calmode_blk_reset(cm);
+    cm->still = still;
     return still ? 1 : -1;
 }
 
@@ -202,6 +204,8 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
         return 0;
     }
     if (cm->state != CALMODE_AVERAGING) {
+        int64_t idle[4];
+        (void)calmode_block(cm, raw_a, idle); /* stillness outside a capture (calmode_still) */
         return 0;
     }
     int64_t sums[4];

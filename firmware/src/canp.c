@@ -34,6 +34,11 @@ static uint8_t canp_frame_crc(const sins_can_frame_t *f)
     return canp_crc8(b, 9u);
 }
 
+uint8_t canp_frame_crc8(const sins_can_frame_t *f)
+{
+    return canp_frame_crc(f);
+}
+
 static void canp_put_u32(uint8_t *p, uint32_t v)
 {
     p[0] = (uint8_t)(v & 0xFFu);
@@ -80,7 +85,7 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg)
 
 static bool canp_cmd_known(uint8_t cmd)
 {
-    return cmd >= CANP_CMD_ENTER && cmd <= CANP_CMD_CONFIG;
+    return cmd >= CANP_CMD_ENTER && cmd <= CANP_CMD_LAST;
 }
 
 int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
@@ -117,6 +122,11 @@ int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
         /* a protocol (0 sins, 1 DroneCAN) or keep; a decimation or a rate, not both */
         aux_ok = aux <= 1u || aux == CANP_CFG_KEEP;
         arg_ok = (arg & 0xFFFFu) == 0u || (arg >> 16u) == 0u;
+    } else if (code == CANP_CMD_COMPUTE || code == CANP_CMD_COMMIT) {
+        arg_ok = true; /* the nonce (judged by the application: CANP_ERR_LOCKED) */
+    } else if (code == CANP_CMD_UPLOAD) {
+        aux_ok = aux <= 1u; /* begin (arg the nonce), end (arg the CRC-32) */
+        arg_ok = true;
     } else {
         /* the other commands take no argument */
     }

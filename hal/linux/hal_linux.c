@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
+#include <sys/random.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -929,6 +930,17 @@ int32_t hal_wait_sample(void)
             return rc;
         }
     }
+}
+
+/* The unlock nonce (sins_hal.h): the kernel's random numbers; the
+ * deterministic mix of k should getrandom fail. */
+uint32_t hal_nonce(uint32_t k)
+{
+    uint32_t n = 0u;
+    if (getrandom(&n, sizeof n, 0u) != (ssize_t)sizeof n || n == 0u) {
+        n = upload_nonce_mix(k ^ (uint32_t)hal_time_us());
+    }
+    return n;
 }
 
 uint64_t hal_time_us(void)

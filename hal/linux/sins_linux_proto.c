@@ -13,8 +13,8 @@ int sins_lnx_proto_rx_range(uint32_t base, uint32_t *first, uint32_t *count)
     if (base + CANP_OFF_REPLY > 0x7FFu) {
         return -1;
     }
-    *first = base + CANP_OFF_CMD; /* the board accepts commands only */
-    *count = 1u;
+    *first = base + CANP_OFF_CMD; /* the board accepts commands, and the upload's data */
+    *count = base + CANP_OFF_UPLOAD <= 0x7FFu ? CANP_OFF_UPLOAD - CANP_OFF_CMD + 1u : 1u;
     return 0;
 }
 

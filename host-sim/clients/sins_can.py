@@ -6,7 +6,13 @@
   sins-can read-cal  --can IFACE [--base ID] [-o CAL.json]
   sins-can config    --can IFACE [--base ID] [--proto sins|dronecan] [--decim N | --rate HZ]
                      (the output configuration: set, or read without options)
+  sins-can upload    CAL.json --can IFACE [--base ID]
+                     (a host-computed calibration into the board's store and in force)
   sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
+
+COMPUTE, COMMIT and UPLOAD are unlocked first (UNLOCK: the board's nonce
+is echoed in the command, docs/can.md); the board refuses them while it
+moves.
 
 The frames are described by docs/can/sins.dbc; this tool carries its own
 small DBC reader (BO_ / SG_ lines, Intel and Motorola byte order, signed,
@@ -22,18 +28,31 @@ import math
 import os
 import re
 import struct
+import subprocess
 import sys
 import time
+import zlib
 
 DBC_DEFAULT = os.environ.get("SINS_DBC", "@SINS_DBC@")
+# the one serialiser of the store's payload: the firmware's, in sins-cal2store --upload
+CAL2STORE = os.environ.get("SINS_CAL2STORE", "@SINS_CAL2STORE@")
 BASE_DEFAULT = 0x100
 DBC_BASE = 0x100  # the DBC lists the identifiers at the default base
 
 # Offsets from the base identifier (docs/can.md).
 OFF_CMD, OFF_REPLY, OFF_STATUS = 0x10, 0x11, 0x04
+OFF_UPLOAD = 0x15  # upload data frames, host -> board
 CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7,
-       "config": 8}
-EV_PROGRESS, EV_POSE = 0x40, 0x41
+       "config": 8, "unlock": 9, "upload": 10}
+EV_PROGRESS, EV_POSE, EV_UPLOAD = 0x40, 0x41, 0x42
+ERR_MOVING, ERR_LOCKED, ERR_UPLOAD = 2, 14, 15
+UPLOAD_BEGIN, UPLOAD_END, UPLOAD_CHUNK = 0, 1, 5
+LOCKED_WHY = {1: "no nonce in the command", 2: "not the nonce the board issued",
+              3: "the nonce is stale (older than 5 s)", 4: "the nonce was superseded by a newer UNLOCK",
+              5: "the nonce was used already (a replay)"}
+UPLOAD_WHY = {1: "the image is truncated (length)", 2: "the image's CRC-32 is wrong",
+              3: "a chunk arrived out of order (frames lost)", 4: "the session timed out on the board",
+              5: "another command interrupted the session", 6: "a data frame was malformed"}
 ERR_TEXT = {
     0: "ok",
     1: "command not allowed in this state",
@@ -49,6 +68,8 @@ ERR_TEXT = {
     11: "a capture is already running",
     12: "refused: the bus load of that configuration would exceed 50 % of 1 Mbit/s",
     13: "refused: that decimation or rate is not possible at this sample rate",
+    14: "locked: the command needs the nonce of a fresh UNLOCK",
+    15: "the upload was refused",
 }
 PROTO = {"sins": 0, "dronecan": 1}
 POSES = ["+X up", "-X up (X down)", "+Y up", "-Y up (Y down)", "+Z up", "-Z up (Z down)"]
@@ -265,6 +286,21 @@ class Board:
         data[7] = frame_crc(fid, data)
         self.bus.send(self.can.Message(arbitration_id=fid, data=bytes(data), is_extended_id=False))
 
+    def send_chunk(self, index, chunk):
+        """One upload data frame: chunk index u16, five image bytes, CRC-8."""
+        fid = self.base + OFF_UPLOAD
+        data = bytearray(8)
+        data[0:2] = struct.pack("<H", index)
+        data[2:2 + len(chunk)] = chunk
+        data[7] = frame_crc(fid, data)
+        self.bus.send(self.can.Message(arbitration_id=fid, data=bytes(data), is_extended_id=False))
+
+    def locked(self, name, aux=0, timeout=3.0):
+        """UNLOCK, then the command with the nonce in its arg (one try: a
+        resend would be a replay). Returns (err, aux, payload)."""
+        _, _, nonce = self.command("unlock")
+        return self.command(name, aux=aux, timeout=timeout, retries=1, arg=nonce)
+
     def recv(self, timeout):
         """Next REPLY or STATUS frame as (off, data), or None on timeout."""
         end = time.monotonic() + timeout
@@ -296,7 +332,7 @@ class Board:
                 rcode, err, raux, payload = d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
                 if rcode == code and (code != CMD["read_cal"] or raux == aux):
                     return err, raux, payload
-                if rcode in (EV_PROGRESS, EV_POSE):
+                if rcode in (EV_PROGRESS, EV_POSE, EV_UPLOAD) or (rcode == CMD["upload"] and err):
                     self.pending.append((rcode, err, raux, payload))
         raise TimeoutError("no reply to %s from the board at base 0x%03X" % (name, self.base))
 
@@ -312,6 +348,28 @@ class Board:
             if off == OFF_REPLY and d[0] in (EV_PROGRESS, EV_POSE):
                 return d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
         return None
+
+
+def why(err, aux):
+    """The board's reason for a refusal, with the detail its aux carries."""
+    text = ERR_TEXT.get(err, "error %d" % err)
+    if err == ERR_LOCKED:
+        text += " (%s)" % LOCKED_WHY.get(aux, "reason %d" % aux)
+    elif err == ERR_UPLOAD:
+        text += ": %s" % UPLOAD_WHY.get(aux, "reason %d" % aux)
+    return text
+
+
+def locked_still(board, name, timeout=3.0, tries=10, aux=0):
+    """An unlocked command, retried while the board says it moves."""
+    for _ in range(tries):
+        r = board.locked(name, aux=aux, timeout=timeout)
+        if r[0] != ERR_MOVING:
+            return r
+        print("%s: the board is not still: hold it still (retrying)" % name)
+        sys.stdout.flush()
+        time.sleep(0.5)
+    return r
 
 
 def read_cal(board):
@@ -350,6 +408,98 @@ def config(board, args):
     if err:
         print("sins-can: config: the board says: %s" % ERR_TEXT.get(err, "error %d" % err), file=sys.stderr)
         return 1
+    return 0
+
+
+def upload_image(path):
+    """The upload image of a sins-cal/1 file: the store's payload, made by
+    the firmware's own serialiser (sins-cal2store --upload). FileError with
+    its 'FILE:LINE: reason' for a bad file."""
+    try:
+        p = subprocess.run([CAL2STORE, path, "-", "--upload"], capture_output=True, timeout=60)
+    except OSError as e:
+        raise RuntimeError("cannot run %s: %s" % (CAL2STORE, e.strerror or e)) from e
+    if p.returncode != 0:
+        raise FileError(p.stderr.decode("utf-8", "replace").strip() or "%s: refused" % path)
+    return p.stdout
+
+
+def upload_wait(board, want, timeout):
+    """Wait for the board's acknowledgement of `want` image bytes. Returns
+    None when it came, (err, aux, payload) for the board's refusal, or
+    'timeout'."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        r = board.recv(end - time.monotonic())
+        if r is None:
+            break
+        off, d = r
+        if off != OFF_REPLY:
+            continue
+        code, err, aux, payload = d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
+        if code == EV_UPLOAD and payload >= want:
+            return None
+        if code == CMD["upload"] and err:
+            return err, aux, payload
+    return "timeout"
+
+
+def upload(board, args):
+    """UNLOCK, UPLOAD begin, the image in windows of chunks, UPLOAD end with
+    the CRC-32 (IEEE, zlib.crc32) of the image."""
+    img = upload_image(args.cal)
+    crc = zlib.crc32(img) & 0xFFFFFFFF
+    err, window, size = locked_still(board, "upload", aux=UPLOAD_BEGIN)
+    if err:
+        print("upload: the board refuses: %s" % why(err, window))
+        return 1
+    if size != len(img):
+        print("upload: the board expects an image of %d bytes, this one has %d (another store version)"
+              % (size, len(img)))
+        return 1
+    window = max(1, window)
+    chunks = (len(img) + UPLOAD_CHUNK - 1) // UPLOAD_CHUNK
+    i = 0
+    sent = 0
+    try:
+        while i < chunks:
+            n = min(window, chunks - i)
+            want = min((i + n) * UPLOAD_CHUNK, len(img))
+            for attempt in range(4):
+                for j in range(i, i + n):
+                    board.send_chunk(j, img[j * UPLOAD_CHUNK:(j + 1) * UPLOAD_CHUNK])
+                    sent += 1
+                r = upload_wait(board, want, 1.0)
+                if r is None:
+                    break
+                if r != "timeout":
+                    print("upload: the board refuses: %s" % why(r[0], r[1]))
+                    return 1
+            else:
+                print("upload: no acknowledgement of %d bytes from the board: giving up" % want)
+                return 1
+            i += n
+            sys.stdout.write("\r  %s sent" % bar(100 * want // len(img)))
+            sys.stdout.flush()
+    except (OSError, board.can.CanError) as e:
+        sys.stdout.write("\n")
+        raise RuntimeError("upload interrupted after %d of %d bytes: CAN interface '%s': %s; the board "
+                           "keeps its calibration (it closes the session after 2 s)"
+                           % (min(i * UPLOAD_CHUNK, len(img)), len(img), args.can,
+                              getattr(e, "strerror", None) or e)) from e
+    sys.stdout.write("\n")
+    err, slot, seq = board.command("upload", aux=UPLOAD_END, arg=crc, timeout=10.0, retries=1)
+    if err == 8:
+        tri = {0: "", 1: "accel ", 2: "gyro "}.get(seq & 3, "")
+        idx = (seq >> 8) - 1
+        print("upload: the board's admission refuses the calibration: %s (%scode %d%s); the previous "
+              "calibration stays in force" % (ERR_TEXT[8], tri, slot, "" if idx < 0 else ", index %d" % idx))
+        return 1
+    if err:
+        print("upload: the board refuses: %s; the previous calibration stays in force" % why(err, slot))
+        return 1
+    print("upload: %d bytes (CRC-32 %08x), admitted, stored in slot %d, sequence %d, in force"
+          % (len(img), crc, slot, seq))
     return 0
 
 
@@ -421,7 +571,11 @@ def calibrate(board, args):
                 print("  captured pose %s (%d of 6)" % (POSES[aux] if aux < 6 else aux, bin(mask).count("1")))
                 tries = 0
             break
-    err, worst, payload = board.command("compute", timeout=10.0)
+    err, worst, payload = locked_still(board, "compute", timeout=10.0)
+    if err in (ERR_LOCKED, ERR_MOVING):
+        print("compute: the board refuses: %s" % why(err, worst))
+        board.command("abort")
+        return 1
     print("compute: eq. 9 check: max | |a| - g | = %.6f m/s^2 over the six poses%s" % (
         payload * 1e-6, "" if worst == 0xFF else " (worst: %s)" % POSES[worst] if worst < 6 else ""))
     if err:
@@ -434,9 +588,9 @@ def calibrate(board, args):
         print("not committed: the previous calibration stays in force")
         board.command("abort")
         return 1
-    err, slot, seq = board.command("commit", timeout=10.0)
+    err, slot, seq = locked_still(board, "commit", timeout=10.0)
     if err:
-        print("commit: the board refuses: %s" % ERR_TEXT.get(err, err))
+        print("commit: the board refuses: %s" % why(err, slot))
         return 1
     print("commit: stored in slot %d, sequence %d" % (slot, seq))
     cal = read_cal(board)
@@ -511,8 +665,10 @@ def write_atomic(path, text):
 def main(argv):
     p = argparse.ArgumentParser(prog="sins-can", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ("calibrate", "monitor", "read-cal", "config", "decode"):
+    for name in ("calibrate", "monitor", "read-cal", "config", "upload", "decode"):
         s = sub.add_parser(name)
+        if name == "upload":
+            s.add_argument("cal", metavar="CAL.json")
         if name != "decode":
             s.add_argument("--can", required=True, metavar="IFACE")
         s.add_argument("--base", default="0x%x" % BASE_DEFAULT, help="base identifier (default 0x100)")
@@ -562,6 +718,8 @@ def main(argv):
                 return 0
             if args.cmd == "config":
                 return config(board, args)
+            if args.cmd == "upload":
+                return upload(board, args)
             return calibrate(board, args)
         finally:
             board.close()

@@ -19,7 +19,7 @@ import tempfile
 
 case, hbin, xbin, root = sys.argv[1:5]
 sys.path.insert(0, os.path.join(root, 'tests', 'can'))
-from canlib import frame_crc, read_candump, candump_line, load_dbc  # noqa: E402
+from canlib import frame_crc, read_candump, candump_line, load_dbc, nonce_mix  # noqa: E402
 
 ELF = os.path.join(xbin, 'sins-fw.elf')
 EMU = os.path.join(hbin, 'sins-board-emu')
@@ -39,7 +39,9 @@ BOARD_OWN = BOARD_ONLY | {TEMP, TIME, SYNC}
 HOST_APART = {TEMP, TIME, SYNC}
 STATUS, CMD, REPLY = BASE + 4, BASE + 0x10, BASE + 0x11
 F_READ_ERROR, F_LATE, F_NO_CAL, F_TX_DROP, F_EVENT = 1 << 18, 1 << 21, 1 << 15, 1 << 28, 1 << 29
-ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL = 1, 2, 3, 4, 7
+ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL, UNLOCK = 1, 2, 3, 4, 7, 9
+# sins-replay's nonces (the deterministic default hal_nonce) for COMPUTE, COMMIT
+HOST_NONCES = (nonce_mix(1), nonce_mix(2))
 tmp = tempfile.mkdtemp(prefix='board-')
 fails = 0
 
@@ -160,8 +162,8 @@ def same(board, host):
         sorted(off)[:4], sorted(soff)[:4], len(bt), len(ht), len(bs), len(hs))
 
 
-def cmd(t_us, code, ctr, aux=0):
-    d = bytearray([code, (ctr & 15) << 4, aux, 0, 0, 0, 0, 0])
+def cmd(t_us, code, ctr, aux=0, arg=0):
+    d = bytearray([code, (ctr & 15) << 4, aux]) + arg.to_bytes(4, 'little') + bytes(1)
     d[7] = frame_crc(CMD, d)
     return candump_line(t_us, CMD, d)
 
@@ -233,8 +235,10 @@ def case_replay():
                   'golden %s (16-bit units): refused, %s' % (g, err.strip().split('\n')[0][-90:]))
 
 
-def pose_log(path, extra=(), t_commit=None):
-    """ENTER, a CAPTURE in each of the six poses, COMPUTE, COMMIT, READ_CAL."""
+def pose_log(path, extra=(), t_commit=None, nonces=HOST_NONCES):
+    """ENTER, a CAPTURE in each of the six poses, UNLOCK and COMPUTE, UNLOCK
+    and COMMIT (with nonces: sins-replay's by default, the board's from
+    board_nonces), READ_CAL. Returns COMMIT's time."""
     # poses: static 3.0 s each, moves of 0.7 s between (board_poses.scenario.json)
     lines, ctr = [], 0
     lines.append(cmd(50000, ENTER, ctr))
@@ -242,16 +246,48 @@ def pose_log(path, extra=(), t_commit=None):
         ctr += 1
         lines.append(cmd(int((p * 3.7 + 0.4) * 1e6), CAPTURE, ctr))
     t = int((5 * 3.7 + 2.8) * 1e6)
-    ctr += 1
-    lines.append(cmd(t, COMPUTE, ctr))
-    ctr += 1
-    lines.append(cmd(t + 100000 if t_commit is None else t_commit, COMMIT, ctr))
+    tc = t + 100000 if t_commit is None else t_commit
+    for tu, code, n in ((t, COMPUTE, nonces[0]), (tc, COMMIT, nonces[1])):
+        ctr += 1
+        lines.append(cmd(tu - UNLOCK_BEFORE, UNLOCK, ctr))
+        ctr += 1
+        lines.append(cmd(tu, code, ctr, arg=n))
     for t2, code, aux in extra:
         ctr += 1
         lines.append(cmd(t2, code, ctr, aux))
     with open(path, 'w') as f:
         f.writelines(lines)
     return t + 100000
+
+
+UNLOCK_BEFORE = 20000  # UNLOCK 20 ms before the command it unlocks
+
+
+def board_nonces(tag, rec, cal=None):
+    """The board's nonces for pose_log's COMPUTE and COMMIT: its hal_nonce
+    mixes the MCU's device ID, the sample's time and the UNLOCK's number,
+    which no log can know beforehand; the emulated board is deterministic,
+    so a run stopped just after the k-th UNLOCK, with the nonces before it
+    already right, shows the one the full run will get."""
+    t = int((5 * 3.7 + 2.8) * 1e6)
+    nonces = []
+    for k, tu in enumerate((t, t + 100000)):
+        log = os.path.join(tmp, '%s_nonce%d.in.log' % (tag, k))
+        pose_log(log, nonces=tuple(nonces) + (0,) * (2 - len(nonces)))
+        rc, frames, rep, err = emu('%s_nonce%d' % (tag, k), rec, cal, log, ('until=%d' % (tu - UNLOCK_BEFORE + 30000),))
+        un = [r for _, r in replies(frames) if r['code'] == UNLOCK]
+        if not check(rc == 0 and len(un) == k + 1 and un[k]['err'] == 0,
+                     '%s: the board answers UNLOCK %d with nonce %08x' % (tag, k + 1, un[-1]['payload'] if un else 0)):
+            return (0, 0)
+        nonces.append(un[k]['payload'])
+    check(nonces[0] != nonces[1] and nonces[0] not in HOST_NONCES,
+          '%s: the board\'s nonces are its own (%08x, %08x), not the replay\'s' % (tag, nonces[0], nonces[1]))
+    return tuple(nonces)
+
+
+def unlock_masked(rs):
+    """Replies with UNLOCK's nonce masked (the board's differ from the host's)."""
+    return [dict(r, payload=0) if r['code'] == UNLOCK else r for r in rs]
 
 
 def replies(frames):
@@ -261,8 +297,11 @@ def replies(frames):
 def case_cal_over_can():
     rec, _ = sim('board_poses')
     log = os.path.join(tmp, 'poses.in.log')
-    t_commit = pose_log(log, extra=[(t, READ_CAL, 16) for t in (22600000, )])
-    host = replay('poses', rec, None, log)
+    hlog = os.path.join(tmp, 'poses_host.in.log')
+    nonces = board_nonces('poses', rec)
+    t_commit = pose_log(log, extra=[(t, READ_CAL, 16) for t in (22600000, )], nonces=nonces)
+    pose_log(hlog, extra=[(t, READ_CAL, 16) for t in (22600000, )])
+    host = replay('poses', rec, None, hlog)
     jobs = [('typ', ()), ('max', ('flash=max',))]
 
     def one(j):
@@ -273,12 +312,13 @@ def case_cal_over_can():
     check(rc == 0, 'calibration over CAN on the board: exit 0 %s' % err.strip()[:200])
     hr = replies(host)
     br = replies(frames)
-    upto = [r for t, r in br if t < t_commit]
-    check(upto == [r for t, r in hr if t < t_commit] and len(upto) >= 13,
-          'every reply and event up to COMMIT is the host\'s (%d: ENTER, six CAPTUREs with their '
-          'progress and pose events, COMPUTE)' % len(upto))
-    b_before = [(i, d) for t, i, d in frames if i not in BOARD_OWN and t < t_commit]
-    h_before = [(i, d) for t, i, d in host if i not in HOST_APART and t < t_commit]
+    upto = unlock_masked([r for t, r in br if t < t_commit])
+    check(upto == unlock_masked([r for t, r in hr if t < t_commit]) and len(upto) >= 15,
+          'every reply and event up to COMMIT is the host\'s, UNLOCK\'s nonce apart (%d: ENTER, six CAPTUREs '
+          'with their progress and pose events, UNLOCK, COMPUTE, UNLOCK)' % len(upto))
+    # UNLOCK's replies carry each target's own nonce: compared above, masked
+    b_before = [(i, d) for t, i, d in frames if i not in BOARD_OWN and t < t_commit and not (i == REPLY and d[0] == UNLOCK)]
+    h_before = [(i, d) for t, i, d in host if i not in HOST_APART and t < t_commit and not (i == REPLY and d[0] == UNLOCK)]
     # the board's frames leave up to 1.5 ms after the host's time stamps
     # (the sample): the last interval before COMMIT may be cut short
     check(b_before == h_before[:len(b_before)] and len(b_before) >= len(h_before) - 12,
@@ -306,7 +346,7 @@ def case_cal_over_can():
               % (kind, d[-1]['overruns'] if d else -1))
     # after a reset the stored calibration is in force
     log2 = os.path.join(tmp, 'poses2.in.log')
-    pose_log(log2, extra=[(t, READ_CAL, 16) for t in (23500000, )])
+    pose_log(log2, extra=[(t, READ_CAL, 16) for t in (23500000, )], nonces=nonces)
     rc, frames, rep, err = emu('poses_reset', rec, None, log2, ('reset@23000000', 'until=24000000'))
     boots = [(t, boot(d)) for t, i, d in frames if i == BOOT]
     rd = [r for t, r in replies(frames) if r['code'] == READ_CAL]
@@ -374,7 +414,7 @@ def case_commit_resets():
     after the reboot the old (slot 0) or the new (slot 1) one, never none."""
     rec, cal = sim('board_poses')
     log = os.path.join(tmp, 'cr.in.log')
-    t_commit = pose_log(log)
+    t_commit = pose_log(log, nonces=board_nonces('cr', rec, cal))
     rc, frames, rep, err = emu('cr_ref', rec, cal, log, ('until=%d' % (t_commit + 1300000),))
     er = rep.get('erases', [])
     com = [(t, r) for t, r in replies(frames) if r['code'] == COMMIT]

@@ -105,3 +105,16 @@ def candump_line(t_us, can_id, data):
                                              bytes(data).hex().upper())
     return '(%d.%06d) can0 %03X#%s\n' % (t_us // 1000000, t_us % 1000000, can_id,
                                          bytes(data).hex().upper())
+
+
+def nonce_mix(k):
+    """The deterministic unlock nonce of the k-th UNLOCK since start-up
+    (firmware upload_nonce_mix, the default hal_nonce of the simulation and
+    the emulated Cortex-M): MurmurHash3's finaliser of k ^ 0x5EC0DE01, never 0."""
+    h = (k ^ 0x5EC0DE01) & 0xFFFFFFFF
+    h ^= h >> 16
+    h = (h * 0x85EBCA6B) & 0xFFFFFFFF
+    h ^= h >> 13
+    h = (h * 0xC2B2AE35) & 0xFFFFFFFF
+    h ^= h >> 16
+    return h or 1

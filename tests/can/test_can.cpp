@@ -59,9 +59,11 @@ TEST(Canp, Crc8IsSaeJ1850)
 TEST(Canp, EveryCommandRoundTrips)
 {
     canp_t c = fresh();
-    for (uint8_t code = CANP_CMD_ENTER; code <= CANP_CMD_CONFIG; code++) {
-        const uint8_t aux = code == CANP_CMD_READ_CAL ? 46 : (code == CANP_CMD_CONFIG ? 1 : 0);
-        const uint32_t arg = code == CANP_CMD_CONFIG ? 5u : 0u;
+    for (uint8_t code = CANP_CMD_ENTER; code <= CANP_CMD_LAST; code++) {
+        const uint8_t aux = code == CANP_CMD_READ_CAL ? 46 : (code == CANP_CMD_CONFIG || code == CANP_CMD_UPLOAD ? 1 : 0);
+        // COMPUTE, COMMIT, UPLOAD: any arg (the nonce, the CRC), judged by the application
+        const bool any = code == CANP_CMD_COMPUTE || code == CANP_CMD_COMMIT || code == CANP_CMD_UPLOAD;
+        const uint32_t arg = code == CANP_CMD_CONFIG ? 5u : (any ? 0xDEADBEEFu : 0u);
         sins_can_frame_t f = cmd_frame(code, code, aux, arg);
         EXPECT_EQ(f.id, CANP_BASE_DEFAULT + CANP_OFF_CMD);
         canp_cmd_t got{};
@@ -71,7 +73,7 @@ TEST(Canp, EveryCommandRoundTrips)
         EXPECT_EQ(got.aux, aux);
         EXPECT_EQ(got.arg, arg);
     }
-    EXPECT_EQ(c.st.rx_cmd, 8u);
+    EXPECT_EQ(c.st.rx_cmd, 10u);
 }
 
 TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
@@ -90,7 +92,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     f = cmd_frame(CANP_CMD_ENTER, 3);
     f.data[7] ^= 1;
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CRC));
-    for (uint8_t bad : {0, 9, 0x40, 0xFF}) {
+    for (uint8_t bad : {0, 11, 0x40, 0xFF}) {
         f = cmd_frame(bad, 3);
         EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CMD));
     }
@@ -99,6 +101,10 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     f = cmd_frame(CANP_CMD_ENTER, 3, 1); // aux must be 0
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CAPTURE, 3, 0, 5); // reserved argument
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
+    f = cmd_frame(CANP_CMD_UNLOCK, 3, 0, 5); // UNLOCK takes no argument
+    EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
+    f = cmd_frame(CANP_CMD_UPLOAD, 3, 2, 5); // UPLOAD: aux 0 begin, 1 end
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CONFIG, 3, 2, 5); // no protocol 2
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
@@ -117,7 +123,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     EXPECT_EQ(c.st.rej_dlc, 2u);
     EXPECT_EQ(c.st.rej_crc, 2u);
     EXPECT_EQ(c.st.rej_cmd, 4u);
-    EXPECT_EQ(c.st.rej_arg, 5u);
+    EXPECT_EQ(c.st.rej_arg, 7u);
     EXPECT_EQ(c.st.rej_counter, 1u);
     EXPECT_EQ(c.st.rx_cmd, 2u);
     EXPECT_EQ(c.st.rx_other, 1u);
@@ -203,7 +209,7 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
     const uint32_t n = 200000;
     uint32_t ok = 0;
     for (uint32_t i = 0; i < n; i++) {
-        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 10), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
+        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 12), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
         if (rnd() % 4 == 0) {
             f.dlc = uint8_t(rnd() % 9);
         }
@@ -215,10 +221,12 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
         ASSERT_NE(rc, 0);
         if (rc == 1) {
             ok++;
-            ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_CONFIG);
+            ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_LAST);
             ASSERT_EQ(f.dlc, 8);
             if (got.cmd == CANP_CMD_CONFIG) {
                 ASSERT_TRUE(got.aux <= 1u || got.aux == CANP_CFG_KEEP);
+            } else if (got.cmd == CANP_CMD_UPLOAD) {
+                ASSERT_TRUE(got.aux <= 1u);
             } else {
                 ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
             }
@@ -600,15 +608,48 @@ TEST(Store, SequenceComparisonWrapsAround)
 
 // ---- the whole session through app_run: CAN in, replies out, reboot -------------
 
+// Frames to deliver at sample indices of the recording (200 Hz: sample i at i * 5 ms).
+using Frames = std::vector<std::pair<uint32_t, sins_can_frame_t>>;
+
+// The commands as frames (counters 0, 1, ...): COMPUTE, COMMIT and UPLOAD
+// begin carry the nonce of the last UNLOCK before them, the simulation's
+// deterministic one (upload_nonce_mix of the UNLOCK's number), or 0 when
+// none came before.
+Frames cmd_frames(const std::vector<std::pair<uint32_t, uint8_t>> &cmds, uint8_t ctr0 = 0)
+{
+    Frames fr;
+    canp_cfg_t cfg{CANP_BASE_DEFAULT};
+    uint8_t ctr = ctr0;
+    uint32_t unlocks = 0;
+    for (const auto &c : cmds) {
+        unlocks += c.second == CANP_CMD_UNLOCK ? 1u : 0u;
+        const bool locked = c.second == CANP_CMD_COMPUTE || c.second == CANP_CMD_COMMIT ||
+                            c.second == CANP_CMD_UPLOAD;
+        canp_cmd_t cmd{c.second, uint8_t(ctr++ & 15u), 0,
+                       locked && unlocks > 0 ? upload_nonce_mix(unlocks) : 0u};
+        sins_can_frame_t f;
+        canp_encode_cmd(&cfg, &cmd, &f);
+        fr.push_back({c.first, f});
+    }
+    return fr;
+}
+
 struct Session {
     sins_app_t app{};
-    std::vector<canp_reply_t> replies;
+    std::vector<canp_reply_t> replies; // replies and EV_POSE (not EV_PROGRESS, EV_UPLOAD)
+    std::vector<canp_reply_t> acks;    // EV_UPLOAD
     std::vector<uint32_t> flags; // the output flags, one per sample
     std::string in_path;
     // commands at sample indices of demo_poses.csv (200 Hz, six 2-s poses);
     // before_run: called after app_init
     explicit Session(const std::vector<std::pair<uint32_t, uint8_t>> &cmds, uint32_t nvm_cut,
                      const std::function<void(sins_app_t &)> &before_run = nullptr)
+        : Session(cmd_frames(cmds), nvm_cut, before_run)
+    {
+    }
+    // frames at sample indices of rec (default demo_poses.csv)
+    Session(const Frames &frames, uint32_t nvm_cut, const std::function<void(sins_app_t &)> &before_run,
+            const std::string &rec = SINS_TEST_DATA "/demo_poses.csv")
     {
         char tmpl[] = "/tmp/sins_can_XXXXXX";
         const int fd = mkstemp(tmpl);
@@ -616,11 +657,8 @@ struct Session {
         in_path = tmpl;
         FILE *in = fdopen(fd, "w");
         canp_cfg_t cfg{CANP_BASE_DEFAULT};
-        uint8_t ctr = 0;
-        for (const auto &c : cmds) {
-            canp_cmd_t cmd{c.second, uint8_t(ctr++ & 15u), 0, 0};
-            sins_can_frame_t f;
-            canp_encode_cmd(&cfg, &cmd, &f);
+        for (const auto &c : frames) {
+            const sins_can_frame_t &f = c.second;
             const uint64_t t = uint64_t(c.first) * 5000u;
             fprintf(in, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
                     (unsigned long long)(t % 1000000u), unsigned(f.id));
@@ -630,7 +668,7 @@ struct Session {
             fprintf(in, "\n");
         }
         fclose(in);
-        EXPECT_EQ(hal_sim_open(SINS_TEST_DATA "/demo_poses.csv", nullptr), 0);
+        EXPECT_EQ(hal_sim_open(rec.c_str(), nullptr), 0);
         EXPECT_EQ(hal_init(), 0);
         FILE *out = tmpfile();
         char err[256];
@@ -662,7 +700,9 @@ struct Session {
             canp_reply_t r{};
             uint8_t c = 0;
             EXPECT_EQ(canp_decode_reply(&cfg, &f, &r, &c), 0);
-            if (r.code != CANP_EV_PROGRESS) {
+            if (r.code == CANP_EV_UPLOAD) {
+                acks.push_back(r);
+            } else if (r.code != CANP_EV_PROGRESS) {
                 replies.push_back(r);
             }
         }
@@ -681,7 +721,9 @@ std::vector<std::pair<uint32_t, uint8_t>> full_session()
     for (uint32_t p = 0; p < 6; p++) {
         c.push_back({400 * p + 10, CANP_CMD_CAPTURE});
     }
+    c.push_back({2359, CANP_CMD_UNLOCK}); // each of COMPUTE and COMMIT with its own nonce
     c.push_back({2360, CANP_CMD_COMPUTE});
+    c.push_back({2369, CANP_CMD_UNLOCK});
     c.push_back({2370, CANP_CMD_COMMIT});
     return c;
 }
@@ -689,7 +731,7 @@ std::vector<std::pair<uint32_t, uint8_t>> full_session()
 TEST(Session, CommitOverCanIsStoredAndLoadedAtTheNextBoot)
 {
     Session s(full_session(), UINT32_MAX);
-    ASSERT_EQ(s.replies.size(), 15u);
+    ASSERT_EQ(s.replies.size(), 17u); // ENTER, 6 x (CAPTURE, EV_POSE), 2 x (UNLOCK, COMPUTE/COMMIT)
     for (const auto &r : s.replies) {
         EXPECT_EQ(r.err, CANP_OK) << int(r.code);
     }
@@ -751,7 +793,7 @@ TEST(Session, RefusedCommitNeverReachesTheStoreAndKeepsWhatIsInForce)
     for (auto &r : bad.accel.pos_m) r[0] = r[1] = r[2] = 0.0;
     bad.accel.pos_m[1][0] = 0.9;
     std::vector<uint8_t> pipe_before;
-    Session s({{100, CANP_CMD_COMMIT}}, UINT32_MAX, [&](sins_app_t &a) {
+    Session s({{99, CANP_CMD_UNLOCK}, {100, CANP_CMD_COMMIT}}, UINT32_MAX, [&](sins_app_t &a) {
         ASSERT_EQ(store_write(&good, &info), 0);
         ASSERT_EQ(app_load_cal(&a, &good, nullptr), 0);
         nvm_before.assign(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE);
@@ -761,9 +803,9 @@ TEST(Session, RefusedCommitNeverReachesTheStoreAndKeepsWhatIsInForce)
         const auto *p = reinterpret_cast<const uint8_t *>(app_pipe(&a));
         pipe_before.assign(p, p + sizeof(pipe_cfg_t));
     });
-    ASSERT_EQ(s.replies.size(), 1u);
-    EXPECT_EQ(s.replies[0].code, CANP_CMD_COMMIT);
-    EXPECT_EQ(s.replies[0].err, CANP_ERR_CALCHECK);
+    ASSERT_EQ(s.replies.size(), 2u);
+    EXPECT_EQ(s.replies[1].code, CANP_CMD_COMMIT);
+    EXPECT_EQ(s.replies[1].err, CANP_ERR_CALCHECK);
     EXPECT_EQ(std::vector<uint8_t>(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE), nvm_before)
         << "the store is untouched";
     ASSERT_NE(app_cal(&s.app), nullptr);
@@ -778,6 +820,294 @@ TEST(Session, RefusedCommitNeverReachesTheStoreAndKeepsWhatIsInForce)
     ASSERT_EQ(app_init(&again, nullptr), 0);
     ASSERT_NE(app_cal(&again), nullptr);
     EXPECT_EQ(packed(*app_cal(&again)), packed(good));
+}
+
+// ---- issue 12: the unlock handshake and the upload --------------------------------
+
+// A command frame with an explicit arg and aux (counter ctr).
+std::pair<uint32_t, sins_can_frame_t> at(uint32_t sample, uint8_t code, uint8_t ctr, uint8_t aux, uint32_t arg)
+{
+    return {sample, cmd_frame(code, uint8_t(ctr & 15u), aux, arg)};
+}
+
+// The replies with a given code, in order.
+std::vector<canp_reply_t> of(const Session &s, uint8_t code)
+{
+    std::vector<canp_reply_t> r;
+    for (const auto &x : s.replies) {
+        if (x.code == code) {
+            r.push_back(x);
+        }
+    }
+    return r;
+}
+
+// Every way a nonce can be wrong is refused with its reason, before any
+// state check; only the fresh nonce of the last UNLOCK, used once, unlocks.
+TEST(Unlock, MissingWrongStaleSupersededAndReplayedNoncesAreRefused)
+{
+    const uint32_t n1 = upload_nonce_mix(1), n2 = upload_nonce_mix(2), n3 = upload_nonce_mix(3);
+    const uint32_t n4 = upload_nonce_mix(4), n5 = upload_nonce_mix(5);
+    Frames fr{
+        at(10, CANP_CMD_COMMIT, 0, 0, 0),         // no nonce
+        at(12, CANP_CMD_UNLOCK, 1, 0, 0),         // n1
+        at(13, CANP_CMD_COMMIT, 2, 0, n1 ^ 1u),   // not the one issued
+        at(15, CANP_CMD_UNLOCK, 3, 0, 0),         // n2
+        at(16, CANP_CMD_UNLOCK, 4, 0, 0),         // n3 supersedes n2
+        at(17, CANP_CMD_COMMIT, 5, 0, n2),        // superseded
+        at(18, CANP_CMD_UNLOCK, 6, 0, 0),         // n4 (n3 superseded)
+        at(1030, CANP_CMD_COMMIT, 7, 0, n4),      // 5.06 s later: stale
+        at(1040, CANP_CMD_UNLOCK, 8, 0, 0),       // n5
+        at(1041, CANP_CMD_COMMIT, 9, 0, n5),      // accepted: STATE (nothing computed)
+        at(1042, CANP_CMD_COMMIT, 10, 0, n5),     // the same again: a replay
+    };
+    Session s(fr, UINT32_MAX, nullptr);
+    const auto un = of(s, CANP_CMD_UNLOCK);
+    ASSERT_EQ(un.size(), 4u);
+    EXPECT_EQ(un[0].payload, n1);
+    EXPECT_EQ(un[1].payload, n2);
+    EXPECT_EQ(un[2].payload, n3);
+    EXPECT_EQ(un[3].payload, n4);
+    EXPECT_NE(n1, n2);
+    const auto c = of(s, CANP_CMD_COMMIT);
+    ASSERT_EQ(c.size(), 6u);
+    const uint8_t want[6][2] = {{CANP_ERR_LOCKED, UNLOCK_WHY_MISSING}, {CANP_ERR_LOCKED, UNLOCK_WHY_WRONG},
+                                {CANP_ERR_LOCKED, UNLOCK_WHY_SUPERSEDED}, {CANP_ERR_LOCKED, UNLOCK_WHY_STALE},
+                                {CANP_ERR_STATE, 0}, {CANP_ERR_LOCKED, UNLOCK_WHY_REPLAYED}};
+    for (size_t i = 0; i < 6; i++) {
+        EXPECT_EQ(c[i].err, want[i][0]) << i;
+        EXPECT_EQ(c[i].aux, want[i][1]) << i;
+    }
+    (void)n5;
+}
+
+// A copy of demo_poses.csv whose accelerometers shake (+-300 counts at
+// 5 Hz, a hand moving the board) from sample first to sample last.
+std::string shaken(uint32_t first, uint32_t last)
+{
+    std::ifstream in(SINS_TEST_DATA "/demo_poses.csv");
+    char tmpl[] = "/tmp/sins_shaken_XXXXXX.csv";
+    const int fd = mkstemps(tmpl, 4);
+    EXPECT_GE(fd, 0);
+    close(fd);
+    std::ofstream out(tmpl);
+    std::string line;
+    uint32_t row = 0;
+    bool header = false;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#' || !header) {
+            header = header || (!line.empty() && line[0] != '#');
+            out << line << "\n";
+            continue;
+        }
+        std::stringstream ss(line);
+        std::vector<std::string> col;
+        std::string c;
+        while (std::getline(ss, c, ',')) {
+            col.push_back(c);
+        }
+        if (row >= first && row <= last) {
+            const long d = std::lround(300.0 * std::sin(2.0 * M_PI * 5.0 * row / 200.0));
+            col[1] = std::to_string(std::stol(col[1]) + d);
+            col[3] = std::to_string(std::stol(col[3]) - d);
+        }
+        for (size_t i = 0; i < col.size(); i++) {
+            out << (i ? "," : "") << col[i];
+        }
+        out << "\n";
+        row++;
+    }
+    return tmpl;
+}
+
+TEST(Unlock, CommandsAreRefusedWhileTheBoardMoves)
+{
+    const std::string rec = shaken(300, 700);
+    const uint32_t n1 = upload_nonce_mix(1), n2 = upload_nonce_mix(2);
+    Frames fr{at(500, CANP_CMD_UNLOCK, 0, 0, 0), at(501, CANP_CMD_UPLOAD, 1, UPLOAD_BEGIN, n1),
+              at(800, CANP_CMD_UNLOCK, 2, 0, 0), at(801, CANP_CMD_UPLOAD, 3, UPLOAD_BEGIN, n2)};
+    Session s(fr, UINT32_MAX, nullptr, rec);
+    unlink(rec.c_str());
+    const auto u = of(s, CANP_CMD_UPLOAD);
+    ASSERT_GE(u.size(), 2u);
+    EXPECT_EQ(u[0].err, CANP_ERR_MOVING) << "moving: refused";
+    EXPECT_EQ(u[1].err, CANP_OK) << "still again: a session opens";
+    EXPECT_EQ(u[1].payload, STORE_PAYLOAD_LEN);
+    EXPECT_EQ(u[1].aux, UPLOAD_WINDOW);
+}
+
+// The upload's frames: UNLOCK at sample t (the k-th), UPLOAD begin, the
+// image's chunks (skip: an index left out; upto: chunks sent), then UPLOAD
+// end with crc (all: the image's own) at sample t + 200.
+Frames upload_frames(const std::vector<uint8_t> &img, uint32_t t, uint32_t k, uint8_t ctr,
+                     uint32_t upto = UINT32_MAX, uint32_t skip = UINT32_MAX, uint32_t crc_xor = 0,
+                     bool end = true)
+{
+    canp_cfg_t cfg{CANP_BASE_DEFAULT};
+    Frames fr{at(t, CANP_CMD_UNLOCK, ctr, 0, 0),
+              at(t + 1, CANP_CMD_UPLOAD, uint8_t(ctr + 1), UPLOAD_BEGIN, upload_nonce_mix(k))};
+    const uint32_t chunks = uint32_t((img.size() + UPLOAD_CHUNK - 1) / UPLOAD_CHUNK);
+    for (uint32_t i = 0; i < chunks && i < upto; i++) {
+        if (i == skip) {
+            continue;
+        }
+        const uint32_t n = std::min<uint32_t>(UPLOAD_CHUNK, uint32_t(img.size()) - i * UPLOAD_CHUNK);
+        sins_can_frame_t f;
+        upload_encode_chunk(&cfg, i, &img[i * UPLOAD_CHUNK], n, &f);
+        fr.push_back({t + 2 + i / UPLOAD_WINDOW, f});
+    }
+    if (end) {
+        const uint32_t crc = store_crc32(0, img.data(), uint32_t(img.size())) ^ crc_xor;
+        fr.push_back(at(t + 200, CANP_CMD_UPLOAD, uint8_t(ctr + 2), UPLOAD_END, crc));
+    }
+    return fr;
+}
+
+// What an upload is tested against: a stored calibration in force (good)
+// and the uploaded one (new: its biases moved).
+struct UploadCase {
+    sins_cal_t good = demo_cal();
+    sins_cal_t up = good;
+    std::vector<uint8_t> nvm_before;
+    UploadCase()
+    {
+        for (double &b : up.accel.bias) {
+            b += 2.0;
+        }
+    }
+    std::function<void(sins_app_t &)> stored()
+    {
+        return [this](sins_app_t &a) {
+            store_info_t info;
+            ASSERT_EQ(store_write(&good, &info), 0);
+            ASSERT_EQ(app_load_cal(&a, &good, nullptr), 0);
+            nvm_before.assign(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE);
+        };
+    }
+    // the old calibration in force and the store untouched
+    void kept(const Session &s) const
+    {
+        ASSERT_NE(app_cal(&s.app), nullptr);
+        EXPECT_EQ(packed(*app_cal(&s.app)), packed(good));
+        EXPECT_EQ(std::vector<uint8_t>(hal_sim_nvm(), hal_sim_nvm() + HAL_SIM_NVM_SIZE), nvm_before)
+            << "the store is untouched";
+    }
+};
+
+TEST(Upload, AnImageIsAdmittedStoredAndPutInForce)
+{
+    UploadCase u;
+    const std::vector<uint8_t> img = packed(u.up);
+    Session s(upload_frames(img, 100, 1, 0), UINT32_MAX, u.stored());
+    const auto r = of(s, CANP_CMD_UPLOAD);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_EQ(r[0].err, CANP_OK);
+    EXPECT_EQ(r[1].err, CANP_OK) << int(r[1].aux);
+    EXPECT_EQ(r[1].aux, 1u) << "slot 1 (slot 0 held the old one)";
+    EXPECT_EQ(r[1].payload, 2u) << "sequence 2";
+    ASSERT_NE(app_cal(&s.app), nullptr);
+    EXPECT_EQ(packed(*app_cal(&s.app)), img) << "in force, exactly";
+    EXPECT_EQ(s.flags.back() & SINS_F_NO_CAL, 0u);
+    // flow control: one acknowledgement per window, the last for all bytes
+    const uint32_t chunks = (STORE_PAYLOAD_LEN + UPLOAD_CHUNK - 1) / UPLOAD_CHUNK;
+    ASSERT_EQ(s.acks.size(), (chunks + UPLOAD_WINDOW - 1) / UPLOAD_WINDOW);
+    EXPECT_EQ(s.acks[0].payload, UPLOAD_WINDOW * UPLOAD_CHUNK);
+    EXPECT_EQ(s.acks.back().payload, STORE_PAYLOAD_LEN);
+    // the next boot finds it
+    static sins_app_t again;
+    ASSERT_EQ(app_init(&again, nullptr), 0);
+    ASSERT_NE(app_cal(&again), nullptr);
+    EXPECT_EQ(packed(*app_cal(&again)), img);
+}
+
+TEST(Upload, TruncatedBadCrcAndLostChunksAreRefusedAndTheOldCalibrationKept)
+{
+    struct {
+        const char *what;
+        uint32_t upto, skip, crc_xor;
+        uint8_t why;
+    } cases[] = {
+        {"truncated", 200, UINT32_MAX, 0, UPLOAD_WHY_LENGTH},
+        {"bad CRC", UINT32_MAX, UINT32_MAX, 0x00010000u, UPLOAD_WHY_CRC},
+        {"a chunk lost", UINT32_MAX, 17, 0, UPLOAD_WHY_GAP},
+    };
+    for (const auto &c : cases) {
+        UploadCase u;
+        const std::vector<uint8_t> img = packed(u.up);
+        Session s(upload_frames(img, 100, 1, 0, c.upto, c.skip, c.crc_xor), UINT32_MAX, u.stored());
+        const auto r = of(s, CANP_CMD_UPLOAD);
+        ASSERT_EQ(r.size(), 2u) << c.what;
+        EXPECT_EQ(r[0].err, CANP_OK) << c.what;
+        EXPECT_EQ(r[1].err, CANP_ERR_UPLOAD) << c.what;
+        EXPECT_EQ(r[1].aux, c.why) << c.what;
+        u.kept(s);
+    }
+}
+
+// The host goes away mid-upload (its interface down): the board closes
+// the session after UPLOAD_TIMEOUT_S, says so, and keeps its calibration;
+// a late UPLOAD end finds no session.
+TEST(Upload, AnInterruptedUploadTimesOutAndKeepsTheCalibration)
+{
+    UploadCase u;
+    const std::vector<uint8_t> img = packed(u.up);
+    Frames fr = upload_frames(img, 100, 1, 0, 90, UINT32_MAX, 0, false);
+    fr.push_back(at(100 + 2 + 30 + 400 + 50, CANP_CMD_UPLOAD, 2, UPLOAD_END,
+                    store_crc32(0, img.data(), uint32_t(img.size()))));
+    Session s(fr, UINT32_MAX, u.stored());
+    const auto r = of(s, CANP_CMD_UPLOAD);
+    ASSERT_EQ(r.size(), 3u);
+    EXPECT_EQ(r[1].err, CANP_ERR_UPLOAD);
+    EXPECT_EQ(r[1].aux, UPLOAD_WHY_TIMEOUT);
+    EXPECT_EQ(r[1].payload, 90u * UPLOAD_CHUNK) << "the bytes it had";
+    EXPECT_EQ(r[2].err, CANP_ERR_STATE) << "no session any more";
+    u.kept(s);
+}
+
+// The board's admission refuses the image (an accelerometer 0.9 m off its
+// axis line: its lever-arm coefficients do not fit): the reason comes
+// back (the code, the triad), and nothing changes.
+TEST(Upload, ACalibrationTheAdmissionRefusesComesBackWithTheReason)
+{
+    UploadCase u;
+    u.up.accel.has_pos = true;
+    for (auto &r : u.up.accel.pos_m) r[0] = r[1] = r[2] = 0.0;
+    u.up.accel.pos_m[1][0] = 0.9;
+    const std::vector<uint8_t> img = packed(u.up);
+    Session s(upload_frames(img, 100, 1, 0), UINT32_MAX, u.stored());
+    cal_where_t where{};
+    const int32_t rc = cal_admit(&u.up, app_board(&s.app), &where);
+    ASSERT_LT(rc, 0) << "the test's calibration must be one the admission refuses";
+    const auto r = of(s, CANP_CMD_UPLOAD);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_EQ(r[1].err, CANP_ERR_CALCHECK);
+    EXPECT_EQ(r[1].aux, uint8_t(-rc)) << "the admission's code: " << sins_strerror(rc);
+    EXPECT_EQ(r[1].payload & 3u, 1u) << "in the accelerometer triad";
+    EXPECT_EQ(int32_t(r[1].payload >> 8) - 1, where.index);
+    u.kept(s);
+}
+
+// A power cut while the upload's commit writes the store (the store's
+// erase-safe write, as COMMIT's): after the reboot the calibration is the
+// old one or the uploaded one, exactly, never none, never a mix; from the
+// last header byte on, the new one.
+TEST(Upload, PowerCutDuringTheCommitLeavesTheOldOrTheNewCalibration)
+{
+    const uint32_t total = STORE_HDR_LEN + STORE_PAYLOAD_LEN;
+    for (uint32_t cut : {0u, 1u, 700u, STORE_PAYLOAD_LEN, STORE_PAYLOAD_LEN + 19u, total - 1u, total}) {
+        UploadCase u;
+        const std::vector<uint8_t> img = packed(u.up);
+        Session s(upload_frames(img, 100, 1, 0), cut, u.stored()); // the cut from the run on: the upload's write
+        static sins_app_t again;
+        ASSERT_EQ(app_init(&again, nullptr), 0) << cut;
+        ASSERT_NE(app_cal(&again), nullptr) << "never none, cut after " << cut;
+        const auto got = packed(*app_cal(&again));
+        if (cut >= total) {
+            EXPECT_EQ(got, img) << cut;
+        } else {
+            EXPECT_EQ(got, packed(u.good)) << "the old one, cut after " << cut;
+        }
+    }
 }
 
 // app_load_cal refuses with the field, and the FDI state in force (counters,

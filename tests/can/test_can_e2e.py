@@ -16,7 +16,7 @@ import shutil
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from canlib import load_dbc, frame_crc, read_candump, candump_line  # noqa: E402
+from canlib import load_dbc, frame_crc, read_candump, candump_line, nonce_mix  # noqa: E402
 
 bin_dir, data_dir, dbc_path = sys.argv[1:4]
 replay = os.path.join(bin_dir, 'sins-replay')
@@ -97,14 +97,21 @@ def cmd_frame(code, ctr, aux=0, arg=0, dlc=8, bad_crc=False):
 
 
 ENTER, CAPTURE, COMPUTE, COMMIT, ABORT, STATUS, READ_CAL = range(1, 8)
+UNLOCK = 9
 EV_PROGRESS, EV_POSE = 0x40, 0x41
 ERR = {0: 'OK', 1: 'STATE', 2: 'MOVING', 3: 'REPEATED', 4: 'TILTED', 5: 'TIMEOUT',
-       6: 'INCOMPLETE', 7: 'EQ9', 8: 'CALCHECK', 9: 'NVM', 10: 'NO_CAL', 11: 'BUSY'}
+       6: 'INCOMPLETE', 7: 'EQ9', 8: 'CALCHECK', 9: 'NVM', 10: 'NO_CAL', 11: 'BUSY', 14: 'LOCKED'}
 
 
 def write_log(path, cmds):
+    """COMPUTE and COMMIT carry the nonce of the last UNLOCK before them
+    (sins-replay's deterministic one, canlib.nonce_mix) unless given."""
+    unlocks = 0
     with open(path, 'w') as fh:
         for i, (t_s, code, kw) in enumerate(cmds):
+            unlocks += code == UNLOCK
+            if code in (COMPUTE, COMMIT) and 'arg' not in kw and unlocks:
+                kw = dict(kw, arg=nonce_mix(unlocks))
             cid, data = cmd_frame(code, i, **kw)
             fh.write(candump_line(int(round(t_s * 1e6)), cid, data))
 
@@ -138,7 +145,8 @@ last_pose_end = T(5, POSE_S)
 good = [(0.05, ENTER, {})]
 for p in range(6):
     good.append((T(p, 0.3), CAPTURE, {}))
-good += [(last_pose_end - 0.5, COMPUTE, {}), (last_pose_end - 0.45, COMMIT, {}),
+good += [(last_pose_end - 0.51, UNLOCK, {}), (last_pose_end - 0.5, COMPUTE, {}),
+         (last_pose_end - 0.46, UNLOCK, {}), (last_pose_end - 0.45, COMMIT, {}),
          (last_pose_end - 0.4, READ_CAL, {'aux': 0}), (last_pose_end - 0.35, READ_CAL, {'aux': 16}),
          (last_pose_end - 0.3, STATUS, {})]
 frames, replies, out_rows = run('good', good)
@@ -268,8 +276,9 @@ check(n_status == len(out_rows) // 10, 'outputs at 1/10 of the sample rate (%d s
 cal = os.path.join(data_dir, 'demo_poses.cal.json')
 bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
        (0.03, ENTER, {'dlc': 7}),              # rejected
-       (0.04, 9, {}),                          # unknown command: rejected
+       (0.04, 11, {}),                         # unknown command: rejected
        (0.05, ENTER, {}),
+       (0.0505, UNLOCK, {}),
        (0.051, COMMIT, {}),                    # STATE: nothing computed
        (T(0, 0.3), CAPTURE, {}),               # +x OK
        (T(0, 0.31), CAPTURE, {}),              # BUSY
@@ -277,6 +286,8 @@ bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
        (T(1, 0.3), CAPTURE, {}),               # -x OK
        (T(1, 2.8), CAPTURE, {}),               # -x again: REPEATED
        (T(6, 0.3), CAPTURE, {}),               # tilted: TILTED
+       (T(6, 2.95), COMPUTE, {}),              # LOCKED: no nonce
+       (T(6, 2.99), UNLOCK, {}),
        (T(6, 3.0), COMPUTE, {}),               # INCOMPLETE
        (T(6, 3.1), READ_CAL, {'aux': 47}),     # out of range: rejected
        (T(6, 3.2), ABORT, {})]
@@ -285,8 +296,9 @@ frames2, replies2, rows2 = run('bad', bad, cal)
 log = open(os.path.join(tmp, 'bad.in.log')).read().splitlines()
 cmd_replies = [r for _, r in replies2 if r['Code'] < 0x40]
 check([(r['Code'], ERR[r['Error']]) for r in cmd_replies] ==
-      [(ENTER, 'OK'), (COMMIT, 'STATE'), (CAPTURE, 'OK'), (CAPTURE, 'BUSY'), (CAPTURE, 'OK'),
-       (CAPTURE, 'OK'), (CAPTURE, 'OK'), (CAPTURE, 'OK'), (COMPUTE, 'INCOMPLETE'), (ABORT, 'OK')],
+      [(ENTER, 'OK'), (UNLOCK, 'OK'), (COMMIT, 'STATE'), (CAPTURE, 'OK'), (CAPTURE, 'BUSY'), (CAPTURE, 'OK'),
+       (CAPTURE, 'OK'), (CAPTURE, 'OK'), (CAPTURE, 'OK'), (COMPUTE, 'LOCKED'), (UNLOCK, 'OK'),
+       (COMPUTE, 'INCOMPLETE'), (ABORT, 'OK')],
       'malformed frames get no reply; replies: %s' % [(r['Code'], ERR[r['Error']]) for r in cmd_replies])
 pose_ev = [(ERR[r['Error']], r['Aux']) for _, r in replies2 if r['Code'] == EV_POSE]
 check(pose_ev == [('OK', 0), ('MOVING', 255), ('OK', 1), ('REPEATED', 1), ('TILTED', 255)],
@@ -303,6 +315,16 @@ check(same, 'refusals and ABORT: outputs identical to the run without CAN except
 t_abort = int(round(T(6, 3.2) * 1e6))
 check(all(int(r[9], 16) & 0x4000 == 0 for t_, r in rows2.items() if t_ > t_abort or t_ < 50000),
       'flag 14 only between ENTER and ABORT')
+
+# ---- 2a. issue 12: unlocked commands are refused while the board moves --------
+mov = [(T(2, -MOVE_S / 2), UNLOCK, {}), (T(2, -MOVE_S / 2) + 0.01, COMPUTE, {}),
+       (T(2, 1.0), UNLOCK, {}), (T(2, 1.01), COMPUTE, {})]
+_, replies3, _ = run('moving', mov, cal)
+got = [(r['Code'], ERR[r['Error']]) for _, r in replies3 if r['Code'] < 0x40]
+check(got == [(UNLOCK, 'OK'), (COMPUTE, 'MOVING'), (UNLOCK, 'OK'), (COMPUTE, 'STATE')],
+      'COMPUTE during a move: MOVING; when still, past the unlock (STATE: not in calibration mode): %s' % got)
+nonces = [r['Payload'] for _, r in replies3 if r['Code'] == UNLOCK]
+check(nonces == [nonce_mix(1), nonce_mix(2)], 'UNLOCK: the deterministic nonces of the replay %s' % nonces)
 
 # ---- 2b. navigation frames, time, temperatures (issue 14) ---------------------
 # The same recording with site temperatures; sins-replay writes the

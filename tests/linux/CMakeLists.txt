@@ -28,7 +28,8 @@ set_tests_properties(linux.vm_spi PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 if(EXISTS ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
   add_test(NAME linux.sins_can_dbc
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sins_can.py
-                   ${CMAKE_BINARY_DIR}/bin/sins-can ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
+                   ${CMAKE_BINARY_DIR}/bin/sins-can ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc
+                   ${PROJECT_SOURCE_DIR}/tests/data)
 endif()
 
 # Steady DRDY pulses for the VM suite and the latency bench.

@@ -1,17 +1,23 @@
 #!/usr/bin/python3
-"""Tests of sins-can's DBC reader and frame checks (host, no CAN needed).
-   test_sins_can.py SINS_CAN_SCRIPT DBC"""
+"""Tests of sins-can's DBC reader and frame checks (host, no CAN needed),
+and of its upload's client side against a fake bus.
+   test_sins_can.py SINS_CAN_SCRIPT DBC [DATA_DIR]"""
 import importlib.machinery
 import importlib.util
+import errno
+import os
 import struct
 import sys
+import tempfile
 import unittest
+import zlib
 
 loader = importlib.machinery.SourceFileLoader("sins_can", sys.argv[1])
 spec = importlib.util.spec_from_loader("sins_can", loader)
 sc = importlib.util.module_from_spec(spec)
 loader.exec_module(sc)
 DBC = sys.argv[2]
+DATA = sys.argv[3] if len(sys.argv) > 3 else None
 
 
 def i26(v):
@@ -99,6 +105,124 @@ class Parser(unittest.TestCase):
         self.assertEqual(sc.parse_candump_line("(1.500000) vcan0 104#0102030405060708"),
                          (1.5, "vcan0", 0x104, bytes(range(1, 9))))
         self.assertIsNone(sc.parse_candump_line("garbage"))
+
+
+class FakeBus:
+    """The board's side of an upload, as docs/can.md states it: acknowledges
+    every window of chunks (EV_UPLOAD), answers UNLOCK and UPLOAD; the
+    link goes down (ENETDOWN) after down_after frames."""
+    WINDOW, LEN = 3, None
+
+    def __init__(self, down_after=None, end_err=0):
+        self.sent, self.queue, self.img = [], [], bytearray()
+        self.down_after, self.end_err = down_after, end_err
+
+    def reply(self, code, err, aux, payload):
+        d = bytearray([code, err, aux]) + struct.pack("<I", payload) + bytes(1)
+        d[7] = sc.frame_crc(0x111, d)
+        self.queue.append(Msg(0x111, bytes(d)))
+
+    def send(self, m):
+        if self.down_after is not None and len(self.sent) >= self.down_after:
+            raise OSError(errno.ENETDOWN, "Network is down")
+        self.sent.append(m)
+        d = m.data
+        if m.arbitration_id == 0x110 and d[0] == 9:
+            self.reply(9, 0, 0, 0x1234567)
+        elif m.arbitration_id == 0x110 and d[0] == 10 and d[2] == 0:
+            self.reply(10, 0 if struct.unpack("<I", d[3:7])[0] == 0x1234567 else 14, self.WINDOW, self.LEN)
+        elif m.arbitration_id == 0x110 and d[0] == 10 and d[2] == 1:
+            ok = struct.unpack("<I", d[3:7])[0] == zlib.crc32(bytes(self.img[:self.LEN]))
+            self.reply(10, self.end_err or (0 if ok else 15), 1 if not self.end_err else 14, 7)
+        elif m.arbitration_id == 0x115:
+            assert sc.crc_ok(0x115, d)
+            k = struct.unpack("<H", d[0:2])[0]
+            assert k * 5 == len(self.img), "in order"
+            self.img += d[2:7]
+            n = min(len(self.img), self.LEN)
+            if (k + 1) % self.WINDOW == 0 or n == self.LEN:
+                self.reply(0x42, 0, 0, n)
+
+    def recv(self, timeout=None):
+        return self.queue.pop(0) if self.queue else None
+
+    def shutdown(self):
+        pass
+
+
+class Msg:
+    def __init__(self, arbitration_id, data, is_extended_id=False):
+        self.arbitration_id, self.data = arbitration_id, bytes(data)
+
+
+class CanMod:
+    Message = Msg
+
+    class CanError(Exception):
+        pass
+
+
+def fake_board(bus):
+    b = sc.Board.__new__(sc.Board)
+    b.can, b.base, b.bus, b.ctr, b.pending = CanMod, 0x100, bus, 0, []
+    return b
+
+
+class Args:
+    can = "vcan0"
+
+
+@unittest.skipUnless(DATA and os.path.exists(sc.CAL2STORE), "needs the data directory and sins-cal2store")
+class Upload(unittest.TestCase):
+    def setUp(self):
+        self.cal = os.path.join(DATA, "demo_poses.cal.json")
+        self.img = sc.upload_image(self.cal)
+        FakeBus.LEN = len(self.img)
+
+    def test_image_is_the_stores_payload(self):
+        self.assertEqual(len(self.img), 1380)  # STORE_PAYLOAD_LEN of store version 3
+        self.assertEqual(self.img, sc.upload_image(self.cal), "deterministic")
+        g = struct.unpack("<d", self.img[:8])[0]  # the payload starts with g (docs/store.md)
+        self.assertAlmostEqual(g, 9.80665, places=9)
+
+    def test_bad_file_gives_file_line_reason(self):
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"format": "sins-cal/1",\n "g_mps2": "nine"}\n')
+        try:
+            with self.assertRaisesRegex(sc.FileError, r"^%s:(\d+:)? " % f.name):
+                sc.upload_image(f.name)
+        finally:
+            os.unlink(f.name)
+
+    def test_upload_sends_every_chunk_then_the_crc(self):
+        bus = FakeBus()
+        a = Args()
+        a.cal = self.cal
+        self.assertEqual(sc.upload(fake_board(bus), a), 0)
+        self.assertEqual(bytes(bus.img[:len(self.img)]), self.img)
+        data = [m for m in bus.sent if m.arbitration_id == 0x115]
+        self.assertEqual(len(data), 276)
+        msgs = sc.load_dbc(DBC)
+        self.assertEqual(msgs[0x115].name, "SINS_UPLOAD_DATA")
+        v = msgs[0x115].decode(data[1].data)
+        self.assertEqual(v["Chunk"], 1)
+        self.assertEqual(int(v["Data"]).to_bytes(5, "little"), self.img[5:10])
+        cmds = [m.data for m in bus.sent if m.arbitration_id == 0x110]
+        self.assertEqual([(d[0], d[2]) for d in cmds], [(9, 0), (10, 0), (10, 1)])
+        self.assertEqual(struct.unpack("<I", cmds[1][3:7])[0], 0x1234567, "the nonce echoed")
+        self.assertEqual(struct.unpack("<I", cmds[2][3:7])[0], zlib.crc32(self.img), "CRC-32 of the whole")
+
+    def test_interface_down_mid_upload_is_a_clear_error(self):
+        a = Args()
+        a.cal = self.cal
+        with self.assertRaisesRegex(RuntimeError, r"upload interrupted after 45 of 1380 bytes: CAN interface "
+                                    r"'vcan0': Network is down; the board keeps its calibration"):
+            sc.upload(fake_board(FakeBus(down_after=2 + 10)), a)
+
+    def test_a_refusal_is_reported(self):
+        a = Args()
+        a.cal = self.cal
+        self.assertEqual(sc.upload(fake_board(FakeBus(end_err=8)), a), 1)
 
 
 if __name__ == "__main__":

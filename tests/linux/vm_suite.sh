@@ -357,6 +357,47 @@ if [[ -f $dbc ]]; then
         fi
     fi
 
+    # ---- 10. issue 12: sins-can upload; an upload cut by the interface going down ----
+    up="$work/up.cal.json"
+    $py -c "import json, sys; c = json.load(open(sys.argv[1])); c['accel']['bias'] = [b + 10.0 for b in c['accel']['bias']]; json.dump(c, open(sys.argv[2], 'w'), indent=1)" \
+        "$data/demo_poses.cal.json" "$up"
+    if [[ -s $store ]] && start_linux --store "$store" --loop; then
+        "$pulse" "$pull" 100000 200 > /dev/null &
+        tpid=$!
+        sleep 0.5
+        uout=$(timeout 60 "$sc" upload "$up" --can "$SINS_CAN" 2>&1)
+        urc=$?
+        timeout 60 "$sc" read-cal --can "$SINS_CAN" -o "$work/up1.json" > /dev/null 2>&1
+        timeout 60 "$sc" upload "$data/demo_poses.cal.json" --can "$SINS_CAN" > "$work/up2.out" 2>&1 &
+        upid=$!
+        for ((i = 0; i < 500; i++)); do
+            grep -q '%' "$work/up2.out" && break
+            sleep 0.01
+        done
+        ip link set "$SINS_CAN" down
+        u2rc=0
+        wait "$upid" || u2rc=$?
+        sleep 2.5                      # > the board's session timeout (2 s of samples)
+        ip link set "$SINS_CAN" up
+        sleep 0.6                      # > the longest reopen backoff
+        timeout 60 "$sc" read-cal --can "$SINS_CAN" -o "$work/up2.json" > /dev/null 2>&1
+        kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
+        stop_linux
+        if [[ $urc -eq 0 ]] && grep -q 'admitted, stored in slot' <<< "$uout" &&
+            out=$($check cal "$work/up1.json" "$up") && ! $check cal "$work/up1.json" "$data/demo_poses.cal.json" > /dev/null &&
+            sout=$($check store "$store"); then
+            pass "sins-can upload: '$(tail -1 <<< "$uout")'; read back: $out ($sout)"
+        else
+            fail "sins-can upload" "rc=$urc '$uout' ${out:-} ${sout:-}"
+        fi
+        if [[ $u2rc -ne 0 ]] && grep -q 'upload interrupted after' "$work/up2.out" &&
+            out2=$($check cal "$work/up2.json" "$up") && sout=$($check store "$store"); then
+            pass "upload cut by 'ip link set down': exit $u2rc, '$(grep -o 'upload interrupted.*' "$work/up2.out" | head -1)'; the board kept the uploaded calibration ($out2, $sout)"
+        else
+            fail "upload cut by the interface going down" "rc=$u2rc $(tr '\r' '\n' < "$work/up2.out" | tail -3) ${out2:-}"
+        fi
+    fi
+
 else
     fail "protocol cases" "no docs/can/sins.dbc: the CAN protocol is not merged"
 fi

@@ -7,6 +7,11 @@
  * --no-diagonal all eight sensors), so that what the emulator puts in the
  * store is what the board would accept.
  *   sins-cal2store CAL.json OUT.bin|- [--no-diagonal]
+ *   sins-cal2store CAL.json OUT.bin|- --upload
+ * --upload: the image `sins-can upload` sends (docs/can.md, "Upload"): the
+ * store's payload alone (store_pack, STORE_PAYLOAD_LEN bytes), as the
+ * board will unpack it; not judged here (the board's own admission does,
+ * and its reply says why it refuses). One serialiser: the firmware's.
  * Exit 0, or 2 with "FILE:LINE: reason" on stderr.
  */
 #include <stdio.h>
@@ -17,13 +22,32 @@
 #include "sins_hal.h"
 #include "sins/store.h"
 
+static int write_out(const char *path, const uint8_t *d, size_t len)
+{
+    const bool out_std = strcmp(path, "-") == 0;
+    FILE *f = out_std ? stdout : fopen(path, "wb");
+    if (f == NULL) {
+        fprintf(stderr, "%s: cannot create\n", path);
+        return 2;
+    }
+    const size_t n = fwrite(d, 1u, len, f);
+    if (n != len || (out_std ? fflush(f) : fclose(f)) != 0) {
+        fprintf(stderr, "%s: write error\n", path);
+        return 2;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     bool diag = true;
+    bool upload = false;
     if (argc == 4 && strcmp(argv[3], "--no-diagonal") == 0) {
         diag = false;
+    } else if (argc == 4 && strcmp(argv[3], "--upload") == 0) {
+        upload = true;
     } else if (argc != 3) {
-        fputs("usage: sins-cal2store CAL.json OUT.bin|- [--no-diagonal]\n", stderr);
+        fputs("usage: sins-cal2store CAL.json OUT.bin|- [--no-diagonal | --upload]\n", stderr);
         return 2;
     }
     char err[1024];
@@ -31,6 +55,11 @@ int main(int argc, char **argv)
     if (cal_json_load(argv[1], &cal, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
         return 2;
+    }
+    if (upload) {
+        static uint8_t img[STORE_PAYLOAD_LEN];
+        store_pack(&cal, img);
+        return write_out(argv[2], img, sizeof img);
     }
     cal_board_t board;
     const uint8_t present = diag ? 15u : 7u;
@@ -50,17 +79,5 @@ int main(int argc, char **argv)
         fputs("sins-cal2store: the store refused the calibration\n", stderr);
         return 2;
     }
-    const uint32_t len = STORE_HDR_LEN + STORE_PAYLOAD_LEN;
-    const bool out_std = strcmp(argv[2], "-") == 0;
-    FILE *f = out_std ? stdout : fopen(argv[2], "wb");
-    if (f == NULL) {
-        fprintf(stderr, "%s: cannot create\n", argv[2]);
-        return 2;
-    }
-    const size_t n = fwrite(nvm, 1u, len, f);
-    if (n != len || (out_std ? fflush(f) : fclose(f)) != 0) {
-        fprintf(stderr, "%s: write error\n", argv[2]);
-        return 2;
-    }
-    return 0;
+    return write_out(argv[2], nvm, STORE_HDR_LEN + STORE_PAYLOAD_LEN);
 }

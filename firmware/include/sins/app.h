@@ -25,6 +25,7 @@
 #include "pipeline.h"
 #include "sins_types.h"
 #include "store.h"
+#include "upload.h"
 
 #define APP_CAN_RX_MAX 4u /* received frames handled per sample, at most */
 
@@ -99,6 +100,8 @@ typedef struct sins_app {
     calmode_t calm;          /* calibration mode */
     app_pending_t pending;
     app_stats_t st;
+    upload_lock_t lock;      /* the unlock handshake (sins/upload.h) */
+    upload_t up;             /* the upload session */
 } sins_app_t;
 
 /* The board's configuration: base CANP_BASE_DEFAULT, decimation

@@ -77,6 +77,7 @@ typedef struct {
     calmode_acc_t pose[CAL_SIX_POSES];
     sins_cal_t result;  /* valid in CALMODE_COMPUTED */
     cal_six_report_t rep;
+    bool still;         /* the last completed stillness block was still (every state) */
 } calmode_t;
 
 /* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
@@ -103,6 +104,15 @@ int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
  */
 int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_g[4],
                        canp_reply_t *ev);
+
+/* True when the last completed stillness block (cfg.win samples, the
+ * accelerometers' variance against cfg.var_max) was still: the test of a
+ * capture, run in every state outside a capture too (the unlock's
+ * condition, sins/upload.h). False until the first block. O(1). */
+static inline bool calmode_still(const calmode_t *cm)
+{
+    return cm->still;
+}
 
 /* True while in calibration mode (flag bit 14). O(1). */
 static inline bool calmode_active(const calmode_t *cm)

@@ -84,11 +84,20 @@
 #define CANP_CMD_READ_CAL 7u
 #define CANP_CMD_CONFIG 8u /* output protocol and decimation (or rate); aux 0xFF, arg 0: read */
 #define CANP_CFG_KEEP 0xFFu /* CONFIG aux: keep the protocol */
+/* Issue 12: the unlock handshake and the upload (sins/upload.h). COMPUTE,
+ * COMMIT and UPLOAD (aux UPLOAD_BEGIN) carry UNLOCK's nonce in their arg. */
+#define CANP_CMD_UNLOCK 9u /* reply payload: a fresh nonce */
+#define CANP_CMD_UPLOAD 10u /* aux 0 begin (arg nonce), 1 end (arg CRC-32 of the image) */
+#define CANP_CMD_LAST CANP_CMD_UPLOAD
+/* Upload data frames, host -> board: chunk index u16 (bytes 0-1), five
+ * image bytes (2-6), CRC-8 (7). */
+#define CANP_OFF_UPLOAD 0x15u
 /* The most bus load a configuration may take, per mille of 1 Mbit/s. */
 #define CANP_LOAD_MAX_PERMILLE 500u
 /* Events (REPLY byte 0, sent by the board on its own). */
 #define CANP_EV_PROGRESS 0x40u
 #define CANP_EV_POSE 0x41u
+#define CANP_EV_UPLOAD 0x42u /* upload acknowledgement: payload image bytes received */
 
 /* Reply / event error codes (REPLY byte 1, low nibble). */
 #define CANP_OK 0u
@@ -105,6 +114,8 @@
 #define CANP_ERR_BUSY 11u      /* a capture is running */
 #define CANP_ERR_LOAD 12u      /* config refused: the bus load would exceed 50 % */
 #define CANP_ERR_RANGE 13u     /* config refused: decimation or rate impossible */
+#define CANP_ERR_LOCKED 14u    /* nonce missing, wrong, stale, superseded or replayed (aux: why) */
+#define CANP_ERR_UPLOAD 15u    /* upload refused: length, CRC, gap, timeout (aux: why) */
 
 /* READ_CAL pages: one float32 each (docs/can.md lists them). */
 #define CANP_CAL_PAGES 47u
@@ -155,6 +166,10 @@ typedef struct {
 
 /* CRC-8 SAE J1850 of n bytes. O(n). */
 uint8_t canp_crc8(const uint8_t *d, uint32_t n);
+
+/* CRC-8 of a frame as every sins frame carries it in byte 7: over the
+ * identifier's low byte, its bits 8-10, data[0..6]. O(1). */
+uint8_t canp_frame_crc8(const sins_can_frame_t *f);
 
 /* Initialise (counters 0, statistics cleared). cfg NULL: defaults. */
 void canp_init(canp_t *c, const canp_cfg_t *cfg);

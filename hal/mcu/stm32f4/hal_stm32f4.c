@@ -26,6 +26,7 @@
 
 #include "hal_stm32f4.h"
 #include "sins/cal.h"
+#include "sins/upload.h"
 #include "icm42688/icm42688.h"
 #include "sins_hal.h"
 #include "stm32f4_irq.h"
@@ -1065,6 +1066,21 @@ int32_t hal_wait_sample(void)
 uint64_t hal_time_us(void)
 {
     return st.t_us;
+}
+
+/* The unlock nonce (sins_hal.h): the MCU's 96-bit device ID (RM0090 39.1),
+ * the latched sample's microsecond time and k, through the mix: another
+ * board, another boot or another instant give another nonce (a recorded
+ * session replayed later does not unlock). */
+uint32_t hal_nonce(uint32_t k)
+{
+    const volatile uint32_t *uid = (const volatile uint32_t *)0x1FFF7A10u;
+    uint32_t h = upload_nonce_mix(k);
+    for (uint32_t i = 0u; i < 3u; i++) {
+        h = upload_nonce_mix(h ^ uid[i]);
+    }
+    h = upload_nonce_mix(h ^ (uint32_t)st.t_us);
+    return upload_nonce_mix(h ^ (uint32_t)(st.t_us >> 32u));
 }
 
 int32_t hal_temp_read(sins_site_t s, int32_t *cdeg)
