@@ -863,11 +863,12 @@ TEST(Unlock, MissingWrongStaleSupersededAndReplayedNoncesAreRefused)
     };
     Session s(fr, UINT32_MAX, nullptr);
     const auto un = of(s, CANP_CMD_UNLOCK);
-    ASSERT_EQ(un.size(), 4u);
+    ASSERT_EQ(un.size(), 5u);
     EXPECT_EQ(un[0].payload, n1);
     EXPECT_EQ(un[1].payload, n2);
     EXPECT_EQ(un[2].payload, n3);
     EXPECT_EQ(un[3].payload, n4);
+    EXPECT_EQ(un[4].payload, n5);
     EXPECT_NE(n1, n2);
     const auto c = of(s, CANP_CMD_COMMIT);
     ASSERT_EQ(c.size(), 6u);
@@ -878,7 +879,6 @@ TEST(Unlock, MissingWrongStaleSupersededAndReplayedNoncesAreRefused)
         EXPECT_EQ(c[i].err, want[i][0]) << i;
         EXPECT_EQ(c[i].aux, want[i][1]) << i;
     }
-    (void)n5;
 }
 
 // A copy of demo_poses.csv whose accelerometers shake (+-300 counts at

@@ -278,8 +278,8 @@ bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
        (0.03, ENTER, {'dlc': 7}),              # rejected
        (0.04, 11, {}),                         # unknown command: rejected
        (0.05, ENTER, {}),
-       (0.0505, UNLOCK, {}),
-       (0.051, COMMIT, {}),                    # STATE: nothing computed
+       (0.15, UNLOCK, {}),                     # (the first stillness block ends at 0.1 s)
+       (0.151, COMMIT, {}),                    # STATE: nothing computed
        (T(0, 0.3), CAPTURE, {}),               # +x OK
        (T(0, 0.31), CAPTURE, {}),              # BUSY
        (T(0, 4.5), CAPTURE, {}),               # averaging runs into the move: MOVING
