@@ -50,6 +50,13 @@ UPLOAD_BEGIN, UPLOAD_END, UPLOAD_CHUNK = 0, 1, 5
 LOCKED_WHY = {1: "no nonce in the command", 2: "not the nonce the board issued",
               3: "the nonce is stale (older than 5 s)", 4: "the nonce was superseded by a newer UNLOCK",
               5: "the nonce was used already (a replay)"}
+# the admission's codes (firmware sins_types.h, SINS_ECAL_*): an upload's CALCHECK aux
+CAL_WHY = {10: "NaN or infinity", 11: "a row of K or Kp is not a unit vector", 12: "K is singular",
+           13: "K is ill-conditioned", 14: "a scale is out of range of nominal",
+           15: "K0 differs from Kp K^-1", 16: "a bias is at or beyond full scale",
+           17: "a sensor position is out of range", 18: "a noise figure is out of range",
+           19: "coefficients do not fit the fixed-point formats", 20: "g out of range",
+           22: "the thermal model is out of range"}
 UPLOAD_WHY = {1: "the image is truncated (length)", 2: "the image's CRC-32 is wrong",
               3: "a chunk arrived out of order (frames lost)", 4: "the session timed out on the board",
               5: "another command interrupted the session", 6: "a data frame was malformed"}
@@ -479,8 +486,10 @@ def upload(board, args):
                 print("upload: no acknowledgement of %d bytes from the board: giving up" % want)
                 return 1
             i += n
-            sys.stdout.write("\r  %s sent" % bar(100 * want // len(img)))
-            sys.stdout.flush()
+            pct = 100 * want // len(img)
+            if pct // 10 != 100 * (want - n * UPLOAD_CHUNK) // len(img) // 10:
+                sys.stdout.write("\r  %s sent" % bar(pct))
+                sys.stdout.flush()
     except (OSError, board.can.CanError) as e:
         sys.stdout.write("\n")
         raise RuntimeError("upload interrupted after %d of %d bytes: CAN interface '%s': %s; the board "
@@ -492,8 +501,9 @@ def upload(board, args):
     if err == 8:
         tri = {0: "", 1: "accel ", 2: "gyro "}.get(seq & 3, "")
         idx = (seq >> 8) - 1
-        print("upload: the board's admission refuses the calibration: %s (%scode %d%s); the previous "
-              "calibration stays in force" % (ERR_TEXT[8], tri, slot, "" if idx < 0 else ", index %d" % idx))
+        print("upload: the board's admission refuses the calibration: %s%s (code %d%s); the previous "
+              "calibration stays in force" % (tri, CAL_WHY.get(slot, "error"), slot,
+                                               "" if idx < 0 else ", index %d" % idx))
         return 1
     if err:
         print("upload: the board refuses: %s; the previous calibration stays in force" % why(err, slot))
