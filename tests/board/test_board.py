@@ -4,7 +4,7 @@ emulated board (sins-board-emu), against the host replay (sins-replay) of
 the same recordings. One case per ctest test:
   test_board.py CASE HOST_BIN CROSS_BIN SRC_ROOT
 CASE: replay, cal_over_can, commit_resets, bus_off, output_1khz, sensor_faults,
-debug_freeze, clkin, deterministic, refusals.
+debug_freeze, clkin, deterministic, refusals, upload.
 Recordings are made by sins-sim from tests/board/data/*.scenario.json in the
 board's native units (20-bit, 8192 LSB/g, 131 LSB/dps). Frames are compared
 in order, byte for byte (identifier and data); the frames only the board
@@ -631,6 +631,81 @@ def case_refusals():
     open(bad_log, 'w').write('(0.000100) can0 110#0100\nnot a line\n')
     rc, _, _, err = emu('badlog', rec, None, bad_log)
     check(rc == 2 and 'bad.log:2:' in err, 'refused: a malformed --can-in line (%s)' % err.strip()[:80])
+
+
+def case_upload():
+    """Issue 12: a host-computed calibration uploaded over CAN to the board
+    image (UNLOCK with the board's own nonce, UPLOAD, the chunks, UPLOAD end
+    with the CRC-32) over a stored one: admitted, written to slot 1 and in
+    force, as sins-replay does with the same image; a reset during its
+    commit leaves the old or the new calibration, never none."""
+    import zlib
+    rec, cal = sim('board_poses')
+    up = os.path.join(tmp, 'up.cal.json')
+    c = json.load(open(cal))
+    c['accel']['bias'] = [b + 40.0 for b in c['accel']['bias']]
+    json.dump(c, open(up, 'w'), indent=1)
+    img = subprocess.run([os.path.join(hbin, 'sins-cal2store'), up, '-', '--upload'], capture_output=True,
+                         check=True).stdout
+    crc = zlib.crc32(img) & 0xFFFFFFFF
+    t_un, t_end, t_read = 500000, 800000, 2800000  # in pose 0 (still 0 .. 3.0 s)
+    UPLOAD = 10
+
+    def log_of(path, nonce, full=True):
+        lines = [cmd(t_un, UNLOCK, 1)]
+        if full:
+            lines.append(cmd(t_un + 1000, UPLOAD, 2, 0, nonce))
+            for k in range(0, (len(img) + 4) // 5):
+                d = bytearray(8)
+                d[0:2] = k.to_bytes(2, 'little')
+                chunk = img[5 * k:5 * k + 5]
+                d[2:2 + len(chunk)] = chunk
+                d[7] = frame_crc(BASE + 0x15, d)
+                # one window of three chunks every 2 ms (bxCAN's FIFO holds three)
+                lines.append(candump_line(t_un + 2000 + (k // 3) * 2000 + (k % 3) * 200, BASE + 0x15, d))
+            lines.append(cmd(t_end, UPLOAD, 3, 1, crc))
+            lines.append(cmd(t_read, READ_CAL, 4, 20))  # accel bias x
+        with open(path, 'w') as f:
+            f.writelines(lines)
+    # the board's nonce: a run stopped just after UNLOCK (the emulator is deterministic)
+    nlog = os.path.join(tmp, 'up_nonce.in.log')
+    log_of(nlog, 0, full=False)
+    rc, frames, rep, err = emu('up_nonce', rec, cal, nlog, ('until=%d' % (t_un + 30000),))
+    un = [r for _, r in replies(frames) if r['code'] == UNLOCK]
+    if not check(rc == 0 and len(un) == 1, 'upload: the board answers UNLOCK (%s)' % err.strip()[:200]):
+        return
+    log = os.path.join(tmp, 'up.in.log')
+    log_of(log, un[0]['payload'])
+    hlog = os.path.join(tmp, 'up_host.in.log')
+    log_of(hlog, nonce_mix(1))
+    rc, frames, rep, err = emu('up', rec, cal, log, ('until=%d' % (t_read + 100000),))
+    host = replay('up', rec, cal, hlog)
+    br = [r for _, r in replies(frames) if r['code'] in (UPLOAD, READ_CAL)]
+    hr = [r for _, r in replies(host) if r['code'] in (UPLOAD, READ_CAL)]
+    acks = [r for _, r in replies(frames) if r['code'] == 0x42]
+    check(rc == 0 and len(br) == 3 and br[0]['err'] == 0 and br[1]['err'] == 0 and br[1]['aux'] == 1
+          and br[1]['payload'] == 2,
+          'upload on the board: UPLOAD begin OK, end OK (slot %s, sequence %s), %d acknowledgements (%s)'
+          % (br[1]['aux'] if len(br) > 1 else '-', br[1]['payload'] if len(br) > 1 else '-', len(acks),
+             err.strip()[:200]))
+    # sins-replay holds --cal in RAM, not in its store: its upload goes to slot 0, sequence 1
+    check([(r['code'], r['err']) for r in br] == [(r['code'], r['err']) for r in hr] and br[-1:] == hr[-1:]
+          and len(acks) == 92, 'the board\'s UPLOAD replies and READ_CAL (the uploaded bias) are the host\'s: %s' % br)
+    er = rep.get('erases', [])
+    check(len(er) == 1 and not rep.get('resets'), 'the upload\'s commit: one sector erase, no reset')
+    if not er:
+        return
+    e0 = er[0]['t_us']
+    seen = set()
+    for t in (e0 + 300, e0 + int(er[0]['seconds'] * 1e6) + 5000):
+        rc, frames, rep, err = emu('up_r%d' % t, rec, cal, log, ('reset@%d' % t, 'until=%d' % (t + 400000)))
+        boots = [boot(d) for _, i, d in frames if i == BOOT]
+        after = [status_flags(d) for bt, i, d in frames if i == STATUS and bt > t + 200000]
+        slot = boots[-1]['slot'] if len(boots) >= 2 else None
+        seen.add(slot)
+        check(rc == 0 and slot in (0, 1) and after and not any(f & F_NO_CAL for f in after),
+              'reset at %+d us from the upload\'s erase: slot %s in force, flag 15 clear' % (t - e0, slot))
+    check(seen == {0, 1}, 'the resets saw the old and the uploaded calibration')
 
 
 globals()['case_' + case]()
