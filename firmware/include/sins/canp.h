@@ -21,6 +21,7 @@
  *   0x12 BOOT      board -> host, once after reset (the board image only)
  *   0x13 DIAG      board -> host, 1 Hz: loss and bus-error counters (board only)
  *   0x14 HEALTH    board -> host, 1 Hz: sensor temperatures and states (board only)
+ *   0x15 UPLOAD_DATA host -> board: an upload's image, chunk index u16, five bytes (sins/upload.h)
  * Every frame: a 4-bit rolling counter in the high nibble of byte 1 (CMD,
  * REPLY) or of byte 6 (outputs) and CRC-8 SAE J1850 (poly 0x1D, init 0xFF,
  * xor-out 0xFF) in byte 7 over id low byte, id high byte, data[0..6].
@@ -153,7 +154,8 @@ typedef struct {
     uint8_t counter; /* 0..15 */
     uint8_t aux;     /* READ_CAL: page; CONFIG: protocol or CANP_CFG_KEEP; otherwise 0 */
     uint32_t arg;    /* CONFIG: decimation bits 0-15, output rate in Hz bits 16-31 (0 keep,
-                        never both); otherwise reserved, 0 */
+                        never both); COMPUTE, COMMIT, UPLOAD begin: the nonce; UPLOAD end:
+                        the image's CRC-32; otherwise reserved, 0 */
 } canp_cmd_t;
 
 /* A reply or event (board -> host). */
