@@ -696,8 +696,9 @@ def case_upload():
     if not er:
         return
     e0 = er[0]['t_us']
+    t_rep = [t for t, r in replies(frames) if r['code'] == UPLOAD and r['aux'] == 1][0]
     seen = set()
-    for t in (e0 + 300, e0 + int(er[0]['seconds'] * 1e6) + 5000):
+    for t in (e0 + 300, t_rep + 2000):  # in the erase; after the reply (header programmed)
         rc, frames, rep, err = emu('up_r%d' % t, rec, cal, log, ('reset@%d' % t, 'until=%d' % (t + 400000)))
         boots = [boot(d) for _, i, d in frames if i == BOOT]
         after = [status_flags(d) for bt, i, d in frames if i == STATUS and bt > t + 200000]
