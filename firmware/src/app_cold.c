@@ -25,6 +25,7 @@ void app_config_default(app_config_t *cfg)
         cfg->uid[i] = 0u;
     }
     cfg->out_fixed = false;
+    cfg->node_fixed = false;
 }
 
 static uint8_t app_present(sins_sensor_id_t first)
@@ -123,6 +124,9 @@ int32_t app_init(sins_app_t *app, const app_config_t *cfg)
     if (!cfg->out_fixed && STORE_OUT_SET(app->out_stored)) {
         (void)app_set_output(app, STORE_OUT_PROTO(app->out_stored), STORE_OUT_DECIM(app->out_stored));
     }
+    if (!cfg->node_fixed && app->st.store.node_id != 0u) {
+        app->dc.node_id = app->st.store.node_id; /* store_load checked it: 1..DCAN_NODE_ID_MAX */
+    }
     return SINS_OK;
 }
 
@@ -151,13 +155,17 @@ int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim)
 
 /* CONFIG: a read (aux CANP_CFG_KEEP, arg 0) or a change, applied now and
  * kept in the store with the calibration in force (an uncalibrated board
- * applies it until reset and stores it with its first COMMIT). Reply: aux
- * bit 0 stored, payload decimation bits 0-15, protocol 16-17, bus load in
- * per mille 20-31. */
+ * applies it until reset and stores it with its first COMMIT). aux bit 0
+ * the protocol, bits 1-7 the DroneCAN node ID (0 keep). Reply: aux bit 0
+ * stored, bits 1-7 the node ID in force; payload decimation bits 0-15,
+ * protocol 16-17, bus load in per mille 20-31. */
 static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_reply_t *rep)
 {
     const uint32_t rate = hal_board_info()->rate_hz;
-    uint32_t proto = aux == CANP_CFG_KEEP ? app->proto : aux;
+    const bool keep = aux == CANP_CFG_KEEP;
+    uint32_t proto = keep ? app->proto : CANP_CFG_PROTO(aux);
+    const uint32_t node_req = keep ? 0u : CANP_CFG_NODE(aux); /* 0: keep */
+    uint32_t node = node_req != 0u ? node_req : app->dc.node_id;
     uint32_t decim = app->decim;
     rep->code = CANP_CMD_CONFIG;
     rep->err = CANP_OK;
@@ -171,17 +179,25 @@ static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_repl
     } else {
         /* keep the decimation */
     }
-    const bool change = proto != app->proto || decim != app->decim;
+    const bool change = proto != app->proto || decim != app->decim || node != app->dc.node_id;
     if (change) {
-        const int32_t rc = (hz != 0u && decim == 0u) ? -SINS_EINVAL : app_set_output(app, proto, decim);
+        int32_t rc = (hz != 0u && decim == 0u) || node > DCAN_NODE_ID_MAX ? -SINS_EINVAL : SINS_OK;
+        if (rc == SINS_OK && (proto != app->proto || decim != app->decim)) {
+            rc = app_set_output(app, proto, decim);
+        }
+        if (rc == SINS_OK && node != app->dc.node_id) {
+            app_dcan_init(app, (uint8_t)node, app->dc.uid); /* a new node: NodeStatus first */
+        }
         if (rc < 0) {
             rep->err = rc == -SINS_ENOSPC ? CANP_ERR_LOAD : CANP_ERR_RANGE;
             proto = app->proto;
             decim = app->decim;
         } else {
             const uint16_t w = STORE_OUT_WORD(proto, decim);
+            /* the node ID goes into the store once one was asked for */
+            const uint8_t nw = node_req != 0u || app->st.store.node_id != 0u ? app->dc.node_id : 0u;
             store_info_t info;
-            if (app->cal_valid && app->st.store.slot >= 0 && store_write_out(&app->cal, w, &info) == SINS_OK) {
+            if (app->cal_valid && app->st.store.slot >= 0 && store_write_cfg(&app->cal, w, nw, &info) == SINS_OK) {
                 app->st.store = info;
                 app->out_stored = w;
             } else if (app->cal_valid && app->st.store.slot >= 0) {
@@ -191,10 +207,13 @@ static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_repl
             }
         }
     }
-    rep->aux = (uint8_t)(STORE_OUT_SET(app->out_stored) &&
-                                 app->out_stored == STORE_OUT_WORD(app->proto, app->decim)
-                             ? 1u
-                             : 0u);
+    const uint8_t ns = app->st.store.node_id;
+    rep->aux = (uint8_t)((STORE_OUT_SET(app->out_stored) &&
+                                  app->out_stored == STORE_OUT_WORD(app->proto, app->decim) &&
+                                  (ns == 0u || ns == app->dc.node_id)
+                              ? 1u
+                              : 0u) |
+                         ((uint32_t)app->dc.node_id << 1u));
     rep->payload = (decim & 0xFFFFu) | ((proto & 3u) << 16u) |
                    ((canp_bus_load_permille(proto, rate, decim) & 0xFFFu) << 20u);
 }
@@ -222,7 +241,8 @@ static void app_commit(sins_app_t *app, canp_reply_t *rep)
     const uint16_t w = STORE_OUT_SET(app->out_stored) || app->out_pending
                            ? STORE_OUT_WORD(app->proto, app->decim)
                            : (uint16_t)STORE_OUT_NONE;
-    if (store_write_out(&cm->result, w, &info) < 0) {
+    const uint8_t nw = app->st.store.node_id != 0u || app->out_pending ? app->dc.node_id : 0u;
+    if (store_write_cfg(&cm->result, w, nw, &info) < 0) {
         rep->err = CANP_ERR_NVM;
         return;
     }

@@ -114,8 +114,8 @@ int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
     if (code == CANP_CMD_READ_CAL) {
         aux_ok = aux < CANP_CAL_PAGES;
     } else if (code == CANP_CMD_CONFIG) {
-        /* a protocol (0 sins, 1 DroneCAN) or keep; a decimation or a rate, not both */
-        aux_ok = aux <= 1u || aux == CANP_CFG_KEEP;
+        /* a protocol (0 sins, 1 DroneCAN) and a node ID (0 keep), or keep; a decimation or a rate, not both */
+        aux_ok = aux != (CANP_CFG_KEEP & ~1u);
         arg_ok = (arg & 0xFFFFu) == 0u || (arg >> 16u) == 0u;
     } else {
         /* the other commands take no argument */

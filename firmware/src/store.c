@@ -2,6 +2,7 @@
  * store.c - two-slot calibration store over the HAL NVM (see store.h).
  */
 #include "sins/store.h"
+#include "sins/dcan.h"
 #include "scratch.h"
 
 #include <string.h>
@@ -193,7 +194,10 @@ static void store_get_quad(store_cur_t *c, cal_quad_t *q)
 /* The payload length of a version (1..STORE_VERSION). */
 static uint32_t store_payload_len(uint32_t version)
 {
-    return version == 1u ? STORE_PAYLOAD_V1_LEN : (version == 2u ? STORE_PAYLOAD_V2_LEN : STORE_PAYLOAD_LEN);
+    return version == 1u   ? STORE_PAYLOAD_V1_LEN
+           : version == 2u ? STORE_PAYLOAD_V2_LEN
+           : version == 3u ? STORE_PAYLOAD_V3_LEN
+                           : STORE_PAYLOAD_LEN;
 }
 
 void store_pack(const sins_cal_t *cal, uint8_t *buf)
@@ -208,6 +212,9 @@ void store_pack(const sins_cal_t *cal, uint8_t *buf)
     store_put_quad_v2(&c, &cal->gyro);
     store_quad_v3(&c, (cal_quad_t *)&cal->accel, true); /* put: *cal is only read */
     store_quad_v3(&c, (cal_quad_t *)&cal->gyro, true);
+    for (uint32_t i = 0u; i < 4u; i++) {
+        c.p[c.off++] = 0u; /* version 4: node ID none, reserved (store_write_cfg sets the ID) */
+    }
     SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
 }
 
@@ -235,6 +242,9 @@ void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal)
         store_quad_v3(&c, &cal->accel, false);
         store_quad_v3(&c, &cal->gyro, false);
     }
+    if (version >= 4u) {
+        c.off += 4u; /* the output configuration: store_read_slot */
+    }
     SINS_ASSERT(c.off == store_payload_len(version));
 }
 
@@ -244,9 +254,9 @@ static uint32_t store_slot_len(void)
 }
 
 /* Read and check one slot: 0 with *seq, *version and buf (the payload), or
- * -SINS_ENOENT. Versions 1 to 3 are read (their own payload lengths). */
+ * -SINS_ENOENT. Versions 1 to 4 are read (their own payload lengths). */
 static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint16_t *out,
-                               uint8_t *buf)
+                               uint8_t *node, uint8_t *buf)
 {
     uint8_t hdr[STORE_HDR_LEN];
     const uint32_t base = slot * store_slot_len();
@@ -270,6 +280,9 @@ static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, 
     *seq = store_get_u32(&hdr[8]);
     *version = ver;
     *out = (uint16_t)((uint32_t)hdr[6] | ((uint32_t)hdr[7] << 8u));
+    /* version 4's node ID (an impossible one reads as none) */
+    const uint8_t id = ver >= 4u ? buf[STORE_PAYLOAD_V3_LEN] : 0u;
+    *node = id <= DCAN_NODE_ID_MAX ? id : 0u;
     return SINS_OK;
 }
 
@@ -286,6 +299,7 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     info->seq = 0u;
     info->version = 0u;
     info->out_cfg = STORE_OUT_NONE;
+    info->node_id = 0u;
     if (store_slot_len() < STORE_HDR_LEN + STORE_PAYLOAD_LEN) {
         return -SINS_ENOSPC;
     }
@@ -295,8 +309,10 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
     uint32_t v1 = 0u;
     uint16_t o0 = STORE_OUT_NONE;
     uint16_t o1 = STORE_OUT_NONE;
-    const bool ok0 = store_read_slot(0u, &s0, &v0, &o0, buf) == SINS_OK;
-    const bool ok1 = store_read_slot(1u, &s1, &v1, &o1, buf) == SINS_OK;
+    uint8_t n0 = 0u;
+    uint8_t n1 = 0u;
+    const bool ok0 = store_read_slot(0u, &s0, &v0, &o0, &n0, buf) == SINS_OK;
+    const bool ok1 = store_read_slot(1u, &s1, &v1, &o1, &n1, buf) == SINS_OK;
     if (!ok0 && !ok1) {
         return -SINS_ENOENT;
     }
@@ -305,15 +321,17 @@ static int32_t store_find(store_info_t *info, uint8_t *buf)
         info->seq = s1;
         info->version = v1;
         info->out_cfg = o1;
+        info->node_id = n1;
         return SINS_OK;
     }
-    if (store_read_slot(0u, &s0, &v0, &o0, buf) != SINS_OK) {
+    if (store_read_slot(0u, &s0, &v0, &o0, &n0, buf) != SINS_OK) {
         return -SINS_EIO; /* slot 0 changed under us */
     }
     info->slot = 0;
     info->seq = s0;
     info->version = v0;
     info->out_cfg = o0;
+    info->node_id = n0;
     return SINS_OK;
 }
 
@@ -328,12 +346,27 @@ int32_t store_load(sins_cal_t *cal, store_info_t *info)
     return SINS_OK;
 }
 
+/* node_id 0..DCAN_NODE_ID_MAX, or STORE_NODE_KEEP: the slot in force's. */
+#define STORE_NODE_KEEP 0x100u
+
+static int32_t store_write_slot(const sins_cal_t *cal, uint16_t out_cfg, uint32_t node_id, store_info_t *info);
+
 int32_t store_write(const sins_cal_t *cal, store_info_t *info)
 {
-    return store_write_out(cal, STORE_OUT_NONE, info);
+    return store_write_slot(cal, STORE_OUT_NONE, 0u, info);
 }
 
 int32_t store_write_out(const sins_cal_t *cal, uint16_t out_cfg, store_info_t *info)
+{
+    return store_write_slot(cal, out_cfg, STORE_NODE_KEEP, info);
+}
+
+int32_t store_write_cfg(const sins_cal_t *cal, uint16_t out_cfg, uint8_t node_id, store_info_t *info)
+{
+    return store_write_slot(cal, out_cfg, node_id <= DCAN_NODE_ID_MAX ? node_id : 0u, info);
+}
+
+static int32_t store_write_slot(const sins_cal_t *cal, uint16_t out_cfg, uint32_t node_id, store_info_t *info)
 {
     uint8_t *buf = sins_scratch.u.store;
     store_info_t cur;
@@ -341,11 +374,13 @@ int32_t store_write_out(const sins_cal_t *cal, uint16_t out_cfg, store_info_t *i
     if (rc == -SINS_ENOSPC || rc == -SINS_EIO) {
         return rc;
     }
+    const uint8_t node = (uint8_t)(node_id == STORE_NODE_KEEP ? cur.node_id : node_id);
     const uint32_t slot = cur.slot == 0 ? 1u : 0u;
     const uint32_t seq = cur.slot < 0 ? 1u : cur.seq + 1u;
     const uint32_t base = slot * store_slot_len();
     uint8_t hdr[STORE_HDR_LEN];
     store_pack(cal, buf);
+    buf[STORE_PAYLOAD_V3_LEN] = node;
     store_put_u32(hdr, STORE_MAGIC);
     hdr[4] = (uint8_t)STORE_VERSION;
     hdr[5] = 0u;
@@ -370,13 +405,15 @@ int32_t store_write_out(const sins_cal_t *cal, uint16_t out_cfg, store_info_t *i
     uint32_t got = 0u;
     uint32_t ver = 0u;
     uint16_t out = STORE_OUT_NONE;
-    if (store_read_slot(slot, &got, &ver, &out, buf) != SINS_OK || got != seq || ver != STORE_VERSION ||
-        out != out_cfg) {
+    uint8_t got_node = 0u;
+    if (store_read_slot(slot, &got, &ver, &out, &got_node, buf) != SINS_OK || got != seq ||
+        ver != STORE_VERSION || out != out_cfg || got_node != node) {
         return -SINS_EIO;
     }
     info->slot = (int32_t)slot;
     info->seq = seq;
     info->version = ver;
     info->out_cfg = out_cfg;
+    info->node_id = node;
     return SINS_OK;
 }

@@ -243,6 +243,7 @@ int main(int argc, char **argv)
                 (void)fprintf(stderr, "sins-linux: --node-id %s: not a node ID 1..%u\n", v, DCAN_NODE_ID_MAX);
                 return 2;
             }
+            acfg.node_fixed = true; /* given: wins over a node ID a CONFIG stored */
         } else if (strcmp(a, "--idle-exit") == 0) {
             if (parse_u32(v, &cfg.idle_timeout_ms) < 0) {
                 (void)fprintf(stderr, "sins-linux: --idle-exit %s: not a number of ms\n", v);
@@ -299,7 +300,10 @@ int main(int argc, char **argv)
         return 2;
     }
 
-    cfg.can_rx_dronecan = proto == APP_PROTO_DRONECAN;
+    /* DroneCAN service frames (GetNodeInfo) whatever the protocol at start:
+     * a CONFIG may switch to DroneCAN at run time, and a stored
+     * configuration boot in it (the application ignores them in sins mode) */
+    cfg.can_rx_dronecan = 1;
 
     /* Signals: blocked, then read through a signalfd polled by the HAL. */
     sigset_t mask;

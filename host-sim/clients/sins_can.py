@@ -4,7 +4,7 @@
   sins-can calibrate --can IFACE [--base ID] [--yes] [--script]
   sins-can monitor   --can IFACE [--base ID] [--count N] [--timeout S]
   sins-can read-cal  --can IFACE [--base ID] [-o CAL.json]
-  sins-can config    --can IFACE [--base ID] [--proto sins|dronecan] [--decim N | --rate HZ]
+  sins-can config    --can IFACE [--base ID] [--proto sins|dronecan] [--decim N | --rate HZ] [--node-id N]
                      (the output configuration: set, or read without options)
   sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
 
@@ -340,12 +340,22 @@ def config(board, args):
         if v is not None and not 1 <= v <= 0xFFFF:
             print("sins-can: config: %s %d: not in 1..65535" % (name, v), file=sys.stderr)
             return 2
-    aux = PROTO[args.proto] if args.proto else 0xFF
+    if args.node_id is not None and not 1 <= args.node_id <= 125:
+        print("sins-can: config: --node-id %d: not a node ID 1..125" % args.node_id, file=sys.stderr)
+        return 2
     arg = (args.decim or 0) | ((args.rate or 0) << 16)
+    if args.node_id is None:
+        aux = PROTO[args.proto] if args.proto else 0xFF
+    else:  # aux bit 0 the protocol, bits 1-7 the node ID: the protocol in force unless asked
+        proto = PROTO[args.proto] if args.proto else None
+        if proto is None:
+            _, _, now = board.command("config", aux=0xFF, arg=0)
+            proto = (now >> 16) & 1
+        aux = proto | (args.node_id << 1)
     err, stored, payload = board.command("config", aux=aux, arg=arg)
     proto = {v: k for k, v in PROTO.items()}.get((payload >> 16) & 3, "?")
-    print("protocol %s, decimation %d, bus load %.1f %%, %s" %
-          (proto, payload & 0xFFFF, (payload >> 20) / 10.0,
+    print("protocol %s, decimation %d, node ID %d, bus load %.1f %%, %s" %
+          (proto, payload & 0xFFFF, stored >> 1, (payload >> 20) / 10.0,
            "kept in the store" if stored & 1 else "not stored (no stored calibration to carry it)"))
     if err:
         print("sins-can: config: the board says: %s" % ERR_TEXT.get(err, "error %d" % err), file=sys.stderr)
@@ -532,6 +542,7 @@ def main(argv):
             s.add_argument("--proto", choices=sorted(PROTO))
             s.add_argument("--decim", type=int)
             s.add_argument("--rate", type=int, metavar="HZ")
+            s.add_argument("--node-id", type=int, metavar="N")
         if name == "decode":
             s.add_argument("log", nargs="?")
     try:

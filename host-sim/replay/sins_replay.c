@@ -128,6 +128,7 @@ int main(int argc, char **argv)
     if (node_s != NULL && parse_num(node_s, 1u, DCAN_NODE_ID_MAX, &acfg.node_id) < 0) {
         return usage_arg("--node-id: not a node ID 1..125:", node_s);
     }
+    acfg.node_fixed = node_s != NULL;
 
     char err[1024];
     sins_cal_t cal;

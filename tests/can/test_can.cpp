@@ -100,7 +100,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CAPTURE, 3, 0, 5); // reserved argument
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
-    f = cmd_frame(CANP_CMD_CONFIG, 3, 2, 5); // no protocol 2
+    f = cmd_frame(CANP_CMD_CONFIG, 3, 0xFE, 5); // node ID 127 only in CANP_CFG_KEEP
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
     f = cmd_frame(CANP_CMD_CONFIG, 3, CANP_CFG_KEEP, 5u | (100u << 16u)); // a decimation and a rate
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_ARG));
@@ -218,7 +218,7 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
             ASSERT_TRUE(got.cmd >= CANP_CMD_ENTER && got.cmd <= CANP_CMD_CONFIG);
             ASSERT_EQ(f.dlc, 8);
             if (got.cmd == CANP_CMD_CONFIG) {
-                ASSERT_TRUE(got.aux <= 1u || got.aux == CANP_CFG_KEEP);
+                ASSERT_NE(got.aux, 0xFEu) << "node ID 127 only in CANP_CFG_KEEP";
             } else {
                 ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
             }

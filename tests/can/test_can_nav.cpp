@@ -412,4 +412,105 @@ TEST(Config, BusLoadAboveHalfIsRefusedAtTheBoardsRate)
     }
 }
 
+// The DroneCAN node ID by CONFIG (aux bits 1-7): applied at once (every
+// 29-bit frame after it from the new node), answered with the node ID in
+// force, kept in the store (payload version 4) and in force after a boot,
+// but not over a node ID the target was given explicitly.
+TEST(Config, NodeIdSetByConfigKeptInTheStoreAndInForceAfterABoot)
+{
+    NavBoard b(true);
+    static sins_app_t again;
+    const RunOut r = run(b.app,
+                         {{200, CANP_CMD_CONFIG, CANP_CFG_AUX(APP_PROTO_DRONECAN, 77), 0u},
+                          {600, CANP_CMD_CONFIG, CANP_CFG_KEEP, 0u},                          // a read
+                          {700, CANP_CMD_CONFIG, CANP_CFG_AUX(APP_PROTO_DRONECAN, 126), 0u},  // reserved: RANGE
+                          {710, CANP_CMD_CONFIG, 0xFE, 0u},                                   // malformed: no reply
+                          {720, CANP_CMD_CONFIG, CANP_CFG_AUX(APP_PROTO_DRONECAN, 0), 5u}},   // node kept
+                         nullptr);
+    ASSERT_EQ(r.replies.size(), 4u);
+    EXPECT_EQ(r.replies[0].err, CANP_OK);
+    EXPECT_EQ(r.replies[0].aux, CANP_CFG_AUX(1u, 77u)) << "kept in the store, node 77 in force";
+    EXPECT_EQ((r.replies[0].payload >> 16) & 3u, APP_PROTO_DRONECAN);
+    EXPECT_EQ(r.replies[1].aux >> 1, 77u);
+    EXPECT_EQ(r.replies[2].err, CANP_ERR_RANGE);
+    EXPECT_EQ(r.replies[2].aux >> 1, 77u) << "unchanged after a refusal";
+    EXPECT_EQ(r.replies[3].err, CANP_OK);
+    EXPECT_EQ(r.replies[3].aux, CANP_CFG_AUX(1u, 77u)) << "node ID 0 keeps it";
+    EXPECT_EQ(r.replies[3].payload & 0xFFFFu, 5u);
+    size_t from77 = 0;
+    size_t other = 0;
+    for (const auto &f : r.frames) {
+        if ((f.first & SINS_CAN_EFF) != 0u) {
+            EXPECT_GT(f.second, 1000000u) << "DroneCAN only after the CONFIG at 1 s";
+            ((f.first & 0x7Fu) == 77u ? from77 : other)++;
+        }
+    }
+    EXPECT_GT(from77, 8u * 100u);
+    EXPECT_EQ(other, 0u) << "no frame from another node";
+    // the reboot: the stored node ID (and protocol, decimation) in force
+    ASSERT_EQ(app_init(&again, nullptr), 0);
+    EXPECT_EQ(again.dc.node_id, 77u);
+    EXPECT_EQ(again.proto, APP_PROTO_DRONECAN);
+    EXPECT_EQ(again.decim, 5u);
+    EXPECT_EQ(app_stats(&again)->store.version, 4u);
+    EXPECT_EQ(app_stats(&again)->store.node_id, 77u);
+    ASSERT_NE(app_cal(&again), nullptr);
+    // a target given --node-id keeps its own
+    app_config_t ac;
+    app_config_default(&ac);
+    ac.node_id = 9u;
+    ac.node_fixed = true;
+    ASSERT_EQ(app_init(&again, &ac), 0);
+    EXPECT_EQ(again.dc.node_id, 9u);
+}
+
+// An uncalibrated board applies a node ID until its first COMMIT; a slot
+// written without one (store_write, every slot before version 4) leaves the
+// target's own in force; a version 3 slot is still read.
+TEST(Config, NodeIdWithoutAStoredOneAndFromOlderSlots)
+{
+    {
+        NavBoard b(false);
+        const RunOut r = run(b.app, {{100, CANP_CMD_CONFIG, CANP_CFG_AUX(APP_PROTO_SINS, 5), 0u}}, nullptr);
+        ASSERT_EQ(r.replies.size(), 1u);
+        EXPECT_EQ(r.replies[0].err, CANP_OK);
+        EXPECT_EQ(r.replies[0].aux, CANP_CFG_AUX(0u, 5u)) << "node 5 in force, not stored";
+        static sins_app_t again;
+        ASSERT_EQ(app_init(&again, nullptr), 0);
+        EXPECT_EQ(again.dc.node_id, DCAN_NODE_ID_DEFAULT) << "not kept without a store slot";
+    }
+    NavBoard b(true); // store_write: no node ID
+    static sins_app_t app;
+    ASSERT_EQ(app_init(&app, nullptr), 0);
+    EXPECT_EQ(app.dc.node_id, DCAN_NODE_ID_DEFAULT);
+    EXPECT_EQ(app_stats(&app)->store.node_id, 0u);
+    // store_write_cfg with 33, then the slot turned into version 3 (its
+    // payload's first STORE_PAYLOAD_V3_LEN bytes, length and CRC to match)
+    sins_cal_t cal{};
+    char err[512];
+    ASSERT_EQ(cal_json_load(SINS_TEST_DATA "/demo_poses.cal.json", &cal, err, sizeof err), 0) << err;
+    store_info_t info;
+    ASSERT_EQ(store_write_cfg(&cal, STORE_OUT_WORD(APP_PROTO_SINS, 10), 33u, &info), 0);
+    ASSERT_EQ(info.node_id, 33u);
+    ASSERT_EQ(app_init(&app, nullptr), 0);
+    EXPECT_EQ(app.dc.node_id, 33u);
+    ASSERT_EQ(store_write_out(&cal, STORE_OUT_WORD(APP_PROTO_SINS, 10), &info), 0);
+    EXPECT_EQ(info.node_id, 33u) << "store_write_out carries the node ID over";
+    uint8_t *slot = hal_sim_nvm() + uint32_t(info.slot) * (HAL_SIM_NVM_SIZE / 2u);
+    ASSERT_EQ(slot[4], 4u);
+    slot[4] = 3u;
+    slot[12] = uint8_t(STORE_PAYLOAD_V3_LEN & 0xFFu);
+    slot[13] = uint8_t(STORE_PAYLOAD_V3_LEN >> 8);
+    uint32_t crc = store_crc32(0u, slot, 16u);
+    crc = store_crc32(crc, slot + STORE_HDR_LEN, STORE_PAYLOAD_V3_LEN);
+    for (uint32_t i = 0; i < 4u; i++) {
+        slot[16 + i] = uint8_t(crc >> (8u * i));
+    }
+    ASSERT_EQ(app_init(&app, nullptr), 0);
+    EXPECT_EQ(app_stats(&app)->store.version, 3u);
+    EXPECT_EQ(app_stats(&app)->store.node_id, 0u) << "a version 3 slot has no node ID";
+    EXPECT_EQ(app.dc.node_id, DCAN_NODE_ID_DEFAULT);
+    ASSERT_NE(app_cal(&app), nullptr) << "its calibration is read";
+}
+
 } // namespace

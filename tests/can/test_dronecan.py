@@ -201,6 +201,35 @@ if os.path.exists(frec):
     check(all(int(r[8], 16) & 0xFFFFFF == tr.payload.flags for (_, tr), r in zip(fdi, rows2)),
           'fault replay: sins.FdiStatus flags = the increments rows\' flags')
 
+# the node ID set by CONFIG (aux bit 0 the protocol, bits 1-7 the node ID)
+# in the middle of a run: dronecan sees node 42, then node 77 only, with
+# no transfer error; node 77 starts with GlobalTimeSync and NodeStatus and
+# answers a GetNodeInfo request at its ID
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from canlib import frame_crc  # noqa: E402
+NEW = 77
+cmd = bytes([8, 0x10, 1 | (NEW << 1), 0, 0, 0, 0])  # CONFIG, counter 1, DroneCAN, node 77
+req77 = (30 << 24) | (1 << 16) | (1 << 15) | (NEW << 8) | (1 << 7) | ASKER
+canin2 = os.path.join(tmp, 'node.log')
+open(canin2, 'w').write('(1.500000) can0 110#%s%02X\n(3.000000) can0 %08X#C3\n'
+                        % (cmd.hex().upper(), frame_crc(0x110, cmd), req77))
+rows3, frames3 = run(rec, ['--can-in', canin2], 'node')
+got, errors, pending = decode(frames3)
+src = [(t, tr.source_node_id) for t, tr in got]
+switch = next((i for i, (_, n) in enumerate(src) if n != NODE), len(src))
+reply = [d for _, cid, ext, d in frames3 if not ext and cid == 0x111]
+check(errors == 0 and pending == 0 and 0 < switch < len(src) and all(n == NEW for _, n in src[switch:]) and
+      all(t < 1510000 for t, _ in src[:switch]) and len(reply) == 1 and reply[0][2] == NEW << 1,
+      'CONFIG node ID %d at 1.5 s: %d transfers from node %d before, %d from node %d after, 0 transfer errors, '
+      'reply aux 0x%02X (node ID in force; not stored: no calibration)'
+      % (NEW, switch, NODE, len(src) - switch, NEW, reply[0][2] if reply else -1))
+first = [dronecan.get_dronecan_data_type(tr.payload).full_name for _, tr in got[switch:switch + 1]]
+check(first == ['uavcan.protocol.GlobalTimeSync'], 'node %d starts with GlobalTimeSync (%s)' % (NEW, first))
+info = [(t, tr) for t, tr in got if tr.service_not_message]
+check(len(info) == 1 and info[0][0] == 3000000 and info[0][1].source_node_id == NEW and
+      info[0][1].dest_node_id == ASKER and bytes(info[0][1].payload.name).decode() == 'org.sins-imu.board',
+      'GetNodeInfo to node %d answered by node %d' % (NEW, NEW))
+
 # usage errors
 for args, why in [(['--can-proto', 'uavcan'], 'not sins or dronecan'), (['--node-id', '0'], 'node ID'),
                   (['--node-id', '126'], 'node ID'), (['--decim', '0'], '--decim'),

@@ -38,6 +38,7 @@ typedef struct {
     uint8_t uid[16];     /* DroneCAN unique ID (GetNodeInfo); all zero: the default */
     bool out_fixed;      /* true: can_decim and can_proto win over a stored output
                             configuration (a target given them explicitly) */
+    bool node_fixed;     /* true: node_id wins over a stored node ID (given explicitly) */
 } app_config_t;
 
 #define APP_PROTO_SINS 0u
@@ -70,7 +71,7 @@ typedef struct {
 /* The commands waiting for app_idle (COMPUTE, COMMIT, READ_CAL, CONFIG). */
 typedef struct {
     uint8_t cmd[APP_CAN_RX_MAX]; /* CANP_CMD_* */
-    uint8_t aux[APP_CAN_RX_MAX]; /* READ_CAL: the page; CONFIG: the protocol */
+    uint8_t aux[APP_CAN_RX_MAX]; /* READ_CAL: the page; CONFIG: the protocol and node ID */
     uint32_t arg[APP_CAN_RX_MAX]; /* CONFIG: decimation / rate */
     uint8_t n;
 } app_pending_t;

@@ -83,7 +83,13 @@
 #define CANP_CMD_STATUS 6u
 #define CANP_CMD_READ_CAL 7u
 #define CANP_CMD_CONFIG 8u /* output protocol and decimation (or rate); aux 0xFF, arg 0: read */
-#define CANP_CFG_KEEP 0xFFu /* CONFIG aux: keep the protocol */
+#define CANP_CFG_KEEP 0xFFu /* CONFIG aux: keep the protocol (and the node ID) */
+/* CONFIG aux otherwise: bit 0 the protocol, bits 1-7 the DroneCAN node ID
+ * (0 keep; 127 only in CANP_CFG_KEEP). The reply's aux: bit 0 kept in the
+ * store, bits 1-7 the node ID in force. */
+#define CANP_CFG_AUX(proto, node) ((uint8_t)(((uint32_t)(proto) & 1u) | (((uint32_t)(node) & 0x7Fu) << 1u)))
+#define CANP_CFG_PROTO(aux) ((uint32_t)(aux) & 1u)
+#define CANP_CFG_NODE(aux) ((uint32_t)(aux) >> 1u)
 /* The most bus load a configuration may take, per mille of 1 Mbit/s. */
 #define CANP_LOAD_MAX_PERMILLE 500u
 /* Events (REPLY byte 0, sent by the board on its own). */
@@ -140,7 +146,7 @@ typedef struct {
 typedef struct {
     uint8_t cmd;     /* CANP_CMD_* */
     uint8_t counter; /* 0..15 */
-    uint8_t aux;     /* READ_CAL: page; CONFIG: protocol or CANP_CFG_KEEP; otherwise 0 */
+    uint8_t aux;     /* READ_CAL: page; CONFIG: CANP_CFG_AUX or CANP_CFG_KEEP; otherwise 0 */
     uint32_t arg;    /* CONFIG: decimation bits 0-15, output rate in Hz bits 16-31 (0 keep,
                         never both); otherwise reserved, 0 */
 } canp_cmd_t;
