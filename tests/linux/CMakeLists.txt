@@ -14,8 +14,10 @@ target_link_options(test_imu_spi PRIVATE -Wl,--wrap=ioctl -Wl,--wrap=write)
 sins_cxx_warnings(test_imu_spi)
 gtest_discover_tests(test_imu_spi DISCOVERY_TIMEOUT 60)
 
+# (570 s for the guest: case 10's dronecan import takes tens of seconds
+# under TCG on a loaded machine; ctest's own timeout is 600 s.)
 add_test(NAME linux.vm_suite
-         COMMAND bash -c "tests/vm/setup >/dev/null && tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
+         COMMAND bash -c "tests/vm/setup >/dev/null && SINS_VM_TIMEOUT=570 tests/vm/run tests/linux/vm_suite.sh \"$0\"" ${CMAKE_BINARY_DIR}/bin
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(linux.vm_suite PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 # The SPI path (issue 15) in a boot of its own: sins-linux --spi on the

@@ -9,7 +9,7 @@
       (within one frame LSB). HZ is the board's nominal rate (the
       recording's rate_hz; by default the rows' median step).
   vm_check.py store FILE [SIZE]
-      the store file: at least one slot valid (magic, version 1 to 3, length, CRC-32);
+      the store file: at least one slot valid (magic, version 1 to 4, length, CRC-32);
       prints "slot=N seq=S" of the newest.
   vm_check.py cal CAL.json REF.json
       a calibration read over CAN against a reference (K0, scale, bias).
@@ -158,7 +158,7 @@ def store(argv):
     for s in (0, 1):
         b = data[s * half:(s + 1) * half]
         magic, ver, _, seq, plen, crc = struct.unpack("<IHHIII", b[:20])
-        if magic != 0x434C4153 or ver not in (1, 2, 3) or plen + 20 > half:
+        if magic != 0x434C4153 or ver not in (1, 2, 3, 4) or plen + 20 > half:
             continue
         if zlib.crc32(b[:16] + b[20:20 + plen]) & 0xFFFFFFFF != crc:
             fail("slot %d: magic right but CRC wrong (a torn write)" % s)
