@@ -369,6 +369,136 @@ void parse_temperature(json_t *root, scenario_t &sc)
     }
 }
 
+/* "vibration" (docs/scenario.md "Vibration"): the engine's rpm (optionally
+ * ramped), its harmonics, the broadband. */
+void parse_vibration(json_t *root, scenario_t &sc)
+{
+    json_t *v = json_object_get(root, "vibration");
+    if (v == nullptr) {
+        return;
+    }
+    const std::string p = "vibration";
+    want_object(v, p);
+    check_keys(v, p, {"rpm", "rpm_end", "rpm_ramp_s", "harmonics", "broadband"});
+    vibration_t &m = sc.vib;
+    m.on = true;
+    m.rpm = get_num(v, p, "rpm", 0.0, false, 0.0, 1e7, true);
+    m.rpm_end = m.rpm;
+    if (json_object_get(v, "rpm_end") != nullptr || json_object_get(v, "rpm_ramp_s") != nullptr) {
+        m.rpm_end = get_num(v, p, "rpm_end", 0.0, true, 0.0, 1e7, true);
+        m.ramp_s = get_num(v, p, "rpm_ramp_s", 0.0, true, 0.0, 1e6, true);
+        if (json_object_get(v, "rpm") == nullptr) {
+            fail(join(p, "rpm_end"), "a ramp needs the starting rpm");
+        }
+    }
+    json_t *h = json_object_get(v, "harmonics");
+    if (h != nullptr) {
+        if (!json_is_array(h)) {
+            fail(join(p, "harmonics"), "must be an array of objects");
+        }
+        if (json_array_size(h) > 0u && json_object_get(v, "rpm") == nullptr) {
+            fail(p, "missing field 'rpm' (the harmonics' fundamental)");
+        }
+        if (json_array_size(h) > 64u) {
+            fail(join(p, "harmonics"), "at most 64 harmonics");
+        }
+        for (size_t k = 0u; k < json_array_size(h); k++) {
+            const std::string hp = join(p, "harmonics") + "[" + std::to_string(k) + "]";
+            json_t *o = want_object(json_array_get(h, k), hp);
+            check_keys(o, hp, {"order", "accel_g", "rate_dps", "phase_deg"});
+            vib_harmonic_t x;
+            x.order = get_num(o, hp, "order", 1.0, false, 0.0, 1000.0, true);
+            if (x.order * std::fmax(m.rpm, m.rpm_end) / 60.0 > 1e5) {
+                fail(join(hp, "order"), "the harmonic is above 100 kHz");
+            }
+            get_vec3(o, hp, "accel_g", x.acc, 1e3);
+            x.acc *= sc.g;
+            get_vec3(o, hp, "rate_dps", x.rate, 1e5);
+            x.rate *= kDeg;
+            x.phase = get_num(o, hp, "phase_deg", 0.0, false, -360.0, 360.0) * kDeg;
+            m.harm.push_back(x);
+        }
+    }
+    json_t *b = json_object_get(v, "broadband");
+    if (b != nullptr) {
+        const std::string bp = join(p, "broadband");
+        want_object(b, bp);
+        check_keys(b, bp, {"band_hz", "accel_g_rms", "rate_dps_rms", "tones"});
+        json_t *band = json_object_get(b, "band_hz");
+        if (band == nullptr) {
+            fail(bp, "missing field 'band_hz'");
+        }
+        if (!json_is_array(band) || json_array_size(band) != 2u) {
+            fail(join(bp, "band_hz"), "must be an array of 2 numbers [lo, hi], Hz");
+        }
+        for (size_t i = 0u; i < 2u; i++) {
+            json_t *e = json_array_get(band, i);
+            const double d = json_is_number(e) ? json_number_value(e) : -1.0;
+            if (!std::isfinite(d) || d <= 0.0 || d > 1e5) {
+                fail(join(bp, "band_hz") + "[" + std::to_string(i) + "]", "must be a number in (0, 1e5] Hz");
+            }
+            m.band_hz[i] = d;
+        }
+        if (!(m.band_hz[1] > m.band_hz[0])) {
+            fail(join(bp, "band_hz"), "the band's upper edge is not above its lower edge");
+        }
+        get_vec3(b, bp, "accel_g_rms", m.acc_rms, 1e3);
+        m.acc_rms *= sc.g;
+        get_vec3(b, bp, "rate_dps_rms", m.rate_rms, 1e5);
+        m.rate_rms *= kDeg;
+        const double n = get_num(b, bp, "tones", 32.0, false, 1.0, 1024.0);
+        if (n != std::floor(n)) {
+            fail(join(bp, "tones"), "must be an integer");
+        }
+        m.tones = static_cast<int>(n);
+        for (int i = 0; i < 3; i++) {
+            if (m.acc_rms[i] < 0.0 || m.rate_rms[i] < 0.0) {
+                fail(bp, "an rms is negative");
+            }
+        }
+    }
+}
+
+/* "sampling" (docs/scenario.md "Sampling"): the anti-alias filters' delays,
+ * chip B's clock. */
+void parse_sampling(json_t *root, scenario_t &sc)
+{
+    json_t *v = json_object_get(root, "sampling");
+    if (v == nullptr) {
+        return;
+    }
+    const std::string p = "sampling";
+    want_object(v, p);
+    check_keys(v, p, {"accel_delay_s", "gyro_delay_s", "chip_b_sync", "chip_b_skew_s", "chip_b_drift_ppm"});
+    sampling_t &m = sc.samp;
+    const double T = 1.0 / static_cast<double>(sc.rate_hz);
+    m.delay_s[0] = get_num(v, p, "accel_delay_s", 0.0, false, 0.0, 0.1);
+    m.delay_s[1] = get_num(v, p, "gyro_delay_s", 0.0, false, 0.0, 0.1);
+    for (int i = 0; i < 2; i++) {
+        if (m.delay_s[i] > kMaxDelaySamples * T) {
+            fail(join(p, i == 0 ? "accel_delay_s" : "gyro_delay_s"),
+                 "longer than " + std::to_string(kMaxDelaySamples) + " samples");
+        }
+    }
+    json_t *sy = json_object_get(v, "chip_b_sync");
+    if (sy != nullptr) {
+        if (!json_is_boolean(sy)) {
+            fail(join(p, "chip_b_sync"), "must be true or false");
+        }
+        m.chip_b_sync = json_is_true(sy);
+    }
+    for (const char *k : {"chip_b_skew_s", "chip_b_drift_ppm"}) {
+        if (m.chip_b_sync && json_object_get(v, k) != nullptr) {
+            fail(join(p, k), "needs \"chip_b_sync\": false (a synchronised chip B has no skew)");
+        }
+    }
+    m.skew_s = get_num(v, p, "chip_b_skew_s", 0.0, false, 0.0, T);
+    if (m.skew_s >= T) {
+        fail(join(p, "chip_b_skew_s"), "must be below one sample period (chip B's latest sample)");
+    }
+    m.drift_ppm = get_num(v, p, "chip_b_drift_ppm", 0.0, false, -1e4, 1e4);
+}
+
 const char *const kTriad[2] = {"accel", "gyro"};
 const char *const kIdx[4] = {"x", "y", "z", "0"};
 
@@ -643,7 +773,7 @@ void parse_root(json_t *root, scenario_t &sc)
     check_keys(root, "",
                {"format", "name", "rate_hz", "seed", "g_mps2", "accel_lsb_per_g", "gyro_lsb_per_dps",
                 "accel_fs_counts", "gyro_fs_counts", "board_radius_m", "initial", "accel", "gyro",
-                "segments", "faults", "temperature"});
+                "segments", "faults", "temperature", "vibration", "sampling"});
     const std::string fmt = get_str(root, "", "format", true);
     if (fmt != "sins-scenario/1") {
         fail("format", "expected \"sins-scenario/1\", got \"" + fmt + "\"");
@@ -691,6 +821,8 @@ void parse_root(json_t *root, scenario_t &sc)
     parse_segments(root, sc);
     parse_faults(root, sc);
     parse_temperature(root, sc);
+    parse_vibration(root, sc);
+    parse_sampling(root, sc);
     if (sc.has_thermal() && !sc.temp.on) {
         fail("", "thermal coefficients (bias_tc, scale_tc) need a \"temperature\" object");
     }
@@ -766,6 +898,26 @@ double temperature_t::profile_at(double t) const
     }
     }
     return start_c;
+}
+
+double vibration_t::freq_at(double t) const
+{
+    const double r = ramp_s > 0.0 && t < ramp_s ? rpm + (rpm_end - rpm) * t / ramp_s : rpm_end;
+    return r / 60.0;
+}
+
+double vibration_t::cycles_at(double t) const
+{
+    const double f0 = rpm / 60.0, f1 = rpm_end / 60.0;
+    double c; /* cycles */
+    if (ramp_s > 0.0 && t < ramp_s) {
+        c = f0 * t + (f1 - f0) * t * t / (2.0 * ramp_s);
+    } else if (ramp_s > 0.0) {
+        c = 0.5 * (f0 + f1) * ramp_s + f1 * (t - ramp_s);
+    } else {
+        c = f0 * t;
+    }
+    return c;
 }
 
 double scenario_t::duration_s() const

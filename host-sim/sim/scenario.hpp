@@ -60,6 +60,48 @@ struct temperature_t {
     double profile_at(double t) const;
 };
 
+/* Vibration of the board (docs/scenario.md "Vibration"): engine harmonics
+ * (a fundamental rpm / 60 Hz, optionally ramped, and its orders) and
+ * broadband (band-limited random, a random-phase multisine), translational
+ * (a specific force added in the body frame) and angular (a body rate added,
+ * small-angle). Absent (on false): nothing vibrates. */
+struct vib_harmonic_t {
+    double order = 1.0;              /* frequency = order * rpm / 60 */
+    Eigen::Vector3d acc{0, 0, 0};    /* amplitude, m/s^2, body axes */
+    Eigen::Vector3d rate{0, 0, 0};   /* amplitude, rad/s, body axes */
+    double phase = 0.0;              /* rad */
+};
+
+struct vibration_t {
+    bool on = false;
+    double rpm = 0.0;       /* at t = 0 */
+    double rpm_end = 0.0;   /* after the ramp (= rpm without one) */
+    double ramp_s = 0.0;    /* linear ramp rpm -> rpm_end over [0, ramp_s]; 0: none */
+    std::vector<vib_harmonic_t> harm;
+    double band_hz[2] = {0.0, 0.0};     /* broadband: [lo, hi], lo > 0 */
+    Eigen::Vector3d acc_rms{0, 0, 0};   /* broadband rms per body axis, m/s^2 */
+    Eigen::Vector3d rate_rms{0, 0, 0};  /* rad/s */
+    int tones = 0;                      /* tones per axis (0: no broadband) */
+    double freq_at(double t) const;     /* the fundamental, Hz */
+    double cycles_at(double t) const;   /* the integral of the fundamental over [0, t] (cycles) */
+};
+
+/* The sampling of the two chips (docs/scenario.md "Sampling"): each part
+ * type's anti-alias filter as its group delay (the sensor reads the motion
+ * delay_s earlier), and chip B (the diagonal sensors a0, g0) either sampled on
+ * chip A's clock (default) or on its own: its latest sample at chip A's
+ * sample time t is taken at j T_B - skew_s, T_B = (1 / rate_hz) / (1 + drift_ppm
+ * 10^-6), j the largest with j T_B - skew_s <= t. */
+constexpr int kMaxDelaySamples = 32; /* an anti-alias delay, in samples, at most */
+
+struct sampling_t {
+    double delay_s[2] = {0.0, 0.0}; /* accel, gyro */
+    bool chip_b_sync = true;
+    double skew_s = 0.0;   /* chip B's lag at t = 0, [0, 1 / rate_hz) */
+    double drift_ppm = 0.0;
+    bool any() const { return delay_s[0] > 0.0 || delay_s[1] > 0.0 || !chip_b_sync; }
+};
+
 struct segment_t {
     seg_kind kind = seg_kind::static_pose;
     double duration_s = 0.0;
@@ -95,6 +137,8 @@ struct scenario_t {
     std::vector<segment_t> seg;
     std::vector<fault_t> faults;
     temperature_t temp;
+    vibration_t vib;
+    sampling_t samp;
     bool has_thermal() const; /* a sensor with a thermal coefficient */
     double duration_s() const;
 };

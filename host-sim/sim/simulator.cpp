@@ -201,6 +201,12 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
     }
     q_start_ = sc.q_init;
     q_flight_ = sc.q_init;
+    world_ = sc.vib.on || sc.samp.any();
+    period_b_ = 1.0 / rate / (1.0 + sc.samp.drift_ppm * 1e-6);
+    if (sc.vib.on) {
+        const double delays[3] = {sc.samp.delay_s[0], sc.samp.delay_s[1], 0.0};
+        vib_.init(sc, seed, period_b_, delays);
+    }
     for (double &t : temp_) {
         t = sc.temp.profile_at(0.0);
     }
@@ -213,6 +219,24 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
             flicker_init(t, i, seed);
         }
     }
+}
+
+simulator::motion_t simulator::motion_at(double back) const
+{
+    if (!(back > 0.0)) {
+        return hist_[i_ % kHist];
+    }
+    /* linear between the samples around it; before the first sample: the first */
+    const double kf = std::floor(back);
+    const double fr = back - kf;
+    const uint64_t k = static_cast<uint64_t>(kf);
+    auto at = [this](uint64_t kb) { return hist_[(kb > i_ ? 0u : i_ - kb) % kHist]; };
+    const motion_t m0 = at(k), m1 = at(k + 1u);
+    motion_t m;
+    m.f = m0.f + (m1.f - m0.f) * fr;
+    m.w = m0.w + (m1.w - m0.w) * fr;
+    m.wd = m0.wd + (m1.wd - m0.wd) * fr;
+    return m;
 }
 
 /* Orientation at the end of segment s started at q0. */
@@ -304,6 +328,45 @@ void simulator::next(sample_t &out)
     const Eigen::Vector3d f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
     out.f = f;
     out.w = w;
+    /* the world (vibration, anti-alias delays, chip B's clock): each part
+     * type of each chip reads the motion at its own instant */
+    motion_t in[2][2]; /* chip A, chip B; accel, gyro */
+    if (world_) {
+        hist_[i_ % kHist] = motion_t{f, w, wd};
+        double t_b = t;
+        if (!sc_.samp.chip_b_sync) { /* chip B's latest sample at or before t */
+            const double j = std::floor((t + sc_.samp.skew_s) / period_b_ + 1e-9);
+            t_b = j * period_b_ - sc_.samp.skew_s;
+            if (sc_.vib.on) {
+                vib_.set_grid(1, static_cast<int64_t>(j), t_b);
+            }
+        }
+        if (sc_.vib.on) {
+            vib_.set_grid(0, static_cast<int64_t>(i_), t);
+            vib_at_t v;
+            vib_.eval(0, 2, v); /* the truth: chip A's instant, no delay */
+            out.f = expq(v.th).conjugate() * f + v.a;
+            out.w = w + v.w;
+        }
+        for (int c = 0; c < (sc_.samp.chip_b_sync ? 1 : 2); c++) {
+            for (int a = 0; a < 2; a++) {
+                const double back = ((c == 0 ? 0.0 : t - t_b) + sc_.samp.delay_s[a]) * rate;
+                motion_t &m = in[c][a];
+                m = motion_at(back);
+                if (sc_.vib.on) {
+                    vib_at_t v;
+                    vib_.eval(c, a, v);
+                    m.f = expq(v.th).conjugate() * m.f + v.a;
+                    m.w += v.w;
+                    m.wd += v.wd;
+                }
+            }
+        }
+        if (sc_.samp.chip_b_sync) {
+            in[1][0] = in[0][0];
+            in[1][1] = in[0][1];
+        }
+    }
     out.missing = false;
     out.active = 0u;
 
@@ -346,7 +409,13 @@ void simulator::next(sample_t &out)
         for (int b = 0; b < 4; b++) {
             const sensor_t &s = sc_.s[a][b];
             Eigen::Vector3d fi;
-            if (a == 0) {
+            if (world_) { /* the motion at this part's instant (chip B: the diagonal site) */
+                const motion_t &m = in[b == 3 ? 1 : 0][a];
+                fi = a == 0 ? m.f : m.w;
+                if (a == 0 && sc_.has_pos) {
+                    fi += m.wd.cross(s.pos) + m.w.cross(m.w.cross(s.pos));
+                }
+            } else if (a == 0) {
                 fi = f;
                 if (sc_.has_pos) {
                     fi += wd.cross(s.pos) + w.cross(w.cross(s.pos));

@@ -10,6 +10,7 @@
 #define SINS_SIM_SIMULATOR_HPP
 
 #include "scenario.hpp"
+#include "vibration.hpp"
 
 #include <vector>
 
@@ -98,6 +99,18 @@ class simulator {
     int32_t prev_[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     bool have_prev_ = false;
     double temp_[4] = {0, 0, 0, 0}; /* the sites' temperatures, C (lagged) */
+    /* vibration and sampling (docs/scenario.md "Vibration", "Sampling"):
+     * the motion of the last samples (for a delayed or skewed reading,
+     * linear between samples), the vibration engine, chip B's period */
+    struct motion_t {
+        Eigen::Vector3d f{0, 0, 0}, w{0, 0, 0}, wd{0, 0, 0};
+    };
+    static constexpr int kHist = kMaxDelaySamples + 4;
+    motion_t hist_[kHist];
+    bool world_ = false; /* vibration or sampling in the scenario */
+    vib_engine vib_;
+    double period_b_ = 0.0;
+    motion_t motion_at(double back) const; /* back: samples before the current one, >= 0 */
 };
 
 /* The Allan variance of the bias instability process of a sensor with B = 1

@@ -15,3 +15,9 @@ set_tests_properties(fuzz.scenario PROPERTIES TIMEOUT 300)
 
 # make demo's script (scripts/demo.sh) on its embedded default, checked.
 add_test(NAME demo.report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_demo.sh ${PROJECT_SOURCE_DIR})
+
+# sins-sim's world: vibration, chip B's clock, anti-alias delays.
+add_executable(test_sim_world test_world.cpp)
+target_link_libraries(test_sim_world PRIVATE sins_simlib sins_core Eigen3::Eigen GTest::gtest_main)
+sins_cxx_warnings(test_sim_world)
+gtest_discover_tests(test_sim_world DISCOVERY_TIMEOUT 60)

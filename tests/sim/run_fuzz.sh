@@ -19,7 +19,7 @@ if [ ! -x "$bin" ] || [ -n "$(find "$src/host-sim/sim" "$src/tests/sim/fuzz_scen
     clang++ -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
         -ffp-contract=off -I"$src/host-sim/sim" -I"$src/firmware/include" -isystem /usr/include/eigen3 $jansson_cflags \
         "$src/tests/sim/fuzz_scenario.cpp" "$src/host-sim/sim/scenario.cpp" \
-        "$src/host-sim/sim/simulator.cpp" $jansson_libs -o "$bin"
+        "$src/host-sim/sim/simulator.cpp" "$src/host-sim/sim/vibration.cpp" $jansson_libs -o "$bin"
 fi
 cp "$src"/tests/sim/good/*.json "$src"/tests/sim/bad/*.json "$work/corpus/"
 cp "$src"/tests/golden/*.scenario.json "$work/corpus/" 2> /dev/null || true
