@@ -2,6 +2,7 @@
  * sins-import - converts other IMU recordings into recording v1 (shared
  * INTERFACES.md sections 2 and 4; design and options in docs/import.md):
  *   sins-import IN -o OUT [--format tmat|mpu-csv] [--kind accel|gyro]
+ *   (an optional fifth column in either format: the chip's temperature, C)
  *               [--units U] [--lsb N] [--offset auto|N|N,N,N]
  *               [--gyro FILE] [--accel FILE] [--gyro-units U] [--gyro-lsb N]
  *               [--gyro-offset O] [--accel-units U] [--accel-lsb N]
@@ -50,6 +51,7 @@ typedef struct {
     uint64_t t_us;
     uint64_t line;
     double v[3];
+    double temp_c; /* the optional fifth column (C); 0 without one */
 } imp_row_t;
 
 typedef struct {
@@ -62,6 +64,8 @@ typedef struct {
     imp_row_t *rows;
     size_t n, cap;
     int32_t *counts; /* 3 per row, after conversion */
+    size_t ncols;    /* 4, or 5 with a temperature; set by the first data row */
+    uint64_t ncols_line;
 } imp_src_t;
 
 static int fail(const char *path, uint64_t line, const char *fmt, ...)
@@ -302,8 +306,16 @@ static int read_src(imp_src_t *src, int format, uint32_t skip)
                 }
             }
         }
-        if (nf != 4u) {
-            fail(src->path, line, "expected 4 columns 't x y z', found %zu", nf);
+        if (nf != 4u && nf != 5u) {
+            fail(src->path, line, "expected 4 columns 't x y z' (or 5: 't x y z temp_c'), found %zu", nf);
+            goto out;
+        }
+        if (src->ncols == 0u) {
+            src->ncols = nf;
+            src->ncols_line = line;
+        } else if (nf != src->ncols) {
+            fail(src->path, line, "%zu columns, but the first data row (line %llu) has %zu", nf,
+                 (unsigned long long)src->ncols_line, src->ncols);
             goto out;
         }
         imp_row_t row;
@@ -319,6 +331,20 @@ static int read_src(imp_src_t *src, int format, uint32_t skip)
         }
         row.t_us = (uint64_t)llround(t * 1e6);
         row.line = line;
+        row.temp_c = 0.0;
+        if (nf == 5u) {
+            /* the chip's temperature, C, within a thermal model's range */
+            if (!parse_num(fs[4], fl[4], &row.temp_c)) {
+                fail(src->path, line, "temperature '%.*s' is not a decimal number",
+                     (int)(fl[4] > 40u ? 40u : fl[4]), fs[4]);
+                goto out;
+            }
+            if (!(row.temp_c >= CAL_T_MIN_C && row.temp_c <= CAL_T_MAX_C)) {
+                fail(src->path, line, "temperature %.17g C is outside [%g, %g] C", row.temp_c,
+                     CAL_T_MIN_C, CAL_T_MAX_C);
+                goto out;
+            }
+        }
         for (size_t k = 0u; k < 3u; k++) {
             if (!parse_num(fs[k + 1u], fl[k + 1u], &row.v[k])) {
                 fail(src->path, line, "%s value '%.*s' is not a decimal number",
@@ -761,14 +787,26 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: warning: no accelerometer input: ax, ay, az are written as 0 "
                         "(recording v1 requires them)\n", in_path);
     }
+    /* a fifth column: the chip's temperature for its three sites (the
+     * input's own file first; a three-axis chip has no diagonal site) */
+    const imp_src_t *tsrc = pri->ncols == 5u ? pri : (sec->path != NULL && sec->ncols == 5u ? sec : NULL);
+    const bool ht = tsrc != NULL;
+    if (ht) {
+        char val[200];
+        meta_name(tsrc->path, val, sizeof val);
+        rec_writer_meta(&w, "import_temp_source", val);
+        rec_writer_meta(&w, "import_temp_sites", "x,y,z (the chip's one temperature; no diagonal site)");
+    }
     const bool present[REC_NKNOWN] = {true, true, true, false, has_gyro, has_gyro, has_gyro, false,
-                                      false, false, false, false};
+                                      ht, ht, ht, false};
     rec_writer_header(&w, present);
     for (size_t i = 0u; i < n; i++) {
         int32_t v[REC_NKNOWN] = {0};
         for (size_t k = 0u; k < 3u; k++) {
             v[REC_AX + k] = has_accel ? src[K_ACCEL].counts[i * 3u + k] : 0;
             v[REC_GX + k] = has_gyro ? src[K_GYRO].counts[i * 3u + k] : 0;
+            /* centi-degrees, rounded half away from zero */
+            v[REC_TX + k] = ht ? (int32_t)lround(tsrc->rows[i].temp_c * 100.0) : 0;
         }
         rec_writer_row(&w, t[i], v);
     }

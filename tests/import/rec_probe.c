@@ -4,6 +4,7 @@
  *   rate_hz=R rows=N accel_lsb_per_g=A gyro_lsb_per_dps=G present=ax,ay,...
  *   first=T,ax,ay,az,a0,gx,gy,gz,g0
  *   last=T,...
+ *   temps=temp_x,...  first_temp=...  last_temp=...  (the temperature columns)
  * Exit 2 with the reader's "FILE:LINE: reason" on a bad file.
  */
 #include <stdio.h>
@@ -60,5 +61,17 @@ int main(int argc, char **argv)
     putchar('\n');
     print_row("first", &first);
     print_row("last", &row);
+    static const char *const tnames[4] = {"temp_x", "temp_y", "temp_z", "temp_0"};
+    printf("temps=");
+    sep = "";
+    for (int k = 0; k < 4; k++) {
+        if (reader.hdr.present[REC_TX + k]) {
+            printf("%s%s", sep, tnames[k]);
+            sep = ",";
+        }
+    }
+    printf(" first_temp=%ld,%ld,%ld,%ld last_temp=%ld,%ld,%ld,%ld\n", (long)first.v[REC_TX],
+           (long)first.v[REC_TY], (long)first.v[REC_TZ], (long)first.v[REC_T0], (long)row.v[REC_TX],
+           (long)row.v[REC_TY], (long)row.v[REC_TZ], (long)row.v[REC_T0]);
     return 0;
 }

@@ -174,8 +174,13 @@ bad "empty file" '' - "empty file"
 bad "blank lines only" '\n\n' 3 "no data rows"
 bad "non-numeric value" '0 1 2 3\n0.1 1 x 3\n' 2 "y value 'x' is not a decimal number"
 bad "non-numeric time" '0 1 2 3\nabc 1 2 3\n' 2 "time 'abc' is not"
-bad "3 columns" '0 1 2 3\n0.1 1 2\n' 2 "expected 4 columns 't x y z', found 3"
-bad "5 columns" '0 1 2 3\n0.1 1 2 3 4\n' 2 "expected 4 columns 't x y z', found 5"
+bad "3 columns" '0 1 2 3\n0.1 1 2\n' 2 "expected 4 columns 't x y z' (or 5: 't x y z temp_c'), found 3"
+bad "6 columns" '0 1 2 3\n0.1 1 2 3 4 5\n' 2 "expected 4 columns 't x y z' (or 5: 't x y z temp_c'), found 6"
+bad "5 columns after 4" '0 1 2 3\n0.1 1 2 3 4\n' 2 "5 columns, but the first data row (line 1) has 4"
+bad "4 columns after 5" '0 1 2 3 20\n0.1 1 2 3\n' 2 "4 columns, but the first data row (line 1) has 5"
+bad "temperature not a number" '0 1 2 3 20\n0.1 1 2 3 warm\n' 2 "temperature 'warm' is not a decimal number"
+bad "temperature out of range" '0 1 2 3 20\n0.1 1 2 3 130\n' 2 "temperature 130 C is outside \\[-60, 125\\] C"
+bad "mpu csv temperature nan" 'h1\nh2\n0,1,2,3,20\n0.1,1,2,3,nan\n' 4 "temperature 'nan' is not" "--format mpu-csv"
 bad "nan" '0 1 2 3\n0.1 nan 2 3\n' 2 "x value 'nan' is not"
 bad "inf" '0 1 2 3\n0.1 1 inf 3\n' 2 "y value 'inf' is not"
 bad "hex float" '0 1 2 3\n0.1 0x10 2 3\n' 2 "x value '0x10' is not"
@@ -202,6 +207,51 @@ printf '0 1 2 3\n0.01 1 2 3\n' > "$tmp/g.mat"
 "$imp" "$tmp/a.mat" --gyro "$tmp/g.mat" -o "$tmp/m.csv" 2> "$tmp/err"
 [ $? -eq 2 ] && grep -q "a.mat:3: row 3 has no counterpart" "$tmp/err" &&
     ok "merge refuses different row counts" || ko "merge count: $(cat "$tmp/err")"
+
+# 4b. temperatures: a fifth column (C) becomes temp_x, temp_y, temp_z
+# (centi-degrees, rounded; one chip: no temp_0). None of the shared data
+# sets has one (README: t x y z only), so the xsens accel file gets a warming
+# temperature added here (awk, 2 decimals like a chip's register, 20 C +
+# 0.05 C/s), in either file of a merge, and in the MPU CSV format.
+A=$D/xsens_acc.mat G=$D/xsens_gyro.mat
+awk '{ printf "%s %s %s %s %.2f\n", $1, $2, $3, $4, 20 + 0.05 * $1 }' "$A" > "$tmp/xsens_t.mat"
+awk '{ printf "%s %s %s %s %.2f\n", $1, $2, $3, $4, -5.555 - 0.01 * $1 }' "$G" > "$tmp/xsens_gt.mat"
+ctemp() { # file line col: round(col * 100) half away from zero
+    awk -v L="$2" -v c="$3" 'NR==L { v = $c * 100; printf "%d", (v < 0) ? -int(-v + 0.5) : int(v + 0.5); exit }' "$1"
+}
+n=$(wc -l < "$A")
+for case in "accel" "gyro"; do
+    if [ $case = accel ]; then
+        args=("$tmp/xsens_t.mat" --gyro "$G"); tf=$tmp/xsens_t.mat
+    else
+        args=("$A" --gyro "$tmp/xsens_gt.mat"); tf=$tmp/xsens_gt.mat
+    fi
+    if "$imp" "${args[@]}" --lsb 4050 -o "$tmp/xsens_t.csv" 2> "$tmp/err"; then
+        t1=$(ctemp "$tf" 1 5); tn=$(ctemp "$tf" "$n" 5)
+        out=$("$probe" "$tmp/xsens_t.csv" | sed -n 4p)
+        [ "$out" = "temps=temp_x,temp_y,temp_z first_temp=$t1,$t1,$t1,0 last_temp=$tn,$tn,$tn,0" ] &&
+            ok "temperature in the $case file: temp_x..temp_z, first and last exact ($t1, $tn)" ||
+            ko "temperature ($case): '$out', want $t1 .. $tn"
+        grep -q '^t_us,ax,ay,az,gx,gy,gz,temp_x,temp_y,temp_z$' "$tmp/xsens_t.csv" &&
+            grep -qx "# import_temp_source=$(basename "$tf")" "$tmp/xsens_t.csv" &&
+            ok "temperature ($case): header and source in the metadata" || ko "temperature ($case) header"
+        # the counts are those of the import without the column
+        diff <(grep -v '^#' "$tmp/xsens.csv") <(grep -v '^#' "$tmp/xsens_t.csv" | cut -d, -f1-7) > /dev/null &&
+            ok "temperature ($case): the same counts as without it" || ko "temperature ($case): counts differ"
+    else
+        ko "temperature import ($case): $(cat "$tmp/err")"
+    fi
+done
+# issue 11's target: temperature columns and a calibration without a thermal
+# model: the same bytes out of sins-replay as without the columns
+"$bin/sins-replay" "$tmp/xsens.csv" -o "$tmp/x0.out" && "$bin/sins-replay" "$tmp/xsens_t.csv" -o "$tmp/x1.out" &&
+    cmp -s "$tmp/x0.out" "$tmp/x1.out" && ok "sins-replay: the same bytes with and without the temperature columns" ||
+    ko "sins-replay with temperatures differs"
+awk -F, 'NR <= 2 { print; next } { printf "%s,%s,%s,%s,%.1f\n", $1, $2, $3, $4, 24.96 }' \
+    "$D/mpu9250_six_position/six_position_test_data.csv" > "$tmp/mpu_t.csv"
+"$imp" --format mpu-csv --lsb 16384 "$tmp/mpu_t.csv" -o "$tmp/mpu_t.rec" 2> "$tmp/err" &&
+    [ "$("$probe" "$tmp/mpu_t.rec" | sed -n 4p | cut -d' ' -f1,2)" = "temps=temp_x,temp_y,temp_z first_temp=2500,2500,2500,0" ] &&
+    ok "mpu-csv with a temperature column (25.0 C -> 2500)" || ko "mpu-csv temperature: $(cat "$tmp/err")"
 
 # 5. usage errors exit 2
 for args in "" "$tmp/a.mat" "$tmp/a.mat -o" "--bogus 1 $tmp/a.mat -o x" "$tmp/a.mat $tmp/a.mat -o x" \
