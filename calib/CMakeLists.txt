@@ -11,7 +11,7 @@ target_link_libraries(sins_ref INTERFACE Eigen3::Eigen)
 # (--method noise: noise.cpp, allan.cpp), or the thermal model (--method
 # thermal: thermal.cpp); writes sins-cal/1.
 add_executable(sins-calib sins_calib.cpp segment.cpp gravity.cpp lsq.cpp lsq_accel.cpp lsq_gyro.cpp
-                          lsq_pos.cpp noise.cpp allan.cpp thermal.cpp)
+                          lsq_pos.cpp noise.cpp allan.cpp thermal.cpp plot_run.cpp)
 target_link_libraries(sins-calib PRIVATE sins_core sins_rec sins_caljson Eigen3::Eigen)
 sins_cxx_warnings(sins-calib)
 # The fits integrate every turn many times: optimised even in the Debug
@@ -25,3 +25,5 @@ target_include_directories(sins_allan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sins_allan PUBLIC Eigen3::Eigen)
 sins_cxx_warnings(sins_allan)
 configure_file(sins_allan_plot.py ${CMAKE_BINARY_DIR}/bin/sins-allan-plot COPYONLY)
+# ... and of sins-calib --method thermal --plot.
+configure_file(sins_thermal_plot.py ${CMAKE_BINARY_DIR}/bin/sins-thermal-plot COPYONLY)

@@ -17,6 +17,7 @@
 //    on stdout; with --plot, one PNG per triad (sins-allan-plot beside this
 //    binary, python3 + matplotlib).
 #include "noise.hpp"
+#include "plot_run.hpp"
 
 #include "allan.hpp"
 
@@ -298,27 +299,7 @@ Units units(bool gyro)
 
 int run_plot(const char *out_json, const char *dir)
 {
-    char self[4096];
-    const ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
-    std::string script = "sins-allan-plot";
-    if (len > 0) {
-        self[len] = '\0';
-        std::string s(self);
-        const size_t cut = s.find_last_of('/');
-        script = (cut == std::string::npos ? std::string(".") : s.substr(0, cut)) + "/sins-allan-plot";
-    }
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        execl("/usr/bin/python3", "python3", script.c_str(), out_json, dir, static_cast<char *>(nullptr));
-        std::fprintf(stderr, "%s: --plot: cannot run /usr/bin/python3: %s\n", dir, std::strerror(errno));
-        _exit(127);
-    }
-    int st = 0;
-    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-    }
-    return (WIFEXITED(st) && WEXITSTATUS(st) == 0) ? 0 : -1;
+    return calib_run_plot("sins-allan-plot", out_json, dir);
 }
 
 int run(const Opts &o)

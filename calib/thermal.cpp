@@ -18,6 +18,7 @@
 // "thermal.resid" (the FDI's floors, docs/fdi.md), the sweep's range into
 // t_min_c/t_max_c (the compensation clamps to it).
 #include "thermal.hpp"
+#include "plot_run.hpp"
 
 #include <Eigen/Dense>
 #include <jansson.h>
@@ -30,6 +31,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,6 +76,7 @@ struct Fit {
     double resid = 0;             // RMS counts
     double tmin = 0, tmax = 0;
     std::vector<double> bt, bd, bfit;  // plot: block temperature, bias-change data, fit
+    std::vector<double> sd, sfit;      // plot: relative scale change shown, fit (NaN: not a scale block)
 };
 
 double polyv(const double *c, int deg, double dt)
@@ -198,6 +201,13 @@ Fit fit_sensor(const std::vector<Block> &bl, int s, int npose, const cal_quad_t 
         F.bt.push_back(b.t[j]);
         F.bd.push_back(b.m[s] - c - st);
         F.bfit.push_back(polyv(F.bpoly, deg, dt));
+        // the scale change this block shows: what is left after the pose's
+        // constant and the fitted bias, over the projection (where gravity
+        // is seen, the scale observability's 0.3 g)
+        const double pr = q.scale[j] * proj[size_t(b.pose)];
+        const bool sb = F.scale && std::fabs(proj[size_t(b.pose)]) >= kScaleProj * g;
+        F.sd.push_back(sb ? (b.m[s] - c - polyv(F.bpoly, deg, dt)) / pr : std::numeric_limits<double>::quiet_NaN());
+        F.sfit.push_back(sb ? polyv(F.spoly, deg, dt) : std::numeric_limits<double>::quiet_NaN());
         r++;
     }
     return F;
@@ -260,12 +270,19 @@ json_t *jarr(const double *v, int n)
 }
 
 // DIR/thermal_fit.csv (every still block: sensor, temperature, the bias
-// change it shows, the fit) and DIR/thermal_fit.png through
-// scripts/plot_thermal.py when python3 with matplotlib is there.
+// change it shows and the fit, the relative scale change it shows and the
+// fit where the scale was fitted) and one PNG per triad,
+// DIR/thermal_accel.png and DIR/thermal_gyro.png, through sins-thermal-plot
+// (calib/sins_thermal_plot.py, python3 + matplotlib) beside this binary.
 bool write_plot(const std::string &dir, const Fit fits[8], std::string &err)
 {
+    struct stat st {};
     if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST) {
-        err = dir + ": " + std::strerror(errno);
+        err = dir + ": --plot: cannot create the directory: " + std::strerror(errno);
+        return false;
+    }
+    if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+        err = dir + ": --plot: not a directory";
         return false;
     }
     const std::string p = dir + "/thermal_fit.csv";
@@ -274,13 +291,24 @@ bool write_plot(const std::string &dir, const Fit fits[8], std::string &err)
         err = p + ": " + std::strerror(errno);
         return false;
     }
-    std::fprintf(f, "sensor,temp_c,bias_change_counts,fit_counts\n");
+    std::fprintf(f, "sensor,temp_c,bias_change_counts,fit_counts,scale_change,scale_fit\n");
+    bool werr = false;
     for (int s = 0; s < 8; s++) {
-        for (size_t k = 0; k < fits[s].bt.size(); k++)
-            std::fprintf(f, "%s,%.3f,%.6g,%.6g\n", kSens[s], fits[s].bt[k], fits[s].bd[k], fits[s].bfit[k]);
+        for (size_t k = 0; k < fits[s].bt.size(); k++) {
+            werr = werr || std::fprintf(f, "%s,%.3f,%.6g,%.6g,", kSens[s], fits[s].bt[k], fits[s].bd[k],
+                                        fits[s].bfit[k]) < 0;
+            if (std::isfinite(fits[s].sd[k]))
+                werr = werr || std::fprintf(f, "%.6g,%.6g\n", fits[s].sd[k], fits[s].sfit[k]) < 0;
+            else
+                werr = werr || std::fputs(",\n", f) < 0;
+        }
     }
-    if (std::fclose(f) != 0) {
+    if ((std::fclose(f) != 0) || werr) {
         err = p + ": write error: " + std::strerror(errno);
+        return false;
+    }
+    if (calib_run_plot("sins-thermal-plot", p.c_str(), dir.c_str()) != 0) {
+        err = dir + ": --plot failed (python3 with matplotlib, sins-thermal-plot beside sins-calib)";
         return false;
     }
     return true;
@@ -388,8 +416,11 @@ int calib_thermal(const thermal_opts &o)
         std::printf("sins-calib: %s: %zu rows at %u Hz (%.1f s); %zu still blocks of %.1f s in %zu poses\n", o.in,
                     nrows, hdr.rate_hz, double(nrows) / hdr.rate_hz, nstill, kBlockS, pdir.size());
         Fit fits[8];
-        json_t *jsens = json_array();
-        json_t *warn = json_array();
+        // held until the report takes them (a refusal on the way frees them)
+        std::unique_ptr<json_t, void (*)(json_t *)> jsens_hold(json_array(), json_decref);
+        std::unique_ptr<json_t, void (*)(json_t *)> warn_hold(json_array(), json_decref);
+        json_t *jsens = jsens_hold.get();
+        json_t *warn = warn_hold.get();
         double tmin = 1e9, tmax = -1e9;
         for (int s = 0; s < 8; s++) {
             const bool isg = s >= 4;
@@ -475,8 +506,8 @@ int calib_thermal(const thermal_opts &o)
         json_object_set_new(rep, "t_range_c", jarr(range, 2));
         json_object_set_new(rep, "poses", json_integer(json_int_t(pdir.size())));
         json_object_set_new(rep, "still_blocks", json_integer(json_int_t(nstill)));
-        json_object_set_new(rep, "sensors", jsens);
-        json_object_set_new(rep, "warnings", warn);
+        json_object_set_new(rep, "sensors", jsens_hold.release());
+        json_object_set_new(rep, "warnings", warn_hold.release());
         json_t *top = json_object();
         json_object_set_new(top, "report", rep);
         char *text = json_dumps(top, JSON_REAL_PRECISION(17) | JSON_COMPACT);
