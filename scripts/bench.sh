@@ -110,7 +110,8 @@ echo
 echo "== FDI Monte Carlo: detection, false alarms over 10^7 samples, isolation, reconfiguration (docs/fdi.md)"
 "$bin/bench_fdi" 10000000
 echo
-echo "== Drifting board (issue 11): false alarms and detection delays with and without the thermal model (docs/fdi.md)"
+echo "== Drifting board (issue 11): false alarms and detection delays with and without the thermal model, calm,"
+echo "   realistic (warm-up, manoeuvres, vibration, bias instability) and with chip B unsynchronised (docs/fdi.md)"
 "$bin/bench_drift" 300 4
 echo
 echo "== sins-linux: data-ready edge to CAN frame, in the VM (emulated)"

@@ -8,11 +8,11 @@ gtest_discover_tests(test_therm DISCOVERY_TIMEOUT 60)
 # The drifting board: a warming, manoeuvring flight through the pipeline,
 # with and without the thermal model, and faults on it.
 add_executable(test_drift test_drift.cpp)
-target_link_libraries(test_drift PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
+target_link_libraries(test_drift PRIVATE sins_core sins_simlib Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_drift)
 gtest_discover_tests(test_drift DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # make bench: the Monte Carlo on the drifting board (scripts/bench.sh).
 add_executable(bench_drift bench_drift.cpp)
-target_link_libraries(bench_drift PRIVATE sins_core Eigen3::Eigen)
+target_link_libraries(bench_drift PRIVATE sins_core sins_simlib Eigen3::Eigen)
 sins_cxx_warnings(bench_drift)

@@ -9,8 +9,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "sensor_model.hpp"
+#include "scenario.hpp"
+#include "vibration.hpp"
 
 extern "C" {
 #include "sins/admit.h"
@@ -61,6 +64,34 @@ inline cal_thermal_t truth_model(std::mt19937_64 &rng, double bias_per_c, double
     return t;
 }
 
+// The world of a realistic board (issue 11 item 6): vibration (sins-sim's
+// engine, docs/scenario.md "Vibration"), bias instability, and chip B (the
+// diagonal sensors) on its own clock. Off by default: the flight as before.
+struct World {
+    std::string vibration; // a sins-scenario/1 "vibration" object; empty: none
+    bool unsync = false;   // chip B's own clock (docs/scenario.md "Sampling")
+    double skew0_s = 0.0002, drift_ppm = 20.0;
+    double bi[2] = {0.0, 0.0}; // bias instability: a Gauss-Markov of this sigma (counts), 300 s
+};
+
+// An engine of 6000 rpm drifting to 6600 over 1000 s (0.1 g at the
+// fundamental on the vertical, 0.05 g across, 0.5 deg/s; the second order
+// half that), and broadband 20-400 Hz (0.03 g, 0.2 deg/s rms per axis);
+// bias instability of an ICM-42688-class part: 40 ug, 10 deg/h.
+inline World realistic_world(bool unsync = false)
+{
+    World w;
+    w.vibration = R"({"rpm": 6000, "rpm_end": 6600, "rpm_ramp_s": 1000, "harmonics": [
+        {"order": 1, "accel_g": [0.05, 0.05, 0.1], "rate_dps": [0.5, 0.5, 0.3]},
+        {"order": 2, "accel_g": [0.02, 0.02, 0.05], "rate_dps": [0.2, 0.2, 0.2], "phase_deg": 40}],
+      "broadband": {"band_hz": [20, 400], "accel_g_rms": [0.03, 0.03, 0.03], "rate_dps_rms": [0.2, 0.2, 0.2],
+                    "tones": 16}})";
+    w.unsync = unsync;
+    w.bi[0] = 40e-6 * kLsbG;
+    w.bi[1] = 10.0 / 3600.0 * kLsbDps;
+    return w;
+}
+
 struct Flight {
     sins_cal_t truth{};  // what makes the counts (with its thermal model)
     sins_cal_t given{};  // what the pipeline is given
@@ -90,6 +121,30 @@ struct Flight {
         given = truth;
     }
 
+    World world;
+    sim::scenario_t wsc; // the vibration, read by sins-sim's reader
+    sim::vib_engine vib;
+    double gm[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
+    std::mt19937_64 wrng{12345};
+
+    // Give the board its world (before fly); false if the vibration is refused.
+    bool set_world(const World &w)
+    {
+        world = w;
+        wrng.seed(rng());
+        std::normal_distribution<double> nd(0.0, 1.0);
+        for (int qi = 0; qi < 2; qi++)
+            for (int j = 0; j < 4; j++) gm[qi][j] = w.bi[qi] * nd(wrng);
+        if (w.vibration.empty()) return true;
+        const std::string js = R"({"format": "sins-scenario/1", "rate_hz": 1000, "vibration": )" + w.vibration +
+                               R"(, "segments": [{"type": "static", "face_up": "+z", "duration_s": 1}]})";
+        std::string err;
+        if (!sim::scenario_parse(js.data(), js.size(), "world", wsc, err)) return false;
+        const double zero[3] = {0.0, 0.0, 0.0};
+        vib.init(wsc, rng(), 1e-3 / (1.0 + w.drift_ppm * 1e-6), zero);
+        return true;
+    }
+
     int32_t load()
     {
         if (!board_ok) return -SINS_EINVAL;
@@ -101,6 +156,42 @@ struct Flight {
     // 150 s + 40 s per site (the sites lag one another).
     static double temp(int j, double t) { return 55.0 - 65.0 * std::exp(-t / (150.0 + 40.0 * j)); }
 };
+
+// The noise model a calibrated board carries (sins-calib --method noise:
+// sins-cal/1 "allan"): white noise N and the world's bias instability B per
+// sensor, SI units, so that the FDI allows for the bias wander (docs/fdi.md
+// "Bias wander"); without it a bias instability is a fault to the CUSUM.
+inline void with_noise_model(Flight &f)
+{
+    for (int qi = 0; qi < 2; qi++) {
+        cal_quad_t &q = qi ? f.given.gyro : f.given.accel;
+        q.has_allan = true;
+        for (int j = 0; j < 4; j++) {
+            q.allan.white[j] = (qi ? kNoiseG : kNoiseA) / q.scale[j] * std::sqrt(1.0 / kRate);
+            q.allan.bias_instability[j] = f.world.bi[qi] / q.scale[j];
+            q.allan.random_walk[j] = 0.0;
+        }
+    }
+}
+
+// A model that is not exact: each bias coefficient off by up to 10 % of the
+// truth's (what a fit may leave), that error's RMS over -10..55 C as the fit
+// residual (the floor).
+inline void perturb_model(Flight &f)
+{
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (cal_quad_t *q : {&f.given.accel, &f.given.gyro}) {
+        for (int j = 0; j < 4; j++) {
+            double e[CAL_POLY_MAX] = {0, 0, 0}, emax = 0.0;
+            for (int k = 0; k < int(CAL_POLY_MAX); k++) {
+                e[k] = 0.1 * u(f.rng) * q->thermal.bias_poly[j][k];
+                q->thermal.bias_poly[j][k] += e[k];
+            }
+            for (double T = -10.0; T <= 55.0; T += 1.0) emax = std::fmax(emax, std::fabs(poly(e, 2, T - 25.0)));
+            q->thermal.resid[j] = emax / std::sqrt(3.0); // RMS of a uniform error of that bound
+        }
+    }
+}
 
 struct Fault {
     int quad = -1;  // FDI_ACCEL or FDI_GYRO; -1: none
@@ -128,15 +219,46 @@ inline Result fly(Flight &f, long n, const Fault &fault, bool still = false)
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity(); // body to navigation
     const double dt = 1.0 / kRate;
     Result r;
+    auto rate_at = [still, we](double t) {
+        return still ? Eigen::Vector3d(0.0, we, we)
+                     : Eigen::Vector3d(0.5 * std::sin(0.7 * t), 0.4 * std::sin(0.43 * t + 1.0),
+                                       0.3 * std::sin(0.29 * t + 2.0));
+    };
+    auto acc_at = [still](double t) {
+        return still ? Eigen::Vector3d(Eigen::Vector3d::Zero())
+                     : Eigen::Vector3d(3.0 * std::sin(0.2 * t), 2.0 * std::sin(0.13 * t + 0.5), 1.5 * std::sin(0.37 * t));
+    };
+    const bool vib = !f.world.vibration.empty();
+    const double tb_period = 1e-3 / (1.0 + f.world.drift_ppm * 1e-6);
+    const double gm_a = std::exp(-dt / 300.0), gm_c = std::sqrt(1.0 - gm_a * gm_a);
     for (long k = 0; k < n; k++) {
         const double t = double(k) * dt;
-        const Eigen::Vector3d w = still ? Eigen::Vector3d(0.0, we, we)
-                                        : Eigen::Vector3d(0.5 * std::sin(0.7 * t), 0.4 * std::sin(0.43 * t + 1.0),
-                                                          0.3 * std::sin(0.29 * t + 2.0));
-        const Eigen::Vector3d an = still ? Eigen::Vector3d::Zero()
-                                         : Eigen::Vector3d(3.0 * std::sin(0.2 * t), 2.0 * std::sin(0.13 * t + 0.5),
-                                                           1.5 * std::sin(0.37 * t));
+        const Eigen::Vector3d w = rate_at(t);
+        const Eigen::Vector3d an = acc_at(t);
         const Eigen::Vector3d fb = q.conjugate() * (an + Eigen::Vector3d(0.0, 0.0, kG));
+        // the motion each chip sees (chip B: the diagonal sensors), with the vibration
+        Eigen::Vector3d fc[2] = {fb, fb}, wc[2] = {w, w};
+        if (f.world.unsync) { // chip B's latest sample at or before t
+            const double j = std::floor((t + f.world.skew0_s) / tb_period + 1e-9);
+            const double tb = j * tb_period - f.world.skew0_s;
+            wc[1] = rate_at(tb);
+            const Eigen::Quaterniond qb = q * Eigen::Quaterniond(Eigen::AngleAxisd(-w.norm() * (t - tb),
+                                                                                     w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitX()));
+            fc[1] = qb.conjugate() * (acc_at(tb) + Eigen::Vector3d(0.0, 0.0, kG));
+            if (vib) f.vib.set_grid(1, int64_t(j), tb);
+        }
+        if (vib) {
+            f.vib.set_grid(0, k, t);
+            for (int c = 0; c < 2; c++) {
+                sim::vib_at_t v;
+                f.vib.eval(f.world.unsync ? c : 0, 0, v);
+                const double a = v.th.norm();
+                const Eigen::Quaterniond qt = a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, v.th / a))
+                                                    : Eigen::Quaterniond::Identity();
+                fc[c] = qt.conjugate() * fc[c] + v.a;
+                wc[c] += v.w;
+            }
+        }
         pipe_in_t in{};
         double T[4];
         for (int j = 0; j < 4; j++) {
@@ -151,7 +273,12 @@ inline Result fly(Flight &f, long n, const Fault &fault, bool still = false)
                 const double d = T[j] - c.thermal.t_ref_c;
                 const double s = c.scale[j] * (1.0 + poly(c.thermal.scale_poly[j], c.thermal.scale_deg[j], d));
                 const double b = c.bias[j] + poly(c.thermal.bias_poly[j], c.thermal.bias_deg[j], d);
-                double m = s * sensor_model::axis(c, j).dot(qi == 0 ? fb : w) + b + sig * nd(f.rng);
+                const int chip = j == 3 ? 1 : 0;
+                double m = s * sensor_model::axis(c, j).dot(qi == 0 ? fc[chip] : wc[chip]) + b + sig * nd(f.rng);
+                if (f.world.bi[qi] > 0.0) {
+                    m += f.gm[qi][j];
+                    f.gm[qi][j] = gm_a * f.gm[qi][j] + gm_c * f.world.bi[qi] * nd(f.wrng);
+                }
                 if (fault.quad == qi && fault.sensor == j && k >= fault.at) {
                     m += fault.sigmas * c.noise[j];
                 }

@@ -53,19 +53,7 @@ TEST(Drift, ImperfectModelWithItsResidualHolds)
 {
     const long n = 400L * kRate;
     Flight f(22);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (cal_quad_t *q : {&f.given.accel, &f.given.gyro}) {
-        for (int j = 0; j < 4; j++) {
-            double emax = 0.0;
-            double e[CAL_POLY_MAX];
-            for (int k = 0; k < int(CAL_POLY_MAX); k++) {
-                e[k] = 0.1 * u(f.rng) * q->thermal.bias_poly[j][k];
-                q->thermal.bias_poly[j][k] += e[k];
-            }
-            for (double T = -10.0; T <= 55.0; T += 1.0) emax = std::fmax(emax, std::fabs(poly(e, 2, T - 25.0)));
-            q->thermal.resid[j] = emax / std::sqrt(3.0); // RMS of a uniform error of that bound
-        }
-    }
+    perturb_model(f);
     ASSERT_EQ(f.load(), 0);
     const Result b = fly(f, n, Fault{});
     std::printf("imperfect model: parity accel %ld samples (%u episodes), gyro %ld (%u)\n", b.parity[0],
@@ -126,4 +114,76 @@ TEST(Drift, StepOnTheWarmingBoardAtRestIsIsolated)
             EXPECT_EQ(r.iso_sensor, j) << "quad " << qi << " sensor " << j;
         }
     }
+}
+
+// Issue 11's flight target on the realistic board: 1000 s at 1 kHz warming
+// -10 -> +55 C, manoeuvring, vibrating (engine harmonics drifting from 100 to
+// 110 Hz, 0.1 g and 0.5 deg/s at the fundamental, broadband 20-400 Hz; sins-sim's
+// vibration engine), with bias instability (40 ug, 10 deg/h) and its noise
+// model in the calibration (the "allan" block --method noise measures: the
+// FDI's wander allowance), the chips synchronised, and a fitted-like model
+// (10 % off, its residual as the floor): at most one alarm episode and no
+// isolation. Faults on that board with the exact model (what the vibration
+// costs the detector): a 25-sigma step flagged on its first sample, a 2-sigma
+// step within 200 samples (the 10 %-off model's floors alone, calm, delay a
+// 2-sigma gyro.z step to 707 samples on this seed: the floors' price, not the
+// vibration's; the fitted model's faults are tested on the sins-sim board
+// in tests/calib/test_calib_thermal.cpp). (Without the noise model the
+// bias instability alone pushes this board to 28 episodes; the 10 %-off model
+// without any vibration or bias instability gives 3 episodes over 1000 s on
+// this seed: its floor, the error's RMS, is below the error at the range's
+// ends. Vibration on synchronised chips cancels in the parity: the exact
+// model with it all gives none. The fitted model itself is tested on a
+// vibrating sins-sim board in tests/calib/test_calib_thermal.cpp.)
+TEST(Drift, VibratingWarmingFlightHoldsAndFindsFaults)
+{
+    const long n = 1000L * kRate;
+    Flight f(23);
+    perturb_model(f);
+    ASSERT_TRUE(f.set_world(realistic_world()));
+    with_noise_model(f);
+    ASSERT_EQ(f.load(), 0);
+    const Result b = fly(f, n, Fault{});
+    std::printf("vibrating flight: parity accel %ld samples (%u episodes), gyro %ld (%u), isolated %ld %ld\n",
+                b.parity[0], b.episodes[0], b.parity[1], b.episodes[1], b.isolated[0], b.isolated[1]);
+    EXPECT_LE(b.episodes[0] + b.episodes[1], 1u);
+    EXPECT_EQ(b.isolated[0] + b.isolated[1], 0);
+    for (int qi = 0; qi < 2; qi++) {
+        for (int j = 0; j < 4; j++) {
+            Flight g(70 + uint64_t(4 * qi + j));
+            ASSERT_TRUE(g.set_world(realistic_world()));
+            with_noise_model(g);
+            ASSERT_EQ(g.load(), 0);
+            const Fault fl{qi, j, (j & 1) ? 25.0 : -25.0, 60L * kRate + 137L * j};
+            const Result r = fly(g, fl.at + 500, fl);
+            EXPECT_EQ(r.first_flag, 0) << "25 sigma, quad " << qi << " sensor " << j;
+            Flight h(90 + uint64_t(4 * qi + j));
+            ASSERT_TRUE(h.set_world(realistic_world()));
+            with_noise_model(h);
+            ASSERT_EQ(h.load(), 0);
+            const Fault f2{qi, j, (j & 1) ? 2.0 : -2.0, 90L * kRate + 311L * j};
+            const Result r2 = fly(h, f2.at + 400, f2);
+            std::printf("vibrating: 2-sigma step quad %d sensor %d: flagged after %ld samples\n", qi, j, r2.first_flag);
+            EXPECT_GE(r2.first_flag, 0) << "2 sigma, quad " << qi << " sensor " << j;
+            EXPECT_LE(r2.first_flag, 200) << "2 sigma, quad " << qi << " sensor " << j;
+        }
+    }
+}
+
+// The same board with chip B on its own clock (20 ppm, 0.2 ms at the start):
+// the skew under the vibration is what an unsynchronised design costs
+// (docs/board.md, issue 13): the parity check fires on a large share of the
+// samples (measured figures in make bench).
+TEST(Drift, UnsynchronisedChipsUnderVibrationAlarm)
+{
+    Flight f(24);
+    perturb_model(f);
+    ASSERT_TRUE(f.set_world(realistic_world(true)));
+    with_noise_model(f);
+    ASSERT_EQ(f.load(), 0);
+    const Result b = fly(f, 100L * kRate, Fault{});
+    std::printf("unsynchronised: parity accel %.1f %% (%u episodes), gyro %.1f %% (%u)\n", 100.0 * double(b.parity[0]) / 1e5,
+                b.episodes[0], 100.0 * double(b.parity[1]) / 1e5, b.episodes[1]);
+    EXPECT_GT(b.episodes[0] + b.episodes[1], 1u);
+    EXPECT_GT(b.parity[0], 10000);
 }
