@@ -47,4 +47,4 @@ target_compile_definitions(test_calib_thermal PRIVATE
     SINS_SIM_BIN="$<TARGET_FILE:sins-sim>")
 add_dependencies(test_calib_thermal sins-calib sins-sim sins-replay)
 sins_cxx_warnings(test_calib_thermal)
-gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

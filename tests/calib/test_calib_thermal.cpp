@@ -228,8 +228,55 @@ TEST_F(Thermal, SweepFitMeetsTheTargetsOnAnotherWarmup)
     EXPECT_GT(dps, 0.1);
     // the plot's data
     const std::string csv = slurp(dir + "/plot/thermal_fit.csv");
-    EXPECT_EQ(csv.rfind("sensor,temp_c,bias_change_counts,fit_counts\n", 0), 0u);
+    EXPECT_EQ(csv.rfind("sensor,temp_c,bias_change_counts,fit_counts,scale_change,scale_fit\n", 0), 0u);
     EXPECT_NE(csv.find("\ngyro.0,"), std::string::npos);
+    // the scale's data where it was fitted (accel, six poses), none for the gyros;
+    // the scale change shown by the blocks follows the fit (the truth's ~50 ppm/C)
+    std::istringstream rows(csv);
+    std::string line;
+    std::getline(rows, line);
+    long scale_rows = 0, gyro_scale = 0;
+    double se = 0, sf = 0;
+    while (std::getline(rows, line)) {
+        char name[16];
+        double t, bd, bf, sd, sfit;
+        const int n = std::sscanf(line.c_str(), "%15[^,],%lf,%lf,%lf,%lf,%lf", name, &t, &bd, &bf, &sd, &sfit);
+        ASSERT_GE(n, 4) << line;
+        if (n == 6) {
+            scale_rows++;
+            gyro_scale += name[0] == 'g';
+            se += (sd - sfit) * (sd - sfit);
+            sf += sfit * sfit;
+        }
+    }
+    EXPECT_GT(scale_rows, 1000);
+    EXPECT_EQ(gyro_scale, 0);
+    EXPECT_LT(std::sqrt(se / double(scale_rows)), 0.5 * std::sqrt(sf / double(scale_rows))) << "data follow the fit";
+    // one PNG per triad: bias and scale against temperature, data and fit
+    for (const char *t : {"accel", "gyro"}) {
+        const std::string png = slurp(dir + "/plot/thermal_" + t + ".png");
+        EXPECT_GT(png.size(), 20000u) << t;
+        EXPECT_EQ(png.rfind("\x89PNG\r\n\x1a\n", 0), 0u) << t;
+    }
+}
+
+// --plot DIR that cannot be a directory: a clear error, exit 2, nothing written.
+TEST_F(Thermal, PlotIntoABadDirectoryIsRefused)
+{
+    write(dir + "/not_a_dir", "x\n");
+    struct B {
+        std::string d, why;
+    } bad[] = {{dir + "/not_a_dir", dir + "/not_a_dir: --plot: not a directory"},
+               {dir + "/no/such/parent", dir + "/no/such/parent: --plot: cannot create the directory: No such file"}};
+    for (const B &b : bad) {
+        const std::string fit = dir + "/fit_badplot.json";
+        ToolRun r = run(SINS_CALIB_BIN, dir + "/sweep.csv --method thermal --base " + dir + "/base.json -o " + fit +
+                                            " --plot " + b.d,
+                        dir + "/badplot");
+        EXPECT_EQ(r.rc, 2) << r.err;
+        EXPECT_NE(r.err.find(b.why), std::string::npos) << r.err;
+        EXPECT_NE(access(fit.c_str(), F_OK), 0) << "no output on a refusal";
+    }
 }
 
 // One pose during a warm-up: the scale cannot be told from the bias: bias
@@ -381,6 +428,39 @@ Alarms alarms(const std::string &out_csv, uint64_t t0_us = UINT64_MAX, int quad 
     return a;
 }
 
+// Bias steps on the warming flight (temp: the scenario's temperature and
+// what follows it), each in its own recording through sins-replay with the
+// model fit: flagged (its quad's parity bit) within its samples.
+struct StepFault {
+    const char *sensor;
+    double counts;
+    double t;
+    int quad;
+    long within;
+};
+template <size_t N>
+void steps_found(const std::string &fit, int seed, const std::string &temp, const StepFault (&fs)[N],
+                 const char *tag)
+{
+    const std::string &dir = Thermal::dir;
+    for (const StepFault &x : fs) {
+        const std::string fj = "{\"type\": \"flight\", \"duration_s\": " + std::to_string(x.t + 5) +
+                               "}], \"faults\": [{\"sensor\": \"" + x.sensor +
+                               "\", \"kind\": \"bias_step\", \"t_s\": " + std::to_string(x.t) +
+                               ", \"value\": " + std::to_string(x.counts) + "}";
+        write(dir + "/ff.json", scenario("fault", seed, temp, fj));
+        ToolRun r = run(SINS_SIM_BIN, dir + "/ff.json -o " + dir + "/ff.csv", dir + "/sff");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/ff.csv -o " + dir + "/off.csv", dir + "/rff");
+        ASSERT_EQ(r.rc, 0) << r.err;
+        const Alarms c = alarms(dir + "/off.csv", uint64_t(x.t * 1e6), x.quad);
+        std::printf("%s%s step of %.1f counts at %.0f s: flagged after %ld samples\n", tag, x.sensor, x.counts, x.t,
+                    c.first);
+        EXPECT_GE(c.first, 0) << x.sensor;
+        EXPECT_LE(c.first, x.within) << x.sensor;
+    }
+}
+
 // The target flight: 1000 s at 1 kHz, warming -10 -> +55 C while flying,
 // with the model FITTED by sins-calib from the sweep: at most one alarm
 // episode, no isolation; without the model: alarms all along. Faults on
@@ -408,27 +488,58 @@ TEST_F(Thermal, WarmingFlightWithTheFittedModelHolds)
     EXPECT_EQ(a.isolated, 0);
     EXPECT_GT(b.episodes, 5) << "the drift must matter without the model";
     // faults: accel.y 25 sigma (4.5 counts noise: 113 counts) at 400 s, gyro.x 2 sigma at 700 s
-    struct F {
-        const char *sensor;
-        double counts;
-        double t;
-        int quad;
-        long within;
-    } fs[] = {{"accel.y", 25 * 4.5, 400.0, 0, 0}, {"gyro.z", 25 * 0.75, 500.0, 1, 0},
-              {"accel.x", -2 * 4.5, 600.0, 0, 200}, {"gyro.x", 2 * 0.75, 700.0, 1, 200}};
-    for (const F &x : fs) {
-        const std::string fj = "{\"type\": \"flight\", \"duration_s\": " + std::to_string(x.t + 5) +
-                               "}], \"faults\": [{\"sensor\": \"" + x.sensor +
-                               "\", \"kind\": \"bias_step\", \"t_s\": " + std::to_string(x.t) +
-                               ", \"value\": " + std::to_string(x.counts) + "}";
-        write(dir + "/ff.json", scenario("fault", 11, temp, fj));
-        r = run(SINS_SIM_BIN, dir + "/ff.json -o " + dir + "/ff.csv", dir + "/sff");
+    const StepFault fs[] = {{"accel.y", 25 * 4.5, 400.0, 0, 0}, {"gyro.z", 25 * 0.75, 500.0, 1, 0},
+                            {"accel.x", -2 * 4.5, 600.0, 0, 200}, {"gyro.x", 2 * 0.75, 700.0, 1, 200}};
+    steps_found(fit, 11, temp, fs, "");
+}
+
+// Issue 11's flight target again, on a vibrating board (sins-sim's world,
+// docs/scenario.md "Vibration"): the same 1000 s warming flight with an
+// engine of 6000 -> 6600 rpm (0.1 g and 0.5 deg/s at the fundamental, half
+// that at the second order) and broadband 20-400 Hz (0.03 g, 0.2 deg/s rms
+// per axis), the chips synchronised, equal anti-alias delays (0.5 ms accel,
+// 0.3 ms gyro), with the model fitted from the sweep: at most one alarm
+// episode, no isolation; a 25-sigma step flagged on its first sample, a
+// 2-sigma step within 200 samples. With chip B on its own clock (20 ppm, 0.2
+// ms at the start) the same flight shows what an unsynchronised design
+// costs: many episodes in 300 s (asserted: the skew must matter, or the
+// synchronised case proves nothing about it). The faults at 300-450 s (the
+// sites at 30-45 C), not 400-700 s as on the calm flight: the test's time.
+TEST_F(Thermal, VibratingWarmingFlightWithTheFittedModelHolds)
+{
+    const std::string fit = dir + "/fit_vib.json";
+    ToolRun r = run(SINS_CALIB_BIN, dir + "/sweep.csv --method thermal --base " + dir + "/base.json -o " + fit, dir + "/cv");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    const std::string temp = R"({"profile": "warmup", "start_c": -10, "end_c": 55, "tau_s": 250, "lag_s": [0, 10, 20, 40]},
+ "vibration": {"rpm": 6000, "rpm_end": 6600, "rpm_ramp_s": 1000, "harmonics": [
+   {"order": 1, "accel_g": [0.05, 0.05, 0.1], "rate_dps": [0.5, 0.5, 0.3]},
+   {"order": 2, "accel_g": [0.02, 0.02, 0.05], "rate_dps": [0.2, 0.2, 0.2], "phase_deg": 40}],
+  "broadband": {"band_hz": [20, 400], "accel_g_rms": [0.03, 0.03, 0.03], "rate_dps_rms": [0.2, 0.2, 0.2]}})";
+    const std::string sync = R"(, "sampling": {"accel_delay_s": 0.0005, "gyro_delay_s": 0.0003})";
+    const std::string unsync = R"(, "sampling": {"accel_delay_s": 0.0005, "gyro_delay_s": 0.0003, "chip_b_sync": false,
+     "chip_b_skew_s": 0.0002, "chip_b_drift_ppm": 20})";
+    long episodes[2] = {0, 0};
+    for (int u = 0; u < 2; u++) {
+        // the unsynchronised case: 300 s show it (and keep the test's time down)
+        write(dir + "/vflight.json", scenario("vflight", 12, temp + (u ? unsync : sync),
+                                             u ? "{\"type\": \"flight\", \"duration_s\": 300}"
+                                               : "{\"type\": \"flight\", \"duration_s\": 1000}"));
+        r = run(SINS_SIM_BIN, dir + "/vflight.json -o " + dir + "/vflight.csv", dir + "/sv");
         ASSERT_EQ(r.rc, 0) << r.err;
-        r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/ff.csv -o " + dir + "/off.csv", dir + "/rff");
+        r = run(SINS_REPLAY_BIN, "--cal " + fit + " " + dir + "/vflight.csv -o " + dir + "/ov.csv", dir + "/rv");
         ASSERT_EQ(r.rc, 0) << r.err;
-        const Alarms c = alarms(dir + "/off.csv", uint64_t(x.t * 1e6), x.quad);
-        std::printf("%s step of %.1f counts at %.0f s: flagged after %ld samples\n", x.sensor, x.counts, x.t, c.first);
-        EXPECT_GE(c.first, 0) << x.sensor;
-        EXPECT_LE(c.first, x.within) << x.sensor;
+        const Alarms a = alarms(dir + "/ov.csv");
+        std::printf("1000 s vibrating warming flight, chips %s: fitted model %d episodes, %ld isolated samples\n",
+                    u ? "unsynchronised" : "synchronised", a.episodes, a.isolated);
+        EXPECT_EQ(a.rows, u ? 300000 : 1000000);
+        episodes[u] = a.episodes;
+        if (u == 0) {
+            EXPECT_LE(a.episodes, 1);
+            EXPECT_EQ(a.isolated, 0);
+        }
     }
+    EXPECT_GT(episodes[1], 5) << "the skew under vibration must matter";
+    const StepFault fs[] = {{"accel.y", 25 * 4.5, 300.0, 0, 0}, {"gyro.z", 25 * 0.75, 350.0, 1, 0},
+                            {"accel.x", -2 * 4.5, 400.0, 0, 200}, {"gyro.x", 2 * 0.75, 450.0, 1, 200}};
+    steps_found(fit, 12, temp + sync, fs, "vibrating: ");
 }

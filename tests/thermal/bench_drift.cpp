@@ -68,7 +68,7 @@ int main(int argc, char **argv)
     std::printf("%-24s %-18s %6s %8s %10s %6s %8s\n", "world", "thermal model", "sigma", "trials", "mean delay", "max",
                 "missed");
     for (int wi = 0; wi < 2; wi++) {
-        for (int mode : {0, 2}) {
+        for (int mode : {0, 1, 2}) {
             for (double sig : {25.0, 2.0}) {
                 long sum = 0, worst = -1, missed = 0, k = 0;
                 std::mt19937_64 rng(7);
@@ -76,7 +76,7 @@ int main(int argc, char **argv)
                     Flight f(2000 + uint64_t(r));
                     if (mode == 0) {
                         f.given.accel.has_thermal = f.given.gyro.has_thermal = false;
-                    } else {
+                    } else if (mode == 2) {
                         perturb_model(f);
                     }
                     const bool ok = f.set_world(world(wi));
