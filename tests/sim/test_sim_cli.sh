@@ -55,6 +55,12 @@ for f in crlf bom blank; do
         ok "good scenario ($f) reads like the plain one" || ko "good scenario $f"
 done
 
+# 4b. the world (vibration, delays, chip B's own clock): runs, the same bytes twice
+w=$(dirname "$base")/world.json
+"$sim" "$w" -o "$tmp/w1.csv" --truth "$tmp/w1.truth" && "$sim" "$w" -o "$tmp/w2.csv" &&
+    cmp -s "$tmp/w1.csv" "$tmp/w2.csv" && [ "$(grep -vc -e '^#' -e '^t_us' "$tmp/w1.csv")" -eq 2000 ] &&
+    ok "world scenario: 2000 rows, deterministic" || ko "world scenario"
+
 # 5. the bad-file corpus: exit 2, FILE:LINE: reason (or FILE: reason for the
 #    whole file, line "-"), first on stderr, nothing left at -o
 check_bad() { # file line|- reason
