@@ -361,7 +361,8 @@ if [[ -f $dbc ]]; then
     up="$work/up.cal.json"
     $py -c "import json, sys; c = json.load(open(sys.argv[1])); c['accel']['bias'] = [b + 10.0 for b in c['accel']['bias']]; json.dump(c, open(sys.argv[2], 'w'), indent=1)" \
         "$data/demo_poses.cal.json" "$up"
-    if [[ -s $store ]] && start_linux --store "$store" --loop; then
+    ustore="$work/ustore.bin"          # its own store: independent of case 7's calibration
+    if start_linux --store "$ustore" --loop; then
         "$pulse" "$pull" 100000 200 > /dev/null &
         tpid=$!
         sleep 0.5
@@ -385,13 +386,13 @@ if [[ -f $dbc ]]; then
         stop_linux
         if [[ $urc -eq 0 ]] && grep -q 'admitted, stored in slot' <<< "$uout" &&
             out=$($check cal "$work/up1.json" "$up") && ! $check cal "$work/up1.json" "$data/demo_poses.cal.json" > /dev/null &&
-            sout=$($check store "$store"); then
+            sout=$($check store "$ustore"); then
             pass "sins-can upload: '$(tail -1 <<< "$uout")'; read back: $out ($sout)"
         else
             fail "sins-can upload" "rc=$urc '$uout' ${out:-} ${sout:-}"
         fi
         if [[ $u2rc -ne 0 ]] && grep -q 'upload interrupted after' "$work/up2.out" &&
-            out2=$($check cal "$work/up2.json" "$up") && sout=$($check store "$store"); then
+            out2=$($check cal "$work/up2.json" "$up") && sout=$($check store "$ustore"); then
             pass "upload cut by 'ip link set down': exit $u2rc, '$(grep -o 'upload interrupted.*' "$work/up2.out" | head -1)'; the board kept the uploaded calibration ($out2, $sout)"
         else
             fail "upload cut by the interface going down" "rc=$u2rc $(tr '\r' '\n' < "$work/up2.out" | tail -3) ${out2:-}"
