@@ -403,7 +403,7 @@ else
     fail "protocol cases" "no docs/can/sins.dbc: the CAN protocol is not merged"
 fi
 
-# ---- 10. DroneCAN live: a python-dronecan node reads sins-linux; the node ID by CONFIG ----
+# ---- 11. DroneCAN live: a python-dronecan node reads sins-linux; the node ID by CONFIG ----
 . "$SINS_REPO/tests/linux/vm_dronecan.sh"
 
 [[ -n $lpid ]] && stop_linux
