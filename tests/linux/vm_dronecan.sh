@@ -1,7 +1,7 @@
 # The VM suite's live DroneCAN case (issue 14), sourced by vm_suite.sh (its
 # start_linux, stop_linux, pass, fail, $work, $py, $pulse, $pull):
 #
-# 10. sins-linux --can-proto dronecan read live on vcan0 by a node of the
+# 11. sins-linux --can-proto dronecan read live on vcan0 by a node of the
 #     reference implementation (PyPI dronecan, pinned, build/dronecan-venv;
 #     tests/linux/vm_dronecan.py, node 100, on dronecan's own SocketCAN
 #     driver and transfer layer): every frame part of a transfer dronecan
@@ -45,7 +45,7 @@ else
     done
     echo "linux-vm: the dronecan node ready after $((SECONDS - t_import)) s"
     # a copy of case 7's calibrated store (CONFIG keeps a setting with the calibration)
-    dc_store="$work/store10.bin"
+    dc_store="$work/store11.bin"
     rm -f "$dc_store"
     [[ -s ${store:-} ]] && cp "$store" "$dc_store"
     if [[ ! -f $work/dc.ready ]]; then
