@@ -648,6 +648,7 @@ def case_upload():
     img = subprocess.run([os.path.join(hbin, 'sins-cal2store'), up, '-', '--upload'], capture_output=True,
                          check=True).stdout
     crc = zlib.crc32(img) & 0xFFFFFFFF
+    n_chunks = (len(img) + 4) // 5  # five image bytes a chunk, the last zero-padded
     t_un, t_end, t_read = 500000, 800000, 2800000  # in pose 0 (still 0 .. 3.0 s)
     UPLOAD = 10
 
@@ -655,7 +656,7 @@ def case_upload():
         lines = [cmd(t_un, UNLOCK, 1)]
         if full:
             lines.append(cmd(t_un + 1000, UPLOAD, 2, 0, nonce))
-            for k in range(0, (len(img) + 4) // 5):
+            for k in range(0, n_chunks):
                 d = bytearray(8)
                 d[0:2] = k.to_bytes(2, 'little')
                 chunk = img[5 * k:5 * k + 5]
@@ -690,7 +691,9 @@ def case_upload():
              err.strip()[:200]))
     # sins-replay holds --cal in RAM, not in its store: its upload goes to slot 0, sequence 1
     check([(r['code'], r['err']) for r in br] == [(r['code'], r['err']) for r in hr] and br[-1:] == hr[-1:]
-          and len(acks) == 92, 'the board\'s UPLOAD replies and READ_CAL (the uploaded bias) are the host\'s: %s' % br)
+          and len(acks) == -(-n_chunks // 3),
+          'the board\'s UPLOAD replies and READ_CAL (the uploaded bias) are the host\'s, one acknowledgement per '
+          'window of 3 of the %d chunks (%d): %s' % (n_chunks, len(acks), br))
     er = rep.get('erases', [])
     check(len(er) == 1 and not rep.get('resets'), 'the upload\'s commit: one sector erase, no reset')
     if not er:
