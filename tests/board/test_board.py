@@ -162,6 +162,43 @@ def same(board, host):
         sorted(off)[:4], sorted(soff)[:4], len(bt), len(ht), len(bs), len(hs))
 
 
+INCR = {BASE + 0x05, BASE + 0x06, BASE + 0x07, BASE + 0x08}  # DANG_XY, DANG_Z, DVEL_XY, DVEL_Z
+_DBC = []
+
+
+def incr_near(b, h):
+    """The board's frames (identifier, bytes) against the host's, where
+    increment frames may differ: the board stamps each sample from its DRDY
+    capture (cycle counter, interrupt latency), so a step inside an interval
+    may be 1 us off the recording's while the interval's end (TIME) is exact;
+    h_k f_k + h_k+1 f_k+1 then moves by (f_k - f_k+1) x 1 us, which can round
+    one LSB the other way, and the carried remainder (docs/increments.md)
+    takes it back later. Returns (the frames that differ, the largest
+    difference of a Delta field, the largest difference of a Delta field's
+    running sum, whether every other field and frame is identical and every
+    differing frame's CRC right)."""
+    if not _DBC:
+        _DBC.append({m.id: m for m in load_dbc(os.path.join(root, 'docs', 'can', 'sins.dbc')).values()})
+    run, n_diff, d_max, run_max, ok = {}, 0, 0, 0, True
+    for (i, db), (j, dh) in zip(b, h):
+        if i != j:
+            return n_diff, d_max, run_max, False
+        if i not in INCR:
+            ok = ok and db == dh
+            continue
+        vb, vh = _DBC[0][i].decode(db), _DBC[0][i].decode(dh)
+        n_diff += db != dh
+        ok = ok and frame_crc(i, db) == db[7]
+        for n in vb:
+            if n.startswith('Delta'):
+                run[n] = run.get(n, 0) + vb[n] - vh[n]
+                d_max = max(d_max, abs(vb[n] - vh[n]))
+                run_max = max(run_max, abs(run[n]))
+            elif n != 'Crc':
+                ok = ok and vb[n] == vh[n]
+    return n_diff, d_max, run_max, ok
+
+
 def cmd(t_us, code, ctr, aux=0, arg=0):
     d = bytearray([code, (ctr & 15) << 4, aux]) + arg.to_bytes(4, 'little') + bytes(1)
     d[7] = frame_crc(CMD, d)
@@ -320,9 +357,14 @@ def case_cal_over_can():
     b_before = [(i, d) for t, i, d in frames if i not in BOARD_OWN and t < t_commit and not (i == REPLY and d[0] == UNLOCK)]
     h_before = [(i, d) for t, i, d in host if i not in HOST_APART and t < t_commit and not (i == REPLY and d[0] == UNLOCK)]
     # the board's frames leave up to 1.5 ms after the host's time stamps
-    # (the sample): the last interval before COMMIT may be cut short
-    check(b_before == h_before[:len(b_before)] and len(b_before) >= len(h_before) - 12,
-          'every frame up to COMMIT identical to the host\'s (%d of %d)' % (len(b_before), len(h_before)))
+    # (the sample): the last interval before COMMIT may be cut short.
+    # Increment frames may differ by one LSB (incr_near: the board's own
+    # sample stamps inside an interval); every other frame is identical.
+    n_near, d_max, run_max, same_b = incr_near(b_before, h_before)
+    check(same_b and d_max <= 1 and run_max <= 1 and len(h_before) - 12 <= len(b_before) <= len(h_before),
+          'every frame up to COMMIT the host\'s (%d of %d): identical but %d increment frames, each Delta field '
+          'within %d LSB, their running sums within %d LSB (target 1: the board\'s own sample stamps)'
+          % (len(b_before), len(h_before), n_near, d_max, run_max))
     com = [(t, r) for t, r in br if r['code'] == COMMIT]
     hcom = [r for t, r in hr if r['code'] == COMMIT]
     check(len(com) == 1 and com[0][1] == hcom[0] and com[0][1]['err'] == 0,
