@@ -329,14 +329,11 @@ class Board:
         for _ in range(retries):
             self.send(code, aux, arg)
             end = time.monotonic() + timeout
-            while time.monotonic() < end:
-                r = self.recv(end - time.monotonic())
+            while True:
+                r = self.reply(end)
                 if r is None:
                     break
-                off, d = r
-                if off != OFF_REPLY:
-                    continue
-                rcode, err, raux, payload = d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
+                rcode, err, raux, payload = r
                 if rcode == code and (code != CMD["read_cal"] or raux == aux):
                     return err, raux, payload
                 if rcode in (EV_PROGRESS, EV_POSE, EV_UPLOAD) or (rcode == CMD["upload"] and err):
@@ -347,14 +344,21 @@ class Board:
         if self.pending:
             return self.pending.pop(0)
         end = time.monotonic() + timeout
-        while time.monotonic() < end:
+        while True:
+            r = self.reply(end)
+            if r is None or r[0] in (EV_PROGRESS, EV_POSE):
+                return r
+
+    def reply(self, end):
+        """The next REPLY frame before monotonic time `end`, as (code, err,
+        aux, payload), or None."""
+        while True:
             r = self.recv(end - time.monotonic())
             if r is None:
                 return None
             off, d = r
-            if off == OFF_REPLY and d[0] in (EV_PROGRESS, EV_POSE):
+            if off == OFF_REPLY:
                 return d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
-        return None
 
 
 def why(err, aux):
@@ -446,14 +450,11 @@ def upload_wait(board, want, timeout):
     None when it came, (err, aux, payload) for the board's refusal, or
     'timeout'."""
     end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        r = board.recv(end - time.monotonic())
+    while True:
+        r = board.reply(end)
         if r is None:
             break
-        off, d = r
-        if off != OFF_REPLY:
-            continue
-        code, err, aux, payload = d[0], d[1] & 0x0F, d[2], struct.unpack("<I", d[3:7])[0]
+        code, err, aux, payload = r
         if code == EV_UPLOAD and payload >= want:
             return None
         if code == CMD["upload"] and err:
