@@ -24,3 +24,10 @@ set(SINS_DRONECAN_PY ${PROJECT_SOURCE_DIR}/build/dronecan-venv/bin/python CACHE 
 add_test(NAME can.dronecan_reference_decode
          COMMAND ${SINS_DRONECAN_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_dronecan.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR}/docs/can/dsdl/sins)
+
+# Issue 12 item 4: the board's own gyro calibration from the turns between
+# poses (board_gyro.scenario.json through sins-replay over CAN): axes
+# within 300 urad, scales within 0.1 %; six faces alone: INCOMPLETE.
+add_test(NAME can.calmode_gyro_turns
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_calmode_gyro.py ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR})
