@@ -44,8 +44,10 @@ OFF_CMD, OFF_REPLY, OFF_STATUS = 0x10, 0x11, 0x04
 OFF_UPLOAD = 0x15  # upload data frames, host -> board
 CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7,
        "config": 8, "unlock": 9, "upload": 10}
-EV_PROGRESS, EV_POSE, EV_UPLOAD = 0x40, 0x41, 0x42
-ERR_MOVING, ERR_LOCKED, ERR_UPLOAD = 2, 14, 15
+EV_PROGRESS, EV_POSE, EV_UPLOAD, EV_GYRO = 0x40, 0x41, 0x42, 0x43
+ERR_MOVING, ERR_REPEATED, ERR_TILTED, ERR_INCOMPLETE, ERR_CALCHECK = 2, 3, 4, 6, 8
+ERR_LOCKED, ERR_UPLOAD = 14, 15
+TURNS_MIN = 9  # the board's gyro fit needs nine turns (CALMODE_TURNS_MIN); the six poses give five
 UPLOAD_BEGIN, UPLOAD_END, UPLOAD_CHUNK = 0, 1, 5
 LOCKED_WHY = {1: "no nonce in the command", 2: "not the nonce the board issued",
               3: "the nonce is stale (older than 5 s)", 4: "the nonce was superseded by a newer UNLOCK",
@@ -336,17 +338,19 @@ class Board:
                 rcode, err, raux, payload = r
                 if rcode == code and (code != CMD["read_cal"] or raux == aux):
                     return err, raux, payload
-                if rcode in (EV_PROGRESS, EV_POSE, EV_UPLOAD) or (rcode == CMD["upload"] and err):
+                if rcode in (EV_PROGRESS, EV_POSE, EV_UPLOAD, EV_GYRO) or (rcode == CMD["upload"] and err):
                     self.pending.append((rcode, err, raux, payload))
         raise TimeoutError("no reply to %s from the board at base 0x%03X" % (name, self.base))
 
-    def event(self, timeout):
-        if self.pending:
-            return self.pending.pop(0)
+    def event(self, timeout, codes=(EV_PROGRESS, EV_POSE)):
+        """The next event of one of codes (queued first), or None on timeout."""
+        for k, r in enumerate(self.pending):
+            if r[0] in codes:
+                return self.pending.pop(k)
         end = time.monotonic() + timeout
         while True:
             r = self.reply(end)
-            if r is None or r[0] in (EV_PROGRESS, EV_POSE):
+            if r is None or r[0] in codes:
                 return r
 
     def reply(self, end):
@@ -544,8 +548,94 @@ def ask(prompt, args):
     return line.strip()
 
 
-def calibrate(board, args):
+def capture(board, args):
+    """CAPTURE and its progress until the EV_POSE result: (err, aux,
+    payload) of EV_POSE, 'refused' when the board refuses the command, or
+    None when the board does not answer."""
     out = sys.stdout
+    err, _, _ = board.command("capture")
+    if err:
+        print("capture: the board refuses: %s" % ERR_TEXT.get(err, err))
+        return "refused"
+    while True:
+        ev = board.event(args.pose_timeout)
+        if ev is None:
+            print("\nno answer from the board during the capture")
+            return None
+        code, e, aux, payload = ev
+        if code == EV_PROGRESS:
+            phase = "averaging" if aux == 1 else "waiting until still"
+            out.write("\r  %s %s" % (bar(payload), phase))
+            out.flush()
+            continue
+        out.write("\n")
+        return e, aux, payload
+
+
+def gyro_turns(board, args, turns):
+    """After the six poses: more captures until the board has TURNS_MIN
+    turns for its gyro fit (EV_POSE payload bits 8-15), or the person says
+    'skip' (or stdin ends). Any still capture ends a turn: OK, REPEATED or
+    TILTED. Returns False when the board stops answering."""
+    tries = 0
+    while turns < TURNS_MIN:
+        need = TURNS_MIN - turns
+        if not args.script or tries == 0:
+            a = ask("Turn the board onto another face, about a different axis than the last turn, hold it "
+                    "still, then press Enter (%d more turn%s for the gyros; 'skip' to keep nominal gyro axes): "
+                    % (need, "" if need == 1 else "s"), args)
+            if a is None or a.lower() == "skip":
+                print("%sgoing on without more turns: the board keeps nominal gyro axes and scales"
+                      % ("\n" if a is None else ""))
+                return True
+        tries += 1
+        if tries > args.max_tries:
+            print("no turn recorded after %d captures: going on with nominal gyro axes" % (tries - 1))
+            return True
+        r = capture(board, args)
+        if r is None:
+            return False
+        if r == "refused":
+            continue
+        e, aux, payload = r
+        now = (payload >> 8) & 0xFF
+        if e in (0, ERR_REPEATED, ERR_TILTED) and now > turns:
+            where = POSES[aux] if aux < 6 else "tilted"
+            print("  turn %d recorded (%s%s)" % (now, where, ", a pose captured already: fine" if e == ERR_REPEATED
+                                                  else ", not flat: fine for a turn" if e == ERR_TILTED else ""))
+            tries = 0
+        else:
+            print("  no turn recorded: %s" % (ERR_TEXT.get(e, "error %d" % e) if e else "the board counted none"))
+        turns = now
+    return True
+
+
+def gyro_result(board):
+    """EV_GYRO, which follows a COMPUTE reply whose err is OK: what the
+    board did with the gyros, printed."""
+    ev = board.event(3.0, codes=(EV_GYRO,))
+    if ev is None:
+        print("gyros: no EV_GYRO from the board: gyro axes and scales as before (biases from the poses)")
+        return
+    _, e, aux, payload = ev
+    if e == 0:
+        print("gyros: axes and scales fitted from %d turns, RMS turn residual %s urad" % (
+            aux, ">= 4294967295" if payload == 0xFFFFFFFF else payload))
+    elif e == ERR_INCOMPLETE:
+        more = aux & 0x7F
+        print("gyros: not fitted: %s%s (%d turns recorded); the gyro axes and scales stay nominal, biases "
+              "from the poses (calibrate again with more turns)"
+              % ("%d more turn%s needed" % (more, "" if more == 1 else "s") if more else "more turns needed",
+                 ", about other axes" if aux & 0x80 else "", payload))
+    elif e == ERR_CALCHECK:
+        print("gyros: the fit failed (no convergence, or RMS turn residual %d urad over 2000: a disturbed "
+              "turn); the gyro axes and scales stay nominal, biases from the poses" % payload)
+    else:
+        print("gyros: %s (aux %d, payload %d); the gyro axes and scales stay nominal"
+              % (ERR_TEXT.get(e, "error %d" % e), aux, payload))
+
+
+def calibrate(board, args):
     err, _, _ = board.command("enter")
     if err == 1:
         print("the board was in calibration mode already: restarting it")
@@ -556,6 +646,7 @@ def calibrate(board, args):
         return 1
     mask = 0
     tries = 0
+    turns = 0
     while mask != 0x3F:
         want = next(i for i in range(6) if not mask & (1 << i))
         if not args.script or tries == 0:
@@ -568,30 +659,23 @@ def calibrate(board, args):
             print("giving up after %d captures" % (tries - 1))
             board.command("abort")
             return 1
-        err, _, _ = board.command("capture")
-        if err:
-            print("capture: the board refuses: %s" % ERR_TEXT.get(err, err))
+        r = capture(board, args)
+        if r is None:
+            board.command("abort")
+            return 1
+        if r == "refused":
             continue
-        while True:
-            ev = board.event(args.pose_timeout)
-            if ev is None:
-                print("\nno answer from the board during the capture")
-                board.command("abort")
-                return 1
-            code, e, aux, payload = ev
-            if code == EV_PROGRESS:
-                phase = "averaging" if aux == 1 else "waiting until still"
-                out.write("\r  %s %s" % (bar(payload), phase))
-                out.flush()
-                continue
-            out.write("\n")
-            if e:
-                print("  pose refused: %s" % ERR_TEXT.get(e, "error %d" % e))
-            else:
-                mask = payload & 0x3F
-                print("  captured pose %s (%d of 6)" % (POSES[aux] if aux < 6 else aux, bin(mask).count("1")))
-                tries = 0
-            break
+        e, aux, payload = r
+        turns = (payload >> 8) & 0xFF
+        if e:
+            print("  pose refused: %s" % ERR_TEXT.get(e, "error %d" % e))
+        else:
+            mask = payload & 0x3F
+            print("  captured pose %s (%d of 6)" % (POSES[aux] if aux < 6 else aux, bin(mask).count("1")))
+            tries = 0
+    if not gyro_turns(board, args, turns):
+        board.command("abort")
+        return 1
     err, worst, payload = locked_still(board, "compute", timeout=10.0)
     if err in (ERR_LOCKED, ERR_MOVING):
         print("compute: the board refuses: %s" % why(err, worst))
@@ -604,6 +688,7 @@ def calibrate(board, args):
         board.command("abort")
         return 1
     print("compute: accepted by the board")
+    gyro_result(board)
     a = ask("Commit this calibration to the board's storage? [y/N] ", args)
     if a is None or a.lower() not in ("y", "yes"):
         print("not committed: the previous calibration stays in force")
@@ -619,6 +704,9 @@ def calibrate(board, args):
     print("in force: accel scale %s counts/(m/s^2), bias %s counts" % (
         ", ".join("%.3f" % v for v in acc["scale"]), ", ".join("%.2f" % v for v in acc["bias"])))
     print("          accel K0 %s" % ", ".join("%.6f" % v for v in acc["K0"]))
+    gyr = cal["gyro"]
+    print("          gyro scale %s counts/(rad/s), Kp %s" % (
+        ", ".join("%.3f" % v for v in gyr["scale"]), ", ".join("%.6f" % v for v in gyr["Kp"])))
     return 0
 
 

@@ -225,5 +225,116 @@ class Upload(unittest.TestCase):
         self.assertEqual(sc.upload(fake_board(FakeBus(end_err=8)), a), 1)
 
 
+class FakeCalBus:
+    """The board's side of calibration mode, as docs/can.md states it: each
+    CAPTURE gives EV_PROGRESS and EV_POSE (the next result of `poses`, the
+    turns in payload bits 8-15: every still capture after the first ends
+    one), COMPUTE its reply then EV_GYRO (`gyro`: err, aux, payload), UNLOCK
+    a nonce, COMMIT slot 0, READ_CAL a page (1.0 everywhere)."""
+
+    def __init__(self, poses, gyro):
+        self.poses, self.gyro = list(poses), gyro
+        self.sent, self.queue, self.mask, self.turns, self.still = [], [], 0, 0, 0
+
+    def reply(self, code, err, aux, payload):
+        d = bytearray([code, err, aux]) + struct.pack("<I", payload) + bytes(1)
+        d[7] = sc.frame_crc(0x111, d)
+        self.queue.append(Msg(0x111, bytes(d)))
+
+    def send(self, m):
+        self.sent.append(m)
+        d = m.data
+        code = d[0]
+        if code == 2:  # CAPTURE
+            self.reply(2, 0, 0, 0)
+            self.reply(0x40, 0, 1, 0)
+            err, pose = self.poses.pop(0)
+            if err in (0, 3, 4):  # a still capture ends a turn (the first starts the chain)
+                self.turns += 1 if self.still else 0
+                self.still += 1
+            if err == 0:
+                self.mask |= 1 << pose
+            self.reply(0x41, err, pose, self.mask | self.turns << 8)
+        elif code == 3:
+            self.reply(3, 0, 0xFF, 1234)
+            if self.gyro is not None:
+                self.reply(0x43, *self.gyro)
+        elif code == 9:
+            self.reply(9, 0, 0, 0x1234567)
+        elif code == 4:
+            self.reply(4, 0, 0, 1)
+        elif code == 7:
+            self.reply(7, 0, d[2], struct.unpack("<I", struct.pack("<f", 1.0))[0])
+        else:
+            self.reply(code, 0, 0, 0)
+
+    def recv(self, timeout=None):
+        return self.queue.pop(0) if self.queue else None
+
+    def shutdown(self):
+        pass
+
+
+class CalArgs:
+    can, yes, script, max_tries, pose_timeout = "vcan0", True, True, 20, 1.0
+
+
+class Calibrate(unittest.TestCase):
+    SIX = [(0, p) for p in range(6)]
+
+    def run_cal(self, bus, answers):
+        import io
+        stdin, stdout = sys.stdin, sys.stdout
+        sys.stdin, sys.stdout = io.StringIO(answers), io.StringIO()
+        try:
+            rc = sc.calibrate(fake_board(bus), CalArgs())
+            return rc, sys.stdout.getvalue()
+        finally:
+            sys.stdin, sys.stdout = stdin, stdout
+
+    def captures(self, bus):
+        return sum(1 for m in bus.sent if m.arbitration_id == 0x110 and m.data[0] == 2)
+
+    def test_more_turns_are_asked_until_nine(self):
+        # six faces (five turns), then REPEATED, a MOVING one (no turn: retried
+        # without a new answer in --script), TILTED, two REPEATED: nine turns
+        bus = FakeCalBus(self.SIX + [(3, 4), (2, 0xFF), (4, 0xFF), (3, 0), (3, 2)], (0, 9, 87))
+        rc, out = self.run_cal(bus, "\n" * 6 + "\n" * 4)
+        self.assertEqual(rc, 0, out)
+        self.assertEqual(self.captures(bus), 11)
+        self.assertIn("(4 more turns for the gyros; 'skip' to keep nominal gyro axes)", out)
+        self.assertIn("(1 more turn for the gyros;", out)
+        self.assertEqual(out.count("Turn the board onto another face"), 4, out)
+        self.assertIn("turn 6 recorded (+Z up, a pose captured already: fine)", out)
+        self.assertIn("no turn recorded: the board moved while averaging", out)
+        self.assertIn("turn 7 recorded (tilted, not flat: fine for a turn)", out)
+        self.assertIn("gyros: axes and scales fitted from 9 turns, RMS turn residual 87 urad", out)
+        cmds = [m.data[0] for m in bus.sent if m.arbitration_id == 0x110]
+        self.assertEqual(cmds[-47 - 4:-47], [9, 3, 9, 4], "UNLOCK, COMPUTE, UNLOCK, COMMIT after the turns")
+
+    def test_skip_and_end_of_input_go_on_to_compute(self):
+        for answers in ("\n" * 6 + "skip\n", "\n" * 6):
+            bus = FakeCalBus(self.SIX, (6, 4, 5))
+            rc, out = self.run_cal(bus, answers)
+            self.assertEqual(rc, 0, out)
+            self.assertEqual(self.captures(bus), 6)
+            self.assertIn("going on without more turns: the board keeps nominal gyro axes and scales", out)
+            self.assertIn("gyros: not fitted: 4 more turns needed (5 turns recorded); the gyro axes and scales "
+                          "stay nominal", out)
+
+    def test_gyro_outcomes_are_reported(self):
+        for gyro, want in (((6, 0x80 | 2, 7), "2 more turns needed, about other axes (7 turns recorded)"),
+                           ((8, 0xFF, 4100), "the fit failed (no convergence, or RMS turn residual 4100 urad"),
+                           (None, "gyros: no EV_GYRO from the board")):
+            rc, out = self.run_cal(FakeCalBus(self.SIX, gyro), "\n" * 6 + "skip\n")
+            self.assertEqual(rc, 0, out)
+            self.assertIn(want, out)
+
+    def test_dbc_names_ev_gyro(self):
+        with open(DBC) as f:
+            text = f.read()
+        self.assertRegex(text, r'VAL_ 273 Code .* 67 "EV_GYRO"')
+
+
 if __name__ == "__main__":
     unittest.main(argv=sys.argv[:1])

@@ -294,7 +294,9 @@ if [[ -f $dbc ]]; then
         timeout 150 "$sc" calibrate --can "$SINS_CAN" --script < "$work/answers" > "$work/cal2.out" 2>&1 &
         cpid=$!
         exec {afd}> "$work/answers"
-        printf '\n\n\n\n\n\n' >&$afd
+        # six poses, then 'skip' at the prompt for more gyro turns (the
+        # input stays open here: its end would also go on to COMPUTE)
+        printf '\n\n\n\n\n\nskip\n' >&$afd
         for ((i = 0; i < 1500; i++)); do
             grep -q 'Commit this calibration' "$work/cal2.out" && break
             sleep 0.1
