@@ -13,7 +13,7 @@ add_test(NAME board.svd_registers
          COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/check_svd.py ${PROJECT_SOURCE_DIR})
 add_test(NAME board.svd_check_can_fail
          COMMAND bash -c "sed 's/#define FLASH_BASE_R 0x40023C00u/#define FLASH_BASE_R 0x40023C04u/' ${PROJECT_SOURCE_DIR}/hal/mcu/stm32f4/stm32f4_regs.h > svd_probe_regs.h && ! SINS_REGS_H=svd_probe_regs.h ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/check_svd.py ${PROJECT_SOURCE_DIR}")
-foreach(case replay cal_over_can commit_resets bus_off output_1khz sensor_faults debug_freeze clkin dronecan
+foreach(case replay cal_over_can cal_gyro commit_resets bus_off output_1khz sensor_faults debug_freeze clkin dronecan
              deterministic refusals upload)
   add_test(NAME board.${case}
            COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_board.py ${case} ${SINS_BOARD_ARGS})
@@ -21,7 +21,7 @@ foreach(case replay cal_over_can commit_resets bus_off output_1khz sensor_faults
 endforeach()
 # These run two emulators at once: they take both cores of the 2-core
 # machines (ctest then runs nothing beside them, e.g. the VM suite).
-set_tests_properties(board.replay board.cal_over_can board.commit_resets board.sensor_faults
+set_tests_properties(board.replay board.cal_over_can board.cal_gyro board.commit_resets board.sensor_faults
                      PROPERTIES PROCESSORS 2)
 
 # The portable ICM-42688-P driver against the same chip model (host, ASan+UBSan):

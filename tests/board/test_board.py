@@ -3,7 +3,7 @@
 emulated board (sins-board-emu), against the host replay (sins-replay) of
 the same recordings. One case per ctest test:
   test_board.py CASE HOST_BIN CROSS_BIN SRC_ROOT
-CASE: replay, cal_over_can, commit_resets, bus_off, output_1khz, sensor_faults,
+CASE: replay, cal_over_can, cal_gyro, commit_resets, bus_off, output_1khz, sensor_faults,
 debug_freeze, clkin, deterministic, refusals, upload.
 Recordings are made by sins-sim from tests/board/data/*.scenario.json in the
 board's native units (20-bit, 8192 LSB/g, 131 LSB/dps). Frames are compared
@@ -395,6 +395,64 @@ def case_cal_over_can():
     check(rc == 0 and len(boots) == 2 and boots[1][1]['slot'] == 0 and boots[1][1]['reset'] & 2,
           'reset after COMMIT: the boot report says reset pin, slot 0 in force')
     check(rd == hrd, 'reset after COMMIT: READ_CAL gives the committed value')
+
+
+def case_cal_gyro():
+    """Issue 12 item 4 on the board image: the hand-turned board of
+    board_gyro.scenario.json (eleven faces, ten turns), the command log of
+    tests/can/calgyro.py with the board's own nonces. Its replies are the
+    host's (sins-replay, can.calmode_gyro_turns), UNLOCK's nonce masked; the
+    COMPUTE reply, which waits for the gyro fit, comes within 0.5 s; no
+    sample is lost during the fit (DIAG's overrun count)."""
+    import calgyro as cg
+    rec, _ = sim('board_gyro')
+    t_compute, t_commit, _ = cg.times()
+    nonces = []
+    for k, tu in enumerate((t_compute, t_commit)):  # as board_nonces: a run stopped after the k-th UNLOCK
+        log = os.path.join(tmp, 'gyro_nonce%d.in.log' % k)
+        cg.gyro_log(log, nonces=tuple(nonces) + (0,) * (2 - len(nonces)))
+        rc, frames, rep, err = emu('gyro_nonce%d' % k, rec, None, log, ('until=%d' % (tu - UNLOCK_BEFORE + 30000),))
+        un = [r for _, r in replies(frames) if r['code'] == UNLOCK]
+        if not check(rc == 0 and len(un) == k + 1 and un[k]['err'] == 0,
+                     'gyro: the board answers UNLOCK %d with nonce %08x %s'
+                     % (k + 1, un[-1]['payload'] if un else 0, err.strip()[:200])):
+            return
+        nonces.append(un[k]['payload'])
+    log, hlog = os.path.join(tmp, 'gyro.in.log'), os.path.join(tmp, 'gyro_host.in.log')
+    cg.gyro_log(log, nonces=tuple(nonces))
+    cg.gyro_log(hlog)
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        fb = ex.submit(emu, 'gyro', rec, None, log)
+        fh = ex.submit(replay, 'gyro', rec, None, hlog)
+        rc, frames, rep, err = fb.result()
+        host = fh.result()
+    check(rc == 0 and not rep.get('resets'), 'gyro calibration on the board: exit 0, no reset %s' % err.strip()[:200])
+    br, hr = replies(frames), replies(host)
+    bm, hm = unlock_masked([r for _, r in br]), unlock_masked([r for _, r in hr])
+    n = next((k for k in range(min(len(bm), len(hm))) if bm[k] != hm[k]), None)
+    g = [r for _, r in br if r['code'] == cg.EV_GYRO]
+    check(bm == hm and len(bm) >= 11 * 6 + 5 + 47 and g and g[0]['err'] == 0 and g[0]['aux'] == 10,
+          'every reply and event is the host\'s, UNLOCK\'s nonce apart (%d: eleven captures with their events, '
+          'COMPUTE, EV_GYRO OK from %s turns, RMS %s urad, COMMIT, %d READ_CAL pages)%s'
+          % (len(bm), g[0]['aux'] if g else '-', g[0]['payload'] if g else '-', cg.CAL_PAGES,
+             '' if n is None else '; first difference at %d: board %s, host %s'
+             % (n, bm[n] if n < len(bm) else '-', hm[n] if n < len(hm) else '-')))
+    comp = [t for t, r in br if r['code'] == cg.COMPUTE]
+    dt = (comp[0] - t_compute) / 1e3 if comp else -1.0
+    check(comp and 0 <= dt <= 500, 'COMPUTE\'s reply, after the gyro fit, %.1f ms after the command (limit 500 ms)' % dt)
+    d = [(t, diag(x)['overruns']) for t, i, x in frames if i == DIAG]
+    before = [o for t, o in d if t <= t_compute]
+    after = [o for t, o in d if comp and comp[0] <= t < t_commit]
+    check(before and after and after[0] == before[-1],
+          'no sample lost during the fit: DIAG overruns %s before COMPUTE, %s after its reply (before COMMIT)'
+          % (before[-1] if before else '-', after[0] if after else '-'))
+    cal = cg.cal_of_pages([r for _, r in br])
+    truth = json.load(open(sim('board_gyro')[1]))
+    if check(cal is not None, 'gyro: READ_CAL of all %d pages' % cg.CAL_PAGES):
+        ang, sc = cg.gyro_errors(cal, truth)
+        check(max(ang) <= 300e-6 and max(abs(x) for x in sc) <= 1e-3,
+              'the board\'s gyro axes within 300 urad of the truth (%s), scales within 0.1 %% (%s ppm)'
+              % (', '.join('%.1f' % (a * 1e6) for a in ang), ', '.join('%+.0f' % (x * 1e6) for x in sc)))
 
 
 def case_dronecan():

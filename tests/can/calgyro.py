@@ -17,7 +17,9 @@ CAL_PAGES = 47
 # between them (pose p still from p * 3.7 s), then 4 s still on the last
 POSE_PERIOD_S, N_POSES = 3.7, 11
 UNLOCK_BEFORE = 20000   # us: UNLOCK 20 ms before the command it unlocks
-COMMIT_AFTER = 600000   # us after COMPUTE: its reply (the fit) comes within 0.5 s
+# us after COMPUTE: its reply (the fit) comes within 0.5 s; the board's 1 Hz
+# DIAG frame then falls between that reply and COMMIT (whose erase loses samples)
+COMMIT_AFTER = 1500000
 READ_AFTER = 300000     # us after COMMIT: the first READ_CAL
 READ_STEP = 5000        # us between READ_CAL pages (the board queues four commands)
 # sins-replay's nonces (the deterministic default hal_nonce): the k-th UNLOCK's
