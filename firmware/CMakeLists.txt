@@ -67,6 +67,7 @@ add_library(sins_app STATIC
     src/dcan.c
     src/calmode.c
     src/calmode_cal.c
+    src/calmode_gyro.c
     src/store.c
     src/upload.c)
 target_include_directories(sins_app PUBLIC include ${PROJECT_SOURCE_DIR}/hal)

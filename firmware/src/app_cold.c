@@ -265,6 +265,20 @@ static void app_commit(sins_app_t *app, canp_reply_t *rep)
     cm->mask = 0u;
 }
 
+/* COMPUTE's result, the gyros' too: the one admission (what COMMIT would
+ * put in force must pass it), the reply, and after an accepted one the
+ * gyro fit's EV_GYRO. */
+static void app_computed(sins_app_t *app, canp_reply_t *rep)
+{
+    if (rep->err == CANP_OK && cal_admit(&app->calm.result, &app->board, NULL) < 0) {
+        calmode_refuse(&app->calm, rep);
+    }
+    app_reply(app, rep);
+    if (rep->err == CANP_OK) {
+        app_reply(app, &app->calm.gyro_ev);
+    }
+}
+
 uint32_t app_idle(sins_app_t *app)
 {
     app_pending_t *p = &app->pending;
@@ -279,14 +293,20 @@ uint32_t app_idle(sins_app_t *app)
         if (cmd == CANP_CMD_UPLOAD) {
             upload_cmd(app, p->aux[i], p->arg[i], &rep);
         } else if (cmd == CANP_CMD_COMPUTE) {
-            calmode_compute(&app->calm, &app->board.accel, &app->board.gyro,
-                            app->cal_valid ? &app->cal : NULL, hal_board_info()->g_mps2, &rep);
-            /* the one admission: what COMMIT would put in force must pass it */
-            if (rep.err == CANP_OK && cal_admit(&app->calm.result, &app->board, NULL) < 0) {
-                calmode_refuse(&app->calm, &rep);
+            if (calmode_compute(&app->calm, &app->board.accel, &app->board.gyro,
+                                app->cal_valid ? &app->cal : NULL, hal_board_info()->g_mps2,
+                                &rep) == 0) {
+                continue; /* the gyro fit runs: its end replies (app_fit_step) */
             }
+            app_computed(app, &rep);
+            continue;
         } else if (cmd == CANP_CMD_COMMIT) {
             app_commit(app, &rep);
+        } else if (cmd == CANP_CMD_CONFIG && calmode_fitting(&app->calm)) {
+            rep.code = cmd; /* the fit holds the scratch that the store writes through */
+            rep.err = CANP_ERR_BUSY;
+            rep.aux = 0u;
+            rep.payload = 0u;
         } else if (cmd == CANP_CMD_CONFIG) {
             app_config_cmd(app, p->aux[i], p->arg[i], &rep);
         } else { /* CANP_CMD_READ_CAL */
@@ -298,6 +318,12 @@ uint32_t app_idle(sins_app_t *app)
         app_reply(app, &rep);
     }
     p->n = 0u;
+    if (calmode_fitting(&app->calm)) { /* one step of COMPUTE's gyro fit */
+        canp_reply_t rep;
+        if (calmode_fit_step(&app->calm, &app->board.gyro, &rep, &app->calm.gyro_ev) == 1) {
+            app_computed(app, &rep);
+        }
+    }
     return n;
 }
 

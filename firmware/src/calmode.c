@@ -36,6 +36,93 @@ static void calmode_acc_reset(calmode_acc_t *a)
     }
 }
 
+static void calmode_run_reset(calmode_run_t *r)
+{
+    for (uint32_t j = 0u; j < 4u; j++) {
+        r->s[j] = 0;
+    }
+    for (uint32_t j = 0u; j < 3u; j++) {
+        r->w[j] = 0;
+        r->cone[j] = 0;
+    }
+    r->n = 0u;
+    r->bad = false;
+}
+
+/* A new calibration: no turns, no chain. */
+static void calmode_turns_reset(calmode_t *cm)
+{
+    calmode_run_reset(&cm->run);
+    cm->run_avg = cm->run;
+    cm->have_prev = false;
+    cm->n_turns = 0u;
+}
+
+static int32_t calmode_clip_g(int32_t c)
+{
+    const int32_t lim = 524288; /* 2^19: the 20-bit data's range */
+    return c > lim ? lim : (c < -lim ? -lim : c);
+}
+
+/* One sample into the running turn (integer; bounds in calmode.h). */
+static void calmode_run_add(calmode_run_t *r, const int32_t raw_g[4])
+{
+    if (r->bad) {
+        return;
+    }
+    if (r->n >= CALMODE_TURN_N_MAX) {
+        r->bad = true;
+        return;
+    }
+    int32_t c[4];
+    for (uint32_t j = 0u; j < 4u; j++) {
+        c[j] = calmode_clip_g(raw_g[j]);
+    }
+    /* the coning term with the sum before this sample: S_{k-1} / 256 <= 2^21 */
+    const int64_t sx = (int64_t)r->s[0] / CALMODE_CONE_DIV;
+    const int64_t sy = (int64_t)r->s[1] / CALMODE_CONE_DIV;
+    const int64_t sz = (int64_t)r->s[2] / CALMODE_CONE_DIV;
+    r->cone[0] += sy * c[2] - sz * c[1];
+    r->cone[1] += sz * c[0] - sx * c[2];
+    r->cone[2] += sx * c[1] - sy * c[0];
+    r->n++;
+    for (uint32_t j = 0u; j < 4u; j++) {
+        const int32_t v = r->s[j] + c[j]; /* |s| <= 2^28 before: no overflow */
+        if (v > CALMODE_TURN_S_MAX || v < -CALMODE_TURN_S_MAX) {
+            r->bad = true;
+        }
+        r->s[j] = v;
+    }
+    for (uint32_t j = 0u; j < 3u; j++) {
+        r->w[j] += (int64_t)r->n * c[j];
+    }
+}
+
+/* A capture's averaging ended still (pose in, repeated or tilted): the turn
+ * since the previous one is recorded, and a new one starts. */
+static void calmode_turn_end(calmode_t *cm, const calmode_acc_t *a)
+{
+    int32_t m[3];
+    for (uint32_t j = 0u; j < 3u; j++) {
+        /* Q8 mean: |ref| < 2^20, |sum / n| <= 2^15: < 2^29 */
+        m[j] = (int32_t)((int64_t)a->ref[j] * 256 + (a->sum[j] * 256) / (int64_t)a->n);
+    }
+    if (cm->have_prev && !cm->run_avg.bad && cm->run_avg.n > 0u && cm->n_turns < CALMODE_TURNS_MAX) {
+        calmode_turn_t *t = &cm->turn[cm->n_turns];
+        t->run = cm->run_avg;
+        for (uint32_t j = 0u; j < 3u; j++) {
+            t->ga_q8[j] = cm->prev_q8[j];
+            t->gb_q8[j] = m[j];
+        }
+        cm->n_turns++;
+    }
+    for (uint32_t j = 0u; j < 3u; j++) {
+        cm->prev_q8[j] = m[j];
+    }
+    cm->have_prev = true;
+    calmode_run_reset(&cm->run);
+}
+
 void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, uint8_t present_g)
 {
     cm->cfg = *cfg;
@@ -60,8 +147,11 @@ void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, ui
     cm->wait_n = 0u;
     cm->have_blk0 = false;
     cm->still = false;
+    cm->fit_t = 0u;
+    cm->fit_iter = 0u;
     calmode_blk_reset(cm);
     calmode_acc_reset(&cm->cur);
+    calmode_turns_reset(cm);
 }
 
 int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
@@ -78,10 +168,12 @@ int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
             cm->state = CALMODE_READY;
             cm->mask = 0u;
             cm->percent = 0u;
+            calmode_turns_reset(cm);
         }
         return 1;
     case CANP_CMD_CAPTURE:
-        if (cm->state == CALMODE_WAIT_STILL || cm->state == CALMODE_AVERAGING) {
+        if (cm->state == CALMODE_WAIT_STILL || cm->state == CALMODE_AVERAGING ||
+            cm->state == CALMODE_FITTING) {
             rep->err = CANP_ERR_BUSY;
         } else if (cm->state != CALMODE_READY) {
             rep->err = CANP_ERR_STATE;
@@ -96,10 +188,12 @@ int32_t calmode_command(calmode_t *cm, const canp_cmd_t *cmd, canp_reply_t *rep)
         cm->state = CALMODE_IDLE;
         cm->mask = 0u;
         cm->percent = 0u;
+        calmode_turns_reset(cm);
         return 1;
     case CANP_CMD_STATUS:
         rep->aux = (uint8_t)cm->state;
-        rep->payload = (cm->mask & 0x3Fu) | ((cm->percent & 0x7Fu) << 8u);
+        rep->payload = (cm->mask & 0x3Fu) | ((cm->percent & 0x7Fu) << 8u) |
+                       ((cm->n_turns & 0xFFu) << 16u);
         return 1;
     default:
         return 0;
@@ -170,7 +264,7 @@ static int32_t calmode_pose_done(calmode_t *cm, uint8_t err, int32_t pose, canp_
     ev->code = CANP_EV_POSE;
     ev->err = err;
     ev->aux = pose < 0 ? 0xFFu : (uint8_t)pose;
-    ev->payload = cm->mask & 0x3Fu;
+    ev->payload = (cm->mask & 0x3Fu) | ((cm->n_turns & 0xFFu) << 8u);
     return 1;
 }
 
@@ -186,11 +280,15 @@ static int32_t calmode_progress(calmode_t *cm, uint32_t phase, canp_reply_t *ev)
 int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_g[4],
                        canp_reply_t *ev)
 {
+    if (cm->have_prev && cm->state >= CALMODE_READY && cm->state <= CALMODE_AVERAGING) {
+        calmode_run_add(&cm->run, raw_g); /* the turn since the last still capture */
+    }
     if (cm->state == CALMODE_WAIT_STILL) {
         cm->wait_n++;
         int64_t sums[4];
         const int32_t b = calmode_block(cm, raw_a, sums);
         if (b > 0) {
+            cm->run_avg = cm->run; /* a turn ends where the averaging starts */
             cm->state = CALMODE_AVERAGING;
             cm->have_blk0 = false;
             calmode_acc_reset(&cm->cur);
@@ -249,6 +347,7 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
         }
         return 0;
     }
+    calmode_turn_end(cm, a); /* still: gravity known, whatever the pose */
     const int32_t pose = calmode_pose_of(cm, a);
     if (pose < 0) {
         return calmode_pose_done(cm, CANP_ERR_TILTED, -1, ev);

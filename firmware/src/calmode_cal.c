@@ -29,6 +29,7 @@ void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_coun
         cfg->drift_max = 2;
     }
     cfg->progress_step = 25u;
+    cfg->rate_hz = r;
 }
 
 static void calmode_to_pose(const calmode_acc_t *a, cal_pose_t *p)
@@ -51,20 +52,24 @@ static void calmode_to_pose(const calmode_acc_t *a, cal_pose_t *p)
     p->n = a->n;
 }
 
-void calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
-                     const sins_cal_t *prev, double g_mps2, canp_reply_t *rep)
+int32_t calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                        const sins_cal_t *prev, double g_mps2, canp_reply_t *rep)
 {
     rep->code = CANP_CMD_COMPUTE;
     rep->err = CANP_OK;
     rep->aux = 0xFFu;
     rep->payload = 0u;
+    if (cm->state == CALMODE_FITTING) {
+        rep->err = CANP_ERR_BUSY;
+        return 1;
+    }
     if (cm->state != CALMODE_READY && cm->state != CALMODE_COMPUTED) {
         rep->err = CANP_ERR_STATE;
-        return;
+        return 1;
     }
     if ((cm->mask & 0x3Fu) != 0x3Fu) {
         rep->err = CANP_ERR_INCOMPLETE;
-        return;
+        return 1;
     }
     /* Cold-path scratch (scratch.h: owner calmode_compute), off the stack
      * (1 KiB image budget); not reentrant (one application thread). */
@@ -88,13 +93,20 @@ void calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nomina
     if (rc == -SINS_ECAL_EQ9) {
         rep->err = CANP_ERR_EQ9;
         cm->state = CALMODE_READY;
-        return;
+        return 1;
     }
     if (rc < 0) {
         calmode_refuse(cm, rep);
-        return;
+        return 1;
+    }
+    /* the gyros from the turns (calmode_gyro.c): the reply when the fit ends */
+    cm->fit_rep = *rep;
+    if (calmode_gyro_begin(cm, nom_g) == 1) {
+        cm->state = CALMODE_FITTING;
+        return 0;
     }
     cm->state = CALMODE_COMPUTED;
+    return 1;
 }
 
 void calmode_refuse(calmode_t *cm, canp_reply_t *rep)

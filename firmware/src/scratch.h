@@ -25,6 +25,7 @@
 
 #include "sins/cal.h"
 #include "sins/cal_six.h"
+#include "sins/calmode.h"
 #include "sins/fdi.h"
 #include "sins/lever.h"
 #include "sins/quad.h"
@@ -72,6 +73,21 @@ typedef struct {
             cal_pose_t poses[CAL_SIX_POSES]; /* calmode_compute (calmode_cal.c) */
             sins_cal_t six;                  /* cal_six_compute (cal_six.c) */
         } calmode;
+        /* calmode_fit_step (calmode_gyro.c), from COMPUTE through the state
+         * CALMODE_FITTING (between idle calls: nothing else that uses the
+         * scratch runs then; app_idle refuses CONFIG, calmode CAPTURE,
+         * COMPUTE and COMMIT, upload needs an idle calibration mode) */
+        struct {
+            double a[3][3];     /* the triad: counts = a omega + bias */
+            double ainv[3][3];
+            double det;
+            double nrm[9][9];   /* normal equations of the iteration */
+            double grad[9];
+            double r[CALMODE_TURNS_MAX]; /* |residual| of each turn, rad */
+            double huber;       /* the robust loss's corner, rad (0: plain) */
+            double ss;          /* sum of squared residuals of the iteration */
+            double step;        /* largest relative change of the last solve */
+        } gyrofit;
     } u;
 } sins_scratch_t;
 

@@ -731,8 +731,15 @@ std::vector<std::pair<uint32_t, uint8_t>> full_session()
 TEST(Session, CommitOverCanIsStoredAndLoadedAtTheNextBoot)
 {
     Session s(full_session(), UINT32_MAX);
-    ASSERT_EQ(s.replies.size(), 17u); // ENTER, 6 x (CAPTURE, EV_POSE), 2 x (UNLOCK, COMPUTE/COMMIT)
+    // ENTER, 6 x (CAPTURE, EV_POSE), 2 x (UNLOCK, COMPUTE/COMMIT), EV_GYRO after COMPUTE
+    ASSERT_EQ(s.replies.size(), 18u);
     for (const auto &r : s.replies) {
+        if (r.code == CANP_EV_GYRO) { // six poses make five turns: four more wanted, gyro axes nominal
+            EXPECT_EQ(r.err, CANP_ERR_INCOMPLETE);
+            EXPECT_EQ(r.aux, CALMODE_TURNS_MIN - 5u);
+            EXPECT_EQ(r.payload, 5u);
+            continue;
+        }
         EXPECT_EQ(r.err, CANP_OK) << int(r.code);
     }
     EXPECT_EQ(s.replies.back().code, CANP_CMD_COMMIT);

@@ -31,12 +31,21 @@
 #define CALMODE_WAIT_STILL 2u
 #define CALMODE_AVERAGING 3u
 #define CALMODE_COMPUTED 4u
+#define CALMODE_FITTING 5u  /* COMPUTE's gyro fit runs, a turn per idle call */
 
 #define CALMODE_WIN_MAX 4096u       /* largest stillness block, samples */
 #define CALMODE_DEV_MAX 32767       /* deviation clip of the accumulators, counts */
 #define CALMODE_PHASE_WAIT 0u       /* EV_PROGRESS aux */
 #define CALMODE_PHASE_AVG 1u
 #define CALMODE_NS 8u               /* accel x,y,z,0 then gyro x,y,z,0 */
+#define CALMODE_TURNS_MAX 12u       /* turns kept for the gyro fit */
+#define CALMODE_TURNS_MIN 9u        /* turns the gyro fit needs (the six poses give five) */
+#define CALMODE_TURN_N_MAX 65535u   /* longest turn, samples */
+#define CALMODE_TURN_S_MAX 268435456 /* largest |summed counts| of a turn (2^28) */
+#define CALMODE_CONE_DIV 256        /* the coning sum takes the running sum / 256 */
+#define CALMODE_FIT_ITER_MAX 12u    /* Gauss-Newton iterations of the gyro fit */
+#define CALMODE_FIT_RMS_MAX 2e-3    /* rad: a fit above this RMS residual is refused */
+#define CALMODE_AUX_AXES 0x80u      /* EV_GYRO INCOMPLETE aux: turns about too few axes */
 
 typedef struct {
     uint32_t win;          /* stillness block, samples (1..CALMODE_WIN_MAX) */
@@ -48,6 +57,7 @@ typedef struct {
     int32_t side_max;      /* the other two axes: |mean| <= side_max, counts */
     int32_t drift_max;     /* a block mean may differ from the pose's first by this, counts */
     uint32_t progress_step; /* EV_PROGRESS every this many percent (1..100) */
+    uint32_t rate_hz;      /* sample rate: the gyro fit's time step */
 } calmode_cfg_t;
 
 typedef struct {
@@ -56,6 +66,26 @@ typedef struct {
     int64_t sumsq[CALMODE_NS]; /* sum of (m - ref)^2 */
     uint32_t n;
 } calmode_acc_t;
+
+/* A turn being integrated (per sample, integer): the raw gyro counts from
+ * the end of one still capture on. |s| <= 2^28 + 2^19 (checked), |c| <= 2^19
+ * (clipped), n <= 2^16: w = sum k c_k < 2^51, cone = sum (S_{k-1}/256) x c_k
+ * < 2^56. */
+typedef struct {
+    int32_t s[4];      /* sum of counts, gyro x, y, z, 0 */
+    int64_t w[3];      /* sum of k c_k, k = 1..n */
+    int64_t cone[3];   /* sum of (S_{k-1} / CALMODE_CONE_DIV) x c_k */
+    uint32_t n;
+    bool bad;          /* too long or too large: not a turn */
+} calmode_run_t;
+
+/* A recorded turn: its integrals and the gravity before and after it (the
+ * two still captures' accelerometer means, Q8 counts, x, y, z). */
+typedef struct {
+    calmode_run_t run;
+    int32_t ga_q8[3];
+    int32_t gb_q8[3];
+} calmode_turn_t;
 
 typedef struct {
     calmode_cfg_t cfg;
@@ -78,6 +108,19 @@ typedef struct {
     sins_cal_t result;  /* valid in CALMODE_COMPUTED */
     cal_six_report_t rep;
     bool still;         /* the last completed stillness block was still (every state) */
+    /* gyro turns (docs/calmode.md, "The gyros") */
+    calmode_run_t run;      /* since the last still capture */
+    calmode_run_t run_avg;  /* run at the start of the running capture's averaging */
+    bool have_prev;         /* a still capture started the chain */
+    int32_t prev_q8[3];     /* its accelerometer means, Q8 counts */
+    uint32_t n_turns;
+    calmode_turn_t turn[CALMODE_TURNS_MAX];
+    /* the gyro fit (state CALMODE_FITTING): its progress; the numbers in
+     * the cold scratch (owner calmode_fit_step) */
+    uint32_t fit_t;         /* next turn of the running iteration */
+    uint32_t fit_iter;
+    canp_reply_t fit_rep;   /* COMPUTE's reply, sent when the fit ends */
+    canp_reply_t gyro_ev;   /* EV_GYRO, after COMPUTE's reply */
 } calmode_t;
 
 /* Defaults from the board: win rate/10, avg_n 2 s, timeout 30 s, var_max
@@ -129,10 +172,36 @@ static inline bool calmode_active(const calmode_t *cm)
  * holds the calibration, which the caller then takes through the admission
  * (cal_admit; the application does, in app_idle, with the board's
  * description) and refuses with calmode_refuse when it fails. Not per
- * sample (double), O(1).
+ * sample (double), O(1). Returns 1 when *rep is the reply; 0 when the gyro
+ * fit has started (state CALMODE_FITTING): the reply comes from
+ * calmode_fit_step. The EV_GYRO event of a reply with err OK is in
+ * cm->gyro_ev (a fit that did not run: INCOMPLETE).
  */
-void calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
-                     const sins_cal_t *prev, double g_mps2, canp_reply_t *rep);
+int32_t calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                        const sins_cal_t *prev, double g_mps2, canp_reply_t *rep);
+
+/*
+ * The gyro fit, a step per idle call while calmode_fitting(): one turn's
+ * residual and Jacobian, or at the end of an iteration the 9x9 solve
+ * (bounded: about 40,000 instructions on the Cortex-M4, so that no sample
+ * waits). Returns 0 while it runs; 1 when it ends: *rep is COMPUTE's reply
+ * (the state COMPUTED), *ev the EV_GYRO event (err OK: aux turns used,
+ * payload RMS residual in urad; INCOMPLETE: aux more turns needed, bit 7
+ * about too few axes; CALCHECK: the fit failed, the gyro axes stay
+ * nominal). After 1 the caller admits the result as after COMPUTE. Not per
+ * sample (double).
+ */
+int32_t calmode_fit_step(calmode_t *cm, const cal_nominal_t *nom_g, canp_reply_t *rep,
+                         canp_reply_t *ev);
+
+/* calmode_compute's: start the gyro fit (1), or not (0: cm->gyro_ev says
+ * why, INCOMPLETE). Not per sample. */
+int32_t calmode_gyro_begin(calmode_t *cm, const cal_nominal_t *nom_g);
+
+static inline bool calmode_fitting(const calmode_t *cm)
+{
+    return cm->state == CALMODE_FITTING;
+}
 
 /* The computed result was refused (the admission): back to READY, the
  * reply's err CANP_ERR_CALCHECK. Not per sample. */

@@ -105,6 +105,7 @@
 #define CANP_EV_PROGRESS 0x40u
 #define CANP_EV_POSE 0x41u
 #define CANP_EV_UPLOAD 0x42u /* upload acknowledgement: payload image bytes received */
+#define CANP_EV_GYRO 0x43u /* after COMPUTE: the gyro fit (err OK, INCOMPLETE, CALCHECK; docs/can.md) */
 
 /* Reply / event error codes (REPLY byte 1, low nibble). */
 #define CANP_OK 0u
