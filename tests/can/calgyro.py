@@ -20,7 +20,9 @@ UNLOCK_BEFORE = 20000   # us: UNLOCK 20 ms before the command it unlocks
 # us after COMPUTE: its reply (the fit) comes within 0.5 s; the board's 1 Hz
 # DIAG frame then falls between that reply and COMMIT (whose erase loses samples)
 COMMIT_AFTER = 1500000
-READ_AFTER = 300000     # us after COMMIT: the first READ_CAL
+# us after COMMIT: the first READ_CAL, after the board's sector erase (about
+# 1 s on the STM32F4, during which commands are lost: bxCAN's FIFO holds three)
+READ_AFTER = 1500000
 READ_STEP = 5000        # us between READ_CAL pages (the board queues four commands)
 # sins-replay's nonces (the deterministic default hal_nonce): the k-th UNLOCK's
 HOST_NONCES = (nonce_mix(1), nonce_mix(2))
