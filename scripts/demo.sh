@@ -2,7 +2,9 @@
 # make demo: simulate a board with realistic errors (sins-sim), take it
 # through the six calibration poses, calibrate, fly a profile with rotation
 # in which one sensor fails, replay both through the unchanged firmware
-# (sins-replay), and write build/demo/report.txt and PNG plots.
+# (sins-replay), and write build/demo/report.txt and PNG plots. Section 5:
+# the board calibrates itself over CAN (gyros from the turns between its
+# faces) and flies with that calibration, both parity checks quiet.
 # The scenarios are embedded below (one board, two motions).
 #   DEMO_OUT=dir  output directory (default build/demo)
 #   DEMO_SEED=n   noise seed (default 2026)
@@ -107,6 +109,10 @@ cat "$out/report.txt"
 # 4. Noise characterisation: 30 minutes at rest, Allan deviation, table and plots
 /usr/bin/python3 "$root/scripts/demo_noise.py" "$bin" "$out" "$seed" "$board" "$out/lsq.cal.json" |
     tee -a "$out/report.txt"
+
+# issue 12 item 4: the board's own calibration procedure over CAN (its gyros
+# from the turns), then the flight with it; exit 1 when the turns are not quiet
+/usr/bin/python3 "$root/scripts/demo_boardcal.py" "$bin" "$out" "$seed" "$root" | tee -a "$out/report.txt"
 
 # issue 11: thermal calibration and compensation on a warming board
 "$root/scripts/demo_thermal.sh" "$bin" "$out" | tee -a "$out/report.txt"

@@ -394,7 +394,15 @@ def read_cal(board):
         err, _, payload = board.command("read_cal", aux=p)
         if err:
             raise RuntimeError("read-cal: the board says: %s" % ERR_TEXT.get(err, "error %d" % err))
-        pages.append(struct.unpack("<f", struct.pack("<I", payload))[0])
+        pages.append(payload)
+    return cal_of_pages(pages)
+
+
+def cal_of_pages(pages):
+    """A sins-cal/1 dict from the CAL_PAGES READ_CAL payloads (float32 bits,
+    page order; docs/can.md): g, then the accel and the gyro quads' K, Kp,
+    K0, scales and biases."""
+    pages = [struct.unpack("<f", struct.pack("<I", u))[0] for u in pages]
     cal = {"format": "sins-cal/1", "g_mps2": pages[0]}
     for k, name in ((1, "accel"), (24, "gyro")):
         q = pages[k:k + 23]

@@ -134,9 +134,10 @@ case $target in
 demo)
     r=$out/demo/report.txt
     if [ -s "$r" ] && head -1 "$r" | grep -qx 'sins-imu demo' && grep -q '^1\. Calibration' "$r" &&
-        grep -q '^   isolated: accel\.y first at' "$r"; then
+        grep -q '^   isolated: accel\.y first at' "$r" &&
+        grep -q "^   board's own calibration: both parity checks quiet in the turns" "$r"; then
         cp "$r" "$work/last-report.txt"
-        ok "build/demo/report.txt written: calibration, and accel.y isolated"
+        ok "build/demo/report.txt written: calibration, accel.y isolated, the board's own calibration quiet in the turns"
     else
         ko "no complete build/demo/report.txt in the clone ($( [ -e "$r" ] && wc -l < "$r" || echo 0) lines)"
     fi

@@ -46,6 +46,16 @@ grep -q '^compensated *: parity flagged on 0.0 % of samples, a sensor isolated o
     ok "thermal: no alarm once compensated" || ko "thermal alarms: $(grep 'parity flagged on' "$r")"
 awk '/^largest mean per 5 C:/ { a = $9 + 0; g = $14 + 0; n++ } END { exit !(n == 1 && a <= 0.3 && g <= 0.003) }' "$r" &&
     ok "thermal: residual means within 0.3 mg, 0.003 deg/s" || ko "thermal residuals: $(grep "^largest mean per 5 C" "$r")"
+# issue 12 item 4: the board's own procedure over CAN fits its gyros from
+# the ten turns (axes within 300 urad of the truth, the issue's target) and
+# the flight with that calibration leaves both parity checks quiet in turns
+grep -q '^   EV_GYRO: fitted from 10 turns' "$r" && ok "board calibration: EV_GYRO fitted from 10 turns" ||
+    ko "board EV_GYRO: $(grep EV_GYRO "$r")"
+awk '/^   board gyro\.[xyz0] / { n++; if ($3 > 300) bad = 1 } END { exit !(n == 4 && !bad) }' "$r" &&
+    ok "board calibration: gyro axes within 300 urad" || ko "board gyro axes: $(grep '^   board gyro' "$r")"
+grep -q "^     board's calibration (gyros fitted): accel 0, gyro 0 " "$r" &&
+    grep -q "^   board's own calibration: both parity checks quiet in the turns" "$r" &&
+    ok "board calibration: no parity alarm in the flight's turns" || ko "board flight: $(grep -A4 'parity alarms in' "$r")"
 for p in poses residual allan_accel allan_gyro residual_vs_temp thermal_fit; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
