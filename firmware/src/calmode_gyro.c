@@ -28,6 +28,28 @@
 
 #define GF (sins_scratch.u.gyrofit)
 
+/* sin and cos of x by their series at x / 2 (|x / 2| <= pi / 2 after the
+ * reduction; the first term left out, x^20 / 20!, is below 1e-14 there), then
+ * the double angle: the board needs no libm range reduction (4.5 KB). */
+static void gyro_sincos(double x, double *sn, double *cs)
+{
+    const double tau = 2.0 * SINS_PI;
+    if (x > SINS_PI || x < -SINS_PI) {
+        const double k = (double)lround(x / tau);
+        x -= k * tau;
+    }
+    const double h = 0.5 * x, h2 = h * h;
+    double sh = 0.0, ch = 0.0;
+    for (uint32_t k = 19u; k >= 3u; k -= 2u) { /* Horner over the odd and even terms */
+        sh = h2 / ((double)k * (double)(k - 1u)) * (1.0 - sh);
+        ch = h2 / ((double)(k - 1u) * (double)(k - 2u)) * (1.0 - ch);
+    }
+    sh = h * (1.0 - sh);
+    ch = 1.0 - ch;
+    *sn = 2.0 * sh * ch;
+    *cs = 1.0 - 2.0 * sh * sh;
+}
+
 /* cal_inv3 on a matrix of our own */
 static double inv3(double (*a)[3], double (*inv)[3])
 {
@@ -114,30 +136,29 @@ static void gyro_sums(const calmode_turn_t *t, const double b[3], double s[3], d
     }
 }
 
-/* Turn t: the residual r (rad), and with jac non-NULL its Jacobian in A's
- * entries (row-major: column 3i+j is d r / d A[i][j]). */
-static void gyro_turn(const calmode_t *cm, uint32_t t, double r[3], double jac[3][9])
+/* Turn t: the residual r (rad) into GF.res, and with jac its Jacobian in
+ * A's entries into GF.jac (row-major: column 3i+j is d r / d A[i][j]). */
+/* (noinline: the frames of the turn, the finish and the diagonal are not
+ * stacked in calmode_fit_step's; the image's stack budget) */
+static __attribute__((noinline)) void gyro_turn(const calmode_t *cm, uint32_t t, bool jac)
 {
     const calmode_turn_t *tu = &cm->turn[t];
     const cal_quad_t *qa = &cm->result.accel;
-    double kinv[3][3] = {{0.0}};
-    (void)cal_inv3(qa->K, kinv); /* K passed cal_six_compute's checks: regular */
     double ua[3], ub[3];
-    gyro_unit(qa, kinv, tu->ga_q8, ua);
-    gyro_unit(qa, kinv, tu->gb_q8, ub);
-    double s[3], beta[3], y[3], atb[3];
+    gyro_unit(qa, GF.kinv, tu->ga_q8, ua);
+    gyro_unit(qa, GF.kinv, tu->gb_q8, ub);
+    double s[3], beta[3], y[3];
     gyro_sums(tu, cm->result.gyro.bias, s, beta);
     m3_vec(GF.ainv, s, y);
-    for (uint32_t i = 0u; i < 3u; i++) {
-        atb[i] = GF.a[0][i] * beta[0] + GF.a[1][i] * beta[1] + GF.a[2][i] * beta[2];
-    }
     const double dt = 1.0 / (double)cm->cfg.rate_hz;
     double phi[3];
     for (uint32_t i = 0u; i < 3u; i++) {
-        phi[i] = dt * y[i] + 0.5 * dt * dt * atb[i] / GF.det;
+        const double atb = GF.a[0][i] * beta[0] + GF.a[1][i] * beta[1] + GF.a[2][i] * beta[2];
+        phi[i] = dt * y[i] + 0.5 * dt * dt * atb / GF.det;
     }
     const double th = v3_norm(phi);
-    const double c = cos(th), sn = sin(th);
+    double sn, c;
+    gyro_sincos(th, &sn, &c);
     double k[3] = {0.0, 0.0, 0.0};
     for (uint32_t i = 0u; i < 3u && th > 0.0; i++) {
         k[i] = phi[i] / th;
@@ -149,52 +170,52 @@ static void gyro_turn(const calmode_t *cm, uint32_t t, double r[3], double jac[3
     for (uint32_t i = 0u; i < 3u; i++) {
         v[i] = ua[i] * c - sn * kxu[i] + (1.0 - c) * ku * k[i];
     }
-    v3_cross(ub, v, r);
-    if (jac == NULL) {
+    v3_cross(ub, v, GF.res);
+    if (!jac) {
         return;
     }
-    /* J_r = I - (1 - cos)/th^2 [phi]x + (th - sin)/th^3 [phi]x^2 */
+    /* J_r = I - (1 - cos)/th^2 [phi]x + (th - sin)/th^3 [phi]x^2, with
+     * [phi]x^2 = phi phi^T - th^2 I */
     const double t2 = th * th;
     const double c1 = th > 1e-4 ? (1.0 - c) / t2 : 0.5 - t2 / 24.0;
     const double c2 = th > 1e-4 ? (th - sn) / (t2 * th) : 1.0 / 6.0 - t2 / 120.0;
-    double px[3][3], px2[3][3], jr[3][3];
-    m3_skew(phi, px);
-    m3_mul(px, px, px2);
+    double (*const jr)[3] = GF.t3[0];
+    double (*const m1)[3] = GF.t3[1];
+    double (*const p)[3] = GF.t3[2];
+    m3_skew(phi, jr);
+    const double uv = v3_dot(ub, v);
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
-            jr[i][j] = (i == j ? 1.0 : 0.0) - c1 * px[i][j] + c2 * px2[i][j];
+            const double id = i == j ? 1.0 : 0.0;
+            jr[i][j] = id - c1 * jr[i][j] + c2 * (phi[i] * phi[j] - t2 * id);
+            m1[i][j] = v[i] * ub[j] - uv * id; /* [u_b]x [v]x */
         }
     }
     /* dr = [u_b]x [v]x J_r dphi, dphi / dA[i][j] = -dt A^-1[:, i] y_j */
-    double ubx[3][3], vx[3][3], m1[3][3], p[3][3], q[3][3];
-    m3_skew(ub, ubx);
-    m3_skew(v, vx);
-    m3_mul(ubx, vx, m1);
     m3_mul(m1, jr, p);
-    m3_mul(p, GF.ainv, q);
+    m3_mul(p, GF.ainv, jr);
     for (uint32_t row = 0u; row < 3u; row++) {
         for (uint32_t i = 0u; i < 3u; i++) {
             for (uint32_t j = 0u; j < 3u; j++) {
-                jac[row][3u * i + j] = -dt * q[row][i] * y[j];
+                GF.jac[row][3u * i + j] = -dt * jr[row][i] * y[j];
             }
         }
     }
 }
 
-/* Cholesky solve of the 9x9 normal equations in place: x = -N^-1 g.
- * Returns false when a pivot is not positive (a direction the turns do not
- * see). */
+/* Cholesky solve of the 9x9 normal equations, in place in their lower
+ * triangle: x = -N^-1 g. Returns false when a pivot is not positive (a
+ * direction the turns do not see). */
 static bool gyro_solve(double x[9])
 {
-    double l[9][9];
-    memset(l, 0, sizeof l);
+    double (*const l)[9] = GF.nrm;
     double dmax = 0.0;
     for (uint32_t i = 0u; i < 9u; i++) {
-        dmax = GF.nrm[i][i] > dmax ? GF.nrm[i][i] : dmax;
+        dmax = l[i][i] > dmax ? l[i][i] : dmax;
     }
     for (uint32_t i = 0u; i < 9u; i++) {
         for (uint32_t j = 0u; j <= i; j++) {
-            double v = GF.nrm[i][j];
+            double v = l[i][j];
             for (uint32_t k = 0u; k < j; k++) {
                 v -= l[i][k] * l[j][k];
             }
@@ -252,6 +273,7 @@ static double gyro_huber(uint32_t n)
 static void gyro_iter_begin(calmode_t *cm)
 {
     GF.det = inv3(GF.a, GF.ainv);
+    (void)inv3(cm->result.accel.K, GF.kinv); /* K passed cal_six_compute's checks */
     memset(GF.nrm, 0, sizeof GF.nrm);
     memset(GF.grad, 0, sizeof GF.grad);
     GF.ss = 0.0;
@@ -324,9 +346,47 @@ int32_t calmode_gyro_begin(calmode_t *cm, const cal_nominal_t *nom_g)
     return 1;
 }
 
+/* The diagonal gyro: c0 - b0 = v . omega, least squares over the turns'
+ * sums A^-1 s; into q's Kp and scale[3]. False when the turns do not fix it. */
+static __attribute__((noinline)) bool gyro_diagonal(const calmode_t *cm, cal_quad_t *q)
+{
+    double (*const m)[3] = GF.m3[0];
+    double (*const inv)[3] = GF.m3[1];
+    double rhs[3] = {0.0, 0.0, 0.0};
+    memset(GF.m3, 0, sizeof GF.m3);
+    (void)inv3(GF.a, GF.ainv);
+    for (uint32_t t = 0u; t < cm->n_turns; t++) {
+        double s[3], beta[3], y[3];
+        gyro_sums(&cm->turn[t], q->bias, s, beta);
+        m3_vec(GF.ainv, s, y);
+        const double s0 = (double)cm->turn[t].run.s[3] - (double)cm->turn[t].run.n * q->bias[3];
+        for (uint32_t i = 0u; i < 3u; i++) {
+            rhs[i] += y[i] * s0;
+            for (uint32_t j = 0u; j < 3u; j++) {
+                m[i][j] += y[i] * y[j];
+            }
+        }
+    }
+    if (inv3(m, inv) == 0.0) {
+        return false;
+    }
+    double v[3];
+    m3_vec(inv, rhs, v);
+    const double sc = v3_norm(v);
+    if (!(sc > 0.0)) {
+        return false;
+    }
+    q->scale[3] = sc;
+    for (uint32_t j = 0u; j < 3u; j++) {
+        q->Kp[j] = v[j] / sc;
+    }
+    return true;
+}
+
 /* The fit converged: the triad's axes and scales from A, the diagonal
- * gyro from the turns; into cm->result.gyro when they pass the checks. */
-static void gyro_finish(calmode_t *cm, const cal_nominal_t *nom_g)
+ * gyro from the turns, into cm->result.gyro when they pass the checks
+ * (else it keeps the six-position's nominal axes). */
+static __attribute__((noinline)) void gyro_finish(calmode_t *cm, const cal_nominal_t *nom_g)
 {
     const uint32_t n = cm->n_turns;
     double ss = 0.0;
@@ -342,57 +402,33 @@ static void gyro_finish(calmode_t *cm, const cal_nominal_t *nom_g)
         gyro_ev(&cm->gyro_ev, CANP_ERR_CALCHECK, 0xFFu, gyro_urad(rms));
         return;
     }
-    cal_quad_t q = cm->result.gyro;
+    cal_quad_t *q = &cm->result.gyro;
+    double *const keep = GF.keep; /* K, Kp, K0, scale: back when the result fails */
+    memcpy(&keep[0], q->K, sizeof q->K);
+    memcpy(&keep[9], q->Kp, sizeof q->Kp);
+    memcpy(&keep[12], q->K0, sizeof q->K0);
+    memcpy(&keep[15], q->scale, sizeof q->scale);
     for (uint32_t i = 0u; i < 3u; i++) {
         const double sc = v3_norm(GF.a[i]);
-        q.scale[i] = sc;
+        q->scale[i] = sc;
         for (uint32_t j = 0u; j < 3u; j++) {
-            q.K[i][j] = GF.a[i][j] / sc;
+            q->K[i][j] = GF.a[i][j] / sc;
         }
     }
-    if ((nom_g->present & 8u) != 0u) {
-        /* c0 - b0 = v . omega: normal equations over the turns' sum A^-1 s */
-        double m[3][3], rhs[3] = {0.0, 0.0, 0.0};
-        memset(m, 0, sizeof m);
-        (void)inv3(GF.a, GF.ainv);
-        for (uint32_t t = 0u; t < n; t++) {
-            double s[3], beta[3], y[3];
-            gyro_sums(&cm->turn[t], q.bias, s, beta);
-            m3_vec(GF.ainv, s, y);
-            const double s0 = (double)cm->turn[t].run.s[3] - (double)cm->turn[t].run.n * q.bias[3];
-            for (uint32_t i = 0u; i < 3u; i++) {
-                rhs[i] += y[i] * s0;
-                for (uint32_t j = 0u; j < 3u; j++) {
-                    m[i][j] += y[i] * y[j];
-                }
-            }
-        }
-        double inv[3][3];
-        if (inv3(m, inv) == 0.0) {
-            gyro_ev(&cm->gyro_ev, CANP_ERR_INCOMPLETE, CALMODE_AUX_AXES | 3u, n);
-            return;
-        }
-        double v[3];
-        m3_vec(inv, rhs, v);
-        const double sc = v3_norm(v);
-        q.scale[3] = sc;
-        for (uint32_t j = 0u; j < 3u; j++) {
-            q.Kp[j] = sc > 0.0 ? v[j] / sc : 0.0;
-        }
+    bool ok = (nom_g->present & 8u) == 0u || gyro_diagonal(cm, q);
+    double (*const kinv)[3] = GF.m3[0];
+    ok = ok && inv3(q->K, kinv) != 0.0;
+    for (uint32_t j = 0u; j < 3u && ok; j++) {
+        q->K0[j] = q->Kp[0] * kinv[0][j] + q->Kp[1] * kinv[1][j] + q->Kp[2] * kinv[2][j];
     }
-    double kinv[3][3];
-    if (inv3(q.K, kinv) == 0.0) {
+    if (!ok || cal_quad_check(q, nom_g, NULL) < 0) {
+        memcpy(q->K, &keep[0], sizeof q->K);
+        memcpy(q->Kp, &keep[9], sizeof q->Kp);
+        memcpy(q->K0, &keep[12], sizeof q->K0);
+        memcpy(q->scale, &keep[15], sizeof q->scale);
         gyro_ev(&cm->gyro_ev, CANP_ERR_CALCHECK, 0xFFu, gyro_urad(rms));
         return;
     }
-    for (uint32_t j = 0u; j < 3u; j++) {
-        q.K0[j] = q.Kp[0] * kinv[0][j] + q.Kp[1] * kinv[1][j] + q.Kp[2] * kinv[2][j];
-    }
-    if (cal_quad_check(&q, nom_g, NULL) < 0) {
-        gyro_ev(&cm->gyro_ev, CANP_ERR_CALCHECK, 0xFFu, gyro_urad(rms));
-        return;
-    }
-    cm->result.gyro = q;
     gyro_ev(&cm->gyro_ev, CANP_OK, (uint8_t)in, gyro_urad(rms));
 }
 
@@ -405,8 +441,9 @@ int32_t calmode_fit_step(calmode_t *cm, const cal_nominal_t *nom_g, canp_reply_t
     const uint32_t n = cm->n_turns;
     if (cm->fit_t < n) { /* one turn into the normal equations */
         const uint32_t t = cm->fit_t;
-        double r[3], jac[3][9];
-        gyro_turn(cm, t, r, jac);
+        gyro_turn(cm, t, true);
+        const double *r = GF.res;
+        double (*const jac)[9] = GF.jac;
         const double rn = v3_norm(r);
         GF.r[t] = rn;
         const double w = (GF.huber > 0.0 && rn > GF.huber) ? GF.huber / rn : 1.0;
@@ -422,12 +459,7 @@ int32_t calmode_fit_step(calmode_t *cm, const cal_nominal_t *nom_g, canp_reply_t
         return 0;
     }
     /* the end of an iteration: solve, step, and either go on or finish */
-    for (uint32_t i = 0u; i < 9u; i++) {
-        for (uint32_t j = i + 1u; j < 9u; j++) {
-            GF.nrm[i][j] = GF.nrm[j][i];
-        }
-    }
-    double x[9];
+    double *const x = GF.x;
     const bool ok = gyro_solve(x);
     bool done = !ok;
     if (ok) {

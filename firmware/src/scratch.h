@@ -81,7 +81,14 @@ typedef struct {
             double a[3][3];     /* the triad: counts = a omega + bias */
             double ainv[3][3];
             double det;
-            double nrm[9][9];   /* normal equations of the iteration */
+            double kinv[3][3];  /* the accelerometers' K^-1 */
+            double nrm[9][9];   /* normal equations of the iteration (lower triangle) */
+            double jac[3][9];   /* a turn's Jacobian */
+            double res[3];      /* its residual */
+            double x[9];        /* the step */
+            double t3[3][3][3]; /* a turn's J_r, [u_b]x [v]x and their product */
+            double m3[2][3][3]; /* the diagonal's normal equations, their inverse */
+            double keep[19];    /* the six-position's gyro K, Kp, K0, scale */
             double grad[9];
             double r[CALMODE_TURNS_MAX]; /* |residual| of each turn, rad */
             double huber;       /* the robust loss's corner, rad (0: plain) */
