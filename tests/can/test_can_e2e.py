@@ -158,7 +158,10 @@ check(all(r['Error'] == 0 for r in cmd_replies),
       'every reply OK: %s' % [ERR[r['Error']] for r in cmd_replies])
 check([(r['Error'], r['Aux']) for r in pose_ev] == [(0, p) for p in range(6)],
       'six poses accepted and recognised +x,-x,+y,-y,+z,-z: %s' % [(ERR[r['Error']], r['Aux']) for r in pose_ev])
-check(pose_ev and pose_ev[-1]['Payload'] == 0x3F, 'pose mask complete')
+check(pose_ev and pose_ev[-1]['Payload'] & 0xFF == 0x3F, 'pose mask complete')
+# issue 12: EV_POSE bits 8-15 count the turns (every still capture after the first ends one)
+check([(r['Payload'] >> 8) & 0xFF for r in pose_ev] == list(range(6)),
+      'EV_POSE counts the turns between the captures: %s' % [(r['Payload'] >> 8) & 0xFF for r in pose_ev])
 prog = [r['Payload'] for _, r in replies if r['Code'] == EV_PROGRESS]
 check(prog == [0, 25, 50, 75] * 6, 'progress 0/25/50/75 %% per pose, then the pose result: %s' % prog[:5])
 comp = [r for r in cmd_replies if r['Code'] == COMPUTE][0]
