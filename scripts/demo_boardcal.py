@@ -14,7 +14,8 @@ report gives what the board says (EV_GYRO), the calibration read back
 (READ_CAL, decoded by sins-can's own page decoder) against the simulated
 truth, and both parity checks' alarms in the turns of the flight. The same
 recording with the six faces only (gyro axes left nominal) shows what the
-gyro parity check does without the fit.
+gyro parity check does without the fit, and a second recording with a
+small gyro bias step in the flight how soon each calibration flags it.
   demo_boardcal.py BIN OUT SEED SRC_ROOT
 Prints the section on stdout, progress on stderr. Exit 0; 1 when the turns
 are not quiet with the board's calibration (the bare-root test reads the
@@ -34,6 +35,7 @@ ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL, UNLOCK = 1, 2, 3, 4, 7, 9
 EV_POSE, EV_GYRO = 0x41, 0x43
 CMD_ID, REPLY_ID = 0x110, 0x111
 BOARD = "tests/board/data/board_gyro.scenario.json"  # its board; the segments are the demo's
+FAULT_COUNTS, FAULT_IN_FLIGHT_S = 20, 7.5   # a small gyro.y bias step, 7.5 s into the flight
 TURN_DPS = 3.0                      # a row is in a turn when the true rate exceeds this
 
 
@@ -186,6 +188,24 @@ def main():
             "nocal": sum(1 for r in after_commit if int(r[fi], 16) & 0x8000),
             "nominal": sum(1 for f in fl if f & 0x80000000)}
 
+    # the same board with a small gyro fault in the flight: how soon each calibration's gyro check sees it
+    t_fault = t_fly + MOVE_S + 2.0 + FAULT_IN_FLIGHT_S
+    fscn, frec = os.path.join(out, "boardcal_fault.scenario.json"), os.path.join(out, "boardcal_fault.csv")
+    scen["faults"] = [{"sensor": "gyro.y", "kind": "bias_step", "t_s": t_fault, "value": FAULT_COUNTS}]
+    with open(fscn, "w") as f:
+        json.dump(scen, f, indent=1)
+    print("demo: the same with a gyro.y bias step of %d counts at %.1f s, both calibrations" % (FAULT_COUNTS, t_fault),
+          file=sys.stderr)
+    subprocess.run([bin_dir + "/sins-sim", fscn, "-o", frec], check=True)
+    for tag in ("board", "six"):
+        res = os.path.join(out, "boardcal_fault_%s.out.csv" % tag)
+        subprocess.run([bin_dir + "/sins-replay", "--cal", desc_path, "--can-in",
+                        os.path.join(out, "boardcal_%s.in.log" % tag), frec, "-o", res], check=True)
+        head, rows = read_rows(res)
+        ti, fi = head.index("t_us"), head.index("flags")
+        hit = [int(r[ti]) for r in rows if int(r[ti]) >= t_fault * 1e6 and int(r[fi], 16) & 2]
+        runs[tag]["detect_s"] = (hit[0] * 1e-6 - t_fault) if hit else None
+
     b = runs["board"]
     rs = b["replies"]
     poses = [r for r in rs if r[1] == EV_POSE]
@@ -243,8 +263,15 @@ def main():
           % (b["nominal"], six["rg_rms"] / max(b["rg_rms"], 1e-12)))
     print("   after COMMIT, all %d rows: accel %d, gyro %d alarm rows; flag 15 (no calibration) on %d"
           % (b["n_after"], b["acc_after"], b["gyr_after"], b["nocal"]))
+
+    def when(x):
+        return "never" if x is None else "%.3f s after it" % x
+    print("   a gyro.y bias step of %d counts (%.2f deg/s) %.1f s into the flight (boardcal_fault.*): gyro parity"
+          % (FAULT_COUNTS, FAULT_COUNTS / scen["gyro_lsb_per_dps"], FAULT_IN_FLIGHT_S))
+    print("     flagged %s with the board's calibration, %s with the six faces only"
+          % (when(b["detect_s"]), when(six["detect_s"])))
     quiet = (ok_cal and gyro and gyro[0][2] == 0 and com and com[0][2] == 0 and b["n_turn"] > 0 and
-             b["acc_turn"] == 0 and b["gyr_turn"] == 0 and b["nocal"] == 0)
+             b["acc_turn"] == 0 and b["gyr_turn"] == 0 and b["nocal"] == 0 and b["detect_s"] is not None)
     if quiet:
         print("   board's own calibration: both parity checks quiet in the turns")
     else:

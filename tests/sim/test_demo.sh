@@ -56,6 +56,10 @@ awk '/^   board gyro\.[xyz0] / { n++; if ($3 > 300) bad = 1 } END { exit !(n == 
 grep -q "^     board's calibration (gyros fitted): accel 0, gyro 0 " "$r" &&
     grep -q "^   board's own calibration: both parity checks quiet in the turns" "$r" &&
     ok "board calibration: no parity alarm in the flight's turns" || ko "board flight: $(grep -A4 'parity alarms in' "$r")"
+# ... and its gyro check sees a 0.15 deg/s gyro bias step in the flight within 0.5 s
+awk '/^     flagged .* with the board.s calibration/ { n++; if ($2 + 0 > 0.5 || $2 == "never") bad = 1 }
+     END { exit !(n == 1 && !bad) }' "$r" && ok "board calibration: a small gyro fault flagged within 0.5 s" ||
+    ko "board gyro fault: $(grep -B1 'with the six faces only$' "$r")"
 for p in poses residual allan_accel allan_gyro residual_vs_temp thermal_fit; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
