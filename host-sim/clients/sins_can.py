@@ -10,6 +10,9 @@
                      (a host-computed calibration into the board's store and in force)
   sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
 
+calibrate asks for the six poses, then for more turns onto other faces
+until the board has the nine its gyro fit needs ('skip' keeps nominal
+gyro axes), and reports what COMPUTE did with the gyros (EV_GYRO).
 COMPUTE, COMMIT and UPLOAD are unlocked first (UNLOCK: the board's nonce
 is echoed in the command, docs/can.md); the board refuses them while it
 moves.
