@@ -14,8 +14,8 @@
  * ((A^-1 x) x (A^-1 y) = A^T (x x y) / det A). The gravity measured before
  * the turn, u_a, must come out as the one after it, u_b:
  *   r_t = u_b x (exp(-[phi]) u_a)   (about the angle of the miss, rad).
- * Gauss-Newton over the nine entries of A from nominal, a Huber loss from
- * the fourth iteration on (corner 3 x 1.4826 x the median |r|), the
+ * Gauss-Newton over the nine entries of A from nominal, robust (a Huber
+ * loss, then the turns beyond 5 robust sigmas left out: gyro_weights), the
  * Jacobian exact in phi (the right Jacobian of SO(3)), the coning term's
  * derivative left out (second order). Then the diagonal gyro: counts
  * c0 - b0 = v . omega, least squares over the turns' sum A^-1 s.
@@ -248,9 +248,8 @@ static bool gyro_solve(double x[9])
     return true;
 }
 
-/* The Huber corner from the last iteration's residuals: 3 x 1.4826 x
- * median, at least 20 urad. */
-static double gyro_huber(uint32_t n)
+/* The median of the last iteration's |residuals|. */
+static double gyro_median(uint32_t n)
 {
     double r[CALMODE_TURNS_MAX];
     for (uint32_t i = 0u; i < n; i++) {
@@ -265,9 +264,30 @@ static double gyro_huber(uint32_t n)
         }
         r[j] = v;
     }
-    const double med = (n % 2u) != 0u ? r[n / 2u] : 0.5 * (r[n / 2u - 1u] + r[n / 2u]);
-    const double k = 3.0 * 1.4826 * med;
-    return k > 20e-6 ? k : 20e-6;
+    return (n % 2u) != 0u ? r[n / 2u] : 0.5 * (r[n / 2u - 1u] + r[n / 2u]);
+}
+
+/* The weights of the turns from the last iteration's residuals: the first
+ * iteration plain; then a Huber loss whose corner is 3 robust sigmas
+ * (1.4826 x the median) clamped to [20 urad, 1 mrad], which no disturbed
+ * turn can lift; from CALMODE_FIT_CUT_ITER on, a turn beyond 5 robust
+ * sigmas (at least 100 urad) is out and the rest are fitted plainly. */
+static void gyro_weights(const calmode_t *cm)
+{
+    const uint32_t n = cm->n_turns;
+    const double sig = n > 0u && cm->fit_iter > 0u ? 1.4826 * gyro_median(n) : 0.0;
+    for (uint32_t t = 0u; t < n; t++) {
+        double w = 1.0;
+        if (cm->fit_iter >= CALMODE_FIT_CUT_ITER) {
+            const double cut = 5.0 * sig > 100e-6 ? 5.0 * sig : 100e-6;
+            w = GF.r[t] <= cut ? 1.0 : 0.0;
+        } else if (cm->fit_iter > 0u) {
+            double k = 3.0 * sig;
+            k = k < 20e-6 ? 20e-6 : (k > 1e-3 ? 1e-3 : k);
+            w = GF.r[t] > k ? k / GF.r[t] : 1.0;
+        }
+        GF.w[t] = w;
+    }
 }
 
 static void gyro_iter_begin(calmode_t *cm)
@@ -277,7 +297,7 @@ static void gyro_iter_begin(calmode_t *cm)
     memset(GF.nrm, 0, sizeof GF.nrm);
     memset(GF.grad, 0, sizeof GF.grad);
     GF.ss = 0.0;
-    GF.huber = cm->fit_iter >= 3u ? gyro_huber(cm->n_turns) : 0.0;
+    gyro_weights(cm);
 }
 
 static void gyro_ev(canp_reply_t *ev, uint8_t err, uint8_t aux, uint32_t payload)
@@ -392,7 +412,7 @@ static __attribute__((noinline)) void gyro_finish(calmode_t *cm, const cal_nomin
     double ss = 0.0;
     uint32_t in = 0u;
     for (uint32_t t = 0u; t < n; t++) {
-        if (GF.huber <= 0.0 || GF.r[t] <= GF.huber) {
+        if (GF.w[t] > 0.0) {
             ss += GF.r[t] * GF.r[t];
             in++;
         }
@@ -446,7 +466,7 @@ int32_t calmode_fit_step(calmode_t *cm, const cal_nominal_t *nom_g, canp_reply_t
         double (*const jac)[9] = GF.jac;
         const double rn = v3_norm(r);
         GF.r[t] = rn;
-        const double w = (GF.huber > 0.0 && rn > GF.huber) ? GF.huber / rn : 1.0;
+        const double w = GF.w[t];
         GF.ss += w * rn * rn;
         for (uint32_t i = 0u; i < 9u; i++) {
             GF.grad[i] += w * (jac[0][i] * r[0] + jac[1][i] * r[1] + jac[2][i] * r[2]);
@@ -471,7 +491,8 @@ int32_t calmode_fit_step(calmode_t *cm, const cal_nominal_t *nom_g, canp_reply_t
         }
         GF.step = step;
         cm->fit_iter++;
-        done = (cm->fit_iter >= 5u && step < 1e-10) || cm->fit_iter >= CALMODE_FIT_ITER_MAX;
+        done = (cm->fit_iter > CALMODE_FIT_CUT_ITER && step < 1e-10) ||
+               cm->fit_iter >= CALMODE_FIT_ITER_MAX;
     }
     if (!done) {
         cm->fit_t = 0u;

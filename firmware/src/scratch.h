@@ -91,7 +91,7 @@ typedef struct {
             double keep[19];    /* the six-position's gyro K, Kp, K0, scale */
             double grad[9];
             double r[CALMODE_TURNS_MAX]; /* |residual| of each turn, rad */
-            double huber;       /* the robust loss's corner, rad (0: plain) */
+            double w[CALMODE_TURNS_MAX]; /* each turn's weight in the iteration */
             double ss;          /* sum of squared residuals of the iteration */
             double step;        /* largest relative change of the last solve */
         } gyrofit;

@@ -43,7 +43,8 @@
 #define CALMODE_TURN_N_MAX 65535u   /* longest turn, samples */
 #define CALMODE_TURN_S_MAX 268435456 /* largest |summed counts| of a turn (2^28) */
 #define CALMODE_CONE_DIV 256        /* the coning sum takes the running sum / 256 */
-#define CALMODE_FIT_ITER_MAX 12u    /* Gauss-Newton iterations of the gyro fit */
+#define CALMODE_FIT_ITER_MAX 16u    /* Gauss-Newton iterations of the gyro fit */
+#define CALMODE_FIT_CUT_ITER 6u     /* from this iteration on, outlying turns are left out */
 #define CALMODE_FIT_RMS_MAX 2e-3    /* rad: a fit above this RMS residual is refused */
 #define CALMODE_AUX_AXES 0x80u      /* EV_GYRO INCOMPLETE aux: turns about too few axes */
 
