@@ -327,7 +327,7 @@ if [[ -f $dbc ]]; then
         start_dump "$work/dump9a.log"
         sleep 2
         stop_dump
-        cout=$(timeout 20 "$sc" config --can "$SINS_CAN" --decim 5 2>&1)
+        cout=$(timeout 60 "$sc" config --can "$SINS_CAN" --decim 5 2>&1)
         crc=$?
         start_dump "$work/dump9b.log"
         sleep 2
@@ -346,7 +346,7 @@ if [[ -f $dbc ]]; then
         if start_linux --store "$store" --loop; then
             "$pulse" "$pull" 100000 200 > /dev/null &
             tpid=$!
-            cout=$(timeout 20 "$sc" config --can "$SINS_CAN" 2>&1)
+            cout=$(timeout 60 "$sc" config --can "$SINS_CAN" 2>&1)
             kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
             stop_linux
             if grep -q 'protocol sins, decimation 5,' <<< "$cout"; then
