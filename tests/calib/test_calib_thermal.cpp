@@ -396,6 +396,31 @@ TEST_F(Thermal, TemperatureColumnsWithoutAModelChangeNoByte)
     EXPECT_FALSE(slurp(dir + "/o_th.csv") == x);
 }
 
+// Issue 11's first target: the exact thermal model (the truth's) in the
+// calibration, the board at rest warming from -10 C to +55 C: every 10 s
+// mean of the output within 0.3 mg and 0.003 deg/s of the truth; the same
+// calibration without its model is far off (about 4.5 mg and 0.15 deg/s by
+// the issue's estimate), so the check can fail.
+TEST_F(Thermal, ExactModelOnTheWarmingBoardAtRestMeetsTheTarget)
+{
+    ToolRun r = run(SINS_REPLAY_BIN, "--cal " + dir + "/truth.json " + dir + "/warm.csv -o " + dir + "/o_exact.csv",
+                    dir + "/rex");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    double mg, dps;
+    mean_errors(dir + "/o_exact.csv", mg, dps);
+    std::printf("exact model, -10 C to +55 C at rest: 10 s means within %.4f mg, %.5f deg/s\n", mg, dps);
+    EXPECT_LE(mg, 0.3);
+    EXPECT_LE(dps, 0.003);
+    r = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm.csv -o " + dir + "/o_nomodel.csv",
+            dir + "/rnm");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    double mg0, dps0;
+    mean_errors(dir + "/o_nomodel.csv", mg0, dps0);
+    std::printf("without the model: %.3f mg, %.4f deg/s\n", mg0, dps0);
+    EXPECT_GT(mg0, 10.0 * mg);
+    EXPECT_GT(dps0, 10.0 * dps);
+}
+
 // Parity-alarm episodes (rising edges of flag 0 or 1) and isolated samples
 // in sins-replay's OUT.csv; the first row at or after t0 with the parity
 // flag of quad q (-1: none), as a sample offset.
