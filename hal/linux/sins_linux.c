@@ -15,8 +15,9 @@
  * polls with the data-ready line, so a signal never interrupts a store
  * commit; the loop ends at the next wait. Exit status: 0 after a signal or
  * the end of the recording, 2 for bad usage, a missing interface, chip,
- * line or file or a bad recording, 1 for a run-time failure (a write error
- * of --out or --latency-log among them: docs/linux.md). Errors on stderr
+ * line or file or a bad recording, and for a write error of --out or
+ * --latency-log (a full disk: nothing renamed into place), 1 for another
+ * run-time failure (docs/linux.md). Errors on stderr
  * start with what they are about ("FILE:LINE: reason", "FILE: reason",
  * "CAN interface 'X': ..."), usage errors with the program's name. --out
  * and --latency-log are written to temporaries renamed on success
@@ -455,14 +456,14 @@ int main(int argc, char **argv)
             out_file_abort(&out);
         } else if (out_file_commit(&out, werr, err, sizeof err) < 0) {
             (void)fprintf(stderr, "%s\n", err); /* FILE: write error: ... */
-            status = 1;
+            status = 2; /* as the other tools' (issue 10): a full disk is exit 2 */
         }
     }
     hal_linux_close();
     (void)close(sfd);
     if (lat_path != NULL && status == 0 && write_latency(lat_path, nlat, err, sizeof err) < 0) {
         (void)fprintf(stderr, "%s\n", err);
-        status = 1;
+        status = 2;
     }
     return status;
 }

@@ -107,27 +107,40 @@ fi
 # ---- 2b. a write error of --out in the middle of the run ----
 # Files limited to 4 KiB (ulimit -f, SIGXFSZ ignored: the write fails with
 # EFBIG), rows buffered 16 KiB at a time: the first flush fails mid-run.
-# Exit 1 (a run-time failure, docs/linux.md), "FILE: write error: ...", no
-# rows file and no temporary, an older file kept.
-echo older > "$work/full.csv"
-: > "$work/err"
-(trap '' XFSZ && ulimit -f 4 && exec "$bin/sins-linux" --can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" \
-    --drdy IMU_DRDY --fault IMU_FAULT --recording "$rec" --out "$work/full.csv") 2> "$work/err" &
-lpid=$!
-for ((i = 0; i < 200; i++)); do
-    grep -q 'running on' "$work/err" && break
-    sleep 0.05
-done
-"$toggle" -n 500 -r 200
-sleep 0.3
-rc=0
-stop_linux || rc=$?
-if [[ $rc -eq 1 ]] && grep -qx "$work/full.csv: write error: File too large" "$work/err" &&
-    [[ $(<"$work/full.csv") == older ]] && ! ls "$work"/full.csv.tmp.* > /dev/null 2>&1 &&
-    (( $(stat edges) * 60 > 16384 )); then
-    pass "--out write error mid-run: exit 1, '$(grep 'write error' "$work/err")', older file kept, no temporary"
+# Then a full disk (a 64 KiB tmpfs: ENOSPC). Each: exit 2 (issue 10, as the
+# other tools), "FILE: write error: ...", no rows file and no temporary, an
+# older file kept.
+write_error_case() { # $1 what, $2 rows file, $3 the expected strerror, $4 ulimit -f or "unlimited"
+    echo older > "$2"
+    : > "$work/err"
+    (trap '' XFSZ && ulimit -f "$4" && exec "$bin/sins-linux" --can "$SINS_CAN" --gpiochip "$SINS_GPIOCHIP" \
+        --drdy IMU_DRDY --fault IMU_FAULT --recording "$rec" --out "$2") 2> "$work/err" &
+    lpid=$!
+    for ((i = 0; i < 200; i++)); do
+        grep -q 'running on' "$work/err" && break
+        sleep 0.05
+    done
+    "$toggle" -n 500 -r 200
+    sleep 0.3
+    rc=0
+    stop_linux || rc=$?
+    if [[ $rc -eq 2 ]] && grep -qx "$2: write error: $3" "$work/err" &&
+        [[ $(<"$2") == older ]] && ! ls "$2".tmp.* > /dev/null 2>&1 &&
+        (( $(stat edges) * 60 > 16384 )); then
+        pass "--out $1 mid-run: exit 2, '$(grep 'write error' "$work/err")', older file kept, no temporary"
+    else
+        fail "--out $1 mid-run" "rc=$rc edges=$(stat edges) $(grep -v '^sins-linux: ' "$work/err" | head -3)"
+    fi
+}
+write_error_case "write error" "$work/full.csv" "File too large" 4
+mkdir -p "$work/small"
+if mount -t tmpfs -o size=64k tmpfs "$work/small"; then
+    # the older file fills some of it; the rows (60 bytes each, 500 edges) need more than is left
+    head -c 52000 /dev/zero > "$work/small/pad"
+    write_error_case "full disk" "$work/small/full.csv" "No space left on device" unlimited
+    umount "$work/small"
 else
-    fail "--out write error mid-run" "rc=$rc edges=$(stat edges) $(grep -v '^sins-linux: ' "$work/err" | head -3)"
+    fail "--out full disk mid-run" "cannot mount a small tmpfs in the guest"
 fi
 
 # ---------------------------------------------------------------------------
