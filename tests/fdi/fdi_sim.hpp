@@ -86,6 +86,9 @@ struct Board {
     V3 earth{};
     Fault fault;
     Fault fault2; // a second fault: F_ZERO or F_RAIL only
+    // white noise of each sensor before rounding, counts ([quad][sensor]);
+    // equal in counts unless equal_si_noise()
+    double nc[2][4] = {{kNa, kNa, kNa, kNa}, {kNg, kNg, kNg, kNg}};
     // last sample
     sins_output_t out{};
     uint32_t flags = 0;
@@ -139,10 +142,30 @@ struct Board {
 
     // Admit cal and put it in force (a new configuration, state reset), as
     // app_load_cal does. 0 or the admission's error.
-    int32_t load()
+    int32_t load() { return load(cal); }
+
+    // Put another calibration in force (the truth that makes the counts
+    // stays cal): 0 or the admission's error.
+    int32_t load(const sins_cal_t &c)
     {
-        const int32_t rc = cal_admit(&cal, &board, nullptr);
-        return rc < 0 ? rc : pipe_build(&cal, &board, &pc, &ps);
+        const int32_t rc = cal_admit(&c, &board, nullptr);
+        return rc < 0 ? rc : pipe_build(&c, &board, &pc, &ps);
+    }
+
+    // Equal noise in SI units (the premise of the detection targets, docs/fdi.md
+    // section 1): each sensor's noise in counts in proportion to its scale (the
+    // quad's mean scale keeps kNa / kNg), the calibration's noise to match; loads.
+    int32_t equal_si_noise()
+    {
+        for (int qd = 0; qd < 2; qd++) {
+            cal_quad_t &q = qd == 0 ? cal.accel : cal.gyro;
+            const double m = (q.scale[0] + q.scale[1] + q.scale[2] + q.scale[3]) / 4.0;
+            for (int j = 0; j < 4; j++) {
+                nc[qd][j] = (qd == 0 ? kNa : kNg) * q.scale[j] / m;
+                q.noise[j] = std::sqrt(nc[qd][j] * nc[qd][j] + 1.0 / 12.0);
+            }
+        }
+        return load();
     }
 
     void set_attitude(const V3 &dir) { up = mul(unit(dir), kG); }
@@ -187,8 +210,8 @@ struct Board {
         uint32_t err = 0;
         for (int qd = 0; qd < 2; qd++) {
             int32_t *raw = qd == 0 ? ra : rg;
-            const double sig = qd == 0 ? kNa : kNg;
             for (int j = 0; j < 4; j++) {
+                const double sig = nc[qd][j];
                 double m = sensor_true(qd, j) + sig * nd(rng);
                 bool miss = false;
                 if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
