@@ -1,10 +1,13 @@
-// FDI: detection, false alarms with and without lever-arm compensation,
+// FDI: detection (the targets themselves: false alarms, first-sample, 2-sigma
+// and drift detection), false alarms with and without lever-arm compensation,
 // per-sensor checks, isolation, reconfiguration, readmission. Synthetic
 // boards from fdi_sim.hpp (fixed seeds); every assertion is a behaviour or
 // an accuracy bound from docs/fdi.md.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <initializer_list>
 
 #include "fdi_sim.hpp"
 
@@ -17,34 +20,163 @@ void run(Board &b, int n)
     for (int i = 0; i < n; i++) b.step();
 }
 
-// Fraction of trials where a step of `sig` calibrated sigmas on sensor j is
-// flagged at delay 0 and at delay <= 1.
-void step_trials(int quad, bool diag, double sig, int trials, double &p0, double &p1)
+double phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// The detection theory of the board in force (docs/fdi.md section 1): the
+// residual row c_rj (output units per count) and the calibrated noise give
+// sigma_r; a step of A sigma_j on sensor j moves r by mu_j = A sigma_j |c_rj|
+// / sigma_r; with the threshold k sigma_r the first faulty sample is flagged
+// with probability Phi(mu_j - k) + Phi(-mu_j - k) (Gaussian residual: the
+// rounding of 1-count gyro noise makes the tails lighter, by < 0.001 % here).
+struct Theory {
+    double k = 0, sr = 0;
+    double mu[4] = {0, 0, 0, 0};
+    double p0[4] = {0, 0, 0, 0};
+};
+
+Theory theory(const Board &b, int quad, double a_axis, double a_diag)
 {
-    Board b(11);
+    const quad_coef_t &c = quad == FDI_ACCEL ? b.pc.accel : b.pc.gyro;
+    const int f = quad == FDI_ACCEL ? 20 : 21;
+    double cr[4], s2 = 0;
+    for (int j = 0; j < 4; j++) {
+        cr[j] = std::ldexp(double(c.c[QUAD_ROW_R][j]), -int(c.shift) - f);
+        s2 += std::pow(cr[j] * b.sigma_cal(quad, j), 2);
+    }
+    Theory t;
+    t.sr = std::sqrt(s2);
+    t.k = std::ldexp(double(b.pc.fdi.q[quad].p.thr_q), -f) / t.sr;
+    for (int j = 0; j < 4; j++) {
+        t.mu[j] = (j == 3 ? a_diag : a_axis) * b.sigma_cal(quad, j) * std::fabs(cr[j]) / t.sr;
+        t.p0[j] = phi(t.mu[j] - t.k) + phi(-t.mu[j] - t.k);
+    }
+    return t;
+}
+
+// The same probability exactly, for the board in its present state at rest
+// (the true readings constant from sample to sample): each sensor's count is
+// its reading plus Gaussian noise, rounded (fdi_sim.hpp), so r is a weighted
+// sum of four lattice variables; with 1-count gyro noise the lattice is
+// coarse (the diagonal's count step is 0.68 sigma_r) and the tail depends on
+// where the readings sit between counts, which the smooth theory above
+// averages out. Counts of sensors x, y, z enumerated over +-(9 sigma + 1),
+// the diagonal's summed in closed form. dy: added to sensor js's reading (a
+// step). The residual is the coefficient row applied to the counts (exact
+// but for its last-bit rounding).
+double exact_flag_p(Board &b, int quad, int js, double dy)
+{
+    const quad_coef_t &c = quad == FDI_ACCEL ? b.pc.accel : b.pc.gyro;
+    const int f = quad == FDI_ACCEL ? 20 : 21;
+    const int32_t zero[4] = {0, 0, 0, 0};
+    quad_out_t o{};
+    quad_run(&c, zero, &o);
+    double cr[4], y[4], sg[4];
+    for (int j = 0; j < 4; j++) {
+        cr[j] = std::ldexp(double(c.c[QUAD_ROW_R][j]), -int(c.shift) - f);
+        y[j] = b.sensor_true(quad, j) + (j == js ? dy : 0.0);
+        sg[j] = b.nc[quad][j];
+    }
+    const double r0 = std::ldexp(double(o.r), -f), thr = std::ldexp(double(b.pc.fdi.q[quad].p.thr_q), -f);
+    auto pc = [&](int j, double cnt) { // P(count == cnt)
+        return 0.5 * (std::erfc(-(cnt + 0.5 - y[j]) / (sg[j] * std::sqrt(2.0))) -
+                      std::erfc(-(cnt - 0.5 - y[j]) / (sg[j] * std::sqrt(2.0))));
+    };
+    auto below = [&](double cnt) { return 0.5 * std::erfc((y[3] - cnt) / (sg[3] * std::sqrt(2.0))); }; // P(m < cnt)
+    auto above = [&](double cnt) { return 0.5 * std::erfc((cnt - y[3]) / (sg[3] * std::sqrt(2.0))); }; // P(m > cnt)
+    int lo[3], hi[3];
+    for (int j = 0; j < 3; j++) {
+        lo[j] = int(std::floor(y[j] - 9.0 * sg[j] - 1.0));
+        hi[j] = int(std::ceil(y[j] + 9.0 * sg[j] + 1.0));
+    }
+    double p = 0;
+    for (int a = lo[0]; a <= hi[0]; a++) {
+        const double pa = pc(0, a);
+        for (int e = lo[1]; e <= hi[1]; e++) {
+            const double pe = pa * pc(1, e);
+            for (int g = lo[2]; g <= hi[2]; g++) {
+                const double part = r0 + cr[0] * a + cr[1] * e + cr[2] * g;
+                // counts of sensor 0 that keep |part + cr3 m| <= thr
+                double m1 = (-thr - part) / cr[3], m2 = (thr - part) / cr[3];
+                if (m1 > m2) std::swap(m1, m2);
+                const double first = std::ceil(m1), last = std::floor(m2);
+                p += pe * pc(2, g) * (below(first - 0.5) + above(last + 0.5));
+            }
+        }
+    }
+    return p;
+}
+
+// Steps of `sig` calibrated sigmas (sign alternating) on sensor j of quad:
+// trials from one quiet snapshot, each one healthy sample, then the faulty
+// one (delay 0) and the next (delay 1). Counts trials flagged at delay 0 and
+// at delay <= 1 by the parity flag; a trial whose healthy sample already
+// flags (a false alarm, ~1e-7) is not counted.
+struct StepCount {
+    long used = 0, d0 = 0, d1 = 0;
+};
+
+StepCount step_trials(Board &b, int quad, int j, double sig, long trials)
+{
+    const pipe_state_t start = b.ps; // the board as loaded (every sensor's trials begin there)
+    b.fault = Fault{};
     run(b, 600);
     const pipe_state_t snap = b.ps;
-    std::uniform_int_distribution<int> pick(0, 2);
-    int d0 = 0, d1 = 0, used = 0;
-    for (int t = 0; t < trials; t++) {
+    StepCount s;
+    for (long t = 0; t < trials; t++) {
         b.ps = snap;
         b.fault = Fault{};
-        run(b, 8);
-        if (detected(b.flags, quad)) continue; // a (rare) false alarm just before
-        const int j = diag ? 3 : pick(b.rng);
+        b.step(); // absorbs the snapshot's time stamp (a "late" sample)
+        if (detected(b.flags, quad)) continue;
         b.fault.type = F_STEP;
         b.fault.quad = quad;
         b.fault.sensor = j;
         b.fault.size = ((t & 1) ? 1.0 : -1.0) * sig * b.sigma_cal(quad, j);
         b.fault.start = b.n;
-        used++;
+        s.used++;
         const bool a = parity_flag(b.step(), quad);
         const bool c = parity_flag(b.step(), quad);
-        d0 += a;
-        d1 += (a || c);
+        s.d0 += a;
+        s.d1 += (a || c);
     }
-    p0 = double(d0) / used;
-    p1 = double(d1) / used;
+    b.fault = Fault{};
+    b.ps = start;
+    return s;
+}
+
+// A board of the detection tests: the sensors' noise equal in SI units (the
+// targets' premise, docs/fdi.md "Why 5.36"), no noise model, floors or
+// nominal axes, so the threshold in force is 5.36 sigma_r exactly.
+void detect_board(Board &b)
+{
+    ASSERT_EQ(b.equal_si_noise(), 0);
+    for (int q = 0; q < 2; q++) {
+        ASSERT_FALSE(b.pc.fdi.q[q].p.wander);
+        ASSERT_EQ(b.pc.fdi.q[q].p.runc_q16, 0);
+        ASSERT_EQ(b.pc.fdi.q[q].p.cus_k_q16, FDI_CUSUM_K_Q16);
+    }
+}
+
+// First-sample detection of steps of A_axis (x, y, z) or A_diag (0) sigma on
+// the sensors `js` of quad: >= 99.9 % each (the target), `trials` each.
+void first_sample(int quad, std::initializer_list<int> js, double a, long trials)
+{
+    Board b(11);
+    detect_board(b);
+    const Theory th = theory(b, quad, 21.0, 12.0);
+    EXPECT_NEAR(th.k, FDI_K_THR_X100 / 100.0, 1e-3);
+    for (const int j : js) {
+        const StepCount s = step_trials(b, quad, j, a, trials);
+        const double p0 = double(s.d0) / double(s.used), p1 = double(s.d1) / double(s.used);
+        const double se = std::sqrt(th.p0[j] * (1.0 - th.p0[j]) / double(s.used));
+        const double dy = a * b.sigma_cal(quad, j);
+        const double ex = 0.5 * (exact_flag_p(b, quad, j, dy) + exact_flag_p(b, quad, j, -dy));
+        std::printf("%s sensor %d, %.0f sigma: delay 0 %.5f (%ld missed of %ld; theory %.5f +- %.5f, mu %.3f "
+                    "sigma_r, k %.3f; exact at rest %.5f), delay <= 1 %.6f\n",
+                    quad == FDI_ACCEL ? "accel" : "gyro", j, a, p0, s.used - s.d0, s.used, th.p0[j], se, th.mu[j],
+                    th.k, ex, p1);
+        EXPECT_GE(s.used, trials - 2);
+        EXPECT_GE(p0, 0.999) << "sensor " << j << ": the target, on the first faulty sample";
+    }
 }
 
 } // namespace
@@ -75,48 +207,71 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
     EXPECT_EQ(b2.pc.fdi.q[FDI_ACCEL].p.stuck_n[0], UINT16_MAX);
 }
 
-TEST(FdiFalseAlarm, StaticResidualIsUnitNoiseAndQuiet)
+// False alarms: the target is at most 1 per 10^7 samples per quad, measured
+// here over 10^7 samples per motion case (the whole 1 kHz board: both quads
+// every sample), asserted on the count itself. Theory (docs/fdi.md "Why
+// 5.36"): a Gaussian residual crosses 5.36 sigma_r with probability 2 Q(5.36)
+// = 8.3e-8 per sample (7.8e-8 for the 1-count gyros, whose rounding makes
+// the tails lighter); the CUSUM adds < 1e-9. So the count in 10^7 samples is
+// Poisson with mean 0.83: the target's margin is only 1.2x, and a run of 10^7
+// exceeds 1 with probability 0.20 per quad (P(0) = 0.44, P(1) = 0.36). The
+// seeds are those these tests always had (2 static, 3 rotating).
+TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
 {
     Board b(2);
-    const int n = 1000000;
+    const long n = 10000000;
     double z2[2] = {0, 0};
     uint32_t any = 0;
-    for (int i = 0; i < n; i++) {
-        const uint32_t fl = b.step();
-        any |= fl;
+    for (long i = 0; i < n; i++) {
+        any |= b.step();
         for (int q = 0; q < 2; q++) {
             const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
             z2[q] += z * z;
         }
     }
     for (int q = 0; q < 2; q++) {
-        EXPECT_NEAR(std::sqrt(z2[q] / n), 1.0, 0.03) << "quad " << q;
-        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q;
+        const double zr = std::sqrt(z2[q] / double(n));
+        std::printf("static, quad %d: %u alarms in %ld samples (theory mean 0.83; exact at rest now %.3f), z rms "
+                    "%.4f\n",
+                    q, b.ps.fdi.st.q[q].alarms, n, 1e7 * exact_flag_p(b, q, 0, 0.0), zr);
+        EXPECT_NEAR(zr, 1.0, 0.03) << "quad " << q;
+        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q << ": the target, 1 per 10^7";
     }
     EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
 }
 
-TEST(FdiFalseAlarm, RotatingWithCompensationQuietWithoutNot)
+// The same, rotating at up to 10 rad/s with the lever arms (R = 2 cm)
+// compensated. What the compensation leaves in the accel residual (the gyro
+// noise through 2 w^T M_j dw, the estimated wdot through the misalignments'
+// tangential terms) is below 0.04 sigma_r at 10 rad/s: z's rms within 0.1 %
+// of the static one by theory, so the same 0.83 per 10^7. Without the
+// compensation the centripetal terms (0.5 R |w|^2, up to 60 sigma_r) flood
+// the test: that is what makes this one able to fail.
+TEST(FdiFalseAlarm, RotatingCompensatedAtMostOnePer1e7SamplesPerQuad)
 {
     Board b(3);
     b.rotating = true;
-    const int n = 1000000;
-    double z2 = 0, wmax = 0;
+    const long n = 10000000;
+    double z2[2] = {0, 0}, wmax = 0;
     uint32_t any = 0;
-    for (int i = 0; i < n; i++) {
+    for (long i = 0; i < n; i++) {
         any |= b.step();
-        const double z = b.ps.fdi.st.q[FDI_ACCEL].z_q16 / 65536.0;
-        z2 += z * z;
+        for (int q = 0; q < 2; q++) {
+            const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
+            z2[q] += z * z;
+        }
         wmax = std::fmax(wmax, norm(b.w_true));
     }
     EXPECT_GT(wmax, 8.0);
-    EXPECT_LE(wmax, 10.0);
-    EXPECT_NEAR(std::sqrt(z2 / n), 1.0, 0.05);
-    EXPECT_LE(b.ps.fdi.st.q[FDI_ACCEL].alarms, 1u);
-    EXPECT_LE(b.ps.fdi.st.q[FDI_GYRO].alarms, 1u);
-    EXPECT_EQ(any & (0xFFu << 4), 0u);
-    // The same motion with the compensation off: the centripetal terms
-    // (about 0.5 R |w|^2) flood the parity test.
+    EXPECT_LE(wmax, 10.0 + 1e-4) << "10 rad/s plus Earth rate";
+    for (int q = 0; q < 2; q++) {
+        const double zr = std::sqrt(z2[q] / double(n));
+        std::printf("rotating, quad %d: %u alarms in %ld samples (theory mean 0.83), z rms %.4f\n", q,
+                    b.ps.fdi.st.q[q].alarms, n, zr);
+        EXPECT_NEAR(zr, 1.0, 0.03) << "quad " << q;
+        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q << ": the target, 1 per 10^7";
+    }
+    EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
     Board c(3);
     c.rotating = true;
     c.pc.lever.on = false;
@@ -125,60 +280,78 @@ TEST(FdiFalseAlarm, RotatingWithCompensationQuietWithoutNot)
     EXPECT_GT(flagged, 5000);
 }
 
-TEST(FdiDetect, Step21SigmaAxisWithinOneSample)
-{
-    double p0, p1;
-    step_trials(FDI_ACCEL, false, 21.0, 20000, p0, p1);
-    std::printf("accel axis 21 sigma: delay 0 %.4f, delay <= 1 %.5f\n", p0, p1);
-    EXPECT_GE(p1, 0.999);
-    EXPECT_GE(p0, 0.997);
-    step_trials(FDI_GYRO, false, 21.0, 5000, p0, p1);
-    EXPECT_GE(p1, 0.999);
-}
+// First-sample detection: the target is 99.9 % of 21-sigma steps on an axis
+// sensor and of 12-sigma steps on the diagonal flagged on the first faulty
+// sample, asserted per sensor. Theory (equal noise, the board's own
+// coefficients printed beside each figure): an axis step reaches r as
+// 21/sqrt(6) = 8.57 sigma_r, so Phi(8.57 - 5.36) = 99.934 %; the diagonal's
+// as 12/sqrt(2) = 8.49 sigma_r, 99.911 %. The misses expected are 0.66 and
+// 0.89 per mille against the target's 1.0: 10^5 trials per axis sensor
+// resolve the axis margin (66 +- 8 misses against 100 allowed, 4 sigma),
+// 10^6 per diagonal the diagonal's (890 +- 30 against 1000, 3.7 sigma).
+TEST(FdiDetect, Step21SigmaAccelAxisOnFirstSample) { first_sample(FDI_ACCEL, {0, 1, 2}, 21.0, 100000); }
+TEST(FdiDetect, Step12SigmaAccelDiagonalOnFirstSample) { first_sample(FDI_ACCEL, {3}, 12.0, 1000000); }
+TEST(FdiDetect, Step21SigmaGyroAxisOnFirstSample) { first_sample(FDI_GYRO, {0, 1, 2}, 21.0, 100000); }
+TEST(FdiDetect, Step12SigmaGyroDiagonalOnFirstSample) { first_sample(FDI_GYRO, {3}, 12.0, 1000000); }
 
-TEST(FdiDetect, Step12SigmaDiagonalWithinOneSample)
+// 2-sigma steps: the target is "within 200 samples", asserted for every
+// trial, every sensor of both quads. Theory (the CUSUM of section 1 with the
+// threshold, simulated 2e6 times from a zero start): axis sensors (0.82
+// sigma_r) mean 59, 99.99th percentile 165, P(delay > 200) = 3.5e-6, so the
+// 6 x 1000 axis trials here pass with probability 0.98; diagonal (1.41
+// sigma_r) mean 24, none above 59.
+TEST(FdiDetect, Step2SigmaByCusumWithin200Samples)
 {
-    double p0, p1;
-    step_trials(FDI_ACCEL, true, 12.0, 20000, p0, p1);
-    std::printf("accel diagonal 12 sigma: delay 0 %.4f, delay <= 1 %.5f\n", p0, p1);
-    EXPECT_GE(p1, 0.999);
-    EXPECT_GE(p0, 0.997);
-}
-
-TEST(FdiDetect, SmallStepByCusumWithin200Samples)
-{
-    Board b(5);
-    run(b, 600);
-    const pipe_state_t snap = b.ps;
-    int ok = 0, trials = 300;
-    for (int t = 0; t < trials; t++) {
-        b.ps = snap;
-        b.fault = Fault{F_STEP, FDI_ACCEL, t % 3, ((t & 4) ? 2.0 : -2.0) * b.sigma_cal(0, t % 3), b.n};
-        for (int i = 0; i < 200; i++) {
-            if (parity_flag(b.step(), FDI_ACCEL)) {
-                ok++;
-                break;
+    for (int quad = 0; quad < 2; quad++) {
+        Board b(5 + uint64_t(quad) * 1000);
+        run(b, 600);
+        const pipe_state_t snap = b.ps;
+        for (int j = 0; j < 4; j++) {
+            const int trials = 1000;
+            int ok = 0;
+            long sum = 0, mx = 0;
+            for (int t = 0; t < trials; t++) {
+                b.ps = snap;
+                b.fault = Fault{};
+                b.step();
+                b.fault = Fault{F_STEP, quad, j, ((t & 1) ? 2.0 : -2.0) * b.sigma_cal(quad, j), b.n};
+                for (int i = 0; i < 200; i++) {
+                    if (parity_flag(b.step(), quad)) {
+                        ok++;
+                        sum += i;
+                        mx = std::max(mx, long(i));
+                        break;
+                    }
+                }
             }
+            std::printf("2 sigma, quad %d sensor %d: %d of %d within 200, mean %.1f, max %ld\n", quad, j, ok, trials,
+                        ok ? double(sum) / ok : -1.0, mx);
+            EXPECT_EQ(ok, trials) << "quad " << quad << " sensor " << j;
         }
     }
-    EXPECT_GE(double(ok) / trials, 0.99);
-    // a single-sample threshold alone could not: 2 sigma is 0.8 sigma_r
 }
 
-TEST(FdiDetect, DriftWithin60s)
+// Drift of 0.1 sigma/s: the target is "within 60 s", every sensor of both
+// quads. Theory: the mean drift reaches the CUSUM's reference (0.4 sigma_r)
+// after 9.8 s on an axis sensor, 5.7 s on the diagonal: detection in about
+// 11 s and 6.5 s, far inside 60 s; none can come before 1 s (0.04 sigma_r),
+// so an earlier flag would be a false alarm.
+TEST(FdiDetect, Drift0p1SigmaPerSecondWithin60s)
 {
-    for (int j = 0; j < 4; j++) {
-        Board b(20 + uint64_t(j));
-        run(b, 500);
-        b.fault = Fault{F_DRIFT, FDI_ACCEL, j, 0.1 * b.sigma_cal(0, j), b.n};
-        int64_t at = -1;
-        for (int i = 0; i < 60000 && at < 0; i++)
-            if (detected(b.step(), FDI_ACCEL)) at = i;
-        EXPECT_GE(at, 0) << "sensor " << j;
-        EXPECT_GT(at, 1000) << "not a false alarm";
+    for (int quad = 0; quad < 2; quad++) {
+        for (int j = 0; j < 4; j++) {
+            Board b(20 + uint64_t(j) + 10 * uint64_t(quad));
+            run(b, 500);
+            b.fault = Fault{F_DRIFT, quad, j, 0.1 * b.sigma_cal(quad, j), b.n};
+            int64_t at = -1;
+            for (int i = 0; i < 60000 && at < 0; i++)
+                if (detected(b.step(), quad)) at = i;
+            std::printf("drift, quad %d sensor %d: detected after %.2f s\n", quad, j, double(at) / 1000.0);
+            EXPECT_GE(at, 0) << "quad " << quad << " sensor " << j;
+            EXPECT_GT(at, 1000) << "not a false alarm";
+        }
     }
 }
-
 TEST(FdiSensor, StuckZeroRailMissingNoisyIsolatedWithKind)
 {
     struct C {
@@ -467,3 +640,4 @@ TEST(FdiReconfigure, SecondFailureReportedNotTrusted)
     EXPECT_NE(b.flags & SINS_F_ACCEL_UNTRUSTED, 0u) << "no parity left to cover the second";
     EXPECT_NE(b.flags & SINS_F_ACCEL_RECONF, 0u);
 }
+
