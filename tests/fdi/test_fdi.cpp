@@ -1,6 +1,7 @@
 // FDI: detection (the targets themselves: false alarms, first-sample, 2-sigma
 // and drift detection), false alarms with and without lever-arm compensation,
-// per-sensor checks, isolation, reconfiguration, readmission. Synthetic
+// per-sensor checks, isolation, reconfiguration, readmission, the nominal
+// gyro axes of a six-position calibration. Synthetic
 // boards from fdi_sim.hpp (fixed seeds); every assertion is a behaviour or
 // an accuracy bound from docs/fdi.md.
 #include <gtest/gtest.h>
@@ -10,6 +11,10 @@
 #include <initializer_list>
 
 #include "fdi_sim.hpp"
+
+extern "C" {
+#include "sins/cal_six.h"
+}
 
 using namespace fdisim;
 
@@ -641,3 +646,88 @@ TEST(FdiReconfigure, SecondFailureReportedNotTrusted)
     EXPECT_NE(b.flags & SINS_F_ACCEL_RECONF, 0u);
 }
 
+// A board calibrated with the six-position method only (cal_six_compute, the
+// board's own COMPUTE): the accelerometers are calibrated, the gyro axes and
+// scales stay nominal (gravity cannot see them). The truth's gyros are off
+// nominal by what the design allows for (docs/fdi.md "Floors", nominal gyro
+// axes: 2 % of axis and scale): scales within 1 %, axes within 5 mrad per
+// component (|du| <= 8.7 mrad), so |ds| + |du| <= 1.9 %. In turns (up to 10
+// rad/s) the uncalibrated axes put up to ~0.5 rad/s (~300 sigma_r) in the
+// gyro residual; the allowance e |w|_1 (e = 0.02 sum_j |c_rj| s_j) bounds
+// that term, so by design the gyro check raises no alarm (expected 2 Q(5.36)
+// per sample at most: 0.008 in this flight), says so with flag 31 on every
+// sample, and isolates nothing. The same flight without the allowance
+// (runc_q16 = 0) floods the gyro check: what makes this test able to fail.
+namespace {
+
+sins_cal_t six_position_of(const Board &b)
+{
+    cal_pose_t poses[CAL_SIX_POSES]{};
+    for (unsigned p = 0; p < CAL_SIX_POSES; p++) {
+        Eigen::Vector3d f = Eigen::Vector3d::Zero();
+        f[p / 2u] = (p % 2u == 0u) ? kG : -kG; // +x, -x, +y, -y, +z, -z up
+        for (int j = 0; j < 4; j++) {
+            // noise-free pose means (cal_six's exact recovery, test_cal_six.cpp)
+            poses[p].mean_a[j] = sensor_model::accel(b.cal.accel, j, f, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+            poses[p].mean_g[j] = sensor_model::gyro(b.cal.gyro, j, Eigen::Vector3d::Zero());
+            poses[p].var_a[j] = b.nc[0][j] * b.nc[0][j] + 1.0 / 12.0;
+            poses[p].var_g[j] = b.nc[1][j] * b.nc[1][j] + 1.0 / 12.0;
+        }
+        poses[p].n = 10000;
+    }
+    sins_cal_t six{};
+    cal_six_report_t rep{};
+    const int32_t rc =
+        cal_six_compute(poses, kG, CAL_EQ9_TOL_MPS2, &b.board.accel, &b.board.gyro, nullptr, &six, &rep);
+    EXPECT_EQ(rc, 0);
+    return six;
+}
+
+struct TurnCount {
+    long n = 0, gyro_flag = 0, accel_flag = 0, nominal = 0, isolated = 0;
+};
+
+TurnCount fly_turns(bool allowance)
+{
+    Board b(600, false); // sensors at the origin: six-position has no lever arms
+    for (int j = 0; j < 4; j++) b.cal.gyro.scale[j] = kSg * (1.0 + 0.5 * (b.cal.gyro.scale[j] / kSg - 1.0));
+    const sins_cal_t six = six_position_of(b);
+    EXPECT_TRUE(six.has_gyro);
+    for (int j = 0; j < 4; j++) { // the truth within the design's 2 %: |s u - s_nom u_nom| / s_nom
+        const Eigen::Vector3d d = b.cal.gyro.scale[j] * sensor_model::axis(b.cal.gyro, j) -
+                                  six.gyro.scale[j] * sensor_model::axis(six.gyro, j);
+        EXPECT_LE(d.norm() / six.gyro.scale[j], 0.02) << "gyro " << j;
+    }
+    EXPECT_EQ(b.load(six), 0);
+    EXPECT_GT(b.pc.fdi.q[FDI_GYRO].p.runc_q16, 0) << "nominal gyro axes recognised";
+    if (!allowance) b.pc.fdi.q[FDI_GYRO].p.runc_q16 = 0;
+    b.rotating = true;
+    TurnCount c;
+    for (long i = 0; i < 100000; i++) {
+        const uint32_t fl = b.step();
+        c.n++;
+        c.gyro_flag += parity_flag(fl, FDI_GYRO);
+        c.accel_flag += parity_flag(fl, FDI_ACCEL);
+        c.nominal += (fl & SINS_F_GYRO_NOMINAL_AXES) != 0u;
+        c.isolated += (fl & (0xFFu << 4)) != 0u;
+    }
+    return c;
+}
+
+} // namespace
+
+TEST(FdiNominalAxes, SixPositionOnlyTurnsRaiseNoGyroAlarmWithFlag31)
+{
+    const TurnCount a = fly_turns(true);
+    std::printf("six-position only, turns <= 10 rad/s, with the allowance: gyro parity on %ld of %ld samples, "
+                "accel %ld, flag 31 on %ld, isolated %ld\n",
+                a.gyro_flag, a.n, a.accel_flag, a.nominal, a.isolated);
+    EXPECT_EQ(a.gyro_flag, 0);
+    EXPECT_EQ(a.accel_flag, 0);
+    EXPECT_EQ(a.nominal, a.n) << "flag 31 on every sample";
+    EXPECT_EQ(a.isolated, 0);
+    const TurnCount w = fly_turns(false);
+    std::printf("the same flight without the allowance: gyro parity on %ld of %ld samples, isolated %ld\n",
+                w.gyro_flag, w.n, w.isolated);
+    EXPECT_GT(w.gyro_flag, w.n / 2) << "without the allowance the turns flood the gyro check";
+}
