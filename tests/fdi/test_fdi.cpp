@@ -221,11 +221,14 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
 // Poisson with mean 0.83: the target's margin is only 1.2x, and a run of 10^7
 // exceeds 1 with probability 0.20 per quad (P(0) = 0.44, P(1) = 0.36). The
 // seeds are those these tests always had (2 static, 3 rotating).
-TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
+namespace {
+
+// 10^7 samples of board b as it is: per quad the alarm count against the
+// target (<= 1), z's rms (1 within 3 %), no isolation. Returns the largest |w|.
+double false_alarms_1e7(Board &b, const char *what)
 {
-    Board b(2);
     const long n = 10000000;
-    double z2[2] = {0, 0};
+    double z2[2] = {0, 0}, wmax = 0;
     uint32_t any = 0;
     for (long i = 0; i < n; i++) {
         any |= b.step();
@@ -233,16 +236,28 @@ TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
             const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
             z2[q] += z * z;
         }
+        wmax = std::fmax(wmax, norm(b.w_true));
     }
     for (int q = 0; q < 2; q++) {
         const double zr = std::sqrt(z2[q] / double(n));
-        std::printf("static, quad %d: %u alarms in %ld samples (theory mean 0.83; exact at rest now %.3f), z rms "
-                    "%.4f\n",
-                    q, b.ps.fdi.st.q[q].alarms, n, 1e7 * exact_flag_p(b, q, 0, 0.0), zr);
-        EXPECT_NEAR(zr, 1.0, 0.03) << "quad " << q;
-        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q << ": the target, 1 per 10^7";
+        // the lattice theory holds for a board at rest (its readings constant)
+        const double ex = b.rotating ? -1.0 : 1e7 * exact_flag_p(b, q, 0, 0.0);
+        std::printf("%s, quad %d: %u alarms in %ld samples (theory mean 0.83, gyro 0.78; exact for the board at "
+                    "rest as it is now %.3f), z rms %.4f\n",
+                    what, q, b.ps.fdi.st.q[q].alarms, n, ex, zr);
+        EXPECT_NEAR(zr, 1.0, 0.03) << what << ", quad " << q;
+        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << what << ", quad " << q << ": the target, 1 per 10^7";
     }
-    EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
+    EXPECT_EQ(any & (0xFFu << 4), 0u) << what << ": no sensor isolated";
+    return wmax;
+}
+
+} // namespace
+
+TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
+{
+    Board b(2);
+    false_alarms_1e7(b, "static");
 }
 
 // The same, rotating at up to 10 rad/s with the lever arms (R = 2 cm)
@@ -256,27 +271,9 @@ TEST(FdiFalseAlarm, RotatingCompensatedAtMostOnePer1e7SamplesPerQuad)
 {
     Board b(3);
     b.rotating = true;
-    const long n = 10000000;
-    double z2[2] = {0, 0}, wmax = 0;
-    uint32_t any = 0;
-    for (long i = 0; i < n; i++) {
-        any |= b.step();
-        for (int q = 0; q < 2; q++) {
-            const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
-            z2[q] += z * z;
-        }
-        wmax = std::fmax(wmax, norm(b.w_true));
-    }
+    const double wmax = false_alarms_1e7(b, "rotating");
     EXPECT_GT(wmax, 8.0);
     EXPECT_LE(wmax, 10.0 + 1e-4) << "10 rad/s plus Earth rate";
-    for (int q = 0; q < 2; q++) {
-        const double zr = std::sqrt(z2[q] / double(n));
-        std::printf("rotating, quad %d: %u alarms in %ld samples (theory mean 0.83), z rms %.4f\n", q,
-                    b.ps.fdi.st.q[q].alarms, n, zr);
-        EXPECT_NEAR(zr, 1.0, 0.03) << "quad " << q;
-        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q << ": the target, 1 per 10^7";
-    }
-    EXPECT_EQ(any & (0xFFu << 4), 0u) << "no sensor isolated";
     Board c(3);
     c.rotating = true;
     c.pc.lever.on = false;
