@@ -212,41 +212,76 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
     EXPECT_EQ(b2.pc.fdi.q[FDI_ACCEL].p.stuck_n[0], UINT16_MAX);
 }
 
-// False alarms: the target is at most 1 per 10^7 samples per quad, measured
-// here over 10^7 samples per motion case (the whole 1 kHz board: both quads
-// every sample), asserted on the count itself. Theory (docs/fdi.md "Why
-// 5.36"): a Gaussian residual crosses 5.36 sigma_r with probability 2 Q(5.36)
-// = 8.3e-8 per sample (7.8e-8 for the 1-count gyros, whose rounding makes
-// the tails lighter); the CUSUM adds < 1e-9. So the count in 10^7 samples is
-// Poisson with mean 0.83: the target's margin is only 1.2x, and a run of 10^7
-// exceeds 1 with probability 0.20 per quad (P(0) = 0.44, P(1) = 0.36). The
-// seeds are those these tests always had (2 static, 3 rotating).
+// False alarms: the target is at most 1 per 10^7 samples per quad. Theory
+// (docs/fdi.md "Why 5.36"): a Gaussian residual crosses 5.36 sigma_r with
+// probability 2 Q(5.36) = 8.3e-8 per sample (7.8e-8 for the 1-count gyros,
+// whose rounding makes the tails lighter); the CUSUM adds < 1e-9. The
+// target's margin is 1.2x, which no count of feasible length resolves: in
+// 10^7 samples the count is Poisson with mean 0.83 (P(> 1) = 0.20 per quad),
+// and telling 0.83e-7 from 1e-7 by counting takes some 3e8 samples. So the
+// rate is asserted where 10^7 samples do resolve it, in the residual's own
+// tail: the count beyond 4 sigma_r (expected 633, +-4 %) gives the tail's
+// effective sigma to 0.3 %, and the rate at k = 5.36 follows from it to
+// +-7 %: asserted at most 1e-7. The count beyond 4.5 must not exceed that
+// sigma's (a tail heavier than Gaussian shows there), and the count at 5.36
+// itself must be one the model allows (at most 4: P(> 4) = 0.2 %). The seeds
+// are those these tests always had (2 static, 3 rotating).
 namespace {
 
-// 10^7 samples of board b as it is: per quad the alarm count against the
-// target (<= 1), z's rms (1 within 3 %), no isolation. Returns the largest |w|.
+// Q(x) = P(N(0,1) > x) and its inverse (bisection; x in [0, 10]).
+double q_tail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
+double q_inv(double p)
+{
+    double lo = 0.0, hi = 10.0;
+    for (int i = 0; i < 100; i++) {
+        const double m = 0.5 * (lo + hi);
+        (q_tail(m) > p ? lo : hi) = m;
+    }
+    return 0.5 * (lo + hi);
+}
+
+// 10^7 samples of board b as it is: per quad the false-alarm rate from the
+// residual's tail against the target (<= 1e-7), the tail beyond 4.5 and the
+// count at the threshold consistent with it, z's rms (1 within 3 %), no
+// isolation. Returns the largest |w|.
 double false_alarms_1e7(Board &b, const char *what)
 {
     const long n = 10000000;
     double z2[2] = {0, 0}, wmax = 0;
+    long t40[2] = {0, 0}, t45[2] = {0, 0};
     uint32_t any = 0;
     for (long i = 0; i < n; i++) {
         any |= b.step();
         for (int q = 0; q < 2; q++) {
             const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
             z2[q] += z * z;
+            t40[q] += std::fabs(z) > 4.0;
+            t45[q] += std::fabs(z) > 4.5;
         }
         wmax = std::fmax(wmax, norm(b.w_true));
     }
     for (int q = 0; q < 2; q++) {
         const double zr = std::sqrt(z2[q] / double(n));
+        // the tail's sigma: the one whose Gaussian puts t40 beyond 4.0
+        const double sig = 4.0 / q_inv(double(t40[q]) / (2.0 * double(n)));
+        const double rate = 2.0 * q_tail(5.36 / sig);
+        const double e45 = 2.0 * double(n) * q_tail(4.5 / sig);
         // the lattice theory holds for a board at rest (its readings constant)
         const double ex = b.rotating ? -1.0 : 1e7 * exact_flag_p(b, q, 0, 0.0);
-        std::printf("%s, quad %d: %u alarms in %ld samples (theory mean 0.83, gyro 0.78; exact for the board at "
-                    "rest as it is now %.3f), z rms %.4f\n",
-                    what, q, b.ps.fdi.st.q[q].alarms, n, ex, zr);
+        const unsigned al = b.ps.fdi.st.q[q].alarms;
+        std::printf("%s, quad %d: beyond 4.0 sigma %ld (Gaussian 633), beyond 4.5 %ld (%.1f from the tail's sigma "
+                    "%.4f): rate at 5.36 %.3g per sample (target 1e-7); %u alarms in %ld samples (theory mean 0.83, "
+                    "gyro 0.78; exact for the board at rest as it is now %.3f), z rms %.4f\n",
+                    what, q, t40[q], t45[q], e45, sig, rate, al, n, ex, zr);
         EXPECT_NEAR(zr, 1.0, 0.03) << what << ", quad " << q;
-        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << what << ", quad " << q << ": the target, 1 per 10^7";
+        EXPECT_GT(t40[q], 300) << what << ", quad " << q << ": a tail to measure";
+        EXPECT_LE(rate, 1e-7) << what << ", quad " << q << ": the target, 1 per 10^7";
+        // one-sided: a tail heavier than the Gaussian's fails (the 1-count
+        // gyros' rounding at rest makes theirs lighter: the rate above is then
+        // an upper estimate)
+        EXPECT_LE(double(t45[q]), e45 + 3.5 * std::sqrt(e45) + 1.0)
+            << what << ", quad " << q << ": the tail beyond 4.5 no heavier than the Gaussian's";
+        EXPECT_LE(al, 4u) << what << ", quad " << q << ": the count at the threshold as the rate allows";
     }
     EXPECT_EQ(any & (0xFFu << 4), 0u) << what << ": no sensor isolated";
     return wmax;
