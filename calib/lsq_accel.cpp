@@ -196,12 +196,23 @@ AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const c
         for (int j = 0; j < 3; j++) cal.accel.Kp[j] = w[j] / w.norm();
         cal.accel.scale[3] = w.norm();
         cal.accel.bias[3] = c[3];
+        // the parity residual of each pose, m/s^2 (in-sample: the fit residual)
+        double s2 = 0;
+        const Eigen::Matrix3d Ki = t.K.inverse();
+        for (const Pose &p : ps) {
+            const Eigen::Vector3d mk(p.mean[REC_AX], p.mean[REC_AY], p.mean[REC_AZ]);
+            const Eigen::Vector3d x = Ki * (mk - t.b).cwiseQuotient(t.s);
+            const double r = (p.mean[REC_A0] - c[3] - w.dot(x)) / w.norm();
+            s2 += r * r;
+        }
+        const double r0 = std::sqrt(s2 / double(ps.size()));
         std::printf("  A_0: u_0 = (%.6f, %.6f, %.6f), scale %.5f counts/(m/s^2) +- %.5f "
-                    "(per component), bias %.3f +- %.3f counts\n",
+                    "(per component), bias %.3f +- %.3f counts, fit residual (parity) %.4f mg RMS\n",
                     cal.accel.Kp[0], cal.accel.Kp[1], cal.accel.Kp[2], w.norm(), se.head<3>().maxCoeff(),
-                    c[3], se[3]);
+                    c[3], se[3], r0 / g * 1e3);
         json_object_set_new(params, "a0_w_b0", jarr(c.data(), 4));
         json_object_set_new(params, "a0_stderr", jarr(se.data(), 4));
+        json_object_set_new(params, "a0_rms_mps2", json_real(r0));
     }
     set_k0(cal.accel);
     AccelLsq out;

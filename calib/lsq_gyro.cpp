@@ -610,7 +610,9 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     // parameters by one Gauss-Newton step from the full solution (exact to
     // first order: at the optimum J^T r = 0, so the step is
     // (H - J_p^T J_p)^-1 J_p^T r_p), then those turns' gravity direction
-    // error.
+    // error. th_loo[p]: the triad without pose p (G_0's held-out check
+    // below uses it too).
+    std::vector<Vec12> th_loo(sg.poses.size(), th);
     {
         double s2 = 0;
         size_t n2 = 0;
@@ -636,6 +638,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
             }
             if (held.empty()) continue;
             const Vec12 tl = th + Hp.ldlt().solve(gp);
+            th_loo[p] = tl;
             const Eigen::Matrix3d Al = a_of(tl);
             for (size_t k : held) {
                 const Turn &tn = out.turns[k];
@@ -670,10 +673,14 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     // G_0 against the calibrated triad, over the stills and the turns the
     // triad fit trusted (weight 1): m_0 = c . omega + b_0, Huber IRLS.
     if (d.has(REC_G0)) {
-        std::vector<std::pair<size_t, size_t>> spans;
-        for (const StillRun &sr : out.runs) spans.push_back({sr.i0, sr.i1});
-        for (const Turn &tn : out.turns)
-            if (tn.weight >= 1.0) spans.push_back({tn.a + 1, tn.b});
+        struct Span {
+            size_t i0, i1;
+            int run, turn;  // the still run or the turn it is (-1: not that)
+        };
+        std::vector<Span> spans;
+        for (size_t j = 0; j < out.runs.size(); j++) spans.push_back({out.runs[j].i0, out.runs[j].i1, int(j), -1});
+        for (size_t k = 0; k < out.turns.size(); k++)
+            if (out.turns[k].weight >= 1.0) spans.push_back({out.turns[k].a + 1, out.turns[k].b, -1, int(k)});
         double sd0 = 0, nn = 0;
         for (const Pose &p : sg.poses) {
             sd0 += p.var[REC_G0] * p.n;
@@ -684,14 +691,16 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
         double ssr = 0, wsum = 0;
         size_t cnt = 0;
+        std::vector<double> wts;  // the last pass's weights, sample by sample over the spans
         for (int pass = 0; pass < 4; pass++) {
             N.setZero();
             Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
             ssr = 0;
             wsum = 0;
             cnt = 0;
-            for (const auto &sp : spans)
-                for (size_t i = sp.first; i < sp.second; i++) {
+            wts.clear();
+            for (const Span &sp : spans)
+                for (size_t i = sp.i0; i < sp.i1; i++) {
                     const Eigen::Vector3d w = A * (s.m[i] - out.b);
                     const Eigen::Vector4d x(w[0], w[1], w[2], 1.0);
                     const double y = d.v[REC_G0][i];
@@ -704,6 +713,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
                     }
                     N += wt * x * x.transpose();
                     rhs += wt * x * y;
+                    wts.push_back(wt);
                     cnt++;
                 }
             c = N.ldlt().solve(rhs);
@@ -720,6 +730,80 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
                     c[3], se0[3], std::sqrt(s2));
         json_object_set_new(params, "g0_c_b0", jarr(c.data(), 4));
         json_object_set_new(params, "g0_stderr", jarr(se0.data(), 4));
+        json_object_set_new(params, "g0_resid_rms_counts", json_real(std::sqrt(s2)));
+
+        // G_0's residual m_0 - c . omega - b_0 over the turns' samples (where
+        // the rate is not zero): in-sample, and held out (leave-one-pose-out:
+        // for each pose, G_0 refitted without the pose's stills and the
+        // turns into and out of it, with omega from the triad refitted
+        // without them (th_loo), the full fit's robust weights kept; then
+        // those turns' samples; of the two refits that hold a turn out, the
+        // larger residual).
+        auto touches = [&](const Span &sp, int p) {
+            if (sp.run >= 0) return out.runs[size_t(sp.run)].pose == p;
+            const Turn &tn = out.turns[size_t(sp.turn)];
+            return out.runs[size_t(tn.from)].pose == p || out.runs[size_t(tn.to)].pose == p;
+        };
+        auto turn_ss = [&](const Span &sp, const Eigen::Matrix3d &Am, const Eigen::Vector3d &bm,
+                           const Eigen::Vector4d &cm) {
+            double sum = 0;
+            for (size_t i = sp.i0; i < sp.i1; i++) {
+                const Eigen::Vector3d wr = Am * (s.m[i] - bm);
+                const double e = d.v[REC_G0][i] - cm.dot(Eigen::Vector4d(wr[0], wr[1], wr[2], 1.0));
+                sum += e * e;
+            }
+            return sum;
+        };
+        std::vector<double> ss_loo(spans.size(), -1.0);
+        double ss_in = 0, n_in = 0;
+        for (const Span &sp : spans)
+            if (sp.turn >= 0) {
+                ss_in += turn_ss(sp, A, out.b, c);
+                n_in += double(sp.i1 - sp.i0);
+            }
+        for (size_t p = 0; p < sg.poses.size(); p++) {
+            bool any = false;
+            for (const Span &sp : spans) any = any || (sp.turn >= 0 && touches(sp, int(p)));
+            if (!any) continue;
+            const Eigen::Matrix3d Al = a_of(th_loo[p]);
+            const Eigen::Vector3d bl = th_loo[p].segment<3>(9);
+            Eigen::Matrix4d Np = Eigen::Matrix4d::Zero();
+            Eigen::Vector4d rp = Eigen::Vector4d::Zero();
+            size_t wi = 0;
+            for (const Span &sp : spans) {
+                if (touches(sp, int(p))) {
+                    wi += sp.i1 - sp.i0;
+                    continue;
+                }
+                for (size_t i = sp.i0; i < sp.i1; i++, wi++) {
+                    const Eigen::Vector3d wr = Al * (s.m[i] - bl);
+                    const Eigen::Vector4d x(wr[0], wr[1], wr[2], 1.0);
+                    Np += wts[wi] * x * x.transpose();
+                    rp += wts[wi] * x * d.v[REC_G0][i];
+                }
+            }
+            const Eigen::Vector4d cp = Np.ldlt().solve(rp);
+            for (size_t k = 0; k < spans.size(); k++)
+                if (spans[k].turn >= 0 && touches(spans[k], int(p)))
+                    ss_loo[k] = std::max(ss_loo[k], turn_ss(spans[k], Al, bl, cp));
+        }
+        double ss_out = 0, n_out = 0;
+        size_t n_turns = 0;
+        for (size_t k = 0; k < spans.size(); k++)
+            if (ss_loo[k] >= 0) {
+                ss_out += ss_loo[k];
+                n_out += double(spans[k].i1 - spans[k].i0);
+                n_turns++;
+            }
+        const double r_in = n_in > 0 ? std::sqrt(ss_in / n_in) : 0.0;
+        const double r_out = n_out > 0 ? std::sqrt(ss_out / n_out) : 0.0;
+        const double dps = 180.0 / kPi / w.norm();  // counts of G_0 -> deg/s
+        std::printf("  G_0 over the %zu turns (%.0f samples): fit residual %.4f counts RMS (%.5f deg/s); held "
+                    "out (leave-one-pose-out) %.4f counts RMS (%.5f deg/s)\n",
+                    n_turns, n_out, r_in, r_in * dps, r_out, r_out * dps);
+        json_object_set_new(params, "g0_turn_rms_counts", json_real(r_in));
+        json_object_set_new(params, "g0_loo_rms_counts", json_real(r_out));
+        json_object_set_new(params, "g0_turn_samples", json_integer(json_int_t(n_out)));
     }
     set_k0(cal.gyro);
     return out;
