@@ -362,6 +362,112 @@ GyroErr gyro_errors(const sins_cal_t &c, const sins_cal_t &t, const Eigen::Matri
     return e;
 }
 
+// The chi-square quantile with k degrees of freedom at z standard normal
+// deviations (Wilson-Hilferty, within 1 % of the exact for k >= 10).
+double chi2_quantile(double k, double z)
+{
+    const double a = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
+}
+
+// Issue 12 item 3: the held-out (leave-one-pose-out) figures of the report,
+// each against its in-sample fit residual and against the noise of the
+// recording, which sins-sim's truth states: noise[i] (counts, one sample,
+// rounding included; white: sins-sim adds independent Gaussian noise to
+// every sample before rounding), scale[i], K, K0. For a residual whose
+// noise alone has RMS sigma over N terms, fitted with p parameters,
+// N fit^2 / sigma^2 is chi-square with N - p degrees of freedom, and the
+// held-out residuals have the mean square sigma^2 N / (N - p) (with equal
+// leverage: 1 / (1 - p / N) each). Asserted, with the 0.05 % tails of
+// chi-square (z = 3.3):
+//   sigma sqrt(q(N - p, -z) / N) < fit < held out < sigma sqrt(N / (N - p)) sqrt(q(N, z) / N).
+// The four checks and their sigma, p, N:
+// - |a| - g per pose: sigma_k^2 = sum_j ((g^T K^-1)_j noise_j / s_j)^2 / n_k
+//   (the pose mean's noise along gravity), p = 9, N poses;
+// - A_0's parity residual per pose: sigma_k^2 = ((noise_0 / s_0)^2 +
+//   sum_j (K0_j noise_j / s_j)^2) / n_k, p = 4 (A_0's own; the triad
+//   refitted without the pose moves the held-out parity residual far less:
+//   measured held out / expected 0.86-1.12 over the four recordings);
+// - the gravity direction after each turn (rad): two components, each
+//   of variance sigma_w^2 dt T (the gyro noise integrated over the turn's
+//   T, sigma_w^2 the mean of (noise_j / s_j)^2) plus sigma_a^2 / (g^2 n)
+//   for each of the two stills (n the mean pose length); N = 2 x turns,
+//   p = 12;
+// - G_0's residual over the turns' samples (counts): sigma^2 = noise_0^2 +
+//   s_0^2 sum_j (K0_j noise_j / s_j)^2, p = 4, N samples.
+void expect_held_out_within_noise(const std::string &tag, const sins_cal_t &t, double rate_hz)
+{
+    constexpr double z = 3.3;
+    json_error_t je;
+    json_t *root = json_load_file((tag + ".json").c_str(), 0, &je);
+    ASSERT_NE(root, nullptr) << je.text;
+    json_t *rep = json_object_get(root, "report");
+    json_t *p = json_object_get(rep, "params");
+    auto num = [&](const char *k) {
+        json_t *v = json_object_get(p, k);
+        EXPECT_TRUE(json_is_number(v)) << k;
+        return json_number_value(v);
+    };
+    auto band = [&](const char *what, double fit, double loo, double sigma, double n, double npar) {
+        const double lo = sigma * std::sqrt(chi2_quantile(n - npar, -z) / n);
+        const double hi = sigma * std::sqrt(n / (n - npar)) * std::sqrt(chi2_quantile(n, z) / n);
+        std::printf("%s %s: fit %.4g, held out %.4g; noise %.4g: expected fit %.4g, held out %.4g; bounds "
+                    "%.4g .. %.4g\n",
+                    tag.c_str(), what, fit, loo, sigma, sigma * std::sqrt((n - npar) / n),
+                    sigma * std::sqrt(n / (n - npar)), lo, hi);
+        EXPECT_GT(fit, lo) << what;
+        EXPECT_GT(loo, fit) << what;
+        EXPECT_LT(loo, hi) << what;
+    };
+    const Eigen::Matrix3d Ka = mat(t.accel.K).inverse();
+    json_t *poses = json_object_get(rep, "poses");
+    const double np = double(json_array_size(poses));
+    ASSERT_GE(np, 9.0);
+    double va = 0, v0 = 0, nsum = 0;
+    for (size_t k = 0; k < json_array_size(poses); k++) {
+        json_t *e = json_array_get(poses, k);
+        json_t *mean = json_object_get(e, "mean");
+        const double n = double(json_integer_value(json_object_get(e, "n")));
+        Eigen::Vector3d x;
+        for (int j = 0; j < 3; j++) x[j] = (read_real(mean, size_t(j)) - t.accel.bias[j]) / t.accel.scale[j];
+        const Eigen::RowVector3d gk = (Ka * x).normalized().transpose() * Ka;
+        double sa = 0, s0 = std::pow(t.accel.noise[3] / t.accel.scale[3], 2);
+        for (int j = 0; j < 3; j++) {
+            sa += std::pow(gk[j] * t.accel.noise[j] / t.accel.scale[j], 2);
+            s0 += std::pow(t.accel.K0[j] * t.accel.noise[j] / t.accel.scale[j], 2);
+        }
+        va += sa / n;
+        v0 += s0 / n;
+        nsum += n;
+    }
+    band("|a| - g (m/s^2)", json_number_value(json_object_get(rep, "rms_after_mps2")), num("loo_accel_rms_mps2"),
+         std::sqrt(va / np), np, 9);
+    band("A_0 parity (m/s^2)", num("a0_rms_mps2"), num("loo_a0_rms_mps2"), std::sqrt(v0 / np), np, 4);
+    // gyro: the gravity direction after each turn
+    double sw = 0, sa = 0;
+    for (int j = 0; j < 3; j++) {
+        sw += std::pow(t.gyro.noise[j] / t.gyro.scale[j], 2) / 3.0;
+        sa += std::pow(t.accel.noise[j] / t.accel.scale[j] / t.g_mps2, 2) / 3.0;
+    }
+    json_t *turns = json_object_get(p, "gyro_turns");
+    const double nt = double(json_array_size(turns));
+    ASSERT_GE(nt, 8.0);
+    double ve = 0;
+    for (size_t k = 0; k < json_array_size(turns); k++) {
+        json_t *e = json_array_get(turns, k);
+        const double T = json_number_value(json_object_get(e, "t1_s")) - json_number_value(json_object_get(e, "t0_s"));
+        ve += 2.0 * (sw * T / rate_hz + 2.0 * sa / (nsum / np)) / nt;
+    }
+    band("gravity direction after the turns (rad)", num("gyro_turn_rms_rad"), num("gyro_loo_rms_rad"),
+         std::sqrt(ve), 2.0 * nt, 12);
+    // G_0 over the turns
+    double vg0 = std::pow(t.gyro.noise[3], 2);
+    for (int j = 0; j < 3; j++) vg0 += std::pow(t.gyro.scale[3] * t.gyro.K0[j] * t.gyro.noise[j] / t.gyro.scale[j], 2);
+    band("G_0 over the turns (counts)", num("g0_turn_rms_counts"), num("g0_loo_rms_counts"), std::sqrt(vg0),
+         num("g0_turn_samples"), 4);
+    json_decref(root);
+}
+
 void check_lsq(unsigned seed, size_t npose)
 {
     std::mt19937 rng(seed + 1000u);
@@ -400,6 +506,7 @@ void check_lsq(unsigned seed, size_t npose)
     const GyroErr ge = gyro_errors(c, t, R);
     ge.print(tag.c_str());
     ge.expect_targets();
+    expect_held_out_within_noise(tag, t, 1000.0);
 }
 
 // Rewrites a recording v1 without the a0 and g0 columns.
@@ -731,9 +838,9 @@ TEST(CalibTool, GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame)
         const double fit = json_number_value(json_object_get(params_of(root), "gyro_turn_rms_rad"));
         std::printf("%s: gravity direction after the turns RMS %.4f deg fitted, %.4f deg held out\n",
                     tag.c_str(), fit * 180 / kPi, loo * 180 / kPi);
-        EXPECT_GE(loo, fit);
-        EXPECT_LT(loo, 0.01 * kPi / 180.0);
         json_decref(root);
+        // held out >= fit and within the noise (item 3), the diagonal sensors included
+        expect_held_out_within_noise(tag, t, 500.0);
     }
 }
 
