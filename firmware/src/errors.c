@@ -15,7 +15,7 @@ const char *sins_strerror(int32_t err)
     case SINS_ECAL_AXIS: return "calibration axis (row of K or Kp) is not a unit vector";
     case SINS_ECAL_SINGULAR: return "calibration matrix K is singular";
     case SINS_ECAL_ILLCOND: return "calibration matrix K is ill-conditioned";
-    case SINS_ECAL_SCALE: return "calibration scale is not within [nominal/2, 2 nominal]";
+    case SINS_ECAL_SCALE: return "calibration scale is not within [nominal/2.5, 2.5 nominal]";
     case SINS_ECAL_K0: return "calibration K0 differs from Kp K^-1 by more than 1e-9";
     case SINS_ECAL_BIAS: return "calibration bias is at or beyond full scale";
     case SINS_ECAL_POS: return "calibration sensor position is beyond 1 m";

@@ -849,20 +849,35 @@ TEST(CalibTool, GyroConvergesFromNominalScales50PercentOff)
     const std::string tag = "gyro_far";
     const sins_cal_t t = simulate(gyro_board(tag, 63));
     const Eigen::Matrix3d R = lsq_frame(t.accel);
-    // true / nominal = 1.5 and 1 / 1.5: the recording claims a gyro LSB
-    // 1.5 times too small or too large.
-    for (const double f : {1.0 / 1.5, 1.5}) {
-        const std::string tg = tag + (f < 1 ? "_lo" : "_hi");
-        set_gyro_lsb(tag + ".csv", tg + ".csv", 16.4 * f);
+    // The recording claims a gyro LSB of 16.4 f LSB/dps, so true / nominal =
+    // s_i / (s_nom f) for the true scales s_i (within 3 % of s_nom): f =
+    // 1 / 1.5 and 1.5 put the triad at 1.5 and 1 / 1.5 x nominal; the
+    // issue's "up to 50 % off" both ways, with the truth's own +-3 %
+    // spread, puts the extreme sensor at 0.5 x 0.97 and 1.5 x 1.03 x
+    // nominal (within the admission's [nominal / 2.5, 2.5 nominal]).
+    const double s_nom = 16.4 * 180.0 / kPi;
+    double smin = HUGE_VAL, smax = 0;
+    for (int i = 0; i < 4; i++) {
+        smin = std::fmin(smin, t.gyro.scale[i]);
+        smax = std::fmax(smax, t.gyro.scale[i]);
+    }
+    const struct {
+        const char *name;
+        double f;
+    } cases[] = {{"_lo", 1.0 / 1.5}, {"_hi", 1.5}, {"_half", smin / (0.5 * 0.97 * s_nom)}, {"_max", smax / (1.5 * 1.03 * s_nom)}};
+    for (const auto &k : cases) {
+        const std::string tg = tag + k.name;
+        set_gyro_lsb(tag + ".csv", tg + ".csv", 16.4 * k.f);
         const ToolRun r = calib(tg + ".csv -o " + tg + ".json", tg);
         ASSERT_EQ(r.rc, 0) << r.out << r.err;
         const sins_cal_t c = load(tg + ".json");
+        std::printf("%s: true / nominal %.4f .. %.4f\n", tg.c_str(), smin / (s_nom * k.f), smax / (s_nom * k.f));
         const GyroErr e = gyro_errors(c, t, R);
         e.print(tg.c_str());
         e.expect_targets();
     }
     // Five times off: the fit finds the scale, but the admission's range
-    // (nominal / 2 .. 2 nominal) refuses it, with the reason.
+    // (nominal / 2.5 .. 2.5 nominal) refuses it, with the reason.
     set_gyro_lsb(tag + ".csv", tag + "_x5.csv", 16.4 / 5.0);
     const ToolRun r = calib(tag + "_x5.csv -o " + tag + "_x5.json", tag + "_x5");
     EXPECT_EQ(r.rc, 2);

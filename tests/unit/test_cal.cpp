@@ -92,7 +92,17 @@ TEST(CalCheck, NonUnitAxisIsRefused)
 
 TEST(CalCheck, ScaleOutOfRangeIsRefused)
 {
-    for (double s : {0.0, -417.68, 417.68 / 2.1, 417.68 * 2.1}) {
+    // [nominal / 2.5, 2.5 nominal], closed: a sensor 50 % below nominal
+    // with a 3 % spread (nominal / 2.06) is in, the ends are in, a hair
+    // beyond them is out.
+    ASSERT_EQ(CAL_SCALE_RATIO_MAX, 2.5);
+    for (double s : {417.68 / 2.06, 417.68 * 1.545, 417.68 / CAL_SCALE_RATIO_MAX, 417.68 * CAL_SCALE_RATIO_MAX}) {
+        cal_quad_t c = good();
+        c.scale[2] = s;
+        EXPECT_EQ(load(c), 0) << s;
+    }
+    for (double s : {0.0, -417.68, 417.68 / CAL_SCALE_RATIO_MAX * (1.0 - 1e-12),
+                     417.68 * CAL_SCALE_RATIO_MAX * (1.0 + 1e-12), 417.68 / 5.0, 417.68 * 5.0}) {
         cal_quad_t c = good();
         c.scale[2] = s;
         EXPECT_EQ(load(c), -SINS_ECAL_SCALE) << s;

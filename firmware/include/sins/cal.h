@@ -105,7 +105,7 @@ typedef struct {
  * about 3e-6 m/s^2 per metre of height). Test it with cal_g_ok(). */
 #define CAL_G_MIN_MPS2 9.7
 #define CAL_G_MAX_MPS2 9.9
-#define CAL_SCALE_RATIO_MAX 2.0   /* scale within [nominal/2, 2 nominal] */
+#define CAL_SCALE_RATIO_MAX 2.5   /* scale within [nominal/2.5, 2.5 nominal] */
 #define CAL_COND_MAX 20.0         /* Frobenius condition number of K, max */
 #define CAL_K0_TOL 1e-9           /* |K0 - Kp K^-1| per element, max */
 #define CAL_UNIT_TOL 1e-6         /* | |u_i| - 1 |, max */
