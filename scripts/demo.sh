@@ -63,7 +63,8 @@ cat > "$out/flight.scenario.json" <<JSON
 }
 JSON
 # Turned by hand: 24 orientations (no level surface needed) with the turns
-# between them, for the least-squares method and the gyro coupling row K0.
+# between them, for the least-squares method: both triads, A_0 and G_0, the
+# accelerometer positions.
 /usr/bin/python3 - "$out/hand.scenario.json" "$seed" "$board" <<'PY'
 import json, random, sys
 path, seed, board = sys.argv[1], int(sys.argv[2]), sys.argv[3]
@@ -97,7 +98,7 @@ cal_source="sins-calib --method six-position (report in calib.txt)"
 echo "demo: replaying the poses without and with the calibration" >&2
 "$bin/sins-replay" "$out/poses.csv" -o "$out/poses.uncal.out.csv"
 "$bin/sins-replay" --cal "$out/found.cal.json" "$out/poses.csv" -o "$out/poses.cal.out.csv"
-echo "demo: replaying the flight with the lsq calibration (it has the gyro coupling row)" >&2
+echo "demo: replaying the flight with the lsq calibration (it has the gyro triad and G_0)" >&2
 "$bin/sins-replay" --cal "$out/lsq.cal.json" "$out/flight.csv" -o "$out/flight.out.csv"
 
 echo "demo: report and plots" >&2
