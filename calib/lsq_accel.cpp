@@ -227,6 +227,16 @@ AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const c
 void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
                    const AccelLsq &fit, json_t *params)
 {
+    // Each refit needs as many poses as parameters (9): with the fewest
+    // poses lsq takes, the 8 others leave the refit undetermined, and
+    // starting from the full fit it fits the held-out pose too (0 mg):
+    // no held-out figure then.
+    if (ps.size() < 9 + 1) {
+        std::printf("held out (leave-one-pose-out): not available with %zu poses (each refit needs 9 "
+                    "others)\n",
+                    ps.size());
+        return;
+    }
     const bool a0 = d.has(REC_A0);
     json_t *ja = json_array();
     json_t *j0 = json_array();
