@@ -329,7 +329,7 @@ Eigen::Vector3d rotvec(const Eigen::Matrix3d &C)
 // per run (Bonferroni over its samples and the six axes). The first
 // failure on each side of the run's middle is an edge.
 std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Series &s, double *z_out,
-                                 size_t *L_out, size_t *trimmed)
+                                 size_t *L_out, size_t *trimmed, size_t *dropped)
 {
     std::vector<std::pair<std::pair<size_t, size_t>, int>> all;
     for (size_t p = 0; p < sg.poses.size(); p++)
@@ -338,6 +338,7 @@ std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Se
     const size_t L = std::max<size_t>(4, size_t(std::lround(kEdgeWinS * d.hdr.rate_hz)));
     *L_out = L;
     *trimmed = 0;
+    *dropped = 0;
     std::vector<StillRun> out;
     double zmax = 0;
     for (const auto &e : all) {
@@ -381,7 +382,10 @@ std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Se
             }
         const size_t n0 = i0 + a, n1 = b > a ? i0 + b - 1 + L : n0;
         if (n0 != i0 || n1 != i1) (*trimmed)++;
-        if (n1 <= n0 || double(n1 - n0) < 0.25 * d.hdr.rate_hz) continue;
+        if (n1 <= n0 || double(n1 - n0) < 0.25 * d.hdr.rate_hz) {
+            (*dropped)++;  // no quiet 0.25 s about its middle: no still run
+            continue;
+        }
         StillRun sr;
         sr.i0 = n0;
         sr.i1 = n1;
@@ -417,12 +421,12 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     s.mid.resize(d.n);
     for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
     double z = 0;
-    size_t L = 0, trimmed = 0;
-    out.runs = still_runs(d, sg, s, &z, &L, &trimmed);
+    size_t L = 0, trimmed = 0, dropped = 0;
+    out.runs = still_runs(d, sg, s, &z, &L, &trimmed, &dropped);
     for (StillRun &r : out.runs) r.g_unit = correct(cal.accel, r.g_unit).normalized();
     std::printf("gyro triad from the turns: %zu still runs, edges to the sample (moving mean of %zu "
-                "samples within %.2f sigma of the run's mean; %zu runs trimmed)\n",
-                out.runs.size(), L, z, trimmed);
+                "samples within %.2f sigma of the run's mean; %zu runs trimmed, %zu left out)\n",
+                out.runs.size(), L, z, trimmed, dropped);
     // Turns between consecutive still runs; a saturated one is left out.
     const double fs = d.hdr.gyro_fs_counts;
     size_t nsat = 0;
@@ -444,9 +448,9 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         out.turns.push_back(t);
     }
     if (out.turns.size() < kMinTurns)
-        refuse("gyro: too few turns between still poses: %zu usable (%zu saturated; need >= %zu); "
-               "turn the board between more poses",
-               out.turns.size(), nsat, kMinTurns);
+        refuse("gyro: too few turns between still poses: %zu usable (saturated: %zu; still periods with "
+               "no quiet middle: %zu; need >= %zu); turn the board between more poses",
+               out.turns.size(), nsat, dropped, kMinTurns);
 
     Problem pb;
     pb.s = &s;

@@ -956,6 +956,32 @@ TEST(CalibTool, GyroRefusesTooFewTurnsWhenTheTurnsSaturate)
     EXPECT_NE(r.err.find("saturated"), std::string::npos) << r.err;
 }
 
+TEST(CalibTool, GyroRefusesTooFewTurnsWithoutSaturation)
+{
+    // Nine poses, the fewest the accel fit takes, are joined by eight turns,
+    // the fewest the gyro fit takes: a recording with fewer turns is refused
+    // by the accel fit first (LsqRefusesTooFewPoses). Here one pose's still
+    // period has no quiet middle (G_x 3 counts off, 0.18 deg/s, for 0.4 s
+    // about its middle: quiet enough for the still detector, not for the
+    // still edges), so it is no still run; the turns into and out of it
+    // become one, and seven turns are left, none saturated.
+    std::mt19937 rng(68);
+    Scenario sc{"gyro_few", 68, 4.0, random_poses(rng, 9)};
+    sc.rate_hz = 500;
+    sc.move_s = 2.5;
+    // pose k is still over [6.5 k + 2.5, 6.5 (k + 1)) s: pose 4's middle at 30.5 s
+    sc.faults = R"({"sensor": "gyro.x", "kind": "bias_step", "t_s": 30.3, "duration_s": 0.4, "value": 3})";
+    simulate(sc);
+    const ToolRun r = calib("gyro_few.csv -o gyro_few.json", "gyro_few");
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.out.find("held out (leave-one-pose-out): not available with 9 poses"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("gyro: too few turns between still poses: 7 usable (saturated: 0; still periods "
+                         "with no quiet middle: 1; need >= 8)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.out.find("REFUSED"), std::string::npos);
+}
+
 TEST(CalibTool, RealXsensGyroPredictsGravityAcrossTheTurnsBetterThanImuTk)
 {
     // The issue's command: nominal scales 31 % off as the first guess.
