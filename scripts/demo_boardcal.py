@@ -49,16 +49,11 @@ def load_sins_can(bin_dir):
 
 
 def nonce(k):
-    """sins-replay's deterministic nonce of the k-th UNLOCK (firmware
-    upload_nonce_mix, the simulation HAL's hal_nonce; a real board's are its
-    own, which sins-can reads from UNLOCK's reply)."""
-    h = (k ^ 0x5EC0DE01) & 0xFFFFFFFF
-    h ^= h >> 16
-    h = (h * 0x85EBCA6B) & 0xFFFFFFFF
-    h ^= h >> 13
-    h = (h * 0xC2B2AE35) & 0xFFFFFFFF
-    h ^= h >> 16
-    return h or 1
+    """sins-replay's deterministic nonce of the k-th UNLOCK (a real board's
+    are its own, which sins-can reads from UNLOCK's reply)."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "can"))
+    from canlib import nonce_mix  # the one copy of firmware upload_nonce_mix
+    return nonce_mix(k)
 
 
 def command_log(sc, path, n_faces, commit_after_s):

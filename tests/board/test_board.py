@@ -19,7 +19,7 @@ import tempfile
 
 case, hbin, xbin, root = sys.argv[1:5]
 sys.path.insert(0, os.path.join(root, 'tests', 'can'))
-from canlib import frame_crc, read_candump, candump_line, load_dbc, nonce_mix  # noqa: E402
+from canlib import Checks, frame_crc, read_candump, candump_line, load_dbc, nonce_mix  # noqa: E402
 
 ELF = os.path.join(xbin, 'sins-fw.elf')
 EMU = os.path.join(hbin, 'sins-board-emu')
@@ -43,15 +43,7 @@ ENTER, CAPTURE, COMPUTE, COMMIT, READ_CAL, UNLOCK = 1, 2, 3, 4, 7, 9
 # sins-replay's nonces (the deterministic default hal_nonce) for COMPUTE, COMMIT
 HOST_NONCES = (nonce_mix(1), nonce_mix(2))
 tmp = tempfile.mkdtemp(prefix='board-')
-fails = 0
-
-
-def check(cond, what):
-    global fails
-    print(('ok   ' if cond else 'FAIL ') + what, flush=True)
-    if not cond:
-        fails += 1
-    return cond
+check = Checks()
 
 
 def word(d):
@@ -813,5 +805,4 @@ def case_upload():
 
 
 globals()['case_' + case]()
-print('%d failed' % fails)
-sys.exit(1 if fails else 0)
+check.finish()

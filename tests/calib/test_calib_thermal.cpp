@@ -144,6 +144,14 @@ void mean_errors(const std::string &out_csv, double &mg, double &dps)
     }
 }
 
+// sins-replay of RECORDING with calibration CAL, then its 10 s mean errors.
+void replay_means(const std::string &cal, const std::string &rec, const std::string &out, double &mg, double &dps)
+{
+    const ToolRun r = run(SINS_REPLAY_BIN, "--cal " + cal + " " + rec + " -o " + out, out + ".run");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    mean_errors(out, mg, dps);
+}
+
 struct Thermal : ::testing::Test {
     static std::string dir;
     static void SetUpTestSuite()
@@ -218,11 +226,8 @@ TEST_F(Thermal, SweepFitMeetsTheTargetsOnAnotherWarmup)
         }
     }
     // the base alone on that warm-up: far off (what the test would miss)
-    ToolRun r = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm.csv -o " + dir + "/out_base.csv",
-                    dir + "/rep0");
-    ASSERT_EQ(r.rc, 0) << r.err;
     double mg, dps;
-    mean_errors(dir + "/out_base.csv", mg, dps);
+    replay_means(dir + "/base.json", dir + "/warm.csv", dir + "/out_base.csv", mg, dps);
     std::printf("the base without a model: %.3f mg, %.4f deg/s\n", mg, dps);
     EXPECT_GT(mg, 3.0);
     EXPECT_GT(dps, 0.1);
@@ -403,19 +408,12 @@ TEST_F(Thermal, TemperatureColumnsWithoutAModelChangeNoByte)
 // the estimate), so the check can fail.
 TEST_F(Thermal, ExactModelOnTheWarmingBoardAtRestMeetsTheTarget)
 {
-    ToolRun r = run(SINS_REPLAY_BIN, "--cal " + dir + "/truth.json " + dir + "/warm.csv -o " + dir + "/o_exact.csv",
-                    dir + "/rex");
-    ASSERT_EQ(r.rc, 0) << r.err;
-    double mg, dps;
-    mean_errors(dir + "/o_exact.csv", mg, dps);
+    double mg, dps, mg0, dps0;
+    replay_means(dir + "/truth.json", dir + "/warm.csv", dir + "/o_exact.csv", mg, dps);
     std::printf("exact model, -10 C to +55 C at rest: 10 s means within %.4f mg, %.5f deg/s\n", mg, dps);
     EXPECT_LE(mg, 0.3);
     EXPECT_LE(dps, 0.003);
-    r = run(SINS_REPLAY_BIN, "--cal " + dir + "/base.json " + dir + "/warm.csv -o " + dir + "/o_nomodel.csv",
-            dir + "/rnm");
-    ASSERT_EQ(r.rc, 0) << r.err;
-    double mg0, dps0;
-    mean_errors(dir + "/o_nomodel.csv", mg0, dps0);
+    replay_means(dir + "/base.json", dir + "/warm.csv", dir + "/o_nomodel.csv", mg0, dps0);
     std::printf("without the model: %.3f mg, %.4f deg/s\n", mg0, dps0);
     EXPECT_GT(mg0, 10.0 * mg);
     EXPECT_GT(dps0, 10.0 * dps);

@@ -118,3 +118,23 @@ def nonce_mix(k):
     h = (h * 0xC2B2AE35) & 0xFFFFFFFF
     h ^= h >> 16
     return h or 1
+
+
+class Checks:
+    """A test script's checks: check(cond, what) prints ok/FAIL and counts
+    the failures; finish() prints the count and exits 1 on any."""
+
+    def __init__(self):
+        self.fails = 0
+
+    def __call__(self, cond, what):
+        print(('ok   ' if cond else 'FAIL ') + what, flush=True)
+        if not cond:
+            self.fails += 1
+        return cond
+
+    def finish(self):
+        import sys
+        print('%d failed' % self.fails)
+        sys.exit(1 if self.fails else 0)
+

@@ -17,22 +17,14 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from canlib import read_candump  # noqa: E402
+from canlib import Checks, read_candump  # noqa: E402
 import calgyro as cg  # noqa: E402
 
 bin_dir, root = sys.argv[1:3]
 SCEN = os.path.join(root, 'tests', 'board', 'data', 'board_gyro.scenario.json')
 AXIS_MAX_URAD, SCALE_MAX = 300.0, 1e-3   # issue 12: board-side gyro axes within 300 urad
 tmp = tempfile.mkdtemp(prefix='calgyro-')
-fails = 0
-
-
-def check(cond, what):
-    global fails
-    print(('ok   ' if cond else 'FAIL ') + what, flush=True)
-    if not cond:
-        fails += 1
-    return cond
+check = Checks()
 
 
 def run(args):
@@ -110,5 +102,4 @@ check(len(m6) == 1 and m6[0]['err'] == 0 and len(k6) == 9 and
       'six faces: committed, the gyro K in force stays nominal (READ_CAL pages 24-32: %s)'
       % [round(k6.get(24 + j, -9), 6) for j in range(9)])
 
-print('%d failed' % fails)
-sys.exit(1 if fails else 0)
+check.finish()
