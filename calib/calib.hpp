@@ -92,6 +92,7 @@ double normal_gravity(double lat_deg, double h_m);
 // ---- lsq (lsq.cpp and the files it calls)
 struct LsqOptions {
     const char *positions = nullptr;  // --positions FILE: absolute positions from a board description
+    const char *eval_stills = nullptr;  // --eval-stills FILE: the gyro fit on given still intervals
 };
 
 // The least-squares calibration of both quads from a hand-turned recording:

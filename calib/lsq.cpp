@@ -19,6 +19,9 @@ void lsq_run(const Data &d, Segmentation &sg, double g, const cal_board_t &board
     if (board.gyro.present != 0 && d.gyro()) {
         gy = lsq_gyro(d, sg, cal, board.gyro, params, warnings);
         lsq_positions(d, gy, opt, cal, params, warnings);
+        if (opt.eval_stills != nullptr) lsq_gyro_eval_stills(d, gy, cal, opt.eval_stills, params);
+    } else if (opt.eval_stills != nullptr) {
+        refuse("--eval-stills %s: the recording has no gyro triad to evaluate", opt.eval_stills);
     }
     // Noise: pooled one-sample sigma over the still periods.
     double wsum = 0;

@@ -66,6 +66,16 @@ struct GyroLsq {
 GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
                  json_t *params, json_t *warnings);
 
+// --eval-stills FILE: the fitted triad on still intervals given from
+// outside (another tool's, e.g. imu_tk's), evaluated, not fitted: across
+// each pair of consecutive intervals the rotation integrated over [end of
+// the first, start of the second] must carry the gravity direction of the
+// first (calibrated accel mean over the interval) onto the second's.
+// Writes params.gyro_eval_stills and prints the RMS and max; refuses a
+// malformed FILE naming its line.
+void lsq_gyro_eval_stills(const Data &d, const GyroLsq &gy, const sins_cal_t &cal, const char *path,
+                          json_t *params);
+
 // ---- positions (lsq_pos.cpp)
 // The accelerometer positions from the accel parity residual during the
 // turns (relative to A_x's, or absolute with a board description); writes

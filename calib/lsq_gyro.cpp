@@ -34,11 +34,12 @@ Eigen::Matrix3d axes_of(const Vec12 &th)
 }
 
 // omega = A (m - b), A = K^-1 D^-1.
-Eigen::Matrix3d a_of(const Vec12 &th)
+Eigen::Matrix3d a_of(const Eigen::Matrix3d &K, const Eigen::Vector3d &s)
 {
-    const Eigen::Vector3d s = th.segment<3>(6);
-    return axes_of(th).inverse() * s.cwiseInverse().asDiagonal();
+    return K.inverse() * s.cwiseInverse().asDiagonal();
 }
+
+Eigen::Matrix3d a_of(const Vec12 &th) { return a_of(axes_of(th), th.segment<3>(6)); }
 
 // The samples the fit reads: times (s), gyro counts, and the counts
 // interpolated at the middle of each sample interval (cubic Lagrange
@@ -78,6 +79,22 @@ Eigen::Vector3d counts_at(const Series &s, size_t i, double x)
         y += l * s.m[j];
     }
     return y;
+}
+
+// The series of a recording: times from its first sample, gyro counts,
+// midpoint counts.
+Series series_of(const Data &d)
+{
+    Series s;
+    s.t.resize(d.n);
+    s.m.resize(d.n);
+    for (size_t i = 0; i < d.n; i++) {
+        s.t[i] = double(d.t_us[i] - d.t_us[0]) * 1e-6;
+        s.m[i] = Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]);
+    }
+    s.mid.resize(d.n);
+    for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
+    return s;
 }
 
 // The rotation over samples [a, b]: C (body at a -> body at b, a vector in
@@ -407,15 +424,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
 {
     (void)warnings;
     GyroLsq out;
-    Series s;
-    s.t.resize(d.n);
-    s.m.resize(d.n);
-    for (size_t i = 0; i < d.n; i++) {
-        s.t[i] = double(d.t_us[i] - d.t_us[0]) * 1e-6;
-        s.m[i] = Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]);
-    }
-    s.mid.resize(d.n);
-    for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
+    const Series s = series_of(d);
     double z = 0;
     size_t L = 0, trimmed = 0;
     out.runs = still_runs(d, sg, s, &z, &L, &trimmed);
@@ -723,6 +732,68 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     }
     set_k0(cal.gyro);
     return out;
+}
+
+void lsq_gyro_eval_stills(const Data &d, const GyroLsq &gy, const sins_cal_t &cal, const char *path,
+                          json_t *params)
+{
+    // The intervals: one "i0 i1" a line (sample indices, both inside the
+    // interval), '#' lines and blank lines ignored, each after the last.
+    std::vector<std::pair<size_t, size_t>> iv;
+    FILE *f = std::fopen(path, "r");
+    if (f == nullptr) refuse("--eval-stills %s: cannot open", path);
+    char line[256];
+    int ln = 0;
+    while (std::fgets(line, sizeof line, f) != nullptr) {
+        ln++;
+        const char *p = line;
+        while (*p == ' ' || *p == '\t') p++;
+        if (*p == '#' || *p == '\n' || *p == '\r' || *p == '\0') continue;
+        unsigned long long a = 0, b = 0;
+        char rest = 0;
+        const int got = std::sscanf(p, "%llu %llu %c", &a, &b, &rest);
+        const bool ok = got == 2 && p[0] != '-' && a < b && b < d.n && (iv.empty() || a > iv.back().second);
+        if (!ok) {
+            std::fclose(f);
+            refuse("--eval-stills %s:%d: want \"i0 i1\", sample indices with i0 < i1 < %zu, after the "
+                   "previous interval", path, ln, d.n);
+        }
+        iv.push_back({size_t(a), size_t(b)});
+    }
+    std::fclose(f);
+    if (iv.size() < 2) refuse("--eval-stills %s: %zu intervals (need >= 2 for a turn)", path, iv.size());
+    // The fitted triad, the gravity of each interval (the calibrated accel
+    // mean over it), the rotation over [end of one, start of the next].
+    const Series s = series_of(d);
+    const Eigen::Matrix3d A = a_of(gy.K, gy.s);
+    std::vector<Eigen::Vector3d> g(iv.size());
+    for (size_t k = 0; k < iv.size(); k++) {
+        Eigen::Vector3d am = Eigen::Vector3d::Zero();
+        for (size_t i = iv[k].first; i <= iv[k].second; i++)
+            am += Eigen::Vector3d(d.v[REC_AX][i], d.v[REC_AY][i], d.v[REC_AZ][i]);
+        g[k] = correct(cal.accel, am / double(iv[k].second - iv[k].first + 1)).normalized();
+    }
+    json_t *errs = json_array();
+    double ss = 0, mx = 0;
+    for (size_t k = 0; k + 1 < iv.size(); k++) {
+        const Eigen::Matrix3d C = integrate(s, iv[k].second, iv[k + 1].first, A, gy.b, nullptr, nullptr);
+        const double e = angle_between(g[k + 1], C.transpose() * g[k]);
+        ss += e * e;
+        mx = std::max(mx, e);
+        json_array_append_new(errs, json_real(e));
+    }
+    const size_t nt = iv.size() - 1;
+    const double rms = std::sqrt(ss / double(nt));
+    std::printf("gyro on the still intervals of %s (evaluated, not fitted): gravity direction after each "
+                "turn, RMS %.4f deg, max %.4f deg over %zu turns\n",
+                path, rms * 180 / kPi, mx * 180 / kPi, nt);
+    json_t *o = json_object();
+    json_object_set_new(o, "file", json_string(path));
+    json_object_set_new(o, "turns", json_integer(json_int_t(nt)));
+    json_object_set_new(o, "rms_rad", json_real(rms));
+    json_object_set_new(o, "max_rad", json_real(mx));
+    json_object_set_new(o, "err_rad", errs);
+    json_object_set_new(params, "gyro_eval_stills", o);
 }
 
 }  // namespace sins_calib

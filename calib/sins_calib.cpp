@@ -1,5 +1,5 @@
 // sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG [--height M]]
-//            [--positions FILE] -o CAL.json
+//            [--positions FILE] [--eval-stills FILE] -o CAL.json
 //
 // Calibration from a recording with static poses (docs/calibration.md):
 // finds the still periods (segment.cpp), groups them into poses, and
@@ -51,7 +51,7 @@ double rms_of(const std::vector<Pose> &ps, bool after)
 void usage()
 {
     std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG "
-                         "[--height M]] [--positions FILE] -o CAL.json\n"
+                         "[--height M]] [--positions FILE] [--eval-stills FILE] -o CAL.json\n"
                          "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n"
                          "       sins-calib SWEEP.csv --method thermal --base CAL.json -o OUT.json [--degree N] "
                          "[--t-ref C] [--plot DIR]\n");
@@ -128,6 +128,8 @@ int run(const Options &o)
         cal.has_gyro = nom_g.present != 0;
         params = json_object();
 
+        if (method == "six-position" && o.lsq.eval_stills != nullptr)
+            refuse("--eval-stills evaluates the gyro triad that lsq fits; six-position fits none");
         if (method == "six-position") {
             json_array_append_new(warnings, json_string(
                 "six-position assumes a level surface: a tilt of the surface shows up as axis "
@@ -335,6 +337,8 @@ int main(int argc, char **argv)
             (a == "--g" ? have_g : a == "--lat" ? have_lat : have_h) = true;
         } else if (a == "--positions" && i + 1 < argc) {
             o.lsq.positions = argv[++i];
+        } else if (a == "--eval-stills" && i + 1 < argc) {
+            o.lsq.eval_stills = argv[++i];
         } else if ((a.empty() || a[0] != '-' || a == "-") && o.in == nullptr) {
             o.in = argv[i];
         } else {
