@@ -538,6 +538,16 @@ bool real_file(const std::string &name)
     return f.good();
 }
 
+// The Xsens pair through sins-import into TAG.csv, with issue 12's nominal
+// scales (--lsb 4050 --gyro-lsb 109.2: the gyro's 31 % off the fitted one).
+ToolRun import_xsens(const std::string &tag)
+{
+    const std::string R = SINS_REAL_DATA;
+    return run(SINS_IMPORT_BIN,
+               R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 --gyro-lsb 109.2 -o " + tag + ".csv",
+               tag + "_import");
+}
+
 }  // namespace
 
 TEST(CalibTool, RealXsensThroughSinsImportLsqLeavesAtMost0p15MgRms)
@@ -545,13 +555,10 @@ TEST(CalibTool, RealXsensThroughSinsImportLsqLeavesAtMost0p15MgRms)
     // The shared data must be there (SINS_REAL_DATA): a missing file fails.
     ASSERT_TRUE(real_file("xsens_acc.mat")) << SINS_REAL_DATA;
     ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
-    const std::string R = SINS_REAL_DATA;
     // --gyro-lsb 109.2 (issue 12): lsq now fits the gyro triad, and at the
     // default 16.4 LSB/dps the fitted scale (5 x nominal) is refused by the
     // admission's range (nominal / 2 .. 2 nominal).
-    const ToolRun im = run(SINS_IMPORT_BIN,
-                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 --gyro-lsb 109.2 -o xsens.csv",
-                           "xsens_import");
+    const ToolRun im = import_xsens("xsens");
     ASSERT_EQ(im.rc, 0) << im.err;
     const RealRms m = calib_real("xsens");
     EXPECT_GE(m.poses, 30u);
@@ -838,10 +845,7 @@ TEST(CalibTool, RealXsensGyroPredictsGravityAcrossTheTurnsBetterThanImuTk)
 {
     // The issue's command: nominal scales 31 % off as the first guess.
     ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
-    const std::string R = SINS_REAL_DATA;
-    const ToolRun im = run(SINS_IMPORT_BIN,
-                           R + "/xsens_acc.mat --gyro " + R + "/xsens_gyro.mat --lsb 4050 --gyro-lsb 109.2 -o xsens_g.csv",
-                           "xsens_g_import");
+    const ToolRun im = import_xsens("xsens_g");
     ASSERT_EQ(im.rc, 0) << im.err;
     const ToolRun r = calib("xsens_g.csv -o xsens_g.json", "xsens_g");
     ASSERT_EQ(r.rc, 0) << r.out << r.err;
@@ -860,6 +864,214 @@ TEST(CalibTool, RealXsensGyroPredictsGravityAcrossTheTurnsBetterThanImuTk)
     // the triad is in the accelerometers' frame and the axes are unit vectors
     const sins_cal_t c = load("xsens_g.json");
     for (int i = 0; i < 3; i++) EXPECT_NEAR(row(c.gyro.K, i).norm(), 1.0, 1e-12);
+}
+
+namespace {
+
+// imu_tk's still intervals (Tedaldi, Pretto, Menegatti, ICRA 2014; the
+// algorithm in docs/calibration.md "imu_tk's still intervals"), written
+// here from that description for the comparison of issue 12's target:
+// a 101-sample window centred on each sample, the norm of its three
+// per-axis sample variances (n - 1) against a multiple of the same norm
+// over the initial rest (samples 0 .. n_init, both included); the
+// multiple the one (2 .. 10) whose accel fit |a| = g over the first 100
+// samples of every interval of more than 100 samples leaves the least
+// cost, among those with at least 12 such intervals.
+std::vector<Eigen::Vector3d> read_tmat(const std::string &path)
+{
+    std::ifstream f(path);
+    std::vector<Eigen::Vector3d> v;
+    double t = 0, x = 0, y = 0, z = 0;
+    while (f >> t >> x >> y >> z) v.emplace_back(x, y, z);
+    return v;
+}
+
+Eigen::Vector3d sample_variance(const std::vector<Eigen::Vector3d> &x, size_t a, size_t b)
+{
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (size_t i = a; i <= b; i++) m += x[i];
+    m /= double(b - a + 1);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (size_t i = a; i <= b; i++) v += (x[i] - m).cwiseAbs2();
+    return v / double(b - a);
+}
+
+using Interval = std::pair<size_t, size_t>;  // [first, last], both in the interval
+
+// The detector over the window statistic sv (sv[i]: window centred on i,
+// for h <= i < n - h): an interval starts at the first centre below th and
+// ends at the next centre at or above it (that centre included); an
+// interval still open at the end closes at n - h - 1.
+std::vector<Interval> imutk_detect(const std::vector<double> &sv, size_t h, double th)
+{
+    std::vector<Interval> out;
+    bool open = false;
+    size_t s0 = 0;
+    for (size_t i = h; i + h < sv.size(); i++) {
+        if (!open && sv[i] < th) {
+            s0 = i;
+            open = true;
+        } else if (open && sv[i] >= th) {
+            out.push_back({s0, i});
+            open = false;
+        }
+    }
+    if (open) out.push_back({s0, sv.size() - h - 1});
+    return out;
+}
+
+// min over (M upper triangular, b) of 1/2 sum (g - |M (x - b)|)^2 (any
+// 9-parameter triad model reaches the same minimum: |Q R y| = |R y|), by
+// Levenberg-Marquardt from b = b0, M = g / lsb I.
+double accel_fit_cost(const std::vector<Eigen::Vector3d> &x, double g, double lsb, double b0)
+{
+    using V9 = Eigen::Matrix<double, 9, 1>;
+    V9 p;
+    p << g / lsb, 0, 0, g / lsb, 0, g / lsb, b0, b0, b0;
+    auto mat_of = [](const V9 &q) {
+        Eigen::Matrix3d M;
+        M << q[0], q[1], q[2], 0, q[3], q[4], 0, 0, q[5];
+        return M;
+    };
+    auto cost_of = [&](const V9 &q) {
+        const Eigen::Matrix3d M = mat_of(q);
+        double c = 0;
+        for (const Eigen::Vector3d &s : x) c += std::pow(g - (M * (s - q.tail<3>())).norm(), 2);
+        return 0.5 * c;
+    };
+    double cost = cost_of(p), lambda = 1e-3;
+    for (int it = 0; it < 100; it++) {
+        const Eigen::Matrix3d M = mat_of(p);
+        Eigen::Matrix<double, 9, 9> H = Eigen::Matrix<double, 9, 9>::Zero();
+        V9 gr = V9::Zero();
+        for (const Eigen::Vector3d &s : x) {
+            const Eigen::Vector3d y = s - p.tail<3>(), a = M * y, u = a.normalized();
+            V9 J;
+            J << -u[0] * y[0], -u[0] * y[1], -u[0] * y[2], -u[1] * y[1], -u[1] * y[2], -u[2] * y[2],
+                (u.transpose() * M).transpose();
+            H += J * J.transpose();
+            gr += J * (g - a.norm());
+        }
+        bool better = false;
+        for (int k = 0; k < 30 && !better; k++) {
+            Eigen::Matrix<double, 9, 9> Hl = H;
+            Hl.diagonal() *= 1.0 + lambda;
+            const V9 pn = p + Hl.ldlt().solve(-gr);
+            const double cn = cost_of(pn);
+            if (cn < cost) {
+                better = true;
+                const bool flat = cost - cn < 1e-12 * cost;
+                p = pn;
+                cost = cn;
+                lambda = std::max(lambda / 10, 1e-12);
+                if (flat) it = 100;
+            } else {
+                lambda *= 10;
+            }
+        }
+        if (!better) break;
+    }
+    return cost;
+}
+
+struct ImuTkStills {
+    int mult = -1;                  // the chosen threshold multiplier
+    size_t found = 0;               // intervals the detector found at it
+    std::vector<Interval> kept;     // those of more than interval_n samples
+    std::vector<double> cost;       // per multiplier 2 .. 10 (-1: too few intervals)
+};
+
+// imu_tk's parameters for this data (its app test_imu_calib): 5000 initial
+// samples, window 101, interval_n 100, at least 12 intervals, g 9.81744,
+// accel start bias 32768 (raw counts), unit scale.
+ImuTkStills imutk_stills(const std::vector<Eigen::Vector3d> &acc)
+{
+    const size_t n_init = 5000, h = 50, interval_n = 100, min_intervals = 12;
+    const double g = 9.81744;
+    std::vector<double> sv(acc.size(), 0.0);
+    for (size_t i = h; i + h < acc.size(); i++) sv[i] = sample_variance(acc, i - h, i + h).norm();
+    const double base = sample_variance(acc, 0, n_init).norm();
+    ImuTkStills best;
+    double best_cost = HUGE_VAL;
+    for (int m = 2; m <= 10; m++) {
+        const std::vector<Interval> all = imutk_detect(sv, h, m * base);
+        std::vector<Interval> kept;
+        std::vector<Eigen::Vector3d> x;
+        for (const Interval &iv : all)
+            if (iv.second - iv.first >= interval_n) {
+                kept.push_back(iv);
+                for (size_t j = iv.first; j < iv.first + interval_n; j++) x.push_back(acc[j]);
+            }
+        if (kept.size() < min_intervals) {
+            best.cost.push_back(-1);
+            continue;
+        }
+        const double c = accel_fit_cost(x, g, 1.0, 32768.0);
+        best.cost.push_back(c);
+        if (c < best_cost) {
+            best_cost = c;
+            best.mult = m;
+            best.found = all.size();
+            best.kept = kept;
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
+TEST(CalibTool, RealXsensGyroPredictsGravityBetterThanImuTkOnImuTksStillIntervals)
+{
+    // Issue 12's target on imu_tk's own still intervals: the same import,
+    // the same sins-calib fit; the turns between imu_tk's intervals
+    // evaluated with --eval-stills (integrated over [end of one interval,
+    // start of the next], gravity from the calibrated accel means over
+    // the whole intervals, as imu_tk takes them).
+    ASSERT_TRUE(real_file("xsens_acc.mat")) << SINS_REAL_DATA;
+    ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
+    const std::string R = SINS_REAL_DATA;
+    const std::vector<Eigen::Vector3d> acc = read_tmat(R + "/xsens_acc.mat");
+    ASSERT_EQ(acc.size(), 51175u);
+    const ImuTkStills st = imutk_stills(acc);
+    std::printf("imu_tk stills: multiplier %d, %zu intervals found, %zu kept; costs", st.mult, st.found,
+                st.kept.size());
+    for (double c : st.cost) std::printf(" %.6f", c);
+    std::printf("\n");
+    // On this data imu_tk's search settles on 6 x the initial variance norm,
+    // where its detector finds 38 intervals, all longer than 100 samples.
+    EXPECT_EQ(st.mult, 6);
+    EXPECT_EQ(st.found, 38u);
+    ASSERT_EQ(st.kept.size(), 38u);
+    {
+        std::ofstream f("xsens_imutk_stills.txt");
+        f << "# imu_tk's still intervals of xsens_acc.mat (multiplier " << st.mult << "): first last\n";
+        for (const Interval &iv : st.kept) f << iv.first << ' ' << iv.second << '\n';
+    }
+    const ToolRun im = import_xsens("xsens_t");
+    ASSERT_EQ(im.rc, 0) << im.err;
+    const ToolRun r = calib("xsens_t.csv --eval-stills xsens_imutk_stills.txt -o xsens_t.json", "xsens_t");
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    json_t *root = report_params("xsens_t.json");
+    json_t *ev = json_object_get(params_of(root), "gyro_eval_stills");
+    ASSERT_NE(ev, nullptr) << r.out;
+    const size_t n = size_t(json_integer_value(json_object_get(ev, "turns")));
+    const double rms = json_number_value(json_object_get(ev, "rms_rad")) * 180 / kPi;
+    const double mx = json_number_value(json_object_get(ev, "max_rad")) * 180 / kPi;
+    std::printf("xsens gyro on imu_tk's still intervals: %zu turns, gravity direction RMS %.4f deg "
+                "(max %.4f); imu_tk 0.52 deg\n", n, rms, mx);
+    EXPECT_EQ(n, 37u);
+    EXPECT_EQ(json_array_size(json_object_get(ev, "err_rad")), n);
+    EXPECT_LT(rms, 0.52);
+    EXPECT_LT(mx, 1.0);
+    json_decref(root);
+    // An interval that overlaps the one before it is refused, naming its line.
+    {
+        std::ofstream f("xsens_bad_stills.txt");
+        f << "# overlapping\n100 600\n500 900\n";
+    }
+    const ToolRun bad = calib("xsens_t.csv --eval-stills xsens_bad_stills.txt -o xsens_bad.json", "xsens_bad");
+    EXPECT_EQ(bad.rc, 2) << bad.out;
+    EXPECT_NE(bad.err.find("xsens_bad_stills.txt:3:"), std::string::npos) << bad.err;
 }
 
 namespace {
