@@ -191,6 +191,18 @@ def incr_near(b, h):
     return n_diff, d_max, run_max, ok
 
 
+def frame_near(i, db, dh):
+    """One board frame against one host frame: identical, or an increment
+    frame within incr_near's one LSB per Delta field (every other field
+    identical, its CRC right)."""
+    if db == dh:
+        return True
+    if i not in INCR:
+        return False
+    n, d_max, _, ok = incr_near([(i, db)], [(i, dh)])
+    return ok and d_max <= 1
+
+
 def cmd(t_us, code, ctr, aux=0, arg=0):
     d = bytearray([code, (ctr & 15) << 4, aux]) + arg.to_bytes(4, 'little') + bytes(1)
     d[7] = frame_crc(CMD, d)
@@ -592,8 +604,21 @@ def case_output_1khz():
           'flag 28 on STATUS' % (dg[-1]['tx_drops'] if dg else -1))
     b = [(i, d) for t, i, d in frames if i not in BOARD_OWN and i != STATUS]
     h = [(i, d) for t, i, d in host if i != STATUS and i not in HOST_APART]
-    it = iter(h)
-    check(all(x in it for x in b), 'under load the frames that leave are the host\'s, in order')
+    # in order, each the host's (an increment frame within one LSB: the
+    # board's own sample stamps, incr_near; the load moves the interrupts)
+    k, matched, near = 0, 0, 0
+    for i, d in b:
+        while k < len(h) and not (h[k][0] == i and frame_near(i, d, h[k][1])):
+            k += 1
+        if k == len(h):
+            break
+        matched += 1
+        near += d != h[k][1]
+        k += 1
+    check(b and matched == len(b),
+          'under load the %d frames that leave are the host\'s, in order (%d increment frames within one LSB)'
+          % (len(b), near))
+
 
 
 def case_sensor_faults():
