@@ -168,6 +168,42 @@ static double cal_six_norm_err(const cal_quad_t *q, double (*inv)[3], const doub
     return sqrt(n2) - g_mps2;
 }
 
+/* The parity residual (m/s^2 or rad/s) of one pose's mean m with the
+ * calibration q: (m_0 - b_0)/s_0 - K0 D^-1 (m_xyz - b_xyz). */
+static double cal_six_parity(const cal_quad_t *q, const double m[4])
+{
+    double r = (m[3] - q->bias[3]) / q->scale[3];
+    for (uint32_t j = 0u; j < 3u; j++) {
+        r -= q->K0[j] * ((m[j] - q->bias[j]) / q->scale[j]);
+    }
+    return r;
+}
+
+/* What the calibration leaves unexplained on its own poses (sins-cal/1
+ * "resid", the FDI floors): the RMS over the six poses of the mean parity
+ * residual (0 without the diagonal) and, for the accel, of |a| - g (the
+ * eq. 9 errors of rep); norm 0 for the gyro. In-sample: every pose took
+ * part in the fit. */
+static void cal_six_resid(cal_quad_t *q, const cal_pose_t poses[CAL_SIX_POSES],
+                          const cal_nominal_t *nom, bool gyro, const double *norm_err)
+{
+    double sp = 0.0;
+    double sn = 0.0;
+    const bool diag = (nom->present & (1u << 3u)) != 0u;
+    for (uint32_t p = 0u; p < CAL_SIX_POSES; p++) {
+        if (diag) {
+            const double r = cal_six_parity(q, gyro ? poses[p].mean_g : poses[p].mean_a);
+            sp += r * r;
+        }
+        if (norm_err != NULL) {
+            sn += norm_err[p] * norm_err[p];
+        }
+    }
+    q->resid.parity = sqrt(sp / (double)CAL_SIX_POSES);
+    q->resid.norm = sqrt(sn / (double)CAL_SIX_POSES);
+    q->has_resid = true;
+}
+
 int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
                         const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
                         const sins_cal_t *prev, sins_cal_t *out, cal_six_report_t *rep)
@@ -240,6 +276,10 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     }
     if (!(rep->max_abs_err_mps2 <= tol_mps2)) {
         return -SINS_ECAL_EQ9;
+    }
+    cal_six_resid(&c->accel, poses, nom_a, false, rep->norm_err_mps2);
+    if (c->has_gyro) {
+        cal_six_resid(&c->gyro, poses, nom_g, true, NULL);
     }
     *out = *c;
     return SINS_OK;

@@ -216,3 +216,59 @@ TEST_F(CalSix, NoisyMeansDegradeAsTheNoise)
     EXPECT_GT(worst, 1e-6);   // the noise shows
     EXPECT_LT(worst, 1e-4);   // but stays within the target
 }
+
+TEST_F(CalSix, ResidIsZeroOnExactPosesAndTheDiagonalsSpreadWhenItsBiasMoves)
+{
+    make_poses(qa, qg, poses);
+    ASSERT_EQ(cal_six_compute(poses, truth::kG, 1e-3, &kNomA, &kNomG, nullptr, &out, &rep), 0);
+    ASSERT_TRUE(out.accel.has_resid);
+    ASSERT_TRUE(out.gyro.has_resid);
+    EXPECT_LT(out.accel.resid.parity, 1e-12);
+    EXPECT_LT(out.accel.resid.norm, 1e-12);
+    EXPECT_LT(out.gyro.resid.parity, 1e-12);
+    EXPECT_EQ(out.gyro.resid.norm, 0.0);
+    // A_0 and G_0 read d counts more in both z poses (their bias moved while
+    // the board lay on z): the difference m(+z) - m(-z) keeps the axis, the
+    // mean over six poses takes d/3 into the bias, and the parity residual is
+    // 2d/3 in the two z poses and -d/3 in the four others: RMS d sqrt(2/9)
+    // (in SI through the scale). The triad is untouched: norm 0.
+    const double d = 3.0;
+    poses[4].mean_a[3] += d;
+    poses[5].mean_a[3] += d;
+    poses[4].mean_g[3] += d;
+    poses[5].mean_g[3] += d;
+    ASSERT_EQ(cal_six_compute(poses, truth::kG, 1e-3, &kNomA, &kNomG, nullptr, &out, &rep), 0);
+    EXPECT_NEAR(out.accel.resid.parity, d / qa.s[3] * std::sqrt(2.0 / 9.0), 1e-12);
+    EXPECT_LT(out.accel.resid.norm, 1e-12);
+    // the gyro keeps its nominal scale (the six poses cannot see it)
+    EXPECT_NEAR(out.gyro.resid.parity, d / kSg * std::sqrt(2.0 / 9.0), 1e-12);
+    // A_x reading d more in both y poses: the parity residual there is
+    // -K0_x d / s_x, 0 elsewhere (A_x's axis and bias come from the x poses
+    // and from differences): RMS |K0_x| d / s_x sqrt(1/3). |a| - g hardly
+    // sees it: the error is across gravity in the y poses (second order, and
+    // first order only through the misalignments, 0.01 here): the
+    // six-position's in-sample norm is nearly blind to a bias that moves.
+    make_poses(qa, qg, poses);
+    poses[2].mean_a[0] += d;
+    poses[3].mean_a[0] += d;
+    ASSERT_EQ(cal_six_compute(poses, truth::kG, 1e-3, &kNomA, &kNomG, nullptr, &out, &rep), 0);
+    EXPECT_NEAR(out.accel.resid.parity, std::fabs(qa.k0()[0]) * d / qa.s[0] * std::sqrt(1.0 / 3.0),
+                1e-9);
+    EXPECT_LT(out.accel.resid.norm, 0.02 * out.accel.resid.parity);
+    double sn = 0.0;
+    for (double e : rep.norm_err_mps2) sn += e * e;
+    EXPECT_DOUBLE_EQ(out.accel.resid.norm, std::sqrt(sn / 6.0));
+}
+
+TEST_F(CalSix, ResidWithoutTheDiagonalIsTheNormOnly)
+{
+    make_poses(qa, qg, poses);
+    std::normal_distribution<double> nz(0.0, 0.5);
+    for (auto &p : poses)
+        for (double &m : p.mean_a) m += nz(rng);
+    const cal_nominal_t no_d{kSa, 32767, 0x7};
+    ASSERT_EQ(cal_six_compute(poses, truth::kG, 1e-3, &no_d, nullptr, nullptr, &out, &rep), 0);
+    EXPECT_TRUE(out.accel.has_resid);
+    EXPECT_EQ(out.accel.resid.parity, 0.0);
+    EXPECT_GT(out.accel.resid.norm, 0.0);
+}

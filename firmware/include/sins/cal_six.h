@@ -16,7 +16,13 @@
  *                    and K0 of the gyros stay as they were: gravity cannot
  *                    see them)
  * and the check of eq. 9 in every pose: |a| = g within tol_mps2, a being the
- * corrected triad of that pose's mean.
+ * corrected triad of that pose's mean. What the result leaves unexplained on
+ * the six poses goes into resid (has_resid set; sins-cal/1 "resid", the FDI
+ * floors, docs/fdi.md): accel parity = RMS over the poses of the pose mean's
+ * parity residual (m/s^2), norm = RMS of |a| - g (the eq. 9 errors); gyro
+ * parity the same in rad/s (the spread of the gyro biases between poses),
+ * norm 0. In-sample figures (every pose is in the fit; none can be held
+ * out): a floor, not a bound.
  *
  * Refused: an axis more than 60 degrees from nominal (-SINS_ECAL_AXIS), a
  * pose with n = 0 or a missing axis accelerometer (-SINS_EINVAL), g outside
@@ -59,8 +65,8 @@ typedef struct {
 /*
  * Compute a calibration from the six poses (order above). prev: the
  * calibration in force (its gyro axes and scale are kept; NULL: nominal).
- * Writes *out (has_accel and has_gyro set, noise from the variances) and
- * *rep. Returns 0, -SINS_ECAL_* when the result fails cal_quad_check, or
+ * Writes *out (has_accel and has_gyro set, noise from the variances, resid
+ * from the poses) and *rep. Returns 0, -SINS_ECAL_* when the result fails cal_quad_check, or
  * -SINS_ECAL_EQ9 when |a| - g exceeds tol_mps2 in some pose.
  */
 int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,

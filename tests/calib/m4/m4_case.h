@@ -59,6 +59,8 @@ static uint32_t m4_case_hash(const sins_cal_t *c, const cal_six_report_t *r)
         h = m4_case_fnv(h, q[k]->scale, 4u);
         h = m4_case_fnv(h, q[k]->bias, 4u);
         h = m4_case_fnv(h, q[k]->noise, 4u);
+        h = m4_case_fnv(h, &q[k]->resid.parity, 1u);
+        h = m4_case_fnv(h, &q[k]->resid.norm, 1u);
     }
     return m4_case_fnv(h, r->norm_err_mps2, 6u);
 }
