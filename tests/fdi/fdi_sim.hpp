@@ -1,6 +1,7 @@
 // fdi_sim.hpp - a small synthetic board for the FDI tests and benchmark:
 // raw counts from the tests' one sensor model (tests/lib/sensor_model.hpp:
-// m = s u.f_i + b + noise, rounded, clipped), a static or rotating board
+// m = s u.f_i + b + noise, rounded, clipped; the truth is the calibration
+// loaded unless Board::truth says otherwise), a static or rotating board
 // with lever arms, faults injected on one sensor; each sample goes through
 // the firmware's own per-sample pipeline (pipe_step, as app_step), with the
 // configuration the admission builds (cal_admit, pipe_build).
@@ -68,7 +69,8 @@ constexpr double kR = 0.02;                                // lever arm, m
 constexpr int32_t kFs = 32767;
 
 struct Board {
-    sins_cal_t cal{};
+    sins_cal_t cal{};              // the calibration loaded
+    const sins_cal_t *truth = nullptr; // the board's own, when it differs from cal
     cal_board_t board{};
     pipe_cfg_t pc{};   // the pipeline configuration in force
     pipe_state_t ps{}; // and its state
@@ -149,11 +151,13 @@ struct Board {
 
     static Eigen::Vector3d ev(const V3 &v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
-    // The true reading (the board's true calibration is cal: the model's).
+    // The true reading: the board's true calibration is *truth, or cal (the
+    // one loaded) when truth is null.
     double sensor_true(int quad, int j) const
     {
-        return quad == FDI_GYRO ? sensor_model::gyro(cal.gyro, j, ev(w))
-                                : sensor_model::accel(cal.accel, j, ev(up), ev(w), ev(wdot));
+        const sins_cal_t &t = truth != nullptr ? *truth : cal;
+        return quad == FDI_GYRO ? sensor_model::gyro(t.gyro, j, ev(w))
+                                : sensor_model::accel(t.accel, j, ev(up), ev(w), ev(wdot));
     }
 
     void motion()
@@ -309,8 +313,9 @@ inline double theory_ratio(const Board &b, int quad, int k)
 }
 
 // Is a bias step of `counts` on accel sensor k isolable by the gravity test
-// (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm?
-inline bool accel_isolable(const Board &b, int k, double counts)
+// (docs/fdi.md): every triad containing k off g by >= 5 sigma of its norm
+// (plus its floor, fdi_alt_t gfloor_q20, with floors)?
+inline bool accel_isolable(const Board &b, int k, double counts, bool floors = false)
 {
     const fdi_quad_cfg_t &q = b.pc.fdi.q[FDI_ACCEL];
     for (int j = 0; j < 4; j++) {
@@ -322,7 +327,8 @@ inline bool accel_isolable(const Board &b, int k, double counts)
         double s2 = 0;
         for (int a = 0; a < 3; a++)
             for (int e = 0; e < 3; e++) s2 += n[a] * n[e] * std::ldexp(double(q.alt[j].cov_q40[a][e]), -40);
-        if (std::fabs(norm(f) - kG) < 5.0 * std::sqrt(s2)) return false;
+        const double fl = floors ? std::ldexp(double(q.alt[j].gfloor_q20), -20) : 0.0;
+        if (std::fabs(norm(f) - kG) < 5.0 * std::sqrt(s2) + fl) return false;
     }
     return true;
 }

@@ -8,6 +8,10 @@
 
 #include "fdi_sim.hpp"
 
+extern "C" {
+#include "sins/cal_six.h"
+}
+
 using namespace fdisim;
 
 namespace {
@@ -466,4 +470,114 @@ TEST(FdiReconfigure, SecondFailureReportedNotTrusted)
     EXPECT_EQ(isolated(b.flags, FDI_ACCEL), 0) << "the first isolation stays";
     EXPECT_NE(b.flags & SINS_F_ACCEL_UNTRUSTED, 0u) << "no parity left to cover the second";
     EXPECT_NE(b.flags & SINS_F_ACCEL_RECONF, 0u);
+}
+
+namespace {
+
+// A six-position calibration (cal_six_compute, as sins-calib and the board's
+// COMPUTE) of board b's own quads from pose means of n samples, A_0's bias
+// moving between the poses by `wander` counts (1 sigma, independently per
+// pose: the second chip settling while the board is turned). prev = b.cal:
+// gyro axes and scales kept, lever arms kept.
+sins_cal_t six_position_of(const Board &b, std::mt19937_64 &rng, double wander, uint32_t n)
+{
+    std::normal_distribution<double> nd(0.0, 1.0);
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    cal_pose_t poses[CAL_SIX_POSES]{};
+    for (unsigned p = 0; p < CAL_SIX_POSES; p++) {
+        V3 f{0, 0, 0};
+        f[p / 2u] = (p % 2u == 0u) ? kG : -kG;
+        for (int j = 0; j < 4; j++) {
+            poses[p].mean_a[j] = sensor_model::accel(b.cal.accel, j, Board::ev(f), zero, zero) +
+                                 kNa / std::sqrt(double(n)) * nd(rng) + (j == 3 ? wander * nd(rng) : 0.0);
+            poses[p].mean_g[j] = sensor_model::gyro(b.cal.gyro, j, zero) + kNg / std::sqrt(double(n)) * nd(rng);
+            poses[p].var_a[j] = kNa * kNa + 1.0 / 12.0;
+            poses[p].var_g[j] = kNg * kNg + 1.0 / 12.0;
+        }
+        poses[p].n = n;
+    }
+    sins_cal_t out{};
+    cal_six_report_t rep{};
+    if (cal_six_compute(poses, kG, CAL_EQ9_TOL_MPS2, &b.board.accel, &b.board.gyro, &b.cal, &out, &rep) != 0)
+        std::abort();
+    return out;
+}
+
+struct FloorTrial {
+    int got = -1;           // isolated sensor after the fault (-1 none)
+    int healthy_iso = 0;    // samples with an isolation before the fault
+    bool isolable = false;  // the fault is isolable, floors included (accel_isolable)
+    double parity = 0;      // the calibration's resid.parity, m/s^2
+    double norm = 0;        // and resid.norm
+};
+
+// Board `seed` calibrated by six-position with A_0 wandering by 2 counts
+// between the poses; then flown at rest, tilted about 35 degrees from level
+// (every axis sensor sees gravity), on a board that is that calibration
+// perturbed within its own residual: A_0's bias off the calibrated one by
+// exactly resid.parity (the truth is not what the code was given). A bias
+// step of `sig` sigma on axis accelerometer k after 1200 samples. floors
+// false: the same calibration without its resid block.
+FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors)
+{
+    FloorTrial r;
+    Board b(seed);
+    std::mt19937_64 rng(seed * 7919u + 1u);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const sins_cal_t c = six_position_of(b, rng, 2.0, 2000u);
+    r.parity = c.accel.resid.parity;
+    r.norm = c.accel.resid.norm;
+    sins_cal_t truth = b.cal;
+    truth.accel = c.accel;
+    truth.accel.bias[3] += ((seed & 1u) ? 1.0 : -1.0) * c.accel.resid.parity * c.accel.scale[3];
+    b.cal = c;
+    b.cal.accel.has_resid = floors && c.accel.has_resid;
+    b.truth = &truth;
+    if (b.load() != 0) std::abort();
+    b.set_attitude({1.0 + 0.3 * u(rng), 1.0 + 0.3 * u(rng), 1.0 + 0.3 * u(rng)});
+    const double size = ((seed & 2u) ? sig : -sig) * b.sigma_cal(0, k);
+    r.isolable = accel_isolable(b, k, size, floors);
+    for (int i = 0; i < 1200; i++) r.healthy_iso += isolated(b.step(), FDI_ACCEL) != -1;
+    b.fault = Fault{F_STEP, FDI_ACCEL, k, size, b.n};
+    for (int i = 0; i < 4000 && r.got < 0; i++) r.got = isolated(b.step(), FDI_ACCEL);
+    return r;
+}
+
+} // namespace
+
+TEST(FdiFloors, SixPositionResidMakesAMiscalibratedTriadIsolateTheRightSensor)
+{
+    int isolable = 0, right = 0, wrong = 0, healthy = 0;  // with the floors
+    int z_right = 0, z_ambiguous = 0, z_wrong = 0, z_healthy = 0; // without, same cases
+    double pmin = 1e9, pmax = 0, nmax = 0;
+    for (int t = 0; t < 40; t++) {
+        const int k = t % 3;
+        const FloorTrial a = floor_trial(300 + uint64_t(t), k, 40.0, true);
+        const FloorTrial z = floor_trial(300 + uint64_t(t), k, 40.0, false);
+        pmin = std::fmin(pmin, a.parity);
+        pmax = std::fmax(pmax, a.parity);
+        nmax = std::fmax(nmax, a.norm);
+        wrong += a.got >= 0 && a.got != k;
+        healthy += a.healthy_iso > 0;
+        z_healthy += z.healthy_iso > 0;
+        if (!a.isolable) continue;
+        isolable++;
+        right += a.got == k;
+        z_right += z.got == k;
+        z_ambiguous += z.got == -1;
+        z_wrong += z.got >= 0 && z.got != k;
+    }
+    std::printf("resid.parity %.2f-%.2f mm/s^2, resid.norm <= %.4f mm/s^2; 40 boards, 40-sigma steps: "
+                "with floors %d/%d isolable right, %d wrong (all), %d healthy isolations; "
+                "without: %d right, %d ambiguous, %d wrong, %d boards with a healthy isolation\n",
+                pmin * 1e3, pmax * 1e3, nmax * 1e3, right, isolable, wrong, healthy, z_right, z_ambiguous,
+                z_wrong, z_healthy);
+    // the producer reports what the wander left: A_0's spread, not noise
+    EXPECT_GT(pmin, 3e-4);
+    EXPECT_GE(isolable, 30);
+    EXPECT_EQ(right, isolable);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(healthy, 0);
+    // without the floors the same cases come out ambiguous or wrong
+    EXPECT_GE(z_ambiguous + z_wrong, isolable / 2);
 }
