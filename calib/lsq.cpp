@@ -14,11 +14,30 @@ void lsq_run(const Data &d, Segmentation &sg, double g, const cal_board_t &board
 {
     const std::vector<Pose> &ps = sg.poses;
     const AccelLsq fit = lsq_accel(d, ps, g, board.accel, cal, params);
-    lsq_accel_loo(d, ps, g, board.accel, fit, params);
+    // resid (the FDI floors): the held-out figures, not the fit's in-sample
+    // ones (docs/calibration.md "What the calibration cannot explain")
+    cal.accel.resid = lsq_accel_loo(d, ps, g, board.accel, fit, params);
+    cal.accel.has_resid = true;
     GyroLsq gy;
     if (board.gyro.present != 0 && d.gyro()) {
         gy = lsq_gyro(d, sg, cal, board.gyro, params, warnings);
         lsq_positions(d, gy, opt, cal, params, warnings);
+        if (d.has(REC_G0)) {
+            // the gyro's: the parity residual of each still pose's mean with
+            // the calibration (in-sample: the stills are in the fit)
+            const cal_quad_t &q = cal.gyro;
+            double s2 = 0;
+            for (const Pose &p : ps) {
+                double r = (p.mean[REC_G0] - q.bias[3]) / q.scale[3];
+                for (int j = 0; j < 3; j++) r -= q.K0[j] * (p.mean[REC_GX + j] - q.bias[j]) / q.scale[j];
+                s2 += r * r;
+            }
+            cal.gyro.resid.parity = std::sqrt(s2 / double(ps.size()));
+            cal.gyro.resid.norm = 0.0;
+            cal.gyro.has_resid = true;
+            std::printf("gyro parity residual of the still poses (in-sample): RMS %.3g rad/s\n",
+                        cal.gyro.resid.parity);
+        }
     }
     // Noise: pooled one-sample sigma over the still periods.
     double wsum = 0;

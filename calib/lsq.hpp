@@ -25,9 +25,10 @@ AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const c
 
 // Leave-one-pose-out of the accel fit: for each pose, the 9 parameters and
 // A_0 refitted without it, then |a| - g and the A_0 parity residual of the
-// held-out pose (m/s^2). Writes params.loo_accel and prints the RMS.
-void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
-                   const AccelLsq &fit, json_t *params);
+// held-out pose (m/s^2). Writes params.loo_accel, prints the RMS, and
+// returns them as the calibration's resid (norm; parity 0 without A_0).
+cal_resid_t lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g,
+                          const cal_nominal_t &nom, const AccelLsq &fit, json_t *params);
 
 // ---- gyro (lsq_gyro.cpp)
 // A still run as the gyro fit sees it: sample-exact edges, the gravity

@@ -213,9 +213,10 @@ AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const c
     return out;
 }
 
-void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
-                   const AccelLsq &fit, json_t *params)
+cal_resid_t lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g,
+                          const cal_nominal_t &nom, const AccelLsq &fit, json_t *params)
 {
+    cal_resid_t res{};
     const bool a0 = d.has(REC_A0);
     json_t *ja = json_array();
     json_t *j0 = json_array();
@@ -248,8 +249,10 @@ void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const c
     json_object_set_new(params, "loo_accel_norm_err_mps2", ja);
     json_object_set_new(params, "loo_accel_rms_mps2", json_real(rms));
     std::printf("held out (leave-one-pose-out, %zu refits): |a| - g RMS %.4f mg", ps.size(), rms / g * 1e3);
+    res.norm = rms;
     if (n0 > 0) {
         const double r0 = std::sqrt(s2_0 / double(n0));
+        res.parity = r0;
         json_object_set_new(params, "loo_a0_resid_mps2", j0);
         json_object_set_new(params, "loo_a0_rms_mps2", json_real(r0));
         std::printf("; A_0 parity residual RMS %.4f mg", r0 / g * 1e3);
@@ -257,6 +260,7 @@ void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const c
         json_decref(j0);
     }
     std::printf("\n");
+    return res;
 }
 
 }  // namespace sins_calib

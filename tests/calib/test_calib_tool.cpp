@@ -295,6 +295,18 @@ TEST(CalibTool, SixPositionOnALevelSurfaceIsWithinTargetsAndIdenticalToTheBoard)
         EXPECT_EQ(b.gyro.bias[i], c.gyro.bias[i]);
         EXPECT_EQ(b.gyro.noise[i], c.gyro.noise[i]);
     }
+    // resid (the FDI floors) written, read back bit for bit, and the board's
+    ASSERT_TRUE(c.accel.has_resid);
+    ASSERT_TRUE(c.gyro.has_resid);
+    EXPECT_EQ(b.accel.resid.parity, c.accel.resid.parity);
+    EXPECT_EQ(b.accel.resid.norm, c.accel.resid.norm);
+    EXPECT_EQ(b.gyro.resid.parity, c.gyro.resid.parity);
+    EXPECT_EQ(c.gyro.resid.norm, 0.0);
+    // noise only (10 s poses): of the order of a pose mean's noise, 1.565 mg
+    // over sqrt(10^4) = 0.16 mg = 1.5 mm/s^2 per sensor at most
+    EXPECT_GT(c.accel.resid.parity, 0.0);
+    EXPECT_LT(c.accel.resid.parity, 1.5e-3);
+    EXPECT_LT(c.accel.resid.norm, c.accel.resid.parity);
 }
 
 TEST(CalibTool, SixPositionOnATiltedSurfaceWarnsAndDegrades)
@@ -394,6 +406,25 @@ void check_lsq(unsigned seed, size_t npose)
     }
     // K0 is frame-free.
     for (int j = 0; j < 3; j++) EXPECT_NEAR(c.accel.K0[j], k0(t.accel)[j], 100e-6);
+    // resid: the held-out (leave-one-pose-out) figures of the report, read
+    // back bit for bit; at or above the fit's in-sample |a| - g
+    {
+        json_error_t je;
+        json_t *root = json_load_file((tag + ".json").c_str(), 0, &je);
+        ASSERT_NE(root, nullptr);
+        json_t *rep = json_object_get(root, "report");
+        json_t *pa = json_object_get(rep, "params");
+        ASSERT_TRUE(c.accel.has_resid);
+        EXPECT_EQ(c.accel.resid.norm, json_number_value(json_object_get(pa, "loo_accel_rms_mps2")));
+        EXPECT_EQ(c.accel.resid.parity, json_number_value(json_object_get(pa, "loo_a0_rms_mps2")));
+        EXPECT_GE(c.accel.resid.norm, json_number_value(json_object_get(rep, "rms_after_mps2")));
+        EXPECT_GT(c.accel.resid.parity, 0.0);
+        EXPECT_LT(c.accel.resid.parity, 1.5e-3);
+        ASSERT_TRUE(c.gyro.has_resid);
+        EXPECT_GT(c.gyro.resid.parity, 0.0);
+        EXPECT_LT(c.gyro.resid.parity, 1e-3);
+        json_decref(root);
+    }
     // Gyro (issue 12): the four gyro axes, scales and biases against the
     // truth in the accelerometers' frame (one joint frame), at the issue's
     // targets (this scenario has 23 turns of 2 s at 1 kHz).
