@@ -513,12 +513,15 @@ struct FloorTrial {
 
 // Board `seed` calibrated by six-position with A_0 wandering by 2 counts
 // between the poses; then flown at rest, tilted about 35 degrees from level
-// (every axis sensor sees gravity), on a board that is that calibration
-// perturbed within its own residual: A_0's bias off the calibrated one by
-// exactly resid.parity (the truth is not what the code was given). A bias
-// step of `sig` sigma on axis accelerometer k after 1200 samples. floors
-// false: the same calibration without its resid block.
-FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors)
+// (every axis sensor sees gravity), on a board that is (within) that
+// calibration perturbed within its own residual: A_0's bias off the
+// calibrated one by exactly resid.parity (the truth is not what the code was
+// given); or (!within) the board itself with A_0's bias so, its axis and
+// scale the true ones (the wander also moved the calibrated A_0 axis, which
+// the in-sample residual does not show). A bias step of `sig` sigma on axis
+// accelerometer k after 1200 samples. floors false: the same calibration
+// without its resid block.
+FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors, bool within = true)
 {
     FloorTrial r;
     Board b(seed);
@@ -528,7 +531,8 @@ FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors)
     r.parity = c.accel.resid.parity;
     r.norm = c.accel.resid.norm;
     sins_cal_t truth = b.cal;
-    truth.accel = c.accel;
+    if (within) truth.accel = c.accel;
+    truth.accel.bias[3] = c.accel.bias[3];
     truth.accel.bias[3] += ((seed & 1u) ? 1.0 : -1.0) * c.accel.resid.parity * c.accel.scale[3];
     b.cal = c;
     b.cal.accel.has_resid = floors && c.accel.has_resid;
@@ -580,4 +584,31 @@ TEST(FdiFloors, SixPositionResidMakesAMiscalibratedTriadIsolateTheRightSensor)
     EXPECT_EQ(healthy, 0);
     // without the floors the same cases come out ambiguous or wrong
     EXPECT_GE(z_ambiguous + z_wrong, isolable / 2);
+}
+
+TEST(FdiFloors, SixPositionResidIsInSampleABoardBeyondItIsStillMisjudgedSometimes)
+{
+    // The limit (docs/fdi.md "Floors"): the same boards, but the truth is the
+    // wandered board itself, whose A_0 axis the calibration also got wrong by
+    // what the in-sample residual cannot show (the six poses fit A_0's four
+    // parameters with two to spare). The floors still cut the misjudgements;
+    // they do not remove them.
+    int right = 0, wrong = 0, healthy = 0, z_right = 0, z_wrong = 0, z_healthy = 0;
+    for (int t = 0; t < 40; t++) {
+        const int k = t % 3;
+        const FloorTrial a = floor_trial(300 + uint64_t(t), k, 40.0, true, false);
+        const FloorTrial z = floor_trial(300 + uint64_t(t), k, 40.0, false, false);
+        right += a.got == k;
+        wrong += a.got >= 0 && a.got != k;
+        healthy += a.healthy_iso > 0;
+        z_right += z.got == k;
+        z_wrong += z.got >= 0 && z.got != k;
+        z_healthy += z.healthy_iso > 0;
+    }
+    std::printf("wandered board, 40 boards: with floors %d right, %d wrong, %d healthy isolations; "
+                "without %d right, %d wrong, %d healthy isolations\n",
+                right, wrong, healthy, z_right, z_wrong, z_healthy);
+    EXPECT_GT(right, z_right);
+    EXPECT_LT(2 * (wrong + healthy), z_wrong + z_healthy);
+    EXPECT_GT(wrong + healthy, 0) << "if the floors now cover this, say so in docs/fdi.md";
 }
