@@ -32,8 +32,8 @@
  *
  * Not per sample: uses double (only + - * / sqrt, correctly rounded, so
  * bit-identical on host and Cortex-M with -ffp-contract=off). Cost: O(1),
- * about 1100 double operations (28 sqrt), about 111,000 Cortex-M4
- * instructions, about 1 ms at 168 MHz (docs/calibration.md); no
+ * about 1300 double operations (32 sqrt), about 155,000 Cortex-M4
+ * instructions, about 1.4 ms at 168 MHz (docs/calibration.md); no
  * allocation, no recursion.
  */
 #ifndef SINS_CAL_SIX_H
