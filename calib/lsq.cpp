@@ -23,13 +23,14 @@ void lsq_run(const Data &d, Segmentation &sg, double g, const cal_board_t &board
         gy = lsq_gyro(d, sg, cal, board.gyro, params, warnings);
         lsq_positions(d, gy, opt, cal, params, warnings);
         if (d.has(REC_G0)) {
-            // the gyro's: the parity residual of each still pose's mean with
-            // the calibration (in-sample: the stills are in the fit)
-            const cal_quad_t &q = cal.gyro;
+            // the gyro's: the parity residual (row r of cal_quad_rows) of
+            // each still pose's mean (in-sample: the stills are in the fit)
+            double c[QUAD_N][QUAD_N], o[QUAD_N];
+            cal_quad_rows(&cal.gyro, true, c, o);
             double s2 = 0;
             for (const Pose &p : ps) {
-                double r = (p.mean[REC_G0] - q.bias[3]) / q.scale[3];
-                for (int j = 0; j < 3; j++) r -= q.K0[j] * (p.mean[REC_GX + j] - q.bias[j]) / q.scale[j];
+                double r = o[QUAD_ROW_R];
+                for (int j = 0; j < 4; j++) r += c[QUAD_ROW_R][j] * p.mean[REC_GX + j];
                 s2 += r * r;
             }
             cal.gyro.resid.parity = std::sqrt(s2 / double(ps.size()));
