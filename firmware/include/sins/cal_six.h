@@ -66,8 +66,9 @@ typedef struct {
  * Compute a calibration from the six poses (order above). prev: the
  * calibration in force (its gyro axes and scale are kept; NULL: nominal).
  * Writes *out (has_accel and has_gyro set, noise from the variances, resid
- * from the poses) and *rep. Returns 0, -SINS_ECAL_* when the result fails cal_quad_check, or
- * -SINS_ECAL_EQ9 when |a| - g exceeds tol_mps2 in some pose.
+ * from the poses) and *rep. Returns 0, -SINS_ECAL_* when the result fails
+ * cal_quad_check, or -SINS_ECAL_EQ9 when |a| - g exceeds tol_mps2 in some
+ * pose.
  */
 int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
                         const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
