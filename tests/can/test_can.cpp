@@ -745,6 +745,13 @@ TEST(Session, CommitOverCanIsStoredAndLoadedAtTheNextBoot)
     const sins_cal_t *c = app_cal(&again);
     ASSERT_NE(c, nullptr);
     EXPECT_EQ(packed(*c), committed);
+    // with what COMPUTE's six poses left unexplained (resid, the FDI floors),
+    // stored and loaded with the rest
+    EXPECT_TRUE(c->accel.has_resid);
+    EXPECT_TRUE(c->gyro.has_resid);
+    EXPECT_GT(c->accel.resid.parity, 0.0);
+    EXPECT_LT(c->accel.resid.parity, 0.01);
+    EXPECT_GT(c->gyro.resid.parity, 0.0);
     // and it is close to the truth of the demo board
     const sins_cal_t truth = demo_cal();
     for (int i = 0; i < 4; i++) {
