@@ -512,13 +512,13 @@ struct FloorTrial {
 };
 
 // Board `seed` calibrated by six-position with A_0 wandering by 2 counts
-// between the poses; then flown at rest, tilted about 35 degrees from level
-// (every axis sensor sees gravity), on a board that is (within) that
-// calibration perturbed within its own residual: A_0's bias off the
-// calibrated one by exactly resid.parity (the truth is not what the code was
-// given); or (!within) the board itself with A_0's bias so, its axis and
-// scale the true ones (the wander also moved the calibrated A_0 axis, which
-// the in-sample residual does not show). A bias step of `sig` sigma on axis
+// between the poses; then flown at rest with gravity near the diagonal
+// (about 55 degrees from level: every axis sensor sees about 0.6 g), on a
+// board that is (within) that calibration perturbed within its own
+// residual: A_0's bias off the calibrated one by exactly resid.parity (the
+// truth is not what the code was given); or (!within) the board itself with
+// A_0's bias so, its axis and scale the true ones (the wander also moved the
+// calibrated A_0 axis, which the in-sample residual does not show). A bias step of `sig` sigma on axis
 // accelerometer k after 1200 samples. floors false: the same calibration
 // without its resid block.
 FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors, bool within = true)
