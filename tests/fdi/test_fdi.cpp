@@ -744,6 +744,80 @@ TurnCount fly_turns(bool allowance)
         c.isolated += (fl & (0xFFu << 4)) != 0u;
     }
     return c;
+
+namespace {
+
+// A six-position calibration (cal_six_compute, as sins-calib and the board's
+// COMPUTE) of board b's own quads from pose means of n samples, A_0's bias
+// moving between the poses by `wander` counts (1 sigma, independently per
+// pose: the second chip settling while the board is turned). prev = b.cal:
+// gyro axes and scales kept, lever arms kept.
+sins_cal_t six_position_of(const Board &b, std::mt19937_64 &rng, double wander, uint32_t n)
+{
+    std::normal_distribution<double> nd(0.0, 1.0);
+    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+    cal_pose_t poses[CAL_SIX_POSES]{};
+    for (unsigned p = 0; p < CAL_SIX_POSES; p++) {
+        V3 f{0, 0, 0};
+        f[p / 2u] = (p % 2u == 0u) ? kG : -kG;
+        for (int j = 0; j < 4; j++) {
+            poses[p].mean_a[j] = sensor_model::accel(b.cal.accel, j, Board::ev(f), zero, zero) +
+                                 kNa / std::sqrt(double(n)) * nd(rng) + (j == 3 ? wander * nd(rng) : 0.0);
+            poses[p].mean_g[j] = sensor_model::gyro(b.cal.gyro, j, zero) + kNg / std::sqrt(double(n)) * nd(rng);
+            poses[p].var_a[j] = kNa * kNa + 1.0 / 12.0;
+            poses[p].var_g[j] = kNg * kNg + 1.0 / 12.0;
+        }
+        poses[p].n = n;
+    }
+    sins_cal_t out{};
+    cal_six_report_t rep{};
+    if (cal_six_compute(poses, kG, CAL_EQ9_TOL_MPS2, &b.board.accel, &b.board.gyro, &b.cal, &out, &rep) != 0)
+        std::abort();
+    return out;
+}
+
+struct FloorTrial {
+    int got = -1;           // isolated sensor after the fault (-1 none)
+    int healthy_iso = 0;    // samples with an isolation before the fault
+    bool isolable = false;  // the fault is isolable, floors included (accel_isolable)
+    double parity = 0;      // the calibration's resid.parity, m/s^2
+    double norm = 0;        // and resid.norm
+};
+
+// Board `seed` calibrated by six-position with A_0 wandering by 2 counts
+// between the poses; then flown at rest with gravity near the diagonal
+// (about 55 degrees from level: every axis sensor sees about 0.6 g), on a
+// board that is (within) that calibration perturbed within its own
+// residual: A_0's bias off the calibrated one by exactly resid.parity (the
+// truth is not what the code was given); or (!within) the board itself with
+// A_0's bias so, its axis and scale the true ones (the wander also moved the
+// calibrated A_0 axis, which the in-sample residual does not show). A bias step of `sig` sigma on axis
+// accelerometer k after 1200 samples. floors false: the same calibration
+// without its resid block.
+FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors, bool within = true)
+{
+    FloorTrial r;
+    Board b(seed);
+    std::mt19937_64 rng(seed * 7919u + 1u);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const sins_cal_t c = six_position_of(b, rng, 2.0, 2000u);
+    r.parity = c.accel.resid.parity;
+    r.norm = c.accel.resid.norm;
+    sins_cal_t truth = b.cal;
+    if (within) truth.accel = c.accel;
+    truth.accel.bias[3] = c.accel.bias[3];
+    truth.accel.bias[3] += ((seed & 1u) ? 1.0 : -1.0) * c.accel.resid.parity * c.accel.scale[3];
+    b.cal = c;
+    b.cal.accel.has_resid = floors && c.accel.has_resid;
+    b.truth = &truth;
+    if (b.load() != 0) std::abort();
+    b.set_attitude({1.0 + 0.3 * u(rng), 1.0 + 0.3 * u(rng), 1.0 + 0.3 * u(rng)});
+    const double size = ((seed & 2u) ? sig : -sig) * b.sigma_cal(0, k);
+    r.isolable = accel_isolable(b, k, size, floors);
+    for (int i = 0; i < 1200; i++) r.healthy_iso += isolated(b.step(), FDI_ACCEL) != -1;
+    b.fault = Fault{F_STEP, FDI_ACCEL, k, size, b.n};
+    for (int i = 0; i < 4000 && r.got < 0; i++) r.got = isolated(b.step(), FDI_ACCEL);
+    return r;
 }
 
 } // namespace
@@ -762,4 +836,67 @@ TEST(FdiNominalAxes, SixPositionOnlyTurnsRaiseNoGyroAlarmWithFlag31)
     std::printf("the same flight without the allowance: gyro parity on %ld of %ld samples, isolated %ld\n",
                 w.gyro_flag, w.n, w.isolated);
     EXPECT_GT(w.gyro_flag, w.n / 2) << "without the allowance the turns flood the gyro check";
+
+TEST(FdiFloors, SixPositionResidMakesAMiscalibratedTriadIsolateTheRightSensor)
+{
+    int isolable = 0, right = 0, wrong = 0, healthy = 0;  // with the floors
+    int z_right = 0, z_ambiguous = 0, z_wrong = 0, z_healthy = 0; // without, same cases
+    double pmin = 1e9, pmax = 0, nmax = 0;
+    for (int t = 0; t < 40; t++) {
+        const int k = t % 3;
+        const FloorTrial a = floor_trial(300 + uint64_t(t), k, 40.0, true);
+        const FloorTrial z = floor_trial(300 + uint64_t(t), k, 40.0, false);
+        pmin = std::fmin(pmin, a.parity);
+        pmax = std::fmax(pmax, a.parity);
+        nmax = std::fmax(nmax, a.norm);
+        wrong += a.got >= 0 && a.got != k;
+        healthy += a.healthy_iso > 0;
+        z_healthy += z.healthy_iso > 0;
+        if (!a.isolable) continue;
+        isolable++;
+        right += a.got == k;
+        z_right += z.got == k;
+        z_ambiguous += z.got == -1;
+        z_wrong += z.got >= 0 && z.got != k;
+    }
+    std::printf("resid.parity %.2f-%.2f mm/s^2, resid.norm <= %.4f mm/s^2; 40 boards, 40-sigma steps: "
+                "with floors %d/%d isolable right, %d wrong (all), %d healthy isolations; "
+                "without: %d right, %d ambiguous, %d wrong, %d boards with a healthy isolation\n",
+                pmin * 1e3, pmax * 1e3, nmax * 1e3, right, isolable, wrong, healthy, z_right, z_ambiguous,
+                z_wrong, z_healthy);
+    // the producer reports what the wander left: A_0's spread, not noise
+    EXPECT_GT(pmin, 3e-4);
+    EXPECT_GE(isolable, 30);
+    EXPECT_EQ(right, isolable);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(healthy, 0);
+    // without the floors the same cases come out ambiguous or wrong
+    EXPECT_GE(z_ambiguous + z_wrong, isolable / 2);
+}
+
+TEST(FdiFloors, SixPositionResidIsInSampleABoardBeyondItIsStillMisjudgedSometimes)
+{
+    // The limit (docs/fdi.md "Floors"): the same boards, but the truth is the
+    // wandered board itself, whose A_0 axis the calibration also got wrong by
+    // what the in-sample residual cannot show (the six poses fit A_0's four
+    // parameters with two to spare). The floors still cut the misjudgements;
+    // they do not remove them.
+    int right = 0, wrong = 0, healthy = 0, z_right = 0, z_wrong = 0, z_healthy = 0;
+    for (int t = 0; t < 40; t++) {
+        const int k = t % 3;
+        const FloorTrial a = floor_trial(300 + uint64_t(t), k, 40.0, true, false);
+        const FloorTrial z = floor_trial(300 + uint64_t(t), k, 40.0, false, false);
+        right += a.got == k;
+        wrong += a.got >= 0 && a.got != k;
+        healthy += a.healthy_iso > 0;
+        z_right += z.got == k;
+        z_wrong += z.got >= 0 && z.got != k;
+        z_healthy += z.healthy_iso > 0;
+    }
+    std::printf("wandered board, 40 boards: with floors %d right, %d wrong, %d healthy isolations; "
+                "without %d right, %d wrong, %d healthy isolations\n",
+                right, wrong, healthy, z_right, z_wrong, z_healthy);
+    EXPECT_GT(right, z_right);
+    EXPECT_LT(2 * (wrong + healthy), z_wrong + z_healthy);
+    EXPECT_GT(wrong + healthy, 0) << "if the floors now cover this, say so in docs/fdi.md";
 }
