@@ -744,6 +744,25 @@ TurnCount fly_turns(bool allowance)
         c.isolated += (fl & (0xFFu << 4)) != 0u;
     }
     return c;
+}
+
+} // namespace
+
+TEST(FdiNominalAxes, SixPositionOnlyTurnsRaiseNoGyroAlarmWithFlag31)
+{
+    const TurnCount a = fly_turns(true);
+    std::printf("six-position only, turns <= 10 rad/s, with the allowance: gyro parity on %ld of %ld samples, "
+                "accel %ld, flag 31 on %ld, isolated %ld\n",
+                a.gyro_flag, a.n, a.accel_flag, a.nominal, a.isolated);
+    EXPECT_EQ(a.gyro_flag, 0);
+    EXPECT_EQ(a.accel_flag, 0);
+    EXPECT_EQ(a.nominal, a.n) << "flag 31 on every sample";
+    EXPECT_EQ(a.isolated, 0);
+    const TurnCount w = fly_turns(false);
+    std::printf("the same flight without the allowance: gyro parity on %ld of %ld samples, isolated %ld\n",
+                w.gyro_flag, w.n, w.isolated);
+    EXPECT_GT(w.gyro_flag, w.n / 2) << "without the allowance the turns flood the gyro check";
+}
 
 namespace {
 
@@ -821,21 +840,6 @@ FloorTrial floor_trial(uint64_t seed, int k, double sig, bool floors, bool withi
 }
 
 } // namespace
-
-TEST(FdiNominalAxes, SixPositionOnlyTurnsRaiseNoGyroAlarmWithFlag31)
-{
-    const TurnCount a = fly_turns(true);
-    std::printf("six-position only, turns <= 10 rad/s, with the allowance: gyro parity on %ld of %ld samples, "
-                "accel %ld, flag 31 on %ld, isolated %ld\n",
-                a.gyro_flag, a.n, a.accel_flag, a.nominal, a.isolated);
-    EXPECT_EQ(a.gyro_flag, 0);
-    EXPECT_EQ(a.accel_flag, 0);
-    EXPECT_EQ(a.nominal, a.n) << "flag 31 on every sample";
-    EXPECT_EQ(a.isolated, 0);
-    const TurnCount w = fly_turns(false);
-    std::printf("the same flight without the allowance: gyro parity on %ld of %ld samples, isolated %ld\n",
-                w.gyro_flag, w.n, w.isolated);
-    EXPECT_GT(w.gyro_flag, w.n / 2) << "without the allowance the turns flood the gyro check";
 
 TEST(FdiFloors, SixPositionResidMakesAMiscalibratedTriadIsolateTheRightSensor)
 {
