@@ -14,11 +14,34 @@ void lsq_run(const Data &d, Segmentation &sg, double g, const cal_board_t &board
 {
     const std::vector<Pose> &ps = sg.poses;
     const AccelLsq fit = lsq_accel(d, ps, g, board.accel, cal, params);
-    lsq_accel_loo(d, ps, g, board.accel, fit, params);
+    // resid (the FDI floors): the held-out figures, not the fit's in-sample
+    // ones (docs/calibration.md "What the calibration cannot explain")
+    // (none with 9 poses: no held-out figure)
+    cal.accel.has_resid = lsq_accel_loo(d, ps, g, board.accel, fit, params, &cal.accel.resid);
     GyroLsq gy;
     if (board.gyro.present != 0 && d.gyro()) {
         gy = lsq_gyro(d, sg, cal, board.gyro, params, warnings);
         lsq_positions(d, gy, opt, cal, params, warnings);
+        if (d.has(REC_G0)) {
+            // the gyro's: the parity residual (row r of cal_quad_rows) of
+            // each still pose's mean (in-sample: the stills are in the fit)
+            double c[QUAD_N][QUAD_N], o[QUAD_N];
+            cal_quad_rows(&cal.gyro, true, c, o);
+            double s2 = 0;
+            for (const Pose &p : ps) {
+                double r = o[QUAD_ROW_R];
+                for (int j = 0; j < 4; j++) r += c[QUAD_ROW_R][j] * p.mean[REC_GX + j];
+                s2 += r * r;
+            }
+            cal.gyro.resid.parity = std::sqrt(s2 / double(ps.size()));
+            cal.gyro.resid.norm = 0.0;
+            cal.gyro.has_resid = true;
+            std::printf("gyro parity residual of the still poses (in-sample): RMS %.3g rad/s\n",
+                        cal.gyro.resid.parity);
+        }
+        if (opt.eval_stills != nullptr) lsq_gyro_eval_stills(d, gy, cal, opt.eval_stills, params);
+    } else if (opt.eval_stills != nullptr) {
+        refuse("--eval-stills %s: the recording has no gyro triad to evaluate", opt.eval_stills);
     }
     // Noise: pooled one-sample sigma over the still periods.
     double wsum = 0;

@@ -25,9 +25,12 @@ AccelLsq lsq_accel(const Data &d, const std::vector<Pose> &ps, double g, const c
 
 // Leave-one-pose-out of the accel fit: for each pose, the 9 parameters and
 // A_0 refitted without it, then |a| - g and the A_0 parity residual of the
-// held-out pose (m/s^2). Writes params.loo_accel and prints the RMS.
-void lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
-                   const AccelLsq &fit, json_t *params);
+// held-out pose (m/s^2). Writes params.loo_accel, prints the RMS, and
+// gives them as the calibration's resid (norm; parity 0 without A_0).
+// False, and nothing written, with 9 poses (each refit would have 8 for 9
+// parameters).
+bool lsq_accel_loo(const Data &d, const std::vector<Pose> &ps, double g, const cal_nominal_t &nom,
+                   const AccelLsq &fit, json_t *params, cal_resid_t *resid);
 
 // ---- gyro (lsq_gyro.cpp)
 // A still run as the gyro fit sees it: sample-exact edges, the gravity
@@ -65,6 +68,16 @@ struct GyroLsq {
 // the calibrated accel quad.
 GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
                  json_t *params, json_t *warnings);
+
+// --eval-stills FILE: the fitted triad on still intervals given from
+// outside (another tool's, e.g. imu_tk's), evaluated, not fitted: across
+// each pair of consecutive intervals the rotation integrated over [end of
+// the first, start of the second] must carry the gravity direction of the
+// first (calibrated accel mean over the interval) onto the second's.
+// Writes params.gyro_eval_stills and prints the RMS and max; refuses a
+// malformed FILE naming its line.
+void lsq_gyro_eval_stills(const Data &d, const GyroLsq &gy, const sins_cal_t &cal, const char *path,
+                          json_t *params);
 
 // ---- positions (lsq_pos.cpp)
 // The accelerometer positions from the accel parity residual during the
