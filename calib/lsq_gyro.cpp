@@ -691,7 +691,8 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
             int run, turn;  // the still run or the turn it is (-1: not that)
         };
         std::vector<Span> spans;
-        for (size_t j = 0; j < out.runs.size(); j++) spans.push_back({out.runs[j].i0, out.runs[j].i1, int(j), -1});
+        for (size_t j = 0; j < out.runs.size(); j++)
+            spans.push_back({out.runs[j].i0, out.runs[j].i1, int(j), -1});
         for (size_t k = 0; k < out.turns.size(); k++)
             if (out.turns[k].weight >= 1.0) spans.push_back({out.turns[k].a + 1, out.turns[k].b, -1, int(k)});
         double sd0 = 0, nn = 0;

@@ -452,8 +452,8 @@ void expect_held_out_within_noise(const std::string &tag, const sins_cal_t &t, d
         v0 += s0 / n;
         nsum += n;
     }
-    band("|a| - g (m/s^2)", json_number_value(json_object_get(rep, "rms_after_mps2")), num("loo_accel_rms_mps2"),
-         std::sqrt(va / np), np, 9);
+    band("|a| - g (m/s^2)", json_number_value(json_object_get(rep, "rms_after_mps2")),
+         num("loo_accel_rms_mps2"), std::sqrt(va / np), np, 9);
     band("A_0 parity (m/s^2)", num("a0_rms_mps2"), num("loo_a0_rms_mps2"), std::sqrt(v0 / np), np, 4);
     // gyro: the gravity direction after each turn
     double sw = 0, sa = 0;
@@ -467,14 +467,16 @@ void expect_held_out_within_noise(const std::string &tag, const sins_cal_t &t, d
     double ve = 0;
     for (size_t k = 0; k < json_array_size(turns); k++) {
         json_t *e = json_array_get(turns, k);
-        const double T = json_number_value(json_object_get(e, "t1_s")) - json_number_value(json_object_get(e, "t0_s"));
+        const double T =
+            json_number_value(json_object_get(e, "t1_s")) - json_number_value(json_object_get(e, "t0_s"));
         ve += 2.0 * (sw * T / rate_hz + 2.0 * sa / (nsum / np)) / nt;
     }
     band("gravity direction after the turns (rad)", num("gyro_turn_rms_rad"), num("gyro_loo_rms_rad"),
          std::sqrt(ve), 2.0 * nt, 12);
     // G_0 over the turns
     double vg0 = std::pow(t.gyro.noise[3], 2);
-    for (int j = 0; j < 3; j++) vg0 += std::pow(t.gyro.scale[3] * t.gyro.K0[j] * t.gyro.noise[j] / t.gyro.scale[j], 2);
+    for (int j = 0; j < 3; j++)
+        vg0 += std::pow(t.gyro.scale[3] * t.gyro.K0[j] * t.gyro.noise[j] / t.gyro.scale[j], 2);
     band("G_0 over the turns (counts)", num("g0_turn_rms_counts"), num("g0_loo_rms_counts"), std::sqrt(vg0),
          num("g0_turn_samples"), 4);
     json_decref(root);
@@ -902,7 +904,10 @@ TEST(CalibTool, GyroConvergesFromNominalScales50PercentOff)
     const struct {
         const char *name;
         double f;
-    } cases[] = {{"_lo", 1.0 / 1.5}, {"_hi", 1.5}, {"_half", smin / (0.5 * 0.97 * s_nom)}, {"_max", smax / (1.5 * 1.03 * s_nom)}};
+    } cases[] = {{"_lo", 1.0 / 1.5},
+                 {"_hi", 1.5},
+                 {"_half", smin / (0.5 * 0.97 * s_nom)},
+                 {"_max", smax / (1.5 * 1.03 * s_nom)}};
     for (const auto &k : cases) {
         const std::string tg = tag + k.name;
         set_gyro_lsb(tag + ".csv", tg + ".csv", 16.4 * k.f);
