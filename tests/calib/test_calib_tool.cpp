@@ -697,7 +697,7 @@ TEST(CalibTool, RealXsensThroughSinsImportLsqLeavesAtMost0p15MgRms)
     ASSERT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
     // --gyro-lsb 109.2 (issue 12): lsq now fits the gyro triad, and at the
     // default 16.4 LSB/dps the fitted scale (5 x nominal) is refused by the
-    // admission's range (nominal / 2 .. 2 nominal).
+    // admission's range (nominal / 2.5 .. 2.5 nominal, CAL_SCALE_RATIO_MAX).
     const ToolRun im = import_xsens("xsens");
     ASSERT_EQ(im.rc, 0) << im.err;
     const RealRms m = calib_real("xsens");
