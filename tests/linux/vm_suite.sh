@@ -307,14 +307,21 @@ if [[ -f $dbc ]]; then
         timeout 150 "$sc" calibrate --can "$SINS_CAN" --script < "$work/answers" > "$work/cal2.out" 2>&1 &
         cpid=$!
         exec {afd}> "$work/answers"
-        # six poses, then 'skip' at the prompt for more gyro turns (the
-        # input stays open here: its end would also go on to COMPUTE)
-        printf '\n\n\n\n\n\nskip\n' >&$afd
+        # six poses; then 'skip' if it asks for more gyro turns (whether it
+        # does depends on how many refused but still captures made turns
+        # already: the input stays open here, so its end cannot answer)
+        printf '\n\n\n\n\n\n' >&$afd
+        skipped=0
         for ((i = 0; i < 1500; i++)); do
             grep -q 'Commit this calibration' "$work/cal2.out" && break
+            if ((skipped == 0)) && grep -q "for the gyros; 'skip'" "$work/cal2.out"; then
+                echo skip >&$afd
+                skipped=1
+            fi
+            kill -0 "$cpid" 2>/dev/null || break   # it ended: writing to the pipe would kill this script
             sleep 0.1
         done
-        echo y >&$afd
+        kill -0 "$cpid" 2>/dev/null && echo y >&$afd
         sleep 0.05
         kill -TERM "$lpid"
         rc=0
