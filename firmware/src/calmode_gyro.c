@@ -229,7 +229,7 @@ static bool gyro_solve(double x[9])
             }
         }
     }
-    double z[9];
+    double z[9] = {0.0};
     for (uint32_t i = 0u; i < 9u; i++) {
         double v = -GF.grad[i];
         for (uint32_t k = 0u; k < i; k++) {
@@ -251,7 +251,10 @@ static bool gyro_solve(double x[9])
 /* The median of the last iteration's |residuals|. */
 static double gyro_median(uint32_t n)
 {
-    double r[CALMODE_TURNS_MAX];
+    if (n == 0u || n > CALMODE_TURNS_MAX) {
+        return 0.0; /* not reached: the fit starts with CALMODE_TURNS_MIN turns */
+    }
+    double r[CALMODE_TURNS_MAX] = {0.0};
     for (uint32_t i = 0u; i < n; i++) {
         r[i] = GF.r[i];
     }
