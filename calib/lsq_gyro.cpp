@@ -775,7 +775,13 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
                 ss_in += turn_ss(sp, A, out.b, c);
                 n_in += double(sp.i1 - sp.i0);
             }
-        for (size_t p = 0; p < sg.poses.size(); p++) {
+        // Each refit is a pass over the turns' samples: on a long recording
+        // the poses held out are at most kG0LooPoses, spread evenly (a
+        // one-hour 300-pose file: every 7th; the held-out figure is then
+        // over their turns).
+        constexpr size_t kG0LooPoses = 48;
+        const size_t every = (sg.poses.size() + kG0LooPoses - 1) / kG0LooPoses;
+        for (size_t p = 0; p < sg.poses.size(); p += every) {
             bool any = false;
             for (const Span &sp : spans) any = any || (sp.turn >= 0 && touches(sp, int(p)));
             if (!any) continue;
