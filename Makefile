@@ -23,7 +23,7 @@ test:
 	scripts/install-deps.sh test
 	$(MAKE) --no-print-directory host
 	$(MAKE) --no-print-directory cross
-	ctest --preset host
+	ctest --preset host; rc=$$?; scripts/xfail-summary.sh build/host; exit $$rc
 
 demo:
 	scripts/install-deps.sh demo

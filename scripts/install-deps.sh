@@ -4,7 +4,7 @@
 # Non-interactive; needs root when something is missing. For test and bench
 # it also makes the board emulator's Python venv (build/venv: Unicorn,
 # pyelftools, cmsis-svd at the versions pinned in
-# tools/board-emu/requirements.txt, from PyPI) when it is missing or stale.
+# host-sim/board-emu/requirements.txt, from PyPI) when it is missing or stale.
 set -euo pipefail
 
 declare -A PKGS
@@ -73,7 +73,7 @@ make_venv() {
     [ "$venv" = 1 ] || return 0
     local root req dir
     root=$(cd "$(dirname "$0")/.." && pwd)
-    req=$root/tools/board-emu/requirements.txt
+    req=$root/host-sim/board-emu/requirements.txt
     dir=$root/build/venv
     if [ -x "$dir/bin/python3" ] && cmp -s "$req" "$dir/requirements.txt"; then
         return 0

@@ -21,6 +21,17 @@ target_link_libraries(test_rec PRIVATE sins_rec GTest::gtest_main)
 sins_cxx_warnings(test_rec)
 
 include(GoogleTest)
+
+# A target missed this round stays asserted (a budget is a promise, never
+# raised to pass): the test prints one line `XFAIL: FIGURE against TARGET`
+# when, and only when, the target itself is the one thing that failed, and
+# `XPASS: ...` when it is met. Marked with this function, such a test passes
+# on its XFAIL line alone, so that a met target (no XFAIL line) or any other
+# failure shows as a failure; `make test` lists every XFAIL line at the end
+# (scripts/xfail-summary.sh), and so does `make check`.
+function(sins_expected_failure test)
+  set_tests_properties(${test} PROPERTIES PASS_REGULAR_EXPRESSION "(^|\n)XFAIL: " LABELS xfail)
+endfunction()
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(test_rec DISCOVERY_TIMEOUT 60)
 

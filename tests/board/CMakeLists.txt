@@ -1,5 +1,5 @@
 # The board image itself on the emulated STM32F405 (issue 13; docs/board.md,
-# tools/board-emu). They use the cross build (build/cross, made by `make
+# host-sim/board-emu). They use the cross build (build/cross, made by `make
 # test` before ctest) and the emulator's venv (scripts/install-deps.sh).
 set(SINS_BOARD_PY ${SINS_VENV}/bin/python3)
 set(SINS_BOARD_ARGS ${CMAKE_BINARY_DIR}/bin ${SINS_CROSS_BIN} ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Every register address and bit field that the board HAL
 (hal/mcu/stm32f4/stm32f4_regs.h) and the emulator's models
-(tools/board-emu/sins_board_emu/regs.py) use, checked against ST's own
+(host-sim/board-emu/sins_board_emu/regs.py) use, checked against ST's own
 description: STM32F40x.svd from the PyPI package cmsis-svd 0.4 (in the
 emulator's venv). The core's registers that the SVD does not describe
 (SCB, SysTick, DWT, DEMCR) are checked against PM0214 / the ARMv7-M ARM,
@@ -14,7 +14,7 @@ import sys
 import xml.etree.ElementTree as ET
 
 root = sys.argv[1]
-sys.path.insert(0, os.path.join(root, 'tools', 'board-emu'))
+sys.path.insert(0, os.path.join(root, 'host-sim', 'board-emu'))
 import cmsis_svd  # noqa: E402
 from sins_board_emu import regs as R  # noqa: E402
 

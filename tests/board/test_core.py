@@ -12,7 +12,7 @@ import sys
 import tempfile
 
 root = sys.argv[1]
-sys.path.insert(0, os.path.join(root, 'tools', 'board-emu'))
+sys.path.insert(0, os.path.join(root, 'host-sim', 'board-emu'))
 from sins_board_emu.board import Board  # noqa: E402
 from sins_board_emu.core import TICKS_PER_US  # noqa: E402
 from sins_board_emu.emu import load_elf  # noqa: E402

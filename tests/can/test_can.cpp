@@ -30,6 +30,15 @@ extern "C" {
 
 namespace {
 
+// A fresh folder under /tmp for files a test writes (never the working
+// directory, which may be the repository's root).
+std::string scratch_dir()
+{
+    char tmpl[] = "/tmp/sins_can_dir_XXXXXX";
+    const char *d = mkdtemp(tmpl);
+    return d != nullptr ? std::string(d) : std::string("/tmp");
+}
+
 // ---- canp -------------------------------------------------------------------
 
 canp_t fresh()
@@ -1184,7 +1193,8 @@ TEST(CalJson, ThermalAndNoiseModelsRoundTripExactly)
 {
     const sins_cal_t c = with_models();
     char err[512];
-    const std::string path = "models.cal.json";
+    const std::string dir = scratch_dir();
+    const std::string path = dir + "/models.cal.json";
     ASSERT_EQ(cal_json_save(path.c_str(), &c, "{\"gyro\": {\"allan\": {\"tau_s\": [1, 10], \"adev\": [[1,2],[1,2],[1,2],[1,2]]}}}",
                             err, sizeof err),
               0)
@@ -1206,10 +1216,10 @@ TEST(CalJson, ThermalAndNoiseModelsRoundTripExactly)
     ASSERT_NE(at, std::string::npos);
     bad.replace(at, 11, "\"bias_poly\": 1, \"x\"");
     {
-        std::ofstream f("models_bad.cal.json");
+        std::ofstream f(dir + "/models_bad.cal.json");
         f << bad;
     }
-    EXPECT_EQ(cal_json_load("models_bad.cal.json", &back, err, sizeof err), -1);
+    EXPECT_EQ(cal_json_load((dir + "/models_bad.cal.json").c_str(), &back, err, sizeof err), -1);
     EXPECT_NE(std::string(err).find("accel.thermal: thermal.bias_poly: must be 4 rows"), std::string::npos) << err;
 }
 
@@ -1265,7 +1275,7 @@ TEST(Admission, ThermalModelOutOfRangeIsRefusedWithItsField)
 // The simulation HAL serves the recording's temperature columns per site.
 TEST(HalSim, TemperaturesPerSiteFromTheColumns)
 {
-    const std::string path = "temps.csv";
+    const std::string path = scratch_dir() + "/temps.csv";
     {
         std::ofstream f(path);
         f << "# sins-recording v1\n# rate_hz=100\nt_us,ax,ay,az,temp_x,temp_y,temp_z\n10,1,2,3,2537,2538,2539\n";
