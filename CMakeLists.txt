@@ -14,6 +14,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(SINS_SANITIZE "Build host code with ASan and UBSan" OFF)
 
+# The one Python interpreter every helper a tool runs uses (the plots, the
+# clients; the board emulator runs the venv made from it): the one
+# scripts/install-deps.sh provisions with its packages, Debian's own, by its
+# absolute path and isolated (-I: neither PATH, PYTHONPATH, PYTHONHOME nor a
+# user site can put another interpreter's modules in its place).
+set(SINS_PYTHON /usr/bin/python3 CACHE FILEPATH "the interpreter scripts/install-deps.sh provisioned")
+
 include(cmake/warnings.cmake)
 
 if(NOT CMAKE_CROSSCOMPILING)

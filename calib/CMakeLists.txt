@@ -17,6 +17,7 @@ sins_cxx_warnings(sins-calib)
 # The fits integrate every turn many times: optimised even in the Debug
 # (sanitizer) build, so the tests on long recordings stay quick.
 target_compile_options(sins-calib PRIVATE -O2)
+target_compile_definitions(sins-calib PRIVATE SINS_PYTHON="${SINS_PYTHON}")
 
 # The Allan deviation (allan.hpp) for the tests and benchmarks, and the plot
 # of sins-calib --method noise --plot (python3 + matplotlib), beside the binary.

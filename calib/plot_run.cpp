@@ -24,8 +24,11 @@ int calib_run_plot(const char *script, const char *arg, const char *dir)
     const pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
-        execl("/usr/bin/python3", "python3", path.c_str(), arg, dir, static_cast<char *>(nullptr));
-        std::fprintf(stderr, "%s: --plot: cannot run /usr/bin/python3: %s\n", dir, std::strerror(errno));
+        // The provisioned interpreter (SINS_PYTHON, CMakeLists.txt), isolated:
+        // whatever python3 is first on PATH, and PYTHONPATH or PYTHONHOME
+        // pointing at another interpreter's modules, play no part.
+        execl(SINS_PYTHON, "python3", "-I", path.c_str(), arg, dir, static_cast<char *>(nullptr));
+        std::fprintf(stderr, "%s: --plot: cannot run %s: %s\n", dir, SINS_PYTHON, std::strerror(errno));
         _exit(127);
     }
     int st = 0;

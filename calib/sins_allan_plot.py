@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """sins-allan-plot OUT.json DIR: the Allan deviation plots of a calibration
 written by `sins-calib --method noise` (docs/calibration.md, "Reading the
 plot"). One PNG per triad, DIR/allan_accel.png and DIR/allan_gyro.png: the

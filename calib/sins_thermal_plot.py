@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """sins-thermal-plot FIT.csv DIR: the plots of `sins-calib --method thermal
 --plot DIR` (docs/calibration.md, "Thermal calibration"). FIT.csv is the
 DIR/thermal_fit.csv sins-calib wrote: per still block and sensor its site

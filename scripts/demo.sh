@@ -65,7 +65,7 @@ JSON
 # Turned by hand: 24 orientations (no level surface needed) with the turns
 # between them, for the least-squares method: both triads, A_0 and G_0, the
 # accelerometer positions.
-/usr/bin/python3 - "$out/hand.scenario.json" "$seed" "$board" <<'PY'
+/usr/bin/python3 -I - "$out/hand.scenario.json" "$seed" "$board" <<'PY'
 import json, random, sys
 path, seed, board = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 rng = random.Random(seed)
@@ -102,18 +102,18 @@ echo "demo: replaying the flight with the lsq calibration (it has the gyro triad
 "$bin/sins-replay" --cal "$out/lsq.cal.json" "$out/flight.csv" -o "$out/flight.out.csv"
 
 echo "demo: report and plots" >&2
-/usr/bin/python3 "$root/scripts/demo_report.py" "$out" "$fault_t" "accel.y" "bias_step of 150 counts" \
+/usr/bin/python3 -I "$root/scripts/demo_report.py" "$out" "$fault_t" "accel.y" "bias_step of 150 counts" \
     "$cal_source" > "$out/report.txt"
 cat "$out/report.txt"
 # issue 14: the increments on a coning motion against the exact solution
 "$root/scripts/demo_coning.sh" "$bin" "$out" | tee -a "$out/report.txt"
 # 4. Noise characterisation: 30 minutes at rest, Allan deviation, table and plots
-/usr/bin/python3 "$root/scripts/demo_noise.py" "$bin" "$out" "$seed" "$board" "$out/lsq.cal.json" |
+/usr/bin/python3 -I "$root/scripts/demo_noise.py" "$bin" "$out" "$seed" "$board" "$out/lsq.cal.json" |
     tee -a "$out/report.txt"
 
 # issue 12 item 4: the board's own calibration procedure over CAN (its gyros
 # from the turns), then the flight with it; exit 1 when the turns are not quiet
-/usr/bin/python3 "$root/scripts/demo_boardcal.py" "$bin" "$out" "$seed" "$root" | tee -a "$out/report.txt"
+/usr/bin/python3 -I "$root/scripts/demo_boardcal.py" "$bin" "$out" "$seed" "$root" | tee -a "$out/report.txt"
 
 # issue 11: thermal calibration and compensation on a warming board
 "$root/scripts/demo_thermal.sh" "$bin" "$out" | tee -a "$out/report.txt"

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """make demo, section 5: the board calibrates itself over CAN, gyros
 included (issue 12 item 4), then flies with that calibration.
 

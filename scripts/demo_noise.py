@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """make demo, section 4: noise characterisation (docs/calibration.md, "Noise
 characterisation"). The demo board (its JSON from scripts/demo.sh) gets the
 slow noise of its datasheet (bias instability, random walk), rests for 30

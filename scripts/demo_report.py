@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """make demo: the report (stdout) and the plots (poses.png, residual.png)
 from the files scripts/demo.sh wrote into OUT.
    demo_report.py OUT FAULT_T_S FAULT_SENSOR FAULT_WHAT CAL_SOURCE"""

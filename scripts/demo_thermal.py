@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """The demo's thermal report (scripts/demo_thermal.sh): the warm-up's
 parity residuals (ra, rg) and output error, mean per 5 C of the site x
 temperature, before and after the thermal compensation; residual_vs_temp.png

@@ -38,7 +38,7 @@ EOF2
 echo "demo: thermal sweep -20 -> +70 C (20 min, six poses), thermal calibration, warm-up -10 -> +50 C" >&2
 "$bin/sins-sim" "$d/sweep.json" -o "$d/sweep.csv" --cal-out "$d/truth.json"
 "$bin/sins-sim" "$d/warm.json" -o "$d/warm.csv"
-/usr/bin/python3 -c '
+/usr/bin/python3 -I -c '
 import json, sys
 c = json.load(open(sys.argv[1]))
 for t in ("accel", "gyro"):
@@ -49,4 +49,4 @@ echo "== Thermal calibration and compensation (docs/calibration.md, docs/fixed-p
 "$bin/sins-calib" "$d/sweep.csv" --method thermal --base "$d/base.json" -o "$d/thermal.cal.json" --plot "$d"
 "$bin/sins-replay" --cal "$d/base.json" "$d/warm.csv" -o "$d/before.csv"
 "$bin/sins-replay" --cal "$d/thermal.cal.json" "$d/warm.csv" -o "$d/after.csv"
-/usr/bin/python3 "$(dirname "$0")/demo_thermal.py" "$d" "$out"
+/usr/bin/python3 -I "$(dirname "$0")/demo_thermal.py" "$d" "$out"

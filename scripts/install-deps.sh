@@ -62,6 +62,19 @@ py_venv() {
     }
 }
 
+# The one interpreter the tools' Python helpers run (SINS_PYTHON in
+# CMakeLists.txt: Debian's own, isolated with -I): after the packages are in,
+# it must import what they need, whatever python3 is first on PATH.
+SINS_PYTHON=/usr/bin/python3
+check_python() {
+    case " $TARGETS " in *" test "* | *" demo "* | *" bench "*) ;; *) return 0 ;; esac
+    local err
+    if ! err=$("$SINS_PYTHON" -I -c 'import matplotlib, numpy, can' 2>&1); then
+        echo "install-deps: $SINS_PYTHON -I cannot import matplotlib, numpy and can (python3-matplotlib, python3-numpy, python3-can): ${err##*$'\n'}" >&2
+        exit 1
+    fi
+}
+
 missing=()
 for p in $(printf '%s\n' $want | sort -u); do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
@@ -80,7 +93,7 @@ make_venv() {
     fi
     echo "install-deps: making $dir (pip: $(grep -v '^#' "$req" | tr '\n' ' '))" >&2
     rm -rf "$dir"
-    /usr/bin/python3 -m venv "$dir"
+    "$SINS_PYTHON" -m venv "$dir"
     if ! "$dir/bin/pip" install --disable-pip-version-check -q -r "$req" >/tmp/sins-pip.log 2>&1; then
         echo "install-deps: pip install failed; see /tmp/sins-pip.log" >&2
         tail -20 /tmp/sins-pip.log >&2
@@ -90,6 +103,7 @@ make_venv() {
 }
 
 if [ ${#missing[@]} -eq 0 ]; then
+    check_python
     make_venv
     venv_step
     py_venv "$@"
@@ -111,6 +125,7 @@ if ! apt-get install -y -q --no-install-recommends "${missing[@]}" >/tmp/sins-ap
         exit 1
     }
 fi
+check_python
 make_venv
 venv_step
 py_venv "$@"

@@ -70,3 +70,11 @@ add_subdirectory(thermal)
 add_subdirectory(linux)
 add_subdirectory(noise)
 add_subdirectory(bare)
+
+# The suite's plot, emulator and client cases again with a foreign python3
+# (one without the packages) first on PATH, and the tools under a foreign
+# PYTHONPATH and PYTHONHOME (issue 22: one interpreter, chosen at install).
+add_test(NAME python.foreign_python3_first_on_path
+         COMMAND ${SINS_PYTHON} -I ${CMAKE_CURRENT_SOURCE_DIR}/foreign/test_foreign_python.py ${CMAKE_BINARY_DIR}
+                 "^(noise\\.cli|demo\\.report|Thermal\\.SweepFitMeetsTheTargetsOnAnotherWarmup|can\\.end_to_end_replay|can\\.calmode_gyro_turns|linux\\.sins_can_dbc|board\\.refusals)$")
+set_tests_properties(python.foreign_python3_first_on_path PROPERTIES TIMEOUT 2400 PROCESSORS 2)

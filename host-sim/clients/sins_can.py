@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/python3 -I
 """sins-can: host client of a sins-imu board over SocketCAN (python-can).
 
   sins-can calibrate --can IFACE [--base ID] [--yes] [--script]
