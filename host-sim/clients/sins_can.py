@@ -769,6 +769,14 @@ def decode_log(args, base):
 def write_atomic(path, text):
     """Write text to path through a temporary renamed on success; FileError
     'PATH: write error: ...' (no file left) on failure."""
+    if os.path.exists(path) and not os.path.isfile(path) and not os.path.isdir(path):
+        # /dev/null, a FIFO: written in place (a rename would replace the node)
+        try:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            return
+        except OSError as e:
+            raise FileError("%s: write error: %s" % (path, e.strerror or e)) from e
     tmp = "%s.tmp.%d" % (path, os.getpid())
     try:
         with open(tmp, "w", encoding="utf-8") as f:

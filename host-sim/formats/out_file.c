@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
@@ -18,6 +19,22 @@ int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
     f->is_stdout = strcmp(path, "-") == 0;
     if (f->is_stdout) {
         f->fd = STDOUT_FILENO;
+        return 0;
+    }
+    /* An existing output that is not a regular file (/dev/null, a FIFO, a
+     * terminal) is written in place: a temporary renamed over it would
+     * replace the device node itself with a regular file. */
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        if (S_ISDIR(st.st_mode)) {
+            (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(EISDIR));
+            return -1;
+        }
+        f->fd = open(path, O_WRONLY | O_CLOEXEC);
+        if (f->fd < 0) {
+            (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+            return -1;
+        }
         return 0;
     }
     const int n = snprintf(f->tmp, sizeof f->tmp, "%s.tmp.%ld", path, (long)getpid());

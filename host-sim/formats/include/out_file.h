@@ -2,7 +2,9 @@
  * out_file.h - an output file of the host tools, written to a temporary
  * PATH.tmp.PID beside it and renamed over PATH only on success: a failed
  * run (bad input, a write error, a full disk) leaves no partial file and
- * keeps an older PATH as it was. PATH "-" is standard output. Host only.
+ * keeps an older PATH as it was. PATH "-" is standard output; an existing
+ * PATH that is not a regular file (/dev/null, a FIFO) is written in place,
+ * never renamed over; a directory is refused. Host only.
  *
  * Messages go to err as "PATH: reason" (INTERFACES.md section 7): "cannot
  * create: STRERROR", "write error: STRERROR", "cannot rename: STRERROR".
