@@ -3,8 +3,10 @@
  * the host, against a fake bus: a register file with banks, WHO_AM_I, soft
  * reset and RESET_DONE, and faults to inject (a wrong WHO_AM_I, no
  * RESET_DONE, a register that does not keep its value, all ones). The FIFO
- * decoding against packets built here bit by bit (20-bit values, sign,
- * the invalid marker, an empty FIFO), the temperature, the health checks.
+ * decoding against packets built here bit by bit from the datasheet's
+ * layout (20-bit containers holding 18-bit accel in bits 19:2 and 19-bit
+ * gyro in bits 19:1, sign, the invalid marker, an empty FIFO), the
+ * temperature, the health checks, the lock-step bring-up calls.
  * The same driver against the full chip model runs in the board image
  * (tests/board/test_board.py).
  */
@@ -90,7 +92,7 @@ static void fake_default(fake_t *f)
     f->regs[0][ICM_INTF_CONFIG1] = 0x91u;
 }
 
-/* One packet 4 with the given 20-bit values. */
+/* One packet 4 with the given 20-bit container values (raw, as the chip sends them). */
 static void put_pkt(uint8_t *p, const int32_t a[3], const int32_t g[3], int16_t temp, uint16_t ts)
 {
     p[0] = 0x78u;
@@ -116,7 +118,42 @@ int main(void)
 
     fake_default(&f);
     CHECK(init_with(&f, &d, true) == SINS_OK && d.up, "init: up");
-    CHECK(f.regs[0][ICM_INTF_CONFIG1] == 0x45u, "init: AFSR off (INTF_CONFIG1[7:6] = 01), RTC mode, PLL clock");
+    CHECK(f.regs[0][ICM_INTF_CONFIG1] == 0x55u,
+          "init: AFSR off (INTF_CONFIG1[7:6] = 01), RTC mode, PLL clock, reserved bit 4 of the reset value 0x91 kept");
+    CHECK(f.regs[0][ICM_SIGNAL_PATH_RESET] == 0x0Au, "init: SIGNAL_PATH_RESET ABORT_AND_RESET | FIFO_FLUSH last");
+    fake_default(&f);
+    f.regs[0][ICM_INTF_CONFIG1] = 0x99u; /* another reserved bit set on this chip */
+    CHECK(init_with(&f, &d, false) == SINS_OK && f.regs[0][ICM_INTF_CONFIG1] == 0x59u && d.expect[1] == 0x59u,
+          "init: INTF_CONFIG1 read-modify-write keeps every bit it does not own (bit 3 too), checked as read");
+    fake_default(&f);
+    f.regs[1][ICM_B1_GYRO_CONFIG_STATIC2] = 0xA3u; /* GYRO_AAF_DIS (bit 1) and GYRO_NF_DIS (bit 0) set */
+    CHECK(init_with(&f, &d, true) == SINS_OK && f.regs[1][ICM_B1_GYRO_CONFIG_STATIC2] == 0xA0u,
+          "init: GYRO_CONFIG_STATIC2 bit 1 GYRO_AAF_DIS and bit 0 GYRO_NF_DIS cleared, bits 7:2 kept");
+    {
+        fake_t fa;
+        fake_t fb;
+        icm_dev_t da;
+        icm_dev_t db;
+        icm_cfg_t cfg;
+        icm_cfg_default(&cfg, true);
+        fake_default(&fa);
+        fake_default(&fb);
+        const icm_bus_t ba = {&fake_ops, &fa};
+        const icm_bus_t bb = {&fake_ops, &fb};
+        icm_bind(&da, &ba, &cfg);
+        icm_bind(&db, &bb, &cfg);
+        const bool conf = icm_configure(&da) == SINS_OK && icm_configure(&db) == SINS_OK;
+        CHECK(conf && fa.regs[0][ICM_PWR_MGMT0] == 0u && fb.regs[0][ICM_PWR_MGMT0] == 0u && !da.up,
+              "lock-step: icm_configure leaves the sensors off (both configured in sleep)");
+        CHECK(icm_start(&db) == SINS_OK && icm_start(&da) == SINS_OK && fa.regs[0][ICM_PWR_MGMT0] == 0x0Fu &&
+                  fb.regs[0][ICM_PWR_MGMT0] == 0x0Fu,
+              "lock-step: icm_start turns both on, low-noise");
+        CHECK(icm_align(&db) == SINS_OK && icm_align(&da) == SINS_OK && da.up && db.up &&
+                  fa.regs[0][ICM_SIGNAL_PATH_RESET] == 0x0Au,
+              "lock-step: icm_align resets both signal paths (ABORT_AND_RESET) and marks them up");
+    }
+    fake_default(&f);
+    CHECK(init_with(&f, &d, true) == SINS_OK, "init: again");
     CHECK(f.regs[0][ICM_FIFO_CONFIG1] == 0x17u && f.regs[0][ICM_FIFO_CONFIG] == 0x40u,
           "init: FIFO in stream mode, 20-bit packets with temperature");
     CHECK(f.regs[0][ICM_GYRO_CONFIG0] == 0x06u && f.regs[0][ICM_ACCEL_CONFIG0] == 0x06u,
@@ -151,10 +188,11 @@ int main(void)
     /* FIFO decoding */
     uint8_t rx[ICM_FIFO_XFER_LEN];
     memset(rx, 0, sizeof rx);
-    const int32_t a0[3] = {524287, -524287, 8192};
-    const int32_t g0[3] = {-1, 131, -262144};
-    const int32_t a1[3] = {1, -2, 3};
-    const int32_t g1[3] = {0, 7, -7};
+    /* containers as the datasheet lays them out: accel count << 2, gyro count << 1 */
+    const int32_t a0[3] = {131071 * 4, -131071 * 4, 8192 * 4};
+    const int32_t g0[3] = {-1 * 2, 131 * 2, -262143 * 2};
+    const int32_t a1[3] = {1 * 4, -2 * 4, 3 * 4};
+    const int32_t g1[3] = {0, 7 * 2, -7 * 2};
     rx[1] = 0x08u;
     rx[2] = 0u;
     rx[3] = (uint8_t)(2u * ICM_PKT_LEN);
@@ -165,9 +203,9 @@ int main(void)
     uint8_t is = 0u;
     int32_t n = icm_fifo_decode(rx, s, &backlog, &is);
     CHECK(n == 2 && backlog == 0u && is == 0x08u, "FIFO: two packets, no backlog");
-    CHECK(s[0].accel[0] == 524287 && s[0].accel[1] == -524287 && s[0].accel[2] == 8192 &&
-              s[0].gyro[0] == -1 && s[0].gyro[1] == 131 && s[0].gyro[2] == -262144,
-          "FIFO: 20-bit values, full scale and sign");
+    CHECK(s[0].accel[0] == 131071 && s[0].accel[1] == -131071 && s[0].accel[2] == 8192 &&
+              s[0].gyro[0] == -1 && s[0].gyro[1] == 131 && s[0].gyro[2] == -262143,
+          "FIFO: 18-bit accel (bits 19:2) and 19-bit gyro (bits 19:1): full scale, 1 g = 8192, 1 dps = 131, sign");
     CHECK(s[1].accel[1] == -2 && s[1].gyro[2] == -7 && s[1].tmst == 2000u, "FIFO: the second packet");
     CHECK(s[0].temp_cdeg == 2500 && s[1].temp_cdeg == 3500, "FIFO: temperature 25.00 C and 35.00 C (1325 / 132.48 + 25)");
     rx[3] = (uint8_t)(5u * ICM_PKT_LEN);
@@ -185,6 +223,14 @@ int main(void)
     const int32_t bad[3] = {ICM_PKT_INVALID, 0, 0};
     put_pkt(&rx[4], bad, g0, 0, 0u);
     CHECK(icm_fifo_decode(rx, s, &backlog, &is) == -SINS_EIO, "FIFO: the invalid-sample marker -524288");
+    const int32_t badg[3] = {0, ICM_PKT_INVALID, 0};
+    put_pkt(&rx[4], a1, badg, 0, 0u);
+    CHECK(icm_fifo_decode(rx, s, &backlog, &is) == -SINS_EIO, "FIFO: the invalid-sample marker on a gyro axis");
+    const int32_t amin[3] = {-524284, 0, 0};
+    const int32_t gmin[3] = {-524286, 0, 0};
+    put_pkt(&rx[4], amin, gmin, 0, 0u);
+    CHECK(icm_fifo_decode(rx, s, &backlog, &is) == 1 && s[0].accel[0] == -131071 && s[0].gyro[0] == -262143,
+          "FIFO: the most negative valid containers are counts, not the marker");
     rx[4] = 0x68u;
     CHECK(icm_fifo_decode(rx, s, &backlog, &is) == -SINS_EIO, "FIFO: a 16-bit packet header where 20-bit is configured");
     CHECK(icm_temp_cdeg(-1325) == 1500 && icm_temp_cdeg(1) == 2501, "temperature: rounding both ways");

@@ -58,6 +58,7 @@ struct FakeChip {
     void reset()
     {
         std::memset(regs, 0, sizeof regs);
+        regs[0][ICM_INTF_CONFIG1] = 0x91; // the datasheet's reset value (reserved bit 4 set)
         int_status = 0x10;
         fifo.clear();
         lost = 0;
@@ -82,8 +83,9 @@ struct FakeChip {
         uint8_t p[ICM_PKT_LEN];
         p[0] = 0x78;
         for (int j = 0; j < 3; j++) {
-            const uint32_t ua = static_cast<uint32_t>(a[j]) & 0xFFFFFu;
-            const uint32_t ug = static_cast<uint32_t>(g[j]) & 0xFFFFFu;
+            // the chip's containers: 18-bit accel in bits 19:2, 19-bit gyro in bits 19:1
+            const uint32_t ua = (static_cast<uint32_t>(a[j]) << 2) & 0xFFFFFu;
+            const uint32_t ug = (static_cast<uint32_t>(g[j]) << 1) & 0xFFFFFu;
             p[1 + 2 * j] = static_cast<uint8_t>(ua >> 12);
             p[2 + 2 * j] = static_cast<uint8_t>(ua >> 4);
             p[7 + 2 * j] = static_cast<uint8_t>(ug >> 12);
@@ -284,12 +286,15 @@ TEST(ImuSpi, RegisterSequenceOfTheDriver)
     Rig g;
     char err[256] = "";
     ASSERT_EQ(g.start(err, sizeof err), SINS_OK) << err;
-    // soft reset first, the FIFO flushed last; PWR_MGMT0 (sensors on) after every other bank-0 register
+    // soft reset first, the sensors off while configuring, the signal path reset and FIFO flushed last;
+    // PWR_MGMT0 (sensors on) after every other bank-0 register
     ASSERT_GE(g.a.writes.size(), 12u);
     EXPECT_EQ(g.a.writes[1], std::make_pair(static_cast<int>(ICM_DEVICE_CONFIG), static_cast<uint8_t>(1)));
-    EXPECT_EQ(g.a.writes.back(), std::make_pair(static_cast<int>(ICM_SIGNAL_PATH_RESET), static_cast<uint8_t>(2)));
+    EXPECT_EQ(g.a.writes.back(), std::make_pair(static_cast<int>(ICM_SIGNAL_PATH_RESET), static_cast<uint8_t>(0x0A)));
     const std::vector<std::pair<int, uint8_t>> bank0 = {
-        {0x4C, 0x33}, {0x4D, 0x41}, {0x14, 0x03}, {0x64, 0x00}, {0x65, 0x08},
+        {0x4E, 0x00}, {0x4C, 0x33},
+        {0x4D, 0x51}, // INTF_CONFIG1: AFSR off, PLL, reserved bit 4 of the reset value 0x91 kept
+        {0x14, 0x03}, {0x64, 0x00}, {0x65, 0x08},
         {0x5F, 0x57}, // HIRES, TEMP, GYRO, ACCEL + FIFO_RESUME_PARTIAL_RD (the Linux reader's)
         {0x16, 0x40}, {0x4F, 0x06}, {0x50, 0x06}, {0x4E, 0x0F}};
     std::vector<std::pair<int, uint8_t>> got;

@@ -6,13 +6,23 @@
 
 #define ICM_SOFT_RESET 0x01u
 #define ICM_FIFO_FLUSH 0x02u
+#define ICM_ABORT_AND_RESET 0x08u /* SIGNAL_PATH_RESET bit 3 (PX4 register map) */
 #define ICM_BANK(n) ((uint8_t)(n))
 
 /* Bank 0 configuration, in the order written. */
 #define ICM_INTF_CONFIG0_VAL 0x33u /* big-endian count and data, I2C off */
 #define ICM_AFSR_OFF 0x40u         /* INTF_CONFIG1[7:6] = 01: adaptive full scale range off */
+#define ICM_AFSR_MASK 0xC0u
 #define ICM_RTC_MODE 0x04u
+#define ICM_CLKSEL_MASK 0x03u
 #define ICM_CLKSEL_PLL 0x01u
+/* INTF_CONFIG1 reset value 0x91 (AFSR 10, bit 4 reserved set, CLKSEL 01):
+ * the driver changes AFSR, RTC_MODE and CLKSEL and keeps the other bits
+ * (read-modify-write as ArduPilot's Invensensev3 does: (v & 0x3F) | 0x40). */
+#define ICM_INTF_CONFIG1_RESET 0x91u
+#define ICM_INTF_CONFIG1_OWN (ICM_AFSR_MASK | ICM_RTC_MODE | ICM_CLKSEL_MASK)
+#define ICM_GYRO_AAF_DIS 0x02u /* GYRO_CONFIG_STATIC2 bit 1 */
+#define ICM_GYRO_NF_DIS 0x01u  /* GYRO_CONFIG_STATIC2 bit 0 */
 #define ICM_INT_CONFIG_VAL 0x03u   /* INT1 push-pull, active high, pulsed */
 #define ICM_INT_CONFIG1_VAL 0x00u  /* INT_ASYNC_RESET 0 (the datasheet requires it) */
 #define ICM_INT_SOURCE0_VAL 0x08u  /* UI_DRDY_INT1_EN */
@@ -52,7 +62,9 @@ void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg)
     const uint8_t odr = (uint8_t)(cfg->odr & 0x0Fu);
     const uint8_t v[ICM_N_CHECKED] = {
         ICM_INTF_CONFIG0_VAL,
-        (uint8_t)(ICM_AFSR_OFF | (cfg->clkin ? ICM_RTC_MODE : 0u) | ICM_CLKSEL_PLL),
+        /* the reserved bits as after reset; icm_configure keeps what the chip has */
+        (uint8_t)((ICM_INTF_CONFIG1_RESET & (uint8_t)~ICM_INTF_CONFIG1_OWN) | ICM_AFSR_OFF |
+                  (cfg->clkin ? ICM_RTC_MODE : 0u) | ICM_CLKSEL_PLL),
         ICM_INT_CONFIG_VAL,
         ICM_INT_CONFIG1_VAL,
         ICM_INT_SOURCE0_VAL,
@@ -114,7 +126,8 @@ static int32_t icm_init_banks(const icm_dev_t *d)
     const uint8_t dsq_lo = (uint8_t)(c->aaf_deltsqr & 0xFFu);
     const uint8_t shift_hi = (uint8_t)(((uint32_t)c->aaf_bitshift << 4) | ((c->aaf_deltsqr >> 8) & 0x0Fu));
     int32_t rc = icm_bank(d, 1u);
-    rc = rc < 0 ? rc : icm_set_bits(d, ICM_B1_GYRO_CONFIG_STATIC2, 0x03u, 0x00u); /* AAF and notch on */
+    rc = rc < 0 ? rc : icm_set_bits(d, ICM_B1_GYRO_CONFIG_STATIC2, ICM_GYRO_AAF_DIS | ICM_GYRO_NF_DIS,
+                                    0x00u); /* AAF and notch on */
     rc = rc < 0 ? rc : icm_set_bits(d, ICM_B1_GYRO_CONFIG_STATIC3, 0x3Fu, c->aaf_delt);
     rc = rc < 0 ? rc : icm_set(d, ICM_B1_GYRO_CONFIG_STATIC4, dsq_lo);
     rc = rc < 0 ? rc : icm_set(d, ICM_B1_GYRO_CONFIG_STATIC5, shift_hi);
@@ -129,7 +142,7 @@ static int32_t icm_init_banks(const icm_dev_t *d)
     return rc;
 }
 
-int32_t icm_init(icm_dev_t *d)
+int32_t icm_configure(icm_dev_t *d)
 {
     d->up = false;
     d->check_fails = 0u;
@@ -151,20 +164,49 @@ int32_t icm_init(icm_dev_t *d)
         (d->int_status & ICM_INT_RESET_DONE) == 0u) {
         return -SINS_EIO; /* the reset did not complete */
     }
-    int32_t rc = icm_init_banks(d);
-    /* bank 0 in the order of icm_checked; PWR_MGMT0 last, then 200 us */
-    for (uint32_t i = 0u; i < ICM_N_CHECKED && rc >= 0; i++) {
-        rc = icm_set(d, icm_checked[i], d->expect[i]);
+    /* sensors off while configuring (PWR_MGMT0 resets to 0; said again) */
+    int32_t rc = icm_set(d, ICM_PWR_MGMT0, 0u);
+    rc = rc < 0 ? rc : icm_init_banks(d);
+    /* bank 0 in the order of icm_checked, PWR_MGMT0 (the last) left to icm_start;
+     * INTF_CONFIG1 read-modify-write of the bits the driver owns */
+    for (uint32_t i = 0u; i + 1u < ICM_N_CHECKED && rc >= 0; i++) {
+        if (icm_checked[i] == ICM_INTF_CONFIG1) {
+            rc = icm_set_bits(d, ICM_INTF_CONFIG1, ICM_INTF_CONFIG1_OWN, d->expect[i]);
+            uint8_t got = 0u;
+            rc = rc < 0 ? rc : icm_read_reg(d, ICM_INTF_CONFIG1, &got);
+            d->expect[i] = got; /* the reserved bits as this chip has them */
+        } else {
+            rc = icm_set(d, icm_checked[i], d->expect[i]);
+        }
     }
-    if (rc < 0) {
-        return -SINS_EIO;
-    }
-    d->bus.ops->delay_us(d->bus.ctx, 30000u); /* gyro start-up, 30 ms */
-    if (icm_write_reg(d, ICM_SIGNAL_PATH_RESET, ICM_FIFO_FLUSH) < 0) {
+    return rc < 0 ? -SINS_EIO : SINS_OK;
+}
+
+int32_t icm_start(const icm_dev_t *d)
+{
+    return icm_set(d, ICM_PWR_MGMT0, d->expect[ICM_N_CHECKED - 1u]) < 0 ? -SINS_EIO : SINS_OK;
+}
+
+int32_t icm_align(icm_dev_t *d)
+{
+    if (icm_write_reg(d, ICM_SIGNAL_PATH_RESET, ICM_ABORT_AND_RESET | ICM_FIFO_FLUSH) < 0) {
         return -SINS_EIO;
     }
     d->up = true;
     return SINS_OK;
+}
+
+int32_t icm_init(icm_dev_t *d)
+{
+    int32_t rc = icm_configure(d);
+    if (rc < 0) {
+        return rc;
+    }
+    if (icm_start(d) < 0) {
+        return -SINS_EIO;
+    }
+    d->bus.ops->delay_us(d->bus.ctx, ICM_GYRO_STARTUP_US);
+    return icm_align(d);
 }
 
 void icm_fifo_cmd(uint8_t tx[ICM_FIFO_XFER_LEN])
@@ -222,12 +264,22 @@ int32_t icm_temp_cdeg(int16_t raw)
     return q + 2500;
 }
 
-/* 20-bit value from the high 16 bits (big-endian at p) and the nibble. */
+/* The 20-bit container from its high 16 bits (big-endian at p) and the
+ * nibble, sign-extended. */
 static int32_t icm_20(const uint8_t *p, uint32_t nib)
 {
     const uint32_t u = ((uint32_t)p[0] << 12) | ((uint32_t)p[1] << 4) | (nib & 0x0Fu);
     /* sign-extend bit 19 without a signed shift */
     return (int32_t)(u ^ 0x80000u) - (int32_t)0x80000;
+}
+
+/* A container's data bits (19:zb) as a count: an arithmetic shift right by
+ * zb done as a floor division of the offset value (no signed shift); the
+ * dropped bits are 0 on a working chip. */
+static int32_t icm_drop(int32_t v20, uint32_t zb)
+{
+    const uint32_t off = (uint32_t)(v20 + (int32_t)0x80000); /* 0 .. 2^20 - 1 */
+    return (int32_t)(off >> zb) - (int32_t)(0x80000u >> zb);
 }
 
 int32_t icm_pkt_decode(const uint8_t *p, icm_sample_t *s)
@@ -240,11 +292,13 @@ int32_t icm_pkt_decode(const uint8_t *p, icm_sample_t *s)
     }
     for (uint32_t j = 0u; j < 3u; j++) {
         const uint32_t ext = p[17u + j];
-        s->accel[j] = icm_20(&p[1u + 2u * j], ext >> 4);
-        s->gyro[j] = icm_20(&p[7u + 2u * j], ext);
-        if (s->accel[j] == ICM_PKT_INVALID || s->gyro[j] == ICM_PKT_INVALID) {
-            return -SINS_EIO;
+        const int32_t a20 = icm_20(&p[1u + 2u * j], ext >> 4);
+        const int32_t g20 = icm_20(&p[7u + 2u * j], ext);
+        if (a20 == ICM_PKT_INVALID || g20 == ICM_PKT_INVALID) {
+            return -SINS_EIO; /* the invalid-sample marker, checked on the container */
         }
+        s->accel[j] = icm_drop(a20, ICM_ACCEL_ZERO_BITS);
+        s->gyro[j] = icm_drop(g20, ICM_GYRO_ZERO_BITS);
     }
     s->temp_cdeg = icm_temp_cdeg((int16_t)(uint16_t)(((uint32_t)p[13] << 8) | p[14]));
     s->tmst = (uint16_t)(((uint32_t)p[15] << 8) | p[16]);

@@ -12,13 +12,27 @@
  * hands what came back to icm_fifo_decode().
  *
  * Board configuration (icm_cfg_default): FIFO in stream mode with packet 4
- * (20-bit accel and gyro, 16-bit temperature, timestamp), accel +-16 g
- * (8192 LSB/g), gyro +-2000 dps (131 LSB/dps), full scale 524287 counts,
- * both 1 kHz low-noise, anti-alias filter at 258 Hz (DELT 6, DELTSQR 36,
- * BITSHIFT 10, datasheet 5.2/5.3), AFSR off (INTF_CONFIG1[7:6] = 01),
- * INT1 push-pull active high pulsed on data ready, optional RTC mode with a
- * 32 kHz clock on CLKIN (pin 9), so that two chips on one clock sample in
- * step.
+ * (20-byte high-resolution packet: 20-bit containers, 16-bit temperature,
+ * timestamp), accel +-16 g, gyro +-2000 dps, both 1 kHz low-noise,
+ * anti-alias filter at 258 Hz (DELT 6, DELTSQR 36, BITSHIFT 10, datasheet
+ * 5.3), AFSR off (INTF_CONFIG1[7:6] = 01, the other bits kept), INT1
+ * push-pull active high pulsed on data ready, optional RTC mode with a
+ * clock of 31-50 kHz on CLKIN (pin 9).
+ *
+ * The 20-bit container holds 18 bits of accel data (bits 19:2, bits 1:0
+ * zero) and 19 bits of gyro data (bits 19:1, bit 0 zero): datasheet front
+ * page ("19-bits of gyroscope data and 18-bits of accelerometer data"); PX4
+ * icm42688p divides by 4 and 2, ArduPilot Invensensev3 scales the raw value
+ * by 524288/16 and 524288/2000. The decoder drops the zero bits: native
+ * counts are 8192 LSB/g (full scale 131071, +-16 g) and 131 LSB/dps (full
+ * scale 262143, +-2000 dps), shared INTERFACES.md section 8.
+ *
+ * Two chips on one CLKIN share the clock, not the sampling instant (TDK FAQ
+ * "How to Synchronize both Frequency and Phase of ICM-4268x devices using
+ * External Clock sources"): the caller brings them up in lock-step with
+ * icm_configure (both, sensors off), icm_start (both, back to back) and
+ * icm_align (SIGNAL_PATH_RESET on both, back to back); icm_init does the
+ * three for a single chip.
  *
  * No allocation; caller-owned icm_dev_t; every function O(1) but icm_init
  * (about 40 transfers and ~35 ms of delays). Errors: -SINS_EIO (bus, a
@@ -37,9 +51,9 @@
 #define ICM_INT_STATUS 0x2Du  /* read clears; bit 4 RESET_DONE, 3 DATA_RDY, 1 FIFO_FULL */
 #define ICM_FIFO_COUNTH 0x2Eu
 #define ICM_FIFO_DATA 0x30u
-#define ICM_SIGNAL_PATH_RESET 0x4Bu /* bit 1: FIFO_FLUSH */
+#define ICM_SIGNAL_PATH_RESET 0x4Bu /* bit 3: ABORT_AND_RESET, bit 1: FIFO_FLUSH */
 #define ICM_INTF_CONFIG0 0x4Cu
-#define ICM_INTF_CONFIG1 0x4Du /* [7:6] AFSR, bit 2 RTC_MODE, [1:0] CLKSEL */
+#define ICM_INTF_CONFIG1 0x4Du /* [7:6] AFSR, bit 4 reserved (1), bit 2 RTC_MODE, [1:0] CLKSEL; reset 0x91 */
 #define ICM_PWR_MGMT0 0x4Eu
 #define ICM_GYRO_CONFIG0 0x4Fu
 #define ICM_ACCEL_CONFIG0 0x50u
@@ -49,7 +63,7 @@
 #define ICM_FIFO_LOST_PKT0 0x6Cu /* packets lost to a full FIFO, low byte; 0x6D high byte */
 #define ICM_WHO_AM_I 0x75u
 #define ICM_REG_BANK_SEL 0x76u
-#define ICM_B1_GYRO_CONFIG_STATIC2 0x0Bu /* bank 1; bit 1 NF_DIS, bit 0 AAF_DIS */
+#define ICM_B1_GYRO_CONFIG_STATIC2 0x0Bu /* bank 1; bit 1 GYRO_AAF_DIS, bit 0 GYRO_NF_DIS (PX4 register map) */
 #define ICM_B1_GYRO_CONFIG_STATIC3 0x0Cu /* GYRO_AAF_DELT */
 #define ICM_B1_GYRO_CONFIG_STATIC4 0x0Du /* GYRO_AAF_DELTSQR[7:0] */
 #define ICM_B1_GYRO_CONFIG_STATIC5 0x0Eu /* [7:4] BITSHIFT, [3:0] DELTSQR[11:8] */
@@ -63,10 +77,24 @@
 #define ICM_INT_RESET_DONE 0x10u
 #define ICM_INT_FIFO_FULL 0x02u
 
-/* ---- native units of the board configuration ---- */
+/* ---- native units of the board configuration (after the zero bits are dropped) ---- */
 #define ICM_ACCEL_LSB_PER_G 8192.0
 #define ICM_GYRO_LSB_PER_DPS 131.0
-#define ICM_FS_COUNTS 524287
+#define ICM_ACCEL_FS_COUNTS 131071 /* 18-bit accel: +-16 g */
+#define ICM_GYRO_FS_COUNTS 262143  /* 19-bit gyro: +-2000 dps */
+#define ICM_ACCEL_ZERO_BITS 2u     /* container bits 1:0 always 0 */
+#define ICM_GYRO_ZERO_BITS 1u      /* container bit 0 always 0 */
+
+/* ---- RTC mode: the output data rate follows CLKIN ----
+ * The ODR codes name the rates for a 32 kHz reference; on CLKIN the chip
+ * derives them from the clock it is given: ODR = nominal * f_CLKIN / 32000
+ * (code 6: f_CLKIN / 32). Confirmed by Betaflight's icm426xx driver
+ * (ICM426XX_CLKIN_FREQ 32000) and SlimeVR's ICM-42688 driver ("ODR is
+ * scaled by clock_rate/clock_reference", reference 32000 Hz); CLKIN range
+ * 31-50 kHz (TDK FAQ above). The sample period in nanoseconds for a CLKIN
+ * of clk_num / clk_den Hz at code 6: 32 clock periods. */
+#define ICM_RTC_REF_HZ 32000u
+#define ICM_RTC_CLKS_PER_SAMPLE 32u /* code 6 (1 kHz at the reference) */
 
 /* FIFO packet 4: header, accel x y z (16 high bits), gyro x y z, temperature
  * (int16, T = raw / 132.48 + 25 C), timestamp (u16), then one byte per axis
@@ -90,7 +118,7 @@
 #define ICM_FIFO_BYTES 2048u
 #define ICM_FIFO_MAX_PKTS (ICM_FIFO_BYTES / ICM_PKT_LEN)
 #define ICM_FIFO_HEAD_LEN 4u
-#define ICM_PERIOD_US 1000u
+#define ICM_PERIOD_US 1000u /* at the 32 kHz reference */
 
 typedef struct {
     /* Full-duplex transfer of n bytes, chip select held throughout; rx may
@@ -138,7 +166,7 @@ typedef struct {
     bool up;              /* configured and checked */
 } icm_dev_t;
 
-/* One decoded FIFO packet, native counts (20-bit), temperature in
+/* One decoded FIFO packet, native counts (accel 18-bit, gyro 19-bit), temperature in
  * centi-degrees Celsius (rounded), the chip's 16-bit timestamp. */
 typedef struct {
     int32_t accel[3];
@@ -154,10 +182,26 @@ void icm_cfg_default(icm_cfg_t *cfg, bool clkin);
 void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg);
 
 /* Soft reset, wait 1 ms, WHO_AM_I (-SINS_ENOENT when wrong; d->whoami
- * keeps it), RESET_DONE (-SINS_EIO when missing), banks 1 and 2 (AAF,
- * CLKIN), bank 0 (interface, AFSR off, interrupt, FIFO, scales and rates,
- * power), every written register read back (-SINS_EIO on a mismatch),
- * gyro start-up (30 ms), FIFO flushed. 0 when up. */
+ * keeps it), RESET_DONE (-SINS_EIO when missing), sensors off (PWR_MGMT0
+ * 0: configure in sleep, TDK's procedure step 1; ArduPilot does the same),
+ * banks 1 and 2 (AAF, CLKIN), bank 0 (interface, AFSR off keeping
+ * INTF_CONFIG1's other bits, interrupt, FIFO, scales and rates), every
+ * written register read back (-SINS_EIO on a mismatch). The sensors stay
+ * off: icm_start turns them on. 0 when configured. */
+int32_t icm_configure(icm_dev_t *d);
+
+/* The sensors on (PWR_MGMT0 low-noise, read back). No delay: the caller
+ * starts both chips back to back, then waits ICM_GYRO_STARTUP_US. */
+int32_t icm_start(const icm_dev_t *d);
+#define ICM_GYRO_STARTUP_US 30000u /* datasheet: gyro start-up 30 ms */
+
+/* SIGNAL_PATH_RESET with ABORT_AND_RESET and FIFO_FLUSH: the signal path
+ * (decimation, filters) restarts on the next CLKIN edge and the FIFO is
+ * emptied. Written to both chips back to back it leaves them sampling on
+ * the same CLKIN edge, or one edge apart. Marks the device up. */
+int32_t icm_align(icm_dev_t *d);
+
+/* One chip alone: icm_configure, icm_start, gyro start-up, icm_align. */
 int32_t icm_init(icm_dev_t *d);
 
 /* Register read and write over the bus (bank 0 unless selected). */

@@ -122,8 +122,8 @@ static const sins_board_info_t board_info = {
     .accel_lsb_per_g = ICM_ACCEL_LSB_PER_G,
     .gyro_lsb_per_dps = ICM_GYRO_LSB_PER_DPS,
     .g_mps2 = SINS_G_DEFAULT,
-    .accel_fs_counts = ICM_FS_COUNTS,
-    .gyro_fs_counts = ICM_FS_COUNTS,
+    .accel_fs_counts = ICM_ACCEL_FS_COUNTS,
+    .gyro_fs_counts = ICM_GYRO_FS_COUNTS,
 };
 
 /* ---- small helpers ---- */
