@@ -3,7 +3,8 @@
  * board image's COMMIT writes it into an empty store (docs/store.md): the
  * firmware's own store_write (slot A, sequence 1) over the simulation
  * HAL's NVM, whose first slot is then written out: header and payload. The calibration is judged first by the one admission for the
- * board (1 kHz, 8192 LSB/g, 131 LSB/dps, 524287 counts; without
+ * board (1 kHz, 8192 LSB/g, 131 LSB/dps, full scales 131071 and 262143
+ * counts: shared INTERFACES.md section 8; without
  * --no-diagonal all eight sensors), so that what the emulator puts in the
  * store is what the board would accept.
  *   sins-cal2store CAL.json OUT.bin|- [--no-diagonal]
@@ -63,7 +64,7 @@ int main(int argc, char **argv)
     }
     cal_board_t board;
     const uint8_t present = diag ? 15u : 7u;
-    if (cal_board_init(&board, 1000u, 8192.0, 131.0, SINS_G_DEFAULT, 524287, 524287, present, present) < 0) {
+    if (cal_board_init(&board, 1000u, 8192.0, 131.0, SINS_G_DEFAULT, 131071, 262143, present, present) < 0) {
         fputs("sins-cal2store: board description refused\n", stderr);
         return 2;
     }

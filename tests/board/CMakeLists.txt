@@ -7,6 +7,11 @@ set(SINS_BOARD_ARGS ${CMAKE_BINARY_DIR}/bin ${SINS_CROSS_BIN} ${PROJECT_SOURCE_D
 # The emulator's core model on tiny images, before the board image.
 add_test(NAME board.core_model
          COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_core.py ${PROJECT_SOURCE_DIR})
+# The chip and peripheral models against the silicon (issue 21): packet 4
+# decoded by the test's own code, reserved bits, NVIC pending, SPI mode and
+# clock, the FLASH_CR stall.
+add_test(NAME board.emu_models
+         COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_models.py ${PROJECT_SOURCE_DIR})
 # Every register and field of the HAL and the models against ST's SVD, and
 # the check shown to find a wrong address.
 add_test(NAME board.svd_registers
@@ -14,7 +19,7 @@ add_test(NAME board.svd_registers
 add_test(NAME board.svd_check_can_fail
          COMMAND bash -c "sed 's/#define FLASH_BASE_R 0x40023C00u/#define FLASH_BASE_R 0x40023C04u/' ${PROJECT_SOURCE_DIR}/hal/mcu/stm32f4/stm32f4_regs.h > svd_probe_regs.h && ! SINS_REGS_H=svd_probe_regs.h ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/check_svd.py ${PROJECT_SOURCE_DIR}")
 foreach(case replay cal_over_can cal_gyro commit_resets bus_off output_1khz sensor_faults debug_freeze clkin dronecan
-             deterministic refusals upload)
+             deterministic refusals upload chip_facts)
   add_test(NAME board.${case}
            COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_board.py ${case} ${SINS_BOARD_ARGS})
   set_tests_properties(board.${case} PROPERTIES TIMEOUT 1500)

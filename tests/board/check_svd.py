@@ -171,7 +171,8 @@ for name, args, p, r in (('GPIO_MODER', ('GPIOA_BASE',), 'GPIOA', 'MODER'), ('GP
                          ('CAN_TIR', ('2',), 'CAN1', 'TI2R'), ('CAN_TDTR', ('1',), 'CAN1', 'TDT1R'),
                          ('CAN_TDLR', ('0',), 'CAN1', 'TDL0R'), ('CAN_TDHR', ('2',), 'CAN1', 'TDH2R'),
                          ('CAN_FR1', ('0',), 'CAN1', 'F0R1'), ('CAN_FR2', ('0',), 'CAN1', 'F0R2'),
-                         ('NVIC_ISER', ('0',), 'NVIC', 'ISER0'), ('NVIC_ICER', ('0',), 'NVIC', 'ICER0')):
+                         ('NVIC_ISER', ('0',), 'NVIC', 'ISER0'), ('NVIC_ICER', ('0',), 'NVIC', 'ICER0'),
+                         ('NVIC_ICPR', ('0',), 'NVIC', 'ICPR0')):
     m = re.search(r'^#define %s\((\w+)\) (.+)$' % name, hdr, re.M)
     if not m:
         check(False, 'stm32f4_regs.h: %s(...) missing' % name)

@@ -10,7 +10,13 @@
  *
  * Sensors: chip A on CS PA4 (accel and gyro x, y, z), chip B on CS PA3
  * (its x axis on the board diagonal: a0, g0). Both run in RTC mode on the
- * one CLKIN, so chip B samples in step with chip A. Chip A's INT1 (PC4,
+ * one CLKIN, which gives them one frequency, not one sampling instant (TDK
+ * FAQ "How to Synchronize both Frequency and Phase of ICM-4268x devices
+ * using External Clock sources"): they are brought up in lock-step (both
+ * configured with the sensors off, the sensors started, then the signal
+ * paths reset, each pair written just after one CLKIN edge, chip B then
+ * chip A, interrupts masked), and a chip re-initialised alone is realigned
+ * with the other the same way (chips_in_step). Chip A's INT1 (PC4,
  * EXTI4) marks a sample: the EXTI ISR starts a chain of DMA transfers on
  * SPI1 (DMA2 stream 0 ch 3 RX, stream 3 ch 3 TX): chip A's FIFO, chip B's
  * FIFO, a FIFO flush where a backlog was found, and one configured
@@ -35,6 +41,20 @@
 #define HCLK_HZ 168000000u
 #define CYC_PER_US (HCLK_HZ / 1000000u)
 #define CYC_PER_MS (HCLK_HZ / 1000u)
+/* CLKIN: TIM1 counts the APB2 timer clock (HCLK: APB2 = HCLK / 2, timers
+ * x2, RM0090 6.2) and wraps every CLKIN_DIV counts: 168 MHz / 5250 =
+ * 32.000 kHz. In RTC mode the chips' ODR follows CLKIN (icm42688.h: one
+ * sample per ICM_RTC_CLKS_PER_SAMPLE CLKIN periods at code 6): the sample
+ * period in core cycles and the rate are derived from it, exactly. */
+#define TIMCLK_HZ HCLK_HZ
+#define CLKIN_DIV 5250u
+#define SAMPLE_CYC (ICM_RTC_CLKS_PER_SAMPLE * CLKIN_DIV * (HCLK_HZ / TIMCLK_HZ))
+#define SAMPLE_HZ (HCLK_HZ / SAMPLE_CYC)
+_Static_assert(HCLK_HZ % SAMPLE_CYC == 0u, "the sample rate must be a whole number of Hz");
+/* The first counts after a CLKIN edge (TIM1 CNT from 0, PWM 1: the output
+ * rises at 0) in which a lock-step write pair may start: 2 us, so that both
+ * writes (about 3 us) end well before the next edge 31.25 us later. */
+#define CLKIN_EDGE_WINDOW (2u * (TIMCLK_HZ / 1000000u))
 #define SAMPLE_TIMEOUT_MS 5u   /* five periods at 1 kHz: chip A's data-ready has stopped */
 #define DRDY_REINITS_MAX 3u    /* consecutive re-initialisations of chip A without a sample: fatal */
 #define CHIP_B_RETRY 100u      /* samples between attempts to bring a failed chip B back */
@@ -118,7 +138,7 @@ static struct {
 } txq;
 
 static const sins_board_info_t board_info = {
-    .rate_hz = 1000u,
+    .rate_hz = SAMPLE_HZ,
     .accel_lsb_per_g = ICM_ACCEL_LSB_PER_G,
     .gyro_lsb_per_dps = ICM_GYRO_LSB_PER_DPS,
     .g_mps2 = SINS_G_DEFAULT,
@@ -236,14 +256,14 @@ void stm32_systick_handler(void)
 }
 
 /* 32 kHz on PA8 (TIM1 CH1, PWM 50 %): the CLKIN of both sensors, so that
- * they sample on one clock (RTC mode; 1 kHz ODR = 32 kHz / 32). */
+ * they sample on one clock (RTC mode; ODR = CLKIN / 32 = SAMPLE_HZ). */
 static void clkin_init(void)
 {
     RCC_APB2ENR |= RCC_APB2ENR_TIM1;
     gpio_mode(GPIOA_BASE, CLKIN_PIN, GPIO_MODE_AF, 1u);
     TIM1_PSC = 0u;
-    TIM1_ARR = 168000000u / 32000u - 1u; /* 5249 */
-    TIM1_CCR1 = 168000000u / 32000u / 2u;
+    TIM1_ARR = CLKIN_DIV - 1u; /* 5249 */
+    TIM1_CCR1 = CLKIN_DIV / 2u;
     TIM1_CCMR1 = TIM_CCMR1_OC1M_PWM1 | TIM_CCMR1_OC1PE;
     TIM1_CCER = TIM_CCER_CC1E;
     TIM1_BDTR = TIM_BDTR_MOE;
@@ -308,16 +328,83 @@ static void spi_init(void)
                SPI_CR1_SSI | SPI_CR1_SPE;
 }
 
-/* Initialise one chip (polled SPI; the sample chain must be idle). */
-static int32_t chip_init(uint32_t chip)
+/* Configure one chip, sensors off (polled SPI; the sample chain must be
+ * idle). Not up until chips_in_step has started and aligned it. */
+static int32_t chip_configure(uint32_t chip)
 {
     icm_cfg_t cfg;
     icm_cfg_default(&cfg, true);
     const icm_bus_t bus = {&stm32_icm_bus, (void *)(uintptr_t)chip};
     icm_bind(&chips[chip], &bus, &cfg);
-    const int32_t rc = icm_init(&chips[chip]);
-    chip_up[chip] = rc == SINS_OK ? 1u : 0u;
-    return rc;
+    chip_up[chip] = 0u;
+    return icm_configure(&chips[chip]);
+}
+
+/* Return just after a CLKIN edge: out of the current edge window first,
+ * then into the next one (interrupts masked by the caller). */
+static void clkin_edge_wait(void)
+{
+    while (TIM1_CNT < CLKIN_EDGE_WINDOW) {
+    }
+    while (TIM1_CNT >= CLKIN_EDGE_WINDOW) {
+    }
+}
+
+enum { STEP_START, STEP_ALIGN };
+
+/* TDK's lock-step procedure for the chips in mask (bit 0 A, bit 1 B):
+ * STEP_START writes PWR_MGMT0 (sensors on), STEP_ALIGN SIGNAL_PATH_RESET
+ * (ABORT_AND_RESET, FIFO flush), chip B then chip A, both just after one
+ * CLKIN edge with interrupts masked, so that each chip's signal path starts
+ * on the same next edge. Then read back (STEP_START). Returns the mask of
+ * the chips that did it. */
+static uint32_t chips_in_step(uint32_t mask, uint32_t step)
+{
+    static const uint8_t order[CHIP_N] = {CHIP_B, CHIP_A};
+    __asm__ volatile("cpsid i" ::: "memory");
+    clkin_edge_wait();
+    for (uint32_t k = 0u; k < CHIP_N; k++) {
+        const uint32_t c = order[k];
+        if ((mask & (1u << c)) != 0u) {
+            if (step == STEP_START) {
+                (void)icm_write_reg(&chips[c], ICM_PWR_MGMT0, chips[c].expect[ICM_N_CHECKED - 1u]);
+            } else {
+                (void)icm_align(&chips[c]);
+            }
+        }
+    }
+    __asm__ volatile("cpsie i" ::: "memory");
+    uint32_t ok = 0u;
+    for (uint32_t c = 0u; c < CHIP_N; c++) {
+        if ((mask & (1u << c)) != 0u && (step == STEP_ALIGN || icm_start(&chips[c]) == SINS_OK)) {
+            ok |= 1u << c;
+        }
+    }
+    return ok;
+}
+
+/* Configure the chips in mask, start them in step, wait for the gyros,
+ * then reset the signal paths of every chip in align (those just started
+ * and those already running) in step. chip_up follows. */
+static void chips_bring_up(uint32_t mask, uint32_t align)
+{
+    uint32_t cfg = 0u;
+    for (uint32_t c = 0u; c < CHIP_N; c++) {
+        if ((mask & (1u << c)) != 0u && chip_configure(c) == SINS_OK) {
+            cfg |= 1u << c;
+        }
+    }
+    const uint32_t started = cfg != 0u ? chips_in_step(cfg, STEP_START) : 0u;
+    if (started == 0u) {
+        return;
+    }
+    delay_us(ICM_GYRO_STARTUP_US);
+    const uint32_t up = chips_in_step(started | (align & ~mask), STEP_ALIGN);
+    for (uint32_t c = 0u; c < CHIP_N; c++) {
+        if ((up & (1u << c)) != 0u) {
+            chip_up[c] = 1u;
+        }
+    }
 }
 
 /* ---- the per-sample DMA chain ---- */
@@ -424,7 +511,7 @@ static void chain_finish(void)
         s->v[SINS_SENSOR_A0] = b_ok ? dec[CHIP_B][k].accel[0] : 0;
         s->v[SINS_SENSOR_G0] = b_ok ? dec[CHIP_B][k].gyro[0] : 0;
         s->err = b_ok ? 0u : ERR_CHIP_B;
-        s->t_cyc = st.t_cyc_drdy - (uint32_t)(na - 1 - k) * CYC_PER_MS;
+        s->t_cyc = st.t_cyc_drdy - (uint32_t)(na - 1 - k) * SAMPLE_CYC;
         ring_commit();
     }
 }
@@ -982,9 +1069,8 @@ int32_t hal_init(void)
     st.can_ok = can_init() == SINS_OK;
     clkin_init();
     spi_init();
-    delay_us(1000u); /* CLKIN running before the chips are switched to it */
-    (void)chip_init(CHIP_A);
-    (void)chip_init(CHIP_B);
+    delay_us(1000u); /* CLKIN running before the chips are switched to it (TDK step 1) */
+    chips_bring_up((1u << CHIP_A) | (1u << CHIP_B), 0u);
     hal_watchdog_kick();
     st.b_was_up = chip_up[CHIP_B] != 0u;
     if (chip_up[CHIP_A] == 0u) {
@@ -999,7 +1085,14 @@ int32_t hal_init(void)
 }
 
 /* Re-initialise a chip from the thread: the sample chain stopped, polled
- * SPI, then the chain back. Counted; the samples meanwhile are lost. */
+ * SPI, the chip configured and started, then both chips' signal paths
+ * reset in step (the other chip too, when up: a chip restarted alone
+ * would sample at an arbitrary offset from it), then the chain back.
+ * Counted; the samples meanwhile are lost. Chip A's data-ready kept coming
+ * while EXTI4 was masked in the NVIC: the EXTI latched it (PR) and so did
+ * the NVIC (its pending bit stays set when PR is cleared, ARMv7-M B3.4):
+ * both are cleared, or a stale, mis-timed interrupt would start the chain
+ * the moment EXTI4 is enabled again. */
 static void chip_reinit(uint32_t chip)
 {
     irq_disable(IRQ_EXTI4);
@@ -1007,8 +1100,10 @@ static void chip_reinit(uint32_t chip)
     }
     st.diag.reinits++;
     st.want_init[chip] = 0u;
-    (void)chip_init(chip);
+    const uint32_t other = chip ^ 1u;
+    chips_bring_up(1u << chip, chip_up[other] != 0u ? 1u << other : 0u);
     EXTI_PR = 1u << INT_A_PIN;
+    NVIC_ICPR(IRQ_EXTI4 / 32u) = 1u << (IRQ_EXTI4 % 32u);
     irq_enable(IRQ_EXTI4, 0x40u);
 }
 

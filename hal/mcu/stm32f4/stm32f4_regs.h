@@ -20,6 +20,7 @@
 #define SYST_CVR STM32_REG(0xE000E018u)
 #define NVIC_ISER(n) STM32_REG(0xE000E100u + 4u * (n)) /* PM0214 4.3 */
 #define NVIC_ICER(n) STM32_REG(0xE000E180u + 4u * (n))
+#define NVIC_ICPR(n) STM32_REG(0xE000E280u + 4u * (n)) /* clear-pending: the NVIC latches a pending IRQ */
 #define NVIC_IPR_BYTE(irq) (*(volatile uint8_t *)(0xE000E400u + (irq)))
 #define DEMCR STM32_REG(0xE000EDFCu)       /* ARMv7-M C1.6.5, TRCENA bit 24 */
 #define DWT_CTRL STM32_REG(0xE0001000u)    /* ARMv7-M C1.8.7, CYCCNTENA bit 0 */
@@ -121,6 +122,7 @@
 #define TIM_CCMR1_OC1PE (1u << 3)
 #define TIM1_CCER STM32_REG(TIM1_BASE + 0x20u)
 #define TIM_CCER_CC1E (1u << 0)
+#define TIM1_CNT STM32_REG(TIM1_BASE + 0x24u)
 #define TIM1_PSC STM32_REG(TIM1_BASE + 0x28u)
 #define TIM1_ARR STM32_REG(TIM1_BASE + 0x2Cu)
 #define TIM1_CCR1 STM32_REG(TIM1_BASE + 0x34u)

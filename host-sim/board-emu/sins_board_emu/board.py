@@ -9,9 +9,20 @@ Models (RM0090 section numbers in brackets):
   ignores writes), CSR reset flags
 - GPIO [8], SYSCFG/EXTI [9, 12]: outputs drive the chips' CS lines, FAULT,
   STATUS, CLKIN; chip A's INT1 on PC4 gives EXTI4 on a rising edge
+- NVIC pending as the core latches it (ARMv7-M B3.4): a pending interrupt
+  stays pending when its source (EXTI_PR, DMA_LISR) is cleared, until it is
+  taken or cleared in NVIC_ICPR
 - SPI1 [28] with DMA2 streams 0/3 channel 3 [10]: polled bytes, or a whole
-  DMA transfer that takes its bus time (8 bits per byte at APB2 / 2^(BR+1))
-- TIM1 [14]: the 32 kHz CLKIN of both chips when CH1 drives PA8 (AF1)
+  DMA transfer that takes its bus time (8 bits per byte at APB2 / 2^(BR+1));
+  the chips answer only in SPI mode 0 or 3 and at SCK <= 24 MHz (ICM-42688-P
+  datasheet, front page and SPI timing), otherwise MISO reads 0xFF and the
+  violation is reported
+- TIM1 [14]: the 32 kHz CLKIN of both chips when CH1 drives PA8 (AF1), its
+  counter (CNT) and so the CLKIN edges; each chip's sampling phase is the
+  first CLKIN edge after its signal path starts (sensors on, or
+  SIGNAL_PATH_RESET ABORT_AND_RESET) plus a synchroniser delay drawn at
+  each start (0-2 us): chip B's skew to chip A follows from the image's own
+  bring-up, or is set (--chip-b-skew-us)
 - bxCAN1 [32]: init/sleep handshake, bit timing from BTR and APB1, three
   mailboxes (TXFP request order or identifier priority), abort, TX-complete
   interrupt, receive FIFO 0 of three with the filter banks (32-bit mask or
@@ -20,7 +31,8 @@ Models (RM0090 section numbers in brackets):
   (128 x 11 recessive bits)
 - FLASH [3]: keys and lock, sector erase taking its datasheet time (DS8626
   table 40), byte/word programming (16 us), error flags; while busy, a
-  fetch from flash (code or vector) stalls the core
+  fetch from flash (code or vector) stalls the core, and so does a write to
+  FLASH_CR (the bus waits until BSY clears, RM0090 3.5.4 / 3.9.7)
 - IWDG [21]: keys, prescaler, reload, expiry resets the core (frozen while
   a debugger halts the core when DBGMCU_APB1_FZ.DBG_IWDG_STOP is set)
 - reset: IWDG, software (AIRCR.SYSRESETREQ), pin (injected); CSR flags set,
@@ -137,6 +149,13 @@ class Board:
         if not rec.chip_b:
             self.chip[1].powered = False  # no diagonal chip on this board
         self.rng = random.Random(opts.get('seed', 1))
+        self.violations = []  # (tick, what): SPI mode or clock the chips cannot take
+        self.phase = [None, None]  # each chip's sampling phase (tick of its first CLKIN edge)
+        self.skew_log = []  # (tick, chip B's skew in us) at each start
+        for c in self.chip:
+            c.on_start = self.chip_started
+        self.spurious = 0  # EXTI4 entries with EXTI_PR clear: a stale NVIC pending bit
+        self.core.on_enter = self.exception_entered
         self.gpio_log = []
         self.gpio_state = {}
         self.flash_op = None
@@ -170,6 +189,7 @@ class Board:
         self.dma_lisr = 0
         self.dma_busy = False
         self.tim1 = {}
+        self.tim1_t0 = None  # tick when the counter started
         self.flash = {'acr': 0, 'sr': 0, 'cr': 0x80000000, 'key': 0, 'key_fault': False}
         self.iwdg = {'pr': 0, 'rlr': 0xFFF, 'unlock': False, 'running': False}
         self.dbg_cr = 0
@@ -386,14 +406,19 @@ class Board:
     def exti_write(self, a, v):
         o = a - 0x40013C00
         if o == 0x14:
+            # PR cleared: the NVIC keeps what it latched (pending until taken or ICPR)
             self.exti[0x14] &= ~v
-            if not (self.exti[0x14] & (1 << 4)):
-                self.core.pending.discard(16 + IRQ_EXTI4)
         elif o == 0x10:
             self.exti[0x10] = v
             self.exti_line(4, v & (1 << 4))
         else:
             self.exti[o] = v
+
+    def exception_entered(self, exc):
+        if exc == 16 + IRQ_EXTI4 and not self.exti.get(0x14, 0) & (1 << 4):
+            self.spurious += 1  # no data-ready behind it: what the NVIC kept after PR was cleared
+            if self.trace:
+                self.trace('EXTI4 taken with EXTI_PR clear (a stale NVIC pending bit)', self.core.ticks)
 
     def exti_line(self, line, rising):
         if rising and (self.exti[0x00] >> line) & 1:
@@ -416,6 +441,8 @@ class Board:
         sel = self.selected()
         if not sel:
             return 0xFF
+        if not self.spi_mode_ok():
+            return 0xFF  # the chips do not decode this mode or clock: MISO floats high
         r = 0xFF
         for c in sel:
             r &= c.byte(b)
@@ -426,6 +453,25 @@ class Board:
         cr1 = self.spi[0x00]
         pins = all(self.gpio['A'].mode(p) == 2 and self.gpio['A'].af(p) == 5 for p in (5, 6, 7))
         return self.en(0x44, 12) and (cr1 & 0x344) == 0x344 and pins
+
+    SCK_MAX_HZ = 24_000_000  # ICM-42688-P: 24 MHz SPI (datasheet front page, SPI timing table)
+
+    def spi_mode_ok(self):
+        """SPI mode 0 or 3 (CPOL = CPHA) and SCK within the chips' limit; a
+        violation is reported once per CR1 value."""
+        cr1 = self.spi[0x00]
+        sck = self.apb(2) / (2 << ((cr1 >> 3) & 7))
+        bad = []
+        if (cr1 & 1) != ((cr1 >> 1) & 1):
+            bad.append('SPI mode %d (CPOL %d, CPHA %d): the ICM-42688-P takes modes 0 and 3'
+                       % (((cr1 >> 1) & 1) * 2 + (cr1 & 1), (cr1 >> 1) & 1, cr1 & 1))
+        if sck > self.SCK_MAX_HZ:
+            bad.append('SCK %.1f MHz above the ICM-42688-P\'s 24 MHz' % (sck / 1e6))
+        if bad and not any(v[1] == bad and v[2] == cr1 for v in self.violations):
+            self.violations.append((self.core.ticks, bad, cr1))
+            if self.trace:
+                self.trace('; '.join(bad), self.core.ticks)
+        return not bad
 
     def spi_read(self, a):
         if not self.en(0x44, 12):
@@ -467,9 +513,7 @@ class Board:
             return
         o = a - 0x40026400
         if o == 0x08:
-            self.dma_lisr &= ~v
-            if not (self.dma_lisr & 0x3D):
-                self.core.pending.discard(16 + IRQ_DMA2_S0)
+            self.dma_lisr &= ~v  # the NVIC's pending bit stays (as for EXTI)
             return
         if o in (0x10, 0x58):  # S0CR, S3CR
             old = self.dma.get(o, 0)
@@ -523,11 +567,72 @@ class Board:
 
     # ---- TIM1: CLKIN ----
     def tim1_read(self, a):
-        return self.tim1.get(a - 0x40010000, 0) if self.en(0x44, 0) else 0
+        if not self.en(0x44, 0):
+            return 0
+        o = a - 0x40010000
+        if o == 0x24:
+            return self.tim1_cnt()
+        return self.tim1.get(o, 0)
 
     def tim1_write(self, a, v):
         if self.en(0x44, 0):
-            self.tim1[a - 0x40010000] = v
+            o = a - 0x40010000
+            if o == 0x00 and v & 1 and not self.tim1.get(0x00, 0) & 1:
+                self.tim1_t0 = self.core.ticks  # counting from 0
+            if o == 0x00 and not v & 1:
+                self.tim1_t0 = None
+            if o == 0x14 and v & 1 and self.tim1_t0 is not None:
+                self.tim1_t0 = self.core.ticks  # UG: the counter restarts
+            self.tim1[o] = v
+
+    def tim1_count_ticks(self):
+        """Emulator ticks per counter step (TIM1 on the APB2 timer clock)."""
+        return TICK_HZ / max(1, self.timclk(2)) * (self.tim1.get(0x28, 0) + 1)
+
+    def tim1_cnt(self):
+        if self.tim1_t0 is None:
+            return self.tim1.get(0x24, 0)
+        n = int((self.core.ticks - self.tim1_t0) / self.tim1_count_ticks())
+        return n % (self.tim1.get(0x2C, 0) + 1)
+
+    def clkin_edge_after(self, tick):
+        """The first CLKIN rising edge (counter at 0, PWM 1) at or after tick."""
+        period = self.tim1_count_ticks() * (self.tim1.get(0x2C, 0) + 1)
+        k = -(-(tick - self.tim1_t0) // period)
+        return self.tim1_t0 + k * period
+
+    def sample_period_ticks(self):
+        """The chips' sample period: 32 CLKIN periods in RTC mode (ODR code 6:
+        ODR = f_CLKIN / 32, icm42688.h), else the 1 ms of the internal clock."""
+        f = self.clkin_hz()
+        return TICK_HZ * 32 / f if f else TICK_HZ / 1000
+
+    SYNC_US = 2.0  # a chip takes a start on the first CLKIN edge at least 0-2 us later (drawn)
+
+    def chip_started(self, chip):
+        """A chip's signal path starts (sensors on, ABORT_AND_RESET): its
+        sampling phase is the next CLKIN edge after a synchroniser delay
+        drawn now; without CLKIN, the start itself."""
+        i = self.chip.index(chip)
+        t = self.core.ticks + self.rng.uniform(0.0, self.SYNC_US) * TICKS_PER_US
+        if self.clkin_hz() and self.tim1_t0 is not None:
+            t = self.clkin_edge_after(t)
+        self.phase[i] = t
+        self.skew_log.append((self.core.ticks, self.chip_b_skew_us()))
+
+    def chip_b_skew_us(self):
+        """Chip B's sampling instant after chip A's, microseconds, within
+        (-P/2, P/2] of the sample period P: --chip-b-skew-us when given, else
+        from the two chips' phases."""
+        if self.opts.get('chip_b_skew_us') is not None:
+            return float(self.opts['chip_b_skew_us'])
+        if self.phase[0] is None or self.phase[1] is None:
+            return 0.0
+        p = self.sample_period_ticks()
+        d = (self.phase[1] - self.phase[0]) % p
+        if d > p / 2:
+            d -= p
+        return round(d / TICKS_PER_US, 3)
 
     def clkin_hz(self):
         """The frequency on PA8 when TIM1 CH1 drives it as PWM, else 0."""
@@ -582,8 +687,11 @@ class Board:
             if f['cr'] & 0x80000000:
                 return  # locked
             if c.flash_busy_until > c.ticks:
-                f['sr'] |= 1 << 7  # PGSERR: an operation while busy
-                return
+                # RM0090: a FLASH_CR write while BSY is set stalls the bus until
+                # the operation ends (no error): the core waits, then writes
+                self.flash_cr_stalls = getattr(self, 'flash_cr_stalls', 0) + 1
+                c.advance_to(c.flash_busy_until)
+                c.run_due()
             f['cr'] = v & 0x8101037F | (v & (1 << 16))
             if v & (1 << 16) and v & 0x2:  # STRT with SER
                 snb = (v >> 3) & 0xF

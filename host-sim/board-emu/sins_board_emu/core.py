@@ -78,6 +78,7 @@ class Core:
         self.reset_request = None
         self.done = False
         self.exceptions_taken = 0
+        self.on_enter = None  # callback(exception number) at each entry (the board's checks)
         self.sp_min = 1 << 32  # lowest stack pointer seen at an exception entry
         self.wfi_trigger = None  # (lo, hi, fn): fn() the first time a WFI in [lo, hi) runs
 
@@ -254,6 +255,8 @@ class Core:
         uc = self.uc
         self.pending.discard(exc)
         self.exceptions_taken += 1
+        if self.on_enter is not None:
+            self.on_enter(exc)
         control = uc.reg_read(UC_ARM_REG_CONTROL)
         fp = (control & 4) != 0
         xpsr = uc.reg_read(UC_ARM_REG_XPSR)

@@ -1,5 +1,5 @@
 """sins-board-emu ELF REC.csv [--cal CAL.json] [--can-in IN.log] --can-out OUT.log
-   [--report R.json] [--trace T.txt] [--inject SPEC ...]
+   [--report R.json] [--trace T.txt] [--chip-b-skew-us N] [--inject SPEC ...]
 
 Runs the unmodified board image on the emulated STM32F405 board (board.py),
 its two ICM-42688-P serving REC's counts and temperatures at REC's times:
@@ -11,6 +11,13 @@ before the data-ready of the first row at or after their time (the moment
 sins-replay delivers them). OUT.log: every frame the board put on the bus,
 stamped with its end on the emulated clock (frames before REC's first
 t_us, the boot report, at that clock's value clipped to 0).
+
+Chip B samples N microseconds after chip A (shared INTERFACES.md section
+8): with --chip-b-skew-us N as given (N in (-500, 500), fractions allowed),
+otherwise as the image's own bring-up leaves it (board.py: each chip's
+sampling phase is the first CLKIN edge after its signal path starts, with a
+synchroniser delay drawn at every start). Its inputs are then the
+recording's a0, g0 at that instant, linear between the rows around it.
 
 Test options (docs/board.md, "The emulator"): --inject KIND@T[:ARG] with T
 in REC's microseconds: reset@T (reset pin), halt@T:MS (a debugger halts
@@ -47,7 +54,7 @@ def usage(msg=None):
     if msg:
         print(msg, file=sys.stderr)
     print("usage: sins-board-emu ELF REC.csv [--cal CAL.json] [--can-in IN.log] --can-out OUT.log "
-          "[--report R.json] [--trace T.txt] [--inject KIND@T[:ARG] ...]", file=sys.stderr)
+          "[--report R.json] [--trace T.txt] [--chip-b-skew-us N] [--inject KIND@T[:ARG] ...]", file=sys.stderr)
     sys.exit(2)
 
 
@@ -57,7 +64,7 @@ def parse_args(argv):
     i = 0
     while i < len(argv):
         x = argv[i]
-        if x in ('--cal', '--can-in', '--can-out', '--report', '--trace', '--inject'):
+        if x in ('--cal', '--can-in', '--can-out', '--report', '--trace', '--inject', '--chip-b-skew-us'):
             if i + 1 >= len(argv):
                 usage("%s needs a value" % x)
             if x == '--inject':
@@ -75,6 +82,14 @@ def parse_args(argv):
     if 'can-out' not in a:
         usage("--can-out OUT.log is required")
     a['elf'], a['rec'] = pos
+    if 'chip-b-skew-us' in a:
+        try:
+            n = float(a['chip-b-skew-us'])
+        except ValueError:
+            n = None
+        if n is None or not -500.0 < n < 500.0:
+            usage("--chip-b-skew-us %s: microseconds in (-500, 500)" % a['chip-b-skew-us'])
+        a['chip-b-skew-us'] = n
     return a
 
 
@@ -166,7 +181,7 @@ def main(argv=None):
         print(str(e), file=sys.stderr)
         return 2
     inj = parse_inject(a['inject'])
-    opts = {}
+    opts = {'chip_b_skew_us': a.get('chip-b-skew-us')}
     boot_ms = 300
     until = None
     for k, t, v in inj:
@@ -241,6 +256,28 @@ def main(argv=None):
             elif k == 'can-fault':
                 board.bus_fault = (board.tick_of(t), board.tick_of(t) + int(float(v or 10) * 1000) * TICKS_PER_US)
 
+        def b_inputs(k, s_us):
+            """Chip B's a0, g0 at row k's instant + s_us: linear between the
+            rows around it (the row's own at the ends)."""
+            t = rows[k][0] + s_us
+            j = k
+            while s_us > 0 and j + 1 < len(rows) and rows[j + 1][0] <= t:
+                j += 1
+            while s_us < 0 and j > 0 and rows[j][0] > t:
+                j -= 1
+            lo, hi = rows[j], rows[min(j + 1, len(rows) - 1)]
+            f = 0.0 if hi[0] == lo[0] else min(1.0, max(0.0, (t - lo[0]) / (hi[0] - lo[0])))
+            return [int(round(lo[1][c] + (hi[1][c] - lo[1][c]) * f)) for c in ('a0', 'g0')]
+
+        def b_event(k, s_us):
+            @keep
+            def ev():
+                if board.chips_locked():
+                    a0, g0 = b_inputs(k, s_us)
+                    dt = rows[k][0] - rows[k - 1][0] if k else 1000
+                    board.chip[1].sample([a0, 0, 0], [g0, 0, 0], rec.temps(rows[k][1])[1], dt)
+            return ev
+
         def row_event(k):
             @keep
             def ev():
@@ -254,12 +291,24 @@ def main(argv=None):
                 if a_on and board.chip[0].sample([v['ax'], v['ay'], v['az']], [v['gx'], v['gy'], v['gz']], ta, dt):
                     board.int1_pulse()
                 if rec.chip_b and board.chips_locked():
-                    board.chip[1].sample([v['a0'], 0, 0], [v['g0'], 0, 0], tb, dt)
+                    s_us = board.chip_b_skew_us()
+                    if s_us == 0:
+                        board.chip[1].sample([v['a0'], 0, 0], [v['g0'], 0, 0], tb, dt)
+                    elif s_us > 0:
+                        core.at(board.tick_of(t) + int(s_us * TICKS_PER_US), b_event(k, s_us))
+                    elif k + 1 < len(rows):
+                        # chip B ahead: row k+1's sample comes before row k+1's data-ready
+                        tb_tick = board.tick_of(rows[k + 1][0]) + int(s_us * TICKS_PER_US)
+                        if tb_tick > core.ticks:
+                            core.at(tb_tick, b_event(k + 1, s_us))
                 if k + 1 < len(rows):
                     core.at(board.tick_of(rows[k + 1][0]), row_event(k + 1))
             return ev
 
         core.at(board.tick_of(rows[0][0]), row_event(0))
+        s0 = board.chip_b_skew_us()
+        if rec.chip_b and s0 < 0 and board.tick_of(rows[0][0]) + int(s0 * TICKS_PER_US) > core.ticks:
+            core.at(board.tick_of(rows[0][0]) + int(s0 * TICKS_PER_US), b_event(0, s0))  # chip B ahead
 
         # chip B on its own oscillator (not locked to CLKIN): 0.4 ms out of phase, +500 ppm
         if rec.chip_b:
@@ -388,6 +437,15 @@ def main(argv=None):
             'chip_packets': [c.packets for c in board.chip],
             'chip_overflows': [c.overflows for c in board.chip],
             'chips_locked': board.chips_locked(),
+            'chip_b_skew_us': board.chip_b_skew_us(),
+            'skew_log': [{'t_us': board.us_of(t), 'skew_us': k} for t, k in board.skew_log],
+            'chip_starts': [c.starts for c in board.chip],
+            'odr_hz': TICK_HZ / board.sample_period_ticks(),
+            'spi_violations': [{'t_us': board.us_of(t), 'what': w, 'cr1': c} for t, w, c in board.violations],
+            'reserved_writes': [[{'bank': b, 'reg': r, 'value': v} for b, r, v in c.violations]
+                                for c in board.chip],
+            'flash_cr_stalls': getattr(board, 'flash_cr_stalls', 0),
+            'spurious_exti4': board.spurious,
             'stack_low': core.sp_min,
             'stack_top': board.core.rd32(FLASH_BASE),
             'status': status,

@@ -6,9 +6,18 @@ set for a read; reads auto-increment, except at FIFO_DATA, which pops the
 FIFO). Banks 0-4 with the reset values the driver relies on; soft reset
 (DEVICE_CONFIG bit 0) restores them and sets RESET_DONE; INT_STATUS clears
 on read. The owner calls sample() at each output-data instant with the
-counts (20-bit, native units) and the temperature: a FIFO packet is queued
-when the sensors are on and the FIFO enabled, and data_ready() tells whether
-INT1 pulses (UI_DRDY routed to INT1, push-pull, active high).
+native counts (accel 8192 LSB/g, gyro 131 LSB/dps: shared INTERFACES.md
+section 8) and the temperature: a FIFO packet is queued when the sensors
+are on and the FIFO enabled, and data_ready() tells whether INT1 pulses
+(UI_DRDY routed to INT1, push-pull, active high).
+
+The packet is what the silicon sends (fifo_packet below, docs/board.md
+"Chip facts"): packet 4 of 20 bytes, whose 20-bit containers hold 18 bits
+of accel (bits 19:2, bits 1:0 zero) and 19 bits of gyro (bits 19:1, bit 0
+zero), the counts clipped to the chip's range (+-16 g, +-2000 dps). Reserved
+bits the model knows of keep their reset value: a write that would change
+them is refused (the bits stay, the write is counted in violations), so a
+driver that clears them reads back another value.
 
 No time of its own: the host (the board emulator, or a spidev front end)
 drives it. Faults for tests: whoami (a wrong WHO_AM_I), all_ones (MISO stuck
@@ -57,6 +66,60 @@ REG_BANK_SEL = 0x76
 FIFO_BYTES = 2048
 PKT4 = 20
 READ_ONLY = {WHO_AM_I, INT_STATUS, FIFO_COUNTH, FIFO_COUNTL, FIFO_DATA, FIFO_LOST_PKT0, FIFO_LOST_PKT1}
+SIGNAL_PATH_RESET = 0x4B
+ABORT_AND_RESET = 0x08
+PWR_MGMT0 = 0x4E
+
+# Reserved bits with the value they must keep: (bank, register) -> (mask, value).
+# From the reset values (datasheet register map, rev 1.8) and the named bits
+# of PX4's register map; a driver must write them back as read.
+RESERVED = {
+    (0, 0x4C): (0x0C, 0x00),  # INTF_CONFIG0 bits 3:2
+    (0, 0x4D): (0x30, 0x10),  # INTF_CONFIG1 bits 5:4 (reset 0x91: bit 4 set)
+    (0, 0x4E): (0xC0, 0x00),  # PWR_MGMT0 bits 7:6
+    (0, 0x64): (0x8F, 0x00),  # INT_CONFIG1 bits 7, 3:0
+    (1, 0x0B): (0xFC, 0xA0),  # GYRO_CONFIG_STATIC2 bits 7:2 (reset 0xA0)
+    (1, 0x7B): (0xF9, 0x00),  # INTF_CONFIG5 bits 7:3, 0
+    (2, 0x03): (0x80, 0x00),  # ACCEL_CONFIG_STATIC2 bit 7
+}
+
+# The chip's data range in native counts: 18-bit accel, 19-bit gyro, clipped
+# symmetric (the container value -524288 is the invalid-sample marker).
+ACCEL_FS = 131071
+GYRO_FS = 262143
+ACCEL_SHIFT = 2
+GYRO_SHIFT = 1
+INVALID = -524288
+
+
+def clip(v, fs):
+    return fs if v > fs else (-fs if v < -fs else int(v))
+
+
+def container(count, fs, shift):
+    """The 20-bit two's complement container of a native count (clipped)."""
+    return (clip(count, fs) << shift) & 0xFFFFF
+
+
+def fifo_packet(accel_counts, gyro_counts, temp_cdeg, tmst=0):
+    """Packet 4 (20 bytes) as the chip emits it for these native counts
+    (three ints each: accel 8192 LSB/g, gyro 131 LSB/dps) and temperature
+    (centi-degrees C): header 0x78, accel x, y, z bits 19:12 and 11:4, gyro
+    likewise, temperature 16 bit, timestamp 16 bit, then per axis accel
+    bits 3:0 in the high nibble and gyro bits 3:0 in the low nibble; the
+    counts shifted into the container (accel bits 19:2, gyro bits 19:1),
+    the low bits zero, clipped at +-131071 / +-262143 (shared INTERFACES.md
+    section 8)."""
+    t = temp_raw(temp_cdeg) & 0xFFFF
+    ua = [container(v, ACCEL_FS, ACCEL_SHIFT) for v in accel_counts]
+    ug = [container(v, GYRO_FS, GYRO_SHIFT) for v in gyro_counts]
+    out = bytearray([0x78])
+    for u in ua + ug:
+        out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
+    out += bytes([t >> 8, t & 0xFF, (tmst >> 8) & 0xFF, tmst & 0xFF])
+    for a, g in zip(ua, ug):
+        out.append(((a & 0xF) << 4) | (g & 0xF))
+    return bytes(out)
 
 
 def temp_raw(cdeg):
@@ -74,6 +137,9 @@ class Icm42688:
         self.packets = 0      # packets queued in all
         self.overflows = 0    # packets lost to a full FIFO
         self.resets = 0
+        self.violations = []  # (bank, register, value written): reserved bits it would have changed
+        self.starts = 0       # signal-path starts (sensors on, ABORT_AND_RESET)
+        self.on_start = None  # callback(chip) at each start: the board times the sampling phase
         self.reset()
 
     # ---- state ----
@@ -113,8 +179,9 @@ class Icm42688:
         return (self.reg(0x4D) >> 6) == 1
 
     def aaf(self):
-        """(gyro enabled, delt, deltsqr, bitshift), (accel ...)."""
-        g = ((self.reg(0x0B, 1) & 1) == 0, self.reg(0x0C, 1) & 0x3F,
+        """(gyro enabled, delt, deltsqr, bitshift), (accel ...). GYRO_CONFIG_STATIC2
+        bit 1 is GYRO_AAF_DIS, bit 0 GYRO_NF_DIS (PX4's register map)."""
+        g = ((self.reg(0x0B, 1) & 2) == 0, self.reg(0x0C, 1) & 0x3F,
              self.reg(0x0D, 1) | ((self.reg(0x0E, 1) & 0x0F) << 8), self.reg(0x0E, 1) >> 4)
         a = ((self.reg(0x03, 2) & 1) == 0, (self.reg(0x03, 2) >> 1) & 0x3F,
              self.reg(0x04, 2) | ((self.reg(0x05, 2) & 0x0F) << 8), self.reg(0x05, 2) >> 4)
@@ -149,24 +216,14 @@ class Icm42688:
         return self.drdy_on_int1()
 
     def packet(self, accel, gyro, temp_cdeg):
-        t = temp_raw(temp_cdeg) & 0xFFFF
         if self.hires():
-            out = bytearray([0x78])
-            for v in accel:
-                u = v & 0xFFFFF
-                out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
-            for v in gyro:
-                u = v & 0xFFFFF
-                out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
-            out += bytes([t >> 8, t & 0xFF, self.tmst >> 8, self.tmst & 0xFF])
-            for a, g in zip(accel, gyro):
-                out.append(((a & 0xF) << 4) | (g & 0xF))
-            return bytes(out)
-        # packet 3: 16-bit data (the 20-bit value's high bits), 8-bit temperature
+            return fifo_packet(accel, gyro, temp_cdeg, self.tmst)
+        # packet 3: 16-bit data (the container's bits 19:4), 8-bit temperature
         out = bytearray([0x68])
-        for v in list(accel) + list(gyro):
-            u = (v >> 4) & 0xFFFF
-            out += bytes([u >> 8, u & 0xFF])
+        u20 = [container(v, ACCEL_FS, ACCEL_SHIFT) for v in accel] + \
+              [container(v, GYRO_FS, GYRO_SHIFT) for v in gyro]
+        for u in u20:
+            out += bytes([(u >> 12) & 0xFF, (u >> 4) & 0xFF])
         out.append(max(-128, min(127, int(round((temp_cdeg / 100.0 - 25.0) * 2.07)))) & 0xFF)
         out += bytes([self.tmst >> 8, self.tmst & 0xFF])
         return bytes(out)
@@ -261,12 +318,26 @@ class Icm42688:
         if bank == 0 and a == 0x11 and (v & 1):
             self.reset()  # soft reset: every register to its default, RESET_DONE
             return
-        if bank == 0 and a == 0x4B:
+        if bank == 0 and a == SIGNAL_PATH_RESET:
             if v & 0x02:
                 self.fifo = bytearray()  # FIFO_FLUSH
                 self.lost = 0
+            if v & ABORT_AND_RESET and self.sensors_on():
+                self.started()  # the signal path restarts: a new sampling phase
             return
         if bank == 0 and a == 0x16 and (v >> 6) == 0:
             self.fifo = bytearray()
             self.lost = 0
+        r = RESERVED.get((bank, a))
+        if r is not None and (v & r[0]) != r[1]:
+            self.violations.append((bank, a, v & 0xFF))
+            v = (v & ~r[0]) | r[1]  # refused: the reserved bits keep their value
+        was_on = self.sensors_on()
         self.banks[bank][a] = v & 0xFF
+        if bank == 0 and a == PWR_MGMT0 and self.sensors_on() and not was_on:
+            self.started()
+
+    def started(self):
+        self.starts += 1
+        if self.on_start is not None:
+            self.on_start(self)

@@ -4,9 +4,13 @@ serves it: the board's native units or a refusal.
 Errors are raised as InputError("FILE:LINE: reason") or ("FILE: reason").
 """
 
+# The board's native units (shared INTERFACES.md section 8): the chips' 18-bit
+# accel and 19-bit gyro counts after the driver drops the container's zero bits.
 NATIVE = {"rate_hz": 1000.0, "accel_lsb_per_g": 8192.0, "gyro_lsb_per_dps": 131.0,
-          "accel_fs_counts": 524287.0, "gyro_fs_counts": 524287.0, "g_mps2": 9.80665}
+          "accel_fs_counts": 131071.0, "gyro_fs_counts": 262143.0, "g_mps2": 9.80665}
 DEFAULTS = {"accel_fs_counts": 32767.0, "gyro_fs_counts": 32767.0, "g_mps2": 9.80665}
+# A count beyond the chip's range is what the sensor would see: the chip
+# clips it (icm42688.py). Beyond the 20-bit container's range it is refused.
 FS20 = 524287
 CHIP_A = ("ax", "ay", "az", "gx", "gy", "gz")
 CHIP_B = ("a0", "g0")
@@ -108,7 +112,7 @@ class Recording:
                     x = _int(f[idx[c]], path, ln, c, -2 ** 31, 2 ** 31 - 1)
                     if x > FS20 or x < -FS20:
                         raise InputError("%s:%d: %s: %d is beyond the 20-bit range of the board's "
-                                         "sensors (+-%d)" % (path, ln, c, x, FS20))
+                                         "FIFO data (+-%d)" % (path, ln, c, x, FS20))
                     v[c] = x
             self.rows.append((t, v, ln))
         if not self.rows:
@@ -125,8 +129,9 @@ class Recording:
                 except ValueError:
                     raise InputError("%s:%d: %s: '%s' is not a number" % (self.path, ln, k, s))
                 if abs(got - want) > 1e-9 * abs(want):
-                    raise InputError("%s:%d: %s=%s, the board's native value is %s (20-bit FIFO data, "
-                                     "8192 LSB/g, 131 LSB/dps, 1 kHz)" % (self.path, ln, k, s, "%g" % want))
+                    raise InputError("%s:%d: %s=%s, the board's native value is %s (18-bit accel, "
+                                     "19-bit gyro: 8192 LSB/g full scale 131071, 131 LSB/dps full scale "
+                                     "262143, 1 kHz)" % (self.path, ln, k, s, "%g" % want))
             elif k in ("accel_lsb_per_g", "gyro_lsb_per_dps", "accel_fs_counts", "gyro_fs_counts"):
                 raise InputError("%s:1: %s missing: the board's native value is %g (a recording in "
                                  "other units is refused)" % (self.path, k, want))
