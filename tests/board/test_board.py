@@ -4,9 +4,11 @@ emulated board (sins-board-emu), against the host replay (sins-replay) of
 the same recordings. One case per ctest test:
   test_board.py CASE HOST_BIN CROSS_BIN SRC_ROOT
 CASE: replay, cal_over_can, cal_gyro, commit_resets, bus_off, output_1khz, sensor_faults,
-debug_freeze, clkin, deterministic, refusals, upload.
+debug_freeze, clkin, deterministic, refusals, upload, chip_facts.
 Recordings are made by sins-sim from tests/board/data/*.scenario.json in the
-board's native units (20-bit, 8192 LSB/g, 131 LSB/dps). Frames are compared
+board's native units (shared INTERFACES.md section 8: 18-bit accel at 8192
+LSB/g, full scale 131071; 19-bit gyro at 131 LSB/dps, full scale 262143).
+Frames are compared
 in order, byte for byte (identifier and data); the frames only the board
 sends (BOOT 0x112, DIAG 0x113, HEALTH 0x114) are taken apart and checked on
 their own."""
@@ -105,10 +107,11 @@ def strip_diagonal(rec):
     return out
 
 
-def emu(tag, rec, cal=None, can_in=None, inject=()):
+def emu(tag, rec, cal=None, can_in=None, inject=(), extra=()):
     out = os.path.join(tmp, tag + '.board.log')
     rep = os.path.join(tmp, tag + '.report.json')
-    args = [EMU, ELF, rec, '--can-out', out, '--report', rep, '--trace', os.path.join(tmp, tag + '.trace')]
+    args = [EMU, ELF, rec, '--can-out', out, '--report', rep, '--trace', os.path.join(tmp, tag + '.trace')] + \
+        list(extra)
     if cal:
         args += ['--cal', cal]
     if can_in:
@@ -662,6 +665,11 @@ def case_sensor_faults():
               dg[-1]['reinits'] >= 1 and hl and hl[-1]['a_up'] and hl[-1]['b_up'],
               '%s: flagged (18/21/29 from %.3f s), re-initialised (%d), running again, no reset'
               % (what, min(err_t) / 1e6 if err_t else -1, dg[-1]['reinits'] if dg else -1))
+        # issue 21: the re-initialisation clears the NVIC's latched EXTI4 (no stale,
+        # mis-timed interrupt), and realigns both chips (chip B's skew back to 0)
+        check(rep.get('spurious_exti4') == 0 and rep.get('chip_b_skew_us') == 0.0,
+              '%s: no EXTI4 taken without a data-ready behind it (%s), chip B realigned (skew %s us)'
+              % (what, rep.get('spurious_exti4'), rep.get('chip_b_skew_us')))
 
     rc, frames, rep, err = res['dma']
     dg = [diag(d) for t, i, d in frames if i == DIAG]
@@ -670,6 +678,99 @@ def case_sensor_faults():
     hl = [health(d) for t, i, d in res['reset_b'][1] if i == HEALTH]
     check(hl and 2400 <= hl[0]['temp_a'] <= 2600, 'HEALTH: chip temperatures read from the FIFO (%.2f C)'
           % (hl[0]['temp_a'] / 100 if hl else 0))
+
+
+NATIVE_HDR = ('# sins-recording v1\n# rate_hz=1000\n# accel_lsb_per_g=8192\n# gyro_lsb_per_dps=131\n'
+              '# g_mps2=9.80665\n# accel_fs_counts=131071\n# gyro_fs_counts=262143\n')
+
+
+def shifted_b(rec, s_us):
+    """REC with chip B's columns (a0, g0) at t_us + s_us, linear between rows:
+    what chip B reads when it samples s_us after chip A (computed here, apart
+    from the emulator's own code)."""
+    out = rec[:-4] + '.b%+g.csv' % s_us
+    lines = open(rec).read().split('\n')
+    hdr = [l for l in lines if l.startswith('#')]
+    body = [l for l in lines if l and not l.startswith('#')]
+    cols = body[0].split(',')
+    rows = [[int(x) for x in l.split(',')] for l in body[1:]]
+    ts = [r[0] for r in rows]
+    res = []
+    for r in rows:
+        t = r[0] + s_us
+        j = max(0, min(len(rows) - 2, next((i for i in range(len(ts) - 1) if ts[i] <= t < ts[i + 1]),
+                                           0 if t < ts[0] else len(rows) - 2)))
+        f = min(1.0, max(0.0, (t - ts[j]) / (ts[j + 1] - ts[j])))
+        q = list(r)
+        for c in ('a0', 'g0'):
+            i = cols.index(c)
+            q[i] = int(round(rows[j][i] + (rows[j + 1][i] - rows[j][i]) * f))
+        res.append(','.join(str(x) for x in q))
+    with open(out, 'w') as g:
+        g.write('\n'.join(hdr + [body[0]] + res) + '\n')
+    return out
+
+
+def case_chip_facts():
+    """Issue 21 on the emulated board: the chip's real packet (18-bit accel,
+    19-bit gyro in the 20-bit containers) read as 1 g at rest; a 20 g shock
+    clipped by the chip at +-16 g and flagged (ACCEL_SAT, bit 2) on the
+    intervals it clips, a 15 g one not; the lock-step bring-up leaving chip B
+    in phase; chip B sampled at a set skew (--chip-b-skew-us)."""
+    g = 9.80665
+    dbc = load_dbc(os.path.join(root, 'docs', 'can', 'sins.dbc'))
+    rec, cal = sim('board_clean')
+
+    def rest_norms(frames, t_end=350000):
+        xy = [dbc['SINS_ACCEL_XY'].decode(d) for t, i, d in frames if i == BASE and t < t_end]
+        z = [dbc['SINS_ACCEL_Z'].decode(d) for t, i, d in frames if i == BASE + 1 and t < t_end]
+        lsb = 2.0 ** -14  # m/s^2 (docs/can/sins.dbc: the decoder gives raw values)
+        n = [lsb * (a['AccelX'] ** 2 + a['AccelY'] ** 2 + b['AccelZ'] ** 2) ** 0.5 for a, b in zip(xy, z)]
+        return sum(n) / len(n) if n else 0.0, len(n)
+
+    rc, frames, rep, err = emu('facts_rest_cal', rec, cal)
+    m, n = rest_norms(frames)
+    check(rc == 0 and n >= 30 and abs(m - g) <= 0.005,
+          'at rest (+z up, calibrated): |a| = %.5f m/s^2 over %d outputs, 1 g within 0.5 mg' % (m, n))
+    check(rep.get('odr_hz') == 1000.0 and rep.get('chip_b_skew_us') == 0.0 and rep.get('spurious_exti4') == 0 and
+          rep.get('reserved_writes') == [[], []] and rep.get('spi_violations') == [] and
+          rep.get('chip_starts', [0, 0])[1] >= 2,
+          'bring-up: ODR %s Hz (CLKIN / 32), chip B\'s skew after the lock-step procedure %s us (drawn '
+          'synchroniser delays), no reserved bit touched, SPI mode and clock within the chip\'s'
+          % (rep.get('odr_hz'), rep.get('chip_b_skew_us')))
+    rc, frames, rep, err = emu('facts_rest_nocal', rec)
+    m, n = rest_norms(frames)
+    check(rc == 0 and n >= 30 and abs(m - g) <= 0.02 * g,
+          'at rest, no calibration (nominal 8192 LSB/g): |a| = %.4f m/s^2, 1 g within the sensors\' 2 %% '
+          '(scale, bias, misalignment of the scenario)' % m)
+
+    # a 20 g shock on x (samples 148-152), a 15 g one on y (250-254), 1 g on z
+    path = os.path.join(tmp, 'shock.csv')
+    r3 = 3 ** 0.5
+    with open(path, 'w') as f:
+        f.write(NATIVE_HDR + 't_us,ax,ay,az,a0,gx,gy,gz,g0\n')
+        for k in range(400):
+            ax = 20 * 8192 if 148 <= k <= 152 else 0
+            ay = 15 * 8192 if 250 <= k <= 254 else 0
+            az = 8192
+            f.write('%d,%d,%d,%d,%d,0,0,0,0\n' % (k * 1000, ax, ay, az, round((ax + ay + az) / r3)))
+    rc, frames, rep, err = emu('facts_shock', path)
+    host = replay('facts_shock', path)
+    ok, why = same(frames, host)
+    check(rc == 0 and ok, '20 g shock: the chip clips at +-16 g as the firmware\'s own range does: %s' % why)
+    st = [status_flags(d) for t, i, d in frames if i == STATUS]
+    sat = [k for k, fl in enumerate(st) if fl & (1 << 2)]
+    check(sat == [14, 15], 'ACCEL_SAT (bit 2) on the intervals of the 20 g shock\'s samples only (14, 15 of %d): '
+          '%s; the 15 g one (interval 25) within the chip\'s range' % (len(st), sat))
+
+    # chip B at a set skew: the frames are the host's of REC with chip B's columns shifted
+    for s_us in (10, -40):
+        rc, frames, rep, err = emu('facts_skew%+d' % s_us, rec, None, None, (), ('--chip-b-skew-us', str(s_us)))
+        host = replay('facts_skew%+d' % s_us, shifted_b(rec, s_us))
+        ok, why = same(frames, host)
+        check(rc == 0 and ok and rep.get('chip_b_skew_us') == float(s_us),
+              '--chip-b-skew-us %d: chip B samples %d us after chip A: frames = the host\'s on REC with a0, g0 '
+              'taken at t + %d us: %s' % (s_us, s_us, s_us, why))
 
 
 def case_debug_freeze():
