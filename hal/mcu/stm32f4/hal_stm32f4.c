@@ -21,7 +21,8 @@
  * SPI1 (DMA2 stream 0 ch 3 RX, stream 3 ch 3 TX): chip A's FIFO, chip B's
  * FIFO, a FIFO flush where a backlog was found, and one configured
  * register of one chip (the health check); the last completion decodes the
- * packets (20-bit) into a ring of samples for hal_wait_sample.
+ * packets (18-bit accel, 19-bit gyro counts) into a ring of samples for
+ * hal_wait_sample.
  * CAN: bxCAN1 on PA11/PA12 at 1 Mbit/s with a software transmit queue
  * (TX-complete interrupt, a deadline per frame). FAULT PB0, STATUS PB1.
  * Store: flash sectors 10 and 11 (2 x 128 KiB at 0x080C0000), one slot each,
