@@ -286,13 +286,14 @@ TEST(ImuSpi, RegisterSequenceOfTheDriver)
     Rig g;
     char err[256] = "";
     ASSERT_EQ(g.start(err, sizeof err), SINS_OK) << err;
-    // soft reset first, the sensors off while configuring, the signal path reset and FIFO flushed last;
+    // soft reset first (the sensors off while configuring: PWR_MGMT0 resets to 0), the signal path
+    // reset and FIFO flushed last;
     // PWR_MGMT0 (sensors on) after every other bank-0 register
     ASSERT_GE(g.a.writes.size(), 12u);
     EXPECT_EQ(g.a.writes[1], std::make_pair(static_cast<int>(ICM_DEVICE_CONFIG), static_cast<uint8_t>(1)));
     EXPECT_EQ(g.a.writes.back(), std::make_pair(static_cast<int>(ICM_SIGNAL_PATH_RESET), static_cast<uint8_t>(0x0A)));
     const std::vector<std::pair<int, uint8_t>> bank0 = {
-        {0x4E, 0x00}, {0x4C, 0x33},
+        {0x4C, 0x33},
         {0x4D, 0x51}, // INTF_CONFIG1: AFSR off, PLL, reserved bit 4 of the reset value 0x91 kept
         {0x14, 0x03}, {0x64, 0x00}, {0x65, 0x08},
         {0x5F, 0x57}, // HIRES, TEMP, GYRO, ACCEL + FIFO_RESUME_PARTIAL_RD (the Linux reader's)

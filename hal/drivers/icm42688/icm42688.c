@@ -6,7 +6,6 @@
 
 #define ICM_SOFT_RESET 0x01u
 #define ICM_FIFO_FLUSH 0x02u
-#define ICM_ABORT_AND_RESET 0x08u /* SIGNAL_PATH_RESET bit 3 (PX4 register map) */
 #define ICM_BANK(n) ((uint8_t)(n))
 
 /* Bank 0 configuration, in the order written. */
@@ -29,7 +28,6 @@
 #define ICM_FIFO_CONFIG1_VAL 0x17u /* HIRES, TEMP, GYRO, ACCEL */
 #define ICM_FIFO_RESUME_PARTIAL_RD 0x40u
 #define ICM_FIFO_CONFIG_VAL 0x40u  /* stream-to-FIFO */
-#define ICM_PWR_MGMT0_VAL 0x0Fu    /* gyro and accel low-noise */
 #define ICM_PIN9_CLKIN 0x04u       /* INTF_CONFIG5[2:1] = 10 */
 
 /* The checked registers: bank 0, in the order of dev->expect. */
@@ -72,7 +70,7 @@ void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg)
         ICM_FIFO_CONFIG_VAL,
         odr, /* GYRO_FS_SEL 000: +-2000 dps */
         odr, /* ACCEL_FS_SEL 000: +-16 g */
-        ICM_PWR_MGMT0_VAL,
+        ICM_PWR_MGMT0_ON,
     };
     for (uint32_t i = 0u; i < ICM_N_CHECKED; i++) {
         d->expect[i] = v[i];
@@ -164,32 +162,27 @@ int32_t icm_configure(icm_dev_t *d)
         (d->int_status & ICM_INT_RESET_DONE) == 0u) {
         return -SINS_EIO; /* the reset did not complete */
     }
-    /* sensors off while configuring (PWR_MGMT0 resets to 0; said again) */
-    int32_t rc = icm_set(d, ICM_PWR_MGMT0, 0u);
-    rc = rc < 0 ? rc : icm_init_banks(d);
+    /* the sensors stay off while configuring: PWR_MGMT0 resets to 0 */
+    int32_t rc = icm_init_banks(d);
     /* bank 0 in the order of icm_checked, PWR_MGMT0 (the last) left to icm_start;
      * INTF_CONFIG1 read-modify-write of the bits the driver owns */
     for (uint32_t i = 0u; i + 1u < ICM_N_CHECKED && rc >= 0; i++) {
-        if (icm_checked[i] == ICM_INTF_CONFIG1) {
-            rc = icm_set_bits(d, ICM_INTF_CONFIG1, ICM_INTF_CONFIG1_OWN, d->expect[i]);
-            uint8_t got = 0u;
-            rc = rc < 0 ? rc : icm_read_reg(d, ICM_INTF_CONFIG1, &got);
-            d->expect[i] = got; /* the reserved bits as this chip has them */
-        } else {
-            rc = icm_set(d, icm_checked[i], d->expect[i]);
-        }
+        const uint8_t mask = icm_checked[i] == ICM_INTF_CONFIG1 ? ICM_INTF_CONFIG1_OWN : 0xFFu;
+        rc = icm_set_bits(d, icm_checked[i], mask, d->expect[i]);
     }
+    /* the reserved bits as this chip has them, for the health checks */
+    rc = rc < 0 ? rc : icm_read_reg(d, ICM_INTF_CONFIG1, &d->expect[ICM_CHECK_INTF_CONFIG1]);
     return rc < 0 ? -SINS_EIO : SINS_OK;
 }
 
 int32_t icm_start(const icm_dev_t *d)
 {
-    return icm_set(d, ICM_PWR_MGMT0, d->expect[ICM_N_CHECKED - 1u]) < 0 ? -SINS_EIO : SINS_OK;
+    return icm_set(d, ICM_PWR_MGMT0, ICM_PWR_MGMT0_ON) < 0 ? -SINS_EIO : SINS_OK;
 }
 
 int32_t icm_align(icm_dev_t *d)
 {
-    if (icm_write_reg(d, ICM_SIGNAL_PATH_RESET, ICM_ABORT_AND_RESET | ICM_FIFO_FLUSH) < 0) {
+    if (icm_write_reg(d, ICM_SIGNAL_PATH_RESET, ICM_SIGNAL_PATH_ALIGN) < 0) {
         return -SINS_EIO;
     }
     d->up = true;

@@ -148,6 +148,7 @@ typedef struct {
 
 /* Registers checked while running, one per icm_check_next() call. */
 #define ICM_N_CHECKED 10u
+#define ICM_CHECK_INTF_CONFIG1 1u /* its index in expect[] */
 /* Failed register checks (without a clean pass over all ICM_N_CHECKED in
  * between), or consecutive bad FIFO reads, before a re-initialisation is
  * asked for. */
@@ -194,6 +195,9 @@ int32_t icm_configure(icm_dev_t *d);
  * starts both chips back to back, then waits ICM_GYRO_STARTUP_US. */
 int32_t icm_start(const icm_dev_t *d);
 #define ICM_GYRO_STARTUP_US 30000u /* datasheet: gyro start-up 30 ms */
+#define ICM_PWR_MGMT0_ON 0x0Fu      /* gyro and accel low-noise */
+/* SIGNAL_PATH_RESET: ABORT_AND_RESET (bit 3) | FIFO_FLUSH (bit 1), PX4's register map */
+#define ICM_SIGNAL_PATH_ALIGN 0x0Au
 
 /* SIGNAL_PATH_RESET with ABORT_AND_RESET and FIFO_FLUSH: the signal path
  * (decimation, filters) restarts on the next CLKIN edge and the FIFO is

@@ -16,7 +16,7 @@
  * configured with the sensors off, the sensors started, then the signal
  * paths reset, each pair written just after one CLKIN edge, chip B then
  * chip A, interrupts masked), and a chip re-initialised alone is realigned
- * with the other the same way (chips_in_step). Chip A's INT1 (PC4,
+ * with the other the same way (chips_bring_up). Chip A's INT1 (PC4,
  * EXTI4) marks a sample: the EXTI ISR starts a chain of DMA transfers on
  * SPI1 (DMA2 stream 0 ch 3 RX, stream 3 ch 3 TX): chip A's FIFO, chip B's
  * FIFO, a FIFO flush where a backlog was found, and one configured
@@ -329,18 +329,6 @@ static void spi_init(void)
                SPI_CR1_SSI | SPI_CR1_SPE;
 }
 
-/* Configure one chip, sensors off (polled SPI; the sample chain must be
- * idle). Not up until chips_in_step has started and aligned it. */
-static int32_t chip_configure(uint32_t chip)
-{
-    icm_cfg_t cfg;
-    icm_cfg_default(&cfg, true);
-    const icm_bus_t bus = {&stm32_icm_bus, (void *)(uintptr_t)chip};
-    icm_bind(&chips[chip], &bus, &cfg);
-    chip_up[chip] = 0u;
-    return icm_configure(&chips[chip]);
-}
-
 /* Return just after a CLKIN edge: out of the current edge window first,
  * then into the next one (interrupts masked by the caller). */
 static void clkin_edge_wait(void)
@@ -351,59 +339,47 @@ static void clkin_edge_wait(void)
     }
 }
 
-enum { STEP_START, STEP_ALIGN };
-
-/* TDK's lock-step procedure for the chips in mask (bit 0 A, bit 1 B):
- * STEP_START writes PWR_MGMT0 (sensors on), STEP_ALIGN SIGNAL_PATH_RESET
- * (ABORT_AND_RESET, FIFO flush), chip B then chip A, both just after one
- * CLKIN edge with interrupts masked, so that each chip's signal path starts
- * on the same next edge. Then read back (STEP_START). Returns the mask of
- * the chips that did it. */
-static uint32_t chips_in_step(uint32_t mask, uint32_t step)
-{
-    static const uint8_t order[CHIP_N] = {CHIP_B, CHIP_A};
-    __asm__ volatile("cpsid i" ::: "memory");
-    clkin_edge_wait();
-    for (uint32_t k = 0u; k < CHIP_N; k++) {
-        const uint32_t c = order[k];
-        if ((mask & (1u << c)) != 0u) {
-            if (step == STEP_START) {
-                (void)icm_write_reg(&chips[c], ICM_PWR_MGMT0, chips[c].expect[ICM_N_CHECKED - 1u]);
-            } else {
-                (void)icm_align(&chips[c]);
-            }
-        }
-    }
-    __asm__ volatile("cpsie i" ::: "memory");
-    uint32_t ok = 0u;
-    for (uint32_t c = 0u; c < CHIP_N; c++) {
-        if ((mask & (1u << c)) != 0u && (step == STEP_ALIGN || icm_start(&chips[c]) == SINS_OK)) {
-            ok |= 1u << c;
-        }
-    }
-    return ok;
-}
-
-/* Configure the chips in mask, start them in step, wait for the gyros,
- * then reset the signal paths of every chip in align (those just started
- * and those already running) in step. chip_up follows. */
+/* TDK's lock-step procedure (polled SPI; the sample chain must be idle):
+ * the chips in mask (bit 0 A, bit 1 B) reset and configured with the
+ * sensors off (icm_configure), their sensors started in step (PWR_MGMT0),
+ * the gyro start-up, then the signal paths of those and of the running
+ * chips in align reset in step (SIGNAL_PATH_RESET ABORT_AND_RESET, FIFO
+ * flush). In step: chip B then chip A, both just after one CLKIN edge with
+ * interrupts masked, so that both take the write on the same next edge.
+ * chip_up follows; a sensor that did not start is found by the register
+ * checks (PWR_MGMT0 is one of them). */
 static void chips_bring_up(uint32_t mask, uint32_t align)
 {
+    static const uint8_t step_reg[2] = {ICM_PWR_MGMT0, ICM_SIGNAL_PATH_RESET};
+    static const uint8_t step_val[2] = {ICM_PWR_MGMT0_ON, ICM_SIGNAL_PATH_ALIGN};
+    icm_cfg_t icfg;
+    icm_cfg_default(&icfg, true);
     uint32_t cfg = 0u;
     for (uint32_t c = 0u; c < CHIP_N; c++) {
-        if ((mask & (1u << c)) != 0u && chip_configure(c) == SINS_OK) {
-            cfg |= 1u << c;
+        const icm_bus_t bus = {&stm32_icm_bus, (void *)(uintptr_t)c};
+        if ((mask & (1u << c)) != 0u) {
+            icm_bind(&chips[c], &bus, &icfg);
+            cfg |= icm_configure(&chips[c]) == SINS_OK ? 1u << c : 0u;
         }
     }
-    const uint32_t started = cfg != 0u ? chips_in_step(cfg, STEP_START) : 0u;
-    if (started == 0u) {
-        return;
+    uint32_t m = cfg;
+    for (uint32_t k = 0u; k < 2u && cfg != 0u; k++) {
+        __asm__ volatile("cpsid i" ::: "memory");
+        clkin_edge_wait();
+        for (uint32_t c = CHIP_N; c-- > 0u;) { /* chip B first */
+            if ((m & (1u << c)) != 0u) {
+                (void)icm_write_reg(&chips[c], step_reg[k], step_val[k]);
+            }
+        }
+        __asm__ volatile("cpsie i" ::: "memory");
+        if (k == 0u) {
+            stm32_icm_delay(NULL, ICM_GYRO_STARTUP_US);
+            m = cfg | (align & ~mask);
+        }
     }
-    delay_us(ICM_GYRO_STARTUP_US);
-    const uint32_t up = chips_in_step(started | (align & ~mask), STEP_ALIGN);
     for (uint32_t c = 0u; c < CHIP_N; c++) {
-        if ((up & (1u << c)) != 0u) {
-            chip_up[c] = 1u;
+        if ((mask & (1u << c)) != 0u) {
+            chip_up[c] = (uint8_t)((cfg >> c) & 1u);
         }
     }
 }
