@@ -183,8 +183,9 @@ void icm_cfg_default(icm_cfg_t *cfg, bool clkin);
 void icm_bind(icm_dev_t *d, const icm_bus_t *bus, const icm_cfg_t *cfg);
 
 /* Soft reset, wait 1 ms, WHO_AM_I (-SINS_ENOENT when wrong; d->whoami
- * keeps it), RESET_DONE (-SINS_EIO when missing), sensors off (PWR_MGMT0
- * 0: configure in sleep, TDK's procedure step 1; ArduPilot does the same),
+ * keeps it), RESET_DONE (-SINS_EIO when missing); the sensors stay off
+ * (PWR_MGMT0 at its reset value 0: configured in sleep, TDK's procedure
+ * step 1; ArduPilot turns them off for the same),
  * banks 1 and 2 (AAF, CLKIN), bank 0 (interface, AFSR off keeping
  * INTF_CONFIG1's other bits, interrupt, FIFO, scales and rates), every
  * written register read back (-SINS_EIO on a mismatch). The sensors stay
