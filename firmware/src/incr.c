@@ -114,6 +114,51 @@ static void incr_finish(incr_state_t *s, const sins_output_t *o, sins_interval_t
     incr_open(s);
 }
 
+/* Bits 20..51 of a 64-bit two's complement value as an int32: floor(x / 2^20)
+ * for |x| < 2^51 (the operand of the cross products), from the two words
+ * with unsigned shifts only (the same value as fx_asr_b(x, 20)). */
+static inline int32_t incr_op(int64_t x)
+{
+    const uint64_t u = (uint64_t)x;
+    return (int32_t)(((uint32_t)u >> INCR_OP_SHIFT) | ((uint32_t)(u >> 32u) << (32u - INCR_OP_SHIFT)));
+}
+
+/* floor(x / 2) of an int32 without a right shift of a negative value. */
+static inline int32_t incr_half(int32_t x)
+{
+    return (int32_t)(((uint32_t)x + 0x80000000u) >> 1u) - 0x40000000;
+}
+
+/* One axis of the sample: the exact trapezoidal increments into the wide
+ * interval sums (alpha, ups), and the 32-bit operands of the cross
+ * products (a, m, b, v: see incr_step), the next sample's dth/6 in d6. */
+typedef struct {
+    int32_t a; /* alpha_{k-1} + dth_{k-1}/6 */
+    int32_t m; /* alpha_{k-1} + dth_k/2 */
+    int32_t b; /* dth_k */
+    int32_t v; /* dv_k */
+} incr_ops_t;
+
+SINS_ALWAYS_INLINE incr_ops_t incr_axis(incr_state_t *s, uint32_t i, q31_t w, q31_t f, int32_t h)
+{
+    incr_ops_t r;
+    const int64_t dth = (int64_t)s->w_prev[i] * h + (int64_t)w * h; /* |.| < 2^32 h */
+    const int64_t dv = (int64_t)s->f_prev[i] * h + (int64_t)f * h;
+    s->w_prev[i] = w;
+    s->f_prev[i] = f;
+    const int64_t al64 = s->alpha[i];
+    const int32_t al = incr_op(al64);
+    s->alpha[i] = al64 + dth;
+    s->ups[i] += dv;
+    r.b = incr_op(dth);
+    r.v = incr_op(dv);
+    r.a = al + s->d6[i];
+    r.m = al + incr_half(r.b);
+    /* dth/6 (floor), the high word of b * K: 32 x 32 -> 64, one multiply */
+    s->d6[i] = (int32_t)(uint32_t)((uint64_t)((int64_t)r.b * INCR_K_SIXTH) >> 32u);
+    return r;
+}
+
 uint32_t incr_step(const incr_cfg_t *c, incr_state_t *s, const sins_output_t *o,
                    sins_interval_t *iv)
 {
@@ -131,37 +176,21 @@ uint32_t incr_step(const incr_cfg_t *c, incr_state_t *s, const sins_output_t *o,
     s->have_prev = true;
     s->t_len += (uint32_t)h;
 
-    int64_t dth[3];
-    int64_t dv[3];
-    int32_t a[3]; /* alpha_{k-1} + dth_{k-1}/6 */
-    int32_t m[3]; /* alpha_{k-1} + dth_k/2 */
-    int32_t b[3]; /* dth_k */
-    int32_t v[3]; /* dv_k */
-    for (uint32_t i = 0u; i < 3u; i++) {
-        const q31_t w = o->gyro_q10_21[i];
-        const q31_t f = o->accel_q11_20[i];
-        dth[i] = (int64_t)s->w_prev[i] * h + (int64_t)w * h;
-        dv[i] = (int64_t)s->f_prev[i] * h + (int64_t)f * h;
-        s->w_prev[i] = w;
-        s->f_prev[i] = f;
-        const int32_t al = (int32_t)fx_asr_b(s->alpha[i], INCR_OP_SHIFT);
-        b[i] = (int32_t)fx_asr_b(dth[i], INCR_OP_SHIFT);
-        v[i] = (int32_t)fx_asr_b(dv[i], INCR_OP_SHIFT);
-        a[i] = al + s->d6[i];
-        m[i] = al + (int32_t)fx_asr_b(b[i], 1u);
-        s->d6[i] = (int32_t)fx_asr_b((int64_t)b[i] * INCR_K_SIXTH, 32u);
-    }
-    /* coning: (alpha + dth_prev/6) x dth; rotation + sculling: (alpha + dth/2) x dv */
-    s->beta[0] += (int64_t)a[1] * b[2] - (int64_t)a[2] * b[1];
-    s->beta[1] += (int64_t)a[2] * b[0] - (int64_t)a[0] * b[2];
-    s->beta[2] += (int64_t)a[0] * b[1] - (int64_t)a[1] * b[0];
-    s->gam[0] += (int64_t)m[1] * v[2] - (int64_t)m[2] * v[1];
-    s->gam[1] += (int64_t)m[2] * v[0] - (int64_t)m[0] * v[2];
-    s->gam[2] += (int64_t)m[0] * v[1] - (int64_t)m[1] * v[0];
-    for (uint32_t i = 0u; i < 3u; i++) {
-        s->alpha[i] += dth[i];
-        s->ups[i] += dv[i];
-    }
+    /* Per sample only 32-bit operands and 32 x 32 -> 64 multiply-accumulates
+     * into the interval's wide sums (SMLAL pairs); each sum is converted
+     * once, at the interval's end (incr_finish). */
+    const incr_ops_t x = incr_axis(s, 0u, o->gyro_q10_21[0], o->accel_q11_20[0], h);
+    const incr_ops_t y = incr_axis(s, 1u, o->gyro_q10_21[1], o->accel_q11_20[1], h);
+    const incr_ops_t z = incr_axis(s, 2u, o->gyro_q10_21[2], o->accel_q11_20[2], h);
+    /* coning: (alpha + dth_prev/6) x dth; rotation + sculling: (alpha + dth/2) x dv.
+     * Each accumulator takes a product and a negated one (|operand| < 2^31:
+     * the negation is defined), so that each is two multiply-accumulates. */
+    s->beta[0] = s->beta[0] + (int64_t)y.a * z.b + (int64_t)(-z.a) * y.b;
+    s->beta[1] = s->beta[1] + (int64_t)z.a * x.b + (int64_t)(-x.a) * z.b;
+    s->beta[2] = s->beta[2] + (int64_t)x.a * y.b + (int64_t)(-y.a) * x.b;
+    s->gam[0] = s->gam[0] + (int64_t)y.m * z.v + (int64_t)(-z.m) * y.v;
+    s->gam[1] = s->gam[1] + (int64_t)z.m * x.v + (int64_t)(-x.m) * z.v;
+    s->gam[2] = s->gam[2] + (int64_t)x.m * y.v + (int64_t)(-y.m) * x.v;
     s->ra_sum += o->ra_q11_20;
     s->rg_sum += o->rg_q10_21;
     s->flags |= o->flags;
