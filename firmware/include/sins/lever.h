@@ -10,7 +10,8 @@
  * configuration, fdi_cal.h), one set per accel reconfiguration (set 0
  * normal, 1 + k without sensor k).
  *
- * Per sample (lever_step, integer only, ~60 Cortex-M4 instructions):
+ * Per sample (lever_step, integer only, 279 Cortex-M4 instructions on the
+ * budget mix, docs/performance.md):
  *   w: the gyro triad Q10.21 rad/s, clipped to 40 rad/s, rounded to Q10
  *   (|w10| <= 40960); rate products Q20 (rad/s)^2, |.| <= 1600 * 2^20;
  *   wdot: the rate change per sample, Q24 rad/s, low-passed
