@@ -79,21 +79,24 @@ typedef struct {
          * COMPUTE and COMMIT, upload needs an idle calibration mode) */
         struct {
             double a[3][3];     /* the triad: counts = a omega + bias */
-            double ainv[3][3];
-            double det;
+            double ainvd[3][3]; /* its inverse */
             double kinv[3][3];  /* the accelerometers' K^-1 */
-            double nrm[9][9];   /* normal equations of the iteration (lower triangle) */
-            double jac[3][9];   /* a turn's Jacobian */
-            double res[3];      /* its residual */
-            double x[9];        /* the step */
-            double t3[3][3][3]; /* a turn's J_r, [u_b]x [v]x and their product */
             double m3[2][3][3]; /* the diagonal's normal equations, their inverse */
             double keep[19];    /* the six-position's gyro K, Kp, K0, scale */
-            double grad[9];
-            double r[CALMODE_TURNS_MAX]; /* |residual| of each turn, rad */
-            double w[CALMODE_TURNS_MAX]; /* each turn's weight in the iteration */
-            double ss;          /* sum of squared residuals of the iteration */
             double step;        /* largest relative change of the last solve */
+            /* the turns and the solve: single precision (calmode_gyro.c) */
+            float af[3][3];     /* a */
+            float ainv[3][3];   /* a^-1 */
+            float det;          /* det a */
+            float nrm[9][9];    /* normal equations of the iteration (lower triangle) */
+            float jac[3][9];    /* a turn's Jacobian */
+            float res[3];       /* its residual */
+            float x[9];         /* the step */
+            float t3[3][3][3];  /* a turn's J_r, [u_b]x [v]x and their product */
+            float grad[9];
+            float r[CALMODE_TURNS_MAX]; /* |residual| of each turn, rad */
+            float w[CALMODE_TURNS_MAX]; /* each turn's weight in the iteration */
+            float ss;           /* sum of squared residuals of the iteration */
         } gyrofit;
     } u;
 } sins_scratch_t;
