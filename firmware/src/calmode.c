@@ -147,6 +147,7 @@ void calmode_init(calmode_t *cm, const calmode_cfg_t *cfg, uint8_t present_a, ui
     cm->wait_n = 0u;
     cm->have_blk0 = false;
     cm->still = false;
+    cm->watch_n = 0u;
     cm->fit_t = 0u;
     cm->fit_iter = 0u;
     calmode_blk_reset(cm);
@@ -302,6 +303,16 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
         return 0;
     }
     if (cm->state != CALMODE_AVERAGING) {
+        if (cm->state == CALMODE_IDLE) {
+            if (cm->watch_n == 0u) { /* not armed: no test, no stale verdict */
+                if (cm->blk_n != 0u || cm->still) {
+                    calmode_blk_reset(cm);
+                    cm->still = false;
+                }
+                return 0;
+            }
+            cm->watch_n--;
+        }
         int64_t idle[4];
         (void)calmode_block(cm, raw_a, idle); /* stillness outside a capture (calmode_still) */
         return 0;

@@ -66,6 +66,8 @@ void upload_unlock(sins_app_t *app, canp_reply_t *rep)
     l->nonce = n;
     l->valid = true;
     l->t_issued = app->st.samples;
+    /* the commands it unlocks need the stillness test: armed for the nonce's life */
+    calmode_watch(&app->calm, (uint32_t)upload_secs(UNLOCK_TTL_S) + 1u);
     rep->code = CANP_CMD_UNLOCK;
     rep->err = CANP_OK;
     rep->aux = 0u;
@@ -184,6 +186,8 @@ void upload_idle(sins_app_t *app)
     }
     if (u->qn != 0u) {
         u->t_last = app->st.samples;
+        /* the end checks that the board is still: the test runs while frames come */
+        calmode_watch(&app->calm, (uint32_t)upload_secs(UPLOAD_TIMEOUT_S) + 1u);
     }
     u->qn = 0u;
     if (u->next != before && (u->next % UPLOAD_WINDOW == 0u || u->bytes == STORE_PAYLOAD_LEN)) {
@@ -254,6 +258,7 @@ void upload_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_reply_t *rep)
         u->bytes = 0u;
         u->qn = 0u;
         u->t_last = app->st.samples;
+        calmode_watch(&app->calm, (uint32_t)upload_secs(UPLOAD_TIMEOUT_S) + 1u);
         rep->aux = UPLOAD_WINDOW;
         rep->payload = STORE_PAYLOAD_LEN;
         return;

@@ -766,13 +766,15 @@ def case_upload():
                          check=True).stdout
     crc = zlib.crc32(img) & 0xFFFFFFFF
     n_chunks = (len(img) + 4) // 5  # five image bytes a chunk, the last zero-padded
-    t_un, t_end, t_read = 500000, 800000, 2800000  # in pose 0 (still 0 .. 3.0 s)
+    # in pose 0 (still 0 .. 3.0 s); UPLOAD begin after the first stillness
+    # block the UNLOCK armed (rate/10: 100 ms; issue 24)
+    t_un, t_begin, t_end, t_read = 500000, 620000, 900000, 2800000
     UPLOAD = 10
 
     def log_of(path, nonce, full=True):
         lines = [cmd(t_un, UNLOCK, 1)]
         if full:
-            lines.append(cmd(t_un + 1000, UPLOAD, 2, 0, nonce))
+            lines.append(cmd(t_begin, UPLOAD, 2, 0, nonce))
             for k in range(0, n_chunks):
                 d = bytearray(8)
                 d[0:2] = k.to_bytes(2, 'little')
@@ -780,7 +782,7 @@ def case_upload():
                 d[2:2 + len(chunk)] = chunk
                 d[7] = frame_crc(BASE + 0x15, d)
                 # one window of three chunks every 2 ms (bxCAN's FIFO holds three)
-                lines.append(candump_line(t_un + 2000 + (k // 3) * 2000 + (k % 3) * 200, BASE + 0x15, d))
+                lines.append(candump_line(t_begin + 1000 + (k // 3) * 2000 + (k % 3) * 200, BASE + 0x15, d))
             lines.append(cmd(t_end, UPLOAD, 3, 1, crc))
             lines.append(cmd(t_read, READ_CAL, 4, 20))  # accel bias x
         with open(path, 'w') as f:

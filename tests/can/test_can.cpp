@@ -880,9 +880,9 @@ TEST(Unlock, MissingWrongStaleSupersededAndReplayedNoncesAreRefused)
         at(17, CANP_CMD_COMMIT, 5, 0, n2),        // superseded
         at(18, CANP_CMD_UNLOCK, 6, 0, 0),         // n4 (n3 superseded)
         at(1030, CANP_CMD_COMMIT, 7, 0, n4),      // 5.06 s later: stale
-        at(1040, CANP_CMD_UNLOCK, 8, 0, 0),       // n5
-        at(1041, CANP_CMD_COMMIT, 9, 0, n5),      // accepted: STATE (nothing computed)
-        at(1042, CANP_CMD_COMMIT, 10, 0, n5),     // the same again: a replay
+        at(1040, CANP_CMD_UNLOCK, 8, 0, 0),       // n5 (arms the stillness test: a block of 20)
+        at(1061, CANP_CMD_COMMIT, 9, 0, n5),      // accepted, still: STATE (nothing computed)
+        at(1062, CANP_CMD_COMMIT, 10, 0, n5),     // the same again: a replay
     };
     Session s(fr, UINT32_MAX, nullptr);
     const auto un = of(s, CANP_CMD_UNLOCK);
@@ -947,7 +947,10 @@ TEST(Unlock, CommandsAreRefusedWhileTheBoardMoves)
 {
     const std::string rec = shaken(300, 700);
     const uint32_t n1 = upload_nonce_mix(1), n2 = upload_nonce_mix(2);
-    Frames fr{at(500, CANP_CMD_UNLOCK, 0, 0, 0), at(501, CANP_CMD_UPLOAD, 1, UPLOAD_BEGIN, n1),
+    // UNLOCK arms the stillness test (issue 24: outside calibration mode it
+    // runs only then); a block is rate/10 = 20 samples here: the first one
+    // after 500 is moving, the ones before 800 still (the test armed for 5 s)
+    Frames fr{at(500, CANP_CMD_UNLOCK, 0, 0, 0), at(530, CANP_CMD_UPLOAD, 1, UPLOAD_BEGIN, n1),
               at(800, CANP_CMD_UNLOCK, 2, 0, 0), at(801, CANP_CMD_UPLOAD, 3, UPLOAD_BEGIN, n2)};
     Session s(fr, UINT32_MAX, nullptr, rec);
     unlink(rec.c_str());
@@ -959,16 +962,19 @@ TEST(Unlock, CommandsAreRefusedWhileTheBoardMoves)
     EXPECT_EQ(u[1].aux, UPLOAD_WINDOW);
 }
 
-// The upload's frames: UNLOCK at sample t (the k-th), UPLOAD begin, the
-// image's chunks (skip: an index left out; upto: chunks sent), then UPLOAD
-// end with crc (all: the image's own) at sample t + 200.
+// The upload's frames: UNLOCK at sample t (the k-th), UPLOAD begin after
+// the first stillness block the UNLOCK armed (rate/10 = 20 samples at
+// demo_poses' 200 Hz), the image's chunks (skip: an index left out; upto:
+// chunks sent), then UPLOAD end with crc (all: the image's own) at sample
+// t + 200.
+constexpr uint32_t kBeginAfter = 21; // UNLOCK to UPLOAD begin, samples
 Frames upload_frames(const std::vector<uint8_t> &img, uint32_t t, uint32_t k, uint8_t ctr,
                      uint32_t upto = UINT32_MAX, uint32_t skip = UINT32_MAX, uint32_t crc_xor = 0,
                      bool end = true)
 {
     canp_cfg_t cfg{CANP_BASE_DEFAULT};
     Frames fr{at(t, CANP_CMD_UNLOCK, ctr, 0, 0),
-              at(t + 1, CANP_CMD_UPLOAD, uint8_t(ctr + 1), UPLOAD_BEGIN, upload_nonce_mix(k))};
+              at(t + kBeginAfter, CANP_CMD_UPLOAD, uint8_t(ctr + 1), UPLOAD_BEGIN, upload_nonce_mix(k))};
     const uint32_t chunks = uint32_t((img.size() + UPLOAD_CHUNK - 1) / UPLOAD_CHUNK);
     for (uint32_t i = 0; i < chunks && i < upto; i++) {
         if (i == skip) {
@@ -977,7 +983,7 @@ Frames upload_frames(const std::vector<uint8_t> &img, uint32_t t, uint32_t k, ui
         const uint32_t n = std::min<uint32_t>(UPLOAD_CHUNK, uint32_t(img.size()) - i * UPLOAD_CHUNK);
         sins_can_frame_t f;
         upload_encode_chunk(&cfg, i, &img[i * UPLOAD_CHUNK], n, &f);
-        fr.push_back({t + 2 + i / UPLOAD_WINDOW, f});
+        fr.push_back({t + kBeginAfter + 1 + i / UPLOAD_WINDOW, f});
     }
     if (end) {
         const uint32_t crc = store_crc32(0, img.data(), uint32_t(img.size())) ^ crc_xor;
@@ -1075,7 +1081,7 @@ TEST(Upload, AnInterruptedUploadTimesOutAndKeepsTheCalibration)
     UploadCase u;
     const std::vector<uint8_t> img = packed(u.up);
     Frames fr = upload_frames(img, 100, 1, 0, 90, UINT32_MAX, 0, false);
-    fr.push_back(at(100 + 2 + 30 + 400 + 50, CANP_CMD_UPLOAD, 2, UPLOAD_END,
+    fr.push_back(at(100 + kBeginAfter + 1 + 30 + 400 + 50, CANP_CMD_UPLOAD, 2, UPLOAD_END,
                     store_crc32(0, img.data(), uint32_t(img.size()))));
     Session s(fr, UINT32_MAX, u.stored());
     const auto r = of(s, CANP_CMD_UPLOAD);

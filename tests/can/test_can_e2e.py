@@ -281,8 +281,8 @@ bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
        (0.03, ENTER, {'dlc': 7}),              # rejected
        (0.04, 11, {}),                         # unknown command: rejected
        (0.05, ENTER, {}),
-       (0.15, UNLOCK, {}),                     # (the first stillness block ends at 0.1 s)
-       (0.151, COMMIT, {}),                    # STATE: nothing computed
+       (0.2, UNLOCK, {}),                      # (the first stillness block, from ENTER, ends at 0.15 s)
+       (0.201, COMMIT, {}),                    # STATE: nothing computed
        (T(0, 0.3), CAPTURE, {}),               # +x OK
        (T(0, 0.31), CAPTURE, {}),              # BUSY
        (T(0, 4.5), CAPTURE, {}),               # averaging runs into the move: MOVING

@@ -108,7 +108,8 @@ typedef struct {
     calmode_acc_t pose[CAL_SIX_POSES];
     sins_cal_t result;  /* valid in CALMODE_COMPUTED */
     cal_six_report_t rep;
-    bool still;         /* the last completed stillness block was still (every state) */
+    bool still;         /* the last completed stillness block was still */
+    uint32_t watch_n;   /* samples for which the stillness test runs in IDLE (calmode_watch) */
     /* gyro turns (docs/calmode.md, "The gyros") */
     calmode_run_t run;      /* since the last still capture */
     calmode_run_t run_avg;  /* run at the start of the running capture's averaging */
@@ -151,11 +152,23 @@ int32_t calmode_sample(calmode_t *cm, const int32_t raw_a[4], const int32_t raw_
 
 /* True when the last completed stillness block (cfg.win samples, the
  * accelerometers' variance against cfg.var_max) was still: the test of a
- * capture, run in every state outside a capture too (the unlock's
- * condition, sins/upload.h). False until the first block. O(1). */
+ * capture, run in calibration mode, and in IDLE only while calmode_watch
+ * armed it (the unlock's condition, sins/upload.h). False until the first
+ * block, and in IDLE when not armed. O(1). */
 static inline bool calmode_still(const calmode_t *cm)
 {
     return cm->still;
+}
+
+/* Run the stillness test in IDLE for the next n samples too (at least: an
+ * armed test is never shortened; its running block goes on). Issue 24:
+ * outside calibration mode the test costs nothing unless a command needs
+ * it (UNLOCK arms it for the nonce's life, an upload while it runs). O(1). */
+static inline void calmode_watch(calmode_t *cm, uint32_t n)
+{
+    if (cm->watch_n < n) {
+        cm->watch_n = n;
+    }
 }
 
 /* True while in calibration mode (flag bit 14). O(1). */
