@@ -85,6 +85,33 @@ static int32_t admit_quad(uint32_t qi, const cal_quad_t *q, const cal_board_t *b
     return fdi_build_quad(qi, q, nom, b->rate_hz, lever, fq, lever ? lev : NULL, where);
 }
 
+/* The gyro g-sensitivity (sins-cal/1 gyro.gsens), when given: with a gyro
+ * triad, every component finite and at most CAL_GSENS_MAX in magnitude. */
+static int32_t admit_gsens(const sins_cal_t *cal, cal_where_t *where)
+{
+    if (!cal->has_gsens) {
+        return SINS_OK;
+    }
+    if (!cal->has_gyro) {
+        return admit_fail(where, -SINS_ECAL_GSENS, "gyro", "gsens");
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            const double v = cal->gsens[i][j];
+            const int32_t rc = !isfinite(v) ? -SINS_ECAL_NAN
+                               : fabs(v) > CAL_GSENS_MAX ? -SINS_ECAL_GSENS : SINS_OK;
+            if (rc < 0) {
+                (void)admit_fail(where, rc, "gyro", "gsens");
+                if (where != NULL) {
+                    where->index = (int32_t)i;
+                }
+                return rc;
+            }
+        }
+    }
+    return SINS_OK;
+}
+
 /* The admission and the build in one walk: cfg NULL is the admission. */
 static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t *cfg,
                          cal_where_t *where)
@@ -103,6 +130,9 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
         rc = admit_quad(FDI_GYRO, cal->has_gyro ? &cal->gyro : NULL, b,
                         cfg != NULL ? &cfg->gyro : NULL, cfg != NULL ? &cfg->fdi.q[FDI_GYRO] : NULL,
                         NULL, cfg != NULL ? &cfg->therm.q[1] : NULL, where);
+    }
+    if (rc >= 0) {
+        rc = admit_gsens(cal, where);
     }
     if (rc < 0 || cfg == NULL) {
         return rc;

@@ -24,6 +24,7 @@ const char *sins_strerror(int32_t err)
     case SINS_ECAL_G: return "calibration g_mps2 is out of range";
     case SINS_ECAL_EQ9: return "calibration fails the |a| = g check (eq. 9) in a pose";
     case SINS_ECAL_THERMAL: return "calibration thermal model is out of range (t_ref_c, degree)";
+    case SINS_ECAL_GSENS: return "calibration gyro g-sensitivity is beyond 0.01 rad/s per m/s^2";
     case SINS_EFRAME_DLC: return "CAN frame length is not 8";
     case SINS_EFRAME_CRC: return "CAN frame checksum is wrong";
     case SINS_EFRAME_CMD: return "CAN command code is unknown";

@@ -160,6 +160,25 @@ static void store_quad_v3(store_cur_t *c, cal_quad_t *q, bool put)
     }
 }
 
+/* Version 5's addition, written (put) or read: the gyro g-sensitivity. */
+static void store_gsens(store_cur_t *c, sins_cal_t *cal, bool put)
+{
+    if (put) {
+        c->p[c->off++] = cal->has_gsens ? 1u : 0u;
+    } else {
+        cal->has_gsens = c->q[c->off++] != 0u;
+    }
+    for (uint32_t i = 0u; i < 4u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            if (put) {
+                store_put_d(c, cal->gsens[i][j]);
+            } else {
+                cal->gsens[i][j] = store_get_d(c);
+            }
+        }
+    }
+}
+
 static void store_get_quad(store_cur_t *c, cal_quad_t *q)
 {
     for (uint32_t i = 0u; i < 3u; i++) {
@@ -197,6 +216,7 @@ static uint32_t store_payload_len(uint32_t version)
     return version == 1u   ? STORE_PAYLOAD_V1_LEN
            : version == 2u ? STORE_PAYLOAD_V2_LEN
            : version == 3u ? STORE_PAYLOAD_V3_LEN
+           : version == 4u ? STORE_PAYLOAD_V4_LEN
                            : STORE_PAYLOAD_LEN;
 }
 
@@ -215,6 +235,7 @@ void store_pack(const sins_cal_t *cal, uint8_t *buf)
     for (uint32_t i = 0u; i < 4u; i++) {
         c.p[c.off++] = 0u; /* version 4: node ID none, reserved (store_write_cfg sets the ID) */
     }
+    store_gsens(&c, (sins_cal_t *)cal, true); /* version 5; put: *cal is only read */
     SINS_ASSERT(c.off == STORE_PAYLOAD_LEN);
 }
 
@@ -245,6 +266,9 @@ void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal)
     if (version >= 4u) {
         c.off += 4u; /* the output configuration: store_read_slot */
     }
+    if (version >= 5u) {
+        store_gsens(&c, cal, false);
+    }
     SINS_ASSERT(c.off == store_payload_len(version));
 }
 
@@ -254,7 +278,8 @@ static uint32_t store_slot_len(void)
 }
 
 /* Read and check one slot: 0 with *seq, *version and buf (the payload), or
- * -SINS_ENOENT. Versions 1 to 4 are read (their own payload lengths). */
+ * -SINS_ENOENT. Versions 1 to STORE_VERSION are read (their own payload
+ * lengths). */
 static int32_t store_read_slot(uint32_t slot, uint32_t *seq, uint32_t *version, uint16_t *out,
                                uint8_t *node, uint8_t *buf)
 {

@@ -61,7 +61,8 @@ CAL_WHY = {10: "NaN or infinity", 11: "a row of K or Kp is not a unit vector", 1
            15: "K0 differs from Kp K^-1", 16: "a bias is at or beyond full scale",
            17: "a sensor position is out of range", 18: "a noise figure is out of range",
            19: "coefficients do not fit the fixed-point formats", 20: "g out of range",
-           22: "the thermal model is out of range"}
+           22: "the thermal model is out of range",
+           23: "the gyro g-sensitivity is beyond 0.01 rad/s per m/s^2"}
 UPLOAD_WHY = {1: "the image is truncated (length)", 2: "the image's CRC-32 is wrong",
               3: "a chunk arrived out of order (frames lost)", 4: "the session timed out on the board",
               5: "another command interrupted the session", 6: "a data frame was malformed"}

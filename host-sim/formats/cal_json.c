@@ -462,6 +462,15 @@ int cal_json_load(const char *path, sins_cal_t *cal, char *err, size_t errlen)
         cal_quad(&c, root, "gyro", &cal->gyro, &cal->has_gyro) < 0) {
         goto out;
     }
+    /* the gyro triad's optional g-sensitivity: four rows of three (rad/s per m/s^2) */
+    if (cal->has_accel && json_object_get(json_object_get(root, "accel"), "gsens") != NULL) {
+        (void)cal_err(&c, "accel", "gsens", "only the gyro triad has a g-sensitivity (gyro.gsens)");
+        goto out;
+    }
+    if (cal->has_gyro && cal_mat(&c, json_object_get(root, "gyro"), "gyro", "gsens", &cal->gsens[0][0],
+                                 4u, false, &cal->has_gsens) < 0) {
+        goto out;
+    }
     rc = 0;
 out:
     json_decref(root);
@@ -585,7 +594,11 @@ int cal_json_save(const char *path, const sins_cal_t *cal, const char *extra, ch
         json_object_set_new(root, "accel", cal_jquad(&cal->accel));
     }
     if (cal->has_gyro) {
-        json_object_set_new(root, "gyro", cal_jquad(&cal->gyro));
+        json_t *g = cal_jquad(&cal->gyro);
+        if (cal->has_gsens) {
+            json_object_set_new(g, "gsens", cal_jmat(&cal->gsens[0][0], 4u));
+        }
+        json_object_set_new(root, "gyro", g);
     }
     if (extra != NULL) {
         json_error_t je;

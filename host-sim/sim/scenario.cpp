@@ -557,7 +557,8 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
     want_object(obj, path);
     check_keys(obj, path,
                {"axis", "misalign_deg", "scale_err", "bias", "pos_m", "noise_density", "noise_counts",
-                "bias_rw", "bias_instability", "bias_instability_tau_s", "random_walk", "bias_tc", "scale_tc"});
+                "bias_rw", "bias_instability", "bias_instability_tau_s", "random_walk", "bias_tc", "scale_tc",
+                "gsens", "gsens_dps_per_g"});
     Eigen::Vector3d v;
     const bool has_axis = get_vec3(obj, path, "axis", v, 1e3);
     Eigen::Vector3d mis;
@@ -601,6 +602,18 @@ void parse_sensor(json_t *obj, const std::string &path, int triad, int idx, sens
     parse_slow_noise(obj, path, s);
     get_poly(obj, path, "bias_tc", s.bias_tc, 1e4);
     get_poly(obj, path, "scale_tc", s.scale_tc, 1e-2);
+    const bool has_gs = json_object_get(obj, "gsens") != nullptr;
+    const bool has_gd = json_object_get(obj, "gsens_dps_per_g") != nullptr;
+    if ((has_gs || has_gd) && triad == 0) {
+        fail(join(path, has_gs ? "gsens" : "gsens_dps_per_g"), "accelerometers have no g-sensitivity");
+    }
+    if (has_gs && has_gd) {
+        fail(join(path, "gsens_dps_per_g"), "give either gsens or gsens_dps_per_g, not both");
+    }
+    if (has_gs || has_gd) { /* rad/s per m/s^2, or deg/s per g (resolved by the caller) */
+        get_vec3(obj, path, has_gs ? "gsens" : "gsens_dps_per_g", s.gsens, has_gs ? 0.1 : 50.0);
+        s.gsens_per_g = has_gd;
+    }
 }
 
 void parse_triad(json_t *root, scenario_t &sc, int triad, double scale_nom, double radius)
@@ -815,6 +828,10 @@ void parse_root(json_t *root, scenario_t &sc)
                 s.sigma = -s.sigma * unit * std::sqrt(rate / 2.0) * s.scale;
             }
             resolve_slow_noise(s, t, sc.g, rate);
+            if (s.gsens_per_g) { /* deg/s per g into rad/s per m/s^2 */
+                s.gsens *= kDeg / sc.g;
+                s.gsens_per_g = false;
+            }
             sc.has_pos = sc.has_pos || s.pos.squaredNorm() > 0.0;
         }
     }
@@ -880,6 +897,16 @@ bool scenario_t::has_thermal() const
                     return true;
                 }
             }
+        }
+    }
+    return false;
+}
+
+bool scenario_t::has_gsens() const
+{
+    for (const sensor_t &x : s[1]) {
+        if (x.gsens.squaredNorm() > 0.0) {
+            return true;
         }
     }
     return false;

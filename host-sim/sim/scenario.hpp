@@ -40,6 +40,12 @@ struct sensor_t {
      * dT = the site's temperature - temperature.t_ref_c; zeros: none */
     double bias_tc[3] = {0.0, 0.0, 0.0};
     double scale_tc[3] = {0.0, 0.0, 0.0};
+    /* gyro g-sensitivity (docs/scenario.md "gsens"): the gyro reads
+     * scale (u . omega + gsens . f) + bias, f the specific force at the
+     * origin, body frame; rad/s per m/s^2 (gsens_per_g: the key was in deg/s
+     * per g, resolved once g is known) */
+    Eigen::Vector3d gsens{0, 0, 0};
+    bool gsens_per_g = false;
 };
 
 enum class temp_profile { constant, warmup, ramp, cycle };
@@ -140,6 +146,7 @@ struct scenario_t {
     vibration_t vib;
     sampling_t samp;
     bool has_thermal() const; /* a sensor with a thermal coefficient */
+    bool has_gsens() const;   /* a gyro with a g-sensitivity */
     double duration_s() const;
 };
 

@@ -409,9 +409,11 @@ void simulator::next(sample_t &out)
         for (int b = 0; b < 4; b++) {
             const sensor_t &s = sc_.s[a][b];
             Eigen::Vector3d fi;
+            Eigen::Vector3d fo = f; /* the specific force at the origin (the g-sensitivity's) */
             if (world_) { /* the motion at this part's instant (chip B: the diagonal site) */
                 const motion_t &m = in[b == 3 ? 1 : 0][a];
                 fi = a == 0 ? m.f : m.w;
+                fo = m.f;
                 if (a == 0 && sc_.has_pos) {
                     fi += m.wd.cross(s.pos) + m.w.cross(m.w.cross(s.pos));
                 }
@@ -431,6 +433,9 @@ void simulator::next(sample_t &out)
                 b_t = d * (s.bias_tc[0] + d * (s.bias_tc[1] + d * s.bias_tc[2]));
             }
             double v = s.scale * sc_t * scale_k[a][b] * s.u.dot(fi) + s.bias + b_t;
+            if (a == 1 && s.gsens.squaredNorm() > 0.0) { /* g-sensitivity: scale (u . w + g . f) */
+                v += s.scale * sc_t * scale_k[a][b] * s.gsens.dot(fo);
+            }
             if (s.rw > 0.0) {
                 v += rw_[a][b];
                 rw_[a][b] += s.rw * sqdt * walk_[a][b].next();

@@ -69,6 +69,12 @@ bool scenario_true_cal(const scenario_t &sc, const std::string &scen_path, const
             }
         }
     }
+    cal.has_gsens = sc.has_gsens(); /* the gyros' g-sensitivity, rad/s per m/s^2 */
+    for (int i = 0; i < 4; i++) {
+        for (int c = 0; c < 3; c++) {
+            cal.gsens[i][c] = sc.s[1][i].gsens[c];
+        }
+    }
     char ebuf[512];
     std::string name;
     for (char ch : sc.name) {

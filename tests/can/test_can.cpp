@@ -1290,5 +1290,151 @@ TEST(HalSim, TemperaturesPerSiteFromTheColumns)
     hal_sim_close();
 }
 
-} // namespace
+// Issue 23: the gyro g-sensitivity (sins-cal/1 gyro.gsens) through the
+// reader and writer, the store (version 5; a version 4 slot reads as none),
+// the boot and the admission.
+sins_cal_t with_gsens()
+{
+    sins_cal_t c = demo_cal();
+    const double g[4][3] = {{1.5e-4, -2.25e-4, 3.0e-5}, {0.0, 1.0e-4, -7.5e-5},
+                            {2.0e-4, 1.0 / 3.0 * 1e-4, -1.0e-4}, {9.0e-5, 9.5e-5, 1.0e-4}};
+    c.has_gsens = true;
+    std::memcpy(c.gsens, g, sizeof g);
+    return c;
+}
 
+TEST(Gsens, JsonRoundTripIsExactAndAbsentStaysAbsent)
+{
+    const std::string path = scratch_dir() + "/gsens.cal.json";
+    char err[512];
+    for (bool on : {true, false}) {
+        const sins_cal_t c = on ? with_gsens() : demo_cal();
+        ASSERT_EQ(cal_json_save(path.c_str(), &c, nullptr, err, sizeof err), 0) << err;
+        std::ifstream f(path);
+        std::stringstream ss;
+        ss << f.rdbuf();
+        EXPECT_EQ(ss.str().find("\"gsens\"") != std::string::npos, on) << ss.str();
+        sins_cal_t back{};
+        ASSERT_EQ(cal_json_load(path.c_str(), &back, err, sizeof err), 0) << err;
+        EXPECT_EQ(back.has_gsens, on);
+        EXPECT_EQ(packed(back), packed(c)) << "every field, bit for bit";
+    }
+    // the rows are gyro x, y, z, 0, each [body x, y, z]
+    const sins_cal_t c = with_gsens();
+    ASSERT_EQ(cal_json_save(path.c_str(), &c, nullptr, err, sizeof err), 0) << err;
+    sins_cal_t back{};
+    ASSERT_EQ(cal_json_load(path.c_str(), &back, err, sizeof err), 0) << err;
+    EXPECT_EQ(back.gsens[2][1], 1.0 / 3.0 * 1e-4);
+    EXPECT_EQ(back.gsens[0][1], -2.25e-4);
+}
+
+TEST(Gsens, StoreVersionFiveCarriesItAndAVersionFourSlotReadsAsNone)
+{
+    Board b;
+    const sins_cal_t c = with_gsens();
+    store_info_t info;
+    ASSERT_EQ(store_write(&c, &info), 0);
+    EXPECT_EQ(info.version, 5u);
+    b.boot();
+    ASSERT_NE(app_cal(&b.app), nullptr) << "boot_rc " << app_stats(&b.app)->boot_rc;
+    EXPECT_TRUE(app_cal(&b.app)->has_gsens);
+    EXPECT_EQ(packed(*app_cal(&b.app)), packed(c));
+    EXPECT_EQ(STORE_PAYLOAD_LEN, STORE_PAYLOAD_V4_LEN + 97u);
+    // a version 4 slot (written before issue 23): the first
+    // STORE_PAYLOAD_V4_LEN bytes of the payload, node ID 42, header version 4
+    uint8_t *nvm = hal_sim_nvm();
+    std::memset(nvm, 0xFF, HAL_SIM_NVM_SIZE);
+    const sins_cal_t old = demo_cal();
+    auto pl = packed(old);
+    pl[STORE_PAYLOAD_V3_LEN] = 42;
+    uint8_t hdr[STORE_HDR_LEN] = {0x53, 0x41, 0x4C, 0x43, 4, 0, 0xFF, 0xFF, 9, 0, 0, 0,
+                                  uint8_t(STORE_PAYLOAD_V4_LEN & 0xFF), uint8_t(STORE_PAYLOAD_V4_LEN >> 8), 0, 0};
+    uint32_t crc = store_crc32(0, hdr, 16);
+    crc = store_crc32(crc, pl.data(), STORE_PAYLOAD_V4_LEN);
+    for (int i = 0; i < 4; i++) hdr[16 + i] = uint8_t(crc >> (8 * i));
+    std::memcpy(nvm, hdr, STORE_HDR_LEN);
+    std::memcpy(nvm + STORE_HDR_LEN, pl.data(), STORE_PAYLOAD_V4_LEN);
+    b.boot();
+    ASSERT_NE(app_cal(&b.app), nullptr) << "boot_rc " << app_stats(&b.app)->boot_rc;
+    EXPECT_EQ(app_stats(&b.app)->store.version, 4u);
+    EXPECT_EQ(app_stats(&b.app)->store.node_id, 42u);
+    EXPECT_FALSE(app_cal(&b.app)->has_gsens);
+    pl[STORE_PAYLOAD_V3_LEN] = 0; // store_pack writes node ID 0
+    EXPECT_EQ(packed(*app_cal(&b.app)), pl);
+    // a version 5 payload unpacked as version 4 ignores the tail
+    sins_cal_t v4{};
+    const auto p5 = packed(c);
+    store_unpack(p5.data(), 4u, &v4);
+    EXPECT_FALSE(v4.has_gsens);
+    EXPECT_EQ(v4.gsens[1][1], 0.0);
+}
+
+TEST(Gsens, AdmissionChecksFiniteAndAtMostTheLimitNamingTheRow)
+{
+    Board b;
+    b.boot();
+    cal_where_t w{};
+    sins_cal_t c = with_gsens();
+    EXPECT_EQ(app_load_cal(&b.app, &c, &w), 0);
+    c.gsens[1][2] = CAL_GSENS_MAX; // the limit itself is admitted
+    c.gsens[3][0] = -CAL_GSENS_MAX;
+    EXPECT_EQ(app_load_cal(&b.app, &c, &w), 0);
+    struct Case {
+        int row, col;
+        double v;
+        int32_t rc;
+    } cases[] = {{2, 1, 0.0100001, -SINS_ECAL_GSENS}, {0, 0, -0.011, -SINS_ECAL_GSENS},
+                 {3, 2, NAN, -SINS_ECAL_NAN}, {1, 0, INFINITY, -SINS_ECAL_NAN}, {2, 2, 1e300, -SINS_ECAL_GSENS}};
+    for (const Case &k : cases) {
+        sins_cal_t x = with_gsens();
+        x.gsens[k.row][k.col] = k.v;
+        w = cal_where_t{};
+        EXPECT_EQ(app_load_cal(&b.app, &x, &w), k.rc) << k.row << " " << k.col;
+        ASSERT_NE(w.triad, nullptr);
+        EXPECT_STREQ(w.triad, "gyro");
+        ASSERT_NE(w.field, nullptr);
+        EXPECT_STREQ(w.field, "gsens");
+        EXPECT_EQ(w.index, k.row);
+        x.has_gsens = false; // not given: the values are not looked at
+        EXPECT_EQ(app_load_cal(&b.app, &x, &w), 0);
+    }
+    // a g-sensitivity without a gyro triad is refused
+    sins_cal_t ng = with_gsens();
+    ng.has_gyro = false;
+    EXPECT_EQ(app_load_cal(&b.app, &ng, &w), -SINS_ECAL_GSENS);
+    EXPECT_STREQ(w.field, "gsens");
+    EXPECT_EQ(w.index, -1);
+}
+
+// The CAN upload carries gsens (the store's payload, version 5): an image
+// with one is put in force exactly; one beyond the limit is refused with
+// the admission's code, the gyro triad and the row.
+TEST(Gsens, TheUploadCarriesItAndRefusesOneBeyondTheLimit)
+{
+    {
+        UploadCase u;
+        u.up = with_gsens();
+        const std::vector<uint8_t> img = packed(u.up);
+        Session s(upload_frames(img, 100, 1, 0), UINT32_MAX, u.stored());
+        const auto r = of(s, CANP_CMD_UPLOAD);
+        ASSERT_EQ(r.size(), 2u);
+        EXPECT_EQ(r[1].err, CANP_OK) << int(r[1].aux);
+        ASSERT_NE(app_cal(&s.app), nullptr);
+        EXPECT_TRUE(app_cal(&s.app)->has_gsens);
+        EXPECT_EQ(packed(*app_cal(&s.app)), img);
+    }
+    UploadCase u;
+    u.up = with_gsens();
+    u.up.gsens[2][0] = 0.02;
+    const std::vector<uint8_t> img = packed(u.up);
+    Session s(upload_frames(img, 100, 1, 0), UINT32_MAX, u.stored());
+    const auto r = of(s, CANP_CMD_UPLOAD);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_EQ(r[1].err, CANP_ERR_CALCHECK);
+    EXPECT_EQ(r[1].aux, uint8_t(SINS_ECAL_GSENS));
+    EXPECT_EQ(r[1].payload & 3u, 2u) << "in the gyro triad";
+    EXPECT_EQ(int32_t(r[1].payload >> 8) - 1, 2) << "row 2 (gyro z)";
+    u.kept(s);
+}
+
+} // namespace

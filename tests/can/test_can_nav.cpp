@@ -452,7 +452,7 @@ TEST(Config, NodeIdSetByConfigKeptInTheStoreAndInForceAfterABoot)
     EXPECT_EQ(again.dc.node_id, 77u);
     EXPECT_EQ(again.proto, APP_PROTO_DRONECAN);
     EXPECT_EQ(again.decim, 5u);
-    EXPECT_EQ(app_stats(&again)->store.version, 4u);
+    EXPECT_EQ(app_stats(&again)->store.version, STORE_VERSION);
     EXPECT_EQ(app_stats(&again)->store.node_id, 77u);
     ASSERT_NE(app_cal(&again), nullptr);
     // a target given --node-id keeps its own
@@ -497,7 +497,7 @@ TEST(Config, NodeIdWithoutAStoredOneAndFromOlderSlots)
     ASSERT_EQ(store_write_out(&cal, STORE_OUT_WORD(APP_PROTO_SINS, 10), &info), 0);
     EXPECT_EQ(info.node_id, 33u) << "store_write_out carries the node ID over";
     uint8_t *slot = hal_sim_nvm() + uint32_t(info.slot) * (HAL_SIM_NVM_SIZE / 2u);
-    ASSERT_EQ(slot[4], 4u);
+    ASSERT_EQ(slot[4], STORE_VERSION);
     slot[4] = 3u;
     slot[12] = uint8_t(STORE_PAYLOAD_V3_LEN & 0xFFu);
     slot[13] = uint8_t(STORE_PAYLOAD_V3_LEN >> 8);

@@ -140,6 +140,9 @@ put(C, "good_bom.json", b"\xef\xbb\xbf" + good_cal.encode())
 put(C, "good_one_line.json", json.dumps(base) + "\n")
 put(C, "good_extra_keys.json", dump(dict(base, report={"date": "2026-12-13", "rms": [1, 2]}, accel=dict(base["accel"], comment="x"))))
 put(C, "good_no_gyro.json", dump({k: v for k, v in base.items() if k != "gyro"}))
+# a g-sensitivity of zero (issue 23): given, but it changes no byte
+put(C, "good_gsens_zero.json", dump(dict(base, gyro=dict(base["gyro"], gsens=[[0.0, 0.0, 0.0]] * 4))))
+GS = [[1e-4, -2e-4, 3e-4], [0.0, 1e-4, 0.0], [2e-4, 0.0, -1e-4], [1e-4, 1e-4, 1e-4]]
 
 def bad(name, d, needle, reason, after=None, elem=None):
     """elem: the index of the offending element of needle's array (indent 2:
@@ -148,7 +151,7 @@ def bad(name, d, needle, reason, after=None, elem=None):
     text = d if isinstance(d, str) else dump(d)
     line = line_of(text, needle, after) if needle else 1
     if elem is not None:
-        line += 1 + elem * (5 if needle in ('"K"', '"pos_m"') else 1)
+        line += 1 + elem * (5 if needle in ('"K"', '"pos_m"', '"gsens"') else 1)
     put(C, name, text, "%d: %s" % (line, reason))
 
 def mod(f):
@@ -203,6 +206,18 @@ bad("bad_pos_far.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(0, [5.0, 0
 # dry run of the FDI set-up refuses it, at the field's line (issue 10)
 bad("bad_pos_09m_lever.json", mod(lambda d: d["accel"]["pos_m"].__setitem__(1, [0.9, 0, 0])), '"pos_m"', "accel.pos_m: calibration does not fit the fixed-point formats")
 bad("bad_noise_negative.json", mod(lambda d: d["accel"]["noise"].__setitem__(0, -1.0)), '"noise"', "accel.noise[0]: ", elem=0)
+# gyro.gsens (issue 23): four rows of three, at most 0.01 rad/s per m/s^2, gyro only
+def with_gs(g):
+    return mod(lambda d: d["gyro"].update(gsens=g))
+bad("bad_gsens_3_rows.json", with_gs(GS[:3]), '"gsens"', "gyro.gsens: must be 4 rows of 3 numbers")
+bad("bad_gsens_scalar.json", with_gs(1e-4), '"gsens"', "gyro.gsens: must be 4 rows of 3 numbers")
+bad("bad_gsens_row_2.json", with_gs(GS[:3] + [[1e-4, 1e-4]]), '"gsens"', "gyro.gsens: a row is not an array of 3 numbers")
+bad("bad_gsens_string.json", with_gs(GS[:3] + [[1e-4, "1e-4", 1e-4]]), '"gsens"', "gyro.gsens: holds a value that is not a number")
+bad("bad_gsens_in_accel.json", mod(lambda d: d["accel"].update(gsens=GS)), '"gsens"', "accel.gsens: only the gyro triad has a g-sensitivity")
+bad("bad_gsens_too_large.json", with_gs(GS[:2] + [[2e-4, 0.0101, -1e-4]] + GS[3:]), '"gsens"',
+    "gyro.gsens[2]: calibration gyro g-sensitivity is beyond 0.01 rad/s per m/s^2", elem=2)
+bad("bad_gsens_negative_large.json", with_gs(GS[:3] + [[1e-4, 1e-4, -0.02]]), '"gsens"',
+    "gyro.gsens[3]: calibration gyro g-sensitivity is beyond", elem=3)
 bad("bad_huge_integer.json", good_cal.replace('"g_mps2": 9.80665', '"g_mps2": 1' + '0' * 400), '"g_mps2"', "")
 put(C, "bad_nul_byte.json", good_cal.replace('"gyro"', '"gy\x00ro"'), "")
 with open(os.path.join(C, "bad_nul_byte.json.expect"), "w") as f:

@@ -2,7 +2,7 @@
 // shared INTERFACES.md section 1 (docs/formats.md),
 //   m_i = s_i * dot(u_i, f_i) + b_i (+ noise), rounded and clipped,
 //   f_i = f + wdot x r_i + w x (w x r_i) for an accelerometer at r_i,
-//   f_i = w for a gyro,
+//   f_i = w for a gyro (with a g-sensitivity g_i: s_i (u_i . w + g_i . f) + b_i),
 // in one place, for every test that makes counts from a truth (the FDI
 // simulator, the calibration unit tests, the quad reference tests, the
 // simulator's own check). A sensor quad is described by its rows of K and
@@ -66,6 +66,14 @@ inline double accel(const cal_quad_t &q, int j, const Eigen::Vector3d &f, const 
 inline double gyro(const cal_quad_t &q, int j, const Eigen::Vector3d &w)
 {
     return reading(axis(q, j), q.scale[j], q.bias[j], w);
+}
+
+// Gyro j with a g-sensitivity gj (rad/s per m/s^2, issue 23: sins-cal/1
+// gyro.gsens): s (u . w + gj . f) + b, f the specific force at the origin.
+inline double gyro(const cal_quad_t &q, int j, const Eigen::Vector3d &w, const Eigen::Vector3d &gj,
+                   const Eigen::Vector3d &f)
+{
+    return q.scale[j] * (axis(q, j).dot(w) + gj.dot(f)) + q.bias[j];
 }
 
 // A quad in Eigen form: rows u_x, u_y, u_z of K, u0, scales, biases.

@@ -180,7 +180,7 @@ class Upload(unittest.TestCase):
         FakeBus.LEN = len(self.img)
 
     def test_image_is_the_stores_payload(self):
-        self.assertEqual(len(self.img), 1384)  # STORE_PAYLOAD_LEN of store version 4
+        self.assertEqual(len(self.img), 1481)  # STORE_PAYLOAD_LEN of store version 5
         self.assertEqual(self.img, sc.upload_image(self.cal), "deterministic")
         g = struct.unpack("<d", self.img[:8])[0]  # the payload starts with g (docs/store.md)
         self.assertAlmostEqual(g, 9.80665, places=9)
@@ -215,7 +215,7 @@ class Upload(unittest.TestCase):
     def test_interface_down_mid_upload_is_a_clear_error(self):
         a = Args()
         a.cal = self.cal
-        with self.assertRaisesRegex(RuntimeError, r"upload interrupted after 45 of 1384 bytes: CAN interface "
+        with self.assertRaisesRegex(RuntimeError, r"upload interrupted after 45 of 1481 bytes: CAN interface "
                                     r"'vcan0': Network is down; the board keeps its calibration"):
             sc.upload(fake_board(FakeBus(down_after=2 + 10)), a)
 

@@ -6,11 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "sensor_model.hpp"
+
+extern "C" {
+#include "cal_json.h"
+}
 
 namespace {
 
@@ -91,6 +96,64 @@ TEST(Sim, StaticPoseReproducesTheModelExactly)
             EXPECT_EQ(v[k].m[1][i], 3) << "gyro bias 3.2 rounds to 3";
         }
     }
+}
+
+// Issue 23: a gyro's g-sensitivity, in rad/s per m/s^2 or in deg/s per g,
+// reads s (u . w + g . f) + b on every pose (the tests' sensor model), and
+// --cal-out's truth carries it as gyro.gsens (read back through the
+// sins-cal/1 reader).
+TEST(Sim, GyroGSensitivityOnEveryPoseAndInTheTrueCalibration)
+{
+    const sim::scenario_t sc = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+      "gyro_lsb_per_dps": 131, "gyro_fs_counts": 262143,
+      "gyro": {"all": {"bias": 2.25, "gsens": [2e-4, -1e-4, 3e-4]},
+               "y": {"gsens_dps_per_g": [0.1, 0.2, -0.05]},
+               "0": {"gsens": [0, 0, 0]}},
+      "segments": [{"type": "static", "face_up": "+x", "duration_s": 0.1},
+                   {"type": "static", "face_up": "-y", "duration_s": 0.1},
+                   {"type": "static", "face_up": "+z", "duration_s": 0.1}]})");
+    ASSERT_TRUE(sc.has_gsens());
+    const double g = 9.80665, deg = kPi / 180.0;
+    const Eigen::Vector3d gs[4] = {{2e-4, -1e-4, 3e-4}, Eigen::Vector3d(0.1, 0.2, -0.05) * (deg / g),
+                                   {2e-4, -1e-4, 3e-4}, {0, 0, 0}};
+    cal_quad_t q{};
+    for (int i = 0; i < 3; i++) {
+        q.K[i][i] = 1.0;
+        q.Kp[i] = 1.0 / std::sqrt(3.0);
+    }
+    for (int j = 0; j < 4; j++) {
+        q.scale[j] = 131.0 / deg;
+        q.bias[j] = 2.25;
+    }
+    const auto v = run(sc, 1);
+    ASSERT_EQ(v.size(), 30u);
+    const Eigen::Vector3d f_pose[3] = {{g, 0, 0}, {0, -g, 0}, {0, 0, g}};
+    for (size_t k = 0; k < v.size(); k++) {
+        const Eigen::Vector3d &f = f_pose[k / 10];
+        for (int j = 0; j < 4; j++) {
+            const double m = sensor_model::gyro(q, j, Eigen::Vector3d::Zero(), gs[j], f);
+            EXPECT_EQ(v[k].m[1][j], static_cast<int32_t>(std::llround(m))) << "row " << k << " gyro " << j;
+        }
+    }
+    EXPECT_EQ(v[0].m[1][0], 17) << "2e-4 rad/s per m/s^2 at 1 g: 14.72 counts + 2.25";
+    // the truth as sins-cal/1, read back
+    const std::string path = ::testing::TempDir() + "gsens_truth.cal.json";
+    std::string err;
+    ASSERT_TRUE(sim::scenario_true_cal(sc, "t.json", path, err)) << err;
+    sins_cal_t cal{};
+    char ebuf[256];
+    ASSERT_EQ(cal_json_load(path.c_str(), &cal, ebuf, sizeof ebuf), 0) << ebuf;
+    ASSERT_TRUE(cal.has_gsens);
+    for (int j = 0; j < 4; j++)
+        for (int c = 0; c < 3; c++) EXPECT_DOUBLE_EQ(cal.gsens[j][c], gs[j][c]) << j << " " << c;
+    // without the key: none
+    const sim::scenario_t plain = parse(R"({"format": "sins-scenario/1", "rate_hz": 100,
+      "segments": [{"type": "static", "face_up": "+x", "duration_s": 0.1}]})");
+    EXPECT_FALSE(plain.has_gsens());
+    ASSERT_TRUE(sim::scenario_true_cal(plain, "t.json", path, err)) << err;
+    ASSERT_EQ(cal_json_load(path.c_str(), &cal, ebuf, sizeof ebuf), 0) << ebuf;
+    EXPECT_FALSE(cal.has_gsens);
+    std::remove(path.c_str());
 }
 
 double stddev(const std::vector<double> &x)

@@ -257,7 +257,7 @@ TEST(Errors, OneSpaceEveryCodeHasItsOwnName)
         for (const auto &m : names) EXPECT_NE(m, n) << e;
         names.push_back(n);
     }
-    EXPECT_EQ(names.size(), 24u); // 6 general, 13 calibration, 5 frame codes
+    EXPECT_EQ(names.size(), 25u); // 6 general, 14 calibration, 5 frame codes
     const int32_t frame[] = {SINS_EFRAME_DLC, SINS_EFRAME_CRC, SINS_EFRAME_CMD, SINS_EFRAME_COUNTER,
                              SINS_EFRAME_ARG};
     for (const int32_t f : frame)

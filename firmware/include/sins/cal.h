@@ -92,8 +92,16 @@ typedef struct {
     double g_mps2;
     bool has_accel;
     bool has_gyro;
+    bool has_gsens; /* gsens given (sins-cal/1 gyro.gsens); false: none, as before */
     cal_quad_t accel;
     cal_quad_t gyro;
+    /* The gyro triad's g-sensitivity (sins-cal/1 gyro.gsens, docs/formats.md;
+     * kept here, not in cal_quad_t: the accel triad has none, and RAM is
+     * short): gyro i (rows x, y, z, 0) reads
+     *   m_i = s_i (u_i . omega + gsens[i] . f) + b_i,
+     * f the specific force in the body frame (m/s^2, the corrected accel
+     * triad); rad/s per m/s^2, columns body x, y, z. Valid if has_gsens. */
+    double gsens[4][3];
 } sins_cal_t;
 
 #define SINS_G_DEFAULT 9.80665
@@ -112,13 +120,14 @@ typedef struct {
 #define CAL_POS_MAX_M 1.0
 #define CAL_T_MIN_C (-60.0)       /* a thermal model's t_ref_c within [-60, 125] C */
 #define CAL_T_MAX_C 125.0
+#define CAL_GSENS_MAX 0.01        /* |gsens component|, max, rad/s per m/s^2 */
 
 /* Where a calibration was found wanting: the sins-cal/1 field (JSON path
  * triad.field, e.g. "accel" "scale") and the row or sensor index. */
 typedef struct {
     const char *triad; /* "accel", "gyro", or NULL for a top-level field */
     const char *field; /* "g_mps2", "K", "Kp", "K0", "scale", "bias", "pos_m", "noise",
-                          "thermal", "allan", "resid" */
+                          "thermal", "allan", "resid", "gsens" */
     int32_t index;     /* row of K, sensor x, y, z, 0 as 0..3, or -1 (the whole field) */
 } cal_where_t;
 

@@ -40,6 +40,7 @@ typedef int64_t q63_t;
 #define SINS_ECAL_G 20      /* g_mps2 out of range */
 #define SINS_ECAL_EQ9 21    /* |a| = g check (eq. 9) fails in a pose */
 #define SINS_ECAL_THERMAL 22 /* thermal model out of range (t_ref, degree) */
+#define SINS_ECAL_GSENS 23  /* gyro g-sensitivity beyond CAL_GSENS_MAX (or without a gyro triad) */
 /* A received CAN frame that is not a valid command (canp_rx and the host
  * decoders; counted, never acted on). */
 #define SINS_EFRAME_DLC 30     /* DLC is not 8 */

@@ -14,10 +14,12 @@
  * fit's residuals and range and the calibration's own residuals after
  * version 2's; version 4 (written) ends the payload with 4 bytes of output
  * configuration beside the header's word: the DroneCAN node ID (0 none:
- * the target's own) and 3 reserved zero bytes. Version 1 slots (638 bytes
- * of payload, no thermal model, no noise model), version 2 and version 3
- * slots are still read (the missing fields take their defaults: no
- * residuals, the default thermal range, no node ID).
+ * the target's own) and 3 reserved zero bytes; version 5 (written) ends it
+ * with the gyro g-sensitivity (has_gsens, then gsens[4][3] row by row).
+ * Version 1 slots (638 bytes of payload, no thermal model, no noise model)
+ * and versions 2 to 4 are still read (the missing fields take their
+ * defaults: no residuals, the default thermal range, no node ID, no
+ * g-sensitivity).
  *
  * The newest valid slot wins (sequence compared modulo 2^32). A write goes
  * to the other slot: erase, program the payload, program the header last,
@@ -32,7 +34,7 @@
 #include "sins_types.h"
 
 #define STORE_MAGIC 0x434C4153u
-#define STORE_VERSION 4u
+#define STORE_VERSION 5u
 #define STORE_HDR_LEN 20u
 #define STORE_PAYLOAD_V1_LEN 638u /* 8 + 2 + 2 * (39 * 8 + 2) */
 /* v1 + 2 * (thermal: 1 + 8 + 4 + 4 + 24 * 8; allan: 1 + 12 * 8) */
@@ -40,7 +42,9 @@
 /* v2 + 2 * (thermal residuals and range: 6 * 8; residuals: 1 + 2 * 8) */
 #define STORE_PAYLOAD_V3_LEN (STORE_PAYLOAD_V2_LEN + 2u * (6u * 8u + 1u + 2u * 8u))
 /* v3 + the output configuration's node ID and 3 reserved bytes */
-#define STORE_PAYLOAD_LEN (STORE_PAYLOAD_V3_LEN + 4u)
+#define STORE_PAYLOAD_V4_LEN (STORE_PAYLOAD_V3_LEN + 4u)
+/* v4 + the gyro g-sensitivity: has_gsens, then gsens row by row (1 + 12 * 8) */
+#define STORE_PAYLOAD_LEN (STORE_PAYLOAD_V4_LEN + 1u + 12u * 8u)
 
 /* The output configuration word (CAN CONFIG, docs/can.md): bits 0-9 the
  * decimation (1..INCR_N_MAX, 0 off), bits 10-11 the protocol (APP_PROTO_*),
@@ -54,7 +58,7 @@
 typedef struct {
     int32_t slot;     /* slot in force (0, 1) or -1 */
     uint32_t seq;     /* its sequence number */
-    uint32_t version; /* its payload version (1, 2, 3) */
+    uint32_t version; /* its payload version (1 to STORE_VERSION) */
     uint16_t out_cfg; /* its output configuration word (STORE_OUT_NONE: none) */
     uint8_t node_id;  /* its DroneCAN node ID (0: none, before version 4) */
 } store_info_t;
@@ -64,7 +68,7 @@ uint32_t store_crc32(uint32_t crc, const uint8_t *d, uint32_t n);
 
 /* Serialise (the current version's payload, node ID 0; buf
  * STORE_PAYLOAD_LEN bytes) / deserialise the calibration of a payload of
- * the given version (1 to 4; buf that version's length). */
+ * the given version (1 to STORE_VERSION; buf that version's length). */
 void store_pack(const sins_cal_t *cal, uint8_t *buf);
 void store_unpack(const uint8_t *buf, uint32_t version, sins_cal_t *cal);
 
