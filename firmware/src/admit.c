@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "sins/fdi_cal.h"
+#include "sins/gsens.h"
 #include "sins/therm_cal.h"
 
 #include "scratch.h"
@@ -86,8 +87,13 @@ static int32_t admit_quad(uint32_t qi, const cal_quad_t *q, const cal_board_t *b
 }
 
 /* The gyro g-sensitivity (sins-cal/1 gyro.gsens), when given: with a gyro
- * triad, every component finite and at most CAL_GSENS_MAX in magnitude. */
-static int32_t admit_gsens(const sins_cal_t *cal, cal_where_t *where)
+ * triad, every component finite and at most CAL_GSENS_MAX in magnitude;
+ * folded with the gyro scales into the per-sample coefficients (gsens.h:
+ * k_ij = s_i g_ij in Q11.20 counts per m/s^2, sum_j |k_ij| < 2^31 in Q20,
+ * else -SINS_ECAL_FIXED) into *g (NULL: checked only). On a board without
+ * gyros, or a diagonal sensor the board lacks, the coefficients are 0. */
+static int32_t admit_gsens(const sins_cal_t *cal, const cal_board_t *b, gsens_cfg_t *g,
+                           cal_where_t *where)
 {
     if (!cal->has_gsens) {
         return SINS_OK;
@@ -96,17 +102,31 @@ static int32_t admit_gsens(const sins_cal_t *cal, cal_where_t *where)
         return admit_fail(where, -SINS_ECAL_GSENS, "gyro", "gsens");
     }
     for (uint32_t i = 0u; i < 4u; i++) {
+        const bool used = (b->gyro.present & (1u << i)) != 0u;
+        int64_t k[3];
+        int64_t sum = 0;
+        int32_t rc = SINS_OK;
         for (uint32_t j = 0u; j < 3u; j++) {
             const double v = cal->gsens[i][j];
-            const int32_t rc = !isfinite(v) ? -SINS_ECAL_NAN
-                               : fabs(v) > CAL_GSENS_MAX ? -SINS_ECAL_GSENS : SINS_OK;
-            if (rc < 0) {
-                (void)admit_fail(where, rc, "gyro", "gsens");
-                if (where != NULL) {
-                    where->index = (int32_t)i;
-                }
-                return rc;
+            if (rc == SINS_OK) {
+                rc = !isfinite(v) ? -SINS_ECAL_NAN : fabs(v) > CAL_GSENS_MAX ? -SINS_ECAL_GSENS : SINS_OK;
             }
+            /* admitted scales and |v| <= 0.01: |k| far below 2^62 */
+            k[j] = used && rc == SINS_OK ? llround(ldexp(cal->gyro.scale[i] * v, (int)GSENS_K_FRAC)) : 0;
+            sum += k[j] < 0 ? -k[j] : k[j];
+        }
+        if (rc == SINS_OK && sum > INT32_MAX) {
+            rc = -SINS_ECAL_FIXED;
+        }
+        if (rc < 0) {
+            (void)admit_fail(where, rc, "gyro", "gsens");
+            if (where != NULL) {
+                where->index = (int32_t)i;
+            }
+            return rc;
+        }
+        for (uint32_t j = 0u; g != NULL && j < 3u; j++) {
+            g->k_q20[i][j] = (q31_t)k[j]; /* |k| < 2^31 */
         }
     }
     return SINS_OK;
@@ -132,12 +152,14 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
                         NULL, cfg != NULL ? &cfg->therm.q[1] : NULL, where);
     }
     if (rc >= 0) {
-        rc = admit_gsens(cal, where);
+        rc = admit_gsens(cal, b, cfg != NULL ? &cfg->gsens : NULL, where);
     }
     if (rc < 0 || cfg == NULL) {
         return rc;
     }
     cfg->therm.on = cfg->therm.q[0].on || cfg->therm.q[1].on;
+    cfg->gsens.on = cal->has_gsens && b->gyro.present != 0u;
+    cfg->gsens.fs_counts = b->gyro.fs_counts;
     cfg->lever.on = cal->has_accel && cal->accel.has_pos && b->gyro.present != 0u;
     cfg->fdi.g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
     cfg->fdi.period_us = 1000000u / b->rate_hz;

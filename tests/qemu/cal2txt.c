@@ -62,6 +62,10 @@ int main(int argc, char **argv)
             cal.has_gyro ? 1 : 0);
     put_quad(f, &cal.accel);
     put_quad(f, &cal.gyro);
+    if (cal.has_gsens) { /* optional tail (issue 23): the gyro g-sensitivity */
+        fputs(" gsens", f);
+        put_arr(f, &cal.gsens[0][0], 12u);
+    }
     if (fclose(f) != 0) {
         fprintf(stderr, "sins-cal2txt: %s: write error\n", argv[2]);
         return 2;

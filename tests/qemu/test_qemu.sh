@@ -98,6 +98,26 @@ awk -F, 'BEGIN { OFS = "," } /^#/ { print; next } { NF = NF - 1; print }' "$tmp/
 compare "generated: thermal compensation, temp_0 missing" "$tmp/warm3.csv" "$tmp/warm.cal.json"
 awk -F, 'BEGIN { OFS = "," } /^#/ { print; next } { NF = NF - 4; print }' "$tmp/warm.csv" > "$tmp/warm0.csv"
 compare "generated: thermal model, no temperatures" "$tmp/warm0.csv" "$tmp/warm.cal.json"
+# gyro g-sensitivity (issue 23): a tilting, turning flight whose gyros see
+# 0.05-0.2 deg/s per g, with its truth's gsens; the same recording with the
+# gyros pushed to full scale (the compensation's saturation), and with gsens
+# at the admission's limit
+cat > "$tmp/gs.json" <<'EOF2'
+{"format": "sins-scenario/1", "rate_hz": 1000, "seed": 23,
+ "accel_lsb_per_g": 8192, "accel_fs_counts": 131071, "gyro_lsb_per_dps": 131, "gyro_fs_counts": 262143,
+ "accel": {"all": {"noise_counts": 3}},
+ "gyro": {"all": {"noise_counts": 4, "gsens_dps_per_g": [0.05, -0.1, 0.2]},
+          "y": {"gsens_dps_per_g": [-0.2, 0.15, 0.02]}, "0": {"gsens_dps_per_g": [0.1, 0.1, -0.1]}},
+ "segments": [{"type": "flight", "duration_s": 4, "intensity": 2}]}
+EOF2
+"$hbin/sins-sim" "$tmp/gs.json" -o "$tmp/gs.csv" --cal-out "$tmp/gs.cal.json"
+compare "generated: gyro g-sensitivity, tilting flight" "$tmp/gs.csv" "$tmp/gs.cal.json"
+awk -F, 'BEGIN { OFS = "," } /^#/ || /^t_us/ { print; next } NR % 7 == 0 { $6 = 262143; $9 = -262143 } { print }' \
+    "$tmp/gs.csv" > "$tmp/gssat.csv"
+compare "generated: gyro g-sensitivity, gyros at full scale" "$tmp/gssat.csv" "$tmp/gs.cal.json"
+sed 's/"gsens": \[/"gsens": [[0.01, -0.01, 0.01], [-0.01, 0.01, -0.01], [0.01, 0.01, 0.01], [-0.01, -0.01, -0.01]], "gsens_was": [/' \
+    "$tmp/gs.cal.json" > "$tmp/gsmax.cal.json"
+compare "generated: gyro g-sensitivity at its limit" "$tmp/gs.csv" "$tmp/gsmax.cal.json"
 printf '# sins-recording v1\n# rate_hz=100\nt_us,az,ay,ax,gx,gy,gz\n10,4096,0,0,1,2,3\n20,0,4096,0,-4,5,6\n' > "$tmp/nodiag.csv"
 compare "generated: no diagonal sensors" "$tmp/nodiag.csv" "$demo"
 compare "generated: no diagonal sensors, no cal" "$tmp/nodiag.csv"

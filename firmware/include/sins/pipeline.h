@@ -3,7 +3,9 @@
  * eight raw counts of a sample into its output record. The application
  * (app.h), the FDI test simulator and the benchmarks all call it.
  *
- *   raw counts -> quad_run (accel, gyro; fdi_coef's set: normal, or without
+ *   raw counts -> quad_run (accel; then the gyro's counts corrected for the
+ *   g-sensitivity from that accel triad when the calibration has one,
+ *   gsens.h) -> quad_run (gyro; both quads: fdi_coef's set: normal, or without
  *   the isolated sensor, folded with the thermal compensation when the
  *   calibration has a thermal model, therm.h) -> lever_step (accel) ->
  *   fdi_step -> output record (saturation, FDI, thermal and caller flags;
@@ -19,6 +21,7 @@
 
 #include "fdi.h"
 #include "flags.h"
+#include "gsens.h"
 #include "lever.h"
 #include "output.h"
 #include "quad.h"
@@ -30,6 +33,7 @@ typedef struct {
     fdi_cfg_t fdi;
     lever_cfg_t lever;
     therm_cfg_t therm; /* thermal compensation (off without a thermal model) */
+    gsens_cfg_t gsens; /* gyro g-sensitivity compensation (off without gsens) */
     uint8_t avail; /* SINS_OUT_* the board can produce */
 } pipe_cfg_t;
 
@@ -103,12 +107,23 @@ SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pi
         flags |= therm_step(&c->therm, &s->therm, &ca, &cg);
     }
     const uint32_t sa = quad_run(ca, in->raw_a, &qa);
-    const uint32_t sg = quad_run(cg, in->raw_g, &qg);
+    /* the gyro input stage: with a g-sensitivity, the counts the gyro quad
+     * and the fault detector see are corrected from this accel triad */
+    const int32_t *raw_g = in->raw_g;
+    int32_t mg[QUAD_N];
+    uint32_t sg;
+    if (!c->gsens.on) {
+        sg = quad_run(cg, raw_g, &qg);
+    } else {
+        sg = gsens_apply(&c->gsens, qa.x, raw_g, mg);
+        raw_g = mg;
+        sg |= quad_run(cg, raw_g, &qg);
+    }
     flags |= pipe_sat_flags(sa, sg, c->avail);
     if (c->lever.on) {
         lever_step(&c->lever, &s->lever, s->fdi.q[FDI_ACCEL].iso, &qg, &qa);
     }
-    flags |= fdi_step(&c->fdi, &s->fdi, in->t_us, in->raw_a, in->raw_g, in->read_err, &qa, &qg);
+    flags |= fdi_step(&c->fdi, &s->fdi, in->t_us, in->raw_a, raw_g, in->read_err, &qa, &qg);
     /* reconfigured quads have no parity left: their residual is not published */
     uint8_t avail = c->avail;
     if ((flags & SINS_F_ACCEL_RECONF) != 0u) {

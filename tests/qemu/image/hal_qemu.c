@@ -233,6 +233,16 @@ int32_t hal_qemu_load_cal(const char *path, sins_cal_t *cal)
     while (*s == ' ' || *s == '\n' || *s == '\t' || *s == '\r') {
         s++;
     }
+    if (strncmp(s, "gsens", 5u) == 0) { /* the optional g-sensitivity */
+        s += 5;
+        cal->has_gsens = true;
+        if (!qemu_cal_arr(&s, &cal->gsens[0][0], 12u)) {
+            return qemu_cal_fail(path, "malformed or missing number");
+        }
+        while (*s == ' ' || *s == '\n' || *s == '\t' || *s == '\r') {
+            s++;
+        }
+    }
     if (*s != '\0') {
         return qemu_cal_fail(path, "trailing data");
     }

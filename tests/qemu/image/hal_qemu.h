@@ -31,7 +31,8 @@ void hal_qemu_puts(const char *s);
  * order: g_mps2 has_accel has_gyro, then for accel and then gyro:
  * K[3][3] Kp[3] K0[3] scale[4] bias[4] pos_m[4][3] noise[4] has_pos has_noise
  * has_thermal t_ref_c t_min_c t_max_c bias_deg[4] scale_deg[4] bias_poly[4][3]
- * scale_poly[4][3] thermal.resid[4] has_resid resid.parity resid.norm.
+ * scale_poly[4][3] thermal.resid[4] has_resid resid.parity resid.norm;
+ * optionally (issue 23) the token "gsens" and the gyro's gsens[4][3].
  * 0, or -1 with the reason in hal_qemu_error().
  */
 int32_t hal_qemu_load_cal(const char *path, sins_cal_t *cal);
