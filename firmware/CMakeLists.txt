@@ -14,6 +14,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/src/lever.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fdi.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/therm.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/skew.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/fmt.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/canp.c
     ${CMAKE_CURRENT_SOURCE_DIR}/src/calmode.c
@@ -28,6 +29,7 @@ set(SINS_PER_SAMPLE_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/lever.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fdi.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/therm.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/skew.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/pipeline.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/output.h
     ${CMAKE_CURRENT_SOURCE_DIR}/include/sins/fmt.h
@@ -50,6 +52,8 @@ add_library(sins_core STATIC
     src/admit.c
     src/therm.c
     src/therm_cal.c
+    src/skew.c
+    src/skew_cal.c
     src/errors.c
     src/scratch.c)
 target_include_directories(sins_core PUBLIC include)

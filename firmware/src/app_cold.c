@@ -10,6 +10,7 @@
 #include "sins/app.h"
 
 #include "sins/flags.h"
+#include "sins/skew_cal.h"
 #include "sins_hal.h"
 
 #include "app_impl.h"
@@ -283,6 +284,7 @@ uint32_t app_idle(sins_app_t *app)
 {
     app_pending_t *p = &app->pending;
     const uint32_t n = p->n;
+    skew_idle(&app->pipe.skew, &app->ps.skew); /* a completed block's skew fit (sins/skew_cal.h) */
     upload_idle(app); /* the data frames received before the commands (an UPLOAD end) */
     for (uint32_t i = 0u; i < n; i++) {
         const uint8_t cmd = p->cmd[i];
@@ -325,6 +327,11 @@ uint32_t app_idle(sins_app_t *app)
         }
     }
     return n;
+}
+
+int32_t app_skew_ns(const sins_app_t *app, int32_t *sd_ns)
+{
+    return skew_estimate_ns(&app->ps.skew, sd_ns);
 }
 
 const sins_cal_t *app_cal(const sins_app_t *app)

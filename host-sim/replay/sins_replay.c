@@ -3,7 +3,10 @@
  * HAL (shared INTERFACES.md sections 4 and 7):
  *   sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log]
  *               [--increments INC.csv [--decim N]] [--can-proto sins|dronecan]
- *               [--node-id N] IN.csv -o OUT.csv
+ *               [--node-id N] [--skew-report] IN.csv -o OUT.csv
+ * --skew-report: at the end, the inter-chip skew the firmware estimated
+ * from the samples (docs/fdi.md "Inter-chip skew") on stdout:
+ * "skew_ns=N sd_ns=S" (sd_ns=0: none found).
  * Exit 0 on success, 2 on bad input, a write error or usage: "FILE:LINE:
  * reason", "FILE: reason" or a usage error on stderr. OUT.csv, INC.csv and
  * --can-out's log are written to temporary files and renamed only on
@@ -23,7 +26,7 @@
 #define USAGE                                                                                  \
     "usage: sins-replay [--cal CAL.json] [--can-in IN.log] [--can-out OUT.log]\n"              \
     "                   [--increments INC.csv [--decim N]] [--can-proto sins|dronecan]\n"     \
-    "                   [--node-id N] IN.csv -o OUT.csv\n"
+    "                   [--node-id N] [--skew-report] IN.csv -o OUT.csv\n"
 
 /* A usage error: "sins-replay: WHY[ ARG]" and the usage line. */
 static int usage_arg(const char *why, const char *arg)
@@ -70,6 +73,7 @@ int main(int argc, char **argv)
     const char *decim_s = NULL;
     const char *proto_s = NULL;
     const char *node_s = NULL;
+    bool skew_report = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char **dst = NULL;
@@ -89,6 +93,9 @@ int main(int argc, char **argv)
             dst = &proto_s;
         } else if (strcmp(a, "--node-id") == 0) {
             dst = &node_s;
+        } else if (strcmp(a, "--skew-report") == 0) {
+            skew_report = true;
+            continue;
         } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             fputs(USAGE, stdout);
             return 0;
@@ -197,6 +204,11 @@ int main(int argc, char **argv)
         goto done;
     }
     ok = true;
+    if (skew_report) {
+        int32_t sd = 0;
+        const int32_t sk = app_skew_ns(&app, &sd);
+        printf("skew_ns=%ld sd_ns=%ld\n", (long)sk, (long)sd);
+    }
 done:;
     /* a write error of the run (the buffers flushed mid-run too) shows here */
     const int can_werr = hal_sim_can_close();

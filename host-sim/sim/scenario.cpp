@@ -469,7 +469,8 @@ void parse_sampling(json_t *root, scenario_t &sc)
     }
     const std::string p = "sampling";
     want_object(v, p);
-    check_keys(v, p, {"accel_delay_s", "gyro_delay_s", "chip_b_sync", "chip_b_skew_s", "chip_b_drift_ppm"});
+    check_keys(v, p, {"accel_delay_s", "gyro_delay_s", "chip_b_sync", "chip_b_skew_s", "chip_b_drift_ppm",
+                      "chip_b_skew_us"});
     sampling_t &m = sc.samp;
     const double T = 1.0 / static_cast<double>(sc.rate_hz);
     m.delay_s[0] = get_num(v, p, "accel_delay_s", 0.0, false, 0.0, 0.1);
@@ -497,6 +498,16 @@ void parse_sampling(json_t *root, scenario_t &sc)
         fail(join(p, "chip_b_skew_s"), "must be below one sample period (chip B's latest sample)");
     }
     m.drift_ppm = get_num(v, p, "chip_b_drift_ppm", 0.0, false, -1e4, 1e4);
+    /* chip B on chip A's clock, sampling this long after it (issue 21;
+     * sins-board-emu's --chip-b-skew-us): within one period either way */
+    if (!m.chip_b_sync && json_object_get(v, "chip_b_skew_us") != nullptr) {
+        fail(join(p, "chip_b_skew_us"), "needs chip B on chip A's clock (\"chip_b_sync\": true; its own clock: chip_b_skew_s)");
+    }
+    const double Tus = T * 1e6;
+    m.b_after_s = get_num(v, p, "chip_b_skew_us", 0.0, false, -Tus, Tus) * 1e-6;
+    if (!(std::fabs(m.b_after_s) < T)) {
+        fail(join(p, "chip_b_skew_us"), "must be within one sample period either way");
+    }
 }
 
 const char *const kTriad[2] = {"accel", "gyro"};

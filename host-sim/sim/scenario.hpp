@@ -99,7 +99,8 @@ struct sampling_t {
     bool chip_b_sync = true;
     double skew_s = 0.0;   /* chip B's lag at t = 0, [0, 1 / rate_hz) */
     double drift_ppm = 0.0;
-    bool any() const { return delay_s[0] > 0.0 || delay_s[1] > 0.0 || !chip_b_sync; }
+    double b_after_s = 0.0; /* chip_b_sync: chip B samples this long after chip A (chip_b_skew_us) */
+    bool any() const { return delay_s[0] > 0.0 || delay_s[1] > 0.0 || !chip_b_sync || b_after_s != 0.0; }
 };
 
 struct segment_t {

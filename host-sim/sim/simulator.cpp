@@ -202,6 +202,7 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
     q_start_ = sc.q_init;
     q_flight_ = sc.q_init;
     world_ = sc.vib.on || sc.samp.any();
+    lead_ = sc.samp.chip_b_sync && sc.samp.b_after_s > 0.0;
     period_b_ = 1.0 / rate / (1.0 + sc.samp.drift_ppm * 1e-6);
     if (sc.vib.on) {
         const double delays[3] = {sc.samp.delay_s[0], sc.samp.delay_s[1], 0.0};
@@ -223,15 +224,20 @@ simulator::simulator(const scenario_t &sc, uint64_t seed) : sc_(sc)
 
 simulator::motion_t simulator::motion_at(double back) const
 {
-    if (!(back > 0.0)) {
+    if (back == 0.0) {
         return hist_[i_ % kHist];
     }
-    /* linear between the samples around it; before the first sample: the first */
+    /* linear between the samples around it; before the first sample: the
+     * first; back in [-1, 0) (chip B after chip A) needs lead_: sample
+     * i_ + 1 is held */
     const double kf = std::floor(back);
     const double fr = back - kf;
-    const uint64_t k = static_cast<uint64_t>(kf);
-    auto at = [this](uint64_t kb) { return hist_[(kb > i_ ? 0u : i_ - kb) % kHist]; };
-    const motion_t m0 = at(k), m1 = at(k + 1u);
+    const int64_t k = static_cast<int64_t>(kf);
+    auto at = [this](int64_t kb) {
+        const int64_t idx = static_cast<int64_t>(i_) - kb;
+        return hist_[static_cast<uint64_t>(idx < 0 ? 0 : idx) % kHist];
+    };
+    const motion_t m0 = at(k), m1 = at(k + 1);
     motion_t m;
     m.f = m0.f + (m1.f - m0.f) * fr;
     m.w = m0.w + (m1.w - m0.w) * fr;
@@ -324,8 +330,22 @@ void simulator::next(sample_t &out)
     out.t_us = i_ * 1000000u / sc_.rate_hz;
     Eigen::Quaterniond q;
     Eigen::Vector3d w, wd, a_nav;
-    motion(i_, q, w, wd, a_nav);
-    const Eigen::Vector3d f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
+    Eigen::Vector3d f;
+    if (lead_) { /* sample i_ was computed one step ahead (the first now); then i_ + 1 */
+        if (i_ == 0u) {
+            motion(0u, q, w, wd, a_nav);
+            hist_[0] = motion_t{q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g)), w, wd};
+        }
+        const motion_t cur = hist_[i_ % kHist];
+        motion(i_ + 1u, q, w, wd, a_nav);
+        hist_[(i_ + 1u) % kHist] = motion_t{q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g)), w, wd};
+        f = cur.f;
+        w = cur.w;
+        wd = cur.wd;
+    } else {
+        motion(i_, q, w, wd, a_nav);
+        f = q.conjugate() * (a_nav + Eigen::Vector3d(0.0, 0.0, sc_.g));
+    }
     out.f = f;
     out.w = w;
     /* the world (vibration, anti-alias delays, chip B's clock): each part
@@ -334,6 +354,13 @@ void simulator::next(sample_t &out)
     if (world_) {
         hist_[i_ % kHist] = motion_t{f, w, wd};
         double t_b = t;
+        const bool b_own = !sc_.samp.chip_b_sync || sc_.samp.b_after_s != 0.0; /* chip B at its own instant */
+        if (sc_.samp.chip_b_sync && sc_.samp.b_after_s != 0.0) { /* chip A's clock, b_after_s later */
+            t_b = t + sc_.samp.b_after_s;
+            if (sc_.vib.on) {
+                vib_.set_grid(1, static_cast<int64_t>(i_), t_b);
+            }
+        }
         if (!sc_.samp.chip_b_sync) { /* chip B's latest sample at or before t */
             const double j = std::floor((t + sc_.samp.skew_s) / period_b_ + 1e-9);
             t_b = j * period_b_ - sc_.samp.skew_s;
@@ -348,7 +375,7 @@ void simulator::next(sample_t &out)
             out.f = expq(v.th).conjugate() * f + v.a;
             out.w = w + v.w;
         }
-        for (int c = 0; c < (sc_.samp.chip_b_sync ? 1 : 2); c++) {
+        for (int c = 0; c < (b_own ? 2 : 1); c++) {
             for (int a = 0; a < 2; a++) {
                 const double back = ((c == 0 ? 0.0 : t - t_b) + sc_.samp.delay_s[a]) * rate;
                 motion_t &m = in[c][a];
@@ -362,7 +389,7 @@ void simulator::next(sample_t &out)
                 }
             }
         }
-        if (sc_.samp.chip_b_sync) {
+        if (!b_own) {
             in[1][0] = in[0][0];
             in[1][1] = in[0][1];
         }

@@ -110,7 +110,11 @@ class simulator {
     bool world_ = false; /* vibration or sampling in the scenario */
     vib_engine vib_;
     double period_b_ = 0.0;
-    motion_t motion_at(double back) const; /* back: samples before the current one, >= 0 */
+    motion_t motion_at(double back) const; /* back: samples before the current one, >= -1 with lead_ */
+    /* chip B sampling after chip A (b_after_s > 0): the motion is computed
+     * one sample ahead, so that chip B's instant lies between samples held */
+    bool lead_ = false;
+    Eigen::Quaterniond q_next_{1, 0, 0, 0};
 };
 
 /* The Allan variance of the bias instability process of a sensor with B = 1

@@ -223,6 +223,47 @@ TEST(SimWorld, ChipBSkewShowsAsTheParityResidualUnderVibration)
 // vibration (closed form; 6020 rpm: not a divisor of the rate, so that the
 // rounding to counts does not repeat with the tone and bias its phase); chip
 // B the same.
+// Chip B on chip A's clock, sampling chip_b_skew_us after it (issue 21,
+// sins-board-emu's --chip-b-skew-us): its columns are the motion at t + s.
+// Under the 100 Hz line the parity residual has the two sines' amplitude
+// 2 (A / sqrt 3) sin(pi f |s|) and leads (s > 0) or lags the triad by a
+// quarter period: its correlation with the triad's rate of change has the
+// sign of s. On a turning board without vibration g0 is the rate at t + s
+// (the motion held one sample ahead), the triad the rate at t.
+TEST(SimWorld, ChipBSkewUsSamplesChipBThatLongAfterChipA)
+{
+    const double A = 0.1 * kG, f = 100;
+    const std::string vib = R"("vibration": {"rpm": 6000, "harmonics": [{"order": 1, "accel_g": [0, 0, 0.1]}]},
+      "segments": [{"type": "static", "face_up": "+z", "duration_s": 4}])";
+    for (double us : {40.0, -30.0, 500.0}) {
+        const auto v = run(parse(kHead + R"("sampling": {"chip_b_skew_us": )" + std::to_string(us) + "}, " + vib + "}"));
+        const double sc = 4096.0 / kG;
+        std::vector<double> r;
+        double corr = 0.0;
+        for (size_t k = 1; k < 4000; k++) {
+            const double a = (v[k].m[0][0] + v[k].m[0][1] + v[k].m[0][2]) / std::sqrt(3.0);
+            const double ap = (v[k - 1].m[0][0] + v[k - 1].m[0][1] + v[k - 1].m[0][2]) / std::sqrt(3.0);
+            r.push_back((v[k].m[0][3] - a) / sc);
+            corr += r.back() * (a - ap);
+        }
+        const double want = 2 * A / std::sqrt(3.0) * std::sin(kPi * f * std::fabs(us) * 1e-6);
+        EXPECT_NEAR(std::abs(tone(r, 1000, f)), want, 0.005 * want + 0.002) << us;
+        EXPECT_GT(corr * us, 0.0) << us;
+    }
+    const double amp = 100.0, fr = 5.0, us = 45.0;
+    const auto v = run(parse(kHead + R"("sampling": {"chip_b_skew_us": 45}, "segments": [{"type": "sine",
+        "amp_dps": [0, 0, 100], "freq_hz": 5, "duration_s": 1}]})"));
+    const double sg = 16.4 * 180.0 / kPi;
+    for (size_t k = 0; k < v.size(); k++) {
+        const double t = double(k) / 1000.0;
+        const double wz = amp * kPi / 180.0 * std::sin(2 * kPi * fr * t);
+        const double wzb = amp * kPi / 180.0 * std::sin(2 * kPi * fr * (t + us * 1e-6));
+        ASSERT_NEAR(v[k].m[1][2], sg * wz, 0.5 + 1e-9) << k;
+        ASSERT_NEAR(v[k].m[1][3], sg * wzb / std::sqrt(3.0), 0.52) << k;
+        ASSERT_NEAR(v[k].w.z(), wz, 1e-9) << k;
+    }
+}
+
 TEST(SimWorld, AntiAliasDelayIsTheOutputsLagBehindTheTruth)
 {
     const auto sc = parse(kHead + R"("sampling": {"accel_delay_s": 0.0008, "gyro_delay_s": 0.0023},
@@ -290,6 +331,8 @@ TEST(SimWorld, BadWorldKeysAreRefusedWithTheirLine)
         {R"("sampling": {"chip_b_skew_s": 0.0002}, )", "needs \"chip_b_sync\": false"},
         {R"("sampling": {"chip_b_sync": false, "chip_b_skew_s": 0.001}, )", "below one sample period"},
         {R"("sampling": {"chip_b_sync": 0}, )", "must be true or false"},
+        {R"("sampling": {"chip_b_skew_us": 1000}, )", "chip_b_skew_us: "},
+        {R"("sampling": {"chip_b_sync": false, "chip_b_skew_us": 10}, )", "needs chip B on chip A's clock"},
         {R"("sampling": {"gyro_delay_s": 0.05}, )", "longer than 32 samples"},
     };
     for (const B &b : bad) {

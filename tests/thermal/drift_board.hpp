@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -20,6 +21,7 @@ extern "C" {
 #include "sins/cal.h"
 #include "sins/flags.h"
 #include "sins/pipeline.h"
+#include "sins/skew_cal.h"
 }
 
 namespace drift {
@@ -71,6 +73,7 @@ struct World {
     std::string vibration; // a sins-scenario/1 "vibration" object; empty: none
     bool unsync = false;   // chip B's own clock (docs/scenario.md "Sampling")
     double skew0_s = 0.0002, drift_ppm = 20.0;
+    double skew_s = 0.0;   // chip B on chip A's clock, sampling this long after chip A (issue 21)
     double bi[2] = {0.0, 0.0}; // bias instability: a Gauss-Markov of this sigma (counts), 300 s
 };
 
@@ -87,6 +90,7 @@ inline World realistic_world(bool unsync = false)
       "broadband": {"band_hz": [20, 400], "accel_g_rms": [0.03, 0.03, 0.03], "rate_dps_rms": [0.2, 0.2, 0.2],
                     "tones": 16}})";
     w.unsync = unsync;
+    if (!unsync) w.drift_ppm = 0.0; // grid 1 is chip B on chip A's clock (a skew)
     w.bi[0] = 40e-6 * kLsbG;
     w.bi[1] = 10.0 / 3600.0 * kLsbDps;
     return w;
@@ -126,6 +130,7 @@ struct Flight {
     sim::vib_engine vib;
     double gm[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
     std::mt19937_64 wrng{12345};
+    std::function<void(const sins_output_t &)> hook; // each sample's output (tests' diagnostics)
 
     // Give the board its world (before fly); false if the vibration is refused.
     bool set_world(const World &w)
@@ -246,12 +251,19 @@ inline Result fly(Flight &f, long n, const Fault &fault, bool still = false)
                                                                                      w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitX()));
             fc[1] = qb.conjugate() * (acc_at(tb) + Eigen::Vector3d(0.0, 0.0, kG));
             if (vib) f.vib.set_grid(1, int64_t(j), tb);
+        } else if (f.world.skew_s != 0.0) { // chip B samples skew_s after chip A, same clock
+            const double tb = t + f.world.skew_s;
+            wc[1] = rate_at(tb);
+            const Eigen::Quaterniond qb = q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * f.world.skew_s,
+                                                                                     w.norm() > 0 ? w.normalized() : Eigen::Vector3d::UnitX()));
+            fc[1] = qb.conjugate() * (acc_at(tb) + Eigen::Vector3d(0.0, 0.0, kG));
+            if (vib) f.vib.set_grid(1, k, tb);
         }
         if (vib) {
             f.vib.set_grid(0, k, t);
             for (int c = 0; c < 2; c++) {
                 sim::vib_at_t v;
-                f.vib.eval(f.world.unsync ? c : 0, 0, v);
+                f.vib.eval((f.world.unsync || f.world.skew_s != 0.0) ? c : 0, 0, v);
                 const double a = v.th.norm();
                 const Eigen::Quaterniond qt = a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, v.th / a))
                                                     : Eigen::Quaterniond::Identity();
@@ -287,6 +299,8 @@ inline Result fly(Flight &f, long n, const Fault &fault, bool still = false)
         }
         sins_output_t out{};
         pipe_step(&f.pc, &f.ps, &in, &out);
+        skew_idle(&f.pc.skew, &f.ps.skew); // between samples, as app_idle
+        if (f.hook) f.hook(out);
         r.samples++;
         const uint32_t pf[2] = {SINS_F_ACCEL_PARITY, SINS_F_GYRO_PARITY};
         const uint32_t sh[2] = {SINS_F_ACCEL_ISO_SHIFT, SINS_F_GYRO_ISO_SHIFT};

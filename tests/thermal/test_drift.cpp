@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "drift_board.hpp"
 
@@ -187,3 +188,89 @@ TEST(Drift, UnsynchronisedChipsUnderVibrationAlarm)
     EXPECT_GT(b.episodes[0] + b.episodes[1], 1u);
     EXPECT_GT(b.parity[0], 10000);
 }
+
+// Issue 21 item 2: chip B on chip A's clock but sampling a skew after it
+// (the bring-up procedure leaves up to ~50 us). Under the vibration the
+// skew puts tau K0 dx/dt into the parity residuals (about 2.7 sigma_r rms
+// at 50 us on this board's accel quad, docs/fdi.md "Inter-chip skew");
+// the firmware estimates it from the samples alone and compensates it.
+// The vibrating, warming 1000 s flight of the test above, at skews drawn
+// in (0, 50] us (and the 50 us end): at most 1 alarm episode, nothing
+// isolated, the estimate against the world's truth; faults: a 25-sigma
+// step flagged on its first sample and a 2-sigma step within 200 samples
+// on every sensor, at 50 us, after the estimator has settled.
+static std::vector<double> skews_us()
+{
+    std::mt19937_64 rng(2121);
+    std::uniform_real_distribution<double> u(0.0, 50.0);
+    return {u(rng), u(rng), 50.0};
+}
+
+TEST(DriftSkew, VibratingWarmingFlightWithChipBSkewHolds)
+{
+    const long n = 1000L * kRate;
+    uint32_t worst = 0u;
+    double worst_us = 0.0;
+    for (double us : skews_us()) {
+        Flight f(23);
+        perturb_model(f);
+        World w = realistic_world();
+        w.skew_s = us * 1e-6;
+        ASSERT_TRUE(f.set_world(w));
+        with_noise_model(f);
+        ASSERT_EQ(f.load(), 0);
+        const Result b = fly(f, n, Fault{});
+        int32_t sd = 0;
+        const int32_t est = skew_estimate_ns(&f.ps.skew, &sd);
+        std::printf("skew %.2f us: estimate %.3f us (sd %.3f; accel %.3f, gyro %.3f), parity accel %ld samples (%u "
+                    "episodes), gyro %ld (%u), isolated %ld %ld\n",
+                    us, est / 1e3, sd / 1e3, f.ps.skew.q[0].tau_ns / 1e3, f.ps.skew.q[1].tau_ns / 1e3, b.parity[0],
+                    b.episodes[0], b.parity[1], b.episodes[1], b.isolated[0], b.isolated[1]);
+        EXPECT_EQ(b.isolated[0] + b.isolated[1], 0) << us << " us";
+        // the estimate: within 5 % of the truth (the centred derivative's
+        // response, docs/fdi.md) and 6 standard deviations
+        EXPECT_GT(sd, 0);
+        EXPECT_NEAR(est * 1e-3, us, 0.05 * us + 6e-3 * sd) << us << " us";
+        worst = std::max(worst, b.episodes[0] + b.episodes[1]);
+        if (b.episodes[0] + b.episodes[1] > 1u) worst_us = us;
+    }
+    // the target (issue 21): at most 1 episode at every skew up to 50 us.
+    // Not met this round: ctest runs this test as an expected failure
+    // (tests/thermal/CMakeLists.txt), XFAIL when only the target failed.
+    const bool others_ok = !::testing::Test::HasNonfatalFailure();
+    EXPECT_LE(worst, 1u) << "episodes at " << worst_us << " us";
+    if (others_ok) {
+        std::printf("%s: %u alarm episodes (at %.1f us) against at most 1 with chip-B skew up to 50 us\n",
+                    worst > 1u ? "XFAIL" : "XPASS", worst, worst_us);
+    }
+}
+
+TEST(DriftSkew, FaultsAreFoundWithTheSkewCompensated)
+{
+    const double us = 50.0;
+    for (int qi = 0; qi < 2; qi++) {
+        for (int j = 0; j < 4; j++) {
+            World w = realistic_world();
+            w.skew_s = us * 1e-6;
+            Flight g(170 + uint64_t(4 * qi + j));
+            ASSERT_TRUE(g.set_world(w));
+            with_noise_model(g);
+            ASSERT_EQ(g.load(), 0);
+            const Fault fl{qi, j, (j & 1) ? 25.0 : -25.0, 60L * kRate + 137L * j};
+            const Result r = fly(g, fl.at + 500, fl);
+            EXPECT_TRUE(g.ps.skew.q[qi].comp) << "compensation in force by the fault, quad " << qi;
+            EXPECT_EQ(r.first_flag, 0) << "25 sigma, quad " << qi << " sensor " << j;
+            Flight h(190 + uint64_t(4 * qi + j));
+            ASSERT_TRUE(h.set_world(w));
+            with_noise_model(h);
+            ASSERT_EQ(h.load(), 0);
+            const Fault f2{qi, j, (j & 1) ? 2.0 : -2.0, 90L * kRate + 311L * j};
+            const Result r2 = fly(h, f2.at + 400, f2);
+            std::printf("skew %.0f us: 2-sigma step quad %d sensor %d: flagged after %ld samples\n", us, qi, j,
+                        r2.first_flag);
+            EXPECT_GE(r2.first_flag, 0) << "2 sigma, quad " << qi << " sensor " << j;
+            EXPECT_LE(r2.first_flag, 200) << "2 sigma, quad " << qi << " sensor " << j;
+        }
+    }
+}
+

@@ -161,6 +161,10 @@ int32_t app_run(sins_app_t *app);
 /* Read-only views. */
 const sins_cal_t *app_cal(const sins_app_t *app); /* in force, or NULL (flag 15) */
 const pipe_cfg_t *app_pipe(const sins_app_t *app);
+/* The inter-chip skew estimated from the samples (chip B after chip A,
+ * ns; 0 until significant), *sd_ns its standard deviation (0: none yet;
+ * sd_ns may be NULL). docs/fdi.md "Inter-chip skew". */
+int32_t app_skew_ns(const sins_app_t *app, int32_t *sd_ns);
 const fdi_status_t *app_fdi_status(const sins_app_t *app);
 const cal_board_t *app_board(const sins_app_t *app);
 const calmode_t *app_calmode(const sins_app_t *app);

@@ -6,7 +6,7 @@
  *   raw counts -> quad_run (accel, gyro; fdi_coef's set: normal, or without
  *   the isolated sensor, folded with the thermal compensation when the
  *   calibration has a thermal model, therm.h) -> lever_step (accel) ->
- *   fdi_step -> output record (saturation, FDI, thermal and caller flags;
+ *   skew_step (both residuals, skew.h) -> fdi_step -> output record (saturation, FDI, thermal and caller flags;
  *   residuals of reconfigured quads not published)
  *
  * Configuration (pipe_cfg_t: coefficients, FDI and lever-arm set-up) is
@@ -22,6 +22,7 @@
 #include "lever.h"
 #include "output.h"
 #include "quad.h"
+#include "skew.h"
 #include "therm.h"
 
 typedef struct {
@@ -30,6 +31,7 @@ typedef struct {
     fdi_cfg_t fdi;
     lever_cfg_t lever;
     therm_cfg_t therm; /* thermal compensation (off without a thermal model) */
+    skew_cfg_t skew;   /* inter-chip skew (off without a calibration) */
     uint8_t avail; /* SINS_OUT_* the board can produce */
 } pipe_cfg_t;
 
@@ -37,6 +39,7 @@ typedef struct {
     fdi_state_t fdi;
     lever_state_t lever;
     therm_state_t therm;
+    skew_state_t skew;
 } pipe_state_t;
 
 /* One sample's input. */
@@ -107,6 +110,10 @@ SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pi
     flags |= pipe_sat_flags(sa, sg, c->avail);
     if (c->lever.on) {
         lever_step(&c->lever, &s->lever, s->fdi.q[FDI_ACCEL].iso, &qg, &qa);
+    }
+    if (c->skew.on) {
+        skew_step(&c->skew, &s->skew, &qa, &qg, s->fdi.q[FDI_ACCEL].iso, s->fdi.q[FDI_GYRO].iso,
+                  s->fdi.st.q[FDI_ACCEL].parity != 0u, s->fdi.st.q[FDI_GYRO].parity != 0u);
     }
     flags |= fdi_step(&c->fdi, &s->fdi, in->t_us, in->raw_a, in->raw_g, in->read_err, &qa, &qg);
     /* reconfigured quads have no parity left: their residual is not published */

@@ -1,0 +1,229 @@
+/*
+ * skew_cal.c - the inter-chip skew's cold side (sins/skew.h): K0 at load,
+ * and between samples the fit of a completed block (double: not on the
+ * per-sample path). docs/fdi.md "Inter-chip skew".
+ */
+#include "sins/skew_cal.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "sins/fdi.h"
+
+/* The compensation is switched on when the skew's own estimate (the
+ * centred derivative, which shares no sample's noise with r) is this many
+ * standard deviations from 0 and the predictor's fit explains a chi-square
+ * (SKEW_TAPS degrees of freedom) of at least SKEW_F_ON: with no skew
+ * neither happens (P < 1e-20), so r stays untouched bit for bit. */
+#define SKEW_T_ON 10.0
+#define SKEW_F_ON 100.0
+#define SKEW_RIDGE 0x1p-10 /* Gram matrix diagonal * (1 + 2^-7, then x 8 while not positive definite) */
+
+/* K0 = -c_r,xyz C_xyz^-1 (both rows in the quad's Q(n): the scale cancels). */
+static bool skew_k0(const quad_coef_t *q, int32_t k0_q30[3])
+{
+    double m[3][3];
+    double cr[3];
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            m[i][j] = (double)q->c[i][j];
+        }
+        cr[i] = (double)q->c[QUAD_ROW_R][i];
+    }
+    /* k C = -cr: k_j = -sum_i cr_i (C^-1)_ij, C^-1 by cofactors */
+    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (!(fabs(det) > 0.0)) {
+        return false;
+    }
+    double inv[3][3];
+    for (uint32_t i = 0u; i < 3u; i++) {
+        for (uint32_t j = 0u; j < 3u; j++) {
+            const uint32_t r0 = (j + 1u) % 3u, r1 = (j + 2u) % 3u;
+            const uint32_t c0 = (i + 1u) % 3u, c1 = (i + 2u) % 3u;
+            inv[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+        }
+    }
+    for (uint32_t j = 0u; j < 3u; j++) {
+        double k = 0.0;
+        for (uint32_t i = 0u; i < 3u; i++) {
+            k -= cr[i] * inv[i][j];
+        }
+        if (!(fabs(k) < 1.9)) {
+            return false;
+        }
+        k0_q30[j] = (int32_t)llround(ldexp(k, 30));
+    }
+    return true;
+}
+
+/* sigma^2 of K0 x's noise in Q(F)^2: the residual row's x, y, z part. */
+static int64_t skew_ny2(const quad_coef_t *q, const double noise[3])
+{
+    double v = 0.0;
+    for (uint32_t j = 0u; j < 3u; j++) {
+        const double c = ldexp((double)q->c[QUAD_ROW_R][j], -(int)q->shift);
+        v += c * c * noise[j] * noise[j];
+    }
+    return (v > 0.0 && v < 0x1p40) ? (int64_t)llround(v) : 0;
+}
+
+void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, bool has_gyro, uint32_t rate_hz,
+                const double noise_a[3], const double noise_g[3], skew_cfg_t *c)
+{
+    memset(c, 0, sizeof *c);
+    c->rate_hz = rate_hz;
+    if (rate_hz == 0u) {
+        return;
+    }
+    c->q[FDI_ACCEL].on = accel->has_resid && skew_k0(accel, c->q[FDI_ACCEL].k0_q30);
+    c->q[FDI_ACCEL].ny2 = skew_ny2(accel, noise_a);
+    c->q[FDI_GYRO].on = has_gyro && gyro->has_resid && skew_k0(gyro, c->q[FDI_GYRO].k0_q30);
+    c->q[FDI_GYRO].ny2 = skew_ny2(gyro, noise_g);
+    c->on = c->q[FDI_ACCEL].on || c->q[FDI_GYRO].on;
+}
+
+/* Solve G h = b (G symmetric positive definite, n <= SKEW_TAPS) by
+ * Cholesky; false when G is not positive definite. */
+static bool skew_chol(double g[SKEW_TAPS][SKEW_TAPS], const double b[SKEW_TAPS], double h[SKEW_TAPS])
+{
+    const uint32_t n = SKEW_TAPS;
+    for (uint32_t j = 0u; j < n; j++) {
+        double d = g[j][j];
+        for (uint32_t k = 0u; k < j; k++) {
+            d -= g[j][k] * g[j][k];
+        }
+        if (!(d > 0.0)) {
+            return false;
+        }
+        g[j][j] = sqrt(d);
+        for (uint32_t i = j + 1u; i < n; i++) {
+            double v = g[i][j];
+            for (uint32_t k = 0u; k < j; k++) {
+                v -= g[i][k] * g[j][k];
+            }
+            g[i][j] = v / g[j][j];
+        }
+    }
+    double z[SKEW_TAPS];
+    for (uint32_t i = 0u; i < n; i++) {
+        double v = b[i];
+        for (uint32_t k = 0u; k < i; k++) {
+            v -= g[i][k] * z[k];
+        }
+        z[i] = v / g[i][i];
+    }
+    for (uint32_t ii = n; ii-- > 0u;) {
+        double v = z[ii];
+        for (uint32_t k = ii + 1u; k < n; k++) {
+            v -= g[k][ii] * h[k];
+        }
+        h[ii] = v / g[ii][ii];
+    }
+    return true;
+}
+
+static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_state_t *s)
+{
+    const int64_t *sm = s->s;
+    const double n = (double)sm[SKEW_S_N];
+    const double rr = (double)sm[SKEW_S_RR];
+    const double rd = (double)sm[SKEW_S_RD];
+    const double dd = (double)sm[SKEW_S_DD];
+    bool sig = false;
+    s->tau_ns = 0;
+    s->tau_sd_ns = 0;
+    if (n > 2.0 * SKEW_BLOCK - 1.0 && dd > 0.0 && rr > 0.0) {
+        /* the skew's own estimate: alpha = tau / T from r_{n-3} against the
+         * centred derivative at n - 3 (no sample in common with r_{n-3}) */
+        const double alpha = rd / dd;
+        const double var_e = fmax(rr - alpha * rd, rr * 1e-6) / n;
+        const double sd = sqrt(var_e / dd);
+        const double per_ns = 1e9 / (double)cfg->rate_hz;
+        if (fabs(alpha) > SKEW_T_ON * sd && fabs(alpha) < 1.0) {
+            sig = true;
+            s->tau_ns = (int32_t)lround(alpha * per_ns);
+            s->tau_sd_ns = (int32_t)fmax(1.0, round(sd * per_ns));
+        }
+    }
+    bool on = false;
+    bool solved = false;
+    double h[SKEW_TAPS] = {0};
+    if (sig) {
+        /* the Gram matrix from the decimated lag products (Toeplitz): not
+         * positive definite by construction, so the ridge grows until it is */
+        for (double ridge = SKEW_RIDGE; !solved && ridge < 1.0; ridge *= 8.0) {
+            double g[SKEW_TAPS][SKEW_TAPS];
+            double b[SKEW_TAPS];
+            for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
+                for (uint32_t j = 0u; j < SKEW_TAPS; j++) {
+                    g[i][j] = (double)sm[SKEW_S_R + (i > j ? i - j : j - i)];
+                }
+                g[i][i] *= 1.0 + ridge;
+                b[i] = (double)sm[SKEW_S_C + i];
+            }
+            /* r carries -K0 x's noise, dy_0 +K0 x's noise: their expected
+             * product (sigma_y^2 per sum, the calibration's noise) taken out */
+            b[0] += n * (double)c->ny2;
+            if (skew_chol(g, b, h)) {
+                solved = true;
+                double expl = 0.0;
+                for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
+                    expl += b[i] * h[i];
+                }
+                const double var = (rr - expl) / n;
+                on = var > 0.0 && expl / var > SKEW_F_ON;
+            }
+        }
+    }
+    if (sig && !solved) {
+        return; /* keep the predictor in force */
+    }
+    s->comp = false;
+    for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
+        double v = on ? ldexp(h[i], 24) : 0.0;
+        v = fmin(fmax(v, -(double)SKEW_H_MAX_Q24), (double)SKEW_H_MAX_Q24);
+        s->h_q24[i] = (int32_t)llround(v);
+        s->comp = s->comp || s->h_q24[i] != 0;
+    }
+}
+
+void skew_idle(const skew_cfg_t *c, skew_state_t *s)
+{
+    for (uint32_t q = 0u; q < 2u; q++) {
+        skew_quad_state_t *qs = &s->q[q];
+        if (!c->q[q].on || !qs->ready) {
+            continue;
+        }
+        skew_fit(c, &c->q[q], qs);
+        for (uint32_t i = 0u; i < SKEW_S_COUNT; i++) { /* forget: 1/8 per block */
+            qs->s[i] -= qs->s[i] / 8;
+        }
+        qs->ready = false;
+    }
+}
+
+int32_t skew_estimate_ns(const skew_state_t *s, int32_t *sd_ns)
+{
+    double wsum = 0.0;
+    double v = 0.0;
+    for (uint32_t q = 0u; q < 2u; q++) {
+        const skew_quad_state_t *qs = &s->q[q];
+        if (qs->tau_sd_ns > 0) {
+            const double w = 1.0 / ((double)qs->tau_sd_ns * (double)qs->tau_sd_ns);
+            wsum += w;
+            v += w * (double)qs->tau_ns;
+        }
+    }
+    if (!(wsum > 0.0)) {
+        if (sd_ns != NULL) {
+            *sd_ns = 0;
+        }
+        return 0;
+    }
+    if (sd_ns != NULL) {
+        *sd_ns = (int32_t)fmax(1.0, round(1.0 / sqrt(wsum)));
+    }
+    return (int32_t)lround(v / wsum);
+}
