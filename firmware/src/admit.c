@@ -114,14 +114,8 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
     cfg->fdi.period_us = 1000000u / b->rate_hz;
     cfg->fdi.readmit_samples = FDI_READMIT_S * b->rate_hz;
     cfg->fdi.enabled = true;
-    double na[3];
-    double ng[3];
-    for (uint32_t j = 0u; j < 3u; j++) {
-        na[j] = cal->has_accel ? fdi_noise_counts(&cal->accel, j, false) : 0.0;
-        ng[j] = cal->has_gyro ? fdi_noise_counts(&cal->gyro, j, true) : 0.0;
-    }
-    skew_build(&cfg->accel, &cfg->gyro, cal->has_gyro && b->gyro.present != 0u, b->rate_hz, na, ng,
-               &cfg->skew);
+    skew_build(&cfg->accel, &cfg->gyro, cal->has_accel ? &cal->accel : NULL,
+               (cal->has_gyro && b->gyro.present != 0u) ? &cal->gyro : NULL, b->rate_hz, &cfg->skew);
     return SINS_OK;
 }
 

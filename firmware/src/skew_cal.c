@@ -8,7 +8,9 @@
 #include <math.h>
 #include <string.h>
 
+#include "sins/cal.h"
 #include "sins/fdi.h"
+#include "sins/fdi_cal.h"
 
 /* The compensation is switched on when the skew's own estimate (the
  * centred derivative, which shares no sample's noise with r) is this many
@@ -23,32 +25,19 @@
 static bool skew_k0(const quad_coef_t *q, int32_t k0_q30[3])
 {
     double m[3][3];
-    double cr[3];
-    for (uint32_t i = 0u; i < 3u; i++) {
-        for (uint32_t j = 0u; j < 3u; j++) {
-            m[i][j] = (double)q->c[i][j];
-        }
-        cr[i] = (double)q->c[QUAD_ROW_R][i];
-    }
-    /* k C = -cr: k_j = -sum_i cr_i (C^-1)_ij, C^-1 by cofactors */
-    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    if (!(fabs(det) > 0.0)) {
-        return false;
-    }
     double inv[3][3];
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
-            const uint32_t r0 = (j + 1u) % 3u, r1 = (j + 2u) % 3u;
-            const uint32_t c0 = (i + 1u) % 3u, c1 = (i + 2u) % 3u;
-            inv[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+            m[i][j] = ldexp((double)q->c[i][j], -30);
         }
+    }
+    if (cal_inv3((const double(*)[3])m, inv) == 0.0) {
+        return false;
     }
     for (uint32_t j = 0u; j < 3u; j++) {
         double k = 0.0;
         for (uint32_t i = 0u; i < 3u; i++) {
-            k -= cr[i] * inv[i][j];
+            k -= ldexp((double)q->c[QUAD_ROW_R][i], -30) * inv[i][j];
         }
         if (!(fabs(k) < 1.9)) {
             return false;
@@ -58,68 +47,77 @@ static bool skew_k0(const quad_coef_t *q, int32_t k0_q30[3])
     return true;
 }
 
-/* sigma^2 of K0 x's noise in Q(F)^2: the residual row's x, y, z part. */
-static int64_t skew_ny2(const quad_coef_t *q, const double noise[3])
+/* sigma^2 of K0 x's noise in Q(F)^2: the residual row's x, y, z part
+ * with the calibration's noise (counts). */
+static int64_t skew_ny2(const quad_coef_t *q, const cal_quad_t *cq, bool gyro)
 {
     double v = 0.0;
     for (uint32_t j = 0u; j < 3u; j++) {
         const double c = ldexp((double)q->c[QUAD_ROW_R][j], -(int)q->shift);
-        v += c * c * noise[j] * noise[j];
+        const double nz = fdi_noise_counts(cq, j, gyro);
+        v += c * c * nz * nz;
     }
     return (v > 0.0 && v < 0x1p40) ? (int64_t)llround(v) : 0;
 }
 
-void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, bool has_gyro, uint32_t rate_hz,
-                const double noise_a[3], const double noise_g[3], skew_cfg_t *c)
+void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, const cal_quad_t *ca, const cal_quad_t *cg,
+                uint32_t rate_hz, skew_cfg_t *c)
 {
     memset(c, 0, sizeof *c);
     c->rate_hz = rate_hz;
     if (rate_hz == 0u) {
         return;
     }
-    c->q[FDI_ACCEL].on = accel->has_resid && skew_k0(accel, c->q[FDI_ACCEL].k0_q30);
-    c->q[FDI_ACCEL].ny2 = skew_ny2(accel, noise_a);
-    c->q[FDI_GYRO].on = has_gyro && gyro->has_resid && skew_k0(gyro, c->q[FDI_GYRO].k0_q30);
-    c->q[FDI_GYRO].ny2 = skew_ny2(gyro, noise_g);
+    if (ca != NULL && accel->has_resid && skew_k0(accel, c->q[FDI_ACCEL].k0_q30)) {
+        c->q[FDI_ACCEL].on = true;
+        c->q[FDI_ACCEL].ny2 = skew_ny2(accel, ca, false);
+    }
+    if (cg != NULL && gyro->has_resid && skew_k0(gyro, c->q[FDI_GYRO].k0_q30)) {
+        c->q[FDI_GYRO].on = true;
+        c->q[FDI_GYRO].ny2 = skew_ny2(gyro, cg, true);
+    }
     c->on = c->q[FDI_ACCEL].on || c->q[FDI_GYRO].on;
 }
 
-/* Solve G h = b (G symmetric positive definite, n <= SKEW_TAPS) by
- * Cholesky; false when G is not positive definite. */
-static bool skew_chol(double g[SKEW_TAPS][SKEW_TAPS], const double b[SKEW_TAPS], double h[SKEW_TAPS])
+#define SKEW_TRI(i, j) ((i) * ((i) + 1u) / 2u + (j)) /* packed lower triangle, j <= i */
+
+/* Solve G h = b (G symmetric positive definite, its lower triangle packed
+ * in g, overwritten by the Cholesky factor); false when G is not positive
+ * definite. */
+static bool skew_chol(double g[SKEW_TAPS * (SKEW_TAPS + 1u) / 2u], const double b[SKEW_TAPS],
+                      double h[SKEW_TAPS])
 {
     const uint32_t n = SKEW_TAPS;
     for (uint32_t j = 0u; j < n; j++) {
-        double d = g[j][j];
+        double d = g[SKEW_TRI(j, j)];
         for (uint32_t k = 0u; k < j; k++) {
-            d -= g[j][k] * g[j][k];
+            d -= g[SKEW_TRI(j, k)] * g[SKEW_TRI(j, k)];
         }
         if (!(d > 0.0)) {
             return false;
         }
-        g[j][j] = sqrt(d);
+        g[SKEW_TRI(j, j)] = sqrt(d);
         for (uint32_t i = j + 1u; i < n; i++) {
-            double v = g[i][j];
+            double v = g[SKEW_TRI(i, j)];
             for (uint32_t k = 0u; k < j; k++) {
-                v -= g[i][k] * g[j][k];
+                v -= g[SKEW_TRI(i, k)] * g[SKEW_TRI(j, k)];
             }
-            g[i][j] = v / g[j][j];
+            g[SKEW_TRI(i, j)] = v / g[SKEW_TRI(j, j)];
         }
     }
-    double z[SKEW_TAPS];
-    for (uint32_t i = 0u; i < n; i++) {
+    for (uint32_t i = 0u; i < n; i++) { /* L z = b, z in h */
         double v = b[i];
         for (uint32_t k = 0u; k < i; k++) {
-            v -= g[i][k] * z[k];
+            v -= g[SKEW_TRI(i, k)] * h[k];
         }
-        z[i] = v / g[i][i];
+        h[i] = v / g[SKEW_TRI(i, i)];
     }
-    for (uint32_t ii = n; ii-- > 0u;) {
-        double v = z[ii];
+    for (uint32_t ii = n; ii-- > 0u;) { /* L^T h = z */
+        double v = h[ii];
         for (uint32_t k = ii + 1u; k < n; k++) {
-            v -= g[k][ii] * h[k];
+            v -= g[SKEW_TRI(k, ii)] * h[k];
         }
-        h[ii] = v / g[ii][ii];
+        h[ii] = v / g[SKEW_TRI(ii, ii)];
     }
     return true;
 }
@@ -154,13 +152,13 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
         /* the Gram matrix from the decimated lag products (Toeplitz): not
          * positive definite by construction, so the ridge grows until it is */
         for (double ridge = SKEW_RIDGE; !solved && ridge < 1.0; ridge *= 8.0) {
-            double g[SKEW_TAPS][SKEW_TAPS];
+            double g[SKEW_TAPS * (SKEW_TAPS + 1u) / 2u];
             double b[SKEW_TAPS];
             for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
-                for (uint32_t j = 0u; j < SKEW_TAPS; j++) {
-                    g[i][j] = (double)sm[SKEW_S_R + (i > j ? i - j : j - i)];
+                for (uint32_t j = 0u; j <= i; j++) {
+                    g[SKEW_TRI(i, j)] = (double)sm[SKEW_S_R + i - j];
                 }
-                g[i][i] *= 1.0 + ridge;
+                g[SKEW_TRI(i, i)] *= 1.0 + ridge;
                 b[i] = (double)sm[SKEW_S_C + i];
             }
             /* r carries -K0 x's noise, dy_0 +K0 x's noise: their expected

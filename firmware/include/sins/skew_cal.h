@@ -6,13 +6,15 @@
 #ifndef SINS_SKEW_CAL_H
 #define SINS_SKEW_CAL_H
 
+#include "cal.h"
 #include "skew.h"
 
-/* Build (load time, skew_cal.c): K0 from each quad's normal coefficient
- * set (the triad rows x, y, z and the residual row), the sample rate, and
- * the calibration's noise of sensors x, y, z (counts). */
-void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, bool has_gyro, uint32_t rate_hz,
-                const double noise_a[3], const double noise_g[3], skew_cfg_t *c);
+/* Build (load time): K0 from each quad's normal coefficient set (the
+ * triad rows x, y, z and the residual row), the noise of K0 x from the
+ * calibration's (ca, cg: the quads' calibrations, NULL when absent: that
+ * quad off; fdi_noise_counts), the sample rate. */
+void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, const cal_quad_t *ca, const cal_quad_t *cg,
+                uint32_t rate_hz, skew_cfg_t *c);
 
 /* Between samples (skew_cal.c, double): a completed block's fit. */
 void skew_idle(const skew_cfg_t *c, skew_state_t *s);
