@@ -10,6 +10,7 @@
 
 _Static_assert(SKEW_TAPS == 8u, "the ring index wraps with & 7");
 _Static_assert(SKEW_LAT == 3u, "the residual history holds four samples");
+_Static_assert(SKEW_DEC == 32u && SKEW_DEC >= SKEW_TAPS + 2u, "the phases skipped without the compensation");
 
 /* The centred derivative at n - 3 on the differences dy_n .. dy_{n-5}, Q14:
  * dc = sum_m a_m (y_{n-3+m} - y_{n-3-m}), a = (0.92678, -0.36357, 0.15157)
@@ -17,9 +18,17 @@ _Static_assert(SKEW_LAT == 3u, "the residual history holds four samples");
  * differences: a3, a2 + a3, a1 + a2 + a3, and the mirror. */
 static const int32_t skew_dc_q14[6] = {2483, -3473, 11711, 11711, -3473, 2483};
 
-static inline void skew_quad(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, bool take,
+static inline void skew_quad(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph,
                              bool iso_none, bool quiet)
 {
+    /* Without the compensation the sums need only the differences of the
+     * SKEW_TAPS + 1 samples up to their own (phase 0): phases 1..22 of the
+     * SKEW_DEC are skipped (y taken afresh at phase 23). */
+    if (!s->comp && ph - 1u < SKEW_DEC - SKEW_TAPS - 2u) {
+        s->y_ok = false;
+        return;
+    }
+    const bool take = ph == 0u;
     int64_t acc = (int64_t)c->k0_q30[0] * o->x[0];
     acc += (int64_t)c->k0_q30[1] * o->x[1];
     acc += (int64_t)c->k0_q30[2] * o->x[2];
@@ -74,9 +83,10 @@ void skew_step(const skew_cfg_t *c, skew_state_t *s, quad_out_t *qa, quad_out_t 
     const uint32_t ph = s->n & (SKEW_DEC - 1u);
     s->n++;
     if (c->q[FDI_ACCEL].on) {
-        skew_quad(&c->q[FDI_ACCEL], &s->q[FDI_ACCEL], qa, ph == 0u, iso_a == FDI_NONE, !hold_a);
+        skew_quad(&c->q[FDI_ACCEL], &s->q[FDI_ACCEL], qa, ph, iso_a == FDI_NONE, !hold_a);
     }
-    if (c->q[FDI_GYRO].on) {
-        skew_quad(&c->q[FDI_GYRO], &s->q[FDI_GYRO], qg, ph == SKEW_DEC / 2u, iso_g == FDI_NONE, !hold_g);
+    if (c->q[FDI_GYRO].on) { /* its sums half a cycle later */
+        skew_quad(&c->q[FDI_GYRO], &s->q[FDI_GYRO], qg, (ph + SKEW_DEC / 2u) & (SKEW_DEC - 1u), iso_g == FDI_NONE,
+                  !hold_g);
     }
 }

@@ -19,6 +19,7 @@
  * neither happens (P < 1e-20), so r stays untouched bit for bit. */
 #define SKEW_T_ON 10.0
 #define SKEW_F_ON 100.0
+#define SKEW_H2_MAX 16.0 /* sum h_k^2 <= 16 alpha^2 */
 #define SKEW_RIDGE 0x1p-10 /* Gram matrix diagonal * (1 + 2^-7, then x 8 while not positive definite) */
 
 /* K0 = -c_r,xyz C_xyz^-1 (both rows in the quad's Q(n): the scale cancels). */
@@ -130,6 +131,7 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
     const double rd = (double)sm[SKEW_S_RD];
     const double dd = (double)sm[SKEW_S_DD];
     bool sig = false;
+    double alpha_sig = 0.0;
     s->tau_ns = 0;
     s->tau_sd_ns = 0;
     if (n > 2.0 * SKEW_BLOCK - 1.0 && dd > 0.0 && rr > 0.0) {
@@ -141,6 +143,7 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
         const double per_ns = 1e9 / (double)cfg->rate_hz;
         if (fabs(alpha) > SKEW_T_ON * sd && fabs(alpha) < 1.0) {
             sig = true;
+            alpha_sig = alpha;
             s->tau_ns = (int32_t)lround(alpha * per_ns);
             s->tau_sd_ns = (int32_t)fmax(1.0, round(sd * per_ns));
         }
@@ -167,16 +170,22 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
             if (skew_chol(g, b, h)) {
                 solved = true;
                 double expl = 0.0;
+                double h2 = 0.0;
                 for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
                     expl += b[i] * h[i];
+                    h2 += h[i] * h[i];
                 }
                 const double var = (rr - expl) / n;
                 on = var > 0.0 && expl / var > SKEW_F_ON;
+                /* a predictor of a skew alpha has gains of order alpha (sum
+                 * h^2 about 3 alpha^2 on the vibrating flights): a fit far
+                 * beyond (an ill-conditioned block) is not taken */
+                solved = solved && h2 <= SKEW_H2_MAX * alpha_sig * alpha_sig;
             }
         }
     }
-    if (sig && !solved) {
-        return; /* keep the predictor in force */
+    if (sig && (!solved || !on)) {
+        return; /* keep the predictor in force (none yet: off) */
     }
     s->comp = false;
     for (uint32_t i = 0u; i < SKEW_TAPS; i++) {

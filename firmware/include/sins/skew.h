@@ -29,8 +29,8 @@
 #include "sins_types.h"
 
 #define SKEW_TAPS 8u     /* differences in the predictor */
-#define SKEW_DEC 16u     /* the sums take one sample in 16 per quad */
-#define SKEW_BLOCK 256u  /* sums per block (4096 samples) */
+#define SKEW_DEC 32u     /* the sums take one sample in 32 per quad */
+#define SKEW_BLOCK 256u  /* sums per block (8192 samples) */
 #define SKEW_LAT 3u      /* the centred derivative's latency, samples */
 #define SKEW_DY_MAX 8388607 /* |dy|, |r| in the sums: 2^23 - 1, Q(F) */
 #define SKEW_H_MAX_Q24 268435456 /* |h_k| <= 16 */
