@@ -9,6 +9,7 @@
 #include "fx.h"
 
 _Static_assert(SKEW_TAPS == 8u, "the ring index wraps with & 7");
+_Static_assert(FDI_NONE == 0xFFu && FDI_ACCEL == 0u && FDI_GYRO == 1u, "skew_step in sins/skew.h");
 _Static_assert(SKEW_LAT == 3u, "the residual history holds four samples");
 _Static_assert(SKEW_DEC == 32u && SKEW_DEC >= SKEW_TAPS + 2u, "the phases skipped without the compensation");
 
@@ -18,16 +19,9 @@ _Static_assert(SKEW_DEC == 32u && SKEW_DEC >= SKEW_TAPS + 2u, "the phases skippe
  * differences: a3, a2 + a3, a1 + a2 + a3, and the mirror. */
 static const int32_t skew_dc_q14[6] = {2483, -3473, 11711, 11711, -3473, 2483};
 
-static inline void skew_quad(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph,
-                             bool iso_none, bool quiet)
+void skew_quad_step(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph, bool iso_none,
+                    bool quiet)
 {
-    /* Without the compensation the sums need only the differences of the
-     * SKEW_TAPS + 1 samples up to their own (phase 0): phases 1..22 of the
-     * SKEW_DEC are skipped (y taken afresh at phase 23). */
-    if (!s->comp && ph - 1u < SKEW_DEC - SKEW_TAPS - 2u) {
-        s->y_ok = false;
-        return;
-    }
     const bool take = ph == 0u;
     int64_t acc = (int64_t)c->k0_q30[0] * o->x[0];
     acc += (int64_t)c->k0_q30[1] * o->x[1];
@@ -74,19 +68,5 @@ static inline void skew_quad(const skew_quad_cfg_t *c, skew_quad_state_t *s, qua
             e += (int64_t)s->h_q24[k] * w[k]; /* each < 2^51 */
         }
         o->r = fx_sat32((int64_t)r - fx_asr_b(e + (INT64_C(1) << 23), 24u));
-    }
-}
-
-void skew_step(const skew_cfg_t *c, skew_state_t *s, quad_out_t *qa, quad_out_t *qg, uint8_t iso_a,
-               uint8_t iso_g, bool hold_a, bool hold_g)
-{
-    const uint32_t ph = s->n & (SKEW_DEC - 1u);
-    s->n++;
-    if (c->q[FDI_ACCEL].on) {
-        skew_quad(&c->q[FDI_ACCEL], &s->q[FDI_ACCEL], qa, ph, iso_a == FDI_NONE, !hold_a);
-    }
-    if (c->q[FDI_GYRO].on) { /* its sums half a cycle later */
-        skew_quad(&c->q[FDI_GYRO], &s->q[FDI_GYRO], qg, (ph + SKEW_DEC / 2u) & (SKEW_DEC - 1u), iso_g == FDI_NONE,
-                  !hold_g);
     }
 }

@@ -231,8 +231,10 @@ TEST(DriftSkew, VibratingWarmingFlightWithChipBSkewHolds)
         // response, docs/fdi.md) and 6 standard deviations
         EXPECT_GT(sd, 0);
         EXPECT_NEAR(est * 1e-3, us, 0.05 * us + 6e-3 * sd) << us << " us";
-        worst = std::max(worst, b.episodes[0] + b.episodes[1]);
-        if (b.episodes[0] + b.episodes[1] > 1u) worst_us = us;
+        if (b.episodes[0] + b.episodes[1] > worst) {
+            worst = b.episodes[0] + b.episodes[1];
+            worst_us = us;
+        }
     }
     // the target (issue 21): at most 1 episode at every skew up to 50 us.
     // Not met this round: ctest runs this test as an expected failure
