@@ -9,6 +9,7 @@
 
 #include "sins/fdi_cal.h"
 #include "sins/gsens.h"
+#include "sins/skew_cal.h"
 #include "sins/therm_cal.h"
 
 #include "scratch.h"
@@ -165,6 +166,8 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
     cfg->fdi.period_us = 1000000u / b->rate_hz;
     cfg->fdi.readmit_samples = FDI_READMIT_S * b->rate_hz;
     cfg->fdi.enabled = true;
+    skew_build(&cfg->accel, &cfg->gyro, cal->has_accel ? &cal->accel : NULL,
+               (cal->has_gyro && b->gyro.present != 0u) ? &cal->gyro : NULL, b->rate_hz, &cfg->skew);
     return SINS_OK;
 }
 
