@@ -162,15 +162,19 @@ static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int3
 }
 
 /* Threshold and CUSUM on the residual. r is clipped to 17 sigma_r, shifted
- * left by isig_sh (stays < 2^31) and scaled: z = hi32(rc' * isig_m), Q16
- * sigma, |z| <= 17 * 2^16, then clipped to 16 sigma. The CUSUM sums stay in
- * [0, 2h] (< 2^22): int32 throughout. */
+ * left by isig_sh (stays < 2^31) and scaled by the factor in force: z =
+ * hi32(rc' * isig_m), Q16 sigma, |z| <= 17 * 2^16 / f_min < 2^21, then
+ * clipped to 16 sigma. The CUSUM sums stay in [0, 2h] (< 2^22): int32
+ * throughout. The block's sums of z and z^2 for the noise refinement:
+ * |sum z| <= 2^8 2^20, sum z^2 <= 2^8 2^40. */
 static bool fdi_detect(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, q31_t r, fdi_quad_status_t *st)
 {
-    const bool over = fdi_abs32(r) > q->thr_q; /* thr_q + W sigma_r < 2^31: fdi_build_quad */
+    const bool over = fdi_abs32(r) > q->thr_q; /* saturated at INT32_MAX: fdi_thresholds */
     const int32_t rc = fx_clip(r, c->p.rclip);
-    int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * c->p.isig_m, 32u);
+    int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * q->isig_m, 32u);
     z = fx_clip(z, FDI_Z_CLIP_Q16);
+    q->zs += z;
+    q->zz += (uint64_t)((int64_t)z * z);
     int32_t p = q->cus_p + z - q->cus_k_q16; /* reference < 2^21 */
     int32_t n = q->cus_n - z - q->cus_k_q16;
     p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
@@ -222,7 +226,15 @@ static void fdi_clear_detect(fdi_quad_state_t *q)
     q->quiet_n = 0u;
 }
 
-/* One quad, one sample: checks, detection, sums and the state machine. */
+/* One quad, one sample: checks, sums, detection, the parity hold; the state
+ * machine (fdi_quad_slow) only off the healthy path (a sensor isolated or
+ * failing its checks, a parity flag). Measured alternatives (per sample /
+ * flash, docs/performance.md): the slow part out of line -4 / +32 B, the
+ * quad, errors and index packed into one argument -3 / +48 B, this function
+ * inlined at both call sites -7.5 / +370 B; none taken (flash is the limit). */
+static inline uint32_t fdi_quad_slow(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint32_t qi,
+                                     uint32_t readmit, bool trig, fdi_quad_status_t *st);
+
 static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint32_t qi,
                               uint32_t readmit, const int32_t raw[QUAD_N], uint32_t err4, uint32_t n,
                               const quad_out_t *o, fdi_quad_status_t *st)
@@ -249,7 +261,6 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
         q->sum_x[2] += o->x[2];
         q->sum_r += o->r;
     }
-    const uint8_t hit = q->hit;
     const bool trig = c->p.has_resid && fdi_detect(c, q, r, st);
     st->r = o->r; /* the status reports the residual itself (0 without a diagonal) */
     if (trig) {
@@ -265,11 +276,20 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
         }
     }
     st->parity = trig ? 1u : 0u;
-    if (q->iso == FDI_NONE && hit == FDI_NONE && !q->parity) {
+    if (q->iso == FDI_NONE && q->hit == FDI_NONE && !q->parity) {
         st->state = FDI_ST_OK; /* the healthy fast path */
         return fl0;
     }
+    return fl0 | fdi_quad_slow(c, q, qi, readmit, trig, st);
+}
 
+/* The state machine of one quad off the healthy path: isolation by a
+ * per-sensor verdict, readmission, the status and flag bits. */
+static inline uint32_t fdi_quad_slow(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint32_t qi,
+                                     uint32_t readmit, bool trig, fdi_quad_status_t *st)
+{
+    q->dirty = true; /* this block teaches the noise refinement nothing */
+    const uint8_t hit = q->hit;
     const uint8_t hit_kind = q->hit_kind;
     const bool hit_iso = q->hit_iso;
     const bool hit_many = q->hit_many;
@@ -306,7 +326,7 @@ static uint32_t fdi_quad_step(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, uint
     st->state = (q->iso != FDI_NONE) ? FDI_ST_ISOLATED : (untrusted ? FDI_ST_DETECTED : FDI_ST_OK);
     st->sensor = q->iso;
     st->kind = kind;
-    return fl0 | fdi_flags(q, qi, untrusted, kind);
+    return fdi_flags(q, qi, untrusted, kind);
 }
 
 /* Gravity test on the block means (xm Q20, rm Q20): the unique k whose
@@ -406,12 +426,15 @@ static void fdi_decide(const fdi_quad_cfg_t *cf, fdi_quad_state_t *q, uint8_t c)
     }
 }
 
-/* The threshold and CUSUM reference in force for a quad at `blocks` blocks
- * since the load: the calibration's, plus the bias wander allowance W when
- * the quad has a noise model (sins/fdi.h, docs/fdi.md section 1).
- * a + c n < 2^42 and W <= wan_max_q16 <= 2^20 (load time): W sig_q < 2^51,
- * thr_q + W sig_q 2^-16 < 2^31. */
-static void fdi_wander(const fdi_quad_par_t *p, fdi_quad_state_t *q, uint32_t blocks)
+/* The threshold, CUSUM reference and z scaling in force for a quad at
+ * `blocks` blocks since the load: the calibration's, plus the bias wander
+ * allowance W when the quad has a noise model (sins/fdi.h, docs/fdi.md
+ * section 1), times the refinement's noise factor f (1 until FDI_EST_MIN
+ * clean blocks: then bit for bit the calibration's). a + c n < 2^42 and
+ * W <= wan_max_q16 <= 2^20 (load time): W sig_q < 2^51, thr_q + W sig_q
+ * 2^-16 < 2^31; times f <= 5/4 it may not fit: saturated (|r| is int32).
+ * The z scaling in force (isig_m / f) is set by fdi_refine. */
+static void fdi_thresholds(const fdi_quad_par_t *p, fdi_quad_state_t *q, uint32_t blocks)
 {
     uint32_t w = 0u;
     if (p->wander) {
@@ -422,21 +445,70 @@ static void fdi_wander(const fdi_quad_par_t *p, fdi_quad_state_t *q, uint32_t bl
         }
     }
     q->cus_k_q16 = p->cus_k_q16 + (int32_t)w; /* 0.4 sigma + the floor (fdi_build_detect) + W */
-    q->thr_q = p->thr_q + (int32_t)fx_asr((int64_t)w * p->sig_q, 16u);
+    const int32_t thr = p->thr_q + (int32_t)fx_asr((int64_t)w * p->sig_q, 16u);
+    q->thr_q = fx_sat32(fx_asr((int64_t)thr * (int32_t)q->f_q16, 16u));
 }
 
-/* Both quads (all: at the first sample after a load; else those with a
- * noise model, whose allowance grows). */
-static void fdi_wander_both(const fdi_cfg_t *cf, fdi_state_t *f, bool all)
+/* The noise refinement at a block end (sins/fdi.h FDI_EST_*, docs/fdi.md
+ * section 1): the block's within-block variance of z, (zz - zs^2 / 2^B) /
+ * (2^B - 1), in Q16 and 32 bits (zz >> 16 and (zs >> 12)^2, both < 2^32
+ * unless every z of the block sits at the clip: such a block has alarms and
+ * is dirty), clipped to 2^24 and brought to calibration units (times f^2,
+ * Q16 < 2^17: < 2^41, shifted back to Q16, < 2^25), enters the running or
+ * exponential mean when the block was clean; the factor in force follows
+ * from FDI_EST_MIN clean blocks on. The sums restart. */
+static void fdi_refine(const fdi_quad_par_t *p, fdi_quad_state_t *q)
+{
+    if (p->refine && !q->dirty && (q->zz >> 48) == 0u) {
+        const int32_t m = q->zs / (1 << 12); /* |zs| < 2^28 */
+        const uint32_t zz = (uint32_t)(q->zz >> 16);
+        const uint32_t m2 = (uint32_t)(m * m);
+        uint32_t v = ((zz > m2) ? zz - m2 : 0u) / ((1u << FDI_BLOCK_LOG2) - 1u); /* Q16, z units */
+        v = (v > (1u << 24)) ? (1u << 24) : v;
+        const uint32_t f2 = (uint32_t)(((uint64_t)q->f_q16 * q->f_q16) >> 16);
+        v = (uint32_t)(((uint64_t)v * f2) >> 16); /* Q16, calibration units */
+        const uint32_t n = (q->est_n < FDI_EST_N) ? q->est_n + 1u : FDI_EST_N;
+        q->est_v_q16 = (uint32_t)((int32_t)q->est_v_q16 + ((int32_t)v - (int32_t)q->est_v_q16) / (int32_t)n);
+        q->est_n = (uint16_t)n;
+        if (n >= FDI_EST_MIN) {
+            const uint32_t lo = (uint32_t)(((uint64_t)FDI_EST_F_MIN_Q16 * FDI_EST_F_MIN_Q16) >> 16);
+            const uint32_t hi = (uint32_t)(((uint64_t)FDI_EST_F_MAX_Q16 * FDI_EST_F_MAX_Q16) >> 16);
+            const uint32_t e = (q->est_v_q16 < lo) ? lo : ((q->est_v_q16 > hi) ? hi : q->est_v_q16);
+            q->f_q16 = fdi_isqrt((uint64_t)e << 16);
+            /* 1/f, Q16: (2^32 - 1) / f (a 32-bit division, < 2^17), times
+             * isig_m < 2^23 (load time) */
+            q->isig_m = (int32_t)(((uint64_t)(uint32_t)p->isig_m * (UINT32_MAX / q->f_q16)) >> 16);
+        }
+    }
+    q->zs = 0;
+    q->zz = 0u;
+    q->dirty = false;
+}
+
+/* Both quads' thresholds (all: at the first sample after a load, which also
+ * starts the refinement at f = 1; else those whose thresholds can move: a
+ * noise model's allowance grows, the refinement's factor follows). */
+static void fdi_thresholds_both(const fdi_cfg_t *cf, fdi_state_t *f, bool all)
 {
     for (uint32_t qi = 0u; qi < 2u; qi++) {
-        if (all || cf->q[qi].p.wander) {
-            fdi_wander(&cf->q[qi].p, &f->q[qi], f->blocks);
+        const fdi_quad_par_t *p = &cf->q[qi].p;
+        fdi_quad_state_t *q = &f->q[qi];
+        if (all) {
+            q->f_q16 = 65536u;
+            q->isig_m = p->isig_m;
+            q->est_v_q16 = 65536u;
+            q->est_n = 0u;
+        } else {
+            fdi_refine(p, q);
+        }
+        if (all || p->wander || q->est_n >= FDI_EST_MIN) {
+            fdi_thresholds(p, q, f->blocks);
         }
     }
 }
 
-/* Block end: noise decisions, stillness, gravity and Earth-rate tests. */
+/* Block end: noise decisions, stillness, gravity and Earth-rate tests, the
+ * noise refinement and the thresholds in force. */
 static void fdi_block(const fdi_cfg_t *cf, fdi_state_t *f)
 {
     const fdi_quad_cfg_t *ac = &cf->q[FDI_ACCEL];
@@ -480,7 +552,7 @@ static void fdi_block(const fdi_cfg_t *cf, fdi_state_t *f)
     if (f->blocks < UINT32_MAX) {
         f->blocks++;
     }
-    fdi_wander_both(cf, f, false);
+    fdi_thresholds_both(cf, f, false);
     for (uint32_t qi = 0u; qi < 2u; qi++) {
         fdi_quad_state_t *q = &f->q[qi];
         for (uint32_t j = 0u; j < QUAD_N; j++) {
@@ -513,16 +585,16 @@ uint32_t fdi_step(const fdi_cfg_t *c, fdi_state_t *f, uint64_t t_us, const int32
         f->st.late++;
     }
     if (!f->t_ok) {
-        fdi_wander_both(c, f, true); /* first sample after the load: thresholds in force */
+        fdi_thresholds_both(c, f, true); /* first sample after the load: thresholds in force */
     }
     f->t_prev = t_us;
     f->t_ok = true;
-    f->blk_n++;
+    const uint32_t n = ++f->blk_n;
     flags |= fdi_quad_step(&c->q[FDI_ACCEL], &f->q[FDI_ACCEL], FDI_ACCEL, c->readmit_samples, raw_a,
-                           read_err & 15u, f->blk_n, qa, &f->st.q[FDI_ACCEL]);
+                           read_err & 15u, n, qa, &f->st.q[FDI_ACCEL]);
     if (c->q[FDI_GYRO].p.enabled) {
         flags |= fdi_quad_step(&c->q[FDI_GYRO], &f->q[FDI_GYRO], FDI_GYRO, c->readmit_samples, raw_g,
-                               (read_err >> 4) & 15u, f->blk_n, qg, &f->st.q[FDI_GYRO]);
+                               (read_err >> 4) & 15u, n, qg, &f->st.q[FDI_GYRO]);
     }
     if (f->blk_n >= (1u << FDI_BLOCK_LOG2)) {
         f->blk_n = 0u;

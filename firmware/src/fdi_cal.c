@@ -291,6 +291,9 @@ static int32_t fdi_build_detect(fdi_quad_par_t *d, const cal_quad_t *q, double c
         /* nominal gyro axes: allowance per rad/s of |w|_1, in Q16 */
         d->runc_q16 = (int32_t)llround(ldexp(fdi_rate_unc(q, cn[QUAD_ROW_R]), 16));
     }
+    /* the noise refinement (fdi.c fdi_refine) learns from the residual's own
+     * spread: not where the rate allowance shrinks it in turns */
+    d->refine = d->runc_q16 == 0;
     /* z: r clipped to 17 sigma_r, shifted left by sh (still < 2^31), times
      * isig_m, high word: z = r 2^16 / sigma_r. */
     const double rcl = 17.0 * sq;

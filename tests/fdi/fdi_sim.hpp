@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "sensor_model.hpp"
 
@@ -88,6 +89,14 @@ struct Board {
     V3 earth{};
     Fault fault;
     Fault fault2; // a second fault: F_ZERO or F_RAIL only
+    // single-sample outliers (sorted by n): `size` counts added to one count
+    struct Spike {
+        int64_t n;
+        int quad, sensor;
+        double size;
+    };
+    std::vector<Spike> spikes;
+    size_t spike_i = 0;
     // white noise of each sensor before rounding, counts ([quad][sensor]);
     // equal in counts unless equal_si_noise()
     double nc[2][4] = {{kNa, kNa, kNa, kNa}, {kNg, kNg, kNg, kNg}};
@@ -170,6 +179,18 @@ struct Board {
         return load();
     }
 
+    // The board's true noise `ratio` times what its calibration states
+    // (noise per sample, rounding included: the white noise before rounding
+    // set so that sqrt(nc^2 + 1/12) = ratio * noise); the calibration stays.
+    void noise_over_cal(double ratio)
+    {
+        for (int qd = 0; qd < 2; qd++)
+            for (int j = 0; j < 4; j++) {
+                const double t = ratio * sigma_cal(qd, j);
+                nc[qd][j] = std::sqrt(t * t - 1.0 / 12.0);
+            }
+    }
+
     void set_attitude(const V3 &dir) { up = mul(unit(dir), kG); }
 
     static Eigen::Vector3d ev(const V3 &v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
@@ -227,6 +248,9 @@ struct Board {
                     default: break;
                     }
                 }
+                while (spike_i < spikes.size() && spikes[spike_i].n < n) spike_i++;
+                for (size_t s = spike_i; s < spikes.size() && spikes[s].n == n; s++)
+                    if (spikes[s].quad == qd && spikes[s].sensor == j) m += spikes[s].size;
                 int32_t c = sensor_model::quantise(m, kFs);
                 if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
                     if (fault.type == F_STUCK) {

@@ -81,7 +81,7 @@ double exact_flag_p(Board &b, int quad, int js, double dy)
         y[j] = b.sensor_true(quad, j) + (j == js ? dy : 0.0);
         sg[j] = b.nc[quad][j];
     }
-    const double r0 = std::ldexp(double(o.r), -f), thr = std::ldexp(double(b.pc.fdi.q[quad].p.thr_q), -f);
+    const double r0 = std::ldexp(double(o.r), -f), thr = std::ldexp(double(b.ps.fdi.q[quad].thr_q), -f);
     auto pc = [&](int j, double cnt) { // P(count == cnt)
         return 0.5 * (std::erfc(-(cnt + 0.5 - y[j]) / (sg[j] * std::sqrt(2.0))) -
                       std::erfc(-(cnt - 0.5 - y[j]) / (sg[j] * std::sqrt(2.0))));
@@ -212,20 +212,23 @@ TEST(FdiLoad, ThresholdFollowsCalibratedNoise)
     EXPECT_EQ(b2.pc.fdi.q[FDI_ACCEL].p.stuck_n[0], UINT16_MAX);
 }
 
-// False alarms: the target is at most 1 per 10^7 samples per quad. Theory
-// (docs/fdi.md "Why 5.36"): a Gaussian residual crosses 5.36 sigma_r with
-// probability 2 Q(5.36) = 8.3e-8 per sample (7.8e-8 for the 1-count gyros,
-// whose rounding makes the tails lighter); the CUSUM adds < 1e-9. The
-// target's margin is 1.2x, which no count of feasible length resolves: in
-// 10^7 samples the count is Poisson with mean 0.83 (P(> 1) = 0.20 per quad),
-// and telling 0.83e-7 from 1e-7 by counting takes some 3e8 samples. So the
-// rate is asserted where 10^7 samples do resolve it, in the residual's own
-// tail: the count beyond 4 sigma_r (expected 633, +-4 %) gives the tail's
-// effective sigma to 0.3 %, and the rate at k = 5.36 follows from it to
-// +-7 %: asserted at most 1e-7. The count beyond 4.5 must not exceed that
-// sigma's (a tail heavier than Gaussian shows there), and the count at 5.36
-// itself must be one the model allows (at most 4: P(> 4) = 0.2 %). The seeds
-// are those these tests always had (2 static, 3 rotating).
+// False alarms: the target is at most 1 per 10^7 samples per quad, with
+// the board's true noise 5 % above what its calibration states (issue 21
+// item 5: the thresholds start from the calibration's noise and the board
+// refines them from the residual's own spread, fdi.c fdi_refine). Theory
+// (docs/fdi.md "Why 5.36"): once refined, a Gaussian residual crosses 5.36
+// sigma_r with probability 2 Q(5.36) = 8.3e-8 per sample (7.8e-8 for the
+// 1-count gyros); the CUSUM adds < 1e-9; at the calibration's thresholds it
+// would be 2 Q(5.36 / 1.05) = 3.3e-7. Asserted two ways per quad:
+// - by direct count: at most 1 alarm (rising edge of the parity flag) in
+//   the 10^7 samples. The count is Poisson of mean 0.83 (P(> 1) = 0.20 per
+//   quad at the target's rate, 0.84 at the calibration's thresholds);
+// - from the residual's own tail: the count beyond 4 sigma_r (expected 633,
+//   +-4 %) gives the tail's effective sigma to 0.3 %, and the rate at k =
+//   5.36 follows from it to +-7 %: at most 1e-7. The count beyond 4.5 must
+//   not exceed that sigma's (a tail heavier than Gaussian shows there).
+// The refinement's factor must have found the 5 % (within 1 %: its standard
+// error is 0.2 %). Seeds: those these tests always had (2 static, 3 rotating).
 namespace {
 
 // Q(x) = P(N(0,1) > x) and its inverse (bisection; x in [0, 10]).
@@ -240,59 +243,95 @@ double q_inv(double p)
     return 0.5 * (lo + hi);
 }
 
-// 10^7 samples of board b as it is: per quad the false-alarm rate from the
-// residual's tail against the target (<= 1e-7), the tail beyond 4.5 and the
-// count at the threshold consistent with it, z's rms (1 within 3 %), no
-// isolation. Returns the largest |w|.
-double false_alarms_1e7(Board &b, const char *what)
+struct TailRate {
+    double rate[2] = {0, 0}; // from the tail, per sample
+    unsigned alarms[2] = {0, 0};
+    unsigned spike_alarms[2] = {0, 0}; // alarms raised on a spike's sample
+    unsigned spikes_flagged[2] = {0, 0};
+    double f[2] = {0, 0}; // the refinement's factor at the end
+    double wmax = 0;
+};
+
+// n samples of board b as it is: per quad the false-alarm rate from the
+// residual's tail, the alarms counted (those on a spike's sample apart),
+// z's rms (1 within 3 %), no isolation. With `assert_target`: the target
+// (above) asserted both ways.
+TailRate false_alarms(Board &b, const char *what, long n, bool assert_target)
 {
-    const long n = 10000000;
-    double z2[2] = {0, 0}, wmax = 0;
+    double z2[2] = {0, 0};
     long t40[2] = {0, 0}, t45[2] = {0, 0};
     uint32_t any = 0;
+    TailRate tr;
     for (long i = 0; i < n; i++) {
-        any |= b.step();
+        unsigned before[2] = {b.ps.fdi.st.q[0].alarms, b.ps.fdi.st.q[1].alarms};
+        const int64_t at = b.n;
+        const uint32_t fl = b.step();
+        any |= fl;
         for (int q = 0; q < 2; q++) {
             const double z = b.ps.fdi.st.q[q].z_q16 / 65536.0;
             z2[q] += z * z;
             t40[q] += std::fabs(z) > 4.0;
             t45[q] += std::fabs(z) > 4.5;
+            bool spike = false;
+            for (const auto &sp : b.spikes) spike |= sp.n == at && sp.quad == q;
+            if (spike) {
+                tr.spikes_flagged[q] += parity_flag(fl, q);
+                tr.spike_alarms[q] += b.ps.fdi.st.q[q].alarms - before[q];
+            }
         }
-        wmax = std::fmax(wmax, norm(b.w_true));
+        tr.wmax = std::fmax(tr.wmax, norm(b.w_true));
     }
     for (int q = 0; q < 2; q++) {
         const double zr = std::sqrt(z2[q] / double(n));
         // the tail's sigma: the one whose Gaussian puts t40 beyond 4.0
         const double sig = 4.0 / q_inv(double(t40[q]) / (2.0 * double(n)));
-        const double rate = 2.0 * q_tail(5.36 / sig);
+        tr.rate[q] = 2.0 * q_tail(5.36 / sig);
         const double e45 = 2.0 * double(n) * q_tail(4.5 / sig);
-        // the lattice theory holds for a board at rest (its readings constant)
-        const double ex = b.rotating ? -1.0 : 1e7 * exact_flag_p(b, q, 0, 0.0);
-        const unsigned al = b.ps.fdi.st.q[q].alarms;
-        std::printf("%s, quad %d: beyond 4.0 sigma %ld (Gaussian 633), beyond 4.5 %ld (%.1f from the tail's sigma "
-                    "%.4f): rate at 5.36 %.3g per sample (target 1e-7); %u alarms in %ld samples (theory mean 0.83, "
-                    "gyro 0.78; exact for the board at rest as it is now %.3f), z rms %.4f\n",
-                    what, q, t40[q], t45[q], e45, sig, rate, al, n, ex, zr);
+        tr.alarms[q] = b.ps.fdi.st.q[q].alarms;
+        tr.f[q] = b.ps.fdi.q[q].f_q16 / 65536.0;
+        const unsigned fa = tr.alarms[q] - tr.spike_alarms[q];
+        std::printf("%s, quad %d, %ld samples: beyond 4.0 sigma %ld (Gaussian %.0f), beyond 4.5 %ld (%.1f from the "
+                    "tail's sigma %.4f): rate at 5.36 %.3g per sample (target 1e-7); %u alarms (%u of them on a "
+                    "spike, %u spikes flagged): direct count %.3g per sample; refined noise factor %.4f, z rms %.4f\n",
+                    what, q, n, t40[q], 2.0 * double(n) * q_tail(4.0), t45[q], e45, sig, tr.rate[q], tr.alarms[q],
+                    tr.spike_alarms[q], tr.spikes_flagged[q], double(fa) / double(n), tr.f[q], zr);
+        if (!assert_target) continue;
         EXPECT_NEAR(zr, 1.0, 0.03) << what << ", quad " << q;
         EXPECT_GT(t40[q], 300) << what << ", quad " << q << ": a tail to measure";
-        EXPECT_LE(rate, 1e-7) << what << ", quad " << q << ": the target, 1 per 10^7";
+        EXPECT_LE(tr.rate[q], 1e-7) << what << ", quad " << q << ": the target from the tail";
+        EXPECT_LE(double(fa), 1e-7 * double(n)) << what << ", quad " << q << ": the target by direct count";
         // one-sided: a tail heavier than the Gaussian's fails (the 1-count
-        // gyros' rounding at rest makes theirs lighter: the rate above is then
-        // an upper estimate)
+        // gyros' rounding at rest makes theirs lighter)
         EXPECT_LE(double(t45[q]), e45 + 3.5 * std::sqrt(e45) + 1.0)
             << what << ", quad " << q << ": the tail beyond 4.5 no heavier than the Gaussian's";
-        EXPECT_LE(al, 4u) << what << ", quad " << q << ": the count at the threshold as the rate allows";
     }
     EXPECT_EQ(any & (0xFFu << 4), 0u) << what << ": no sensor isolated";
-    return wmax;
+    return tr;
 }
+
+// The board of the false-alarm tests: noise 5 % above its calibration's.
+constexpr double kNoiseOver = 1.05;
 
 } // namespace
 
-TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
+TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuadOnEstimatedNoise)
 {
+    // what failed before the refinement (issue 21: 1.21e-7 with 1 % more
+    // noise): the calibration's thresholds alone, 2 10^6 samples
+    {
+        Board c(2);
+        c.noise_over_cal(kNoiseOver);
+        c.pc.fdi.q[0].p.refine = c.pc.fdi.q[1].p.refine = false;
+        const TailRate t = false_alarms(c, "static, refinement off", 2000000, false);
+        for (int q = 0; q < 2; q++) {
+            EXPECT_GT(t.rate[q], 2e-7) << "quad " << q << ": without the refinement the target is missed";
+            EXPECT_EQ(t.f[q], 1.0);
+        }
+    }
     Board b(2);
-    false_alarms_1e7(b, "static");
+    b.noise_over_cal(kNoiseOver);
+    const TailRate t = false_alarms(b, "static", 10000000, true);
+    for (int q = 0; q < 2; q++) EXPECT_NEAR(t.f[q], kNoiseOver, 0.01) << "quad " << q;
 }
 
 // The same, rotating at up to 10 rad/s with the lever arms (R = 2 cm)
@@ -302,19 +341,65 @@ TEST(FdiFalseAlarm, StaticAtMostOnePer1e7SamplesPerQuad)
 // of the static one by theory, so the same 0.83 per 10^7. Without the
 // compensation the centripetal terms (0.5 R |w|^2, up to 60 sigma_r) flood
 // the test: that is what makes this one able to fail.
-TEST(FdiFalseAlarm, RotatingCompensatedAtMostOnePer1e7SamplesPerQuad)
+TEST(FdiFalseAlarm, RotatingCompensatedAtMostOnePer1e7SamplesPerQuadOnEstimatedNoise)
 {
     Board b(3);
     b.rotating = true;
-    const double wmax = false_alarms_1e7(b, "rotating");
-    EXPECT_GT(wmax, 8.0);
-    EXPECT_LE(wmax, 10.0 + 1e-4) << "10 rad/s plus Earth rate";
+    b.noise_over_cal(kNoiseOver);
+    const TailRate t = false_alarms(b, "rotating", 10000000, true);
+    for (int q = 0; q < 2; q++) EXPECT_NEAR(t.f[q], kNoiseOver, 0.01) << "quad " << q;
+    EXPECT_GT(t.wmax, 8.0);
+    EXPECT_LE(t.wmax, 10.0 + 1e-4) << "10 rad/s plus Earth rate";
     Board c(3);
     c.rotating = true;
     c.pc.lever.on = false;
     int flagged = 0;
     for (int i = 0; i < 20000; i++) flagged += parity_flag(c.step(), FDI_ACCEL);
     EXPECT_GT(flagged, 5000);
+}
+
+// Rare outliers (issue 21: 15-sigma outliers, 4 in 10^7 samples, passed the
+// tail test): a single-sample spike of 15 sigma on one sensor is a fault of
+// one sample, and the detector treats it as one. It cannot be told from the
+// first sample of a step (which the first-sample target must flag), so it
+// is flagged on its sample when it crosses the threshold (axis sensor: 15 /
+// sqrt(6) = 6.1 sigma_r, flagged with probability Phi(6.1 - 5.36) = 0.78;
+// diagonal 10.6 sigma_r: always), counted as one alarm, the flag held 64
+// samples (state "detected, not trusted"), then cleared; no sensor is
+// isolated (the noise test needs 7 outliers in a block, the gravity and
+// Earth-rate tests see 15/256 sigma in a block mean); the blocks it falls in
+// teach the noise refinement nothing. So the direct count sees the spikes
+// (at the issue's 4 in 10^7 the tail extrapolation did not: 4 samples
+// beyond 4 sigma_r among 633) and the rest of the run keeps the target.
+// Here 40 spikes in 2 10^6 samples (the behaviour per spike is the same),
+// each on a random sensor and quad, at least 8000 samples apart.
+TEST(FdiFalseAlarm, RareOutliersFlaggedOneAlarmEachNeverIsolatedNotLearnt)
+{
+    Board b(4);
+    b.noise_over_cal(kNoiseOver);
+    std::mt19937_64 rng(44);
+    const long n = 2000000;
+    const int ns = 40;
+    double expect[2] = {0, 0};
+    int per[2] = {0, 0};
+    for (int i = 0; i < ns; i++) {
+        const int q = int(rng() % 2), j = int(rng() % 4);
+        const double sz = ((rng() & 1) ? 15.0 : -15.0) * kNoiseOver * b.sigma_cal(q, j);
+        b.spikes.push_back({int64_t(40000 + i * 48000 + int64_t(rng() % 40000)), q, j, sz});
+        per[q]++;
+        expect[q] += j == 3 ? 1.0 : phi(15.0 / std::sqrt(6.0) - 5.36);
+    }
+    const TailRate t = false_alarms(b, "spikes", n, false);
+    for (int q = 0; q < 2; q++) {
+        std::printf("quad %d: %d spikes, %u flagged (theory %.1f), %u alarms on them, %u other alarms\n", q, per[q],
+                    t.spikes_flagged[q], expect[q], t.spike_alarms[q], t.alarms[q] - t.spike_alarms[q]);
+        EXPECT_NEAR(double(t.spikes_flagged[q]), expect[q], 4.0 * std::sqrt(expect[q] * 0.25) + 1.0) << "quad " << q;
+        EXPECT_EQ(t.spike_alarms[q], t.spikes_flagged[q]) << "quad " << q << ": one alarm per flagged spike";
+        EXPECT_LE(double(t.alarms[q] - t.spike_alarms[q]), 1e-7 * double(n) + 1.0) << "quad " << q;
+        EXPECT_GT(double(t.alarms[q]) / double(n), 1e-7) << "quad " << q << ": the direct count does";
+        EXPECT_NEAR(t.f[q], kNoiseOver, 0.01) << "quad " << q << ": the refinement did not learn the spikes";
+        EXPECT_EQ(b.ps.fdi.st.q[q].state, FDI_ST_OK) << "quad " << q;
+    }
 }
 
 // First-sample detection: the target is 99.9 % of 21-sigma steps on an axis
@@ -364,6 +449,66 @@ TEST(FdiDetect, Step2SigmaByCusumWithin200Samples)
             std::printf("2 sigma, quad %d sensor %d: %d of %d within 200, mean %.1f, max %ld\n", quad, j, ok, trials,
                         ok ? double(sum) / ok : -1.0, mx);
             EXPECT_EQ(ok, trials) << "quad " << quad << " sensor " << j;
+        }
+    }
+}
+
+// The detection targets of issue 21 (issue 11's: 25 sigma on the first
+// sample, 2 sigma within 200) on a board whose true noise is 5 % above its
+// calibration's, once the refinement has found it (10^5 samples: 390 clean
+// blocks). Sigma is the sensor's true noise. Every sensor of both quads,
+// each trial from the refined snapshot: 0-63 healthy samples (asserted
+// clear: no parity flag, nothing detected), then the step. Theory: 25
+// sigma on an axis sensor moves r by 25/sqrt(6) = 10.2 sigma_r (refined),
+// on the diagonal 17.7: a miss on the first sample has probability
+// Phi(5.36 - 10.2) = 6e-7; 2 sigma by the CUSUM as at the calibration's
+// noise (mean 59 samples on an axis sensor, P(> 200) = 3.5e-6).
+TEST(FdiDetect, OnEstimatedNoise25SigmaFirstSample2SigmaWithin200EverySensor)
+{
+    Board b(7);
+    b.noise_over_cal(kNoiseOver);
+    run(b, 100000);
+    for (int q = 0; q < 2; q++) {
+        ASSERT_GE(b.ps.fdi.q[q].est_n, FDI_EST_MIN);
+        EXPECT_NEAR(b.ps.fdi.q[q].f_q16 / 65536.0, kNoiseOver, 0.01) << "quad " << q;
+    }
+    const pipe_state_t snap = b.ps;
+    std::uniform_int_distribution<int> pre(0, 63);
+    for (int q = 0; q < 2; q++) {
+        for (int j = 0; j < 4; j++) {
+            const double sg = kNoiseOver * b.sigma_cal(q, j);
+            int before = 0, first = 0, within = 0;
+            long sum = 0, mx = 0;
+            const int t25 = 5000, t2 = 500;
+            for (int t = 0; t < t25 + t2; t++) {
+                b.ps = snap;
+                b.fault = Fault{};
+                const int np = 1 + pre(b.rng);
+                bool clear = true;
+                for (int i = 0; i < np; i++) clear &= !detected(b.step(), q);
+                before += !clear;
+                const double a = t < t25 ? 25.0 : 2.0;
+                b.fault = Fault{F_STEP, q, j, ((t & 1) ? a : -a) * sg, b.n};
+                if (t < t25) {
+                    first += parity_flag(b.step(), q);
+                    continue;
+                }
+                for (int i = 0; i < 200; i++) {
+                    if (parity_flag(b.step(), q)) {
+                        within++;
+                        sum += i;
+                        mx = std::max(mx, long(i));
+                        break;
+                    }
+                }
+            }
+            std::printf("refined noise, quad %d sensor %d: %d of %d trials clear before the fault; 25 sigma on the "
+                        "first sample %d of %d; 2 sigma within 200 %d of %d (mean %.1f, max %ld)\n",
+                        q, j, t25 + t2 - before, t25 + t2, first, t25, within, t2, within ? double(sum) / within : -1.0,
+                        mx);
+            EXPECT_EQ(before, 0) << "quad " << q << " sensor " << j << ": a clear flag before the fault";
+            EXPECT_EQ(first, t25) << "quad " << q << " sensor " << j << ": 25 sigma on the first sample";
+            EXPECT_EQ(within, t2) << "quad " << q << " sensor " << j << ": 2 sigma within 200 samples";
         }
     }
 }

@@ -59,6 +59,17 @@
 #define FDI_MINI_LOG2 3u       /* stuck test: "no change" over 8 checks (16 samples) */
 #define FDI_ISO_CONFIRM 2u     /* gravity / Earth-rate decision: same winner twice */
 #define FDI_READMIT_S 10u      /* healthy seconds before a sensor is readmitted */
+/* Noise refinement (docs/fdi.md section 1, "The noise in force"): the
+ * residual's variance over the calibration's, from the within-block
+ * variance of z in blocks without any alarm; a running mean of the first
+ * FDI_EST_N clean blocks, then an exponential mean over FDI_EST_N blocks.
+ * The thresholds follow it only from FDI_EST_MIN clean blocks on (before,
+ * the calibration's noise alone: outputs unchanged bit for bit), its
+ * square root bounded to [FDI_EST_F_MIN, FDI_EST_F_MAX] (Q16). */
+#define FDI_EST_N 256u         /* 2^16 samples: se of the noise figure 0.2 % */
+#define FDI_EST_MIN 64u        /* 16384 samples before the first move */
+#define FDI_EST_F_MIN_Q16 57344u /* the noise in force >= 7/8 of the calibration's */
+#define FDI_EST_F_MAX_Q16 81920u /* and <= 5/4 of it */
 
 /* What the status reports read (per quad). */
 typedef struct {
@@ -68,7 +79,8 @@ typedef struct {
     uint8_t parity;   /* 1: parity alarm (threshold or CUSUM) this sample */
     q31_t r;          /* parity residual with all four sensors, lever compensated,
                          Q11.20 m/s^2 (accel) or Q10.21 rad/s (gyro) */
-    int32_t z_q16;    /* r / sigma_r, Q16, clipped to +-16 */
+    int32_t z_q16;    /* r / sigma_r in force (the calibration's times the refinement), Q16,
+                         clipped to +-16 */
     uint32_t alarms;  /* parity alarms (rising edges) since the calibration load */
 } fdi_quad_status_t;
 
@@ -113,6 +125,7 @@ typedef struct {
     int32_t wan_max_q16;
     int32_t sig_q;            /* sigma_r, Q(F) */
     bool wander;              /* the allowance is on (the quad has "allan") */
+    bool refine;              /* the noise refinement is on (a diagonal, no rate allowance) */
     uint8_t present;          /* sensors j present */
     bool has_resid;           /* diagonal present: parity and reconfiguration */
     bool enabled;
@@ -143,7 +156,14 @@ typedef struct {
     int32_t cus_p;
     int32_t cus_n;
     int32_t cus_k_q16;        /* CUSUM reference in force: FDI_CUSUM_K_Q16 + W (Q16) */
-    int32_t thr_q;            /* threshold in force: thr_q + W sigma_r, Q(F) */
+    int32_t thr_q;            /* threshold in force: (thr_q + W sigma_r) f, Q(F) */
+    int32_t isig_m;           /* z scaling in force: p.isig_m / f */
+    uint32_t f_q16;           /* the refinement's noise factor f in force, Q16 (1: the calibration's) */
+    uint32_t est_v_q16;       /* the residual's variance over the calibration's, Q16 (the estimate) */
+    uint16_t est_n;           /* clean blocks in the estimate (up to FDI_EST_N) */
+    int32_t zs;               /* sum of z over the block, Q16 (|.| < 2^29) */
+    uint64_t zz;              /* sum of z^2 over the block, Q32 (< 2^49) */
+    bool dirty;               /* the block had an alarm or a detected state: not learnt from */
     uint32_t quiet_n;
     bool parity;
     int64_t sum_x[3];
