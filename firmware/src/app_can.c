@@ -160,3 +160,65 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     }
     app_sins_tx(app, iv);
 }
+
+/* The raw stream (CMD RAW): one sample into the interval's sums; after n
+ * samples the six frames go out (canp_encode_raw) and the next interval
+ * starts. Counts are clipped to +-2^24 before summing (a recording's may
+ * be any int32; the board's never come near) so that 255 of them stay
+ * far inside int64 and the int26 fields clip rather than wrap. Not
+ * inlined: it costs nothing while the stream is off (app_step tests n). */
+__attribute__((noinline)) void app_raw_sample(sins_app_t *app, const pipe_in_t *in, const sins_output_t *out)
+{
+    app_raw_t *r = &app->raw;
+    if (r->k == 0u) {
+        for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+            r->sum[i] = 0;
+        }
+        for (uint32_t s = 0u; s < 4u; s++) {
+            r->tsum[s] = 0;
+        }
+        r->have = 0x0Fu;
+        r->flags &= CANP_RAW_F_START; /* kept for the first interval of a stream */
+    }
+    const int32_t lim = 1 << 24;
+    for (uint32_t j = 0u; j < QUAD_N; j++) {
+        const int32_t a = in->raw_a[j];
+        const int32_t g = in->raw_g[j];
+        r->sum[j] += a > lim ? lim : (a < -lim ? -lim : a);
+        r->sum[QUAD_N + j] += g > lim ? lim : (g < -lim ? -lim : g);
+    }
+    for (uint32_t s = 0u; s < 4u; s++) {
+        int32_t c = 0;
+        if (hal_temp_read((sins_site_t)s, &c) == SINS_OK) {
+            r->tsum[s] += c > 32767 ? 32767 : (c < -32767 ? -32767 : c);
+        } else {
+            r->have &= ~(1u << s);
+        }
+    }
+    r->flags |= (in->read_err != 0u ? CANP_RAW_F_READ_ERR : 0u) |
+                ((out->flags & (SINS_F_ACCEL_SAT | SINS_F_GYRO_SAT)) != 0u ? CANP_RAW_F_SAT : 0u);
+    r->k++;
+    if (r->k < r->n) {
+        return;
+    }
+    canp_raw_t m;
+    for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+        m.sum[i] = r->sum[i];
+    }
+    const int32_t n = (int32_t)r->n; /* 1..255 */
+    for (uint32_t s = 0u; s < 4u; s++) { /* the mean, rounded half away from zero: |tsum| < 2^23 */
+        const int32_t t = r->tsum[s];
+        m.temp_cdeg[s] = t < 0 ? -((-t + n / 2) / n) : (t + n / 2) / n;
+    }
+    m.have = r->have;
+    m.t_us = in->t_us;
+    m.n = r->n;
+    m.flags = r->flags;
+    sins_can_frame_t f[CANP_N_RAW];
+    const uint32_t nf = canp_encode_raw(&app->can, &m, f);
+    for (uint32_t i = 0u; i < nf; i++) {
+        app_send(app, &f[i]);
+    }
+    r->k = 0u;
+    r->flags = 0u;
+}

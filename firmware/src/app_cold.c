@@ -138,7 +138,7 @@ int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim)
         (decim != 0u && incr_config(&ic, rate, decim) < 0)) {
         return -SINS_EINVAL;
     }
-    if (canp_bus_load_permille(proto, rate, decim) > CANP_LOAD_MAX_PERMILLE) {
+    if (canp_bus_load_permille(proto, rate, decim, app->raw.n) > CANP_LOAD_MAX_PERMILLE) {
         return -SINS_ENOSPC;
     }
     app->decim = decim;
@@ -215,7 +215,42 @@ static void app_config_cmd(sins_app_t *app, uint8_t aux, uint32_t arg, canp_repl
                               : 0u) |
                          ((uint32_t)app->dc.node_id << 1u));
     rep->payload = (decim & 0xFFFFu) | ((proto & 3u) << 16u) |
-                   ((canp_bus_load_permille(proto, rate, decim) & 0xFFFu) << 20u);
+                   ((canp_bus_load_permille(proto, rate, decim, app->raw.n) & 0xFFFu) << 20u);
+}
+
+int32_t app_set_raw(sins_app_t *app, uint32_t n)
+{
+    if (n == 0u) {
+        app->raw.n = 0u;
+        app->raw.k = 0u;
+        return SINS_OK;
+    }
+    /* a sum of n samples must fit its int26 field: n x full scale */
+    const uint64_t fs = app->board.accel.fs_counts > app->board.gyro.fs_counts ? (uint64_t)app->board.accel.fs_counts
+                                                                               : (uint64_t)app->board.gyro.fs_counts;
+    if (n > CANP_RAW_N_MAX || (uint64_t)n * fs > (uint64_t)CANP_RAW_SUM_MAX) {
+        return -SINS_EINVAL;
+    }
+    if (canp_bus_load_permille(app->proto, hal_board_info()->rate_hz, app->decim, n) > CANP_LOAD_MAX_PERMILLE) {
+        return -SINS_ENOSPC;
+    }
+    app->raw.n = n;
+    app->raw.k = 0u;
+    app->raw.flags = CANP_RAW_F_START;
+    return SINS_OK;
+}
+
+/* RAW: start (aux N) or stop (aux 0) the raw stream. Reply: aux the N in
+ * force, payload the bus load in per mille with it (of the refused
+ * combination on a refusal). */
+static void app_raw_cmd(sins_app_t *app, uint8_t aux, canp_reply_t *rep)
+{
+    const int32_t rc = app_set_raw(app, aux);
+    rep->code = CANP_CMD_RAW;
+    rep->err = rc == SINS_OK ? CANP_OK : (rc == -SINS_ENOSPC ? CANP_ERR_LOAD : CANP_ERR_RANGE);
+    rep->aux = (uint8_t)app->raw.n;
+    rep->payload = canp_bus_load_permille(app->proto, hal_board_info()->rate_hz, app->decim,
+                                          rc == SINS_OK ? app->raw.n : aux);
 }
 
 int32_t app_commit_cal(sins_app_t *app, const sins_cal_t *cal, cal_where_t *where, canp_reply_t *rep)
@@ -287,7 +322,7 @@ uint32_t app_idle(sins_app_t *app)
     for (uint32_t i = 0u; i < n; i++) {
         const uint8_t cmd = p->cmd[i];
         canp_reply_t rep;
-        if (cmd != CANP_CMD_READ_CAL && cmd != CANP_CMD_UPLOAD) {
+        if (cmd != CANP_CMD_READ_CAL && cmd != CANP_CMD_UPLOAD && cmd != CANP_CMD_RAW) {
             upload_close(app, UPLOAD_WHY_INTERRUPTED); /* they use the scratch too */
         }
         if (cmd == CANP_CMD_UPLOAD) {
@@ -309,6 +344,8 @@ uint32_t app_idle(sins_app_t *app)
             rep.payload = 0u;
         } else if (cmd == CANP_CMD_CONFIG) {
             app_config_cmd(app, p->aux[i], p->arg[i], &rep);
+        } else if (cmd == CANP_CMD_RAW) {
+            app_raw_cmd(app, p->aux[i], &rep);
         } else { /* CANP_CMD_READ_CAL */
             rep.code = cmd;
             rep.aux = p->aux[i];

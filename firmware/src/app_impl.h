@@ -21,6 +21,12 @@ void app_reply(sins_app_t *app, const canp_reply_t *r);
 void app_can_rx(sins_app_t *app, const int32_t raw_a[QUAD_N], const int32_t raw_g[QUAD_N]);
 void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t *iv);
 
+/* app_can.c, called by app_step while the raw stream is on: this
+ * sample's raw counts (in), its saturation flags (out) and the sites'
+ * temperatures into the interval's sums; the frames of an interval that
+ * this sample closed. */
+void app_raw_sample(sins_app_t *app, const pipe_in_t *in, const sins_output_t *out);
+
 /* app_dcan.c: the DroneCAN mode. Init (node ID, unique ID; an all-zero
  * uid takes the default); a received frame (a GetNodeInfo request is
  * answered; 1 when the frame was DroneCAN's); the frames of a closed

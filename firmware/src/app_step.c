@@ -126,6 +126,9 @@ void app_step(sins_app_t *app, sins_output_t *out)
     }
     app->st.samples++;
     app_publish(app, out);
+    if (app->raw.n != 0u) { /* the raw stream (CMD RAW): off, one test per sample */
+        app_raw_sample(app, &in, out);
+    }
 }
 
 int32_t app_run(sins_app_t *app)

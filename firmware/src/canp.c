@@ -75,6 +75,7 @@ void canp_init(canp_t *c, const canp_cfg_t *cfg)
     for (uint32_t i = 0u; i < CANP_N_NAV + CANP_N_1HZ; i++) {
         c->ctr_nav[i] = 0u;
     }
+    c->ctr_raw = 0u;
     for (uint32_t i = 0u; i < 3u; i++) {
         c->carry_th[i] = 0;
         c->carry_v[i] = 0;
@@ -124,6 +125,8 @@ int32_t canp_rx(canp_t *c, const sins_can_frame_t *f, canp_cmd_t *cmd)
         arg_ok = (arg & 0xFFFFu) == 0u || (arg >> 16u) == 0u;
     } else if (code == CANP_CMD_COMPUTE || code == CANP_CMD_COMMIT) {
         arg_ok = true; /* the nonce (judged by the application: CANP_ERR_LOCKED) */
+    } else if (code == CANP_CMD_RAW) {
+        aux_ok = true; /* N 1..255, 0 stop; arg 0 */
     } else if (code == CANP_CMD_UPLOAD) {
         aux_ok = aux <= 1u; /* begin (arg the nonce), end (arg the CRC-32) */
         arg_ok = true;
@@ -392,23 +395,30 @@ void canp_encode_sync(canp_t *c, uint64_t prev_us, sins_can_frame_t *f)
     canp_nav_frame(c, CANP_OFF_SYNC, prev_us & ((UINT64_C(1) << 48u) - 1u), f);
 }
 
+/* A site's temperature as the int13 field of TEMP and RAW_TEMP: centi-
+ * degrees to 0.05 C, /5 rounded half away from zero, clipped; CANP_TEMP_NONE
+ * without one. */
+static uint64_t canp_temp_field(int32_t cdeg, bool have)
+{
+    int32_t t = CANP_TEMP_NONE;
+    if (have) {
+        const int32_t a = cdeg < 0 ? (cdeg < -20475 ? 20475 : -cdeg) : cdeg;
+        const int32_t q = a > 20475 ? 4095 : (a + 2) / 5;
+        t = cdeg < 0 ? -q : q;
+    }
+    return (uint64_t)(uint32_t)t & 0x1FFFu;
+}
+
 void canp_encode_temp(canp_t *c, const int32_t cdeg[4], uint32_t have, sins_can_frame_t *f)
 {
     uint64_t w = 0u;
     for (uint32_t i = 0u; i < 4u; i++) {
-        int32_t t = CANP_TEMP_NONE;
-        if ((have & (1u << i)) != 0u) {
-            /* centi-degrees to 0.05 C: /5 rounded half away from zero, clipped */
-            const int32_t a = cdeg[i] < 0 ? -cdeg[i] : cdeg[i];
-            const int32_t q = a > 20475 ? 4095 : (a + 2) / 5;
-            t = cdeg[i] < 0 ? -q : q;
-        }
-        w |= ((uint64_t)(uint32_t)t & 0x1FFFu) << (13u * i);
+        w |= canp_temp_field(cdeg[i], (have & (1u << i)) != 0u) << (13u * i);
     }
     canp_nav_frame(c, CANP_OFF_TEMP, w, f);
 }
 
-uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim)
+uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim, uint32_t raw_n)
 {
     /* bits of one frame with worst-case stuffing: 11-bit 135, 29-bit 160 */
     const uint64_t per_iv = proto == 0u ? (CANP_N_OUT + CANP_N_NAV) * 135u : 8u * 160u;
@@ -417,6 +427,40 @@ uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim
     if (decim != 0u) {
         bits += (per_iv * rate_hz + decim - 1u) / decim;
     }
+    if (raw_n != 0u) { /* the raw stream's 11-bit frames, in either protocol */
+        bits += ((uint64_t)CANP_N_RAW * 135u * rate_hz + raw_n - 1u) / raw_n;
+    }
     const uint64_t pm = (bits + 999u) / 1000u; /* per mille of 10^6 bit/s, rounded up */
     return pm > UINT32_MAX ? UINT32_MAX : (uint32_t)pm;
+}
+
+/* ---- the raw stream (CMD RAW) ---- */
+
+/* A sum to its int26 field, clipped (never wrapped). */
+static uint64_t canp_sum_i26(int64_t v)
+{
+    const int64_t c = v > CANP_I26_MAX ? CANP_I26_MAX : (v < -CANP_I26_MAX - 1 ? -CANP_I26_MAX - 1 : v);
+    return (uint64_t)c & CANP_I26_MASK;
+}
+
+uint32_t canp_encode_raw(canp_t *c, const canp_raw_t *r, sins_can_frame_t f[CANP_N_RAW])
+{
+    uint8_t ctr = c->ctr_raw;
+    for (uint32_t k = 0u; k < 4u; k++) { /* RAW_A_XY, RAW_A_Z0, RAW_G_XY, RAW_G_Z0 */
+        const uint64_t w = canp_sum_i26(r->sum[2u * k]) | (canp_sum_i26(r->sum[2u * k + 1u]) << 26u);
+        ctr = c->ctr_raw;
+        canp_word_frame(c, CANP_OFF_RAW_A_XY + k, w, &ctr, &f[k]);
+    }
+    uint64_t t = 0u;
+    for (uint32_t i = 0u; i < 4u; i++) {
+        t |= canp_temp_field(r->temp_cdeg[i], (r->have & (1u << i)) != 0u) << (13u * i);
+    }
+    ctr = c->ctr_raw;
+    canp_word_frame(c, CANP_OFF_RAW_TEMP, t, &ctr, &f[4]);
+    const uint64_t w = (r->t_us & ((UINT64_C(1) << 40u) - 1u)) | (canp_clip_u(r->n, 8u) << 40u) |
+                       ((uint64_t)(r->flags & 0x0Fu) << 48u);
+    ctr = c->ctr_raw;
+    canp_word_frame(c, CANP_OFF_RAW_TIME, w, &ctr, &f[5]);
+    c->ctr_raw = ctr; /* +1 mod 16: the next interval */
+    return CANP_N_RAW;
 }

@@ -12,6 +12,12 @@ target_compile_definitions(test_can_nav PRIVATE SINS_TEST_DATA="${PROJECT_SOURCE
 sins_cxx_warnings(test_can_nav)
 gtest_discover_tests(test_can_nav DISCOVERY_TIMEOUT 60)
 
+# Issue 21 item 4: raw capture (CMD RAW, the raw frames, the refusals).
+add_executable(test_can_raw test_can_raw.cpp)
+target_link_libraries(test_can_raw PRIVATE sins_sim GTest::gtest_main)
+sins_cxx_warnings(test_can_raw)
+gtest_discover_tests(test_can_raw DISCOVERY_TIMEOUT 60)
+
 add_test(NAME can.end_to_end_replay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_can_e2e.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)

@@ -82,7 +82,7 @@ TEST(Canp, EveryCommandRoundTrips)
         EXPECT_EQ(got.aux, aux);
         EXPECT_EQ(got.arg, arg);
     }
-    EXPECT_EQ(c.st.rx_cmd, 10u);
+    EXPECT_EQ(c.st.rx_cmd, 11u);
 }
 
 TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
@@ -101,7 +101,7 @@ TEST(Canp, EachMalformedFrameIsRejectedAndCountedByReason)
     f = cmd_frame(CANP_CMD_ENTER, 3);
     f.data[7] ^= 1;
     EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CRC));
-    for (uint8_t bad : {0, 11, 0x40, 0xFF}) {
+    for (uint8_t bad : {0, 12, 0x40, 0xFF}) {
         f = cmd_frame(bad, 3);
         EXPECT_EQ(canp_rx(&c, &f, &got), -int32_t(SINS_EFRAME_CMD));
     }
@@ -218,7 +218,7 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
     const uint32_t n = 200000;
     uint32_t ok = 0;
     for (uint32_t i = 0; i < n; i++) {
-        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 12), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
+        sins_can_frame_t f = cmd_frame(uint8_t(rnd() % 13), uint8_t(rnd()), uint8_t(rnd() % 3 == 0 ? rnd() : 0));
         if (rnd() % 4 == 0) {
             f.dlc = uint8_t(rnd() % 9);
         }
@@ -236,6 +236,8 @@ TEST(Canp, RandomFramesAreEachAcceptedOrCountedOnce)
                 ASSERT_NE(got.aux, 0xFEu) << "node ID 127 only in CANP_CFG_KEEP";
             } else if (got.cmd == CANP_CMD_UPLOAD) {
                 ASSERT_TRUE(got.aux <= 1u);
+            } else if (got.cmd == CANP_CMD_RAW) {
+                ASSERT_EQ(got.arg, 0u) << "RAW: any aux (the decimation), arg 0";
             } else {
                 ASSERT_TRUE(got.cmd == CANP_CMD_READ_CAL ? got.aux < CANP_CAL_PAGES : got.aux == 0);
             }

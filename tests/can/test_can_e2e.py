@@ -279,7 +279,7 @@ check(n_status == len(out_rows) // 10, 'outputs at 1/10 of the sample rate (%d s
 cal = os.path.join(data_dir, 'demo_poses.cal.json')
 bad = [(0.02, ENTER, {'bad_crc': True}),       # rejected: no reply, not entered
        (0.03, ENTER, {'dlc': 7}),              # rejected
-       (0.04, 11, {}),                         # unknown command: rejected
+       (0.04, 12, {}),                         # unknown command: rejected
        (0.05, ENTER, {}),
        (0.15, UNLOCK, {}),                     # (the first stillness block ends at 0.1 s)
        (0.151, COMMIT, {}),                    # STATE: nothing computed

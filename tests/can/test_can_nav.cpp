@@ -172,15 +172,15 @@ TEST(CanpNav, TemperatureAndSyncFields)
 TEST(CanpNav, BusLoadRefusesWhatTheTableMarksOver)
 {
     // sins: 10 frames of 135 bits per interval; DroneCAN: 8 of 160
-    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_SINS, 1000, 10), 136u); // 13.5 % + the 1 Hz frames
-    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 10), 129u);
-    EXPECT_GT(canp_bus_load_permille(APP_PROTO_SINS, 1000, 2), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_LE(canp_bus_load_permille(APP_PROTO_SINS, 1000, 3), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_GT(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 2), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_LE(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 3), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_LE(canp_bus_load_permille(APP_PROTO_SINS, 200, 1), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_LE(canp_bus_load_permille(APP_PROTO_DRONECAN, 200, 1), CANP_LOAD_MAX_PERMILLE);
-    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_SINS, 1000, 0), 1u) << "output off: the 1 Hz frames";
+    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_SINS, 1000, 10, 0), 136u); // 13.5 % + the 1 Hz frames
+    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 10, 0), 129u);
+    EXPECT_GT(canp_bus_load_permille(APP_PROTO_SINS, 1000, 2, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_LE(canp_bus_load_permille(APP_PROTO_SINS, 1000, 3, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_GT(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 2, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_LE(canp_bus_load_permille(APP_PROTO_DRONECAN, 1000, 3, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_LE(canp_bus_load_permille(APP_PROTO_SINS, 200, 1, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_LE(canp_bus_load_permille(APP_PROTO_DRONECAN, 200, 1, 0), CANP_LOAD_MAX_PERMILLE);
+    EXPECT_EQ(canp_bus_load_permille(APP_PROTO_SINS, 1000, 0, 0), 1u) << "output off: the 1 Hz frames";
 }
 
 // ---- CONFIG through the application ---------------------------------------------
@@ -291,7 +291,7 @@ TEST(Config, AppliedWithoutARebootKeptInTheStoreAndInForceAfterABoot)
     EXPECT_EQ(r.replies[0].aux & 1u, 1u) << "kept in the store";
     EXPECT_EQ(r.replies[0].payload & 0xFFFFu, 5u);
     EXPECT_EQ((r.replies[0].payload >> 16) & 3u, APP_PROTO_SINS);
-    EXPECT_EQ(r.replies[0].payload >> 20, canp_bus_load_permille(APP_PROTO_SINS, 200, 5));
+    EXPECT_EQ(r.replies[0].payload >> 20, canp_bus_load_permille(APP_PROTO_SINS, 200, 5, 0));
     EXPECT_EQ(r.replies[1].payload, r.replies[0].payload) << "a read changes nothing";
     // 200 Hz: 20 STATUS frames a second at decimation 10, then 40 at 5
     EXPECT_EQ(count(r, STATUS_ID, 0, 2000000), 40u);

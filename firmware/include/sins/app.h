@@ -69,6 +69,19 @@ typedef struct {
     uint64_t samples;    /* samples processed */
 } app_stats_t;
 
+/* The raw stream (CMD RAW, docs/can.md "Raw capture"): the sums of the
+ * interval being accumulated. n 0: off (then nothing per sample but one
+ * test). Counts clipped to +-2^24 before summing (|sum| < 2^32 over 255
+ * samples), temperatures to +-32767 centi-degrees (an int32 sum). */
+typedef struct {
+    uint32_t n;          /* decimation in force, 0 off */
+    uint32_t k;          /* samples in the interval so far */
+    int64_t sum[2u * QUAD_N]; /* sensor-id order: accel x, y, z, 0, gyro x, y, z, 0 */
+    int32_t tsum[4];     /* centi-degrees C */
+    uint32_t have;       /* sites with a temperature in every sample so far */
+    uint32_t flags;      /* CANP_RAW_F_* */
+} app_raw_t;
+
 /* The commands waiting for app_idle (COMPUTE, COMMIT, READ_CAL, CONFIG). */
 typedef struct {
     uint8_t cmd[APP_CAN_RX_MAX]; /* CANP_CMD_* */
@@ -100,6 +113,7 @@ typedef struct sins_app {
     canp_t can;              /* protocol codec state */
     calmode_t calm;          /* calibration mode */
     app_pending_t pending;
+    app_raw_t raw;           /* the raw stream */
     app_stats_t st;
     upload_lock_t lock;      /* the unlock handshake (sins/upload.h) */
     upload_t up;             /* the upload session */
@@ -147,6 +161,16 @@ void app_read(pipe_in_t *in);
  * Not per sample.
  */
 int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim);
+
+/*
+ * Start (n 1..CANP_RAW_N_MAX) or stop (n 0) the raw stream (CAN RAW,
+ * docs/can.md): the first interval starts with the next sample. Returns 0,
+ * -SINS_EINVAL (n above CANP_RAW_N_MAX, or n times a sensor's full scale
+ * beyond CANP_RAW_SUM_MAX) or -SINS_ENOSPC (the bus load with the output
+ * in force above CANP_LOAD_MAX_PERMILLE); nothing changes on an error. Not
+ * per sample.
+ */
+int32_t app_set_raw(sins_app_t *app, uint32_t n);
 
 /* Between samples: run the queued COMPUTE, COMMIT, READ_CAL and CONFIG commands and
  * send their replies. Bounded (APP_CAN_RX_MAX commands); not per sample.

@@ -22,6 +22,10 @@
  *   0x13 DIAG      board -> host, 1 Hz: loss and bus-error counters (board only)
  *   0x14 HEALTH    board -> host, 1 Hz: sensor temperatures and states (board only)
  *   0x15 UPLOAD_DATA host -> board: an upload's image, chunk index u16, five bytes (sins/upload.h)
+ *   0x16..0x19 RAW_A_XY, RAW_A_Z0, RAW_G_XY, RAW_G_Z0  raw stream (CMD RAW): the
+ *                  interval's sums of the raw counts, int26 x 2
+ *   0x1A RAW_TEMP  the interval's mean site temperatures, int13 x 4, 0.05 C
+ *   0x1B RAW_TIME  the interval's last sample time u40 (us), N u8, flags u4
  * Every frame: a 4-bit rolling counter in the high nibble of byte 1 (CMD,
  * REPLY) or of byte 6 (outputs) and CRC-8 SAE J1850 (poly 0x1D, init 0xFF,
  * xor-out 0xFF) in byte 7 over id low byte, id high byte, data[0..6].
@@ -95,10 +99,35 @@
  * COMMIT and UPLOAD (aux UPLOAD_BEGIN) carry UNLOCK's nonce in their arg. */
 #define CANP_CMD_UNLOCK 9u /* reply payload: a fresh nonce */
 #define CANP_CMD_UPLOAD 10u /* aux 0 begin (arg nonce), 1 end (arg CRC-32 of the image) */
-#define CANP_CMD_LAST CANP_CMD_UPLOAD
+/* Issue 21: the raw stream. aux = decimation N (1..255), 0 stops; arg 0;
+ * no unlock (it changes no calibration). Reply: aux N in force, payload
+ * the bus load in per mille with it. */
+#define CANP_CMD_RAW 11u
+#define CANP_CMD_LAST CANP_CMD_RAW
 /* Upload data frames, host -> board: chunk index u16 (bytes 0-1), five
  * image bytes (2-6), CRC-8 (7). */
 #define CANP_OFF_UPLOAD 0x15u
+/* The raw stream's frames (CMD RAW; docs/can.md "Raw capture"): per
+ * interval of N samples, in this order, all six with the same counter (the
+ * interval's number mod 16, so that a consumer never mixes two intervals).
+ * base + 0x1B must be <= 0x7FF for them. */
+#define CANP_OFF_RAW_A_XY 0x16u
+#define CANP_OFF_RAW_A_Z0 0x17u
+#define CANP_OFF_RAW_G_XY 0x18u
+#define CANP_OFF_RAW_G_Z0 0x19u
+#define CANP_OFF_RAW_TEMP 0x1Au
+#define CANP_OFF_RAW_TIME 0x1Bu
+#define CANP_N_RAW 6u
+#define CANP_RAW_N_MAX 255u
+/* The largest magnitude of a sum field (int26): a decimation N whose
+ * N x full scale exceeds it is refused (RANGE). */
+#define CANP_RAW_SUM_MAX ((1 << 25) - 1)
+/* RAW_TIME flag bits (bits 48-51): the interval had a failed read (its sum
+ * holds 0 for that sensor's sample), a saturated sample, and is the first
+ * of a stream (the stream (re)started with it). */
+#define CANP_RAW_F_READ_ERR 1u
+#define CANP_RAW_F_SAT 2u
+#define CANP_RAW_F_START 4u
 /* The most bus load a configuration may take, per mille of 1 Mbit/s. */
 #define CANP_LOAD_MAX_PERMILLE 500u
 /* Events (REPLY byte 0, sent by the board on its own). */
@@ -149,6 +178,7 @@ typedef struct {
     uint8_t ctr_reply;
     uint8_t ctr_board[CANP_N_BOARD]; /* rolling counters of BOOT, DIAG, HEALTH */
     uint8_t ctr_nav[CANP_N_NAV + CANP_N_1HZ]; /* of DANG_XY .. TIME, SYNC, TEMP */
+    uint8_t ctr_raw; /* the raw stream's interval counter (all six frames share it) */
     int32_t carry_th[3]; /* increments' rounding remainders (Q22 / Q21 units, |x| <= 2^19) */
     int32_t carry_v[3];
     uint8_t last_cmd_ctr;
@@ -159,7 +189,8 @@ typedef struct {
 typedef struct {
     uint8_t cmd;     /* CANP_CMD_* */
     uint8_t counter; /* 0..15 */
-    uint8_t aux;     /* READ_CAL: page; CONFIG: CANP_CFG_AUX or CANP_CFG_KEEP; otherwise 0 */
+    uint8_t aux;     /* READ_CAL: page; CONFIG: CANP_CFG_AUX or CANP_CFG_KEEP; RAW: N (0 stop);
+                        otherwise 0 */
     uint32_t arg;    /* CONFIG: decimation bits 0-15, output rate in Hz bits 16-31 (0 keep,
                         never both); COMPUTE, COMMIT, UPLOAD begin: the nonce; UPLOAD end:
                         the image's CRC-32; otherwise reserved, 0 */
@@ -250,8 +281,33 @@ void canp_encode_temp(canp_t *c, const int32_t cdeg[4], uint32_t have, sins_can_
  * case bit stuffing (docs/can.md, "Bus load"): proto APP_PROTO_* numbering
  * (0 sins: 10 frames of 135 bits per interval and 2 a second; 1 DroneCAN:
  * 8 frames of 160 bits per interval and 2 a second). decim 0: the 1 Hz
- * frames only. Not per sample. */
-uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim);
+ * frames only. raw_n: the raw stream's decimation (CANP_N_RAW 11-bit
+ * frames every raw_n samples, in either protocol), 0 off. The one place
+ * that decides (CONFIG and RAW both refuse above CANP_LOAD_MAX_PERMILLE).
+ * Not per sample. */
+uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim, uint32_t raw_n);
+
+/* One interval of the raw stream: the sums of n samples' raw counts of the
+ * eight sensors (sensor-id order: accel x, y, z, 0, gyro x, y, z, 0), the
+ * sites' mean temperatures (centi-degrees C; a site whose bit in have is
+ * clear gets CANP_TEMP_NONE), the last sample's time, the flags. */
+typedef struct {
+    int64_t sum[8];
+    int32_t temp_cdeg[4];
+    uint32_t have;
+    uint64_t t_us;
+    uint32_t n;     /* 1..CANP_RAW_N_MAX */
+    uint32_t flags; /* CANP_RAW_F_* */
+} canp_raw_t;
+
+/*
+ * Encode the raw stream's frames of one interval into f, in sending order
+ * (RAW_A_XY, RAW_A_Z0, RAW_G_XY, RAW_G_Z0, RAW_TEMP, RAW_TIME): sums as
+ * int26 (clipped), temperatures as TEMP's int13 in 0.05 C, time u40, n u8,
+ * flags u4; all six carry the same counter, then advanced. Returns
+ * CANP_N_RAW. O(1).
+ */
+uint32_t canp_encode_raw(canp_t *c, const canp_raw_t *r, sins_can_frame_t f[CANP_N_RAW]);
 
 /* BOOT: what a person bringing up a board needs first (docs/board.md). */
 typedef struct {
