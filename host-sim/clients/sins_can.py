@@ -9,6 +9,8 @@
   sins-can upload    CAL.json --can IFACE [--base ID]
                      (a host-computed calibration into the board's store and in force)
   sins-can decode    --dbc FILE [LOG]     (candump -L log through the DBC)
+  sins-can record    (--can IFACE [--decim N] | --log CANDUMP.log) -o REC.csv [--seconds S] [--g G]
+                     (the raw stream, CMD RAW, as a recording v1 for sins-calib)
 
 calibrate asks for the six poses, then for more turns onto other faces
 until the board has the nine its gyro fit needs ('skip' keeps nominal
@@ -46,7 +48,7 @@ DBC_BASE = 0x100  # the DBC lists the identifiers at the default base
 OFF_CMD, OFF_REPLY, OFF_STATUS = 0x10, 0x11, 0x04
 OFF_UPLOAD = 0x15  # upload data frames, host -> board
 CMD = {"enter": 1, "capture": 2, "compute": 3, "commit": 4, "abort": 5, "status": 6, "read_cal": 7,
-       "config": 8, "unlock": 9, "upload": 10}
+       "config": 8, "unlock": 9, "upload": 10, "raw": 11}
 EV_PROGRESS, EV_POSE, EV_UPLOAD, EV_GYRO = 0x40, 0x41, 0x42, 0x43
 ERR_MOVING, ERR_REPEATED, ERR_TILTED, ERR_INCOMPLETE, ERR_CALCHECK = 2, 3, 4, 6, 8
 ERR_LOCKED, ERR_UPLOAD = 14, 15
@@ -766,6 +768,222 @@ def decode_log(args, base):
     return 0
 
 
+# ----------------------------------------------------------- record ----
+# sins-can record (--can IFACE | --log CANDUMP.log) -o REC.csv [--seconds S]
+# [--decim N]: the board's raw stream (CMD 11 RAW, docs/can.md "Raw
+# capture") as a recording v1 (docs/formats.md) that sins-calib lsq,
+# thermal and noise read as it is. Self-contained: everything it needs is
+# in this section.
+
+CMD_RAW = 11
+OFF_RAW = 0x16            # RAW_A_XY, RAW_A_Z0, RAW_G_XY, RAW_G_Z0, RAW_TEMP, RAW_TIME
+N_RAW = 6
+RAW_F_READ_ERR, RAW_F_SAT, RAW_F_START = 1, 2, 4
+TEMP_NONE = -4096
+REC_FS_MAX = (1 << 24) - 1  # the recording's largest full scale (docs/formats.md)
+# The board's native units (shared/INTERFACES.md section 8), from the
+# firmware's driver header hal/drivers/icm42688/icm42688.h at configure time.
+NATIVE = {"accel_lsb_per_g": float("@SINS_ICM_ACCEL_LSB_PER_G@"),
+          "gyro_lsb_per_dps": float("@SINS_ICM_GYRO_LSB_PER_DPS@"),
+          "accel_fs_counts": int("@SINS_ICM_ACCEL_FS_COUNTS@"),
+          "gyro_fs_counts": int("@SINS_ICM_GYRO_FS_COUNTS@")}
+REC_COLS = ["ax", "ay", "az", "a0", "gx", "gy", "gz", "g0"]
+TEMP_COLS = ["temp_x", "temp_y", "temp_z", "temp_0"]
+
+
+def _sfield(w, lsb, bits):
+    v = (w >> lsb) & ((1 << bits) - 1)
+    return v - (1 << bits) if v >> (bits - 1) else v
+
+
+class RawAssembler:
+    """Frames in (in bus order), complete intervals out. An interval is the
+    six raw frames with one counter, RAW_TIME last; a missing frame, a
+    counter out of step or a time step off the stream's interval is a loss,
+    raised as FileError at the frame's position (no interval is ever
+    mixed from two, none silently skipped)."""
+
+    def __init__(self, base):
+        self.base = base
+        self.cur = {}        # offset -> (word, where)
+        self.rows = []       # (t_us, sums[8], temps cdeg[4] or None each, flags)
+        self.n = None
+        self.ctr = None
+        self.t40 = None
+        self.t = None
+        self.saturated = 0
+        self.read_errors = 0
+        self.where0 = None
+
+    def frame(self, fid, data, where):
+        off = fid - self.base - OFF_RAW
+        if not 0 <= off < N_RAW:
+            return
+        if len(data) != 8:
+            raise FileError("%s: raw frame %03X with %d data bytes (8 expected)" % (where, fid, len(data)))
+        if frame_crc(fid, data) != data[7]:
+            raise FileError("%s: raw frame %03X: CRC-8 wrong (a corrupted frame)" % (where, fid))
+        w = int.from_bytes(bytes(data[:7]), "little")
+        ctr = w >> 52
+        if self.cur and (off in self.cur or ctr != next(iter(self.cur.values())) >> 52):
+            raise FileError("%s: raw frame %03X: interval incomplete before it (frames lost: %s missing)"
+                            % (where, fid, ", ".join("%03X" % (self.base + OFF_RAW + k)
+                                                     for k in range(N_RAW) if k not in self.cur)))
+        if not self.cur and off != 0:
+            if not self.rows and self.n is None:
+                return  # the capture began within an interval: wait for the next one
+            raise FileError("%s: raw frame %03X: the interval's first frames (from %03X) are missing"
+                            % (where, fid, self.base + OFF_RAW))
+        self.cur[off] = w
+        if off == N_RAW - 1:
+            self._close(where)
+
+    def _close(self, where):
+        c = self.cur
+        self.cur = {}
+        if len(c) != N_RAW:
+            raise FileError("%s: raw interval incomplete (frames lost)" % where)
+        wt = c[5]
+        t40 = wt & ((1 << 40) - 1)
+        n = (wt >> 40) & 0xFF
+        flags = (wt >> 48) & 0x0F
+        ctr = wt >> 52
+        if n == 0:
+            raise FileError("%s: RAW_TIME with N = 0 (not a raw interval)" % where)
+        if self.n is not None and (n != self.n or flags & RAW_F_START):
+            raise FileError("%s: a second raw stream starts here (N %d after %d): record one stream per file"
+                            % (where, n, self.n))
+        if self.ctr is not None and ctr != (self.ctr + 1) & 15:
+            raise FileError("%s: raw interval counter %d after %d: %d interval(s) lost"
+                            % (where, ctr, self.ctr, (ctr - self.ctr - 1) & 15))
+        t = t40 if self.t is None else self.t + ((t40 - self.t40) & ((1 << 40) - 1))
+        if self.t is not None and t == self.t:
+            raise FileError("%s: raw interval time %d repeats the previous one" % (where, t))
+        sums = []
+        for k in range(4):
+            sums += [_sfield(c[k], 0, 26), _sfield(c[k], 26, 26)]
+        temps = []
+        for j in range(4):
+            f = _sfield(c[4], 13 * j, 13)
+            temps.append(None if f == TEMP_NONE else f * 5)  # 0.05 C -> centi-degrees
+        self.n, self.ctr, self.t40, self.t = n, ctr, t40, t
+        if self.where0 is None:
+            self.where0 = where
+        self.saturated += bool(flags & RAW_F_SAT)
+        self.read_errors += bool(flags & RAW_F_READ_ERR)
+        self.rows.append((t, sums, temps, flags, where))
+
+
+def raw_check_gaps(rows, what):
+    """The intervals' time steps: a step over 1.5 times the median is a
+    loss of whole intervals (16 of them leave the counter in step)."""
+    if len(rows) < 2:
+        raise FileError("%s: %d raw interval(s): too few for a recording (is the stream on? "
+                        "sins-can record --decim N starts it)" % (what, len(rows)))
+    steps = sorted(b[0] - a[0] for a, b in zip(rows, rows[1:]))
+    med = steps[len(steps) // 2]
+    for k, (a, b) in enumerate(zip(rows, rows[1:])):
+        if b[0] - a[0] > 1.5 * med:
+            raise FileError("%s: a gap of %d us before this raw interval (the stream's interval is %d us): "
+                            "intervals lost" % (b[4], b[0] - a[0], med))
+    return med
+
+
+def raw_recording_text(rows, n, med_us, g_mps2, source):
+    """The recording v1: a sum of n samples is one count at n times the
+    nominal sensitivity; the full scale likewise (at most 2^24 - 1, the
+    format's; a sum beyond it is written at it: saturated); temperatures
+    the interval's mean (a site without one in any interval: no column);
+    t_us the interval's last sample."""
+    fs_a = min(n * NATIVE["accel_fs_counts"], REC_FS_MAX)
+    fs_g = min(n * NATIVE["gyro_fs_counts"], REC_FS_MAX)
+    rate = max(1, int(round(1e6 / med_us)))
+    have_t = [all(r[2][j] is not None for r in rows) for j in range(4)]
+    out = ["# sins-recording v1", "# rate_hz=%d" % rate,
+           "# accel_lsb_per_g=%.17g" % (n * NATIVE["accel_lsb_per_g"]),
+           "# gyro_lsb_per_dps=%.17g" % (n * NATIVE["gyro_lsb_per_dps"]),
+           "# g_mps2=%.17g" % g_mps2,
+           "# accel_fs_counts=%d" % fs_a, "# gyro_fs_counts=%d" % fs_g,
+           "# generator=sins-can record", "# raw_decim=%d" % n,
+           "# raw_board_rate_hz=%.6g" % (n * 1e6 / med_us), "# source=%s" % source.replace("\n", " "),
+           ",".join(["t_us"] + REC_COLS + [c for c, h in zip(TEMP_COLS, have_t) if h])]
+    for t, sums, temps, _, _ in rows:
+        v = [max(-fs, min(fs, s)) for s, fs in zip(sums, [fs_a] * 4 + [fs_g] * 4)]
+        out.append(",".join([str(t)] + [str(x) for x in v] +
+                            [str(temps[j]) for j in range(4) if have_t[j]]))
+    return "\n".join(out) + "\n"
+
+
+def record(args, base):
+    asm = RawAssembler(base)
+    if args.log is not None:
+        src = args.log
+        t0 = None
+        for k, line in enumerate(read_text(args.log, "candump -L lines"), 1):
+            fr = parse_candump_line(line)
+            if fr is None:
+                if line.strip():
+                    raise FileError("%s:%d: not a candump -L line: '(SECONDS.USEC) IFACE ID#HEXDATA'" % (args.log, k))
+                continue
+            t, _, fid, data = fr
+            if args.seconds is not None:
+                t0 = t if t0 is None else t0
+                if t - t0 > args.seconds:
+                    break
+            if fid <= 0x7FF:
+                asm.frame(fid, data, "%s:%d" % (args.log, k))
+        where = args.log
+    else:
+        import can  # Debian's python3-can
+        src = "can " + args.can
+        bus = can.Bus(interface="socketcan", channel=args.can, receive_own_messages=False,
+                      can_filters=[{"can_id": base, "can_mask": 0x7E0, "extended": False}])
+        board = None
+        try:
+            if args.decim is not None:
+                board = Board.__new__(Board)  # the command side only, on the same bus
+                board.can, board.base, board.bus, board.pending = can, base, bus, []
+                board.ctr = int(time.monotonic() * 1000) & 0x0F
+                err, aux, payload = board.command("raw", aux=args.decim)
+                if err:
+                    raise RuntimeError("RAW %d refused: %s (bus load with it %.1f %%)"
+                                       % (args.decim, ERR_TEXT.get(err, "error %d" % err), payload / 10.0))
+                print("sins-can: raw stream on: N %d, bus load %.1f %%" % (aux, payload / 10.0), file=sys.stderr)
+            end = time.monotonic() + (args.seconds if args.seconds is not None else 1e18)
+            k = 0
+            while time.monotonic() < end:
+                m = bus.recv(timeout=min(1.0, max(0.0, end - time.monotonic())))
+                if m is None or m.is_error_frame or m.is_extended_id:
+                    continue
+                k += 1
+                try:
+                    asm.frame(m.arbitration_id, bytes(m.data), "%s: frame %d" % (args.can, k))
+                except FileError as e:
+                    raise RuntimeError(str(e)) from e
+        except KeyboardInterrupt:
+            pass
+        finally:
+            if board is not None:
+                try:
+                    board.command("raw", aux=0)
+                except (TimeoutError, OSError):
+                    print("sins-can: the board did not answer RAW 0: the stream may still run", file=sys.stderr)
+            bus.shutdown()
+        where = "can " + args.can
+    if asm.cur and len(asm.cur) != N_RAW:
+        pass  # the capture ended within an interval: that interval is not complete, left out
+    med = raw_check_gaps(asm.rows, where)
+    text = raw_recording_text(asm.rows, asm.n, med, args.g, src)
+    write_atomic(args.out, text)
+    print("sins-can: %s: %d rows (N %d: %d samples each, %.1f s), accel_lsb_per_g %.6g, gyro_lsb_per_dps %.6g%s%s"
+          % (args.out, len(asm.rows), asm.n, asm.n, (asm.rows[-1][0] - asm.rows[0][0]) * 1e-6,
+             asm.n * NATIVE["accel_lsb_per_g"], asm.n * NATIVE["gyro_lsb_per_dps"],
+             "; %d interval(s) with a saturated sample" % asm.saturated if asm.saturated else "",
+             "; %d interval(s) with a failed read (their sums hold 0 for it)" % asm.read_errors
+             if asm.read_errors else ""), file=sys.stderr)
+    return 0
+
+
 def write_atomic(path, text):
     """Write text to path through a temporary renamed on success; FileError
     'PATH: write error: ...' (no file left) on failure."""
@@ -785,11 +1003,20 @@ def write_atomic(path, text):
 def main(argv):
     p = argparse.ArgumentParser(prog="sins-can", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name in ("calibrate", "monitor", "read-cal", "config", "upload", "decode"):
+    for name in ("calibrate", "monitor", "read-cal", "config", "upload", "decode", "record"):
         s = sub.add_parser(name)
         if name == "upload":
             s.add_argument("cal", metavar="CAL.json")
-        if name != "decode":
+        if name == "record":
+            src = s.add_mutually_exclusive_group(required=True)
+            src.add_argument("--can", metavar="IFACE")
+            src.add_argument("--log", metavar="CANDUMP.log")
+            s.add_argument("-o", dest="out", required=True, metavar="REC.csv")
+            s.add_argument("--seconds", type=float, metavar="S")
+            s.add_argument("--decim", type=int, metavar="N",
+                           help="--can: start the stream with RAW N first (1..255), stop it at the end")
+            s.add_argument("--g", type=float, default=9.80665, help="the recording's g_mps2")
+        elif name != "decode":
             s.add_argument("--can", required=True, metavar="IFACE")
         s.add_argument("--base", default="0x%x" % BASE_DEFAULT, help="base identifier (default 0x100)")
         s.add_argument("--dbc", default=DBC_DEFAULT)
@@ -827,6 +1054,17 @@ def main(argv):
             return monitor(args, base)
         if args.cmd == "decode":
             return decode_log(args, base)
+        if args.cmd == "record":
+            if args.decim is not None and (args.log is not None or not 1 <= args.decim <= 255):
+                print("sins-can: record --decim: 1..255, with --can only", file=sys.stderr)
+                return 2
+            if args.seconds is not None and not args.seconds > 0:
+                print("sins-can: record --seconds %s: not a positive number" % args.seconds, file=sys.stderr)
+                return 2
+            if not 9.7 <= args.g <= 9.9:
+                print("sins-can: record --g %s: outside [9.7, 9.9] m/s^2" % args.g, file=sys.stderr)
+                return 2
+            return record(args, base)
         board = Board(args.can, base)
         try:
             if args.cmd == "read-cal":

@@ -18,6 +18,12 @@ target_link_libraries(test_can_raw PRIVATE sins_sim GTest::gtest_main)
 sins_cxx_warnings(test_can_raw)
 gtest_discover_tests(test_can_raw DISCOVERY_TIMEOUT 60)
 
+# Issue 21 item 4: raw capture end to end (sins-sim, sins-replay with RAW 5,
+# sins-can record --log, sins-calib lsq / thermal / noise) and bad logs.
+add_test(NAME can.raw_capture_calibrates_as_full_rate
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_raw_capture.py ${CMAKE_BINARY_DIR}/bin
+                 ${PROJECT_SOURCE_DIR})
+
 add_test(NAME can.end_to_end_replay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_can_e2e.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_SOURCE_DIR}/docs/can/sins.dbc)
