@@ -12,5 +12,5 @@ target_link_libraries(sins_hal_linux PUBLIC sins_app sins_rec_source sins_csv_si
 sins_c_warnings(sins_hal_linux)
 
 add_executable(sins-linux sins_linux.c sins_linux_proto.c lnx_rt.c)
-target_link_libraries(sins-linux PRIVATE sins_hal_linux sins_outfile sins_fdout)
+target_link_libraries(sins-linux PRIVATE sins_hal_linux sins_outfile sins_fdout sins_rec_write)
 sins_c_warnings(sins-linux)

@@ -36,6 +36,7 @@
 #include "hal_linux.h"
 #include "lnx_rt.h"
 #include "out_file.h"
+#include "rec_write.h"
 #include "sins/app.h"
 #include "sins/flags.h"
 #include "sins_hal.h"
@@ -53,6 +54,7 @@ static void usage(void)
         "                  [--samples N] [--can-proto sins|dronecan] [--node-id N]\n"
         "                  [--spi DEV_A[,DEV_B]] [--spi-hz HZ] [--clkin] [--drdy-timeout MS]\n"
         "                  [--t0-us US] [--watchdog DEV] [--watchdog-timeout S] [--rt-prio N]\n"
+        "                  [--raw-out REC.csv]\n"
         "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
 }
 
@@ -119,6 +121,77 @@ static int write_latency(const char *path, uint32_t n, char *err, size_t errlen)
     return out_file_commit(&f, fdout_flush(&o), err, errlen);
 }
 
+/* --raw-out: the full-rate raw recording (recording v1, docs/formats.md;
+ * the one writer, rec_write.h): every sample's eight counts as the
+ * application read them (app_read: the latched sample) and the sites'
+ * temperatures, in the board's units (hal_board_info). The header is
+ * written at the first sample: a sensor column for each sensor present, a
+ * temperature column for each site with a temperature then; a later
+ * sample without one repeats the site's last (counted). */
+typedef struct {
+    out_file_t f;
+    rec_writer_t w;
+    bool started;
+    bool temp_col[4];
+    int32_t temp_last[4];
+    uint64_t rows;
+    uint64_t read_errors;  /* rows with a failed read (their count is the HAL's 0) */
+    uint64_t temp_repeats; /* temperatures repeated from the previous row */
+} raw_out_t;
+
+static raw_out_t raw_out;
+
+static void raw_out_row(raw_out_t *r)
+{
+    pipe_in_t in;
+    app_read(&in);
+    int32_t v[REC_NKNOWN];
+    int32_t temp[4] = {0, 0, 0, 0};
+    bool have[4];
+    for (uint32_t s = 0u; s < 4u; s++) {
+        have[s] = hal_temp_read((sins_site_t)s, &temp[s]) == SINS_OK;
+    }
+    if (!r->started) {
+        const sins_board_info_t *bi = hal_board_info();
+        rec_header_t h;
+        memset(&h, 0, sizeof h);
+        h.rate_hz = bi->rate_hz;
+        h.accel_lsb_per_g = bi->accel_lsb_per_g;
+        h.gyro_lsb_per_dps = bi->gyro_lsb_per_dps;
+        h.g_mps2 = bi->g_mps2;
+        h.accel_fs_counts = bi->accel_fs_counts;
+        h.gyro_fs_counts = bi->gyro_fs_counts;
+        rec_writer_preamble(&r->w, &h, REC_WRITE_FS);
+        rec_writer_meta(&r->w, "generator", "sins-linux --raw-out");
+        bool present[REC_NKNOWN];
+        for (uint32_t k = 0u; k < (uint32_t)REC_NSENS; k++) {
+            present[k] = hal_sensor((sins_sensor_id_t)k) != NULL;
+        }
+        for (uint32_t s = 0u; s < 4u; s++) {
+            present[REC_TX + s] = have[s];
+            r->temp_col[s] = have[s];
+            r->temp_last[s] = temp[s];
+        }
+        rec_writer_header(&r->w, present);
+        r->started = true;
+    }
+    for (uint32_t j = 0u; j < 4u; j++) {
+        v[j] = in.raw_a[j];
+        v[4u + j] = in.raw_g[j];
+    }
+    for (uint32_t s = 0u; s < 4u; s++) {
+        if (r->temp_col[s] && !have[s]) {
+            temp[s] = r->temp_last[s];
+            r->temp_repeats++;
+        }
+        r->temp_last[s] = temp[s];
+        v[REC_TX + s] = temp[s];
+    }
+    r->read_errors += in.read_err != 0u ? 1u : 0u;
+    r->rows++;
+    rec_writer_row(&r->w, in.t_us, v);
+}
+
 /* The SPI sensors' diagnostics at exit (nothing with a recording). */
 static void report_spi(const hal_linux_stats_t *st)
 {
@@ -167,6 +240,7 @@ int main(int argc, char **argv)
     uint32_t node_id = acfg.node_id;
     const char *out_path = NULL;
     const char *lat_path = NULL;
+    const char *raw_path = NULL;
     static char spi_devs[2][256];
     int rt_prio = 50;
     for (int i = 1; i < argc; i++) {
@@ -208,6 +282,8 @@ int main(int argc, char **argv)
             out_path = v;
         } else if (strcmp(a, "--latency-log") == 0) {
             lat_path = v;
+        } else if (strcmp(a, "--raw-out") == 0) {
+            raw_path = v;
         } else if (strcmp(a, "--can-base") == 0) {
             if (parse_u32(v, &can_base) < 0 || can_base > 0x7FFu) {
                 (void)fprintf(stderr, "sins-linux: --can-base %s: not an 11-bit id\n", v);
@@ -350,6 +426,18 @@ int main(int argc, char **argv)
         }
         hal_linux_set_output(out_file_fd(&out));
     }
+    if (raw_path != NULL) {
+        if (out_file_open(&raw_out.f, raw_path, err, sizeof err) < 0) {
+            (void)fprintf(stderr, "%s\n", err);
+            if (out_path != NULL) {
+                out_file_abort(&out);
+            }
+            hal_linux_close();
+            (void)close(sfd);
+            return 2;
+        }
+        rec_writer_init(&raw_out.w, out_file_fd(&raw_out.f));
+    }
 
     static sins_app_t app;
     acfg.can_base = can_base;
@@ -366,6 +454,9 @@ int main(int argc, char **argv)
                       sins_strerror(rc));
         if (out_path != NULL) {
             out_file_abort(&out);
+        }
+        if (raw_path != NULL) {
+            out_file_abort(&raw_out.f);
         }
         hal_linux_close();
         (void)close(sfd);
@@ -407,6 +498,9 @@ int main(int argc, char **argv)
             break;
         }
         app_step(&app, &o); /* drives the FAULT line itself (SINS_F_FAULT_LINE_MASK) */
+        if (raw_path != NULL) {
+            raw_out_row(&raw_out); /* the sample app_step read, before the idle work */
+        }
         (void)app_idle(&app); /* a queued COMPUTE, COMMIT or READ_CAL, between samples */
         const bool calibrated = (o.flags & SINS_F_NO_CAL) == 0u;
         if (calibrated != status_level) {
@@ -457,6 +551,22 @@ int main(int argc, char **argv)
         } else if (out_file_commit(&out, werr, err, sizeof err) < 0) {
             (void)fprintf(stderr, "%s\n", err); /* FILE: write error: ... */
             status = 2; /* as the other tools' (issue 10): a full disk is exit 2 */
+        }
+    }
+    if (raw_path != NULL) {
+        const int rerr = rec_writer_flush(&raw_out.w);
+        (void)fprintf(stderr, "sins-linux: raw-out: rows=%llu read_errors=%llu temp_repeats=%llu\n",
+                      (unsigned long long)raw_out.rows, (unsigned long long)raw_out.read_errors,
+                      (unsigned long long)raw_out.temp_repeats);
+        if (status != 0 || raw_out.rows == 0u) {
+            out_file_abort(&raw_out.f); /* a recording needs rows: none left behind */
+            if (status == 0) {
+                (void)fprintf(stderr, "%s: no samples: nothing written\n", raw_path);
+                status = 2;
+            }
+        } else if (out_file_commit(&raw_out.f, rerr, err, sizeof err) < 0) {
+            (void)fprintf(stderr, "%s\n", err);
+            status = 2;
         }
     }
     hal_linux_close();

@@ -104,6 +104,49 @@ if start_linux --out "$work/rows.csv"; then
     grep -q 'stopped by signal' "$work/err" && pass "SIGTERM: clean exit 0" || fail "SIGTERM: clean exit" "$(tail -2 "$work/err")"
 fi
 
+# ---- 2c. issue 21: --raw-out, the full-rate raw recording ----
+# One row per sample with the counts the application read: with a
+# recording source, the recording's own rows (sensor columns by name), in
+# the board's units its header states.
+if start_linux --raw-out "$work/raw.csv"; then
+    "$toggle" -n 200 -r 200
+    sleep 0.3
+    rc=0
+    stop_linux || rc=$?
+    if [[ $rc -ne 0 ]]; then
+        fail "--raw-out" "exit $rc: $(tail -2 "$work/err")"
+    elif out=$("$py" - "$work/raw.csv" "$rec" "$(stat edges)" <<'PY' 2>&1
+import sys
+def rows(path):
+    meta, cols, out = {}, None, []
+    for line in open(path):
+        line = line.strip()
+        if line.startswith("#"):
+            if "=" in line:
+                k, v = line[2:].split("=", 1)
+                meta[k] = v
+        elif cols is None:
+            cols = line.split(",")
+        else:
+            out.append(dict(zip(cols, line.split(","))))
+    return meta, cols, out
+rm, rc_, rr = rows(sys.argv[1])
+sm, sc, sr = rows(sys.argv[2])
+edges = int(sys.argv[3])
+names = ["ax", "ay", "az", "a0", "gx", "gy", "gz", "g0"]
+assert len(rr) == edges and len(rr) > 50, "rows %d, edges %d" % (len(rr), edges)
+bad = sum(any(r[k] != s[k] for k in names if k in s) for r, s in zip(rr, sr))
+assert bad == 0, "%d rows differ from the recording's" % bad
+assert rm["accel_lsb_per_g"] == sm["accel_lsb_per_g"] and rm["rate_hz"] == sm["rate_hz"], (rm, sm)
+print("%d rows, equal to the recording's" % len(rr))
+PY
+); then
+        pass "--raw-out: $out"
+    else
+        fail "--raw-out" "$out"
+    fi
+fi
+
 # ---- 2b. a write error of --out in the middle of the run ----
 # Files limited to 4 KiB (ulimit -f, SIGXFSZ ignored: the write fails with
 # EFBIG), rows buffered 16 KiB at a time: the first flush fails mid-run.
