@@ -17,6 +17,7 @@
 //    on stdout; with --plot, one PNG per triad (sins-allan-plot beside this
 //    binary, python3 + matplotlib).
 #include "noise.hpp"
+#include "decim.hpp"
 #include "plot_run.hpp"
 
 #include "allan.hpp"
@@ -334,7 +335,10 @@ int run(const Opts &o)
     if (o.base != nullptr) {
         char err[1024];
         sins_cal_t b{};
-        if (cal_json_load(o.base, &b, err, sizeof err) < 0 || cal_json_check(o.base, &b, &board, err, sizeof err) < 0)
+        if (cal_json_load(o.base, &b, err, sizeof err) < 0)
+            throw Bad{err};
+        sins_calib::cal_decim_scale(b, sins_calib::cal_decim_of(r.hdr));  // a raw capture's units (decim.hpp)
+        if (cal_json_check(o.base, &b, &board, err, sizeof err) < 0)
             throw Bad{err};
         if (!b.has_gyro && cal.has_gyro) b.gyro = cal.gyro;  // the recording's gyros: nominal
         b.has_gyro = b.has_gyro || cal.has_gyro;
@@ -488,6 +492,7 @@ int run(const Opts &o)
     char *text = json_dumps(extra, JSON_REAL_PRECISION(17) | JSON_COMPACT);
     json_decref(extra);
     char err[1024];
+    sins_calib::cal_decim_scale(cal, 1.0 / sins_calib::cal_decim_of(r.hdr));  // back to the board's units
     const int src = cal_json_save(o.out, &cal, text, err, sizeof err);
     std::free(text);
     if (src != 0) throw Bad{err};

@@ -34,6 +34,7 @@ extern "C" {
 
 #include "noise.hpp"
 #include "thermal.hpp"
+#include "decim.hpp"
 
 namespace {
 
@@ -251,6 +252,7 @@ int run(const Options &o)
         char *text = json_dumps(top, JSON_REAL_PRECISION(17) | JSON_COMPACT);
         json_decref(top);
         char e2[512];
+        cal_decim_scale(cal, 1.0 / cal_decim_of(d.hdr));  // a raw capture's fit, in the board's units (decim.hpp)
         const int src = cal_json_save(o.out, &cal, text, e2, sizeof e2);
         std::free(text);
         if (src != 0) {

@@ -18,6 +18,7 @@
 // "thermal.resid" (the FDI's floors, docs/fdi.md), the sweep's range into
 // t_min_c/t_max_c (the compensation clamps to it).
 #include "thermal.hpp"
+#include "decim.hpp"
 #include "plot_run.hpp"
 
 #include <Eigen/Dense>
@@ -328,6 +329,7 @@ int calib_thermal(const thermal_opts &o)
         sins_cal_t cal{};
         char e[512];
         if (cal_json_load(o.base, &cal, e, sizeof e) != 0) throw Refuse{e};
+        sins_calib::cal_decim_scale(cal, sins_calib::cal_decim_of(hdr));  // a raw capture's units (decim.hpp)
         uint8_t pa = 0, pg = 0;
         for (uint32_t k = 0; k < 4; k++) {
             if (hdr.present[REC_AX + k]) pa = uint8_t(pa | (1u << k));
@@ -512,6 +514,7 @@ int calib_thermal(const thermal_opts &o)
         json_object_set_new(top, "report", rep);
         char *text = json_dumps(top, JSON_REAL_PRECISION(17) | JSON_COMPACT);
         json_decref(top);
+        sins_calib::cal_decim_scale(cal, 1.0 / sins_calib::cal_decim_of(hdr));  // back to the board's units
         const int src = cal_json_save(o.out, &cal, text, e, sizeof e);
         std::free(text);
         if (src != 0) {

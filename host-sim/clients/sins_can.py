@@ -737,7 +737,7 @@ def monitor(args, base):
             m = bus.recv(timeout=left if left is not None else 1.0)
             if m is None or m.is_error_frame or m.is_extended_id:
                 continue
-            if not base <= m.arbitration_id <= base + OFF_REPLY:
+            if not base <= m.arbitration_id <= base + OFF_RAW + N_RAW - 1:
                 continue
             print("%.6f %s" % (m.timestamp, describe(msgs, m.arbitration_id, bytes(m.data), base)))
             sys.stdout.flush()

@@ -197,7 +197,7 @@ static int rec_metadata(rec_reader_t *r, const char *s, size_t n, bool *have_rat
     uint64_t u = 0u;
     /* a known key given twice is ambiguous: refused (unknown keys may repeat) */
     static const char *const known[] = {"rate_hz", "accel_lsb_per_g", "gyro_lsb_per_dps",
-                                        "g_mps2", "accel_fs_counts", "gyro_fs_counts"};
+                                        "g_mps2", "accel_fs_counts", "gyro_fs_counts", "raw_decim"};
     for (unsigned k = 0u; k < sizeof known / sizeof known[0]; k++) {
         if (strcmp(key, known[k]) == 0) {
             if ((r->meta_seen & (1u << k)) != 0u) {
@@ -220,6 +220,11 @@ static int rec_metadata(rec_reader_t *r, const char *s, size_t n, bool *have_rat
         /* the one gravity range of the firmware (sins/cal.h) */
         return rec_meta_double(r, key, val, CAL_G_MIN_MPS2, CAL_G_MAX_MPS2, cal_g_ok,
                                &r->hdr.g_mps2);
+    } else if (strcmp(key, "raw_decim") == 0) {
+        if (rec_meta_int(r, key, val, 1u, 255u, &u) < 0) {
+            return -1;
+        }
+        r->hdr.raw_decim = (uint32_t)u;
     } else if (strcmp(key, "accel_fs_counts") == 0 || strcmp(key, "gyro_fs_counts") == 0) {
         if (rec_meta_int(r, key, val, 1u, 16777215u, &u) < 0) {
             return -1;
@@ -299,6 +304,7 @@ int rec_open(rec_reader_t *r, const char *path)
     r->hdr.g_mps2 = SINS_G_DEFAULT;
     r->hdr.accel_fs_counts = 32767;
     r->hdr.gyro_fs_counts = 32767;
+    r->hdr.raw_decim = 1u;
     if (strcmp(path, "-") == 0) {
         r->fd = STDIN_FILENO;
     } else {

@@ -13,7 +13,9 @@ CAN-out log through `sins-can record --log`. Checked:
     full-rate recording within the fit's own standard errors (every
     accel and gyro parameter; scales and biases compared per native
     count: the capture's over N);
- 3. sins-calib --method thermal and --method noise accept the capture;
+ 3. sins-calib --method thermal and --method noise accept the capture,
+    with the capture's own calibration (in the board's units) as --base;
+    the files sins-calib writes from a capture are in the board's units;
  4. bad logs: a malformed line, a wrong CRC, a lost frame, a lost
     interval, two streams, no stream: `FILE:LINE: reason`, exit 2, no
     file written.
@@ -194,6 +196,20 @@ if gp_f is not None:
         check(z <= 1.0, "gyro %s: capture %.6g, full rate %.6g +- %.3g (%.2f standard errors)"
               % (name, gp_c[j] / u, gp_f[j], se, z))
 print("worst difference: %.2f standard errors" % worst)
+# the capture's calibration file is in the board's units (raw_decim: sins-calib
+# writes scale / N, bias / N), so sins-can upload puts it in force as it is
+names = pf["names"]
+for j, tri in enumerate("xyz"):
+    for what, k in (("scale", names.index("s_" + tri)), ("bias", names.index("b_" + tri))):
+        a, b = cc["accel"][what][j], cf["accel"][what][j]
+        check(abs(a - b) <= pf["stderr"][k], "cap.cal.json accel %s %s: %.6g, full rate %.6g +- %.3g (board units)"
+              % (what, tri, a, b, pf["stderr"][k]))
+for j in range(4):
+    a, b = cc["gyro"]["scale"][j], cf["gyro"]["scale"][j]
+    check(abs(a / b - 1) < 1e-4, "cap.cal.json gyro scale %d: %.6g, full rate %.6g (board units)" % (j, a, b))
+    a, b = cc["accel"]["noise"][j], cf["accel"]["noise"][j]
+    check(abs(a / b - 1) < 0.1, "cap.cal.json accel noise %d: %.4g counts, full rate %.4g (one sample at 1 kHz)"
+          % (j, a, b))
 
 # ---- 3. thermal and noise take the capture as it is ------------------------
 p = run(os.path.join(BIN, "sins-calib"), cap, "--method", "thermal", "--base", os.path.join(tmp, "cap.cal.json"),

@@ -36,6 +36,7 @@ typedef struct {
     double g_mps2;           /* default SINS_G_DEFAULT (9.80665); within cal_g_ok() */
     int32_t accel_fs_counts; /* default 32767 */
     int32_t gyro_fs_counts;  /* default 32767 */
+    uint32_t raw_decim;      /* a raw capture's N (sins-can record: a row is the sum of N samples); default 1 */
     bool present[REC_NKNOWN]; /* which sensor and temperature columns the header names */
 } rec_header_t;
 
