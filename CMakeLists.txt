@@ -13,6 +13,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(SINS_SANITIZE "Build host code with ASan and UBSan" OFF)
+# OFF (the demo preset): the tools only, no test configured or built.
+option(SINS_TESTS "Configure the tests (tests/)" ON)
 
 include(cmake/warnings.cmake)
 
@@ -46,6 +48,10 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(hal/linux)
   add_subdirectory(calib)
   add_subdirectory(host-sim/board-emu)
-  enable_testing()
-  add_subdirectory(tests)
+  if(SINS_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  else()
+    add_subdirectory(tests/incr) # sins-coning, a tool of the demo
+  endif()
 endif()

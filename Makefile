@@ -1,11 +1,19 @@
-# sins-imu: the four entry points (shared INTERFACES.md section 6).
-#   make demo      simulate / replay / report (the main job)
+# sins-imu: the entry points (shared INTERFACES.md sections 6 and 8).
+#   make demo      simulate / replay / report (the main job): the tools only,
+#                  an optimised build without sanitizers (preset demo,
+#                  build/demo-build/bin), then scripts/demo.sh
+#   make check     the fast tier of the tests (unit, codec, calibration,
+#                  golden; no VM, no bare root, no board emulation): ctest
+#                  label `check` of the host build (ASan+UBSan)
 #   make test      every test: host build with ASan+UBSan, cross build, ctest
 #   make bench     benchmarks (print figures, assert nothing about time)
 #   make firmware  the MCU image
 # Each target first installs the Debian packages it needs.
 
-.PHONY: demo test bench firmware host cross release clean
+.PHONY: demo check test bench firmware host cross release clean tools
+
+# Every tool of build/*/bin (the README lists each; tests/tools checks that).
+TOOLS := sins-replay sins-sim sins-calib sins-import sins-linux sins-cal2store sins-coning
 
 host:
 	cmake --preset host >/dev/null
@@ -19,15 +27,25 @@ release:
 	cmake --preset release >/dev/null
 	cmake --build --preset release
 
+tools:
+	cmake --preset demo >/dev/null
+	cmake --build --preset demo --target $(TOOLS)
+
 test:
 	scripts/install-deps.sh test
 	$(MAKE) --no-print-directory host
 	$(MAKE) --no-print-directory cross
 	ctest --preset host; rc=$$?; scripts/xfail-summary.sh build/host; exit $$rc
 
+check:
+	scripts/install-deps.sh check
+	cmake --preset host >/dev/null
+	cmake --build --preset host --target sins-check-deps
+	ctest --preset check; rc=$$?; scripts/xfail-summary.sh build/host; exit $$rc
+
 demo:
 	scripts/install-deps.sh demo
-	$(MAKE) --no-print-directory host
+	$(MAKE) --no-print-directory tools
 	scripts/demo.sh
 
 bench:

@@ -19,11 +19,12 @@ sins_cxx_warnings(sins-calib)
 target_compile_options(sins-calib PRIVATE -O2)
 
 # The Allan deviation (allan.hpp) for the tests and benchmarks, and the plot
-# of sins-calib --method noise --plot (python3 + matplotlib), beside the binary.
+# of sins-calib --method noise --plot (python3 + matplotlib).
 add_library(sins_allan STATIC allan.cpp)
 target_include_directories(sins_allan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sins_allan PUBLIC Eigen3::Eigen)
 sins_cxx_warnings(sins_allan)
-configure_file(sins_allan_plot.py ${CMAKE_BINARY_DIR}/bin/sins-allan-plot COPYONLY)
+# Helpers, not tools: in libexec/ beside bin/ (plot_run.cpp finds them there).
+configure_file(sins_allan_plot.py ${CMAKE_BINARY_DIR}/libexec/sins-allan-plot COPYONLY)
 # ... and of sins-calib --method thermal --plot.
-configure_file(sins_thermal_plot.py ${CMAKE_BINARY_DIR}/bin/sins-thermal-plot COPYONLY)
+configure_file(sins_thermal_plot.py ${CMAKE_BINARY_DIR}/libexec/sins-thermal-plot COPYONLY)

@@ -18,7 +18,7 @@ int calib_run_plot(const char *script, const char *arg, const char *dir)
         self[len] = '\0';
         std::string s(self);
         const size_t cut = s.find_last_of('/');
-        path = (cut == std::string::npos ? std::string(".") : s.substr(0, cut)) + "/" + script;
+        path = (cut == std::string::npos ? std::string(".") : s.substr(0, cut)) + "/../libexec/" + script;
     }
     std::fflush(stdout);
     const pid_t pid = fork();

@@ -1,8 +1,8 @@
 // plot_run.hpp - run one of sins-calib's plot scripts (python3 + matplotlib,
-// installed beside the sins-calib binary: sins-allan-plot for --method
+// installed in libexec/ beside the bin/ of sins-calib: sins-allan-plot for --method
 // noise, sins-thermal-plot for --method thermal).
 #pragma once
 
-// python3 BINDIR/SCRIPT ARG DIR; 0 when it exits 0, else -1 (the script has
+// /usr/bin/python3 BINDIR/../libexec/SCRIPT ARG DIR; 0 when it exits 0, else -1 (the script has
 // said why on stderr).
 int calib_run_plot(const char *script, const char *arg, const char *dir);

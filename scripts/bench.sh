@@ -3,13 +3,14 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=$root/build/release/bin
+tbin=$root/build/release/tests # benchmarks and test helpers
 tmp=$root/build/release/bench
 mkdir -p "$tmp"
 echo "== core: fixed point vs Eigen double (one core, release build)"
-"$bin/bench_core"
+"$tbin/bench_core"
 echo
 echo "== sins-replay end to end on a 10^6-row recording"
-[ -s "$tmp/rec_1e6.csv" ] || "$bin/bench_core" --write-rec "$tmp/rec_1e6.csv" 1000000
+[ -s "$tmp/rec_1e6.csv" ] || "$tbin/bench_core" --write-rec "$tmp/rec_1e6.csv" 1000000
 best=""
 for _ in 1 2 3; do
     t0=$(date +%s.%N)
@@ -66,7 +67,7 @@ cmake --preset cross >/dev/null && cmake --build --preset cross >/dev/null
 "$root/scripts/mcu_budgets.sh" all "$root/build/cross" "$bin" || true
 echo
 echo "== sins-calib on a one-hour 1 kHz recording (300 static poses, lsq)"
-[ -s "$tmp/calib_1h.csv" ] || { "$bin/bench_calib_gen" "$tmp/calib_1h.scn.json" 3600 &&
+[ -s "$tmp/calib_1h.csv" ] || { "$tbin/bench_calib_gen" "$tmp/calib_1h.scn.json" 3600 &&
     "$bin/sins-sim" "$tmp/calib_1h.scn.json" -o "$tmp/calib_1h.csv"; }
 best=""
 for _ in 1 2 3; do
@@ -108,11 +109,11 @@ printf 'soft-double calls: %s\n' "$(m4run "$tmp/m4_count.elf" | grep -E '^(dadd|
 
 echo
 echo "== FDI Monte Carlo: detection, false alarms over 10^7 samples, isolation, reconfiguration (docs/fdi.md)"
-"$bin/bench_fdi" 10000000
+"$tbin/bench_fdi" 10000000
 echo
 echo "== Drifting board (issue 11): false alarms and detection delays with and without the thermal model, calm,"
 echo "   realistic (warm-up, manoeuvres, vibration, bias instability) and with chip B unsynchronised (docs/fdi.md)"
-"$bin/bench_drift" 300 4
+"$tbin/bench_drift" 300 4
 echo
 echo "== sins-linux: data-ready edge to CAN frame, in the VM (emulated)"
 "$root/scripts/bench-linux.sh"

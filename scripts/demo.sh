@@ -7,10 +7,12 @@
 # faces) and flies with that calibration, both parity checks quiet.
 # The scenarios are embedded below (one board, two motions).
 #   DEMO_OUT=dir  output directory (default build/demo)
+#   SINS_BIN=dir  the tools (default build/demo-build/bin, the demo preset:
+#                 make demo builds it; the tests give build/host/bin)
 #   DEMO_SEED=n   noise seed (default 2026)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin=$root/build/host/bin
+bin=${SINS_BIN:-$root/build/demo-build/bin}
 out=${DEMO_OUT:-$root/build/demo}
 seed=${DEMO_SEED:-2026}
 mkdir -p "$out"

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages a make target needs, only those missing.
-#   scripts/install-deps.sh TARGET...   (TARGET: test demo bench firmware vm)
-# Non-interactive; needs root when something is missing. For test and bench
-# it also makes the board emulator's Python venv (build/venv: Unicorn,
-# pyelftools, cmsis-svd at the versions pinned in
-# host-sim/board-emu/requirements.txt, from PyPI) when it is missing or stale.
+#   scripts/install-deps.sh TARGET...   (TARGET: test check demo bench firmware vm emu)
+# Non-interactive; needs root when something is missing. For emu, test and
+# bench it also makes the board emulator's Python venv (build/venv: Unicorn
+# and pyelftools pinned in host-sim/board-emu/requirements.txt, from PyPI;
+# test and bench add cmsis-svd, host-sim/board-emu/requirements-svd.txt)
+# when it is missing or stale.
 set -euo pipefail
 
 declare -A PKGS
@@ -27,7 +28,8 @@ venv=0
 for t in "$@"; do
     case "$t" in
     test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[emu]} ${PKGS[venv]}"; venv=1 ;;
-    demo) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
+    demo | check) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
+    emu) want+=" ${PKGS[emu]}"; [ "$venv" = 1 ] || venv=emu ;;
     bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[emu]}"; venv=1 ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;
     vm) want+=" ${PKGS[vm]}" ;;
@@ -68,25 +70,32 @@ for p in $(printf '%s\n' $want | sort -u); do
         missing+=("$p")
     fi
 done
-# The board emulator's venv (after the Debian packages, which give python3-venv).
+# The board emulator's venv (after the Debian packages, which give
+# python3-venv): venv=emu the emulator's packages, venv=1 also the SVD check's.
 make_venv() {
-    [ "$venv" = 1 ] || return 0
-    local root req dir
+    [ "$venv" = 0 ] && return 0
+    local root dir want have f
     root=$(cd "$(dirname "$0")/.." && pwd)
-    req=$root/host-sim/board-emu/requirements.txt
     dir=$root/build/venv
-    if [ -x "$dir/bin/python3" ] && cmp -s "$req" "$dir/requirements.txt"; then
+    local reqs=("$root/host-sim/board-emu/requirements.txt")
+    [ "$venv" = 1 ] && reqs+=("$root/host-sim/board-emu/requirements-svd.txt")
+    want=$(cat "${reqs[@]}" | grep -v '^#' | sort -u)
+    have=$(grep -v '^#' "$dir/requirements.txt" 2> /dev/null | sort -u || true)
+    # up to date when it has every pin wanted (a test venv serves emu too)
+    if [ -x "$dir/bin/python3" ] && [ -z "$(comm -23 <(printf '%s\n' "$want") <(printf '%s\n' "$have"))" ]; then
         return 0
     fi
-    echo "install-deps: making $dir (pip: $(grep -v '^#' "$req" | tr '\n' ' '))" >&2
+    echo "install-deps: making $dir (pip: $(printf '%s\n' "$want" | grep -v '^#' | tr '\n' ' '))" >&2
     rm -rf "$dir"
     /usr/bin/python3 -m venv "$dir"
-    if ! "$dir/bin/pip" install --disable-pip-version-check -q -r "$req" >/tmp/sins-pip.log 2>&1; then
-        echo "install-deps: pip install failed; see /tmp/sins-pip.log" >&2
-        tail -20 /tmp/sins-pip.log >&2
-        exit 1
-    fi
-    cp "$req" "$dir/requirements.txt"
+    for f in "${reqs[@]}"; do
+        if ! "$dir/bin/pip" install --disable-pip-version-check -q -r "$f" >/tmp/sins-pip.log 2>&1; then
+            echo "install-deps: pip install -r $f failed; see /tmp/sins-pip.log" >&2
+            tail -20 /tmp/sins-pip.log >&2
+            exit 1
+        fi
+    done
+    printf '%s\n' "$want" > "$dir/requirements.txt"
 }
 
 if [ ${#missing[@]} -eq 0 ]; then

@@ -93,7 +93,7 @@ check_icount() {
     # the preamble and header, then the first 200 samples (the +x pose, healthy)
     { grep -E '^(#|t_us)' "$root/tests/data/demo_poses.csv"
       grep -vE '^(#|t_us)' "$root/tests/data/demo_poses.csv" | head -200; } > "$tmp/rec.csv"
-    "$hb/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/cal.txt" || return 2
+    "$hb/../tests/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/cal.txt" || return 2
     local fx f32 mix="${MCU_MIX:-}"
     # The sample path: both quads, both parity checks, the fault logic; the
     # CAN command/output handling (app_can_rx, app_can_tx) is counted apart.

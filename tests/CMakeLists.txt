@@ -1,3 +1,9 @@
+# Tests, test helpers and benchmarks land in build/*/tests, apart from the
+# tools in build/*/bin (sins-coning, the one tool defined under tests/, says
+# so itself).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+set(SINS_TESTS_BIN ${CMAKE_BINARY_DIR}/tests)
+
 find_package(GTest REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
@@ -22,6 +28,17 @@ sins_cxx_warnings(test_rec)
 
 include(GoogleTest)
 
+# make check: the fast tier (unit, codec, calibration and golden tests; no
+# VM, no bare root, no board emulation, no cross build) is every test labelled
+# `check` (ctest --preset check); sins-check-deps builds what they run. A
+# test of this directory joins with sins_check(TEST...), a gtest binary with
+# `PROPERTIES LABELS check` on its gtest_discover_tests (set_property(TEST)
+# reaches only the tests of its own directory).
+function(sins_check)
+  set_property(TEST ${ARGN} APPEND PROPERTY LABELS check)
+endfunction()
+add_custom_target(sins-check-deps)
+
 # A target missed this round stays asserted (a budget is a promise, never
 # raised to pass): the test prints one line `XFAIL: FIGURE against TARGET`
 # when, and only when, the target itself is the one thing that failed, and
@@ -30,10 +47,11 @@ include(GoogleTest)
 # failure shows as a failure; `make test` lists every XFAIL line at the end
 # (scripts/xfail-summary.sh), and so does `make check`.
 function(sins_expected_failure test)
-  set_tests_properties(${test} PROPERTIES PASS_REGULAR_EXPRESSION "(^|\n)XFAIL: " LABELS xfail)
+  set_tests_properties(${test} PROPERTIES PASS_REGULAR_EXPRESSION "(^|\n)XFAIL: ")
+  set_property(TEST ${test} APPEND PROPERTY LABELS xfail)
 endfunction()
-gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(test_rec DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
+gtest_discover_tests(test_rec DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 add_test(NAME replay.end_to_end
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/test_replay.sh ${CMAKE_BINARY_DIR}/bin
@@ -70,3 +88,9 @@ add_subdirectory(thermal)
 add_subdirectory(linux)
 add_subdirectory(noise)
 add_subdirectory(bare)
+
+sins_check(replay.end_to_end lint.per_sample_scan_catches_float)
+# What the tests labelled check run (make check builds only these).
+add_dependencies(sins-check-deps sins-replay sins-sim sins-calib sins-import sins-coning sins-cal2store
+                 test_core test_rec test_sim test_sim_world test_can test_can_nav rec_probe test_cal_six
+                 test_calib_tool test_calib_thermal test_therm test_allan test_icm42688_drv)

@@ -30,3 +30,4 @@ add_executable(test_icm42688_drv test_icm42688_drv.c ${PROJECT_SOURCE_DIR}/hal/d
 target_include_directories(test_icm42688_drv PRIVATE ${PROJECT_SOURCE_DIR}/hal/drivers ${PROJECT_SOURCE_DIR}/firmware/include)
 sins_c_warnings(test_icm42688_drv)
 add_test(NAME board.icm42688_driver COMMAND test_icm42688_drv)
+sins_check(board.icm42688_driver)

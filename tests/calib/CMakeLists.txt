@@ -6,7 +6,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(test_cal_six test_cal_six.cpp)
 target_link_libraries(test_cal_six PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_cal_six)
-gtest_discover_tests(test_cal_six DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_cal_six DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 # Accuracy and behaviour of the sins-calib tool (runs the binary).
 add_executable(test_calib_tool test_calib_tool.cpp)
@@ -19,7 +19,7 @@ target_compile_definitions(test_calib_tool PRIVATE
     SINS_REAL_DATA="${SINS_REAL_DATA}")
 add_dependencies(test_calib_tool sins-calib sins-sim sins-import sins-replay)
 sins_cxx_warnings(test_calib_tool)
-gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS check)
 
 # Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
 # recording; this writes its scenario.
@@ -47,4 +47,4 @@ target_compile_definitions(test_calib_thermal PRIVATE
     SINS_SIM_BIN="$<TARGET_FILE:sins-sim>")
 add_dependencies(test_calib_thermal sins-calib sins-sim sins-replay)
 sins_cxx_warnings(test_calib_thermal)
-gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS check)

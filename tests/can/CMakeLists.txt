@@ -3,14 +3,14 @@ add_executable(test_can test_can.cpp)
 target_link_libraries(test_can PRIVATE sins_sim sins_caljson GTest::gtest_main)
 target_compile_definitions(test_can PRIVATE SINS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 sins_cxx_warnings(test_can)
-gtest_discover_tests(test_can DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_can DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 # Issue 14: the navigation, time and temperature frames, CONFIG.
 add_executable(test_can_nav test_can_nav.cpp)
 target_link_libraries(test_can_nav PRIVATE sins_sim sins_caljson GTest::gtest_main)
 target_compile_definitions(test_can_nav PRIVATE SINS_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 sins_cxx_warnings(test_can_nav)
-gtest_discover_tests(test_can_nav DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_can_nav DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 add_test(NAME can.end_to_end_replay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_can_e2e.py ${CMAKE_BINARY_DIR}/bin
@@ -31,3 +31,4 @@ add_test(NAME can.dronecan_reference_decode
 add_test(NAME can.calmode_gyro_turns
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_calmode_gyro.py ${CMAKE_BINARY_DIR}/bin
                  ${PROJECT_SOURCE_DIR})
+sins_check(can.end_to_end_replay can.dronecan_reference_decode)

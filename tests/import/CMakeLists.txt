@@ -7,3 +7,4 @@ sins_c_warnings(rec_probe)
 add_test(NAME import.shared_data_and_errors
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_import.sh ${CMAKE_BINARY_DIR}/bin ${SINS_REAL_DATA})
 # exit 77: the shared data directory is not on this machine
+sins_check(import.shared_data_and_errors)

@@ -10,7 +10,7 @@ set -uo pipefail
 bin=$1
 D=$2
 imp=$bin/sins-import
-probe=$bin/rec_probe
+probe=$bin/../tests/rec_probe # the test helpers beside the tools' bin/
 [ -d "$D" ] || { echo "FAIL: no shared data at $D (set SINS_REAL_DATA)"; exit 1; }
 . "$(dirname "$0")/../lib/check.sh"
 

@@ -18,7 +18,7 @@ lat=$work/lat.txt
     --latency-log "$lat" 2> "$work/err" &
 lpid=$!
 for ((i = 0; i < 200; i++)); do grep -q 'running on' "$work/err" && break; sleep 0.05; done
-"$bin/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" $((n * 3)) "$hz" > "$work/pulse" &
+"$bin/../tests/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" $((n * 3)) "$hz" > "$work/pulse" &
 ppid=$!
 t0=$SECONDS
 wait "$lpid"

@@ -148,7 +148,7 @@ fi
 # sample (it kicks only from the sample loop: no samples, no keep-alive).
 if [[ -n $wdog ]]; then
     dmesg -c > /dev/null
-    "$bin/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" 1000000 200 > /dev/null &
+    "$bin/../tests/drdy_pulse" "$SINS_GPIOSIM_DIR/sim_gpio0/pull" 1000000 200 > /dev/null &
     ppid=$!
     "$bin/sins-linux" "${base0[@]}" --recording "$work/rec2.csv" --loop --watchdog /dev/watchdog \
         --watchdog-timeout 5 2> "$work/wd.err" &

@@ -148,7 +148,7 @@ fi
 check="$py $SINS_REPO/tests/linux/vm_check.py"
 sc="$bin/sins-can"
 dbc="$SINS_REPO/docs/can/sins.dbc"
-pulse="$bin/drdy_pulse"
+pulse="$bin/../tests/drdy_pulse"
 pull="$sim/sim_gpio0/pull"
 
 # Start candump -L into $1, for the board's identifiers only (a kernel

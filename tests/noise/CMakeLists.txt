@@ -6,7 +6,7 @@
 add_executable(test_allan test_allan.cpp)
 target_link_libraries(test_allan PRIVATE sins_allan GTest::gtest_main)
 sins_cxx_warnings(test_allan)
-gtest_discover_tests(test_allan DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_allan DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 add_test(NAME noise.sim_truth COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_noise_sim.py
                                       ${CMAKE_BINARY_DIR}/bin)
@@ -29,3 +29,4 @@ add_executable(test_sim_slow test_sim_slow.cpp)
 target_link_libraries(test_sim_slow PRIVATE sins_simlib sins_allan sins_core GTest::gtest_main)
 sins_cxx_warnings(test_sim_slow)
 gtest_discover_tests(test_sim_slow DISCOVERY_TIMEOUT 60)
+sins_check(noise.cli)

@@ -26,7 +26,7 @@ compare() {
     cp "$rec" "$tmp/in.csv"
     local hargs=() qcal=""
     if [ -n "$cal" ]; then
-        "$hbin/sins-cal2txt" "$cal" "$tmp/cal.txt" || { ko "$name: sins-cal2txt"; return; }
+        "$hbin/../tests/sins-cal2txt" "$cal" "$tmp/cal.txt" || { ko "$name: sins-cal2txt"; return; }
         hargs=(--cal "$cal")
         qcal=cal.txt
     fi

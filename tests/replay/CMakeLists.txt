@@ -5,3 +5,4 @@ add_test(NAME tools.error_lines
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_error_lines.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 add_test(NAME tools.write_errors
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_write_errors.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+sins_check(tools.error_lines tools.write_errors)

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# make demo's script end to end (about 5 s): the report has its sections and
-# sane numbers, the plots are PNG files.
-#   test_demo.sh SOURCE_DIR
+# make demo's script end to end (the tools of the host build: about a minute
+# with the sanitizers): the report has its sections and sane numbers, the
+# plots are PNG files.
+#   test_demo.sh SOURCE_DIR BIN_DIR
 set -uo pipefail
 src=$1
+export SINS_BIN=$2
 . "$(dirname "$0")/../lib/check.sh"
 DEMO_OUT=$tmp "$src/scripts/demo.sh" > "$tmp/stdout" 2> "$tmp/stderr"
 rc=$?

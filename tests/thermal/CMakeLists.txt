@@ -3,7 +3,7 @@
 add_executable(test_therm test_therm.cpp)
 target_link_libraries(test_therm PRIVATE sins_core Eigen3::Eigen GTest::gtest_main)
 sins_cxx_warnings(test_therm)
-gtest_discover_tests(test_therm DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_therm DISCOVERY_TIMEOUT 60 PROPERTIES LABELS check)
 
 # The drifting board: a warming, manoeuvring flight through the pipeline,
 # with and without the thermal model, and faults on it.
