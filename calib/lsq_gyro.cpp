@@ -4,6 +4,7 @@
 // after it (docs/calibration.md "Gyro triad from the turns"). Then G_0
 // against the calibrated triad. Everything in the accelerometers' frame.
 #include "lsq.hpp"
+#include "plot_run.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -630,6 +631,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         double s2 = 0;
         size_t n2 = 0;
         for (size_t p = 0; p < sg.poses.size(); p++) {
+            calib_progress("gyro held out", p, sg.poses.size());
             Mat12 Hp = H;
             Vec12 gp = Vec12::Zero();
             std::vector<size_t> held;
@@ -782,6 +784,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         constexpr size_t kG0LooPoses = 48;
         const size_t every = (sg.poses.size() + kG0LooPoses - 1) / kG0LooPoses;
         for (size_t p = 0; p < sg.poses.size(); p += every) {
+            calib_progress("G_0 held out", p, sg.poses.size());
             bool any = false;
             for (const Span &sp : spans) any = any || (sp.turn >= 0 && touches(sp, int(p)));
             if (!any) continue;

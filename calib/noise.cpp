@@ -32,12 +32,14 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
 extern "C" {
 #include "cal_json.h"
+#include "out_file.h"
 #include "rec.h"
 #include "sins/admit.h"
 #include "sins/cal.h"
@@ -117,6 +119,7 @@ void read_rec(const char *path, Rec &r)
                       double(prev) * 1e-6, r.hdr.rate_hz, period_us);
         }
         prev = row.t_us;
+        calib_progress_read(rd->fd, r.t_us.size());
         r.t_us.push_back(row.t_us);
         for (int s = 0; s < REC_NKNOWN; s++)
             if (r.hdr.present[s]) r.v[s].push_back(row.v[s]);
@@ -304,6 +307,11 @@ int run_plot(const char *out_json, const char *dir)
 
 int run(const Opts &o)
 {
+    if (o.plot != nullptr) {
+        if (std::strcmp(o.out, "-") == 0) throw Bad{"--plot: needs -o to name a file, not standard output"};
+        struct stat st {};
+        if (stat(o.plot, &st) == 0 && !S_ISDIR(st.st_mode)) throw Bad{fmt("%s: --plot: not a directory", o.plot)};
+    }
     Rec r;
     read_rec(o.in, r);
     const double rate = r.hdr.rate_hz;
@@ -393,6 +401,7 @@ int run(const Opts &o)
         const bool had_noise = q.has_noise;
         for (int j = 0; j < 4; j++) {
             const int s = qi * 4 + j;
+            calib_progress("Allan deviation", unsigned(s), 8u);
             q.allan.white[j] = q.allan.bias_instability[j] = q.allan.random_walk[j] = 0;
             q.noise[j] = had_noise ? old_noise[j] : fdi_noise_counts(&q, uint32_t(j), qi == 1);
             if (!use[s]) {
@@ -461,6 +470,7 @@ int run(const Opts &o)
         json_object_set_new(extra, qi == 0 ? "accel" : "gyro", tri);
     }
     std::vector<double>().swap(y);
+    calib_progress_end();
     for (const std::string &w : warnings) std::printf("WARNING: %s\n", w.c_str());
 
     cal_where_t where{};
@@ -488,15 +498,29 @@ int run(const Opts &o)
     char *text = json_dumps(extra, JSON_REAL_PRECISION(17) | JSON_COMPACT);
     json_decref(extra);
     char err[1024];
-    const int src = cal_json_save(o.out, &cal, text, err, sizeof err);
+    // With --plot, OUT is written as OUT.tmp.PID, the plots drawn from it,
+    // and only then renamed: a failed plot keeps an older OUT as it was.
+    const std::string dst = o.plot != nullptr ? fmt("%s.tmp.%ld", o.out, long(getpid())) : std::string(o.out);
+    if (o.plot != nullptr) out_file_track(dst.c_str());
+    const int src = cal_json_save(dst.c_str(), &cal, text, err, sizeof err);
     std::free(text);
-    if (src != 0) throw Bad{err};
-    std::printf("wrote %s (noise)\n", o.out);
-    if (o.plot != nullptr) {
-        if (std::strcmp(o.out, "-") == 0) throw Bad{"--plot: needs -o to name a file, not standard output"};
-        if (run_plot(o.out, o.plot) != 0) throw Bad{fmt("%s: --plot failed (python3 with matplotlib, "
-                                                        "sins-allan-plot beside sins-calib)", o.plot)};
+    if (src != 0) {
+        if (o.plot != nullptr) out_file_untrack(dst.c_str());
+        std::string m = err;  // named by OUT, not by its temporary
+        if (m.compare(0, dst.size(), dst) == 0) m.replace(0, dst.size(), o.out);
+        throw Bad{m};
     }
+    if (o.plot != nullptr) {
+        const bool plotted = run_plot(dst.c_str(), o.plot) == 0;
+        const bool renamed = plotted && std::rename(dst.c_str(), o.out) == 0;
+        const int e = errno;
+        if (!renamed) std::remove(dst.c_str());
+        out_file_untrack(dst.c_str());
+        if (!plotted) throw Bad{fmt("%s: --plot failed (python3 with matplotlib, sins-allan-plot in libexec/ "
+                                    "beside sins-calib's bin/); %s not written", o.plot, o.out)};
+        if (!renamed) throw Bad{fmt("%s: cannot rename: %s", o.out, std::strerror(e))};
+    }
+    std::printf("wrote %s (noise)\n", o.out);
     return 0;
 }
 

@@ -1,8 +1,13 @@
 // plot_run.cpp - see plot_run.hpp.
 #include "plot_run.hpp"
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+extern "C" {
+#include "sins_tool.h"
+}
 
 #include <cerrno>
 #include <cstdio>
@@ -32,4 +37,24 @@ int calib_run_plot(const char *script, const char *arg, const char *dir)
     while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
     }
     return (WIFEXITED(st) && WEXITSTATUS(st) == 0) ? 0 : -1;
+}
+
+void calib_progress(const char *phase, unsigned long long done, unsigned long long total)
+{
+    sins_tool_progress("sins-calib", phase, done, total);
+}
+
+void calib_progress_read(int fd, unsigned long long rows)
+{
+    if ((rows & 8191u) != 0u) return;
+    struct stat st {};
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0) return;
+    const off_t at = lseek(fd, 0, SEEK_CUR);
+    if (at >= 0) calib_progress("reading", static_cast<unsigned long long>(at),
+                                static_cast<unsigned long long>(st.st_size));
+}
+
+void calib_progress_end()
+{
+    sins_tool_progress_end();
 }

@@ -2,6 +2,7 @@
 // found in it (docs/calibration.md "Finding the poses"); small helpers the
 // methods share (calib.hpp).
 #include "calib.hpp"
+#include "plot_run.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -40,6 +41,7 @@ int read_all(const char *path, Data &d, std::string &err)
     rec_row_t row;
     int rc;
     while ((rc = rec_next(r.get(), &row)) == 1) {
+        calib_progress_read(r->fd, d.t_us.size());
         d.t_us.push_back(row.t_us);
         for (int s = 0; s < REC_NSENS; s++)
             if (d.hdr.present[s]) d.v[s].push_back(row.v[s]);

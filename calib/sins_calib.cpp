@@ -27,12 +27,15 @@
 
 extern "C" {
 #include "cal_json.h"
+#include "out_file.h"
 #include "rec.h"
+#include "sins_tool.h"
 #include "sins/cal.h"
 #include "sins/cal_six.h"
 }
 
 #include "noise.hpp"
+#include "plot_run.hpp"
 #include "thermal.hpp"
 
 namespace {
@@ -48,13 +51,43 @@ double rms_of(const std::vector<Pose> &ps, bool after)
     return ps.empty() ? 0.0 : std::sqrt(s / double(ps.size()));
 }
 
+#define USAGE                                                                                            \
+    "usage: sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG [--height M]]\n"             \
+    "                  [--positions FILE] [--eval-stills FILE] -o CAL.json\n"                              \
+    "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n"             \
+    "       sins-calib SWEEP.csv --method thermal --base CAL.json -o OUT.json [--degree N]\n"             \
+    "                  [--t-ref C] [--plot DIR]\n"
+
 void usage()
 {
-    std::fprintf(stderr, "usage: sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG "
-                         "[--height M]] [--positions FILE] [--eval-stills FILE] -o CAL.json\n"
-                         "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n"
-                         "       sins-calib SWEEP.csv --method thermal --base CAL.json -o OUT.json [--degree N] "
-                         "[--t-ref C] [--plot DIR]\n");
+    std::fputs(USAGE, stderr);
+}
+
+// -o OUT naming an input (REC.csv, --base, --positions, --eval-stills; by
+// device and inode) or a directory: refused before anything is read or
+// written. The options are scanned as every method parses them.
+bool output_refused(int argc, char **argv)
+{
+    const char *out = nullptr, *in = nullptr, *base = nullptr, *pos = nullptr, *ev = nullptr;
+    for (int i = 1; i < argc; i++) {
+        const std::string a = argv[i];
+        const bool has_val = i + 1 < argc;
+        if (a == "-o" && has_val) out = argv[++i];
+        else if (a == "--base" && has_val) base = argv[++i];
+        else if (a == "--positions" && has_val) pos = argv[++i];
+        else if (a == "--eval-stills" && has_val) ev = argv[++i];
+        else if ((a == "--method" || a == "--plot" || a == "--degree" || a == "--t-ref" || a == "--g" ||
+                  a == "--lat" || a == "--height") && has_val) i++;
+        else if ((a.empty() || a[0] != '-' || a == "-") && in == nullptr) in = argv[i];
+    }
+    if (out == nullptr) return false;
+    const char *const ins[] = {in, base, pos, ev};
+    char err[1024];
+    if (out_file_check(out, ins, 4u, err, sizeof err) < 0) {
+        std::fprintf(stderr, "%s\n", err);
+        return true;
+    }
+    return false;
 }
 
 struct Options {
@@ -70,7 +103,9 @@ int run(const Options &o)
 {
     Data d;
     std::string err;
-    if (read_all(o.in, d, err) != 0) {
+    const int rrc = read_all(o.in, d, err);
+    calib_progress_end();
+    if (rrc != 0) {
         std::fprintf(stderr, "%s\n", err.c_str());
         return 2;
     }
@@ -187,6 +222,7 @@ int run(const Options &o)
                         sr.max_abs_err_mps2 / g * 1e3, kFace[sr.worst_pose]);
         } else if (method == "lsq") {
             lsq_run(d, sg, g, board, o.lsq, cal, params, warnings);
+            calib_progress_end();
         } else {
             usage();
             json_decref(rep);
@@ -275,6 +311,8 @@ int run(const Options &o)
 
 int main(int argc, char **argv)
 {
+    if (sins_tool_std_opts(argc, argv, "sins-calib", USAGE)) return 0;
+    if (output_refused(argc, argv)) return 2;
     // --method noise has its own options (calib/noise.cpp)
     for (int i = 1; i < argc; i++)
         if (std::strcmp(argv[i], "--method=noise") == 0 ||

@@ -243,6 +243,7 @@ std::vector<Block> read_blocks(const char *path, rec_header_t &hdr, size_t &nrow
         for (int k = 0; k < REC_NSENS; k++) s2[k] += double(row.v[k]) * row.v[k];
         n++;
         nrows++;
+        calib_progress_read(rd->fd, nrows);
         if (n == L) {
             for (int k = 0; k < REC_NSENS; k++) {
                 b.m[k] = s1[k] / double(n);
@@ -325,6 +326,7 @@ int calib_thermal(const thermal_opts &o)
         rec_header_t hdr{};
         size_t nrows = 0;
         std::vector<Block> bl = read_blocks(o.in, hdr, nrows);
+        calib_progress_end();
         sins_cal_t cal{};
         char e[512];
         if (cal_json_load(o.base, &cal, e, sizeof e) != 0) throw Refuse{e};

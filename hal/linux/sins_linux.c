@@ -36,24 +36,26 @@
 #include "hal_linux.h"
 #include "lnx_rt.h"
 #include "out_file.h"
+#include "sins_tool.h"
 #include "sins/app.h"
 #include "sins/flags.h"
 #include "sins_hal.h"
 #include "sins_linux_proto.h"
 
 
+#define USAGE \
+        "usage: sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE\n" \
+        "                  [--status LINE] [--recording FILE] [--store FILE]\n" \
+        "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n" \
+        "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n" \
+        "                  [--samples N] [--can-proto sins|dronecan] [--node-id N]\n" \
+        "                  [--spi DEV_A[,DEV_B]] [--spi-hz HZ] [--clkin] [--drdy-timeout MS]\n" \
+        "                  [--t0-us US] [--watchdog DEV] [--watchdog-timeout S] [--rt-prio N]\n" \
+        "  LINE: a line offset or a line name; CHIP: path, name, label or number\n"
+
 static void usage(void)
 {
-    (void)fprintf(
-        stderr,
-        "usage: sins-linux --can IFACE --gpiochip CHIP --drdy LINE --fault LINE\n"
-        "                  [--status LINE] [--recording FILE] [--store FILE]\n"
-        "                  [--loop] [--can-base ID] [--decim N] [--out ROWS.csv]\n"
-        "                  [--cal-avg-ms MS] [--latency-log FILE] [--idle-exit MS]\n"
-        "                  [--samples N] [--can-proto sins|dronecan] [--node-id N]\n"
-        "                  [--spi DEV_A[,DEV_B]] [--spi-hz HZ] [--clkin] [--drdy-timeout MS]\n"
-        "                  [--t0-us US] [--watchdog DEV] [--watchdog-timeout S] [--rt-prio N]\n"
-        "  LINE: a line offset or a line name; CHIP: path, name, label or number\n");
+    (void)fputs(USAGE, stderr);
 }
 
 static int parse_u32(const char *s, uint32_t *v)
@@ -169,6 +171,9 @@ int main(int argc, char **argv)
     const char *lat_path = NULL;
     static char spi_devs[2][256];
     int rt_prio = 50;
+    if (sins_tool_std_opts(argc, argv, "sins-linux", USAGE)) {
+        return 0;
+    }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -179,10 +184,6 @@ int main(int argc, char **argv)
         if (strcmp(a, "--clkin") == 0) {
             cfg.clkin = 1;
             continue;
-        }
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage();
-            return 0;
         }
         if (v == NULL) {
             (void)fprintf(stderr, "sins-linux: %s: missing value\n", a);
@@ -293,6 +294,18 @@ int main(int argc, char **argv)
             (void)fprintf(stderr, "sins-linux: unknown option %s\n", a);
             usage();
             return 2;
+        }
+    }
+    {
+        /* --out or --latency-log naming the recording or the store: refused before anything is written */
+        const char *const ins[] = {cfg.recording, cfg.store_path, out_path};
+        const char *const outs[] = {out_path, lat_path};
+        char cerr[1024];
+        for (size_t k = 0; k < 2u; k++) {
+            if (outs[k] != NULL && out_file_check(outs[k], ins, 2u + k, cerr, sizeof cerr) < 0) {
+                (void)fprintf(stderr, "%s\n", cerr);
+                return 2;
+            }
         }
     }
     if (sins_lnx_proto_rx_range(can_base, &cfg.can_rx_first, &cfg.can_rx_count) < 0) {

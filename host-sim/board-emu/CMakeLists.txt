@@ -4,7 +4,7 @@
 # directory builds its C helper and puts the launcher beside the other host
 # tools in build/host/bin.
 add_executable(sins-cal2store cal2store.c)
-target_link_libraries(sins-cal2store PRIVATE sins_caljson sins_sim)
+target_link_libraries(sins-cal2store PRIVATE sins_caljson sins_sim sins_outfile sins_fdout)
 sins_c_warnings(sins-cal2store)
 
 set(SINS_VENV ${PROJECT_SOURCE_DIR}/build/venv CACHE PATH "Python venv of the board emulator")

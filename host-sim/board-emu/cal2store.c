@@ -18,21 +18,27 @@
 #include <string.h>
 
 #include "cal_json.h"
+#include "fdout.h"
+#include "out_file.h"
+#include "sins_tool.h"
 #include "hal_sim.h"
 #include "sins_hal.h"
 #include "sins/store.h"
 
+#define USAGE "usage: sins-cal2store CAL.json OUT.bin|- [--no-diagonal | --upload]\n"
+
+/* OUT through a temporary renamed on success (out_file.h): no partial file. */
 static int write_out(const char *path, const uint8_t *d, size_t len)
 {
-    const bool out_std = strcmp(path, "-") == 0;
-    FILE *f = out_std ? stdout : fopen(path, "wb");
-    if (f == NULL) {
-        fprintf(stderr, "%s: cannot create\n", path);
+    out_file_t f;
+    char err[1024];
+    if (out_file_open(&f, path, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
         return 2;
     }
-    const size_t n = fwrite(d, 1u, len, f);
-    if (n != len || (out_std ? fflush(f) : fclose(f)) != 0) {
-        fprintf(stderr, "%s: write error\n", path);
+    const int werr = fdout_write_all(out_file_fd(&f), (const char *)d, len);
+    if (out_file_commit(&f, werr < 0 ? werr : 0, err, sizeof err) < 0) {
+        fprintf(stderr, "%s\n", err);
         return 2;
     }
     return 0;
@@ -42,12 +48,23 @@ int main(int argc, char **argv)
 {
     bool diag = true;
     bool upload = false;
+    if (sins_tool_std_opts(argc, argv, "sins-cal2store", USAGE)) {
+        return 0;
+    }
+    if (argc >= 3) {
+        const char *const ins[] = {argv[1]};
+        char cerr[1024];
+        if (out_file_check(argv[2], ins, 1u, cerr, sizeof cerr) < 0) {
+            fprintf(stderr, "%s\n", cerr);
+            return 2;
+        }
+    }
     if (argc == 4 && strcmp(argv[3], "--no-diagonal") == 0) {
         diag = false;
     } else if (argc == 4 && strcmp(argv[3], "--upload") == 0) {
         upload = true;
     } else if (argc != 3) {
-        fputs("usage: sins-cal2store CAL.json OUT.bin|- [--no-diagonal | --upload]\n", stderr);
+        fputs(USAGE, stderr);
         return 2;
     }
     char err[1024];

@@ -37,6 +37,7 @@ import time
 import zlib
 
 DBC_DEFAULT = os.environ.get("SINS_DBC", "@SINS_DBC@")
+VERSION = "@PROJECT_VERSION@"  # CMakeLists.txt's project()
 # the one serialiser of the store's payload: the firmware's, in sins-cal2store --upload
 CAL2STORE = os.environ.get("SINS_CAL2STORE", "@SINS_CAL2STORE@")
 BASE_DEFAULT = 0x100
@@ -784,6 +785,7 @@ def write_atomic(path, text):
 
 def main(argv):
     p = argparse.ArgumentParser(prog="sins-can", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version="sins-can %s" % VERSION)
     sub = p.add_subparsers(dest="cmd", required=True)
     for name in ("calibrate", "monitor", "read-cal", "config", "upload", "decode"):
         s = sub.add_parser(name)
@@ -850,12 +852,18 @@ def main(argv):
     except (TimeoutError, RuntimeError) as e:
         print("sins-can: %s" % e, file=sys.stderr)
         return 1
+    except BrokenPipeError:  # the reader of stdout has gone (sins-can decode LOG | head): quietly
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except OSError:
+            pass
+        return 0
     except OSError as e:  # the CAN interface (python-can over SocketCAN)
         print("CAN interface '%s': %s" % (getattr(args, "can", ""), e.strerror or e), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("sins-can: interrupted", file=sys.stderr)
-        return 1
+        return 130
     except Exception as e:  # python-can's own (can.CanError and kin): no traceback
         print("sins-can: %s: %s" % (type(e).__name__, e), file=sys.stderr)
         return 2

@@ -6,7 +6,8 @@
 #   sins_fdout      buffered writes to a file descriptor, the first write
 #                   error kept (every target: the QEMU image's row sink)
 #   sins_outfile    an output file written to a temporary and renamed on
-#                   success (host)
+#                   success, removed on a signal; a refused output that is
+#                   an input; the tools' --help, --version, progress (host)
 #   sins_rec_write  the recording v1 writer of sins-sim and sins-import (host)
 #   sins_caljson    sins-cal/1 through jansson (host)
 add_library(sins_rec STATIC rec.c)
@@ -21,8 +22,11 @@ target_compile_definitions(sins_fdout PUBLIC _POSIX_C_SOURCE=200809L)
 sins_c_warnings(sins_fdout)
 
 if(NOT CMAKE_CROSSCOMPILING)
-  add_library(sins_outfile STATIC out_file.c)
-  target_include_directories(sins_outfile PUBLIC include)
+  # ... and what every tool does alike (sins_tool.h: --help, --version from
+  # the project version, progress on a terminal)
+  configure_file(sins_version.h.in ${CMAKE_CURRENT_BINARY_DIR}/gen/sins_version.h @ONLY)
+  add_library(sins_outfile STATIC out_file.c sins_tool.c)
+  target_include_directories(sins_outfile PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
   target_compile_definitions(sins_outfile PUBLIC _POSIX_C_SOURCE=200809L)
   sins_c_warnings(sins_outfile)
 

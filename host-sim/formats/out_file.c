@@ -6,9 +6,93 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+/* The temporaries open now, for the signal handler: a fixed table of
+ * pointers to the callers' names (no allocation; unlink is async-signal-safe). */
+static const char *volatile tracked[OUT_FILE_TRACK_MAX];
+static volatile sig_atomic_t signals_on;
+
+static void on_signal(int sig)
+{
+    for (size_t i = 0; i < OUT_FILE_TRACK_MAX; i++) {
+        const char *p = tracked[i];
+        if (p != NULL) {
+            (void)unlink(p);
+        }
+    }
+    (void)signal(sig, SIG_DFL);
+    (void)raise(sig);
+}
+
+void out_file_signals(void)
+{
+    if (signals_on) {
+        return;
+    }
+    signals_on = 1;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    (void)sigemptyset(&sa.sa_mask);
+    (void)sigaddset(&sa.sa_mask, SIGINT);
+    (void)sigaddset(&sa.sa_mask, SIGTERM);
+    (void)sigaddset(&sa.sa_mask, SIGHUP);
+    const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+        struct sigaction old;
+        /* an ignored signal (nohup, a background job) stays ignored */
+        if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN) {
+            continue;
+        }
+        (void)sigaction(sigs[i], &sa, NULL);
+    }
+}
+
+int out_file_track(const char *tmp_path)
+{
+    out_file_signals();
+    for (size_t i = 0; i < OUT_FILE_TRACK_MAX; i++) {
+        if (tracked[i] == NULL) {
+            tracked[i] = tmp_path;
+            return 0;
+        }
+    }
+    return -1;
+}
+
+void out_file_untrack(const char *tmp_path)
+{
+    for (size_t i = 0; i < OUT_FILE_TRACK_MAX; i++) {
+        if (tracked[i] == tmp_path) {
+            tracked[i] = NULL;
+        }
+    }
+}
+
+int out_file_check(const char *path, const char *const *inputs, size_t n, char *err, size_t errlen)
+{
+    struct stat so;
+    if (strcmp(path, "-") == 0 || stat(path, &so) != 0) {
+        return 0; /* standard output, or a new file */
+    }
+    if (S_ISDIR(so.st_mode)) {
+        (void)snprintf(err, errlen, "%s: is a directory", path);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++) {
+        struct stat si;
+        if (inputs[i] != NULL && stat(inputs[i], &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
+            (void)snprintf(err, errlen, "%s: is the input %s: refused (it would be replaced)", path, inputs[i]);
+            return -1;
+        }
+    }
+    return 0;
+}
 
 int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
 {
@@ -26,9 +110,21 @@ int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
         (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(ENAMETOOLONG));
         return -1;
     }
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+        (void)snprintf(err, errlen, "%s: is a directory", path);
+        f->tmp[0] = '\0';
+        return -1;
+    }
+    if (out_file_track(f->tmp) < 0) {
+        (void)snprintf(err, errlen, "%s: cannot create: more than %u outputs", path, OUT_FILE_TRACK_MAX);
+        f->tmp[0] = '\0';
+        return -1;
+    }
     f->fd = open(f->tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (f->fd < 0) {
         (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        out_file_untrack(f->tmp);
         f->tmp[0] = '\0';
         return -1;
     }
@@ -65,6 +161,7 @@ int out_file_rename(out_file_t *f, char *err, size_t errlen)
         out_file_abort(f);
         return -1;
     }
+    out_file_untrack(f->tmp);
     f->tmp[0] = '\0';
     return 0;
 }
@@ -85,6 +182,7 @@ void out_file_abort(out_file_t *f)
     f->fd = -1;
     if (f->tmp[0] != '\0') {
         (void)unlink(f->tmp);
+        out_file_untrack(f->tmp);
         f->tmp[0] = '\0';
     }
 }

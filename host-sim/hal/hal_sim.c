@@ -9,6 +9,8 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "csv_sink.h"
 #include "sins/fmt.h"
@@ -42,6 +44,11 @@ static struct {
     char ibuf[SIM_OUTBUF];
     hal_sim_interval_sink_t isink;
     void *isink_ctx;
+    /* progress */
+    hal_sim_progress_t progress;
+    void *progress_ctx;
+    unsigned long long progress_total;
+    uint32_t progress_tick;
 } sim = {.rows = {.out = {.fd = -1}}, .can_out = {.fd = -1}, .incs = {.out = {.fd = -1}}};
 
 /* The descriptor behind a stdio stream, its buffer written first; -1 for NULL. */
@@ -127,8 +134,25 @@ const sins_sensor_t *hal_sensor(sins_sensor_id_t id)
     return rec_source_sensor(&sim.src, id);
 }
 
+void hal_sim_set_progress(hal_sim_progress_t fn, void *ctx)
+{
+    sim.progress = fn;
+    sim.progress_ctx = ctx;
+    sim.progress_total = 0u;
+    struct stat st;
+    if (fn != NULL && sim.src.rd.fd >= 0 && fstat(sim.src.rd.fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        sim.progress_total = (unsigned long long)st.st_size;
+    }
+}
+
 int32_t hal_wait_sample(void)
 {
+    if (sim.progress != NULL && sim.progress_total > 0u && (++sim.progress_tick & 4095u) == 0u) {
+        const off_t at = lseek(sim.src.rd.fd, 0, SEEK_CUR);
+        if (at >= 0) {
+            sim.progress(sim.progress_ctx, (unsigned long long)at, sim.progress_total);
+        }
+    }
     const int32_t rc = rec_source_next(&sim.src);
     if (rc == -SINS_EIO) {
         sim.failed = true;

@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "out_file.h"
+#include "sins_tool.h"
 #include "sins/cal.h"
 #include "rec_write.h"
 
@@ -533,12 +534,11 @@ int main(int argc, char **argv)
     long skip = -1;
     double rate = 0.0;
     bool retime = false;
+    if (sins_tool_std_opts(argc, argv, "sins-import", USAGE)) {
+        return 0;
+    }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            fputs(USAGE, stdout);
-            return 0;
-        }
         if (strcmp(a, "--retime") == 0) {
             retime = true;
             continue;
@@ -617,6 +617,15 @@ int main(int argc, char **argv)
     }
     if (in_path == NULL || out_path == NULL) {
         return usage("IN and -o OUT are required");
+    }
+    {
+        /* an output that names an input: refused before anything is written */
+        const char *const ins[] = {in_path, other_path[0], other_path[1]};
+        char cerr[1024];
+        if (out_file_check(out_path, ins, 3u, cerr, sizeof cerr) < 0) {
+            fprintf(stderr, "%s\n", cerr);
+            return 2;
+        }
     }
     const int other = 1 - kind;
     if (other_path[kind] != NULL) {

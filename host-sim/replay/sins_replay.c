@@ -16,6 +16,7 @@
 #include "cal_json.h"
 #include "hal_sim.h"
 #include "out_file.h"
+#include "sins_tool.h"
 #include "sins/app.h"
 #include "sins/fmt.h"
 #include "sins_hal.h"
@@ -38,6 +39,12 @@ static int usage(const char *why)
 }
 
 static sins_app_t app;
+
+static void replay_progress(void *ctx, unsigned long long done, unsigned long long total)
+{
+    (void)ctx;
+    sins_tool_progress("sins-replay", "replay", done, total);
+}
 
 /* A decimal number in [lo, hi]: 0, or -1. */
 static int parse_num(const char *s, uint32_t lo, uint32_t hi, uint32_t *v)
@@ -70,6 +77,9 @@ int main(int argc, char **argv)
     const char *decim_s = NULL;
     const char *proto_s = NULL;
     const char *node_s = NULL;
+    if (sins_tool_std_opts(argc, argv, "sins-replay", USAGE)) {
+        return 0;
+    }
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char **dst = NULL;
@@ -89,9 +99,6 @@ int main(int argc, char **argv)
             dst = &proto_s;
         } else if (strcmp(a, "--node-id") == 0) {
             dst = &node_s;
-        } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            fputs(USAGE, stdout);
-            return 0;
         } else if (a[0] == '-' && a[1] != '\0') {
             return usage_arg("unknown option", a);
         } else if (in_path == NULL) {
@@ -131,6 +138,17 @@ int main(int argc, char **argv)
     acfg.node_fixed = node_s != NULL;
 
     char err[1024];
+    /* an output that names an input, or another output, is refused before anything is written */
+    {
+        const char *const ins[] = {in_path, cal_path, can_in, out_path, can_out, inc_path};
+        const char *const outs[] = {out_path, can_out, inc_path};
+        for (size_t k = 0; k < 3u; k++) {
+            if (outs[k] != NULL && out_file_check(outs[k], ins, 3u + k, err, sizeof err) < 0) {
+                fprintf(stderr, "%s\n", err);
+                return 2;
+            }
+        }
+    }
     sins_cal_t cal;
     if (cal_path != NULL && cal_json_load(cal_path, &cal, err, sizeof err) < 0) {
         fprintf(stderr, "%s\n", err);
@@ -191,7 +209,9 @@ int main(int argc, char **argv)
         }
     }
     hal_sim_puts(SINS_FMT_HEADER);
+    hal_sim_set_progress(replay_progress, NULL);
     rc = app_run(&app);
+    sins_tool_progress_end();
     if (rc < 0) {
         fprintf(stderr, "%s\n", hal_sim_error());
         goto done;

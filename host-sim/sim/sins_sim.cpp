@@ -15,6 +15,7 @@ extern "C" {
 #include "fdout.h"
 #include "out_file.h"
 #include "rec_write.h"
+#include "sins_tool.h"
 }
 
 #include <cerrno>
@@ -27,11 +28,11 @@ extern "C" {
 
 namespace {
 
+#define USAGE "usage: sins-sim SCENARIO -o REC.csv [--truth TRUTH.csv] [--seed N] [--cal-out CAL.json]\n"
+
 int usage(const char *msg)
 {
-    std::fprintf(stderr, "sins-sim: %s\nusage: sins-sim SCENARIO -o REC.csv [--truth TRUTH.csv] "
-                         "[--seed N] [--cal-out CAL.json]\n",
-                 msg);
+    std::fprintf(stderr, "sins-sim: %s\n" USAGE, msg);
     return 2;
 }
 
@@ -45,6 +46,9 @@ int main(int argc, char **argv)
     std::string scen, out, truth, cal_out;
     bool have_seed = false;
     uint64_t seed = 0u;
+    if (sins_tool_std_opts(argc, argv, "sins-sim", USAGE)) {
+        return 0;
+    }
     for (int i = 1; i < argc; i++) {
         const std::string a = argv[i];
         auto val = [&](std::string &dst) {
@@ -80,6 +84,19 @@ int main(int argc, char **argv)
     }
     if (scen.empty() || out.empty()) {
         return usage("a scenario and -o are required");
+    }
+    {
+        /* an output that names the scenario or another output: refused before anything is written */
+        char cerr[1024];
+        const char *const ins[] = {scen.c_str(), out.c_str(), truth.empty() ? nullptr : truth.c_str()};
+        const char *const outs[] = {out.c_str(), truth.empty() ? nullptr : truth.c_str(),
+                                    cal_out.empty() ? nullptr : cal_out.c_str()};
+        for (size_t k = 0; k < 3u; k++) {
+            if (outs[k] != nullptr && out_file_check(outs[k], ins, 1u + k, cerr, sizeof cerr) < 0) {
+                std::fprintf(stderr, "%s\n", cerr);
+                return 2;
+            }
+        }
     }
     sim::scenario_t sc;
     std::string err;
@@ -132,6 +149,9 @@ int main(int argc, char **argv)
         sim::sample_t smp;
         const uint64_t n = s.count();
         for (uint64_t k = 0u; k < n; k++) {
+            if ((k & 8191u) == 0u) {
+                sins_tool_progress("sins-sim", "simulate", k, n);
+            }
             s.next(smp);
             if (!smp.missing) {
                 int32_t v[REC_NKNOWN] = {0};
@@ -171,6 +191,7 @@ int main(int argc, char **argv)
             }
         }
     }
+    sins_tool_progress_end();
     /* close both (a write error shows here), write the true calibration
      * (its own temporary and rename), and only then rename both */
     const int rec_err = rec_writer_flush(rec.get());

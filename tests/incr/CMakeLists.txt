@@ -2,7 +2,7 @@
 # sculling comparison against the exact solution (also printed by the demo).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE) # also without tests/ (the demo preset)
 add_executable(sins-coning coning.cpp)
-target_link_libraries(sins-coning PRIVATE sins_sim Eigen3::Eigen)
+target_link_libraries(sins-coning PRIVATE sins_sim sins_outfile Eigen3::Eigen)
 target_include_directories(sins-coning PRIVATE ${PROJECT_SOURCE_DIR}/tests/lib) # the one sensor model
 sins_cxx_warnings(sins-coning)
 set_target_properties(sins-coning PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin) # a tool

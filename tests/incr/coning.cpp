@@ -22,6 +22,7 @@
 // missed, 2 on bad usage or a failed run.
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +35,8 @@
 
 extern "C" {
 #include "hal_sim.h"
+#include "out_file.h"
+#include "sins_tool.h"
 #include "sins/app.h"
 #include "sins_hal.h"
 }
@@ -116,6 +119,11 @@ int main(int argc, char **argv)
     unsigned decim = 10, rate_hz = 1000;
     const char *rec_path = nullptr;
     bool quiet = false;
+    if (sins_tool_std_opts(argc, argv, "sins-coning",
+                           "usage: sins-coning [--seconds S] [--decim N] [--rate HZ] [--rec REC.csv] [--quiet]\n"
+                           "  the increments (coning, sculling) against the exact solution; exit 1 when a\n"
+                           "  target is missed (docs/increments.md)\n"))
+        return 0;
     for (int i = 1; i < argc; i++) {
         const std::string a = argv[i];
         if (a == "--quiet") { quiet = true; continue; }
@@ -140,9 +148,23 @@ int main(int argc, char **argv)
     ideal_a.s = Eigen::Vector4d::Constant(sa);
     ideal_g.s = Eigen::Vector4d::Constant(sg);
     const cal_quad_t qa = ideal_a.to_cal(), qg = ideal_g.to_cal();
-    std::string path = rec_path ? rec_path : "/tmp/sins-coning." + std::to_string(getpid()) + ".csv";
-    FILE *f = std::fopen(path.c_str(), "w");
-    if (!f) { std::fprintf(stderr, "%s: cannot create\n", path.c_str()); return 2; }
+    // The recording through a temporary (out_file.h): --rec renamed only
+    // after a good run, the scratch one removed; both removed on a signal.
+    const std::string scratch = "/tmp/sins-coning." + std::to_string(getpid()) + ".csv";
+    out_file_t of;
+    char oerr[1024];
+    if (out_file_open(&of, rec_path ? rec_path : scratch.c_str(), oerr, sizeof oerr) < 0) {
+        std::fprintf(stderr, "%s\n", oerr);
+        return 2;
+    }
+    const std::string path = of.tmp;
+    const int dfd = dup(out_file_fd(&of));
+    FILE *f = dfd >= 0 ? fdopen(dfd, "w") : nullptr;
+    if (!f) {
+        std::fprintf(stderr, "%s: cannot create: %s\n", rec_path ? rec_path : scratch.c_str(), std::strerror(errno));
+        out_file_abort(&of);
+        return 2;
+    }
     std::fprintf(f, "# sins-recording v1\n# rate_hz=%u\n# accel_lsb_per_g=8192\n# gyro_lsb_per_dps=131\n"
                     "# accel_fs_counts=%d\n# gyro_fs_counts=%d\n# generator=sins-coning\n"
                     "t_us,ax,ay,az,a0,gx,gy,gz,g0\n", rate_hz, fs, fs);
@@ -160,13 +182,18 @@ int main(int argc, char **argv)
             std::fprintf(f, ",%d", sensor_model::quantise(sensor_model::gyro(qg, j, w), fs));
         std::fprintf(f, "\n");
     }
-    std::fclose(f);
-
+    const bool werr = std::ferror(f) != 0;
+    if (std::fclose(f) != 0 || werr) {
+        std::fprintf(stderr, "%s: write error: %s\n", rec_path ? rec_path : scratch.c_str(), std::strerror(errno));
+        out_file_abort(&of);
+        return 2;
+    }
     // The unchanged application over the simulation HAL.
     static sins_app_t app;
     Run run;
     if (hal_sim_open(path.c_str(), nullptr) < 0 || hal_init() < 0) {
         std::fprintf(stderr, "%s\n", hal_sim_error());
+        out_file_abort(&of);
         return 2;
     }
     hal_sim_set_sink(on_row, &run);
@@ -176,12 +203,18 @@ int main(int argc, char **argv)
     cfg.can_decim = decim;
     if (app_init(&app, &cfg) < 0 || app_run(&app) < 0) {
         std::fprintf(stderr, "sins-coning: the run failed\n");
+        out_file_abort(&of);
         return 2;
     }
     hal_sim_close();
     hal_sim_set_sink(nullptr, nullptr);
     hal_sim_set_interval_sink(nullptr, nullptr);
-    if (!rec_path) std::remove(path.c_str());
+    if (!rec_path) {
+        out_file_abort(&of);
+    } else if (out_file_commit(&of, 0, oerr, sizeof oerr) < 0) {
+        std::fprintf(stderr, "%s\n", oerr);
+        return 2;
+    }
     if (run.rows.size() != n || run.ivs.empty()) {
         std::fprintf(stderr, "sins-coning: %zu rows, %zu intervals\n", run.rows.size(), run.ivs.size());
         return 2;

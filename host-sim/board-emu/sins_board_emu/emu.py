@@ -36,6 +36,7 @@ import time
 from elftools.elf.elffile import ELFFile
 
 from . import candump
+from .cli import USAGE, Outputs
 from .board import Board, CSR_PIN, can_bits
 from .core import EmuError, FLASH_BASE, FLASH_SIZE, TICK_HZ, TICKS_PER_US
 from .recording import InputError, Recording
@@ -46,8 +47,7 @@ TAIL_US = 3000  # after the last row: the last frames leave, before the board's 
 def usage(msg=None):
     if msg:
         print(msg, file=sys.stderr)
-    print("usage: sins-board-emu ELF REC.csv [--cal CAL.json] [--can-in IN.log] --can-out OUT.log "
-          "[--report R.json] [--trace T.txt] [--inject KIND@T[:ARG] ...]", file=sys.stderr)
+    sys.stderr.write(USAGE)
     sys.exit(2)
 
 
@@ -157,6 +157,17 @@ def parse_inject(specs):
 def main(argv=None):
     a = parse_args(sys.argv[1:] if argv is None else argv)
     t_wall = time.time()
+    # every output checked and opened (as a temporary) before the run
+    outs = Outputs()
+    ins = [a['elf'], a['rec'], a.get('cal'), a.get('can-in')]
+    for k in ('can-out', 'report', 'trace'):
+        if k in a:
+            why = Outputs.check(a[k], ins + [a[j] for j in ('can-out', 'report', 'trace') if j in a and j != k])
+            if why is None and a[k] in [a[j] for j in ('can-out', 'report', 'trace') if j in a and j != k]:
+                why = "%s: named twice as an output" % a[k]
+            if why:
+                print(why, file=sys.stderr)
+                return 2
     try:
         rec = Recording(a['rec'])
         segs, syms, wfi = load_elf(a['elf'])
@@ -185,7 +196,27 @@ def main(argv=None):
                 opts['dbg_freeze'] = v
         except ValueError:
             usage("--inject %s=%s: not a number" % (k, v))
-    trace_f = open(a['trace'], 'w') if 'trace' in a else None
+    try:
+        can_f = outs.open(a['can-out'])
+        rep_f = outs.open(a['report']) if 'report' in a else None
+        trace_f = outs.open(a['trace']) if 'trace' in a else None
+    except OSError as e:
+        outs.abort()
+        print(str(e), file=sys.stderr)
+        return 2
+    try:
+        return run(a, segs, syms, syms_sized, wfi, rec, rx, inj, opts, boot_ms, until, t_wall, can_f, rep_f, trace_f,
+                   outs)
+    except OSError as e:  # a write error mid-run (a full disk): no output left
+        outs.abort()
+        print("%s: write error: %s" % (e.filename or a['can-out'], e.strerror or e), file=sys.stderr)
+        return 2
+    except BaseException:
+        outs.abort()
+        raise
+
+
+def run(a, segs, syms, syms_sized, wfi, rec, rx, inj, opts, boot_ms, until, t_wall, can_f, rep_f, trace_f, outs):
     frames = []
     board = None
 
@@ -367,11 +398,12 @@ def main(argv=None):
               (a['elf'], e, board.uc.reg_read(__import__('unicorn').arm_const.UC_ARM_REG_PC)), file=sys.stderr)
         status = 3
     try:
-        with open(a['can-out'], 'w') as f:
-            for tick, fid, data in frames:
-                f.write(candump.fmt(board.us_of(tick), fid, data) + '\n')
+        for tick, fid, data in frames:
+            can_f.write(candump.fmt(board.us_of(tick), fid, data) + '\n')
+        can_f.flush()
     except OSError as e:
-        print("%s: cannot write (%s)" % (a['can-out'], e.strerror), file=sys.stderr)
+        outs.abort()
+        print("%s: write error: %s" % (a['can-out'], e.strerror or e), file=sys.stderr)
         return 2
     wall = time.time() - t_wall
     emu_s = core.ticks / TICK_HZ
@@ -392,10 +424,11 @@ def main(argv=None):
             'stack_top': board.core.rd32(FLASH_BASE),
             'status': status,
         }
-        with open(a['report'], 'w') as f:
-            json.dump(rep, f, indent=1)
-    if trace_f:
-        trace_f.close()
+        json.dump(rep, rep_f, indent=1)
+    why = outs.commit()
+    if why:
+        print(why, file=sys.stderr)
+        return 2
     return status
 
 

@@ -51,6 +51,24 @@ int out_file_commit(out_file_t *f, int werr, char *err, size_t errlen);
  * Safe to call more than once and after a commit. */
 void out_file_abort(out_file_t *f);
 
+/* Before anything is written: 0 when PATH ("-": always) names none of the
+ * n inputs (compared by device and inode, not by name: a link or another
+ * spelling of an input is refused too) and is no directory; else -1 with
+ * "PATH: is the input INPUT: refused (it would be replaced)" or "PATH: is a
+ * directory" in err. NULL entries of inputs are skipped. */
+int out_file_check(const char *path, const char *const *inputs, size_t n, char *err, size_t errlen);
+
+/* Every temporary open at a time is registered: on SIGINT, SIGTERM or
+ * SIGHUP they are removed and the signal is raised again with its default
+ * action (exit status 128 + signal in a shell: 130, 143, 129). Installed by
+ * the first out_file_open; out_file_signals() installs it earlier (a tool
+ * whose outputs are not all out_file_t: it then registers its own names
+ * with out_file_track / out_file_untrack, at most OUT_FILE_TRACK_MAX). */
+#define OUT_FILE_TRACK_MAX 16u
+void out_file_signals(void);
+int out_file_track(const char *tmp_path);
+void out_file_untrack(const char *tmp_path);
+
 #ifdef __cplusplus
 }
 #endif

@@ -81,6 +81,11 @@ void hal_sim_set_interval_sink(hal_sim_interval_sink_t sink, void *ctx);
 typedef void (*hal_sim_sink_t)(const sins_output_t *o, void *ctx);
 void hal_sim_set_sink(hal_sim_sink_t sink, void *ctx);
 
+/* Progress of a run: fn(ctx, bytes of the recording read, its size) every
+ * 4096 samples (a tool's progress on a terminal); NULL: none. */
+typedef void (*hal_sim_progress_t)(void *ctx, unsigned long long done, unsigned long long total);
+void hal_sim_set_progress(hal_sim_progress_t fn, void *ctx);
+
 #ifdef __cplusplus
 }
 #endif
