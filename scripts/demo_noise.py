@@ -47,6 +47,8 @@ def main():
     print("4. Noise characterisation (30 minutes at rest, sins-calib --method noise; report in calib_noise.txt)")
     print("   fitted (sim truth): N white noise, B bias instability, K random walk; adev at 1 / 10 / 100 s")
     print("    %-8s %-26s %-22s %-24s %s" % ("sensor", "N", "B", "K", "adev 1 / 10 / 100 s"))
+    rep = {s["sensor"]: s for s in cal.get("report", {}).get("sensors", [])}
+    unresolved = []
     for tri in ("accel", "gyro"):
         al = cal[tri]["allan"]
         taus = al["tau_s"]
@@ -70,11 +72,20 @@ def main():
             for t in (1.0, 10.0, 100.0):
                 k = min(range(len(taus)), key=lambda i: abs(taus[i] - t))
                 ad.append(al["adev"][j][k] * fb)
-            print("    %-8s %7.3g %-9s %-7s %6.3g %-9s %-6s %6.3g %-9s %-9s %s %s" % (
-                "%s.%s" % (tri, s), al["white"][j] * fn, "(%.3g)" % (n_true * fn), un,
+            name = "%s.%s" % (tri, s)
+            # K is resolved only where the curve shows its +1/2 slope (the report's random_walk_tau_s)
+            k_ok = rep.get(name, {}).get("random_walk_tau_s") is not None
+            if not k_ok:
+                unresolved.append(name)
+            print("    %-8s %7.3g %-9s %-7s %6.3g %-9s %-6s %6.3g%s %-9s %-9s %s %s" % (
+                name, al["white"][j] * fn, "(%.3g)" % (n_true * fn), un,
                 al["bias_instability"][j] * fb, "(%.3g)" % (b_true * fb), ub, al["random_walk"][j] * fk,
-                "(%.3g)" % (k_true * fk), uk,
+                " " if k_ok else "*", "(%.3g)" % (k_true * fk), uk,
                 " / ".join("%.3g" % v for v in ad), ub))
+    if unresolved:
+        print("   * K not resolved for %s: the curve shows no random-walk slope (+1/2) within the record"
+              " (30 minutes); the figure is a bound from the fit, not a measurement: an hour or more"
+              " resolves it (calib_noise.txt)" % ", ".join(unresolved))
     print("   plots: allan_accel.png, allan_gyro.png (curves, fitted lines, read-out); noise per sample from N "
           "into noise.cal.json")
     # the detector on this recording: the calibration with and without the noise model

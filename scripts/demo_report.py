@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import plot_sidecar  # noqa: E402  (scripts/plot_sidecar.py: what each plot drew)
+
 out, fault_t, fault_sensor, fault_what, cal_source = sys.argv[1:6]
 fault_t = float(fault_t)
 K_SIGMA = 5.36  # the FDI threshold: k * sigma_r (docs/fdi.md, 8.3e-8 false alarms per sample)
@@ -190,7 +192,8 @@ else:
 sat = int(((flags >> 2) & 0x3).astype(bool).sum())
 print(f"   saturated rows (flag 2/3): {sat}")
 print()
-print("Plots: poses.png (|a| - g per pose), residual.png (parity residuals over time).")
+print("Plots: poses.png (|a| - g per pose), residual.png (parity residuals over time; each panel's"
+      " flagged marks from its own flag bit).")
 
 # --- plots
 fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
@@ -209,18 +212,21 @@ fig.tight_layout()
 fig.savefig(f"{out}/poses.png", dpi=110)
 
 fig, axs = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True)
-for a_, x, name, unit, q in ((axs[0], ra, "accel residual ra", "m/s^2", "accel"),
-                             (axs[1], rg, "gyro residual rg", "rad/s", "gyro")):
+# each panel's flagged marks from its own parity flag: accel bit 0, gyro bit 1
+for a_, x, name, unit, q, bit in ((axs[0], ra, "accel residual ra", "m/s^2", "accel", 0),
+                                  (axs[1], rg, "gyro residual rg", "rad/s", "gyro", 1)):
+    det = (flags & (1 << bit)) != 0
     a_.plot(t, x, lw=0.5, color="tab:blue", label=name)
     if thr[q] is not None:
         a_.axhline(thr[q], color="tab:orange", ls="--", lw=1, label=f"+-{K_SIGMA:g} sigma")
         a_.axhline(-thr[q], color="tab:orange", ls="--", lw=1)
     a_.axvline(fault_t, color="tab:red", lw=1.5, label=f"fault: {fault_sensor} {fault_what}")
     if det.any():
-        a_.plot(t[det], np.zeros(det.sum()), "|", color="k", ms=6, label="flagged (bit 0/1)")
+        a_.plot(t[det], np.zeros(det.sum()), "|", color="k", ms=6, label=f"flagged ({q} parity flag, bit {bit})")
     a_.set_ylabel(unit)
     a_.set_title(name)
     a_.legend(loc="upper left", fontsize=8)
 axs[1].set_xlabel("time [s]")
 fig.tight_layout()
 fig.savefig(f"{out}/residual.png", dpi=110)
+plot_sidecar.write(fig, f"{out}/residual.png", keep_x=("flagged",))

@@ -12,6 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import plot_sidecar  # noqa: E402  (scripts/plot_sidecar.py: what each plot drew)
+
 G = 9.80665
 
 
@@ -82,12 +84,13 @@ fig.savefig(out + "/residual_vs_temp.png", dpi=100)
 # the fit: bias change against temperature per sensor, data and fit
 f = np.genfromtxt(d + "/thermal_fit.csv", delimiter=",", names=True, dtype=None, encoding=None)
 fig, ax = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-for s in sorted(set(f["sensor"])):
+for i, s in enumerate(sorted(set(f["sensor"]))):
     m = f["sensor"] == s
     a = ax[0] if s.startswith("accel") else ax[1]
-    a.plot(f["temp_c"][m], f["bias_change_counts"][m], ".", ms=2, alpha=0.4)
+    c = "C%d" % (i % 4)  # one colour per sensor: its dots, its fit line and its legend entry
+    a.plot(f["temp_c"][m], f["bias_change_counts"][m], ".", ms=2, alpha=0.4, color=c, label="_data " + s)
     o = np.argsort(f["temp_c"][m])
-    a.plot(f["temp_c"][m][o], f["fit_counts"][m][o], "-", label=s)
+    a.plot(f["temp_c"][m][o], f["fit_counts"][m][o], "-", color=c, label=s)
 ax[0].set_ylabel("accel bias change (counts)")
 ax[1].set_ylabel("gyro bias change (counts)")
 ax[1].set_xlabel("site temperature (C)")
@@ -97,4 +100,5 @@ for a in ax:
 fig.suptitle("sins-calib --method thermal: data (dots) and fit")
 fig.tight_layout()
 fig.savefig(out + "/thermal_fit.png", dpi=100)
+plot_sidecar.write(fig, out + "/thermal_fit.png")
 print("plots: residual_vs_temp.png, thermal_fit.png")

@@ -37,7 +37,7 @@ static int write_out(const char *path, const uint8_t *d, size_t len)
         return 2;
     }
     const int werr = fdout_write_all(out_file_fd(&f), (const char *)d, len);
-    if (out_file_commit(&f, werr < 0 ? werr : 0, err, sizeof err) < 0) {
+    if (out_file_commit(&f, -werr, err, sizeof err) < 0) { /* werr: 0 or an errno */
         fprintf(stderr, "%s\n", err);
         return 2;
     }

@@ -96,7 +96,7 @@ if mount -t tmpfs -o size=32k tmpfs "$fs" 2> /dev/null; then
     failed "sins-import on a full disk" "$full" "$fs/imp.csv" -- "$bin/sins-import" "$tmp/long.mat" -o "$fs/imp.csv"
     umount "$fs"
 else
-    echo "skip the full-disk cases: no tmpfs mount here (not root?)"
+    echo "SKIP: tools.write_errors the four full-disk cases: cannot mount a tmpfs here (uid $(id -u): needs root)"
 fi
 
 check_done

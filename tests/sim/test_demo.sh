@@ -66,4 +66,15 @@ for p in poses residual allan_accel allan_gyro residual_vs_temp thermal_fit; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
 done
+# what the plots claim, against the data (tests/sim/test_plots.py)
+while IFS= read -r line; do
+    case $line in ok\ \ \ *) ok "${line#ok   }" ;; FAIL\ *) ko "${line#FAIL }" ;; esac
+done < <(/usr/bin/python3 "$(dirname "$0")/test_plots.py" "$tmp" 2>&1)
+# report section 4: a K marked '*' (not resolved) has the note that says so
+if grep -qE '^    (accel|gyro)\.[xyz0] .*[0-9]\* \(' "$r"; then
+    grep -q '^   \* K not resolved for ' "$r" && ok "report section 4: the unresolved K are said so" ||
+        ko "report section 4: K marked unresolved without the note"
+else
+    ok "report section 4: every K resolved"
+fi
 check_done
