@@ -179,9 +179,8 @@ TEST_F(Thermal, SweepFitMeetsTheTargetsOnAnotherWarmup)
 {
     for (const char *b : {"base", "wrong"}) {
         const std::string fit = dir + "/fit_" + b + ".json";
-        ToolRun r = run(SINS_CALIB_BIN,
-                        dir + "/sweep.csv --method thermal --base " + dir + "/" + b + ".json -o " + fit + " --plot " +
-                            dir + "/plot",
+        // without --plot: the accuracy never depends on a plotting library
+        ToolRun r = run(SINS_CALIB_BIN, dir + "/sweep.csv --method thermal --base " + dir + "/" + b + ".json -o " + fit,
                         dir + "/cal_" + b);
         ASSERT_EQ(r.rc, 0) << r.err << r.out;
         std::printf("%s", r.out.c_str());
@@ -231,6 +230,11 @@ TEST_F(Thermal, SweepFitMeetsTheTargetsOnAnotherWarmup)
     std::printf("the base without a model: %.3f mg, %.4f deg/s\n", mg, dps);
     EXPECT_GT(mg, 3.0);
     EXPECT_GT(dps, 0.1);
+    // the plot, in a run of its own: its exit status checked here alone
+    const ToolRun pr = run(SINS_CALIB_BIN, dir + "/sweep.csv --method thermal --base " + dir + "/base.json -o " + dir +
+                                               "/fit_plot.json --plot " + dir + "/plot",
+                           dir + "/cal_plot");
+    EXPECT_EQ(pr.rc, 0) << "--plot: " << pr.err;
     // the plot's data
     const std::string csv = slurp(dir + "/plot/thermal_fit.csv");
     EXPECT_EQ(csv.rfind("sensor,temp_c,bias_change_counts,fit_counts,scale_change,scale_fit\n", 0), 0u);

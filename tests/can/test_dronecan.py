@@ -189,6 +189,8 @@ check(tid_bad == 0, 'transfer IDs advance by one per data type')
 # a golden fault replay with its calibration: health and isolation in the messages
 gold = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'golden')
 frec = os.path.join(gold, 'fault_bias_step.rec.csv')
+# committed with the golden replays: missing, it is a failure (never a silent skip)
+check(os.path.exists(frec), 'fault replay: %s is there' % os.path.relpath(frec))
 if os.path.exists(frec):
     rows2, frames2 = run(frec, ['--cal', os.path.join(gold, 'fault_bias_step.cal.json')], 'fault')
     got = decode(frames2)[0]
