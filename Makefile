@@ -8,9 +8,13 @@
 #   make test      every test: host build with ASan+UBSan, cross build, ctest
 #   make bench     benchmarks (print figures, assert nothing about time)
 #   make firmware  the MCU image
+#   make regen-golden  rewrite tests/golden from the host build (on purpose:
+#                  review the diff; scripts/regen-golden.sh)
+# scripts/ holds what these targets run; the tests' own scripts are under
+# tests/.
 # Each target first installs the Debian packages it needs.
 
-.PHONY: demo check test bench firmware host cross release clean tools
+.PHONY: demo check test bench firmware host cross release clean tools regen-golden
 
 # Every tool of build/*/bin (the README lists each; tests/tools checks that).
 TOOLS := sins-replay sins-sim sins-calib sins-import sins-linux sins-cal2store sins-coning
@@ -58,6 +62,9 @@ firmware:
 	$(MAKE) --no-print-directory cross
 	arm-none-eabi-size build/cross/bin/sins-fw.elf
 	@ls -l build/cross/bin/sins-fw.elf build/cross/bin/sins-fw.bin
+
+regen-golden: host
+	scripts/regen-golden.sh
 
 clean:
 	rm -rf build

@@ -57,8 +57,8 @@ add_test(NAME replay.end_to_end
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay/test_replay.sh ${CMAKE_BINARY_DIR}/bin
                  ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-add_test(NAME lint.cppcheck COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh cppcheck ${CMAKE_BINARY_DIR})
-add_test(NAME lint.clang_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh clang-tidy ${CMAKE_BINARY_DIR})
+add_test(NAME lint.cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/lint.sh cppcheck ${CMAKE_BINARY_DIR})
+add_test(NAME lint.clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/lint.sh clang-tidy ${CMAKE_BINARY_DIR})
 
 # The banned-token scan must catch what it bans (a test that can fail).
 add_test(NAME lint.per_sample_scan_catches_float

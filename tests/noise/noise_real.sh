@@ -4,9 +4,9 @@
 # docs/import.md says, then sins-calib --method noise on its longest still
 # stretch (the one the refusal of the whole recording names) or, where the
 # rows are not evenly spaced, on the evenly spaced part before the first gap.
-#   scripts/noise_real.sh [OUT_DIR]   (default build/noise_real; needs make host)
+#   tests/noise/noise_real.sh [OUT_DIR]   (default build/noise_real; needs make host)
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 bin=$root/build/host/bin
 R=${SINS_REAL_DATA:-$root/../shared/data/real}
 [ -d "$R" ] || R=/work/shared/data/real

@@ -4,9 +4,9 @@
 # source and the CSV sink) and the recording reader and fd writer of
 # host-sim/formats/; cppcheck also reads the MCU images (hal/mcu/ and the
 # QEMU test image, tests/qemu/image/). Any finding fails.
-#   scripts/lint.sh cppcheck|clang-tidy BUILD_DIR
+#   tests/lint/lint.sh cppcheck|clang-tidy BUILD_DIR
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 tool=$1
 build=$2
 mapfile -t srcs < <(cd "$root" && { find firmware hal host-sim/ports -name '*.c' -not -path '*/mcu/*';
