@@ -748,9 +748,122 @@ def monitor(args, base):
     return 0
 
 
+# ------------------------------------------------------- DroneCAN ----
+# The board's DroneCAN messages (docs/can.md "DroneCAN mode"): UAVCAN v0
+# frames, multi-frame transfers reassembled and their transfer CRC checked,
+# the fields decoded as the DSDL says (the reference: PyPI dronecan, in
+# can.dronecan_reference_decode). (data type ID, service): name, signature,
+# fields (name, kind, bits, count; count None: a dynamic array last, to the
+# end of the payload).
+DCAN_TYPES = {
+    (4, False): ("uavcan.protocol.GlobalTimeSync", 0x20271116A793C2DB,
+                 [("previous_transmission_timestamp_usec", "u", 56, 1)]),
+    (341, False): ("uavcan.protocol.NodeStatus", 0x0F0868D0C1A7C6F1,
+                   [("uptime_sec", "u", 32, 1), ("health", "u", 2, 1), ("mode", "u", 3, 1),
+                    ("sub_mode", "u", 3, 1), ("vendor_specific_status_code", "u", 16, 1)]),
+    (1003, False): ("uavcan.equipment.ahrs.RawIMU", 0x8280632C40E574B5,
+                    [("timestamp.usec", "u", 56, 1), ("integration_interval", "f", 32, 1),
+                     ("rate_gyro_latest", "f", 16, 3), ("rate_gyro_integral", "f", 32, 3),
+                     ("accelerometer_latest", "f", 16, 3), ("accelerometer_integral", "f", 32, 3),
+                     ("covariance", "f", 16, None)]),
+    (20720, False): ("sins.FdiStatus", 0xA785178DE35E8614,
+                     [("flags", "u", 24, 1), ("accel_residual", "f", 16, 1), ("gyro_residual", "f", 16, 1)]),
+    (1, True): ("uavcan.protocol.GetNodeInfo", 0xEE468A8121C46A9E, None),
+}
+
+
+def dcan_crc(sig, payload):
+    """CRC-16-CCITT-FALSE over the signature (8 bytes little-endian), then the payload."""
+    crc = 0xFFFF
+    for b in sig.to_bytes(8, "little") + bytes(payload):
+        crc ^= b << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+def dcan_fields(fields, payload):
+    """The payload's fields (UAVCAN v0 bit order: bits from each byte's top,
+    a value's bytes little-endian); None when it is too short."""
+    bits = "".join(format(c, "08b") for c in payload)
+    pos = 0
+    out = {}
+    for name, kind, n, count in fields:
+        vals = []
+        k = 0
+        while count is None and pos + n <= len(bits) or count is not None and k < count:
+            s = bits[pos:pos + n]
+            if len(s) < n:
+                return None
+            pos += n
+            k += 1
+            v = int("".join([s[i:i + 8] for i in range(0, n, 8)][::-1]), 2)
+            if kind == "f":
+                v = struct.unpack("<e" if n == 16 else "<f", v.to_bytes(n // 8, "little"))[0]
+                v = None if v != v else v  # NaN: JSON null
+            vals.append(v)
+        out[name] = vals[0] if count == 1 else vals
+    return out
+
+
+class DcanReassembly:
+    """Transfers of one log: per (source, data type, service), the frames of
+    a multi-frame transfer gathered from its start frame to its end frame."""
+
+    def __init__(self):
+        self.open = {}
+
+    def frame(self, fid, data):
+        """A dict for the frame; 'transfer' set when it ends a transfer."""
+        prio, src = fid >> 24 & 0x1F, fid & 0x7F
+        service = bool(fid & 0x80)
+        dtid = fid >> 16 & 0xFF if service else fid >> 8 & 0xFFFF
+        rec = {"priority": prio, "source": src, "data_type_id": dtid, "service": service}
+        if service:
+            rec["request"] = bool(fid & 0x8000)
+            rec["destination"] = fid >> 8 & 0x7F
+        if not data:
+            rec["error"] = "no tail byte"
+            return rec
+        tail = data[-1]
+        sot, eot, toggle, tid = tail >> 7 & 1, tail >> 6 & 1, tail >> 5 & 1, tail & 0x1F
+        rec.update(transfer_id=tid, start=bool(sot), end=bool(eot), toggle=toggle)
+        key = (src, dtid, service)
+        name, sig, fields = DCAN_TYPES.get((dtid, service), (None, None, None))
+        rec["name"] = name
+        if sot and eot:
+            payload, crc_ok_ = bytes(data[:-1]), True
+        else:
+            if sot:
+                self.open[key] = {"tid": tid, "toggle": 0, "buf": bytearray(data[:-1])}
+                if toggle != 0:
+                    rec["error"] = "start frame with toggle 1"
+                return rec
+            t = self.open.get(key)
+            if t is None or t["tid"] != tid or toggle != 1 - t["toggle"]:
+                self.open.pop(key, None)
+                rec["error"] = "frame outside a transfer (toggle or transfer ID)"
+                return rec
+            t["toggle"] = toggle
+            t["buf"] += data[:-1]
+            if not eot:
+                return rec
+            del self.open[key]
+            buf = t["buf"]
+            payload = bytes(buf[2:])
+            crc_ok_ = None if sig is None else buf[0] | buf[1] << 8 == dcan_crc(sig, payload)
+        rec["transfer"] = {"payload": payload.hex(), "crc_ok": crc_ok_,
+                           "fields": dcan_fields(fields, payload) if fields and crc_ok_ else None}
+        return rec
+
+
 def decode_log(args, base):
-    """Decode a candump -L log: one JSON object per frame (for the tests)."""
+    """Decode a candump -L log: one JSON object per frame (for the tests).
+    11-bit identifiers: the sins protocol through the DBC; 29-bit (8 hex
+    digits): DroneCAN, each frame with its transfer's reassembly state, the
+    one ending a transfer with its payload, CRC and fields."""
     msgs = load_dbc(args.dbc)
+    dcan = DcanReassembly()
     for n, line in enumerate(read_text(args.log or "-", "candump -L lines"), 1):
         fr = parse_candump_line(line)
         if fr is None:
@@ -759,6 +872,11 @@ def decode_log(args, base):
                 return 2
             continue
         t, _, fid, data = fr
+        if re.search(r"\s[0-9A-Fa-f]{8}#", line):
+            rec = {"t": t, "id": fid, "extended": True}
+            rec.update(dcan.frame(fid, data))
+            print(json.dumps(rec))
+            continue
         m = msgs.get(fid - base + DBC_BASE)
         rec = {"t": t, "id": fid, "name": m.name if m else None, "crc_ok": crc_ok(fid, data),
                "counter": counter_of(fid, data, base) if len(data) == 8 else None,

@@ -114,6 +114,48 @@ check(errors == 0 and pending == 0 and len(got) > 0,
       % (len(frames), len(got), errors, pending))
 check(all(ext for _, _, ext, _ in frames), 'DroneCAN mode sends 29-bit frames only (no sins frames)')
 
+# sins-can decode of the same log (Debian's python3, no dronecan package):
+# the same transfers in order, by name, CRC good, and every field it gives
+# equal to the reference's (floats exactly: float16/float32 both ways; NaN as null)
+import json  # noqa: E402
+sc = subprocess.run([os.path.join(bindir, 'sins-can'), 'decode', os.path.join(tmp, 'coning.can.log')],
+                    capture_output=True, text=True)
+mine = [r for r in map(json.loads, sc.stdout.splitlines()) if 'transfer' in r]
+errs = [r for r in map(json.loads, sc.stdout.splitlines()) if 'error' in r]
+
+
+def ref_field(payload, name):
+    v = payload
+    for part in name.split('.'):
+        v = getattr(v, part)
+    try:
+        return [None if isinstance(x, float) and x != x else x for x in v]
+    except TypeError:
+        return None if isinstance(v, float) and v != v else v
+
+
+mism, nfields = [], 0
+for r, (_, tr) in zip(mine, got):
+    full = dronecan.get_dronecan_data_type(tr.payload).full_name
+    if r['name'] != full or r['transfer']['crc_ok'] is not True:
+        mism.append('%s CRC %s against %s' % (r['name'], r['transfer']['crc_ok'], full))
+        continue
+    if r['transfer']['fields'] is None and full != 'uavcan.protocol.GetNodeInfo':
+        mism.append('%s: no fields decoded' % full)
+    for k, v in (r['transfer']['fields'] or {}).items():
+        nfields += 1
+        if ref_field(tr.payload, k) != v:
+            mism.append('%s.%s = %r, dronecan %r' % (full, k, v, ref_field(tr.payload, k)))
+check(sc.returncode == 0 and len(mine) == len(got) and not mism and not errs and nfields > 0,
+      'sins-can decode: %d transfers (dronecan %d) by name, CRC good, %d field values equal to dronecan\'s%s' % (
+          len(mine), len(got), nfields, ('; ' + '; '.join(mism[:3])) if mism else ''))
+p = subprocess.run('"%s" decode "%s" | head -1' % (os.path.join(bindir, 'sins-can'), os.path.join(tmp, 'coning.can.log')),
+                   shell=True, capture_output=True, text=True, executable='/bin/bash')
+p2 = subprocess.run(['/bin/bash', '-c', '"$0" decode "$1" | head -1 > /dev/null; echo ${PIPESTATUS[0]}',
+                     os.path.join(bindir, 'sins-can'), os.path.join(tmp, 'coning.can.log')], capture_output=True, text=True)
+check(p.stderr == '' and p2.stdout.strip() == '0' and p2.stderr == '',
+      'sins-can decode LOG | head: ends quietly (exit %s, stderr %r)' % (p2.stdout.strip(), (p.stderr + p2.stderr)[:80]))
+
 
 def of(kind):
     return [(t, tr) for t, tr in got if dronecan.get_dronecan_data_type(tr.payload).full_name == kind]
