@@ -9,6 +9,7 @@ Exit 0, or 2 with "FILE: reason" on stderr."""
 import json
 import math
 import os
+import re
 import sys
 
 FLOOR = 0.66435
@@ -50,7 +51,30 @@ def main(argv):
         print("%s: cannot create: %s" % (out, e), file=sys.stderr)
         return 2
     rep = {s.get("sensor"): s for s in cal.get("report", {}).get("sensors", [])}
-    made = 0
+    made = []  # (temporary, PNG): renamed only when every plot was drawn
+    rc = 2
+    try:
+        rc = draw(cal, path, out, rep, plt, made)
+    finally:
+        if rc != 0:  # an error or an interrupt: no temporary left
+            for tmp, _ in made:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
+    if rc != 0:
+        return rc
+    for tmp, dst in made:
+        try:
+            os.replace(tmp, dst)
+        except OSError as e:
+            print("%s: cannot write: %s" % (dst, e), file=sys.stderr)
+            return 2
+        print("wrote %s" % dst)
+    return 0
+
+
+def draw(cal, path, out, rep, plt, made):
     for triad in ("accel", "gyro"):
         al = cal.get(triad, {}).get("allan")
         if not al or "tau_s" not in al:
@@ -98,20 +122,21 @@ def main(argv):
         ax.grid(True, which="both", alpha=0.3)
         ax.set_title("%s: overlapping Allan deviation (%s)\n"
                      "dotted: N/sqrt(tau) (square: N at 1 s); dashed: 0.664 B; dash-dot: K sqrt(tau/3) "
-                     "(triangle: K at 3 s); wide: the fit" % (triad, os.path.basename(path)), fontsize=9)
+                     "(triangle: K at 3 s); wide: the fit" % (
+                         triad, re.sub(r"\.tmp\.\d+$", "", os.path.basename(path))), fontsize=9)
         ax.legend(loc="upper right", fontsize=8)
         fig.text(0.01, 0.005, "\n".join(lines), family="monospace", fontsize=7.5, va="bottom")
         fig.subplots_adjust(bottom=0.1 + 0.022 * len(lines), top=0.9, left=0.1, right=0.97)
         dst = os.path.join(out, "allan_%s.png" % triad)
+        tmp = "%s.tmp.%d.png" % (dst, os.getpid())
+        made.append((tmp, dst))
         try:
-            fig.savefig(dst)
+            fig.savefig(tmp)
         except OSError as e:
             print("%s: cannot write: %s" % (dst, e), file=sys.stderr)
             return 2
         plt.close(fig)
-        print("wrote %s" % dst)
-        made += 1
-    if made == 0:
+    if not made:
         print("%s: no \"allan\" block with curves (written by sins-calib --method noise)" % path,
               file=sys.stderr)
         return 2

@@ -28,7 +28,8 @@ venv=0
 for t in "$@"; do
     case "$t" in
     test) want+=" ${PKGS[base]} ${PKGS[lint]} ${PKGS[cross]} ${PKGS[fuzz]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[bare]} ${PKGS[emu]} ${PKGS[venv]}"; venv=1 ;;
-    demo | check) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
+    demo) want+=" ${PKGS[base]/libgtest-dev/} ${PKGS[py]}" ;; # the tools only: no test is configured
+    check) want+=" ${PKGS[base]} ${PKGS[py]}" ;;
     emu) want+=" ${PKGS[emu]}"; [ "$venv" = 1 ] || venv=emu ;;
     bench) want+=" ${PKGS[base]} ${PKGS[cross]} ${PKGS[py]} ${PKGS[vm]} ${PKGS[emu]}"; venv=1 ;;
     firmware) want+=" ${PKGS[cross]} cmake ninja-build" ;;

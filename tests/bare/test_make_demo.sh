@@ -116,6 +116,10 @@ unshare --mount --pid --fork --kill-child --propagation private -- \
     "$here/chroot_run.sh" "$run/root" "$work/apt-archives" "$clone" "$target" > "$log" 2>&1 || rc=$?
 secs=$(($(date +%s) - t0))
 echo "bare: make $target took $secs s, exit $rc"
+# the figure (issue 22: make demo on a bare Debian 12 root within 10 minutes,
+# installation included): printed, never asserted (a test asserts no time)
+inst=$(awk '/^install-deps: installing/ { s = 1 } END { print s + 0 }' "$log")
+echo "FIGURE: make $target on a bare Debian 12 root: $secs s wall, installation included (target 600 s; packages installed: $([ "$inst" = 1 ] && echo yes || echo none missing))"
 if [ $rc -eq 0 ]; then
     ok "make $target exits 0 in the bare root ($secs s)"
 else
@@ -141,7 +145,7 @@ demo)
     else
         ko "no complete build/demo/report.txt in the clone ($( [ -e "$r" ] && wc -l < "$r" || echo 0) lines)"
     fi
-    for p in poses residual; do
+    for p in poses residual allan_accel allan_gyro residual_vs_temp thermal_fit; do
         [ "$(head -c 8 "$out/demo/$p.png" 2> /dev/null | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
             ok "build/demo/$p.png is a PNG" || ko "build/demo/$p.png missing"
     done
