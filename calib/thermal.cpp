@@ -23,6 +23,7 @@
 #include <Eigen/Dense>
 #include <jansson.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -38,6 +39,7 @@
 
 extern "C" {
 #include "cal_json.h"
+#include "out_file.h"
 #include "rec.h"
 #include "sins/admit.h"
 #include "sins/cal.h"
@@ -286,10 +288,11 @@ bool write_plot(const std::string &dir, const Fit fits[8], std::string &err)
         err = dir + ": --plot: not a directory";
         return false;
     }
-    const std::string p = dir + "/thermal_fit.csv";
+    const std::string pdst = dir + "/thermal_fit.csv";
+    const std::string p = fmt("%s.tmp.%ld", pdst.c_str(), long(getpid()));  // renamed after the plot
     std::FILE *f = std::fopen(p.c_str(), "w");
     if (f == nullptr) {
-        err = p + ": " + std::strerror(errno);
+        err = pdst + ": " + std::strerror(errno);
         return false;
     }
     std::fprintf(f, "sensor,temp_c,bias_change_counts,fit_counts,scale_change,scale_fit\n");
@@ -305,14 +308,22 @@ bool write_plot(const std::string &dir, const Fit fits[8], std::string &err)
         }
     }
     if ((std::fclose(f) != 0) || werr) {
-        err = p + ": write error: " + std::strerror(errno);
+        err = pdst + ": write error: " + std::strerror(errno);
+        std::remove(p.c_str());
         return false;
     }
-    if (calib_run_plot("sins-thermal-plot", p.c_str(), dir.c_str()) != 0) {
-        err = dir + ": --plot failed (python3 with matplotlib, sins-thermal-plot beside sins-calib)";
+    out_file_track(p.c_str());
+    const bool ok = calib_run_plot("sins-thermal-plot", p.c_str(), dir.c_str()) == 0;
+    if (!ok) err = dir + ": --plot failed (python3 with matplotlib, sins-thermal-plot in libexec/ beside sins-calib's bin/)";
+    if (ok && std::rename(p.c_str(), pdst.c_str()) != 0) {
+        err = pdst + ": cannot rename: " + std::strerror(errno);
+        std::remove(p.c_str());
+        out_file_untrack(p.c_str());
         return false;
     }
-    return true;
+    if (!ok) std::remove(p.c_str());
+    out_file_untrack(p.c_str());
+    return ok;
 }
 
 }  // namespace
@@ -493,10 +504,6 @@ int calib_thermal(const thermal_opts &o)
             throw Refuse{fmt("%s: the fitted model is not admitted: %s.%s[%d]: %s", o.in,
                              where.triad ? where.triad : "", where.field ? where.field : "", int(where.index),
                              sins_strerror(rc))};
-        if (o.plot_dir != nullptr) {
-            std::string pe;
-            if (!write_plot(o.plot_dir, fits, pe)) throw Refuse{pe};
-        }
         for (size_t k = 0; k < json_array_size(warn); k++)
             std::printf("warning: %s\n", json_string_value(json_array_get(warn, k)));
         json_t *rep = json_object();
@@ -514,11 +521,28 @@ int calib_thermal(const thermal_opts &o)
         json_object_set_new(top, "report", rep);
         char *text = json_dumps(top, JSON_REAL_PRECISION(17) | JSON_COMPACT);
         json_decref(top);
-        const int src = cal_json_save(o.out, &cal, text, e, sizeof e);
+        // With --plot: OUT written as OUT.tmp.PID, the plots drawn, and only
+        // then OUT renamed (a failed plot or write keeps an older OUT).
+        const bool plot = o.plot_dir != nullptr && std::strcmp(o.out, "-") != 0;
+        const std::string dst = plot ? fmt("%s.tmp.%ld", o.out, long(getpid())) : std::string(o.out);
+        if (plot) out_file_track(dst.c_str());
+        const int src = cal_json_save(dst.c_str(), &cal, text, e, sizeof e);
         std::free(text);
         if (src != 0) {
-            std::fprintf(stderr, "%s\n", e);
+            if (plot) out_file_untrack(dst.c_str());
+            std::string m = e;  // named by OUT, not by its temporary
+            if (m.compare(0, dst.size(), dst) == 0) m.replace(0, dst.size(), o.out);
+            std::fprintf(stderr, "%s\n", m.c_str());
             return 2;
+        }
+        if (o.plot_dir != nullptr) {
+            std::string pe;
+            const bool plotted = write_plot(o.plot_dir, fits, pe);
+            const bool renamed = plotted && (!plot || std::rename(dst.c_str(), o.out) == 0);
+            if (!renamed && plotted) pe = fmt("%s: cannot rename: %s", o.out, std::strerror(errno));
+            if (plot && !renamed) std::remove(dst.c_str());
+            if (plot) out_file_untrack(dst.c_str());
+            if (!renamed) throw Refuse{pe};
         }
         std::printf("wrote %s (thermal, degree %d, %.1f to %.1f C)\n", o.out, o.degree, tmin, tmax);
         return 0;
