@@ -229,13 +229,16 @@ sig "sins-coning --rec" TERM "$tmp/sg" coning.csv "$bin/sins-coning" --seconds 6
 # ---- sins-board-emu: needs the board image and its venv ----
 elf=$src/build/cross/bin/sins-fw.elf
 if [ -s "$elf" ] && [ -x "$src/build/venv/bin/python3" ]; then
-    emu=("$bin/sins-board-emu" "$elf" "$in/rec.csv")
+    # a recording in the board's units (the emulator refuses others before any output)
+    "$bin/sins-sim" "$src/tests/board/data/board_clean.scenario.json" -o "$in/board.csv" 2> /dev/null ||
+        ko "setup: sins-sim of the board's recording"
+    emu=("$bin/sins-board-emu" "$elf" "$in/board.csv")
     d=$tmp/emu
     fresh "$d" can.log
     mkdir "$d/dir"
     expect "sins-board-emu --can-out a directory" 2 "$d" -- "${emu[@]}" --can-out "$d/dir"
     expect "sins-board-emu --report a directory" 2 "$d" -- "${emu[@]}" --can-out "$d/can.log" --report "$d/dir"
-    expect "sins-board-emu --can-out the recording" 2 "$in" -- "${emu[@]}" --can-out "$in/rec.csv"
+    expect "sins-board-emu --can-out the recording" 2 "$in" -- "${emu[@]}" --can-out "$in/board.csv"
     if ro_dir "$tmp/emuro" can.log; then
         expect "sins-board-emu --can-out in a read-only folder" 2 "$tmp/emuro" -- "${emu[@]}" --can-out "$tmp/emuro/can.log"
         expect "sins-board-emu --trace in a read-only folder" 2 "$d" -- "${emu[@]}" --can-out "$d/can.log" --trace "$tmp/emuro/t.txt"
