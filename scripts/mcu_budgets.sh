@@ -133,13 +133,13 @@ rec_demo() {
     [ -s "$tmp/demo.csv" ] && return 0
     { grep -E '^(#|t_us)' "$root/tests/data/demo_poses.csv"
       grep -vE '^(#|t_us)' "$root/tests/data/demo_poses.csv" | head -200; } > "$tmp/demo.csv"
-    "$hb/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/demo.txt" || return 2
+    "$hb/../tests/sins-cal2txt" "$root/tests/data/demo_poses.cal.json" "$tmp/demo.txt" || return 2
 }
 rec_mix() {
     [ -s "$tmp/mix.csv" ] && return 0
     "$hb/sins-sim" "$root/tests/data/mcu_mix.scenario.json" -o "$tmp/mix.csv" \
         --cal-out "$tmp/mix.cal.json" >/dev/null || return 2
-    "$hb/sins-cal2txt" "$tmp/mix.cal.json" "$tmp/mix.txt" || return 2
+    "$hb/../tests/sins-cal2txt" "$tmp/mix.cal.json" "$tmp/mix.txt" || return 2
 }
 
 # count NAME [mcu_icount.py options]: instructions per sample on recording NAME

@@ -9,3 +9,4 @@ add_test(NAME tools.write_errors
 # renamed over (a temporary renamed over /dev/null replaces the node).
 add_test(NAME tools.device_outputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_device_outputs.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+sins_check(tools.error_lines tools.write_errors)

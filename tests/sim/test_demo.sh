@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# make demo's script end to end (about 5 s): the report has its sections and
-# sane numbers, the plots are PNG files.
-#   test_demo.sh SOURCE_DIR
+# make demo's script end to end (the tools of the host build: about a minute
+# with the sanitizers): the report has its sections and sane numbers, the
+# plots are PNG files.
+#   test_demo.sh SOURCE_DIR BIN_DIR
 set -uo pipefail
 src=$1
+export SINS_BIN=$2
 . "$(dirname "$0")/../lib/check.sh"
 DEMO_OUT=$tmp "$src/scripts/demo.sh" > "$tmp/stdout" 2> "$tmp/stderr"
 rc=$?
@@ -64,4 +66,15 @@ for p in poses residual allan_accel allan_gyro residual_vs_temp thermal_fit; do
     [ "$(head -c 8 "$tmp/$p.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] &&
         [ "$(stat -c %s "$tmp/$p.png")" -gt 20000 ] && ok "$p.png is a PNG" || ko "$p.png"
 done
+# what the plots claim, against the data (tests/sim/test_plots.py)
+while IFS= read -r line; do
+    case $line in ok\ \ \ *) ok "${line#ok   }" ;; FAIL\ *) ko "${line#FAIL }" ;; esac
+done < <(/usr/bin/python3 "$(dirname "$0")/test_plots.py" "$tmp" 2>&1)
+# report section 4: a K marked '*' (not resolved) has the note that says so
+if grep -qE '^    (accel|gyro)\.[xyz0] .*[0-9]\* \(' "$r"; then
+    grep -q '^   \* K not resolved for ' "$r" && ok "report section 4: the unresolved K are said so" ||
+        ko "report section 4: K marked unresolved without the note"
+else
+    ok "report section 4: every K resolved"
+fi
 check_done
