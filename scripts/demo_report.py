@@ -3,6 +3,7 @@
 from the files scripts/demo.sh wrote into OUT.
    demo_report.py OUT FAULT_T_S FAULT_SENSOR FAULT_WHAT CAL_SOURCE"""
 import json
+import os
 import sys
 
 import matplotlib
@@ -11,6 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+# run with -I (the one interpreter, isolated): this folder is not on sys.path
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_sidecar  # noqa: E402  (scripts/plot_sidecar.py: what each plot drew)
 
 out, fault_t, fault_sensor, fault_what, cal_source = sys.argv[1:6]

@@ -4,6 +4,7 @@ parity residuals (ra, rg) and output error, mean per 5 C of the site x
 temperature, before and after the thermal compensation; residual_vs_temp.png
 and thermal_fit.png (the fit's data from sins-calib --plot).
   demo_thermal.py THERMAL_DIR OUT_DIR"""
+import os
 import sys
 
 import matplotlib
@@ -12,6 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+# run with -I (the one interpreter, isolated): this folder is not on sys.path
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_sidecar  # noqa: E402  (scripts/plot_sidecar.py: what each plot drew)
 
 G = 9.80665

@@ -103,6 +103,7 @@ check_stack() {
         --indirect app_step=stm32_sensor_read_quad --indirect app_read_quad=stm32_sensor_read_quad \
         --indirect app_read=stm32_sensor_read --indirect app_read=stm32_sensor_read_quad \
         --indirect icm_init=stm32_icm_xfer --indirect icm_init=stm32_icm_delay \
+        --indirect icm_configure=stm32_icm_delay \
         --indirect icm_read_reg=stm32_icm_xfer --indirect icm_write_reg=stm32_icm_xfer \
         --budget app_step=$STACK_SAMPLE_MAX --budget image=$STACK_IMAGE_MAX)
 }
@@ -170,11 +171,12 @@ check_icount_mix() {
 
 # Like for like with the float32 build (which has no FDI and no increments):
 # the quads, both parity checks and the flag assembly, without fdi_step,
-# lever_step and app_publish (the increments), at most the float32 count.
+# lever_step, skew_quad_step (the inter-chip skew estimator, issue 21) and
+# app_publish (the increments), at most the float32 count.
 check_like_for_like() {
     local c b
     rec_demo || return 2
-    c=$(count demo --exclude=app_can_rx,app_can_tx,fdi_step,lever_step,app_publish) || return 2
+    c=$(count demo --exclude=app_can_rx,app_can_tx,fdi_step,lever_step,skew_quad_step,app_publish) || return 2
     b=$(count demo --f32) || return 2
     verdict "quads + parity without FDI and increments, demo_poses, against the float32 build's" "$c" "$b" ""
 }

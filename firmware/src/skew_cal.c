@@ -154,7 +154,9 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
     if (sig) {
         /* the Gram matrix from the decimated lag products (Toeplitz): not
          * positive definite by construction, so the ridge grows until it is */
-        for (double ridge = SKEW_RIDGE; !solved && ridge < 1.0; ridge *= 8.0) {
+        /* ridge = SKEW_RIDGE 8^t, below 1 */
+        for (uint32_t t = 0u; !solved && ldexp(SKEW_RIDGE, (int)(3u * t)) < 1.0; t++) {
+            const double ridge = ldexp(SKEW_RIDGE, (int)(3u * t));
             double g[SKEW_TAPS * (SKEW_TAPS + 1u) / 2u];
             double b[SKEW_TAPS];
             for (uint32_t i = 0u; i < SKEW_TAPS; i++) {

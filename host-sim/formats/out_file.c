@@ -84,6 +84,9 @@ int out_file_check(const char *path, const char *const *inputs, size_t n, char *
         (void)snprintf(err, errlen, "%s: is a directory", path);
         return -1;
     }
+    if (!S_ISREG(so.st_mode)) {
+        return 0; /* a device or a FIFO is written in place, never replaced (out_file_open) */
+    }
     for (size_t i = 0; i < n; i++) {
         struct stat si;
         if (inputs[i] != NULL && stat(inputs[i], &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
@@ -110,7 +113,7 @@ int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
     struct stat st;
     if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
         if (S_ISDIR(st.st_mode)) {
-            (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(EISDIR));
+            (void)snprintf(err, errlen, "%s: is a directory", path);
             return -1;
         }
         f->fd = open(path, O_WRONLY | O_CLOEXEC);
@@ -124,12 +127,6 @@ int out_file_open(out_file_t *f, const char *path, char *err, size_t errlen)
     if (n < 0 || (size_t)n >= sizeof f->tmp) {
         f->tmp[0] = '\0';
         (void)snprintf(err, errlen, "%s: cannot create: %s", path, strerror(ENAMETOOLONG));
-        return -1;
-    }
-    struct stat st;
-    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
-        (void)snprintf(err, errlen, "%s: is a directory", path);
-        f->tmp[0] = '\0';
         return -1;
     }
     if (out_file_track(f->tmp) < 0) {

@@ -19,13 +19,18 @@ file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c
      ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
      ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
      ${ROOT}/firmware/src/scratch.c ${ROOT}/firmware/src/therm.c ${ROOT}/firmware/src/therm_cal.c
-     ${ROOT}/firmware/src/gsens.c)
+     ${ROOT}/firmware/src/gsens.c ${ROOT}/firmware/src/skew.c ${ROOT}/firmware/src/skew_cal.c)
 # the recording reader takes the gravity range from the core (cal_g_ok)
 add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/formats/rec.c ${SINS_CORE_SRC})
 target_link_libraries(fuzz_rec PRIVATE m)
 target_link_options(fuzz_rec PRIVATE -fsanitize=fuzzer,address,undefined)
 
-set(SINS_OUT_SRC ${ROOT}/host-sim/formats/fdout.c ${ROOT}/host-sim/formats/out_file.c)
+# sins_tool.c (--help, --version) wants the generated sins_version.h
+set(PROJECT_VERSION fuzz)
+configure_file(${ROOT}/host-sim/formats/sins_version.h.in ${CMAKE_CURRENT_BINARY_DIR}/gen/sins_version.h @ONLY)
+include_directories(${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(SINS_OUT_SRC ${ROOT}/host-sim/formats/fdout.c ${ROOT}/host-sim/formats/out_file.c
+    ${ROOT}/host-sim/formats/sins_tool.c)
 add_executable(fuzz_cal fuzz_cal.c ${ROOT}/host-sim/formats/cal_json.c ${SINS_OUT_SRC} ${SINS_CORE_SRC})
 target_link_libraries(fuzz_cal PRIVATE PkgConfig::JANSSON m)
 target_link_options(fuzz_cal PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -201,7 +201,7 @@ class Upload(unittest.TestCase):
         self.assertEqual(sc.upload(fake_board(bus), a), 0)
         self.assertEqual(bytes(bus.img[:len(self.img)]), self.img)
         data = [m for m in bus.sent if m.arbitration_id == 0x115]
-        self.assertEqual(len(data), 277)
+        self.assertEqual(len(data), 297)  # 1481 bytes in chunks of 5 (docs/can.md)
         msgs = sc.load_dbc(DBC)
         self.assertEqual(msgs[0x115].name, "SINS_UPLOAD_DATA")
         v = msgs[0x115].decode(data[1].data)

@@ -158,7 +158,7 @@ def store(argv):
     for s in (0, 1):
         b = data[s * half:(s + 1) * half]
         magic, ver, _, seq, plen, crc = struct.unpack("<IHHIII", b[:20])
-        if magic != 0x434C4153 or ver not in (1, 2, 3, 4) or plen + 20 > half:
+        if magic != 0x434C4153 or ver not in (1, 2, 3, 4, 5) or plen + 20 > half:
             continue
         if zlib.crc32(b[:16] + b[20:20 + plen]) & 0xFFFFFFFF != crc:
             fail("slot %d: magic right but CRC wrong (a torn write)" % s)

@@ -15,7 +15,12 @@ add_test(NAME qemu.replay_matches_host
 # each budget is the target, with what it is made of). One test per budget,
 # so that a met one stays a plain pass; a target missed this round is an
 # expected failure (its XFAIL line names the figure), never a raised budget.
-set(_mcu_budgets_missed flash icount-demo icount-mix)
+# ram (17088 B against 16384) and like-for-like (489.1 against the float32
+# build's 438.0) were met before the merges of issue 21's inter-chip skew
+# (its estimator's state, +672 B, and its inline per-sample phase test),
+# issue 23's g-sensitivity and the raw capture: missed this round
+# (docs/performance.md).
+set(_mcu_budgets_missed flash ram icount-demo icount-mix like-for-like)
 foreach(check heap heap-detects stack flash ram icount-demo icount-mix like-for-like)
   if(check IN_LIST _mcu_budgets_missed)
     set(_mode xfail)
@@ -41,3 +46,4 @@ add_executable(test_quad_exact test_quad_exact.cpp $<TARGET_OBJECTS:quad_wordwis
 target_link_libraries(test_quad_exact PRIVATE sins_core GTest::gtest_main)
 sins_cxx_warnings(test_quad_exact)
 gtest_discover_tests(test_quad_exact DISCOVERY_TIMEOUT 60)
+

@@ -38,11 +38,11 @@
 /* the sums of one quad */
 #define SKEW_S_C 0u                   /* [0, 8): sum r_n dy_{n-k} */
 #define SKEW_S_R SKEW_TAPS            /* [8, 16): sum dy_n dy_{n-l} */
-#define SKEW_S_RD (2u * SKEW_TAPS)    /* sum r_{n-3} dc_{n-3} */
-#define SKEW_S_DD (2u * SKEW_TAPS + 1u) /* sum dc^2 */
-#define SKEW_S_RR (2u * SKEW_TAPS + 2u) /* sum r_n^2 */
-#define SKEW_S_N (2u * SKEW_TAPS + 3u)  /* count */
-#define SKEW_S_COUNT (2u * SKEW_TAPS + 4u)
+#define SKEW_S_RD 16u    /* 2 SKEW_TAPS: sum r_{n-3} dc_{n-3} */
+#define SKEW_S_DD 17u    /* sum dc^2 */
+#define SKEW_S_RR 18u    /* sum r_n^2 */
+#define SKEW_S_N 19u     /* count */
+#define SKEW_S_COUNT 20u /* 2 SKEW_TAPS + 4 */
 
 typedef struct {
     int32_t k0_q30[3]; /* y = K0 x */
