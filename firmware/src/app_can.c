@@ -161,54 +161,52 @@ void app_can_tx(sins_app_t *app, const sins_output_t *out, const sins_interval_t
     app_sins_tx(app, iv);
 }
 
+/* v clipped to [-lim, lim]. */
+static inline int32_t app_raw_clip(int32_t v, int32_t lim)
+{
+    return v > lim ? lim : (v < -lim ? -lim : v);
+}
+
 /* The raw stream (CMD RAW): one sample into the interval's sums; after n
  * samples the six frames go out (canp_encode_raw) and the next interval
- * starts. Counts are clipped to +-2^24 before summing (a recording's may
- * be any int32; the board's never come near) so that 255 of them stay
- * far inside int64 and the int26 fields clip rather than wrap. Not
- * inlined: it costs nothing while the stream is off (app_step tests n). */
+ * starts. Counts are clipped to +-2^23 before summing (app_set_raw
+ * refuses a full scale beyond it, so only a reading past full scale is
+ * clipped), so that 255 of them stay within int32 (< 2^31); temperatures
+ * to +-32767 centi-degrees. Not inlined: it costs nothing while the
+ * stream is off (app_step tests n). */
 __attribute__((noinline)) void app_raw_sample(sins_app_t *app, const pipe_in_t *in, const sins_output_t *out)
 {
     app_raw_t *r = &app->raw;
     if (r->k == 0u) {
-        for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
-            r->sum[i] = 0;
-        }
-        for (uint32_t s = 0u; s < 4u; s++) {
-            r->tsum[s] = 0;
-        }
-        r->have = 0x0Fu;
-        r->flags &= CANP_RAW_F_START; /* kept for the first interval of a stream */
+        const app_raw_t fresh = {.n = r->n, .have = 0x0Fu, .flags = r->flags & CANP_RAW_F_START};
+        *r = fresh;
     }
-    const int32_t lim = 1 << 24;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
-        const int32_t a = in->raw_a[j];
-        const int32_t g = in->raw_g[j];
-        r->sum[j] += a > lim ? lim : (a < -lim ? -lim : a);
-        r->sum[QUAD_N + j] += g > lim ? lim : (g < -lim ? -lim : g);
+        r->sum[j] += app_raw_clip(in->raw_a[j], APP_RAW_COUNT_MAX);
+        r->sum[QUAD_N + j] += app_raw_clip(in->raw_g[j], APP_RAW_COUNT_MAX);
     }
     for (uint32_t s = 0u; s < 4u; s++) {
         int32_t c = 0;
         if (hal_temp_read((sins_site_t)s, &c) == SINS_OK) {
-            r->tsum[s] += c > 32767 ? 32767 : (c < -32767 ? -32767 : c);
+            r->tsum[s] += app_raw_clip(c, 32767);
         } else {
             r->have &= ~(1u << s);
         }
     }
     r->flags |= (in->read_err != 0u ? CANP_RAW_F_READ_ERR : 0u) |
                 ((out->flags & (SINS_F_ACCEL_SAT | SINS_F_GYRO_SAT)) != 0u ? CANP_RAW_F_SAT : 0u);
-    r->k++;
-    if (r->k < r->n) {
+    if (++r->k < r->n) {
         return;
     }
     canp_raw_t m;
-    for (uint32_t i = 0u; i < SINS_SENSOR_COUNT; i++) {
+    for (uint32_t i = 0u; i < 2u * QUAD_N; i++) {
         m.sum[i] = r->sum[i];
     }
     const int32_t n = (int32_t)r->n; /* 1..255 */
     for (uint32_t s = 0u; s < 4u; s++) { /* the mean, rounded half away from zero: |tsum| < 2^23 */
         const int32_t t = r->tsum[s];
-        m.temp_cdeg[s] = t < 0 ? -((-t + n / 2) / n) : (t + n / 2) / n;
+        const int32_t q = ((t < 0 ? -t : t) + n / 2) / n;
+        m.temp_cdeg[s] = t < 0 ? -q : q;
     }
     m.have = r->have;
     m.t_us = in->t_us;

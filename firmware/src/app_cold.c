@@ -229,7 +229,7 @@ int32_t app_set_raw(sins_app_t *app, uint32_t n)
     /* a sum of n samples must fit its int26 field: n x full scale */
     const uint64_t fs = app->board.accel.fs_counts > app->board.gyro.fs_counts ? (uint64_t)app->board.accel.fs_counts
                                                                                : (uint64_t)app->board.gyro.fs_counts;
-    if (n > CANP_RAW_N_MAX || (uint64_t)n * fs > (uint64_t)CANP_RAW_SUM_MAX) {
+    if (n > CANP_RAW_N_MAX || fs > (uint64_t)APP_RAW_COUNT_MAX || (uint64_t)n * fs > (uint64_t)CANP_RAW_SUM_MAX) {
         return -SINS_EINVAL;
     }
     if (canp_bus_load_permille(app->proto, hal_board_info()->rate_hz, app->decim, n) > CANP_LOAD_MAX_PERMILLE) {

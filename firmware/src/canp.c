@@ -437,29 +437,30 @@ uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim
 /* ---- the raw stream (CMD RAW) ---- */
 
 /* A sum to its int26 field, clipped (never wrapped). */
-static uint64_t canp_sum_i26(int64_t v)
+static uint64_t canp_sum_i26(int32_t v)
 {
-    const int64_t c = v > CANP_I26_MAX ? CANP_I26_MAX : (v < -CANP_I26_MAX - 1 ? -CANP_I26_MAX - 1 : v);
+    const int32_t c = v > CANP_I26_MAX ? CANP_I26_MAX : (v < -CANP_I26_MAX - 1 ? -CANP_I26_MAX - 1 : v);
     return (uint64_t)c & CANP_I26_MASK;
 }
 
 uint32_t canp_encode_raw(canp_t *c, const canp_raw_t *r, sins_can_frame_t f[CANP_N_RAW])
 {
-    uint8_t ctr = c->ctr_raw;
+    const uint8_t ctr0 = c->ctr_raw; /* one counter for the interval's six frames */
     for (uint32_t k = 0u; k < 4u; k++) { /* RAW_A_XY, RAW_A_Z0, RAW_G_XY, RAW_G_Z0 */
-        const uint64_t w = canp_sum_i26(r->sum[2u * k]) | (canp_sum_i26(r->sum[2u * k + 1u]) << 26u);
-        ctr = c->ctr_raw;
-        canp_word_frame(c, CANP_OFF_RAW_A_XY + k, w, &ctr, &f[k]);
+        const uint32_t i0 = 2u * k;
+        const uint64_t w = canp_sum_i26(r->sum[i0]) | (canp_sum_i26(r->sum[i0 + 1u]) << 26u);
+        uint8_t ck = ctr0;
+        canp_word_frame(c, CANP_OFF_RAW_A_XY + k, w, &ck, &f[k]);
     }
     uint64_t t = 0u;
     for (uint32_t i = 0u; i < 4u; i++) {
         t |= canp_temp_field(r->temp_cdeg[i], (r->have & (1u << i)) != 0u) << (13u * i);
     }
-    ctr = c->ctr_raw;
-    canp_word_frame(c, CANP_OFF_RAW_TEMP, t, &ctr, &f[4]);
+    uint8_t ck = ctr0;
+    canp_word_frame(c, CANP_OFF_RAW_TEMP, t, &ck, &f[4]);
     const uint64_t w = (r->t_us & ((UINT64_C(1) << 40u) - 1u)) | (canp_clip_u(r->n, 8u) << 40u) |
                        ((uint64_t)(r->flags & 0x0Fu) << 48u);
-    ctr = c->ctr_raw;
+    uint8_t ctr = ctr0;
     canp_word_frame(c, CANP_OFF_RAW_TIME, w, &ctr, &f[5]);
     c->ctr_raw = ctr; /* +1 mod 16: the next interval */
     return CANP_N_RAW;

@@ -60,7 +60,7 @@ TEST(CanpRaw, SixFramesInOrderSumsTemperaturesTimeAndOneCounterPerInterval)
     canp_t c;
     canp_init(&c, nullptr);
     canp_raw_t r{};
-    const int64_t sums[8] = {33423105, -33423105, 1, -1, 16777152, -16777152, 0, 12345};
+    const int32_t sums[8] = {33423105, -33423105, 1, -1, 16777152, -16777152, 0, 12345};
     for (int i = 0; i < 8; i++) {
         r.sum[i] = sums[i];
     }
@@ -102,8 +102,8 @@ TEST(CanpRaw, SumsBeyondTheFieldAreClippedNeverWrapped)
     canp_t c;
     canp_init(&c, nullptr);
     canp_raw_t r{};
-    r.sum[0] = int64_t(1) << 40;
-    r.sum[1] = -(int64_t(1) << 40);
+    r.sum[0] = INT32_MAX;
+    r.sum[1] = INT32_MIN;
     r.sum[2] = CANP_RAW_SUM_MAX + 1;
     r.n = 1;
     sins_can_frame_t f[CANP_N_RAW];

@@ -71,12 +71,13 @@ typedef struct {
 
 /* The raw stream (CMD RAW, docs/can.md "Raw capture"): the sums of the
  * interval being accumulated. n 0: off (then nothing per sample but one
- * test). Counts clipped to +-2^24 before summing (|sum| < 2^32 over 255
- * samples), temperatures to +-32767 centi-degrees (an int32 sum). */
+ * test). Counts clipped to +-APP_RAW_COUNT_MAX before summing (255 of them
+ * stay below 2^31), temperatures to +-32767 centi-degrees. */
+#define APP_RAW_COUNT_MAX (1 << 23)
 typedef struct {
     uint32_t n;          /* decimation in force, 0 off */
     uint32_t k;          /* samples in the interval so far */
-    int64_t sum[2u * QUAD_N]; /* sensor-id order: accel x, y, z, 0, gyro x, y, z, 0 */
+    int32_t sum[2u * QUAD_N]; /* sensor-id order: accel x, y, z, 0, gyro x, y, z, 0 */
     int32_t tsum[4];     /* centi-degrees C */
     uint32_t have;       /* sites with a temperature in every sample so far */
     uint32_t flags;      /* CANP_RAW_F_* */
@@ -165,8 +166,8 @@ int32_t app_set_output(sins_app_t *app, uint32_t proto, uint32_t decim);
 /*
  * Start (n 1..CANP_RAW_N_MAX) or stop (n 0) the raw stream (CAN RAW,
  * docs/can.md): the first interval starts with the next sample. Returns 0,
- * -SINS_EINVAL (n above CANP_RAW_N_MAX, or n times a sensor's full scale
- * beyond CANP_RAW_SUM_MAX) or -SINS_ENOSPC (the bus load with the output
+ * -SINS_EINVAL (n above CANP_RAW_N_MAX, n times a sensor's full scale
+ * beyond CANP_RAW_SUM_MAX, or a full scale beyond APP_RAW_COUNT_MAX) or -SINS_ENOSPC (the bus load with the output
  * in force above CANP_LOAD_MAX_PERMILLE); nothing changes on an error. Not
  * per sample.
  */

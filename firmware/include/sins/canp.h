@@ -292,7 +292,7 @@ uint32_t canp_bus_load_permille(uint32_t proto, uint32_t rate_hz, uint32_t decim
  * sites' mean temperatures (centi-degrees C; a site whose bit in have is
  * clear gets CANP_TEMP_NONE), the last sample's time, the flags. */
 typedef struct {
-    int64_t sum[8];
+    int32_t sum[8];
     int32_t temp_cdeg[4];
     uint32_t have;
     uint64_t t_us;
