@@ -93,6 +93,9 @@ static int32_t admit_quad(uint32_t qi, const cal_quad_t *q, const cal_board_t *b
  * k_ij = s_i g_ij in Q11.20 counts per m/s^2, sum_j |k_ij| < 2^31 in Q20,
  * else -SINS_ECAL_FIXED) into *g (NULL: checked only). On a board without
  * gyros, or a diagonal sensor the board lacks, the coefficients are 0. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its frame beside, not under, the quads' deep set-up (stack budget) */
+#endif
 static int32_t admit_gsens(const sins_cal_t *cal, const cal_board_t *b, gsens_cfg_t *g,
                            cal_where_t *where)
 {
@@ -161,6 +164,7 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
     cfg->therm.on = cfg->therm.q[0].on || cfg->therm.q[1].on;
     cfg->gsens.on = cal->has_gsens && b->gyro.present != 0u;
     cfg->gsens.fs_counts = b->gyro.fs_counts;
+    cfg->opt = cfg->therm.on || cfg->gsens.on;
     cfg->lever.on = cal->has_accel && cal->accel.has_pos && b->gyro.present != 0u;
     cfg->fdi.g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
     cfg->fdi.period_us = 1000000u / b->rate_hz;

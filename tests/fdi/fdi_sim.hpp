@@ -97,6 +97,18 @@ struct Board {
     };
     std::vector<Spike> spikes;
     size_t spike_i = 0;
+    // Thermal truth (off unless `thermal`): sensor j of each quad reads
+    // tb[q][j][0] dT + tb[q][j][1] dT^2 counts more, dT = its die temperature
+    // - 25 C; the die follows site j's temperature site_c(j, t) (what the
+    // pipeline is given, pipe_in_t temp_cdeg) with a first-order lag of
+    // die_lag_s seconds, which no fit is told of.
+    bool thermal = false;
+    double tb[2][4][2] = {};
+    double die_lag_s = 0.0;
+    double (*site_c)(int j, double t) = nullptr;
+    double die_c[4] = {0, 0, 0, 0};
+    bool die_init = false;
+    int32_t last_raw[2][4] = {};
     // white noise of each sensor before rounding, counts ([quad][sensor]);
     // equal in counts unless equal_si_noise()
     double nc[2][4] = {{kNa, kNa, kNa, kNa}, {kNg, kNg, kNg, kNg}};
@@ -231,6 +243,17 @@ struct Board {
     uint32_t step()
     {
         motion();
+        double site[4] = {25, 25, 25, 25};
+        if (thermal) {
+            const double t = double(n) / rate;
+            for (int j = 0; j < 4; j++) {
+                site[j] = site_c(j, t);
+                if (!die_init) die_c[j] = site[j];
+                else if (die_lag_s > 0.0) die_c[j] += (site[j] - die_c[j]) * (1.0 / rate) / die_lag_s;
+                else die_c[j] = site[j];
+            }
+            die_init = true;
+        }
         int32_t ra[4], rg[4];
         uint32_t err = 0;
         for (int qd = 0; qd < 2; qd++) {
@@ -238,6 +261,10 @@ struct Board {
             for (int j = 0; j < 4; j++) {
                 const double sig = nc[qd][j];
                 double m = sensor_true(qd, j) + sig * nd(rng);
+                if (thermal) {
+                    const double d = die_c[j] - 25.0;
+                    m += tb[qd][j][0] * d + tb[qd][j][1] * d * d;
+                }
                 bool miss = false;
                 if (fault.type != F_NONE && fault.quad == qd && fault.sensor == j && n >= fault.start && n < fault.end) {
                     const double el = double(n - fault.start) / rate;
@@ -270,6 +297,7 @@ struct Board {
                     if (fault2.type == F_RAIL) c = kFs;
                 }
                 raw[j] = c;
+                last_raw[qd][j] = c;
                 if (miss) err |= 1u << (4 * qd + j);
             }
         }
@@ -279,6 +307,10 @@ struct Board {
         std::memcpy(in.raw_g, rg, sizeof rg);
         in.read_err = err;
         in.flags = err != 0u ? SINS_F_READ_ERROR : 0u;
+        if (thermal) {
+            for (int j = 0; j < 4; j++) in.temp_cdeg[j] = int32_t(std::lround(site[j] * 100.0));
+            in.temp_ok = 15u;
+        }
         pipe_step(&pc, &ps, &in, &out);
         flags = out.flags;
         n++;

@@ -513,6 +513,157 @@ TEST(FdiDetect, OnEstimatedNoise25SigmaFirstSample2SigmaWithin200EverySensor)
     }
 }
 
+// The same targets on a warming board whose thermal model is a fit, not
+// the generator's: each sensor's bias follows its die temperature (ICM-42688
+// class: up to 0.6 counts/C and 0.004 counts/C^2 accel, 0.2 and 0.002 gyro),
+// the die lags its site's sensor by 20 s, which the fit is not told. The fit
+// (bias = a dT + b dT^2 per sensor against the site's temperature, least
+// squares on 1 s means of a 1500 s sweep at rest from -20 to +70 C, each site
+// with its own time constant) carries the RMS of its residual as
+// thermal.resid (the floors, docs/fdi.md); the flight is another warm-up
+// (-10 to +55 C, other time constants), so the lag's error is another. On it
+// the board at rest: at most one alarm episode in 600 s, nothing isolated;
+// at ten moments of the warm-up, every sensor: 25-sigma steps flagged on the
+// first sample, each trial clear for 1-64 healthy samples before the fault.
+// The 2-sigma target (within 200 samples, every trial) is NOT met on this
+// board: the fit's residual raises the CUSUM's reference (the floors) and
+// the lag's error is an offset the step may have to overcome. It stays
+// asserted as an expected failure (ctest fdi.fitted_thermal_2sigma_target,
+// sins_expected_failure): the test prints "XFAIL: <figure> against <target>"
+// when only that target failed, "XPASS: ..." when it is met.
+namespace {
+double sweep_site_c(int j, double t) { return 70.0 - 90.0 * std::exp(-t / (400.0 + 30.0 * j)); }
+double flight_site_c(int j, double t) { return 55.0 - 65.0 * std::exp(-t / (250.0 + 40.0 * j)); }
+} // namespace
+
+TEST(FdiDetect, FittedThermalModelWithUnknownLag25SigmaFirstSampleEverySensor)
+{
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    auto setup = [&](Board &b, double (*site)(int, double)) {
+        b.thermal = true;
+        b.die_lag_s = 20.0;
+        b.site_c = site;
+    };
+    double tb[2][4][2];
+    for (int q = 0; q < 2; q++)
+        for (int j = 0; j < 4; j++) {
+            tb[q][j][0] = (q == 0 ? 0.6 : 0.2) * u(rng);
+            tb[q][j][1] = (q == 0 ? 0.004 : 0.002) * u(rng);
+        }
+    // the sweep, and the fit
+    Board s(31);
+    setup(s, sweep_site_c);
+    std::memcpy(s.tb, tb, sizeof tb);
+    const int per = 1000, secs = 1500;
+    std::vector<double> T[4], y[2][4];
+    for (int k = 0; k < secs; k++) {
+        double ts[4] = {0, 0, 0, 0}, ys[2][4] = {};
+        for (int i = 0; i < per; i++) {
+            s.step();
+            const double t = double(s.n - 1) / s.rate;
+            for (int j = 0; j < 4; j++) {
+                ts[j] += sweep_site_c(j, t);
+                for (int q = 0; q < 2; q++) ys[q][j] += s.last_raw[q][j] - s.sensor_true(q, j);
+            }
+        }
+        for (int j = 0; j < 4; j++) {
+            T[j].push_back(ts[j] / per - 25.0);
+            for (int q = 0; q < 2; q++) y[q][j].push_back(ys[q][j] / per);
+        }
+    }
+    Board b(31);
+    setup(b, flight_site_c);
+    std::memcpy(b.tb, tb, sizeof tb);
+    for (int q = 0; q < 2; q++) {
+        cal_quad_t &cq = q == 0 ? b.cal.accel : b.cal.gyro;
+        cq.has_thermal = true;
+        cal_thermal_t &m = cq.thermal;
+        m = cal_thermal_t{};
+        m.t_ref_c = 25.0;
+        m.t_min_c = -20.0;
+        m.t_max_c = 70.0;
+        for (int j = 0; j < 4; j++) {
+            Eigen::MatrixXd A(secs, 2);
+            Eigen::VectorXd v(secs);
+            for (int k = 0; k < secs; k++) {
+                A(k, 0) = T[j][k];
+                A(k, 1) = T[j][k] * T[j][k];
+                v(k) = y[q][j][k];
+            }
+            const Eigen::Vector2d c = A.colPivHouseholderQr().solve(v);
+            m.bias_poly[j][0] = c(0);
+            m.bias_poly[j][1] = c(1);
+            m.bias_deg[j] = 2;
+            m.resid[j] = std::sqrt((A * c - v).squaredNorm() / secs);
+            std::printf("quad %d sensor %d: truth %.4f %.5f, fitted %.4f %.5f (the lag unknown), resid %.3f counts\n", q,
+                        j, tb[q][j][0], tb[q][j][1], c(0), c(1), m.resid[j]);
+            EXPECT_GT(std::fabs(c(0) - tb[q][j][0]) + std::fabs(c(1) - tb[q][j][1]), 1e-4)
+                << "the model is not the generator's";
+        }
+    }
+    ASSERT_EQ(b.load(), 0);
+    // the flight: at rest, warming; trials at ten moments of it
+    std::uniform_int_distribution<int> pre(0, 63);
+    int checks = 0;
+    long n2 = 0, ok2 = 0, worst2 = 0;
+    for (int c = 0; c < 10; c++) {
+        run(b, c == 0 ? 30000 : 60000);
+        for (int q = 0; q < 2; q++) {
+            for (int j = 0; j < 4; j++) {
+                const double sg = b.nc[q][j];
+                int before = 0, first = 0, within = 0;
+                const int t25 = 100, t2 = 30;
+                long mx = 0;
+                for (int t = 0; t < t25 + t2; t++) {
+                    Board tr = b;
+                    tr.rng.seed(uint64_t(1000003 * c + 1009 * t + 31 * (4 * q + j)));
+                    const int np = 1 + pre(tr.rng);
+                    bool clear = true;
+                    for (int i = 0; i < np; i++) clear &= !detected(tr.step(), q);
+                    before += !clear;
+                    const double a = t < t25 ? 25.0 : 2.0;
+                    tr.fault = Fault{F_STEP, q, j, ((t & 1) ? a : -a) * sg, tr.n};
+                    if (t < t25) {
+                        first += parity_flag(tr.step(), q);
+                        continue;
+                    }
+                    for (int i = 0; i < 200; i++) {
+                        if (parity_flag(tr.step(), q)) {
+                            within++;
+                            mx = std::max(mx, long(i));
+                            break;
+                        }
+                    }
+                }
+                if (c % 3 == 0 || before || first < t25 || within < t2)
+                    std::printf("t = %.0f s (site 0 at %.1f C), quad %d sensor %d: clear before %d of %d, 25 sigma on "
+                                "the first sample %d of %d, 2 sigma within 200 %d of %d (max %ld)\n",
+                                double(b.n) / b.rate, flight_site_c(0, double(b.n) / b.rate), q, j,
+                                t25 + t2 - before, t25 + t2, first, t25, within, t2, mx);
+                EXPECT_EQ(before, 0) << "t " << b.n << " quad " << q << " sensor " << j;
+                EXPECT_EQ(first, t25) << "t " << b.n << " quad " << q << " sensor " << j;
+                n2 += t2;
+                ok2 += within;
+                worst2 = std::max(worst2, long(t2 - within));
+                checks++;
+            }
+        }
+    }
+    EXPECT_EQ(checks, 80);
+    for (int q = 0; q < 2; q++) {
+        std::printf("the 570 s warm-up, quad %d: %u alarm episodes, refined noise factor %.4f, threshold floor %s\n", q,
+                    b.ps.fdi.st.q[q].alarms, b.ps.fdi.q[q].f_q16 / 65536.0,
+                    b.pc.fdi.q[q].p.cus_k_q16 > FDI_CUSUM_K_Q16 ? "on" : "off");
+        EXPECT_LE(b.ps.fdi.st.q[q].alarms, 1u) << "quad " << q;
+        EXPECT_EQ(isolated(b.flags, q), -1) << "quad " << q;
+    }
+    if (!::testing::Test::HasFailure())
+        std::printf("%s: 2-sigma steps within 200 samples in %ld of %ld trials (at most %ld missed of 30 on one sensor "
+                    "and moment) against all\n",
+                    ok2 == n2 ? "XPASS" : "XFAIL", ok2, n2, worst2);
+}
+
 // Drift of 0.1 sigma/s: the target is "within 60 s", every sensor of both
 // quads. Theory: the mean drift reaches the CUSUM's reference (0.4 sigma_r)
 // after 9.8 s on an axis sensor, 5.7 s on the diagonal: detection in about

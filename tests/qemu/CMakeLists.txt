@@ -47,3 +47,9 @@ target_link_libraries(test_quad_exact PRIVATE sins_core GTest::gtest_main)
 sins_cxx_warnings(test_quad_exact)
 gtest_discover_tests(test_quad_exact DISCOVERY_TIMEOUT 60)
 
+# Issue 23: the per-sample cost of the gyro g-sensitivity compensation
+# (target 40 instructions; missed this round: docs/performance.md).
+add_test(NAME mcu.gsens_icount
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gsens_icount.sh ${SINS_TESTS_BIN} ${SINS_CROSS_BIN}
+                 ${PROJECT_SOURCE_DIR})
+sins_expected_failure(mcu.gsens_icount)

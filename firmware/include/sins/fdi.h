@@ -17,8 +17,9 @@
  *   4. the state machine: isolation, reconfiguration, readmission.
  * Configuration (fdi_cfg_t, built by fdi_build at load time, read-only per
  * sample) and state (fdi_state_t, per sample) are separate types.
- * Cost: ~150 Cortex-M4 instructions for both quads (see docs/fdi.md); the
- * block-end work (~2000 instructions) runs once per block.
+ * Cost: about 393 Cortex-M4 instructions per sample for both quads
+ * (docs/performance.md, per function); the block-end work (~2000
+ * instructions) runs once per block.
  *
  * Overflow: every intermediate is bounded and documented at its use;
  * outputs and accumulators saturate (never wrap).

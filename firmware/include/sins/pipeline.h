@@ -37,6 +37,7 @@ typedef struct {
     therm_cfg_t therm; /* thermal compensation (off without a thermal model) */
     gsens_cfg_t gsens; /* gyro g-sensitivity compensation (off without gsens) */
     skew_cfg_t skew;   /* inter-chip skew (off without a calibration) */
+    bool opt;          /* therm.on || gsens.on: the optional stages (one test per sample) */
     uint8_t avail; /* SINS_OUT_* the board can produce */
 } pipe_cfg_t;
 
@@ -103,24 +104,29 @@ SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pi
     const quad_coef_t *ca = fdi_coef(&c->fdi, &s->fdi, FDI_ACCEL, &c->accel);
     const quad_coef_t *cg = fdi_coef(&c->fdi, &s->fdi, FDI_GYRO, &c->gyro);
     uint32_t flags = in->flags;
-    if (c->therm.on) {
-        if (s->therm.left == 0u) { /* once per THERM_PERIOD: the gyro's bias change to the FDI too */
-            therm_update(&c->therm, &s->therm, in->temp_cdeg, in->temp_ok, s->fdi.q[FDI_ACCEL].tb_q4,
-                         s->fdi.q[FDI_GYRO].tb_q4);
-        }
-        flags |= therm_step(&c->therm, &s->therm, &ca, &cg);
-    }
-    const uint32_t sa = quad_run(ca, in->raw_a, &qa);
     /* the gyro input stage: with a g-sensitivity, the counts the gyro quad
-     * and the fault detector see are corrected from this accel triad */
+     * and the fault detector see are corrected from the accel triad */
     const int32_t *raw_g = in->raw_g;
     int32_t mg[QUAD_N];
+    uint32_t sa;
     uint32_t sg;
-    if (!c->gsens.on) {
+    if (!c->opt) { /* no thermal model, no g-sensitivity: one test per sample */
+        sa = quad_run(ca, in->raw_a, &qa);
         sg = quad_run(cg, raw_g, &qg);
     } else {
-        sg = gsens_apply(&c->gsens, qa.x, raw_g, mg);
-        raw_g = mg;
+        if (c->therm.on) {
+            if (s->therm.left == 0u) { /* once per THERM_PERIOD: the gyro's bias change to the FDI too */
+                therm_update(&c->therm, &s->therm, in->temp_cdeg, in->temp_ok, s->fdi.q[FDI_ACCEL].tb_q4,
+                             s->fdi.q[FDI_GYRO].tb_q4);
+            }
+            flags |= therm_step(&c->therm, &s->therm, &ca, &cg);
+        }
+        sa = quad_run(ca, in->raw_a, &qa);
+        sg = 0u;
+        if (c->gsens.on) {
+            sg = gsens_apply(&c->gsens, qa.x, raw_g, mg);
+            raw_g = mg;
+        }
         sg |= quad_run(cg, raw_g, &qg);
     }
     flags |= pipe_sat_flags(sa, sg, c->avail);
