@@ -9,10 +9,33 @@
 
 namespace sins_calib {
 
+// ---- priors (MAP, docs/calibration.md "Priors")
+// Each parameter of the accel triad gets a Gaussian prior around the board's
+// nominal geometry (unit axes along the body axes, nominal scales, zero
+// biases) with a standard deviation from the datasheet tolerances. The
+// board's parts (ICM-42688-P datasheet DS-000347, tables 1 and 2): gyro
+// sensitivity tolerance +-0.5 %, cross-axis +-1.25 %, ZRO +-0.5 dps; accel
+// sensitivity +-0.5 %, cross-axis +-1 %, zero-g +-20 mg (the PX4 and
+// ArduPilot drivers use the same nominal sensitivities). The priors are
+// wider than those (a recording of another part, and soldering stress,
+// move them): axes 1 deg, scales 3 %, biases 40 mg. A prior the data
+// contradict (the data-only estimate more than 4 of its standard deviations
+// from it, e.g. a recording imported with a nominal scale 31 % off) is not
+// used, and the report says so. A prior acts only on a parameter the data
+// leave weak (its data share with the prior below kDataShareWeak): one the
+// poses pin down is the data's alone (lsq_accel.cpp acting_priors).
+constexpr double kPriorAxisRad = 1.0 * SINS_PI / 180.0;
+constexpr double kPriorScaleRel = 0.03;
+constexpr double kPriorAccelBiasG = 0.040;
+constexpr double kPriorDropSigmas = 4.0;
+constexpr double kDataShareWeak = 0.9;  // below: the prior acts, the report names what would pin it down
+
 // ---- accel (lsq_accel.cpp)
 struct AccelLsq {
     Eigen::Matrix<double, 9, 1> p;   // k_yx k_zx k_zy s_x s_y s_z b_x b_y b_z
     Eigen::Matrix<double, 9, 1> se;  // standard errors
+    Eigen::Matrix<double, 9, 1> p0, sig_p;  // the priors offered (sig_p 0: none, the data contradict it)
+    double sig_r = 0;                       // the pose residual's scale in the MAP fit, m/s^2
     double cond = 0, rms = 0;
     int iters = 0;
 };

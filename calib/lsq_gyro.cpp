@@ -93,6 +93,28 @@ Series series_of(const Data &d)
         s.t[i] = double(d.t_us[i] - d.t_us[0]) * 1e-6;
         s.m[i] = Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]);
     }
+    // The time base: a sensor samples on its own steady clock, and a
+    // logger's stamps add jitter (the T265's are printed to 10 ms at 200 Hz,
+    // and sins-import --retime puts every repeated one 5 ms after the last:
+    // 61 steps of 10 ms remain where the stamps catch up, each a 0.5 %
+    // error of the rotation through a turn at 2 rad/s). When every stamp
+    // lies within 2 periods of the least-squares line through them (no
+    // missing rows), the line is the time base; otherwise the stamps.
+    if (d.n > 2) {
+        const double n = double(d.n), im = 0.5 * (n - 1);
+        double tm = 0, sxy = 0, sxx = 0;
+        for (size_t i = 0; i < d.n; i++) tm += s.t[i];
+        tm /= n;
+        for (size_t i = 0; i < d.n; i++) {
+            sxy += (double(i) - im) * (s.t[i] - tm);
+            sxx += (double(i) - im) * (double(i) - im);
+        }
+        const double dt = sxy / sxx, t0 = tm - dt * im;
+        double worst = 0;
+        for (size_t i = 0; i < d.n; i++) worst = std::max(worst, std::fabs(s.t[i] - (t0 + dt * double(i))));
+        if (dt > 0 && worst <= 2.0 * dt && worst > 1e-9)
+            for (size_t i = 0; i < d.n; i++) s.t[i] = t0 + dt * double(i);
+    }
     s.mid.resize(d.n);
     for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
     return s;

@@ -15,6 +15,13 @@ namespace sins_calib {
 namespace {
 constexpr double kWindowS = 0.2;       // variance window
 constexpr double kThreshFactor = 4.0;  // still: variance < factor * 20th percentile
+// The gyro's: 16 (4 x in standard deviation). A pose held by a hand or on a
+// soft surface oscillates at a few tenths of a deg/s: the T265 recording has
+// 7 such poses (gyro standard deviation 0.25-0.54 deg/s against 0.11-0.14 at
+// rest, the accel's hardly above rest) that a factor of 4 threw away; their
+// pose means are as good for the accel fit, and the gravity direction moves
+// by a few hundredths of a degree over such a still.
+constexpr double kGyroThreshFactor = 16.0;
 constexpr double kMergeRad = 2e-3;     // consecutive still periods closer than this: one pose
 }  // namespace
 
@@ -113,7 +120,7 @@ Segmentation segment(const Data &d)
     // quantisation floor (1/12 count^2 per axis).
     sg.th_a = kThreshFactor * std::max(quantile(va, 0.2), 3.0 / 12.0);
     sg.th_n = kThreshFactor * std::max(quantile(vn, 0.2), 1.0 / 12.0);
-    sg.th_g = kThreshFactor * std::max(quantile(vg, 0.2), 3.0 / 12.0);
+    sg.th_g = kGyroThreshFactor * std::max(quantile(vg, 0.2), 3.0 / 12.0);
     sg.still_win.resize(nw);
     for (size_t w = 0; w < nw; w++)
         sg.still_win[w] = va[w] < sg.th_a && vn[w] < sg.th_n && (!gy || vg[w] < sg.th_g);

@@ -145,10 +145,10 @@ int run(const Options &o)
             json_object_set_new(rep, "gravity", jg);
         }
         Segmentation sg = segment(d);
-        std::printf("still detection: window %zu samples; thresholds (4 x the 20th percentile): "
-                    "accel axis variance %.3g, accel norm variance %.3g%s%.3g counts^2; "
+        std::printf("still detection: window %zu samples; thresholds (x the 20th percentile): "
+                    "accel axis variance (4 x) %.3g, accel norm variance (4 x) %.3g%s%.3g counts^2; "
                     "min still %.1f s\n",
-                    sg.win, sg.th_a, sg.th_n, gyro ? ", gyro variance " : "", gyro ? sg.th_g : 0.0,
+                    sg.win, sg.th_a, sg.th_n, gyro ? ", gyro variance (16 x) " : "", gyro ? sg.th_g : 0.0,
                     kMinStillS);
         std::vector<Pose> &ps = sg.poses;
         method = o.method.empty() ? (ps.size() > 6 ? "lsq" : "six-position") : o.method;
