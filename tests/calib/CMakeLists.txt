@@ -20,6 +20,18 @@ target_compile_definitions(test_calib_tool PRIVATE
 add_dependencies(test_calib_tool sins-calib sins-sim sins-import sins-replay)
 sins_cxx_warnings(test_calib_tool)
 gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS check)
+# Issue 23's targets not met this round: each asserted by its own test, an
+# expected failure (prints XFAIL with the figure, tests/CMakeLists.txt).
+function(sins_calib_xfail name gtest)
+  add_test(NAME calib.${name}
+           COMMAND test_calib_tool --gtest_also_run_disabled_tests --gtest_filter=CalibTool.DISABLED_${gtest})
+  set_tests_properties(calib.${name} PROPERTIES TIMEOUT 300)
+  sins_expected_failure(calib.${name})
+  sins_check(calib.${name})
+endfunction()
+sins_calib_xfail(xsens_gravity_on_imutk_intervals RealXsensGravityOnImuTksIntervalsAt0p9xImuTk)
+sins_calib_xfail(xsens_gravity_on_other_intervals RealXsensGravityOnTheGyroDetectorsIntervalsAt0p9xImuTk)
+sins_calib_xfail(t265_insample_on_imutk_intervals RealT265InSampleOnImuTksIntervalsNoWorseThanToday)
 
 # Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
 # recording; this writes its scenario.

@@ -1165,13 +1165,16 @@ struct ImuTkStills {
     std::vector<double> cost;       // per multiplier 2 .. 10 (-1: too few intervals)
 };
 
-// imu_tk's parameters for this data (its app test_imu_calib): 5000 initial
-// samples, window 101, interval_n 100, at least 12 intervals, g 9.81744,
-// accel start bias 32768 (raw counts), unit scale.
-ImuTkStills imutk_stills(const std::vector<Eigen::Vector3d> &acc)
+// imu_tk's parameters (its app test_imu_calib): window 101, interval_n 100,
+// at least 12 intervals; per recording the initial rest n_init (samples),
+// g and the accel start bias b0 and unit (lsb: counts per m/s^2 ... as the
+// start scale g / lsb). Xsens (imu_tk's own data): 5000 samples, g 9.81744,
+// b0 32768 raw counts, unit scale; T265 (cggos/imu_tk's fork): 50 s of rest
+// by time, g 9.8016, b0 0, data in m/s^2.
+ImuTkStills imutk_stills(const std::vector<Eigen::Vector3d> &acc, size_t n_init = 5000, double g = 9.81744,
+                         double lsb = 1.0, double b0 = 32768.0)
 {
-    const size_t n_init = 5000, h = 50, interval_n = 100, min_intervals = 12;
-    const double g = 9.81744;
+    const size_t h = 50, interval_n = 100, min_intervals = 12;
     std::vector<double> sv(acc.size(), 0.0);
     for (size_t i = h; i + h < acc.size(); i++) sv[i] = sample_variance(acc, i - h, i + h).norm();
     const double base = sample_variance(acc, 0, n_init).norm();
@@ -1190,7 +1193,7 @@ ImuTkStills imutk_stills(const std::vector<Eigen::Vector3d> &acc)
             best.cost.push_back(-1);
             continue;
         }
-        const double c = accel_fit_cost(x, g, 1.0, 32768.0);
+        const double c = accel_fit_cost(x, g, lsb, b0);
         best.cost.push_back(c);
         if (c < best_cost) {
             best_cost = c;
@@ -1256,6 +1259,261 @@ TEST(CalibTool, RealXsensGyroPredictsGravityBetterThanImuTkOnImuTksStillInterval
     const ToolRun bad = calib("xsens_t.csv --eval-stills xsens_bad_stills.txt -o xsens_bad.json", "xsens_bad");
     EXPECT_EQ(bad.rc, 2) << bad.out;
     EXPECT_NE(bad.err.find("xsens_bad_stills.txt:3:"), std::string::npos) << bad.err;
+}
+
+namespace {
+
+// The times (s) of a four-column .mat file.
+std::vector<double> read_tmat_times(const std::string &path)
+{
+    std::ifstream f(path);
+    std::vector<double> v;
+    double t = 0, x = 0, y = 0, z = 0;
+    while (f >> t >> x >> y >> z) v.push_back(t);
+    return v;
+}
+
+// Another still detector, not imu_tk's and not sins-calib's: from the gyros
+// alone. r_i = |w_i - b|, b the mean rate over the initial rest (samples
+// 0 .. n_init), L the mean of r over the rest; a sample is still when the
+// mean of r over the 0.5 s centred on it is below 5 L; runs of at least 1 s.
+std::vector<Interval> gyro_stills(const std::vector<Eigen::Vector3d> &w, size_t n_init, double rate_hz)
+{
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i <= n_init; i++) b += w[i];
+    b /= double(n_init + 1);
+    std::vector<double> r(w.size());
+    double L = 0;
+    for (size_t i = 0; i < w.size(); i++) r[i] = (w[i] - b).norm();
+    for (size_t i = 0; i <= n_init; i++) L += r[i];
+    L /= double(n_init + 1);
+    const size_t h = size_t(std::lround(0.25 * rate_hz)), min_n = size_t(std::lround(rate_hz));
+    std::vector<double> c(w.size() + 1, 0.0);
+    for (size_t i = 0; i < w.size(); i++) c[i + 1] = c[i] + r[i];
+    std::vector<Interval> out;
+    size_t s0 = 0;
+    bool open = false;
+    for (size_t i = h; i + h < w.size(); i++) {
+        const bool still = (c[i + h + 1] - c[i - h]) / double(2 * h + 1) < 5.0 * L;
+        if (still && !open) {
+            s0 = i;
+            open = true;
+        } else if (!still && open) {
+            if (i - s0 >= min_n) out.push_back({s0, i - 1});
+            open = false;
+        }
+    }
+    if (open && w.size() - h - 1 - s0 >= min_n) out.push_back({s0, w.size() - h - 1});
+    return out;
+}
+
+void write_stills(const std::string &path, const std::vector<Interval> &iv, const std::string &what)
+{
+    std::ofstream f(path);
+    f << "# " << what << ": first last\n";
+    for (const Interval &v : iv) f << v.first << ' ' << v.second << '\n';
+}
+
+// The raw accel counts of a recording v1 (columns ax, ay, az after t_us).
+std::vector<Eigen::Vector3d> read_csv_accel(const std::string &path)
+{
+    std::ifstream f(path);
+    std::string line;
+    std::vector<Eigen::Vector3d> v;
+    while (std::getline(f, line)) {
+        if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+        double t = 0, x = 0, y = 0, z = 0;
+        char c1 = 0, c2 = 0, c3 = 0;
+        std::istringstream is(line);
+        is >> t >> c1 >> x >> c2 >> y >> c3 >> z;
+        v.emplace_back(x, y, z);
+    }
+    return v;
+}
+
+struct RealFigures {
+    double g_imutk_rms = 0, g_imutk_max = 0, g_other_rms = 0, g_other_max = 0;
+    double loo_max_mg = 0, loo_rms_mg = 0, insample_mg = 0, insample_imutk_mg = 0;
+    size_t turns_imutk = 0, turns_other = 0;
+};
+
+// sins-calib on TAG.csv with --eval-stills on both interval files; the
+// figures of issue 23's table.
+RealFigures real_figures(const std::string &tag, const std::vector<Interval> &imutk)
+{
+    RealFigures f;
+    const ToolRun a = calib(tag + ".csv --method lsq --eval-stills " + tag + "_imutk.txt -o " + tag + "_a.json", tag + "_a");
+    EXPECT_EQ(a.rc, 0) << a.out << a.err;
+    const ToolRun b = calib(tag + ".csv --method lsq --eval-stills " + tag + "_other.txt -o " + tag + "_b.json", tag + "_b");
+    EXPECT_EQ(b.rc, 0) << b.out << b.err;
+    json_t *ra = report_params(tag + "_a.json");
+    json_t *rb = report_params(tag + "_b.json");
+    if (ra == nullptr || rb == nullptr) return f;
+    json_t *pa = params_of(ra), *pb = params_of(rb);
+    json_t *ea = json_object_get(pa, "gyro_eval_stills"), *eb = json_object_get(pb, "gyro_eval_stills");
+    f.g_imutk_rms = json_number_value(json_object_get(ea, "rms_rad")) * 180 / kPi;
+    f.g_imutk_max = json_number_value(json_object_get(ea, "max_rad")) * 180 / kPi;
+    f.turns_imutk = size_t(json_integer_value(json_object_get(ea, "turns")));
+    f.g_other_rms = json_number_value(json_object_get(eb, "rms_rad")) * 180 / kPi;
+    f.g_other_max = json_number_value(json_object_get(eb, "max_rad")) * 180 / kPi;
+    f.turns_other = size_t(json_integer_value(json_object_get(eb, "turns")));
+    const double g = json_number_value(json_object_get(ra, "g_mps2"));
+    f.loo_max_mg = json_number_value(json_object_get(pa, "loo_accel_max_mps2")) / g * 1e3;
+    f.loo_rms_mg = json_number_value(json_object_get(pa, "loo_accel_rms_mps2")) / g * 1e3;
+    f.insample_mg = json_number_value(json_object_get(json_object_get(ra, "report"), "rms_after_mps2")) / g * 1e3;
+    json_decref(ra);
+    json_decref(rb);
+    // in-sample |a| - g over imu_tk's intervals (their accel means)
+    const sins_cal_t c = load(tag + "_a.json");
+    const std::vector<Eigen::Vector3d> m = read_csv_accel(tag + ".csv");
+    Eigen::Matrix3d K;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) K(i, j) = c.accel.K[i][j];
+    double ss = 0;
+    for (const Interval &iv : imutk) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (size_t i = iv.first; i <= iv.second; i++) mean += m[i];
+        mean /= double(iv.second - iv.first + 1);
+        Eigen::Vector3d y;
+        for (int j = 0; j < 3; j++) y[j] = (mean[j] - c.accel.bias[j]) / c.accel.scale[j];
+        ss += std::pow((K.inverse() * y).norm() - c.g_mps2, 2);
+    }
+    f.insample_imutk_mg = std::sqrt(ss / double(imutk.size())) / c.g_mps2 * 1e3;
+    std::printf("%s: gravity direction across the turns on imu_tk's intervals %.4f / %.4f deg (RMS / max, %zu "
+                "turns); on the gyro detector's %.4f / %.4f deg (%zu turns); accel held out RMS %.4f max %.4f mg; "
+                "in-sample %.4f mg (own poses), %.4f mg (imu_tk's intervals)\n",
+                tag.c_str(), f.g_imutk_rms, f.g_imutk_max, f.turns_imutk, f.g_other_rms, f.g_other_max, f.turns_other,
+                f.loo_rms_mg, f.loo_max_mg, f.insample_mg, f.insample_imutk_mg);
+    return f;
+}
+
+// Issue 23's figures on the Xsens data: imu_tk's own intervals (its
+// detector and multiplier choice rebuilt: 6, 38 intervals) and the gyro
+// detector's, written for --eval-stills as TAG_imutk.txt, TAG_other.txt.
+RealFigures xsens_figures(const std::string &tag)
+{
+    RealFigures f;
+    const std::string R = SINS_REAL_DATA;
+    EXPECT_TRUE(real_file("xsens_acc.mat")) << SINS_REAL_DATA;
+    EXPECT_TRUE(real_file("xsens_gyro.mat")) << SINS_REAL_DATA;
+    if (!real_file("xsens_acc.mat") || !real_file("xsens_gyro.mat")) return f;
+    const std::vector<Eigen::Vector3d> acc = read_tmat(R + "/xsens_acc.mat");
+    const std::vector<Eigen::Vector3d> gyr = read_tmat(R + "/xsens_gyro.mat");
+    const ImuTkStills st = imutk_stills(acc);
+    EXPECT_EQ(st.mult, 6);
+    EXPECT_EQ(st.kept.size(), 38u);
+    write_stills(tag + "_imutk.txt", st.kept, "imu_tk's still intervals of xsens_acc.mat");
+    const std::vector<Interval> other = gyro_stills(gyr, 5000, 100.0);
+    std::printf("xsens: gyro detector %zu intervals\n", other.size());
+    EXPECT_GE(other.size(), 30u);
+    write_stills(tag + "_other.txt", other, "the gyro detector's still intervals of xsens_gyro.mat");
+    EXPECT_EQ(import_xsens(tag).rc, 0);
+    f = real_figures(tag, st.kept);
+    EXPECT_EQ(f.turns_imutk, 37u);
+    return f;
+}
+
+// The same on the T265 data (cggos/imu_tk's): imu_tk's detector picks
+// multiplier 2, 41 intervals (its log, scripts/data/t265.log of that
+// repository: 41, 42, 44, 45, 45, 45, 47, 47, 47 intervals for 2 .. 10 and
+// the final cost 0.548731 at 2: an independent check of the rebuilt
+// detector and fit).
+RealFigures t265_figures(const std::string &tag)
+{
+    RealFigures f;
+    const std::string R = SINS_REAL_DATA;
+    EXPECT_TRUE(real_file("t265_acc.mat")) << SINS_REAL_DATA;
+    EXPECT_TRUE(real_file("t265_gyr.mat")) << SINS_REAL_DATA;
+    if (!real_file("t265_acc.mat") || !real_file("t265_gyr.mat")) return f;
+    const std::vector<Eigen::Vector3d> acc = read_tmat(R + "/t265_acc.mat");
+    const std::vector<Eigen::Vector3d> gyr = read_tmat(R + "/t265_gyr.mat");
+    const std::vector<double> t = read_tmat_times(R + "/t265_acc.mat");
+    EXPECT_EQ(acc.size(), 64797u);
+    size_t n_init = 0;  // imu_tk: the samples within 50 s of the first
+    while (n_init + 1 < t.size() && t[n_init + 1] - t[0] <= 50.0) n_init++;
+    const ImuTkStills st = imutk_stills(acc, n_init, 9.8016, 9.8016, 0.0);
+    std::printf("imu_tk stills (t265): n_init %zu, multiplier %d, %zu found, %zu kept; costs", n_init, st.mult,
+                st.found, st.kept.size());
+    for (double c : st.cost) std::printf(" %.6f", c);
+    std::printf("\n");
+    EXPECT_EQ(st.mult, 2);
+    EXPECT_EQ(st.kept.size(), 41u);
+    EXPECT_FALSE(st.cost.empty());
+    if (!st.cost.empty()) {
+        EXPECT_NEAR(st.cost[0], 0.548731, 0.548731 * 1e-3);
+    }
+    write_stills(tag + "_imutk.txt", st.kept, "imu_tk's still intervals of t265_acc.mat");
+    const std::vector<Interval> other = gyro_stills(gyr, n_init, 200.0);
+    std::printf("t265: gyro detector %zu intervals\n", other.size());
+    EXPECT_GE(other.size(), 30u);
+    write_stills(tag + "_other.txt", other, "the gyro detector's still intervals of t265_gyr.mat");
+    const ToolRun im = run(SINS_IMPORT_BIN,
+                           R + "/t265_acc.mat --units mps2 --lsb 8192 --gyro " + R +
+                               "/t265_gyr.mat --gyro-units rads --gyro-lsb 65.5 --retime -o " + tag + ".csv",
+                           tag + "_import");
+    EXPECT_EQ(im.rc, 0) << im.err;
+    if (im.rc != 0) return f;
+    f = real_figures(tag, st.kept);
+    EXPECT_EQ(f.turns_imutk, 40u);
+    return f;
+}
+
+// A target missed this round (tests/CMakeLists.txt sins_expected_failure):
+// asserted; the XFAIL line only when everything before it held.
+void expect_target(bool held_before, const char *what, double fig, double lim, const char *unit)
+{
+    if (held_before)
+        std::printf("%s: %s %.4f %s against %.4f %s\n", fig <= lim ? "XPASS" : "XFAIL", what, fig, unit, lim, unit);
+    EXPECT_LE(fig, lim) << what;
+}
+
+}  // namespace
+
+// Issue 23's targets that hold, on the Xsens data (the missed ones: the
+// DISABLED_ tests below, each its own ctest with sins_expected_failure).
+TEST(CalibTool, RealXsensAgainstImuTkIssue23Targets)
+{
+    const RealFigures f = xsens_figures("x23");
+    EXPECT_LE(f.loo_max_mg, 0.583);    // imu_tk's held-out maximum
+    EXPECT_LE(f.insample_mg, 0.1015);  // today's 0.1012 (0.100 in the issue's scoring)
+}
+
+// Missed: the gravity direction on imu_tk's intervals at 0.9 x imu_tk's
+// 0.519 deg (0.467). ctest calib.xsens_gravity_on_imutk_intervals.
+TEST(CalibTool, DISABLED_RealXsensGravityOnImuTksIntervalsAt0p9xImuTk)
+{
+    const RealFigures f = xsens_figures("x23x");
+    expect_target(!HasFailure(), "xsens gravity direction on imu_tk's intervals, RMS", f.g_imutk_rms, 0.9 * 0.519,
+                  "deg");
+}
+
+// Missed: the same on the gyro detector's intervals at 0.9 x imu_tk's 0.468
+// deg on another detector's (0.421). ctest calib.xsens_gravity_on_other_intervals.
+TEST(CalibTool, DISABLED_RealXsensGravityOnTheGyroDetectorsIntervalsAt0p9xImuTk)
+{
+    const RealFigures f = xsens_figures("x23o");
+    expect_target(!HasFailure(), "xsens gravity direction on the gyro detector's intervals, RMS", f.g_other_rms,
+                  0.9 * 0.468, "deg");
+}
+
+// Issue 23's targets that hold, on the T265 data.
+TEST(CalibTool, RealT265AgainstImuTkIssue23Targets)
+{
+    const RealFigures f = t265_figures("t23");
+    EXPECT_LE(f.g_imutk_rms, 0.9 * 1.578);  // 1.42 deg
+    EXPECT_LE(f.g_other_rms, 0.9 * 1.462);  // 1.316 deg
+    EXPECT_LE(f.loo_max_mg, 1.785);         // imu_tk's held-out maximum
+}
+
+// Missed: the in-sample |a| - g on imu_tk's intervals no worse than
+// today's 0.514 mg (the priors on the T265's weakly determined
+// misalignments cost it; they bought the held-out maximum, 15.8 -> 1.58 mg).
+// ctest calib.t265_insample_on_imutk_intervals.
+TEST(CalibTool, DISABLED_RealT265InSampleOnImuTksIntervalsNoWorseThanToday)
+{
+    const RealFigures f = t265_figures("t23i");
+    expect_target(!HasFailure(), "t265 accel in-sample |a| - g on imu_tk's intervals, RMS", f.insample_imutk_mg,
+                  0.514, "mg");
 }
 
 namespace {
