@@ -19,7 +19,7 @@ add_test(NAME board.svd_registers
 add_test(NAME board.svd_check_can_fail
          COMMAND bash -c "sed 's/#define FLASH_BASE_R 0x40023C00u/#define FLASH_BASE_R 0x40023C04u/' ${PROJECT_SOURCE_DIR}/hal/mcu/stm32f4/stm32f4_regs.h > svd_probe_regs.h && ! SINS_REGS_H=svd_probe_regs.h ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/check_svd.py ${PROJECT_SOURCE_DIR}")
 foreach(case replay cal_over_can cal_gyro commit_resets bus_off output_1khz sensor_faults debug_freeze clkin dronecan
-             deterministic refusals upload chip_facts)
+             deterministic refusals upload chip_facts raw_path)
   add_test(NAME board.${case}
            COMMAND ${SINS_BOARD_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_board.py ${case} ${SINS_BOARD_ARGS})
   set_tests_properties(board.${case} PROPERTIES TIMEOUT 1500)

@@ -4,7 +4,7 @@ emulated board (sins-board-emu), against the host replay (sins-replay) of
 the same recordings. One case per ctest test:
   test_board.py CASE HOST_BIN CROSS_BIN SRC_ROOT
 CASE: replay, cal_over_can, cal_gyro, commit_resets, bus_off, output_1khz, sensor_faults,
-debug_freeze, clkin, deterministic, refusals, upload, chip_facts.
+debug_freeze, clkin, deterministic, refusals, upload, chip_facts, raw_path.
 Recordings are made by sins-sim from tests/board/data/*.scenario.json in the
 board's native units (shared INTERFACES.md section 8: 18-bit accel at 8192
 LSB/g, full scale 131071; 19-bit gyro at 131 LSB/dps, full scale 262143).
@@ -14,6 +14,7 @@ sends (BOOT 0x112, DIAG 0x113, HEALTH 0x114) are taken apart and checked on
 their own."""
 import concurrent.futures
 import json
+import math
 import os
 import subprocess
 import sys
@@ -930,6 +931,262 @@ def case_upload():
         check(rc == 0 and slot in (0, 1) and after and not any(f & F_NO_CAL for f in after),
               'reset at %+d us from the upload\'s erase: slot %s in force, flag 15 clear' % (t - e0, slot))
     check(seen == {0, 1}, 'the resets saw the old and the uploaded calibration')
+
+
+# ---------------------------------------------------------------------------
+# issue 21 item 6: the whole path on the emulated board
+RAW, UPLOAD, EV_UPLOAD, UPLOAD_DATA = 11, 10, 0x42, BASE + 0x15
+RAW_N = 5
+# STATUS flags of the fault detector (docs/fdi.md "Flags"): parity alarms 0-1,
+# isolation 4-13, not trusted 19-20, fault kinds 22-27
+F_FDI = 0x3 | (0x3FF << 4) | (0x3 << 19) | (0x3F << 22)
+F_ACCEL_ALARM, F_A0_ISOLATED = 1 << 0, 1 << 7
+# the board of tests/can/test_raw_capture.py (native units, each sensor its own
+# misalignment, scale error and bias) with the ICM-42688-P's datasheet noise
+# (70 ug/sqrt(Hz), 2.8 mdps/sqrt(Hz)): the board's stillness test (calmode,
+# sigma 20 counts) holds it still for the upload
+RAW_BOARD = {
+    "rate_hz": 1000, "accel_lsb_per_g": 8192, "gyro_lsb_per_dps": 131,
+    "accel_fs_counts": 131071, "gyro_fs_counts": 262143, "board_radius_m": 0.02,
+    "accel": {"all": {"noise_density": 70, "bias_rw": 0.02},
+              "x": {"misalign_deg": [0, 0.8, -0.5], "scale_err": 0.018, "bias": 124},
+              "y": {"misalign_deg": [0.6, 0, 0.9], "scale_err": -0.012, "bias": -170},
+              "z": {"misalign_deg": [-0.7, 0.4, 0], "scale_err": 0.009, "bias": 80},
+              "0": {"misalign_deg": [1.1, -0.6, 0.3], "scale_err": -0.021, "bias": -110}},
+    "gyro": {"all": {"noise_density": 2.8},
+             "x": {"misalign_deg": [0, 0.5, 0.3], "scale_err": 0.011, "bias": 112},
+             "y": {"misalign_deg": [0.4, 0, -0.6], "scale_err": -0.007, "bias": -176},
+             "z": {"misalign_deg": [0.2, -0.5, 0], "scale_err": 0.006, "bias": 72},
+             "0": {"misalign_deg": [-0.5, 0.3, 0.6], "scale_err": 0.014, "bias": -96}},
+}
+
+
+def hand_scenario(path, n_poses=30, hold_s=2.0, move_s=1.0, seed=2121):
+    """A board turned by hand through n_poses random orientations (the first
+    +z up), held hold_s each, turned in move_s between them (sins-sim's
+    minimum-jerk moves), as tests/can/test_raw_capture.py draws them."""
+    import random
+    rng = random.Random(seed)
+    segs = [{"type": "static", "face_up": "+z", "duration_s": hold_s + 1.0}]
+    for _ in range(n_poses - 1):
+        segs.append({"type": "static", "move_s": move_s, "duration_s": hold_s,
+                     "rpy_deg": [round(rng.uniform(-180, 180), 1), round(rng.uniform(-85, 85), 1),
+                                 round(rng.uniform(-180, 180), 1)]})
+    sc = dict(RAW_BOARD, format="sins-scenario/1", seed=seed, segments=segs,
+              name="hand-turned board, %d poses (issue 21 item 6)" % n_poses)
+    json.dump(sc, open(path, 'w'), indent=1)
+
+
+def sim_file(scen, seed=None):
+    rec, cal = scen[:-len('.scenario.json')] + '.csv', scen[:-len('.scenario.json')] + '.truth.json'
+    subprocess.run([os.path.join(hbin, 'sins-sim'), scen, '-o', rec, '--cal-out', cal] +
+                   (['--seed', str(seed)] if seed else []), check=True, capture_output=True)
+    return rec, cal
+
+
+def _cross(u, v):
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+
+def _angle(u, v):
+    """The angle between two vectors (atan2 of |u x v| and u . v: acos of the
+    normalised dot product, exact near 0)."""
+    return math.atan2(math.sqrt(sum(x * x for x in _cross(u, v))), sum(a * b for a, b in zip(u, v)))
+
+
+def lsq_frame(K):
+    """The lsq frame of a triad (docs/calibration.md: x along u_x, y in the
+    plane of u_x and u_y): its axes in body coordinates, as rows."""
+    def unit(v):
+        n = math.sqrt(sum(x * x for x in v))
+        return [x / n for x in v]
+    x = unit(K[0])
+    d = sum(a * b for a, b in zip(K[1], x))
+    y = unit([a - d * b for a, b in zip(K[1], x)])
+    return [x, y, _cross(x, y)]
+
+
+def cal_errors(fit, truth):
+    """Per triad: the angles (rad) between each fitted sensor axis (rows of K,
+    then Kp) and the true one (sins-sim --cal-out, rotated into the
+    accelerometers' lsq frame), the relative scale errors, and the six
+    frame-free angles' errors between the four axes (rad)."""
+    R = lsq_frame(truth['accel']['K'])
+    out = {}
+    for tri in ('accel', 'gyro'):
+        f, t = fit[tri], truth[tri]
+        fa, ta = list(f['K']) + [f['Kp']], list(t['K']) + [t['Kp']]
+        ta = [[sum(r[k] * b[k] for k in range(3)) for r in R] for b in ta]
+        pairs = [(i, j) for i in range(4) for j in range(i + 1, 4)]
+        out[tri] = ([_angle(a, b) for a, b in zip(fa, ta)],
+                    [fs / ts - 1.0 for fs, ts in zip(f['scale'], t['scale'])],
+                    [abs(_angle(fa[i], fa[j]) - _angle(ta[i], ta[j])) for i, j in pairs])
+    return out
+
+
+def upload_log(path, img, nonce, t_un, full=True, t_read=None):
+    """UNLOCK at t_un, UPLOAD begin 120 ms later with the nonce, the chunks
+    (three every 2 ms), UPLOAD end with the CRC-32, READ_CAL of the accel x
+    bias at t_read: case_upload's log."""
+    import zlib
+    lines = [cmd(t_un, UNLOCK, 1)]
+    if full:
+        t_begin = t_un + 120000
+        n_chunks = (len(img) + 4) // 5
+        lines.append(cmd(t_begin, UPLOAD, 2, 0, nonce))
+        for k in range(n_chunks):
+            d = bytearray(8)
+            d[0:2] = k.to_bytes(2, 'little')
+            chunk = img[5 * k:5 * k + 5]
+            d[2:2 + len(chunk)] = chunk
+            d[7] = frame_crc(UPLOAD_DATA, d)
+            lines.append(candump_line(t_begin + 1000 + (k // 3) * 2000 + (k % 3) * 200, UPLOAD_DATA, d))
+        t_end = t_begin + 1000 + (n_chunks // 3 + 1) * 2000 + 20000
+        lines.append(cmd(t_end, UPLOAD, 3, 1, zlib.crc32(img) & 0xFFFFFFFF))
+        if t_read:
+            lines.append(cmd(t_read, READ_CAL, 4, 20))
+    with open(path, 'w') as f:
+        f.writelines(lines)
+
+
+def case_raw_path():
+    """Issue 21 item 6 on the board image: a hand-turned board of 30 poses
+    (sins-sim, native units, 1 kHz; truth from --cal-out) through the
+    emulated board with CMD RAW 5 on its CAN-in log; `sins-can record --log`
+    of its CAN-out log (a recording v1, raw_decim 5); `sins-calib --method
+    lsq` of that; the fit against sins-sim's truth (gyro axes within
+    300 urad, accel axes within 100 urad, scales within 300 ppm). Then the
+    fitted calibration uploaded over CAN to a new emulated board, which flies
+    on it: quiet (no fault-detector flag) until a bias step on A_0, found."""
+    import time
+    t0 = time.time()
+    # 1. the hand-turned sequence
+    scen = os.path.join(tmp, 'hand.scenario.json')
+    hand_scenario(scen)
+    rec, truth_path = sim_file(scen)
+    truth = json.load(open(truth_path))
+    # 2. the board image on it, RAW 5 sent 50 ms after the start (in pose 0)
+    can_in = os.path.join(tmp, 'hand.in.log')
+    with open(can_in, 'w') as f:
+        f.write(cmd(50000, RAW, 1, RAW_N))
+    rc, frames, rep, err = emu('hand', rec, None, can_in)
+    rr = [reply(d) for _, i, d in frames if i == REPLY]
+    raw_r = [r for r in rr if r['code'] == RAW]
+    t_emu = time.time() - t0
+    check(rc == 0 and not rep.get('resets') and raw_r and raw_r[0]['err'] == 0 and raw_r[0]['aux'] == RAW_N,
+          'the board takes RAW %d (reply: N %s, bus load %s per mille), %.1f s emulated in %.0f s, skew %s us %s'
+          % (RAW_N, raw_r[0]['aux'] if raw_r else '-', raw_r[0]['payload'] if raw_r else '-',
+             rep.get('emulated_s', 0), t_emu, rep.get('chip_b_skew_us'), err.strip()[:200]))
+    # 3. sins-can record of the board's CAN-out log
+    out = os.path.join(tmp, 'hand.board.log')
+    cap = os.path.join(tmp, 'hand.cap.csv')
+    p = subprocess.run([os.path.join(hbin, 'sins-can'), 'record', '--log', out, '-o', cap], capture_output=True,
+                       text=True)
+    meta = {}
+    if os.path.exists(cap):
+        for line in open(cap):
+            if not line.startswith('#'):
+                break
+            if '=' in line:
+                k, v = line[2:].strip().split('=', 1)
+                meta[k] = v
+    if not check(p.returncode == 0 and meta.get('raw_decim') == str(RAW_N) and meta.get('accel_lsb_per_g') ==
+                 str(8192 * RAW_N) and meta.get('gyro_lsb_per_dps') == str(131 * RAW_N)
+                 and meta.get('rate_hz') == '200',
+                 'sins-can record: %s; header raw_decim %s, accel_lsb_per_g %s, gyro_lsb_per_dps %s, rate_hz %s'
+                 % (p.stderr.strip()[-160:], meta.get('raw_decim'), meta.get('accel_lsb_per_g'),
+                    meta.get('gyro_lsb_per_dps'), meta.get('rate_hz'))):
+        return
+    # 4. sins-calib lsq of the capture
+    cal = os.path.join(tmp, 'hand.cal.json')
+    p = subprocess.run([os.path.join(hbin, 'sins-calib'), cap, '--method', 'lsq', '-o', cal], capture_output=True,
+                       text=True)
+    if not check(p.returncode == 0 and os.path.exists(cal),
+                 'sins-calib --method lsq of the capture: exit %d %s' % (p.returncode, p.stderr.strip()[-200:])):
+        return
+    fit = json.load(open(cal))
+    # 5. against sins-sim's truth (in the board's units: sins-calib divides
+    # the capture's N-times counts back, raw_decim)
+    e = cal_errors(fit, truth)
+    targets = (('gyro axes', e['gyro'][0], 300e-6, 1e6, 'urad'), ('accel axes', e['accel'][0], 100e-6, 1e6, 'urad'),
+               ('gyro scales', [abs(x) for x in e['gyro'][1]], 300e-6, 1e6, 'ppm'),
+               ('accel scales', [abs(x) for x in e['accel'][1]], 300e-6, 1e6, 'ppm'))
+    for what, vals, bound, u, unit in targets:
+        print('FIGURE: %s (x, y, z, 0) %s %s, worst %.1f %s, target %.0f %s'
+              % (what, ', '.join('%.1f' % (v * u) for v in vals), unit, max(vals) * u, unit, bound * u, unit))
+        if max(vals) > bound:
+            print('XFAIL: %s %.1f %s against %.0f %s' % (what, max(vals) * u, unit, bound * u, unit))
+        check(max(vals) <= bound, 'lsq through raw capture: %s within %.0f %s of the truth (worst %.1f)'
+              % (what, bound * u, unit, max(vals) * u))
+    print('FIGURE: accel x axis 0 by construction (it defines the lsq frame); frame-free, the six angles '
+          'between the four axes: accel worst %.1f urad, gyro worst %.1f urad'
+          % (max(e['accel'][2]) * 1e6, max(e['gyro'][2]) * 1e6))
+    print('FIGURE: signed scale errors ppm: accel %s; gyro %s'
+          % (', '.join('%+.0f' % (x * 1e6) for x in e['accel'][1]),
+             ', '.join('%+.0f' % (x * 1e6) for x in e['gyro'][1])))
+    print('FIGURE: biases (counts) accel %s (true %s), gyro %s (true %s)'
+          % (', '.join('%.2f' % x for x in fit['accel']['bias']), ', '.join('%g' % x for x in truth['accel']['bias']),
+             ', '.join('%.2f' % x for x in fit['gyro']['bias']), ', '.join('%g' % x for x in truth['gyro']['bias'])))
+    raw_flight(cal)
+    print('FIGURE: case raw_path took %.0f s' % (time.time() - t0))
+
+
+def raw_flight(cal):
+    """6. The capture's calibration uploaded over CAN to a new board (no
+    calibration stored) in its first still pose, then a flight on it:
+    quiet; a bias step of 900 counts on A_0 in the flight found."""
+    scen = os.path.join(tmp, 'fly.scenario.json')
+    t_fault = 6.0
+    sc = dict(RAW_BOARD, format="sins-scenario/1", seed=2122, name="flight on the raw-path calibration",
+              segments=[{"type": "static", "face_up": "+z", "duration_s": 4.0},
+                        {"type": "flight", "duration_s": 3.0, "intensity": 0.6}],
+              faults=[{"sensor": "accel.0", "kind": "bias_step", "t_s": t_fault, "value": 900}])
+    json.dump(sc, open(scen, 'w'), indent=1)
+    rec, _ = sim_file(scen)
+    img = subprocess.run([os.path.join(hbin, 'sins-cal2store'), cal, '-', '--upload'], capture_output=True,
+                         check=True).stdout
+    t_un, t_read = 500000, 2800000
+    nlog = os.path.join(tmp, 'fly_nonce.in.log')
+    upload_log(nlog, img, 0, t_un, full=False)
+    rc, frames, rep, err = emu('fly_nonce', rec, None, nlog, ('until=%d' % (t_un + 30000),))
+    un = [r for _, r in replies(frames) if r['code'] == UNLOCK]
+    if not check(rc == 0 and len(un) == 1, 'flight: the board answers UNLOCK (%s)' % err.strip()[:200]):
+        return
+    log = os.path.join(tmp, 'fly.in.log')
+    upload_log(log, img, un[0]['payload'], t_un, t_read=t_read)
+    rc, frames, rep, err = emu('fly', rec, None, log)
+    br = [(t, r) for t, r in replies(frames) if r['code'] in (UPLOAD, READ_CAL)]
+    check(rc == 0 and not rep.get('resets') and len(br) == 3 and all(r['err'] == 0 for _, r in br),
+          'sins-cal2store --upload of the capture\'s calibration, uploaded over CAN: UPLOAD begin, end (slot %s, '
+          'sequence %s), READ_CAL accel x bias %s %s'
+          % (br[1][1]['aux'] if len(br) > 1 else '-', br[1][1]['payload'] if len(br) > 1 else '-',
+             '%.3f' % struct_f32(br[2][1]['payload']) if len(br) > 2 else '-', err.strip()[:200]))
+    fl = [(t, status_flags(d)) for t, i, d in frames if i == STATUS]
+    t_up = br[1][0] if len(br) > 1 else 0
+    t_fault_us = int(t_fault * 1e6)
+    # after the upload's commit (its erase loses samples: 21 / 29 for a while)
+    settled = [(t, f) for t, f in fl if t_up + 500000 <= t < t_fault_us]
+    in_flight = [(t, f) for t, f in settled if t >= 4000000]
+    noisy = [(t, f) for t, f in settled if f & F_FDI]
+    check(in_flight and not noisy and not any(f & F_NO_CAL for t, f in settled),
+          'on the uploaded calibration, from %.2f s to the fault at %.1f s (%d STATUS frames, %d in the flight): '
+          'flag 15 clear, no fault-detector flag%s'
+          % ((t_up + 500000) / 1e6, t_fault, len(settled), len(in_flight),
+             '' if not noisy else ' (first at %.3f s: 0x%08x)' % (noisy[0][0] / 1e6, noisy[0][1])))
+    found = [(t, f) for t, f in fl if t >= t_fault_us and f & (F_ACCEL_ALARM | F_A0_ISOLATED)]
+    dt = (found[0][0] - t_fault_us) / 1e3 if found else -1
+    print('FIGURE: flight on the uploaded calibration: quiet over %.2f s, the A_0 step found after %.1f ms'
+          % ((t_fault_us - t_up - 500000) / 1e6, dt))
+    # in motion the step is detected, not isolated (flag 19: the gravity test
+    # that isolates a bias step needs the board at rest, docs/fdi.md)
+    check(found and 0 <= dt <= 100,
+          'the 900-count bias step on A_0 at %.1f s (in the flight): the accel parity alarm (bit 0) after %.1f ms '
+          '(limit 100)%s' % (t_fault, dt, '' if not found else ', STATUS 0x%08x' % found[0][1]))
+
+
+def struct_f32(u):
+    import struct
+    return struct.unpack('<f', struct.pack('<I', u))[0]
 
 
 globals()['case_' + case]()
