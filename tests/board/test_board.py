@@ -1057,7 +1057,8 @@ def case_raw_path():
     lsq` of that; the fit against sins-sim's truth (gyro axes within
     300 urad, accel axes within 100 urad, scales within 300 ppm). Then the
     fitted calibration uploaded over CAN to a new emulated board, which flies
-    on it: quiet (no fault-detector flag) until a bias step on A_0, found."""
+    on it: quiet (no fault-detector flag) until a bias step on A_0, found;
+    again with chip B sampling 40 us late: at most one alarm episode."""
     import time
     t0 = time.time()
     # 1. the hand-turned sequence
@@ -1128,13 +1129,19 @@ def case_raw_path():
           % (', '.join('%.2f' % x for x in fit['accel']['bias']), ', '.join('%g' % x for x in truth['accel']['bias']),
              ', '.join('%.2f' % x for x in fit['gyro']['bias']), ', '.join('%g' % x for x in truth['gyro']['bias'])))
     raw_flight(cal)
+    raw_flight(cal, skew_us=40)
     print('FIGURE: case raw_path took %.0f s' % (time.time() - t0))
 
 
-def raw_flight(cal):
+def raw_flight(cal, skew_us=None):
     """6. The capture's calibration uploaded over CAN to a new board (no
     calibration stored) in its first still pose, then a flight on it:
-    quiet; a bias step of 900 counts on A_0 in the flight found."""
+    quiet; a bias step of 900 counts on A_0 in the flight found. With
+    skew_us, chip B samples that late (--chip-b-skew-us): at most one alarm
+    episode before the fault (issue 21's target for its 1000 s flight; the
+    board estimates the skew from the samples while it flies)."""
+    tag = 'fly' if skew_us is None else 'fly_skew%d' % skew_us
+    extra = () if skew_us is None else ('--chip-b-skew-us', str(skew_us))
     scen = os.path.join(tmp, 'fly.scenario.json')
     t_fault = 6.0
     sc = dict(RAW_BOARD, format="sins-scenario/1", seed=2122, name="flight on the raw-path calibration",
@@ -1146,18 +1153,18 @@ def raw_flight(cal):
     img = subprocess.run([os.path.join(hbin, 'sins-cal2store'), cal, '-', '--upload'], capture_output=True,
                          check=True).stdout
     t_un, t_read = 500000, 2800000
-    nlog = os.path.join(tmp, 'fly_nonce.in.log')
+    nlog = os.path.join(tmp, tag + '_nonce.in.log')
     upload_log(nlog, img, 0, t_un, full=False)
-    rc, frames, rep, err = emu('fly_nonce', rec, None, nlog, ('until=%d' % (t_un + 30000),))
+    rc, frames, rep, err = emu(tag + '_nonce', rec, None, nlog, ('until=%d' % (t_un + 30000),), extra)
     un = [r for _, r in replies(frames) if r['code'] == UNLOCK]
-    if not check(rc == 0 and len(un) == 1, 'flight: the board answers UNLOCK (%s)' % err.strip()[:200]):
+    if not check(rc == 0 and len(un) == 1, '%s: the board answers UNLOCK (%s)' % (tag, err.strip()[:200])):
         return
-    log = os.path.join(tmp, 'fly.in.log')
+    log = os.path.join(tmp, tag + '.in.log')
     upload_log(log, img, un[0]['payload'], t_un, t_read=t_read)
-    rc, frames, rep, err = emu('fly', rec, None, log)
+    rc, frames, rep, err = emu(tag, rec, None, log, (), extra)
     br = [(t, r) for t, r in replies(frames) if r['code'] in (UPLOAD, READ_CAL)]
     check(rc == 0 and not rep.get('resets') and len(br) == 3 and all(r['err'] == 0 for _, r in br),
-          'sins-cal2store --upload of the capture\'s calibration, uploaded over CAN: UPLOAD begin, end (slot %s, '
+          tag + ': sins-cal2store --upload of the capture\'s calibration, uploaded over CAN: UPLOAD begin, end (slot %s, '
           'sequence %s), READ_CAL accel x bias %s %s'
           % (br[1][1]['aux'] if len(br) > 1 else '-', br[1][1]['payload'] if len(br) > 1 else '-',
              '%.3f' % struct_f32(br[2][1]['payload']) if len(br) > 2 else '-', err.strip()[:200]))
@@ -1168,20 +1175,37 @@ def raw_flight(cal):
     settled = [(t, f) for t, f in fl if t_up + 500000 <= t < t_fault_us]
     in_flight = [(t, f) for t, f in settled if t >= 4000000]
     noisy = [(t, f) for t, f in settled if f & F_FDI]
-    check(in_flight and not noisy and not any(f & F_NO_CAL for t, f in settled),
-          'on the uploaded calibration, from %.2f s to the fault at %.1f s (%d STATUS frames, %d in the flight): '
-          'flag 15 clear, no fault-detector flag%s'
-          % ((t_up + 500000) / 1e6, t_fault, len(settled), len(in_flight),
-             '' if not noisy else ' (first at %.3f s: 0x%08x)' % (noisy[0][0] / 1e6, noisy[0][1])))
+    episodes, prev = [], 0
+    for t, f in settled:
+        if f & F_FDI and not prev:
+            episodes.append([t, t])
+        if f & F_FDI:
+            episodes[-1][1] = t
+        prev = f & F_FDI
+    ep = ', '.join('%.2f-%.2f s (0x%08x)' % (a / 1e6, b / 1e6, next(f for t, f in settled if t == a))
+                   for a, b in episodes)
+    if skew_us is None:
+        check(in_flight and not noisy and not any(f & F_NO_CAL for t, f in settled),
+              '%s: on the uploaded calibration, from %.2f s to the fault at %.1f s (%d STATUS frames, %d in the '
+              'flight): flag 15 clear, no fault-detector flag%s'
+              % (tag, (t_up + 500000) / 1e6, t_fault, len(settled), len(in_flight), '' if not noisy else
+                 ' (%s)' % ep))
+    else:
+        print('FIGURE: %s: chip B %d us late (board\'s report %s us): %d alarm episode(s) before the fault%s'
+              % (tag, skew_us, rep.get('chip_b_skew_us'), len(episodes), ': ' + ep if ep else ''))
+        check(in_flight and len(episodes) <= 1 and rep.get('chip_b_skew_us') == float(skew_us)
+              and not any(f & F_NO_CAL for t, f in settled),
+              '%s: chip B %d us late: flag 15 clear, at most one alarm episode before the fault (%d%s)'
+              % (tag, skew_us, len(episodes), ': ' + ep if ep else ''))
     found = [(t, f) for t, f in fl if t >= t_fault_us and f & (F_ACCEL_ALARM | F_A0_ISOLATED)]
     dt = (found[0][0] - t_fault_us) / 1e3 if found else -1
-    print('FIGURE: flight on the uploaded calibration: quiet over %.2f s, the A_0 step found after %.1f ms'
-          % ((t_fault_us - t_up - 500000) / 1e6, dt))
+    print('FIGURE: %s on the uploaded calibration: %.2f s before the fault, the A_0 step found after %.1f ms'
+          % (tag, (t_fault_us - t_up - 500000) / 1e6, dt))
     # in motion the step is detected, not isolated (flag 19: the gravity test
     # that isolates a bias step needs the board at rest, docs/fdi.md)
     check(found and 0 <= dt <= 100,
-          'the 900-count bias step on A_0 at %.1f s (in the flight): the accel parity alarm (bit 0) after %.1f ms '
-          '(limit 100)%s' % (t_fault, dt, '' if not found else ', STATUS 0x%08x' % found[0][1]))
+          '%s: the 900-count bias step on A_0 at %.1f s (in the flight): the accel parity alarm (bit 0) after '
+          '%.1f ms (limit 100)%s' % (tag, t_fault, dt, '' if not found else ', STATUS 0x%08x' % found[0][1]))
 
 
 def struct_f32(u):
