@@ -285,8 +285,14 @@ class Board:
         import can  # Debian's python3-can
         self.can = can
         self.base = base
+        # Only the two frames recv() reads (REPLY, STATUS): with every board
+        # frame let through (about 1000 a second at 1 kHz) a reader slowed
+        # for a moment lets the socket's receive queue overflow, and the
+        # kernel drops the frame that was waited for (an EV_POSE: "no
+        # answer from the board during the capture").
         self.bus = can.Bus(interface="socketcan", channel=iface, receive_own_messages=False,
-                           can_filters=[{"can_id": base, "can_mask": 0x7E0, "extended": False}])
+                           can_filters=[{"can_id": base + off, "can_mask": 0x7FF, "extended": False}
+                                        for off in (OFF_REPLY, OFF_STATUS)])
         self.ctr = int(time.monotonic() * 1000) & 0x0F
         self.pending = []
 

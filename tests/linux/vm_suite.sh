@@ -329,13 +329,14 @@ if [[ -f $dbc ]]; then
         timeout 60 "$sc" read-cal --can "$SINS_CAN" -o "$work/cal.json" > "$work/readcal.out" 2>&1
         rrc=$?
         kill "$tpid" 2>/dev/null; wait "$tpid" 2>/dev/null
-        stop_linux
+        lrc=0
+        stop_linux || lrc=$?
         if [[ $crc -eq 0 && $rrc -eq 0 ]] && grep -q 'commit: stored in slot' "$work/cal.out" &&
             out=$($check cal "$work/cal.json" "$data/demo_poses.cal.json") &&
             sout=$($check store "$store") && [[ $status_after == 1 ]]; then
             pass "calibration over CAN: six poses, committed ($sout), read back: $out; STATUS high"
         else
-            fail "calibration over CAN" "rc=$crc/$rrc status=$status_after ${out:-} ${sout:-} $(tail -5 "$work/cal.out") $(cat "$work/readcal.out")"
+            fail "calibration over CAN" "rc=$crc/$rrc status=$status_after ${out:-} ${sout:-} $(tail -5 "$work/cal.out") $(cat "$work/readcal.out"); sins-linux exit $lrc, its last lines: $(tail -4 "$work/err")"
         fi
         grep -E 'refused|captured|eq. 9' "$work/cal.out" | head -20
     fi
