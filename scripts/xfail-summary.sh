@@ -5,11 +5,7 @@
 # none; always exits 0. Also every `FIGURE: ...` line (a time measured, never asserted).
 #   xfail-summary.sh BUILD_DIR
 log=${1:-build/host}/Testing/Temporary/LastTest.log
-[ -f "$log" ] || if [ -n "$f" ]; then
-    printf 'Figures measured (%d)\n' "$(printf '%s\n' "$f" | wc -l)"
-    printf '%s\n' "$f"
-fi
-exit 0
+[ -f "$log" ] || exit 0
 x=$(grep -a -E '^XFAIL: ' "$log" | sort -u)
 s=$(grep -a -E '^SKIP: ' "$log" | sort -u)
 f=$(grep -a -E '^FIGURE: ' "$log" | sort -u)
