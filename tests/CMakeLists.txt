@@ -39,6 +39,18 @@ function(sins_check)
 endfunction()
 add_custom_target(sins-check-deps)
 
+# A gtest binary split in two tiers: the tests named in SLOW (a gtest filter,
+# NAME:NAME...) are left out of `make check` (each takes 20 s or more under
+# ASan: the long calibration and flight accuracy tests), the rest are labelled
+# `check`; `make test` runs both. PROPERTIES go to both halves.
+function(sins_gtest_tiers target)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "SLOW" "PROPERTIES")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${T_SLOW}"
+                       PROPERTIES ${T_PROPERTIES} LABELS check)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_FILTER "${T_SLOW}"
+                       PROPERTIES ${T_PROPERTIES} LABELS slow)
+endfunction()
+
 # A target missed this round stays asserted (a budget is a promise, never
 # raised to pass): the test prints one line `XFAIL: FIGURE against TARGET`
 # when, and only when, the target itself is the one thing that failed, and

@@ -19,7 +19,8 @@ target_compile_definitions(test_calib_tool PRIVATE
     SINS_REAL_DATA="${SINS_REAL_DATA}")
 add_dependencies(test_calib_tool sins-calib sins-sim sins-import sins-replay)
 sins_cxx_warnings(test_calib_tool)
-gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS check)
+sins_gtest_tiers(test_calib_tool PROPERTIES TIMEOUT 300
+    SLOW "CalibTool.GyroConvergesFromNominalScales50PercentOff:CalibTool.LocalGravityFromLatitudeAndTheCostOfStandardG:CalibTool.LsqWith24RandomPosesIsWithinTargetsInItsFrame:CalibTool.PositionsFromTheTurnsWithin1MmOfTheTruthRelativeToAx:CalibTool.GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame")
 # Issue 23's targets not met this round: each asserted by its own test, an
 # expected failure (prints XFAIL with the figure, tests/CMakeLists.txt).
 function(sins_calib_xfail name gtest)
@@ -59,4 +60,5 @@ target_compile_definitions(test_calib_thermal PRIVATE
     SINS_SIM_BIN="$<TARGET_FILE:sins-sim>")
 add_dependencies(test_calib_thermal sins-calib sins-sim sins-replay)
 sins_cxx_warnings(test_calib_thermal)
-gtest_discover_tests(test_calib_thermal DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS check)
+sins_gtest_tiers(test_calib_thermal PROPERTIES TIMEOUT 600
+    SLOW "Thermal.VibratingWarmingFlightWithTheFittedModelHolds:Thermal.WarmingFlightWithTheFittedModelHolds")

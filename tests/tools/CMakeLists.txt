@@ -8,4 +8,5 @@ add_test(NAME tools.every_tool
 add_test(NAME tools.bad_outputs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_outputs.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools.bad_outputs PROPERTIES TIMEOUT 900)
-sins_check(tools.every_tool tools.bad_outputs)
+# The sweep (22 s) runs in make test only; make check keeps every_tool.
+sins_check(tools.every_tool)
