@@ -22,6 +22,7 @@ extern "C" {
 }
 
 #include "cal_json.h"
+#include "can_frames.hpp"
 #include "hal_sim.h"
 
 #ifndef SINS_TEST_DATA
@@ -671,12 +672,7 @@ struct Session {
         for (const auto &c : frames) {
             const sins_can_frame_t &f = c.second;
             const uint64_t t = uint64_t(c.first) * 5000u;
-            fprintf(in, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
-                    (unsigned long long)(t % 1000000u), unsigned(f.id));
-            for (int i = 0; i < 8; i++) {
-                fprintf(in, "%02X", f.data[i]);
-            }
-            fprintf(in, "\n");
+            can_frames::write_candump(in, t, f);
         }
         fclose(in);
         EXPECT_EQ(hal_sim_open(rec.c_str(), nullptr), 0);

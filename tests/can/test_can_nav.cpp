@@ -19,6 +19,7 @@ extern "C" {
 }
 
 #include "cal_json.h"
+#include "can_frames.hpp"
 #include "hal_sim.h"
 
 #ifndef SINS_TEST_DATA
@@ -27,32 +28,10 @@ extern "C" {
 
 namespace {
 
-uint64_t word(const sins_can_frame_t &f)
-{
-    uint64_t w = 0;
-    for (int i = 0; i < 7; i++) {
-        w |= uint64_t(f.data[i]) << (8 * i);
-    }
-    return w;
-}
-
-int64_t field_s(uint64_t w, unsigned lsb, unsigned bits)
-{
-    const uint64_t v = (w >> lsb) & ((uint64_t(1) << bits) - 1);
-    return (v >> (bits - 1)) ? int64_t(v) - (int64_t(1) << bits) : int64_t(v);
-}
-
-uint64_t field_u(uint64_t w, unsigned lsb, unsigned bits)
-{
-    return (w >> lsb) & ((uint64_t(1) << bits) - 1);
-}
-
-bool crc_ok(const sins_can_frame_t &f)
-{
-    uint8_t b[9] = {uint8_t(f.id & 0xFF), uint8_t(f.id >> 8)};
-    std::memcpy(b + 2, f.data, 7);
-    return canp_crc8(b, 9) == f.data[7];
-}
+using can_frames::crc_ok;
+using can_frames::field_s;
+using can_frames::field_u;
+using can_frames::word;
 
 sins_interval_t interval(uint64_t t, uint32_t dt, uint32_t n)
 {
@@ -213,12 +192,7 @@ RunOut run(sins_app_t &app, const std::vector<Cmd> &cmds, const app_config_t *ac
         sins_can_frame_t f;
         canp_encode_cmd(&cfg, &cmd, &f);
         const uint64_t t = uint64_t(c.sample) * period_us;
-        fprintf(in, "(%llu.%06llu) can0 %03X#", (unsigned long long)(t / 1000000u),
-                (unsigned long long)(t % 1000000u), unsigned(f.id));
-        for (int i = 0; i < 8; i++) {
-            fprintf(in, "%02X", f.data[i]);
-        }
-        fprintf(in, "\n");
+        can_frames::write_candump(in, t, f);
     }
     fclose(in);
     FILE *out = tmpfile();
