@@ -271,7 +271,7 @@ int32_t cal_quad_to_coef(const cal_quad_t *q, const cal_nominal_t *nom, uint32_t
 
     /* Real-valued rows, then quantised. Cold-path scratch (sins/scratch.h:
      * owner cal_quad_to_coef); not reentrant. */
-    sins_scratch_coef_t *const s = &sins_scratch.coef;
+    sins_scratch_coef_t *const s = &sins_scratch.u.load.step.coef;
     const bool diag = (nom->present & (1u << QUAD_D)) != 0u;
     cal_quad_rows(q, diag, s->c, s->o);
     rc = cal_rows_to_coef(s->c, s->o, frac, nom->fs_counts, diag, &s->t);

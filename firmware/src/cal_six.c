@@ -6,7 +6,6 @@
  * host and the Cortex-M4 give bit-identical results.
  */
 #include "sins/cal_six.h"
-#include "scratch.h"
 
 #include <math.h>
 #include <string.h>
@@ -204,11 +203,11 @@ static void cal_six_resid(cal_quad_t *q, const cal_pose_t poses[CAL_SIX_POSES],
     q->has_resid = true;
 }
 
-int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
-                        const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
-                        const sins_cal_t *prev, sins_cal_t *out, cal_six_report_t *rep)
+int32_t cal_six_compute_into(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
+                             const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                             const sins_cal_t *prev, sins_cal_t *c, cal_six_report_t *rep)
 {
-    if (poses == NULL || nom_a == NULL || out == NULL || rep == NULL || !(tol_mps2 > 0.0) ||
+    if (poses == NULL || nom_a == NULL || c == NULL || c == prev || rep == NULL || !(tol_mps2 > 0.0) ||
         (nom_a->present & 7u) != 7u || !(nom_a->scale_nom > 0.0) ||
         (nom_g != NULL && !(nom_g->scale_nom > 0.0))) {
         return -SINS_EINVAL;
@@ -226,22 +225,16 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
         }
     }
 
-    /* Cold-path scratch (sins/scratch.h: owner cal_six_compute), off the
-     * stack (1 KiB image budget); not reentrant (one application thread). */
-    sins_cal_t *const c = &sins_scratch.u.calmode.six;
     if (prev != NULL) {
-        *c = *prev;
+        (void)memcpy(c, prev, sizeof *c); /* c is not prev (checked) */
     } else {
         (void)memset(c, 0, sizeof *c);
     }
     c->g_mps2 = g_mps2;
     cal_quad_nominal(&c->accel, nom_a);
     if (prev != NULL && prev->has_accel && prev->accel.has_pos) {
-        for (uint32_t k = 0u; k < 4u; k++) {
-            for (uint32_t j = 0u; j < 3u; j++) {
-                c->accel.pos_m[k][j] = prev->accel.pos_m[k][j];
-            }
-        }
+        /* memcpy: c is not prev (GCC made the loop a memmove) */
+        (void)memcpy(c->accel.pos_m, prev->accel.pos_m, sizeof c->accel.pos_m);
         c->accel.has_pos = true;
     }
     int32_t rc = cal_six_accel(poses, g_mps2, nom_a, &c->accel);
@@ -281,6 +274,22 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
     if (c->has_gyro) {
         cal_six_resid(&c->gyro, poses, nom_g, true, NULL);
     }
-    *out = *c;
     return SINS_OK;
+}
+
+int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
+                        const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                        const sins_cal_t *prev, sins_cal_t *out, cal_six_report_t *rep)
+{
+    if (out == NULL) {
+        return -SINS_EINVAL;
+    }
+    /* On the caller's stack: the hosts' and test images' entry (the board
+     * computes in place, cal_six_compute_into). */
+    sins_cal_t c;
+    const int32_t rc = cal_six_compute_into(poses, g_mps2, tol_mps2, nom_a, nom_g, prev, &c, rep);
+    if (rc == SINS_OK) {
+        *out = c;
+    }
+    return rc;
 }

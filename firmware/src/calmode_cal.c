@@ -83,8 +83,8 @@ int32_t calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nom
     }
     memset(out, 0, sizeof *out);
     memset(&cm->rep, 0, sizeof cm->rep);
-    const int32_t rc = cal_six_compute(poses, g_mps2, CAL_EQ9_TOL_MPS2, nom_a, nom_g, prev, out,
-                                       &cm->rep);
+    const int32_t rc = cal_six_compute_into(poses, g_mps2, CAL_EQ9_TOL_MPS2, nom_a, nom_g, prev, out,
+                                            &cm->rep);
     const double e = cm->rep.max_abs_err_mps2 * 1e6;
     rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)lround(e) : UINT32_MAX;
     if (cm->rep.worst_pose >= 0 && cm->rep.worst_pose < (int32_t)CAL_SIX_POSES) {

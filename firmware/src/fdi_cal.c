@@ -193,7 +193,7 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
                              int32_t lev[QUAD_N][LEVER_TERMS])
 {
     /* cold-path scratch (scratch.h: owner fdi_lever_set) */
-    double(*const mv)[LEVER_TERMS] = sins_scratch.u.load.fdi.mv;
+    double(*const mv)[LEVER_TERMS] = sins_scratch.u.load.step.fdi.mv;
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         double u[3];
         fdi_axis(q, j, u);
@@ -323,7 +323,7 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
      * budget is 1 KiB); the admission runs in the one application thread.
      * A dry run writes its results into the scratch sinks: the parameters,
      * one reconfiguration set and one lever set at a time. */
-    sins_scratch_fdi_t *const s = &sins_scratch.u.load.fdi;
+    sins_scratch_fdi_t *const s = &sins_scratch.u.load.step.fdi;
     memset(s, 0, sizeof *s);
     fdi_quad_par_t *const d = dry ? &s->par : &out->p;
     double(*const cn)[QUAD_N] = s->cn;

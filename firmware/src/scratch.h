@@ -13,12 +13,17 @@
  *  - Members of one struct are live together (an owner and the functions it
  *    calls while it holds its data); members of a union are alternatives:
  *    the owners never run nested into each other.
- *  - `coef` (cal_quad_to_coef) is outside the union: it is called under the
- *    admission (load) owner.
+ *  - Under the admission (`load`), `ideal` lives across a quad's three
+ *    steps, which admit_quad runs one after the other (cal_quad_to_coef,
+ *    therm_build_quad, fdi_build_quad) and none of which keeps its scratch
+ *    past its return: theirs share `load.step`. cal_quad_to_coef is also
+ *    called by pipe_build's nominal branch (under the same owner) and, on
+ *    the host, by tests and tools outside any other owner.
  *  - Nothing on the per-sample path or in an ISR touches it; the functions
  *    using it are not reentrant (one application thread).
  * A new user adds a member where its lifetime fits this rule.
- * Cost: none per sample. Size: sizeof(sins_scratch_t) (about 1.8 KB).
+ * Cost: none per sample. Size: sizeof(sins_scratch_t) (about 1.9 KB: the
+ * admission's; the store buffer 1.5 KB).
  */
 #ifndef SINS_SCRATCH_H
 #define SINS_SCRATCH_H
@@ -61,17 +66,18 @@ typedef struct {
 } sins_scratch_fdi_t;
 
 typedef struct {
-    sins_scratch_coef_t coef; /* cal_quad_to_coef: under the admission */
     union {
         uint8_t store[STORE_PAYLOAD_LEN]; /* store_load, store_write (store.c) */
         struct {
-            cal_quad_t ideal;     /* admit_quad (admit.c): the nominal quad of an absent triad */
-            sins_scratch_fdi_t fdi; /* fdi_build_quad, fdi_lever_set */
-            therm_quad_cfg_t therm; /* therm_build_quad (therm_cal.c): a check's result */
+            cal_quad_t ideal; /* admit_quad, pipe_build (admit.c): the nominal quad of an absent triad */
+            union {
+                sins_scratch_coef_t coef; /* cal_quad_to_coef (cal.c) */
+                therm_quad_cfg_t therm;   /* therm_build_quad (therm_cal.c): a check's result */
+                sins_scratch_fdi_t fdi;   /* fdi_build_quad, fdi_lever_set (fdi_cal.c) */
+            } step;
         } load;
         struct {
             cal_pose_t poses[CAL_SIX_POSES]; /* calmode_compute (calmode_cal.c) */
-            sins_cal_t six;                  /* cal_six_compute (cal_six.c) */
         } calmode;
         /* calmode_fit_step (calmode_gyro.c), from COMPUTE through the state
          * CALMODE_FITTING (between idle calls: nothing else that uses the

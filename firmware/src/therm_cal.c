@@ -53,7 +53,7 @@ int32_t therm_build_quad(const cal_quad_t *q, const cal_nominal_t *nom, therm_qu
     /* the result in place, or (a check) in the cold-path scratch
      * (scratch.h: owner therm_build_quad, under the admission); on a
      * refusal *out is partly written (the admission's rule) */
-    therm_quad_cfg_t *const t = out != NULL ? out : &sins_scratch.u.load.therm;
+    therm_quad_cfg_t *const t = out != NULL ? out : &sins_scratch.u.load.step.therm;
     memset(t, 0, sizeof *t);
     if (!q->has_thermal || nom->present == 0u) {
         return SINS_OK;

@@ -74,4 +74,14 @@ int32_t cal_six_compute(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, do
                         const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
                         const sins_cal_t *prev, sins_cal_t *out, cal_six_report_t *rep);
 
+/*
+ * The same computation into *c, which holds a partial result after a
+ * refusal (cal_six_compute copies it to *out on success only). c must not
+ * be prev (-SINS_EINVAL). The board's COMPUTE computes into its result
+ * buffer with it (calmode_compute): no third sins_cal_t (1488 B) in RAM.
+ */
+int32_t cal_six_compute_into(const cal_pose_t poses[CAL_SIX_POSES], double g_mps2, double tol_mps2,
+                             const cal_nominal_t *nom_a, const cal_nominal_t *nom_g,
+                             const sins_cal_t *prev, sins_cal_t *c, cal_six_report_t *rep);
+
 #endif /* SINS_CAL_SIX_H */
