@@ -40,6 +40,12 @@ endif()
 # IEEE double without fused multiply-add everywhere, so that calibration
 # loading gives bit-identical coefficients on the host and the Cortex-M.
 add_compile_options(-ffp-contract=off)
+if(CMAKE_CROSSCOMPILING)
+  # No errno from the maths functions on the MCU (nothing reads it): sqrtf
+  # is the FPU's VSQRT.F32 inline, correctly rounded as the host's (issue
+  # 24: -176 B of flash). Values are unchanged; only errno is not set.
+  add_compile_options(-fno-math-errno)
+endif()
 
 add_subdirectory(firmware)
 add_subdirectory(host-sim) # cross builds: only what the QEMU test image takes

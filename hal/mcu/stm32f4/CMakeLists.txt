@@ -14,8 +14,14 @@ target_compile_definitions(sins-fw.elf PRIVATE
     SINS_FW_VERSION_MINOR=${PROJECT_VERSION_MINOR}
     SINS_FW_VERSION_PATCH=${PROJECT_VERSION_PATCH})
 target_link_libraries(sins-fw.elf PRIVATE sins_app sins_core m)
+# sqrt is newlib's correctly rounded kernel without its errno wrapper
+# (nothing reads errno; the image is built with -fno-math-errno): the
+# wrapper (116 B) set errno and read a library-version word, and errno
+# brings newlib's 96-byte reentrancy structure into .data (issue 24). Same
+# values for x >= 0; a NaN either way for x < 0.
 target_link_options(sins-fw.elf PRIVATE
     -nostartfiles --specs=nano.specs
+    -Wl,--defsym=sqrt=__ieee754_sqrt
     -T${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld
     -Wl,-Map=${CMAKE_BINARY_DIR}/bin/sins-fw.map -Wl,--print-memory-usage)
 set_target_properties(sins-fw.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
