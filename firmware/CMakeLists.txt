@@ -58,6 +58,7 @@ add_library(sins_core STATIC
     src/skew.c
     src/skew_cal.c
     src/errors.c
+    src/dmath.c
     src/scratch.c)
 target_include_directories(sins_core PUBLIC include)
 sins_c_warnings(sins_core)

@@ -84,7 +84,8 @@ echo "== cal_six_compute on a Cortex-M4F image under qemu (mps2-an386, -icount s
 m4=$root/tests/calib/m4
 m4f=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -ffp-contract=off -std=c11
      -I"$root/firmware/include" -nostartfiles --specs=nano.specs -T "$m4/m4.ld")
-m4src=("$m4/m4_bench.c" "$root/firmware/src/cal_six.c" "$root/firmware/src/cal.c" "$root/firmware/src/scratch.c")
+m4src=("$m4/m4_bench.c" "$root/firmware/src/cal_six.c" "$root/firmware/src/cal.c" "$root/firmware/src/dmath.c"
+       "$root/firmware/src/scratch.c")
 arm-none-eabi-gcc "${m4f[@]}" "${m4src[@]}" -lm -o "$tmp/m4_bench.elf"
 arm-none-eabi-gcc "${m4f[@]}" -DM4_COUNT \
     -Wl,--wrap=__aeabi_dadd,--wrap=__aeabi_dsub,--wrap=__aeabi_dmul,--wrap=__aeabi_ddiv,--wrap=sqrt \

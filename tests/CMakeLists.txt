@@ -18,8 +18,9 @@ else()
 endif()
 set(SINS_REAL_DATA ${_sins_real} CACHE PATH "shared real IMU recordings (read-only)")
 
-add_executable(test_core unit/test_quad_ref.cpp unit/test_cal.cpp unit/test_fmt.cpp)
+add_executable(test_core unit/test_quad_ref.cpp unit/test_cal.cpp unit/test_fmt.cpp unit/test_dmath.cpp)
 target_link_libraries(test_core PRIVATE sins_core sins_ref GTest::gtest_main)
+target_include_directories(test_core PRIVATE ${PROJECT_SOURCE_DIR}/firmware/src) # dmath.h (private)
 sins_cxx_warnings(test_core)
 
 add_executable(test_rec unit/test_rec.cpp)

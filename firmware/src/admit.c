@@ -13,6 +13,7 @@
 #include "sins/therm_cal.h"
 
 #include "scratch.h"
+#include "dmath.h"
 
 int32_t cal_board_init(cal_board_t *b, uint32_t rate_hz, double accel_lsb_per_g,
                        double gyro_lsb_per_dps, double g_mps2, int32_t accel_fs_counts,
@@ -116,7 +117,7 @@ static int32_t admit_gsens(const sins_cal_t *cal, const cal_board_t *b, gsens_cf
                 rc = !isfinite(v) ? -SINS_ECAL_NAN : fabs(v) > CAL_GSENS_MAX ? -SINS_ECAL_GSENS : SINS_OK;
             }
             /* admitted scales and |v| <= 0.01: |k| far below 2^62 */
-            k[j] = used && rc == SINS_OK ? llround(ldexp(cal->gyro.scale[i] * v, (int)GSENS_K_FRAC)) : 0;
+            k[j] = used && rc == SINS_OK ? dmath_llround(dmath_ldexp(cal->gyro.scale[i] * v, (int)GSENS_K_FRAC)) : 0;
             sum += k[j] < 0 ? -k[j] : k[j];
         }
         if (rc == SINS_OK && sum > INT32_MAX) {
@@ -166,7 +167,7 @@ static int32_t admit_run(const sins_cal_t *cal, const cal_board_t *b, pipe_cfg_t
     cfg->gsens.fs_counts = b->gyro.fs_counts;
     cfg->opt = cfg->therm.on || cfg->gsens.on;
     cfg->lever.on = cal->has_accel && cal->accel.has_pos && b->gyro.present != 0u;
-    cfg->fdi.g_q20 = (int32_t)llround(ldexp(cal->g_mps2, 20));
+    cfg->fdi.g_q20 = (int32_t)dmath_llround(dmath_ldexp(cal->g_mps2, 20));
     cfg->fdi.period_us = 1000000u / b->rate_hz;
     cfg->fdi.readmit_samples = FDI_READMIT_S * b->rate_hz;
     cfg->fdi.enabled = true;

@@ -8,6 +8,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "dmath.h"
+
 static double cal_norm3(const double v[3])
 {
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -231,11 +233,10 @@ int32_t cal_rows_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint3
     double maxabs = 0.0;
     for (uint32_t i = 0u; i < QUAD_N; i++) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            maxabs = fmax(maxabs, fabs(c[i][j]));
+            maxabs = dmath_fmax(maxabs, fabs(c[i][j]));
         }
     }
-    int e = 0;
-    (void)frexp(maxabs, &e);
+    const int e = dmath_frexp_exp(maxabs);
     const int n = 30 - e;
     const int shift = n - (int)frac;
     if (shift < 1 || shift > 61) {
@@ -243,13 +244,13 @@ int32_t cal_rows_to_coef(double c[QUAD_N][QUAD_N], const double o[QUAD_N], uint3
     }
     for (uint32_t i = 0u; i < QUAD_N; i++) {
         for (uint32_t j = 0u; j < QUAD_N; j++) {
-            out->c[i][j] = (q31_t)llround(ldexp(c[i][j], n));
+            out->c[i][j] = (q31_t)dmath_llround(dmath_ldexp(c[i][j], n));
         }
-        const double ov = ldexp(o[i], n);
+        const double ov = dmath_ldexp(o[i], n);
         if (!(fabs(ov) < 2305843009213693952.0)) { /* 2^61 */
             return -SINS_ECAL_FIXED;
         }
-        out->o[i] = (q63_t)llround(ov) + (q63_t)(UINT64_C(1) << 62) +
+        out->o[i] = (q63_t)dmath_llround(ov) + (q63_t)(UINT64_C(1) << 62) +
                     (q63_t)(UINT64_C(1) << (unsigned)(shift - 1));
     }
     out->shift = (uint32_t)shift;

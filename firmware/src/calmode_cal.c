@@ -7,6 +7,7 @@
 
 #include "sins/calmode.h"
 #include "scratch.h"
+#include "dmath.h"
 
 void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_counts_per_g)
 {
@@ -17,14 +18,14 @@ void calmode_cfg_default(calmode_cfg_t *cfg, uint32_t rate_hz, double accel_coun
     /* sigma 10 counts at 4096 LSB/g (2.4 mg), the same in g at any scale:
      * a 20-bit 8192 LSB/g board's own noise (about 12 counts) is still */
     const double k = accel_counts_per_g / 4096.0;
-    cfg->var_max = (int64_t)llround(100.0 * k * k);
+    cfg->var_max = (int64_t)dmath_llround(100.0 * k * k);
     if (cfg->var_max < 1) {
         cfg->var_max = 1;
     }
-    cfg->up_min = (int32_t)lround(0.9 * accel_counts_per_g);
-    cfg->up_max = (int32_t)lround(1.1 * accel_counts_per_g);
-    cfg->side_max = (int32_t)lround(sin(10.0 * SINS_PI / 180.0) * accel_counts_per_g);
-    cfg->drift_max = (int32_t)lround(0.002 * accel_counts_per_g);
+    cfg->up_min = (int32_t)dmath_llround(0.9 * accel_counts_per_g);
+    cfg->up_max = (int32_t)dmath_llround(1.1 * accel_counts_per_g);
+    cfg->side_max = (int32_t)dmath_llround(sin(10.0 * SINS_PI / 180.0) * accel_counts_per_g);
+    cfg->drift_max = (int32_t)dmath_llround(0.002 * accel_counts_per_g);
     if (cfg->drift_max < 2) {
         cfg->drift_max = 2;
     }
@@ -86,7 +87,7 @@ int32_t calmode_compute(calmode_t *cm, const cal_nominal_t *nom_a, const cal_nom
     const int32_t rc = cal_six_compute_into(poses, g_mps2, CAL_EQ9_TOL_MPS2, nom_a, nom_g, prev, out,
                                             &cm->rep);
     const double e = cm->rep.max_abs_err_mps2 * 1e6;
-    rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)lround(e) : UINT32_MAX;
+    rep->payload = (e >= 0.0 && e < 4294967295.0) ? (uint32_t)dmath_llround(e) : UINT32_MAX;
     if (cm->rep.worst_pose >= 0 && cm->rep.worst_pose < (int32_t)CAL_SIX_POSES) {
         rep->aux = (uint8_t)cm->rep.worst_pose;
     }

@@ -30,6 +30,7 @@
 
 #include "sins/calmode.h"
 #include "scratch.h"
+#include "dmath.h"
 
 #define GF (sins_scratch.u.gyrofit)
 
@@ -356,7 +357,7 @@ static void gyro_ev(canp_reply_t *ev, uint8_t err, uint8_t aux, uint32_t payload
 static uint32_t gyro_urad(gf_t r)
 {
     const double u = (double)r * 1e6;
-    return (u >= 0.0 && u < 4294967295.0) ? (uint32_t)lround(u) : UINT32_MAX;
+    return (u >= 0.0 && u < 4294967295.0) ? (uint32_t)dmath_llround(u) : UINT32_MAX;
 }
 
 /* The rotation axes of the turns span three dimensions: the scatter matrix

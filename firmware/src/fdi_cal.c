@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <string.h>
+#include "dmath.h"
 
 static void fdi_axis(const cal_quad_t *q, uint32_t j, double u[3])
 {
@@ -159,21 +160,20 @@ static double fdi_rate_unc(const cal_quad_t *q, const double cr[QUAD_N])
     return FDI_NOMINAL_AXIS_UNC * e;
 }
 
-/* ceil(x) for 0 <= x < 2^31, exactly (newlib's ceil costs 256 bytes of
- * flash; llround is linked anyway). */
+/* ceil(x) for 0 <= x < 2^31, exactly, as an int32 (through dmath_llround). */
 static int32_t fdi_ceil(double x)
 {
-    int32_t v = (int32_t)llround(x);
+    int32_t v = (int32_t)dmath_llround(x);
     return ((double)v < x) ? v + 1 : v;
 }
 
 static int32_t fdi_q(double v, int bits, double lim, int32_t *out)
 {
-    const double x = ldexp(v, bits);
+    const double x = dmath_ldexp(v, bits);
     if (!(fabs(x) < lim)) {
         return -SINS_ECAL_FIXED;
     }
-    *out = (int32_t)llround(x);
+    *out = (int32_t)dmath_llround(x);
     return SINS_OK;
 }
 
@@ -234,6 +234,9 @@ static int32_t fdi_lever_set(const cal_quad_t *q, double c[QUAD_N][QUAD_N], uint
  * W = 3 sigma_wr / sigma_r (Q16), capped at 16 and where the threshold
  * would leave int32. sr: sigma_r in output units; sq: sigma_r, Q(F);
  * d->thr_q already set. Without "allan" the allowance stays off. */
+#if defined(__GNUC__)
+__attribute__((noinline)) /* its frame beside, not in, fdi_build_quad's (stack budget) */
+#endif
 static void fdi_wander_build(const cal_quad_t *q, double cn[QUAD_N][QUAD_N], double sr, double sq,
                              uint32_t rate_hz, fdi_quad_par_t *d)
 {
@@ -249,20 +252,20 @@ static void fdi_wander_build(const cal_quad_t *q, double cn[QUAD_N][QUAD_N], dou
         vk += (c * q->allan.random_walk[j]) * (c * q->allan.random_walk[j]);
     }
     const double q32 = 9.0 * 4294967296.0 / (sr * sr); /* (3 / sigma_r)^2, Q32 */
-    const double wmax = fmin(1048576.0, floor((2147483647.0 - (double)d->thr_q) * 65536.0 / (sq + 1.0)));
-    const double a = fmin(vb * q32, wmax * wmax);
-    const double c = fmin(vk * q32 * ldexp(1.0, (int)FDI_BLOCK_LOG2) / (double)rate_hz, 1099511627776.0);
-    double nmax = floor(FDI_WANDER_T_MAX_S * (double)rate_hz / ldexp(1.0, (int)FDI_BLOCK_LOG2));
+    const double wmax = dmath_fmin(1048576.0, dmath_floor((2147483647.0 - (double)d->thr_q) * 65536.0 / (sq + 1.0)));
+    const double a = dmath_fmin(vb * q32, wmax * wmax);
+    const double c = dmath_fmin(vk * q32 * dmath_ldexp(1.0, (int)FDI_BLOCK_LOG2) / (double)rate_hz, 1099511627776.0);
+    double nmax = dmath_floor(FDI_WANDER_T_MAX_S * (double)rate_hz / dmath_ldexp(1.0, (int)FDI_BLOCK_LOG2));
     if (c > 0.0) {
-        nmax = fmin(nmax, ceil((wmax * wmax - a) / c));
+        nmax = dmath_fmin(nmax, dmath_ceil((wmax * wmax - a) / c));
     } else {
         nmax = 0.0;
     }
-    d->wan_a_q32 = (uint64_t)llround(a);
-    d->wan_c_q32 = (uint64_t)llround(c);
-    d->wan_n_max = (uint32_t)fmax(0.0, nmax);
-    d->wan_max_q16 = (int32_t)fmax(0.0, wmax);
-    d->sig_q = (int32_t)llround(sq);
+    d->wan_a_q32 = (uint64_t)dmath_llround(a);
+    d->wan_c_q32 = (uint64_t)dmath_llround(c);
+    d->wan_n_max = (uint32_t)dmath_fmax(0.0, nmax);
+    d->wan_max_q16 = (int32_t)dmath_fmax(0.0, wmax);
+    d->sig_q = (int32_t)dmath_llround(sq);
     d->wander = true;
 }
 
@@ -277,19 +280,19 @@ static int32_t fdi_build_detect(fdi_quad_par_t *d, const cal_quad_t *q, double c
 {
     /* Residual noise: sigma_r^2 = sum_j (c_rj sigma_j)^2, in output units. */
     const double s2 = fdi_ss(cn[QUAD_ROW_R], sig, QUAD_N);
-    const double sq = ldexp(sqrt(s2), (int)frac);
+    const double sq = dmath_ldexp(sqrt(s2), (int)frac);
     /* the floor in sigma_r: the threshold and the CUSUM reference allow
      * for a residual bias of that size (fdi_floor_parity) */
-    const double beta = ldexp(fl->parity, (int)frac) / sq;
+    const double beta = dmath_ldexp(fl->parity, (int)frac) / sq;
     const double kthr = fdi_thr_k(beta);
     if (!(sq >= 1.0) || !(sq * kthr < 2147483647.0) || !(beta < FDI_FLOOR_MAX)) {
         return fdi_fail(where, -SINS_ECAL_NOISE, beta < FDI_FLOOR_MAX ? "noise" : "resid", -1);
     }
-    d->thr_q = (int32_t)llround(sq * kthr);
-    d->cus_k_q16 = (int32_t)llround(ldexp((double)FDI_CUSUM_K_Q16 / 65536.0 + beta, 16));
+    d->thr_q = (int32_t)dmath_llround(sq * kthr);
+    d->cus_k_q16 = (int32_t)dmath_llround(dmath_ldexp((double)FDI_CUSUM_K_Q16 / 65536.0 + beta, 16));
     if (gyro) {
         /* nominal gyro axes: allowance per rad/s of |w|_1, in Q16 */
-        d->runc_q16 = (int32_t)llround(ldexp(fdi_rate_unc(q, cn[QUAD_ROW_R]), 16));
+        d->runc_q16 = (int32_t)dmath_llround(dmath_ldexp(fdi_rate_unc(q, cn[QUAD_ROW_R]), 16));
     }
     /* the noise refinement (fdi.c fdi_refine) learns from the residual's own
      * spread: not where the rate allowance shrinks it in turns */
@@ -299,15 +302,15 @@ static int32_t fdi_build_detect(fdi_quad_par_t *d, const cal_quad_t *q, double c
     const double rcl = 17.0 * sq;
     d->rclip = rcl < 2147483647.0 ? fdi_ceil(rcl) : 2147483647;
     uint32_t sh = 0u;
-    while (sh < 30u && ldexp((double)d->rclip, (int)sh + 1) < 2147483647.0) {
+    while (sh < 30u && dmath_ldexp((double)d->rclip, (int)sh + 1) < 2147483647.0) {
         sh++;
     }
     d->isig_sh = sh;
-    const double m = ldexp(1.0, 48 - (int)sh) / sq;
+    const double m = dmath_ldexp(1.0, 48 - (int)sh) / sq;
     if (!(m >= 1.0 && m < 2147483647.0)) {
         return fdi_fail(where, -SINS_ECAL_FIXED, "noise", -1);
     }
-    d->isig_m = (int32_t)llround(m);
+    d->isig_m = (int32_t)dmath_llround(m);
     return SINS_OK;
 }
 
@@ -346,7 +349,7 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
     d->has_resid = diag;
     d->fs = nom->fs_counts;
     d->raw_sums = gyro;
-    const double blk = ldexp(1.0, (int)FDI_BLOCK_LOG2);
+    const double blk = dmath_ldexp(1.0, (int)FDI_BLOCK_LOG2);
     for (uint32_t j = 0u; j < QUAD_N; j++) {
         d->d2_thr[j] = fdi_ceil(3.0 * sqrt(6.0) * sig[j]);
         double p = 1.0 / (2.0 * sig[j] * sqrt(SINS_PI));
@@ -368,12 +371,12 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
             d->stuck_n[j] = (uint16_t)(blocks < 2u ? 2u : (blocks > 12u ? 12u : blocks));
         }
         const double sm = sig[j] / sqrt(blk);
-        d->bsum_q4[j] = (int64_t)llround(16.0 * blk * q->bias[j]);
+        d->bsum_q4[j] = (int64_t)dmath_llround(16.0 * blk * q->bias[j]);
         /* quiet bound: Earth rate, 5 sigma of the block mean, the floor of 3
          * thermal-fit residuals (the bias the model may miss) */
-        d->tol_lo_q4[j] = (int64_t)llround(
+        d->tol_lo_q4[j] = (int64_t)dmath_llround(
             16.0 * blk * (FDI_EARTH_RATE_RADS * q->scale[j] + 5.0 * sm + 3.0 * fl->tres[j]));
-        d->tol_still_q4[j] = (int64_t)llround(16.0 * blk * FDI_STILL_RATE_RADS * q->scale[j]);
+        d->tol_still_q4[j] = (int64_t)dmath_llround(16.0 * blk * FDI_STILL_RATE_RADS * q->scale[j]);
     }
     if (!diag) {
         /* no parity, no reconfiguration (alt[k].ok false); the lever arm
@@ -387,7 +390,7 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
     {
         /* the bias wander allowance over the floored threshold (issue 16) */
         const double sr = sqrt(fdi_ss(cn[QUAD_ROW_R], sig, QUAD_N));
-        fdi_wander_build(q, cn, sr, ldexp(sr, (int)frac), rate_hz, d);
+        fdi_wander_build(q, cn, sr, dmath_ldexp(sr, (int)frac), rate_hz, d);
     }
     static const double one[QUAD_N] = {1.0, 1.0, 1.0, 1.0};
     const double rr = fdi_ss(cn[QUAD_ROW_R], one, QUAD_N);
@@ -419,12 +422,12 @@ int32_t fdi_build_quad(uint32_t qi, const cal_quad_t *q, const cal_nominal_t *no
                 for (uint32_t j = 0u; j < QUAD_N; j++) {
                     v += ca[i][j] * ca[b][j] * sig[j] * sig[j];
                 }
-                v = ldexp(v / blk, (int)frac + (int)frac); /* Q(2F) of the block mean */
-                v = ldexp(v, 40 - 2 * (int)frac);          /* as Q40 in output units^2 */
+                v = dmath_ldexp(v / blk, (int)frac + (int)frac); /* Q(2F) of the block mean */
+                v = dmath_ldexp(v, 40 - 2 * (int)frac);          /* as Q40 in output units^2 */
                 if (!(v < 1099511627776.0)) {
                     return fdi_fail(where, -SINS_ECAL_NOISE, "noise", -1);
                 }
-                alt->cov_q40[i][b] = (int64_t)llround(v);
+                alt->cov_q40[i][b] = (int64_t)dmath_llround(v);
             }
         }
         if (fdi_q(sqrt(fl->ex2 + fdi_ss(gk, one, 3u) * fl->parity * fl->parity), 20, 2147483647.0,

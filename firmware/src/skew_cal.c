@@ -11,6 +11,7 @@
 #include "sins/cal.h"
 #include "sins/fdi.h"
 #include "sins/fdi_cal.h"
+#include "dmath.h"
 
 /* The compensation is switched on when the skew's own estimate (the
  * centred derivative, which shares no sample's noise with r) is this many
@@ -29,7 +30,7 @@ static bool skew_k0(const quad_coef_t *q, int32_t k0_q30[3])
     double inv[3][3];
     for (uint32_t i = 0u; i < 3u; i++) {
         for (uint32_t j = 0u; j < 3u; j++) {
-            m[i][j] = ldexp((double)q->c[i][j], -30);
+            m[i][j] = dmath_ldexp((double)q->c[i][j], -30);
         }
     }
     if (cal_inv3((const double(*)[3])m, inv) == 0.0) {
@@ -38,12 +39,12 @@ static bool skew_k0(const quad_coef_t *q, int32_t k0_q30[3])
     for (uint32_t j = 0u; j < 3u; j++) {
         double k = 0.0;
         for (uint32_t i = 0u; i < 3u; i++) {
-            k -= ldexp((double)q->c[QUAD_ROW_R][i], -30) * inv[i][j];
+            k -= dmath_ldexp((double)q->c[QUAD_ROW_R][i], -30) * inv[i][j];
         }
         if (!(fabs(k) < 1.9)) {
             return false;
         }
-        k0_q30[j] = (int32_t)llround(ldexp(k, 30));
+        k0_q30[j] = (int32_t)dmath_llround(dmath_ldexp(k, 30));
     }
     return true;
 }
@@ -54,11 +55,11 @@ static int64_t skew_ny2(const quad_coef_t *q, const cal_quad_t *cq, bool gyro)
 {
     double v = 0.0;
     for (uint32_t j = 0u; j < 3u; j++) {
-        const double c = ldexp((double)q->c[QUAD_ROW_R][j], -(int)q->shift);
+        const double c = dmath_ldexp((double)q->c[QUAD_ROW_R][j], -(int)q->shift);
         const double nz = fdi_noise_counts(cq, j, gyro);
         v += c * c * nz * nz;
     }
-    return (v > 0.0 && v < 0x1p40) ? (int64_t)llround(v) : 0;
+    return (v > 0.0 && v < 0x1p40) ? (int64_t)dmath_llround(v) : 0;
 }
 
 void skew_build(const quad_coef_t *accel, const quad_coef_t *gyro, const cal_quad_t *ca, const cal_quad_t *cg,
@@ -138,14 +139,14 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
         /* the skew's own estimate: alpha = tau / T from r_{n-3} against the
          * centred derivative at n - 3 (no sample in common with r_{n-3}) */
         const double alpha = rd / dd;
-        const double var_e = fmax(rr - alpha * rd, rr * 1e-6) / n;
+        const double var_e = dmath_fmax(rr - alpha * rd, rr * 1e-6) / n;
         const double sd = sqrt(var_e / dd);
         const double per_ns = 1e9 / (double)cfg->rate_hz;
         if (fabs(alpha) > SKEW_T_ON * sd && fabs(alpha) < 1.0) {
             sig = true;
             alpha_sig = alpha;
-            s->tau_ns = (int32_t)lround(alpha * per_ns);
-            s->tau_sd_ns = (int32_t)fmax(1.0, round(sd * per_ns));
+            s->tau_ns = (int32_t)dmath_llround(alpha * per_ns);
+            s->tau_sd_ns = (int32_t)dmath_fmax(1.0, dmath_round(sd * per_ns));
         }
     }
     bool on = false;
@@ -155,8 +156,8 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
         /* the Gram matrix from the decimated lag products (Toeplitz): not
          * positive definite by construction, so the ridge grows until it is */
         /* ridge = SKEW_RIDGE 8^t, below 1 */
-        for (uint32_t t = 0u; !solved && ldexp(SKEW_RIDGE, (int)(3u * t)) < 1.0; t++) {
-            const double ridge = ldexp(SKEW_RIDGE, (int)(3u * t));
+        for (uint32_t t = 0u; !solved && dmath_ldexp(SKEW_RIDGE, (int)(3u * t)) < 1.0; t++) {
+            const double ridge = dmath_ldexp(SKEW_RIDGE, (int)(3u * t));
             double g[SKEW_TAPS * (SKEW_TAPS + 1u) / 2u];
             double b[SKEW_TAPS];
             for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
@@ -191,9 +192,9 @@ static void skew_fit(const skew_cfg_t *cfg, const skew_quad_cfg_t *c, skew_quad_
     }
     s->comp = false;
     for (uint32_t i = 0u; i < SKEW_TAPS; i++) {
-        double v = on ? ldexp(h[i], 24) : 0.0;
-        v = fmin(fmax(v, -(double)SKEW_H_MAX_Q24), (double)SKEW_H_MAX_Q24);
-        s->h_q24[i] = (int32_t)llround(v);
+        double v = on ? dmath_ldexp(h[i], 24) : 0.0;
+        v = dmath_fmin(dmath_fmax(v, -(double)SKEW_H_MAX_Q24), (double)SKEW_H_MAX_Q24);
+        s->h_q24[i] = (int32_t)dmath_llround(v);
         s->comp = s->comp || s->h_q24[i] != 0;
     }
 }
@@ -232,7 +233,7 @@ int32_t skew_estimate_ns(const skew_state_t *s, int32_t *sd_ns)
         return 0;
     }
     if (sd_ns != NULL) {
-        *sd_ns = (int32_t)fmax(1.0, round(1.0 / sqrt(wsum)));
+        *sd_ns = (int32_t)dmath_fmax(1.0, dmath_round(1.0 / sqrt(wsum)));
     }
-    return (int32_t)lround(v / wsum);
+    return (int32_t)dmath_llround(v / wsum);
 }

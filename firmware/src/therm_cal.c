@@ -1,7 +1,7 @@
 /*
  * therm_cal.c - the thermal compensation's configuration, built when a
  * calibration is admitted (see sins/therm_cal.h). Cold path: double, only
- * correctly rounded operations (+, -, *, /, ldexp, frexp, llround), so the
+ * correctly rounded operations (+, -, *, /, and dmath.h's exact ldexp, frexp, llround), so the
  * host and the Cortex-M derive the same integers.
  */
 #include "sins/therm_cal.h"
@@ -11,6 +11,7 @@
 
 #include "fx.h"
 #include "scratch.h"
+#include "dmath.h"
 
 static int32_t therm_fail(cal_where_t *w, int32_t err, int32_t index)
 {
@@ -32,15 +33,14 @@ static bool therm_poly(const double c[CAL_POLY_MAX], uint8_t deg, therm_poly_t *
 {
     double maxabs = 0.0;
     for (uint32_t k = 0u; k < deg && k < THERM_DEG_MAX; k++) {
-        maxabs = fmax(maxabs, fabs(ldexp(c[k], 8 * (int)(k + 1u))));
+        maxabs = dmath_fmax(maxabs, fabs(dmath_ldexp(c[k], 8 * (int)(k + 1u))));
     }
-    int e = 0;
-    (void)frexp(maxabs, &e); /* 0: e 0, m 30 */
+    const int e = dmath_frexp_exp(maxabs); /* 0: e 0, m 30 */
     const int m = 30 - e;
     p->m = (uint8_t)(m > 62 ? 62 : m);
     pa->m = p->m;
     for (uint32_t k = 0u; k < THERM_DEG_MAX; k++) {
-        const int32_t v = (k < deg) ? (int32_t)llround(ldexp(c[k], 8 * (int)(k + 1u) + (int)p->m)) : 0;
+        const int32_t v = (k < deg) ? (int32_t)dmath_llround(dmath_ldexp(c[k], 8 * (int)(k + 1u) + (int)p->m)) : 0;
         p->a[k] = v; /* |v| <= 2^30 */
         pa->a[k] = v < 0 ? -v : v;
     }
@@ -65,12 +65,12 @@ int32_t therm_build_quad(const cal_quad_t *q, const cal_nominal_t *nom, therm_qu
     }
     t->on = true;
     t->present = nom->present;
-    t->tref_q38 = (int64_t)llround(ldexp(m->t_ref_c, 38));
+    t->tref_q38 = (int64_t)dmath_llround(dmath_ldexp(m->t_ref_c, 38));
     /* the clamping range in centi-degrees (rounded: within 0.005 C of the
      * model's), and the largest |u| the board computes there: the integer u
      * of therm_update at both ends, plus 2 LSB */
-    t->tmin_cdeg = (int32_t)llround(m->t_min_c * 100.0);
-    t->tmax_cdeg = (int32_t)llround(m->t_max_c * 100.0);
+    t->tmin_cdeg = (int32_t)dmath_llround(m->t_min_c * 100.0);
+    t->tmax_cdeg = (int32_t)dmath_llround(m->t_max_c * 100.0);
     int64_t umax = 0;
     for (uint32_t e = 0u; e < 2u; e++) {
         const int64_t u = fx_asr((int64_t)(e == 0u ? t->tmin_cdeg : t->tmax_cdeg) * THERM_U_MUL - t->tref_q38,
@@ -101,7 +101,7 @@ int32_t therm_build_quad(const cal_quad_t *q, const cal_nominal_t *nom, therm_qu
             !(m->resid[j] >= 0.0 && m->resid[j] < THERM_PB_MAX_COUNTS)) {
             return therm_fail(where, -SINS_ECAL_THERMAL, (int32_t)j);
         }
-        t->bias_q16[j] = (int64_t)llround(ldexp(q->bias[j], 16)); /* |bias| < fs < 2^24 */
+        t->bias_q16[j] = (int64_t)dmath_llround(dmath_ldexp(q->bias[j], 16)); /* |bias| < fs < 2^24 */
     }
     return SINS_OK;
 }

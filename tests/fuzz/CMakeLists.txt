@@ -18,7 +18,7 @@ include_directories(${ROOT}/host-sim/formats/include ${ROOT}/firmware/include ${
 file(GLOB SINS_CORE_SRC ${ROOT}/firmware/src/quad.c ${ROOT}/firmware/src/lever.c ${ROOT}/firmware/src/fdi.c
      ${ROOT}/firmware/src/cal.c ${ROOT}/firmware/src/cal_six.c
      ${ROOT}/firmware/src/fdi_cal.c ${ROOT}/firmware/src/admit.c ${ROOT}/firmware/src/errors.c
-     ${ROOT}/firmware/src/scratch.c ${ROOT}/firmware/src/therm.c ${ROOT}/firmware/src/therm_cal.c
+     ${ROOT}/firmware/src/scratch.c ${ROOT}/firmware/src/dmath.c ${ROOT}/firmware/src/therm.c ${ROOT}/firmware/src/therm_cal.c
      ${ROOT}/firmware/src/gsens.c ${ROOT}/firmware/src/skew.c ${ROOT}/firmware/src/skew_cal.c)
 # the recording reader takes the gravity range from the core (cal_g_ok)
 add_executable(fuzz_rec fuzz_rec.c ${ROOT}/host-sim/formats/rec.c ${SINS_CORE_SRC})

@@ -15,12 +15,13 @@ add_test(NAME qemu.replay_matches_host
 # each budget is the target, with what it is made of). One test per budget,
 # so that a met one stays a plain pass; a target missed this round is an
 # expected failure (its XFAIL line names the figure), never a raised budget.
-# ram (17088 B against 16384) and like-for-like (489.1 against the float32
-# build's 438.0) were met before the merges of issue 21's inter-chip skew
-# (its estimator's state, +672 B, and its inline per-sample phase test),
-# issue 23's g-sensitivity and the raw capture: missed this round
-# (docs/performance.md).
-set(_mcu_budgets_missed flash ram icount-demo icount-mix like-for-like)
+# like-for-like (489.1 against the float32 build's 438.0) was met before
+# the merges of issue 21's inter-chip skew (its inline per-sample phase
+# test), issue 23's g-sensitivity and the raw capture: missed this round
+# (docs/performance.md). ram, missed after those merges (17088 B), is met
+# again (16328 B: the scratch shared by the admission's steps, no third
+# sins_cal_t, no newlib errno).
+set(_mcu_budgets_missed flash icount-demo icount-mix like-for-like)
 foreach(check heap heap-detects stack flash ram icount-demo icount-mix like-for-like)
   if(check IN_LIST _mcu_budgets_missed)
     set(_mode xfail)

@@ -10,7 +10,8 @@ m4=$root/tests/calib/m4
 mkdir -p "$work"
 arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -Os -ffp-contract=off \
     -std=c11 -Wall -Wextra -Werror -I"$root/firmware/include" -nostartfiles --specs=nano.specs \
-    -T "$m4/m4.ld" "$m4/m4_bench.c" "$root/firmware/src/cal_six.c" "$root/firmware/src/cal.c" "$root/firmware/src/scratch.c" -lm \
+    -T "$m4/m4.ld" "$m4/m4_bench.c" "$root/firmware/src/cal_six.c" "$root/firmware/src/cal.c" \
+    "$root/firmware/src/dmath.c" "$root/firmware/src/scratch.c" -lm \
     -o "$work/m4_bench.elf"
 rm -f "$work/m4_semi.txt"
 timeout 60 qemu-system-arm -M mps2-an386 -nographic -icount shift=0 -kernel "$work/m4_bench.elf" \

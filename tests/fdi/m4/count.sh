@@ -12,7 +12,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 "$opt" -ffp-contract=off \
     -DNDEBUG -DWITH_POS="$pos" -I"$fw/include" "$here/main.c" "$fw/src/fdi.c" "$fw/src/fdi_cal.c" \
-    "$fw/src/cal.c" "$fw/src/scratch.c" "$fw/src/quad.c" "$fw/src/lever.c" \
+    "$fw/src/cal.c" "$fw/src/dmath.c" "$fw/src/scratch.c" "$fw/src/quad.c" "$fw/src/lever.c" \
     "$fw/src/admit.c" -T "$here/link.ld" -nostartfiles --specs=nano.specs \
     --specs=nosys.specs -lm -o "$tmp/t.elf" 2> >(grep -v "is not implemented" >&2)
 # the program ends on a breakpoint QEMU cannot take: it stops there
