@@ -4,6 +4,8 @@
  */
 #include "sins/calmode.h"
 
+#include <string.h>
+
 static int32_t calmode_clip_dev(int32_t m, int32_t ref)
 {
     const int64_t d = (int64_t)m - ref;
@@ -110,10 +112,10 @@ static void calmode_turn_end(calmode_t *cm, const calmode_acc_t *a)
     if (cm->have_prev && !cm->run_avg.bad && cm->run_avg.n > 0u && cm->n_turns < CALMODE_TURNS_MAX) {
         calmode_turn_t *t = &cm->turn[cm->n_turns];
         t->run = cm->run_avg;
-        for (uint32_t j = 0u; j < 3u; j++) {
-            t->ga_q8[j] = cm->prev_q8[j];
-            t->gb_q8[j] = m[j];
-        }
+        /* distinct members of *cm: memcpy (GCC made the loop a memmove,
+         * 256 bytes of flash for this alone) */
+        memcpy(t->ga_q8, cm->prev_q8, sizeof t->ga_q8);
+        memcpy(t->gb_q8, m, sizeof t->gb_q8);
         cm->n_turns++;
     }
     for (uint32_t j = 0u; j < 3u; j++) {
