@@ -29,9 +29,10 @@ qe=$xb/bin/sins-qemu.elf
 # store, the upload, the ICM-42688 driver, CAN and DroneCAN).
 FLASH_MAX=49152
 # RAM, issue 13's ceiling: .data + .bss + the reserved stack (1280 B) of
-# sins-fw.elf (the calibration in force and its copies, the FDI state of
-# both quads, the increments, the calibration mode's accumulators and
-# turns, the cold-path scratch, the sample ring, FIFO buffers, CAN queue).
+# sins-fw.elf (the calibration in force and calibration mode's result, the
+# pipeline configuration and the FDI state of both quads, the increments,
+# the calibration mode's accumulators and turns, the cold-path scratch, the
+# sample ring, FIFO buffers, CAN queue).
 RAM_MAX=16384
 # Stack (issue 6's target: 1 KiB for the sample path's deepest chain plus
 # an ISR, kept as the image budget with the upload's admission): the
