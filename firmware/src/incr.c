@@ -93,8 +93,11 @@ static int32_t incr_div(int64_t x, uint32_t d)
     return neg ? (int32_t)-v : (int32_t)v;
 }
 
-/* The interval's end: the corrections converted and added, the means. */
-static void incr_finish(incr_state_t *s, const sins_output_t *o, sins_interval_t *iv)
+/* The interval's end: the corrections converted and added, the means. Out
+ * of line: inlined, the sums and counters it reads stay live across the
+ * per-sample step, whose 64-bit adds then go through the stack (about 12
+ * instructions per sample, docs/performance.md). */
+__attribute__((noinline)) static void incr_finish(incr_state_t *s, const sins_output_t *o, sins_interval_t *iv)
 {
     const uint32_t t2 = 2u * s->t_len; /* < 2^20: t_len <= INCR_T_MAX_US */
     for (uint32_t i = 0u; i < 3u; i++) {
