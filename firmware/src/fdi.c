@@ -113,6 +113,19 @@ static void fdi_eval(const fdi_quad_cfg_t *c, fdi_quad_state_t *q)
     }
 }
 
+/* fx_clip(v, lim) for 0 <= lim <= INT32_MAX, span = 2 lim (< 2^32): one
+ * unsigned compare when |v| <= lim (v + lim mod 2^32 in [0, 2 lim]; a v
+ * beyond lim on either side lands above 2 lim), the usual case. Here, not
+ * in fx.h: fx_clip written so made GCC lay out fdi_quad_step worse (+17
+ * instructions per sample, docs/performance.md). */
+static inline int32_t fdi_clip(int32_t v, int32_t lim, uint32_t span)
+{
+    if ((uint32_t)v + (uint32_t)lim <= span) {
+        return v;
+    }
+    return v > 0 ? lim : -lim;
+}
+
 /* One check of the per-sensor tests (every other sample; n counts the
  * checks): the change-OR of every sensor (any int32 count), one second
  * difference of the checked sequence (the sensor n mod 4, clipped to +-fs
@@ -122,12 +135,14 @@ static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int3
                         uint32_t err4, uint32_t n)
 {
     const uint32_t jn = n & 3u;
-    const int32_t d2 = fx_clip(raw[jn], c->p.fs) - 2 * fx_clip(q->prev1[jn], c->p.fs) + q->prev2[jn];
+    const int32_t fs = c->p.fs;
+    const uint32_t span = 2u * (uint32_t)fs;
+    const int32_t d2 = fdi_clip(raw[jn], fs, span) - 2 * fdi_clip(q->prev1[jn], fs, span) + q->prev2[jn];
     if (fdi_abs32(d2) > c->p.d2_thr[jn]) {
         q->out_n[jn] = fdi_inc16(q->out_n[jn]);
     }
     const uint32_t jk = (n + 2u) & 3u; /* tested two samples from now */
-    q->prev2[jk] = fx_clip(raw[jk], c->p.fs);
+    q->prev2[jk] = fdi_clip(raw[jk], fs, span);
     /* unrolled (the per-sample cost, docs/performance.md) */
     const int32_t v0 = raw[0];
     const int32_t v1 = raw[1];
@@ -161,6 +176,15 @@ static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int3
     }
 }
 
+/* A CUSUM sum kept in [0, 2h]: one unsigned compare when it is inside. */
+static inline int32_t fdi_cusum_clamp(int32_t v)
+{
+    if ((uint32_t)v <= 2u * FDI_CUSUM_H_Q16) {
+        return v;
+    }
+    return (v < 0) ? 0 : 2 * FDI_CUSUM_H_Q16;
+}
+
 /* Threshold and CUSUM on the residual. r is clipped to 17 sigma_r, shifted
  * left by isig_sh (stays < 2^31) and scaled by the factor in force: z =
  * hi32(rc' * isig_m), Q16 sigma, |z| <= 17 * 2^16 / f_min < 2^21, then
@@ -170,15 +194,16 @@ static void fdi_sensors(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, const int3
 static bool fdi_detect(const fdi_quad_cfg_t *c, fdi_quad_state_t *q, q31_t r, fdi_quad_status_t *st)
 {
     const bool over = fdi_abs32(r) > q->thr_q; /* saturated at INT32_MAX: fdi_thresholds */
-    const int32_t rc = fx_clip(r, c->p.rclip);
+    const int32_t rclip = c->p.rclip;
+    const int32_t rc = fdi_clip(r, rclip, 2u * (uint32_t)rclip);
     int32_t z = (int32_t)fx_asr_b((int64_t)(rc * (int32_t)(1u << c->p.isig_sh)) * q->isig_m, 32u);
-    z = fx_clip(z, FDI_Z_CLIP_Q16);
+    z = fdi_clip(z, FDI_Z_CLIP_Q16, 2u * FDI_Z_CLIP_Q16);
     q->zs += z;
     q->zz += (uint64_t)((int64_t)z * z);
     int32_t p = q->cus_p + z - q->cus_k_q16; /* reference < 2^21 */
     int32_t n = q->cus_n - z - q->cus_k_q16;
-    p = (p < 0) ? 0 : ((p > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : p);
-    n = (n < 0) ? 0 : ((n > 2 * FDI_CUSUM_H_Q16) ? 2 * FDI_CUSUM_H_Q16 : n);
+    p = fdi_cusum_clamp(p);
+    n = fdi_cusum_clamp(n);
     q->cus_p = p;
     q->cus_n = n;
     st->z_q16 = z;
