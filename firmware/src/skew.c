@@ -9,7 +9,6 @@
 #include "fx.h"
 
 _Static_assert(SKEW_TAPS == 8u, "the ring index wraps with & 7");
-_Static_assert(FDI_NONE == 0xFFu && FDI_ACCEL == 0u && FDI_GYRO == 1u, "skew_step in sins/skew.h");
 _Static_assert(SKEW_LAT == 3u, "the residual history holds four samples");
 _Static_assert(SKEW_DEC == 32u && SKEW_DEC >= SKEW_TAPS + 2u, "the phases skipped without the compensation");
 
@@ -19,10 +18,12 @@ _Static_assert(SKEW_DEC == 32u && SKEW_DEC >= SKEW_TAPS + 2u, "the phases skippe
  * differences: a3, a2 + a3, a1 + a2 + a3, and the mirror. */
 static const int32_t skew_dc_q14[6] = {2483, -3473, 11711, 11711, -3473, 2483};
 
-void skew_quad_step(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph, bool iso_none,
-                    bool quiet)
+void skew_quad_step(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph,
+                    const fdi_state_t *f, uint32_t qi)
 {
     const bool take = ph == 0u;
+    const bool iso_none = f->q[qi].iso == FDI_NONE;
+    const bool quiet = f->st.q[qi].parity == 0u;
     int64_t acc = (int64_t)c->k0_q30[0] * o->x[0];
     acc += (int64_t)c->k0_q30[1] * o->x[1];
     acc += (int64_t)c->k0_q30[2] * o->x[2];

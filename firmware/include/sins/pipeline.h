@@ -134,8 +134,7 @@ SINS_ALWAYS_INLINE void pipe_step(const pipe_cfg_t *c, pipe_state_t *s, const pi
         lever_step(&c->lever, &s->lever, s->fdi.q[FDI_ACCEL].iso, &qg, &qa);
     }
     if (c->skew.on) {
-        skew_step(&c->skew, &s->skew, &qa, &qg, s->fdi.q[FDI_ACCEL].iso, s->fdi.q[FDI_GYRO].iso,
-                  s->fdi.st.q[FDI_ACCEL].parity != 0u, s->fdi.st.q[FDI_GYRO].parity != 0u);
+        skew_step(&c->skew, &s->skew, &qa, &qg, &s->fdi);
     }
     flags |= fdi_step(&c->fdi, &s->fdi, in->t_us, in->raw_a, raw_g, in->read_err, &qa, &qg);
     /* reconfigured quads have no parity left: their residual is not published */

@@ -25,6 +25,7 @@
 #ifndef SINS_SKEW_H
 #define SINS_SKEW_H
 
+#include "fdi.h"
 #include "quad.h"
 #include "sins_types.h"
 
@@ -76,9 +77,12 @@ typedef struct {
     uint32_t n;                 /* samples since the load (mod 2^32) */
 } skew_state_t;
 
-/* One quad's step (skew.c) at phase ph of SKEW_DEC. */
-void skew_quad_step(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph, bool iso_none,
-                    bool quiet);
+/* One quad's step (skew.c) at phase ph of SKEW_DEC; f: the detector's
+ * state before this sample's step, qi the quad (FDI_ACCEL, FDI_GYRO): its
+ * isolated sensor and its parity alarm on the last sample (no sums while a
+ * fault may be present), read here, only on the samples that need them. */
+void skew_quad_step(const skew_quad_cfg_t *c, skew_quad_state_t *s, quad_out_t *o, uint32_t ph,
+                    const fdi_state_t *f, uint32_t qi);
 
 /* Whether quad state s needs phase ph: always with the compensation in
  * force, else only the SKEW_TAPS + 2 phases up to its sums' (phase 0);
@@ -93,21 +97,20 @@ static inline bool skew_due(skew_quad_state_t *s, uint32_t ph)
 }
 
 /* Per sample, after the lever-arm step and before the detector: the
- * quad's sums, then its residual compensated (qa->r, qg->r). iso_*: the
- * isolated sensor of each quad (FDI_NONE: none), hold_*: the quad's parity
- * alarm on the last sample (no sums while a fault may be present). Inline:
- * most samples only test the phase. */
+ * quad's sums, then its residual compensated (qa->r, qg->r). f: the
+ * detector's state (skew_quad_step). Inline: most samples only test the
+ * phase. */
 SINS_ALWAYS_INLINE void skew_step(const skew_cfg_t *c, skew_state_t *s, quad_out_t *qa, quad_out_t *qg,
-                                  uint8_t iso_a, uint8_t iso_g, bool hold_a, bool hold_g)
+                                  const fdi_state_t *f)
 {
     const uint32_t ph = s->n & (SKEW_DEC - 1u);
     const uint32_t phg = (ph + SKEW_DEC / 2u) & (SKEW_DEC - 1u); /* the gyro's sums half a cycle later */
     s->n++;
     if (c->q[0].on && skew_due(&s->q[0], ph)) {
-        skew_quad_step(&c->q[0], &s->q[0], qa, ph, iso_a == 0xFFu, !hold_a);
+        skew_quad_step(&c->q[0], &s->q[0], qa, ph, f, FDI_ACCEL);
     }
     if (c->q[1].on && skew_due(&s->q[1], phg)) {
-        skew_quad_step(&c->q[1], &s->q[1], qg, phg, iso_g == 0xFFu, !hold_g);
+        skew_quad_step(&c->q[1], &s->q[1], qg, phg, f, FDI_GYRO);
     }
 }
 
