@@ -93,6 +93,7 @@ double normal_gravity(double lat_deg, double h_m);
 struct LsqOptions {
     const char *positions = nullptr;  // --positions FILE: absolute positions from a board description
     const char *eval_stills = nullptr;  // --eval-stills FILE: the gyro fit on given still intervals
+    bool no_gsens = false;              // --no-gsens: no gyro g-sensitivity fitted (held at zero)
 };
 
 // The least-squares calibration of both quads from a hand-turned recording:

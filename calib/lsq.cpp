@@ -20,17 +20,28 @@ void lsq_run(const Data &d, Segmentation &sg, double g, const cal_board_t &board
     cal.accel.has_resid = lsq_accel_loo(d, ps, g, board.accel, fit, params, &cal.accel.resid);
     GyroLsq gy;
     if (board.gyro.present != 0 && d.gyro()) {
-        gy = lsq_gyro(d, sg, cal, board.gyro, params, warnings);
+        gy = lsq_gyro(d, sg, opt, cal, board.gyro, params, warnings);
         lsq_positions(d, gy, opt, cal, params, warnings);
         if (d.has(REC_G0)) {
             // the gyro's: the parity residual (row r of cal_quad_rows) of
-            // each still pose's mean (in-sample: the stills are in the fit)
+            // each still pose's mean (in-sample: the stills are in the fit),
+            // compensated as the board compensates (gyro.gsens, when
+            // written: m_j - s_j gsens_j . f, f the pose's corrected accel
+            // triad)
             double c[QUAD_N][QUAD_N], o[QUAD_N];
             cal_quad_rows(&cal.gyro, true, c, o);
             double s2 = 0;
             for (const Pose &p : ps) {
+                const Eigen::Vector3d f =
+                    correct(cal.accel, Eigen::Vector3d(p.mean[REC_AX], p.mean[REC_AY], p.mean[REC_AZ]));
                 double r = o[QUAD_ROW_R];
-                for (int j = 0; j < 4; j++) r += c[QUAD_ROW_R][j] * p.mean[REC_GX + j];
+                for (int j = 0; j < 4; j++) {
+                    const double dj = cal.has_gsens ? cal.gyro.scale[j] * (cal.gsens[j][0] * f[0] +
+                                                                           cal.gsens[j][1] * f[1] +
+                                                                           cal.gsens[j][2] * f[2])
+                                                    : 0.0;
+                    r += c[QUAD_ROW_R][j] * (p.mean[REC_GX + j] - dj);
+                }
                 s2 += r * r;
             }
             cal.gyro.resid.parity = std::sqrt(s2 / double(ps.size()));

@@ -62,6 +62,7 @@ struct StillRun {
     size_t i0 = 0, i1 = 0;  // [i0, i1)
     int pose = -1;
     Eigen::Vector3d g_unit = Eigen::Vector3d::Zero();
+    Eigen::Vector3d f_mean = Eigen::Vector3d::Zero();     // specific force, m/s^2 (calibrated accel frame)
     Eigen::Vector3d gyro_mean = Eigen::Vector3d::Zero();  // counts
     double n = 0;
 };
@@ -82,15 +83,21 @@ struct GyroLsq {
     std::vector<Turn> turns;
     Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // rows: unit axes, accel frame
     Eigen::Vector3d s = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+    // the g-sensitivity as written (H = D G, counts per m/s^2: the rate is
+    // A (m - b - H f)); zero when none is written (not fitted, or not
+    // significant)
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     bool fitted = false;
 };
 
 // The gyro triad from the turns (axes, scales, biases in the accelerometers'
-// frame), then G_0 against the calibrated triad; writes cal.gyro and params.
-// Refuses turns about too few axes or too few turns. cal.accel must hold
-// the calibrated accel quad.
-GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
-                 json_t *params, json_t *warnings);
+// frame) and, jointly, the triad's g-sensitivity from the still poses and
+// the turns; then G_0 (and its g-sensitivity) against the calibrated
+// triad; writes cal.gyro (and cal.gsens when significant, docs/calibration.md
+// "Gyro g-sensitivity") and params. Refuses turns about too few axes or too
+// few turns. cal.accel must hold the calibrated accel quad.
+GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, const LsqOptions &opt, sins_cal_t &cal,
+                 const cal_nominal_t &nom, json_t *params, json_t *warnings);
 
 // --eval-stills FILE: the fitted triad on still intervals given from
 // outside (another tool's, e.g. imu_tk's), evaluated, not fitted: across

@@ -20,12 +20,21 @@ constexpr double kCondMax = 1e8;       // column-scaled J^T J
 constexpr double kHuber = 2.5;         // robust loss: quadratic within 2.5 sigma
 constexpr double kEdgeAlpha = 1e-3;    // still edges: false-cut probability per run
 constexpr double kEdgeWinS = 0.02;     // still edges: moving mean over 20 ms (at least 4 samples)
-constexpr int kNp = 12;                // a[6] (axes), s[3], b[3]
+constexpr int kNt = 12;                // the triad: a[6] (axes), s[3], b[3]
+constexpr int kNp = kNt + 9;           // and h[9]: h[3 i + j] = s_i g_ij, counts per m/s^2
+// g-sensitivity (docs/calibration.md "Gyro g-sensitivity"): fitted when the
+// still runs' specific forces spread at least kGsensSpreadMin g RMS about
+// their weakest direction, written when the fit is significant (joint
+// chi-square at kGsensAlpha).
+constexpr double kGsensSpreadMin = 0.2;
+constexpr double kGsensZ = 3.090;      // the normal quantile of 1 - kGsensAlpha
+constexpr double kGsensAlpha = 1e-3;
+const Eigen::Matrix3d kH0 = Eigen::Matrix3d::Zero();
 
-using Vec12 = Eigen::Matrix<double, kNp, 1>;
-using Mat12 = Eigen::Matrix<double, kNp, kNp>;
+using VecP = Eigen::Matrix<double, kNp, 1>;
+using MatP = Eigen::Matrix<double, kNp, kNp>;
 
-Eigen::Matrix3d axes_of(const Vec12 &th)
+Eigen::Matrix3d axes_of(const VecP &th)
 {
     Eigen::Matrix3d K;
     K.row(0) = Eigen::RowVector3d(1, th[0], th[1]).normalized();
@@ -40,16 +49,29 @@ Eigen::Matrix3d a_of(const Eigen::Matrix3d &K, const Eigen::Vector3d &s)
     return K.inverse() * s.cwiseInverse().asDiagonal();
 }
 
-Eigen::Matrix3d a_of(const Vec12 &th) { return a_of(axes_of(th), th.segment<3>(6)); }
+Eigen::Matrix3d a_of(const VecP &th) { return a_of(axes_of(th), th.segment<3>(6)); }
+
+// H = D G (row i: s_i g_i, counts per m/s^2): the counts gyro i adds per
+// m/s^2 of specific force, so that omega = A (m - b - H f).
+Eigen::Matrix3d h_of(const VecP &th)
+{
+    Eigen::Matrix3d H;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) H(i, j) = th[kNt + 3 * i + j];
+    return H;
+}
 
 // The samples the fit reads: times (s), gyro counts, and the counts
 // interpolated at the middle of each sample interval (cubic Lagrange
 // through samples i-1 .. i+2: fourth-order midpoint values for the
 // Runge-Kutta step; linear in the counts, so A (mid - b) is the rate).
+// With the specific force f (the calibrated accel triad, m/s^2) of each
+// sample and at each midpoint likewise, for the g-sensitivity.
 struct Series {
     std::vector<double> t;
     std::vector<Eigen::Vector3d> m;
     std::vector<Eigen::Vector3d> mid;  // mid[i]: at (t[i] + t[i+1]) / 2
+    std::vector<Eigen::Vector3d> f, fmid;
 };
 
 inline Eigen::Vector4d qmul_vec(const Eigen::Vector4d &q, const Eigen::Vector3d &w)
@@ -66,9 +88,9 @@ Eigen::Matrix3d rot_of(const Eigen::Vector4d &q)
     return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
 }
 
-// The counts at time x by Lagrange interpolation through the samples
-// i-1 .. i+2 (those inside the recording).
-Eigen::Vector3d counts_at(const Series &s, size_t i, double x)
+// The values v (counts, or forces) at time x by Lagrange interpolation
+// through the samples i-1 .. i+2 (those inside the recording).
+Eigen::Vector3d counts_at(const Series &s, const std::vector<Eigen::Vector3d> &v, size_t i, double x)
 {
     const size_t lo = i > 0 ? i - 1 : i;
     const size_t hi = std::min(s.t.size() - 1, i + 2);
@@ -77,14 +99,14 @@ Eigen::Vector3d counts_at(const Series &s, size_t i, double x)
         double l = 1.0;
         for (size_t k = lo; k <= hi; k++)
             if (k != j) l *= (x - s.t[k]) / (s.t[j] - s.t[k]);
-        y += l * s.m[j];
+        y += l * v[j];
     }
     return y;
 }
 
 // The series of a recording: times from its first sample, gyro counts,
-// midpoint counts.
-Series series_of(const Data &d)
+// midpoint counts, and the specific force under the accel calibration qa.
+Series series_of(const Data &d, const cal_quad_t &qa)
 {
     Series s;
     s.t.resize(d.n);
@@ -116,31 +138,45 @@ Series series_of(const Data &d)
             for (size_t i = 0; i < d.n; i++) s.t[i] = t0 + dt * double(i);
     }
     s.mid.resize(d.n);
-    for (size_t i = 0; i + 1 < d.n; i++) s.mid[i] = counts_at(s, i, 0.5 * (s.t[i] + s.t[i + 1]));
+    s.f.resize(d.n);
+    s.fmid.resize(d.n);
+    for (size_t i = 0; i < d.n; i++)
+        s.f[i] = correct(qa, Eigen::Vector3d(d.v[REC_AX][i], d.v[REC_AY][i], d.v[REC_AZ][i]));
+    for (size_t i = 0; i + 1 < d.n; i++) {
+        const double x = 0.5 * (s.t[i] + s.t[i + 1]);
+        s.mid[i] = counts_at(s, s.m, i, x);
+        s.fmid[i] = counts_at(s, s.f, i, x);
+    }
     return s;
 }
 
 // The rotation over samples [a, b]: C (body at a -> body at b, a vector in
 // frame b is C^T times it in frame a), by fourth-order Runge-Kutta on the
-// quaternion with midpoint rates from cubic interpolation. With M and P:
-// the integrals (trapezoidal) of C_f(t) (x) (m - b)^T and of C_f(t), C_f
-// the rotation from a to t, for the Jacobian.
+// quaternion with midpoint rates from cubic interpolation; the rate is
+// A (m - b - H f) (H: the g-sensitivity, counts per m/s^2). With M, P and
+// Q: the integrals (trapezoidal) of C_f(t) (x) (m - b - H f)^T, of C_f(t)
+// and of C_f(t) f_j(t) (Q's columns 3 j .. 3 j + 2), C_f the rotation from
+// a to t, for the Jacobian.
 Eigen::Matrix3d integrate(const Series &s, size_t a, size_t b, const Eigen::Matrix3d &A,
-                          const Eigen::Vector3d &bias, Eigen::Matrix<double, 3, 9> *M, Eigen::Matrix3d *P)
+                          const Eigen::Vector3d &bias, const Eigen::Matrix3d &H, Eigen::Matrix<double, 3, 9> *M,
+                          Eigen::Matrix3d *P, Eigen::Matrix<double, 3, 9> *Q)
 {
     Eigen::Vector4d q(1, 0, 0, 0);
     Eigen::Matrix3d Cprev = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d yprev = s.m[a] - bias;
+    Eigen::Vector3d yprev = s.m[a] - bias - H * s.f[a];
+    Eigen::Vector3d fprev = s.f[a];
     if (M != nullptr) {
         M->setZero();
         P->setZero();
+        Q->setZero();
     }
     Eigen::Vector3d w0 = A * yprev;
     for (size_t i = a; i < b; i++) {
         const double h = s.t[i + 1] - s.t[i];
-        const Eigen::Vector3d y1 = s.m[i + 1] - bias;
+        const Eigen::Vector3d f1 = s.f[i + 1];
+        const Eigen::Vector3d y1 = s.m[i + 1] - bias - H * f1;
         const Eigen::Vector3d w1 = A * y1;
-        const Eigen::Vector3d wm = A * (s.mid[i] - bias);
+        const Eigen::Vector3d wm = A * (s.mid[i] - bias - H * s.fmid[i]);
         const Eigen::Vector4d k1 = qmul_vec(q, w0);
         const Eigen::Vector4d k2 = qmul_vec(q + 0.5 * h * k1, wm);
         const Eigen::Vector4d k3 = qmul_vec(q + 0.5 * h * k2, wm);
@@ -156,8 +192,11 @@ Eigen::Matrix3d integrate(const Series &s, size_t a, size_t b, const Eigen::Matr
                 for (int c = 0; c < 3; c++)
                     M->col(3 * ax + c) += 0.5 * h * (Cprev.col(ax) * yprev[c] + C.col(ax) * y1[c]);
             *P += 0.5 * h * (Cprev + C);
+            for (int j = 0; j < 3; j++)
+                Q->block<3, 3>(0, 3 * j) += 0.5 * h * (Cprev * fprev[j] + C * f1[j]);
             Cprev = C;
         }
+        fprev = f1;
         yprev = y1;
         w0 = w1;
     }
@@ -185,15 +224,17 @@ struct Problem {
     double sig_w = 1e-3;            // still residual, one sample, rad/s
     double sig_t = 1e-3;            // turn residual, rad
     std::vector<double> w_run;      // robust weights of the stills
+    bool gsens = false;             // h fitted (else held at 0, its columns zero)
 };
 
 // Residuals (normalised: turn (3 each), then stills (3 each)) and, with J,
 // their Jacobian (analytic for the turns through the integrals M and P,
 // dA by differences of the 3x3).
-double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::MatrixXd *J, bool robust)
+double evaluate(const Problem &pb, const VecP &th, Eigen::VectorXd *r, Eigen::MatrixXd *J, bool robust)
 {
     const Eigen::Matrix3d A = a_of(th);
     const Eigen::Vector3d bias = th.segment<3>(9);
+    const Eigen::Matrix3d Hg = h_of(th);
     const auto &turns = *pb.turns;
     const auto &runs = *pb.runs;
     const Eigen::Index nr = Eigen::Index(3 * (turns.size() + runs.size()));
@@ -203,7 +244,7 @@ double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::M
     if (J != nullptr) {
         for (int j = 0; j < 9; j++) {
             const double hstep = j < 6 ? 1e-7 : 1e-7 * th[j];
-            Vec12 p1 = th, p2 = th;
+            VecP p1 = th, p2 = th;
             p1[j] += hstep;
             p2[j] -= hstep;
             dA[j] = (a_of(p1) - a_of(p2)) / (2 * hstep);
@@ -213,9 +254,10 @@ double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::M
     for (size_t k = 0; k < turns.size(); k++) {
         if (!pb.use_turn[k]) continue;
         const Turn &tn = turns[k];
-        Eigen::Matrix<double, 3, 9> M;
+        Eigen::Matrix<double, 3, 9> M, Q;
         Eigen::Matrix3d P;
-        const Eigen::Matrix3d C = integrate(*pb.s, tn.a, tn.b, A, bias, J ? &M : nullptr, J ? &P : nullptr);
+        const Eigen::Matrix3d C =
+            integrate(*pb.s, tn.a, tn.b, A, bias, Hg, J ? &M : nullptr, J ? &P : nullptr, J ? &Q : nullptr);
         const Eigen::Vector3d p = C.transpose() * runs[size_t(tn.from)].g_unit;
         const Eigen::Vector3d e = runs[size_t(tn.to)].g_unit - p;
         const double w = robust ? std::sqrt(tn.weight) : 1.0;
@@ -232,6 +274,11 @@ double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::M
                 J->block<3, 1>(Eigen::Index(3 * k), j) = sc * dr * (M * v);
             }
             J->block<3, 3>(Eigen::Index(3 * k), 9) = sc * dr * (-P * A);
+            if (pb.gsens)  // d omega / d h_ij = -A e_i f_j
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++)
+                        J->block<3, 1>(Eigen::Index(3 * k), kNt + 3 * i + j) =
+                            -sc * dr * (Q.block<3, 3>(0, 3 * j) * A.col(i));
         }
     }
     const Eigen::Index off = Eigen::Index(3 * turns.size());
@@ -239,20 +286,24 @@ double evaluate(const Problem &pb, const Vec12 &th, Eigen::VectorXd *r, Eigen::M
         const StillRun &sr = runs[j];
         const double w = robust ? std::sqrt(pb.w_run[j]) : 1.0;
         const double sc = w * std::sqrt(sr.n) / pb.sig_w;
-        const Eigen::Vector3d y = sr.gyro_mean - bias;
+        const Eigen::Vector3d y = sr.gyro_mean - bias - Hg * sr.f_mean;
         const Eigen::Vector3d e = A * y;
         cost += (sc * e).squaredNorm();
         if (r != nullptr) r->segment<3>(off + Eigen::Index(3 * j)) = sc * e;
         if (J != nullptr) {
             for (int q = 0; q < 9; q++) J->block<3, 1>(off + Eigen::Index(3 * j), q) = sc * dA[q] * y;
             J->block<3, 3>(off + Eigen::Index(3 * j), 9) = -sc * A;
+            if (pb.gsens)
+                for (int i = 0; i < 3; i++)
+                    for (int c = 0; c < 3; c++)
+                        J->block<3, 1>(off + Eigen::Index(3 * j), kNt + 3 * i + c) = -sc * A.col(i) * sr.f_mean[c];
         }
     }
     return cost;
 }
 
 // Levenberg-Marquardt with Marquardt's diagonal scaling.
-Vec12 solve(const Problem &pb, Vec12 th, int max_it, int *iters)
+VecP solve(const Problem &pb, VecP th, int max_it, int *iters)
 {
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
@@ -260,15 +311,15 @@ Vec12 solve(const Problem &pb, Vec12 th, int max_it, int *iters)
     double lambda = 1e-3;
     int it = 0;
     for (; it < max_it; it++) {
-        const Mat12 H = J.transpose() * J;
-        const Vec12 gr = J.transpose() * r;
+        const MatP H = J.transpose() * J;
+        const VecP gr = J.transpose() * r;
         bool improved = false;
-        Vec12 step = Vec12::Zero();
+        VecP step = VecP::Zero();
         for (int tries = 0; tries < 20 && !improved; tries++) {
-            Mat12 Hl = H;
-            for (int j = 0; j < kNp; j++) Hl(j, j) += lambda * std::max(H(j, j), 1e-300);
+            MatP Hl = H;
+            for (int j = 0; j < kNp; j++) Hl(j, j) += H(j, j) > 0 ? lambda * H(j, j) : 1.0;  // 0: held
             step = Hl.ldlt().solve(-gr);
-            Vec12 tn = th + step;
+            VecP tn = th + step;
             if (!(tn.segment<3>(6).minCoeff() > 0)) {
                 lambda *= 10;
                 continue;
@@ -288,7 +339,7 @@ Vec12 solve(const Problem &pb, Vec12 th, int max_it, int *iters)
         if (!improved) break;
         bool small = true;  // far below any standard error
         for (int j = 0; j < kNp; j++) {
-            const double typ = j < 6 ? 1e-8 : (j < 9 ? 1e-8 * th[j] : 1e-5);
+            const double typ = j < 6 ? 1e-8 : (j < 9 ? 1e-8 * th[j] : (j < kNt ? 1e-5 : 1e-7));
             small = small && std::fabs(step[j]) < typ;
         }
         if (small) break;
@@ -300,24 +351,25 @@ Vec12 solve(const Problem &pb, Vec12 th, int max_it, int *iters)
 // Robust weights (Huber on the norm of each turn's and each still's
 // normalised residual) and the two noise scales from the residuals (1.4826
 // MAD, never below the floors).
-void reweight(Problem &pb, const Vec12 &th, double sig_t_floor, double sig_w_floor)
+void reweight(Problem &pb, const VecP &th, double sig_t_floor, double sig_w_floor)
 {
     const Eigen::Matrix3d A = a_of(th);
     const Eigen::Vector3d bias = th.segment<3>(9);
+    const Eigen::Matrix3d Hg = h_of(th);
     auto &turns = *pb.turns;
     const auto &runs = *pb.runs;
     std::vector<double> et, ew;
     std::vector<double> en(turns.size(), 0.0);
     for (size_t k = 0; k < turns.size(); k++) {
         if (!pb.use_turn[k]) continue;
-        const Eigen::Matrix3d C = integrate(*pb.s, turns[k].a, turns[k].b, A, bias, nullptr, nullptr);
+        const Eigen::Matrix3d C = integrate(*pb.s, turns[k].a, turns[k].b, A, bias, Hg, nullptr, nullptr, nullptr);
         const Eigen::Vector3d e = runs[size_t(turns[k].to)].g_unit - C.transpose() * runs[size_t(turns[k].from)].g_unit;
         en[k] = e.norm();
         et.push_back(e.norm());
     }
     std::vector<double> eg(runs.size(), 0.0);
     for (size_t j = 0; j < runs.size(); j++) {
-        eg[j] = (A * (runs[j].gyro_mean - bias)).norm() * std::sqrt(runs[j].n);
+        eg[j] = (A * (runs[j].gyro_mean - bias - Hg * runs[j].f_mean)).norm() * std::sqrt(runs[j].n);
         ew.push_back(eg[j]);
     }
     // a 2-d (turn) or 3-d (still) residual norm: its median is about 1.18 / 1.54 sigma
@@ -335,7 +387,7 @@ void reweight(Problem &pb, const Vec12 &th, double sig_t_floor, double sig_w_flo
 }
 
 // The full robust fit from th: Huber IRLS around Levenberg-Marquardt.
-Vec12 robust_fit(Problem &pb, Vec12 th, double sig_t_floor, double sig_w_floor, int max_outer, int *iters)
+VecP robust_fit(Problem &pb, VecP th, double sig_t_floor, double sig_w_floor, int max_outer, int *iters)
 {
     int total = 0;
     std::vector<double> wprev;
@@ -431,12 +483,13 @@ std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Se
         sr.i1 = n1;
         sr.pose = e.second;
         sr.n = double(n1 - n0);
-        Eigen::Vector3d am = Eigen::Vector3d::Zero(), gm = Eigen::Vector3d::Zero();
+        Eigen::Vector3d fm = Eigen::Vector3d::Zero(), gm = Eigen::Vector3d::Zero();
         for (size_t i = n0; i < n1; i++) {
-            am += Eigen::Vector3d(d.v[REC_AX][i], d.v[REC_AY][i], d.v[REC_AZ][i]);
+            fm += s.f[i];
             gm += s.m[i];
         }
-        sr.g_unit = am / sr.n;  // counts for now; corrected by the caller
+        sr.f_mean = fm / sr.n;
+        sr.g_unit = sr.f_mean.normalized();
         sr.gyro_mean = gm / sr.n;
         out.push_back(sr);
     }
@@ -444,18 +497,118 @@ std::vector<StillRun> still_runs(const Data &d, const Segmentation &sg, const Se
     return out;
 }
 
+// The upper quantile of chi-square with k degrees of freedom at the normal
+// quantile z (Wilson-Hilferty; within 1 % for k >= 3 at z = 3.09).
+double chi2_upper(double k, double z)
+{
+    const double a = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
+}
+
+json_t *jrows(const double (*m)[3], int n)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; i++) json_array_append_new(a, jarr(m[i], 3));
+    return a;
+}
+
+// The g-sensitivity of the fit (docs/calibration.md "Gyro g-sensitivity"):
+// g_i = h_i / s_i, rad/s per m/s^2, with the standard error se(h_i) / s_i
+// (the scale's own relative error, ~1e-4, left out); written into cal when
+// the joint chi-square of the twelve (nine without G_0) against their
+// covariance is beyond its 1 - kGsensAlpha quantile and every component is
+// within the board's admission limit (CAL_GSENS_MAX). Prints the table;
+// writes params.gsens. True when written.
+bool gsens_report(const GyroLsq &out, bool fitted, const char *why, double spread_g,
+                  const Eigen::Matrix<double, 9, 9> &cov_h, const Eigen::Matrix<double, 9, 1> &se_h, double s0,
+                  const Eigen::Vector3d &k0, const Eigen::Matrix3d &cov_k0, const LsqOptions &opt, sins_cal_t &cal,
+                  json_t *params, json_t *warnings)
+{
+    json_t *jg = json_object();
+    json_object_set_new(params, "gsens", jg);
+    json_object_set_new(jg, "units", json_string("rad/s per m/s^2"));
+    json_object_set_new(jg, "spread_g", json_real(spread_g));
+    json_object_set_new(jg, "fitted", json_boolean(fitted));
+    cal.has_gsens = false;
+    if (!fitted) {
+        json_object_set_new(jg, "written", json_false());
+        json_object_set_new(jg, "why", json_string(why));
+        std::printf("gyro g-sensitivity: not fitted (%s); none written\n", why);
+        if (!opt.no_gsens) {
+            char w[320];
+            std::snprintf(w, sizeof w, "gyro g-sensitivity not fitted: %s", why);
+            json_array_append_new(warnings, json_string(w));
+        }
+        return false;
+    }
+    double g[4][3] = {}, se[4][3] = {};
+    Eigen::Matrix<double, 9, 1> h;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            h[3 * i + j] = out.H(i, j);
+            g[i][j] = out.H(i, j) / out.s[i];
+            se[i][j] = se_h[3 * i + j] / out.s[i];
+        }
+    double chi2 = h.dot(cov_h.ldlt().solve(h));
+    int k = 9;
+    if (s0 > 0) {
+        for (int j = 0; j < 3; j++) {
+            g[3][j] = k0[j] / s0;
+            se[3][j] = std::sqrt(std::max(0.0, cov_k0(j, j))) / s0;
+        }
+        chi2 += k0.dot(cov_k0.ldlt().solve(k0));
+        k += 3;
+    }
+    const double lim = chi2_upper(double(k), kGsensZ);
+    double gmax = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 3; j++) gmax = std::max(gmax, std::fabs(g[i][j]));
+    const bool significant = chi2 > lim;
+    const bool admitted = gmax <= CAL_GSENS_MAX;
+    const double dpg = 180.0 / kPi * cal.g_mps2;  // rad/s per m/s^2 -> deg/s per g
+    std::printf("gyro g-sensitivity (deg/s per g along the accelerometers' x, y, z, +- 1 standard error):\n");
+    for (int i = 0; i < (s0 > 0 ? 4 : 3); i++)
+        std::printf("  G_%c %+9.5f +- %.5f  %+9.5f +- %.5f  %+9.5f +- %.5f\n", "xyz0"[i], g[i][0] * dpg,
+                    se[i][0] * dpg, g[i][1] * dpg, se[i][1] * dpg, g[i][2] * dpg, se[i][2] * dpg);
+    const char *verdict = !significant ? "not significant: none written"
+                          : !admitted  ? "beyond the board's admission limit: none written"
+                                       : "significant: written (gyro.gsens)";
+    std::printf("  joint chi-square %.1f over %d components (limit %.1f at p = %.0e): %s\n", chi2, k, lim,
+                kGsensAlpha, verdict);
+    json_object_set_new(jg, "g", jrows(g, 4));
+    json_object_set_new(jg, "stderr", jrows(se, 4));
+    json_object_set_new(jg, "chi2", json_real(chi2));
+    json_object_set_new(jg, "dof", json_integer(k));
+    json_object_set_new(jg, "chi2_limit", json_real(lim));
+    json_object_set_new(jg, "significant", json_boolean(significant));
+    json_object_set_new(jg, "written", json_boolean(significant && admitted));
+    if (significant && !admitted) {
+        char w[200];
+        std::snprintf(w, sizeof w, "gyro g-sensitivity %.3g rad/s per m/s^2 beyond the board's limit %.3g: not written",
+                      gmax, CAL_GSENS_MAX);
+        json_array_append_new(warnings, json_string(w));
+        json_object_set_new(jg, "why", json_string("beyond the admission limit"));
+    } else if (!significant) {
+        json_object_set_new(jg, "why", json_string("not significant"));
+    }
+    if (significant && admitted) {
+        cal.has_gsens = true;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 3; j++) cal.gsens[i][j] = g[i][j];
+    }
+    return cal.has_gsens;
+}
+
 }  // namespace
 
-GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const cal_nominal_t &nom,
-                 json_t *params, json_t *warnings)
+GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, const LsqOptions &opt, sins_cal_t &cal,
+                 const cal_nominal_t &nom, json_t *params, json_t *warnings)
 {
-    (void)warnings;
     GyroLsq out;
-    const Series s = series_of(d);
+    const Series s = series_of(d, cal.accel);
     double z = 0;
     size_t L = 0, trimmed = 0, dropped = 0;
     out.runs = still_runs(d, sg, s, &z, &L, &trimmed, &dropped);
-    for (StillRun &r : out.runs) r.g_unit = correct(cal.accel, r.g_unit).normalized();
     std::printf("gyro triad from the turns: %zu still runs, edges to the sample (moving mean of %zu "
                 "samples within %.2f sigma of the run's mean; %zu runs trimmed, %zu left out)\n",
                 out.runs.size(), L, z, trimmed, dropped);
@@ -490,6 +643,31 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     pb.turns = &out.turns;
     pb.use_turn.assign(out.turns.size(), 1);
     pb.w_run.assign(out.runs.size(), 1.0);
+    // The g-sensitivity: the still runs' gyro means move with the specific
+    // force (b + H f), so their forces must spread about every direction
+    // (RMS about the weakest, in g); else it is held at zero and not written.
+    double gs_spread = 0;
+    Eigen::Vector3d gs_weak = Eigen::Vector3d::Zero();
+    {
+        Eigen::Vector3d fb = Eigen::Vector3d::Zero();
+        for (const StillRun &r : out.runs) fb += r.f_mean;
+        fb /= double(out.runs.size());
+        Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+        for (const StillRun &r : out.runs) S += (r.f_mean - fb) * (r.f_mean - fb).transpose();
+        S /= double(out.runs.size());
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+        gs_spread = std::sqrt(std::max(0.0, es.eigenvalues()[0])) / cal.g_mps2;
+        gs_weak = es.eigenvectors().col(0);
+    }
+    char gs_why[256] = "";
+    if (opt.no_gsens)
+        std::snprintf(gs_why, sizeof gs_why, "--no-gsens");
+    else if (!(gs_spread >= kGsensSpreadMin))
+        std::snprintf(gs_why, sizeof gs_why,
+                      "the still poses' specific force spreads only %.3f g RMS about (%.2f, %.2f, %.2f) (need "
+                      ">= %.1f g): hold the board in more distinct attitudes",
+                      gs_spread, gs_weak[0], gs_weak[1], gs_weak[2], kGsensSpreadMin);
+    pb.gsens = gs_why[0] == '\0';
     // Noise floors: one gyro sample (rad/s, nominal scale), and the gravity
     // direction of a still run (accel noise over its samples, twice).
     double vg = 0, va = 0, wn = 0;
@@ -512,7 +690,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     // nominal in 13 steps of x 1.47, then over +- one step around the best
     // in 16 steps of 5 %: convergence from scales far off; LM takes it
     // from within 3 %.
-    Vec12 th = Vec12::Zero();
+    VecP th = VecP::Zero();
     Eigen::Vector3d b0 = Eigen::Vector3d::Zero();
     double nsum = 0;
     for (const StillRun &r : out.runs) {
@@ -523,13 +701,13 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     th.segment<3>(9) = b0;
     const size_t stride = (out.turns.size() + 39) / 40;
     auto median_err = [&](double c) {
-        Vec12 t2 = th;
+        VecP t2 = th;
         t2.segment<3>(6).setConstant(nom.scale_nom * c);
         const Eigen::Matrix3d A = a_of(t2);
         std::vector<double> e;
         for (size_t k = 0; k < out.turns.size(); k += stride) {
             const Turn &tn = out.turns[k];
-            const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, b0, nullptr, nullptr);
+            const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, b0, kH0, nullptr, nullptr, nullptr);
             e.push_back(angle_between(out.runs[size_t(tn.to)].g_unit, C.transpose() * out.runs[size_t(tn.from)].g_unit));
         }
         return quantile(e, 0.5);
@@ -559,7 +737,7 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         const Eigen::Matrix3d A = a_of(th);
         Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
         for (const Turn &tn : out.turns) {
-            const Eigen::Vector3d f = rotvec(integrate(s, tn.a, tn.b, A, b0, nullptr, nullptr));
+            const Eigen::Vector3d f = rotvec(integrate(s, tn.a, tn.b, A, b0, kH0, nullptr, nullptr, nullptr));
             S += f * f.transpose();
         }
         S /= double(out.turns.size());
@@ -578,30 +756,37 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
     const double cost = evaluate(pb, th, &r, &J, true);
-    const Mat12 H = J.transpose() * J;
-    const Vec12 cn = H.diagonal().cwiseSqrt().cwiseMax(1e-300);
-    const Mat12 Hn = cn.cwiseInverse().asDiagonal() * H * cn.cwiseInverse().asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Mat12> es(Hn);
+    MatP H = J.transpose() * J;
+    for (int j = 0; j < kNp; j++)
+        if (!(H(j, j) > 0)) H(j, j) = 1.0;  // a parameter held (the g-sensitivity not fitted)
+    const VecP cn = H.diagonal().cwiseSqrt().cwiseMax(1e-300);
+    const MatP Hn = cn.cwiseInverse().asDiagonal() * H * cn.cwiseInverse().asDiagonal();
+    Eigen::SelfAdjointEigenSolver<MatP> es(Hn);
     const double lmn = es.eigenvalues().minCoeff(), lmx = es.eigenvalues().maxCoeff();
     const double cond = lmn > 0 ? lmx / lmn : HUGE_VAL;
     if (!(cond < kCondMax))
         refuse("gyro: the turns cannot separate the parameters: condition of J^T J %.3g (max %.0e); "
                "turn the board about all three axes, both ways", cond, kCondMax);
-    const double dof = 2.0 * double(out.turns.size()) + 3.0 * double(out.runs.size()) - kNp;
+    const double dof = 2.0 * double(out.turns.size()) + 3.0 * double(out.runs.size()) - (pb.gsens ? kNp : kNt);
     const double chi = dof > 0 ? cost / dof : 1.0;
-    const Mat12 cov = H.inverse() * std::max(1.0, chi);
-    const Vec12 se = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+    MatP cov = H.inverse() * std::max(1.0, chi);
+    if (!pb.gsens) {
+        cov.bottomRows<kNp - kNt>().setZero();
+        cov.rightCols<kNp - kNt>().setZero();
+    }
+    const VecP se = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
 
     out.K = axes_of(th);
     out.s = th.segment<3>(6);
     out.b = th.segment<3>(9);
+    out.H = h_of(th);
     out.fitted = true;
     const Eigen::Matrix3d A = a_of(th);
     json_t *jt = json_array();
     double ss = 0, mx = 0, nw = 0;
     size_t down = 0;
     for (Turn &tn : out.turns) {
-        const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, out.b, nullptr, nullptr);
+        const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, A, out.b, out.H, nullptr, nullptr, nullptr);
         tn.err_rad = angle_between(out.runs[size_t(tn.to)].g_unit, C.transpose() * out.runs[size_t(tn.from)].g_unit);
         ss += tn.err_rad * tn.err_rad;
         mx = std::max(mx, tn.err_rad);
@@ -630,8 +815,8 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     std::printf("gyro fit residual: gravity direction after each turn, RMS %.4f deg, max %.4f deg over "
                 "%zu turns\n",
                 rms * 180 / kPi, mx * 180 / kPi, out.turns.size());
-    json_object_set_new(params, "gyro_p", jarr(th.data(), kNp));
-    json_object_set_new(params, "gyro_stderr", jarr(se.data(), kNp));
+    json_object_set_new(params, "gyro_p", jarr(th.data(), kNt));
+    json_object_set_new(params, "gyro_stderr", jarr(se.data(), kNt));
     json_object_set_new(params, "gyro_names",
                         json_pack("[ssssssssssss]", "a_xy", "a_xz", "a_yx", "a_yz", "a_zx", "a_zy", "s_x",
                                   "s_y", "s_z", "b_x", "b_y", "b_z"));
@@ -648,14 +833,14 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     // (H - J_p^T J_p)^-1 J_p^T r_p), then those turns' gravity direction
     // error. th_loo[p]: the triad without pose p (G_0's held-out check
     // below uses it too).
-    std::vector<Vec12> th_loo(sg.poses.size(), th);
+    std::vector<VecP> th_loo(sg.poses.size(), th);
     {
         double s2 = 0;
         size_t n2 = 0;
         for (size_t p = 0; p < sg.poses.size(); p++) {
             calib_progress("gyro held out", p, sg.poses.size());
-            Mat12 Hp = H;
-            Vec12 gp = Vec12::Zero();
+            MatP Hp = H;
+            VecP gp = VecP::Zero();
             std::vector<size_t> held;
             for (size_t k = 0; k < out.turns.size(); k++) {
                 const bool touch = out.runs[size_t(out.turns[k].from)].pose == int(p) ||
@@ -674,12 +859,13 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
                 gp += Jk.transpose() * r.segment<3>(o);
             }
             if (held.empty()) continue;
-            const Vec12 tl = th + Hp.ldlt().solve(gp);
+            const VecP tl = th + Hp.ldlt().solve(gp);
             th_loo[p] = tl;
             const Eigen::Matrix3d Al = a_of(tl);
             for (size_t k : held) {
                 const Turn &tn = out.turns[k];
-                const Eigen::Matrix3d C = integrate(s, tn.a, tn.b, Al, tl.segment<3>(9), nullptr, nullptr);
+                const Eigen::Matrix3d C =
+                    integrate(s, tn.a, tn.b, Al, tl.segment<3>(9), h_of(tl), nullptr, nullptr, nullptr);
                 const double e = angle_between(out.runs[size_t(tn.to)].g_unit,
                                                C.transpose() * out.runs[size_t(tn.from)].g_unit);
                 out.turns[k].loo_rad = std::max(out.turns[k].loo_rad, e);
@@ -708,7 +894,20 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
     json_object_set_new(params, "gyro_turns", jt);
 
     // G_0 against the calibrated triad, over the stills and the turns the
-    // triad fit trusted (weight 1): m_0 = c . omega + b_0, Huber IRLS.
+    // triad fit trusted (weight 1): m_0 = c . omega + b_0 + k_0 . f, Huber
+    // IRLS (k_0 = s_0 g_0: G_0's g-sensitivity, fitted when the triad's is).
+    using Vec7 = Eigen::Matrix<double, 7, 1>;  // c[3], b_0, k_0[3]
+    using Mat7 = Eigen::Matrix<double, 7, 7>;
+    Eigen::Vector3d k0 = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov_k0 = Eigen::Matrix3d::Zero();
+    double s0 = 0;  // G_0's scale, counts/(rad/s)
+    // the regressors of sample i: omega from a triad (A, bias, H), 1, f
+    auto x0 = [&](size_t i, const Eigen::Matrix3d &Am, const Eigen::Vector3d &bm, const Eigen::Matrix3d &Hm) {
+        const Eigen::Vector3d w = Am * (s.m[i] - bm - Hm * s.f[i]);
+        Vec7 x;
+        x << w, 1.0, (pb.gsens ? s.f[i] : Eigen::Vector3d::Zero());
+        return x;
+    };
     if (d.has(REC_G0)) {
         struct Span {
             size_t i0, i1;
@@ -725,22 +924,21 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
             nn += p.n;
         }
         sd0 = std::sqrt(std::max(sd0 / nn, 1.0 / 12.0));
-        Eigen::Vector4d c(0, 0, 0, 0);
-        Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+        Vec7 c = Vec7::Zero();
+        Mat7 N = Mat7::Zero();
         double ssr = 0, wsum = 0;
         size_t cnt = 0;
         std::vector<double> wts;  // the last pass's weights, sample by sample over the spans
         for (int pass = 0; pass < 4; pass++) {
             N.setZero();
-            Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+            Vec7 rhs = Vec7::Zero();
             ssr = 0;
             wsum = 0;
             cnt = 0;
             wts.clear();
             for (const Span &sp : spans)
                 for (size_t i = sp.i0; i < sp.i1; i++) {
-                    const Eigen::Vector3d w = A * (s.m[i] - out.b);
-                    const Eigen::Vector4d x(w[0], w[1], w[2], 1.0);
+                    const Vec7 x = x0(i, A, out.b, out.H);
                     const double y = d.v[REC_G0][i];
                     double wt = 1.0;
                     if (pass > 0) {
@@ -754,11 +952,19 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
                     wts.push_back(wt);
                     cnt++;
                 }
+            if (!pb.gsens) N.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();  // k_0 held at 0
             c = N.ldlt().solve(rhs);
         }
-        const double s2 = wsum > 4 ? ssr / (wsum - 4) : 0.0;
-        const Eigen::Vector4d se0 = (N.inverse().diagonal() * s2).cwiseSqrt();
+        const double np0 = pb.gsens ? 7.0 : 4.0;
+        const double s2 = wsum > np0 ? ssr / (wsum - np0) : 0.0;
+        const Mat7 cov0 = N.inverse() * s2;
+        const Vec7 se0 = cov0.diagonal().cwiseMax(0.0).cwiseSqrt();
         const Eigen::Vector3d w = c.head<3>();
+        s0 = w.norm();
+        if (pb.gsens) {
+            k0 = c.tail<3>();
+            cov_k0 = cov0.bottomRightCorner<3, 3>();
+        }
         for (int j = 0; j < 3; j++) cal.gyro.Kp[j] = w[j] / w.norm();
         cal.gyro.scale[3] = w.norm();
         cal.gyro.bias[3] = c[3];
@@ -782,27 +988,55 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
             const Turn &tn = out.turns[size_t(sp.turn)];
             return out.runs[size_t(tn.from)].pose == p || out.runs[size_t(tn.to)].pose == p;
         };
-        auto turn_ss = [&](const Span &sp, const Eigen::Matrix3d &Am, const Eigen::Vector3d &bm,
-                           const Eigen::Vector4d &cm) {
-            double sum = 0;
-            for (size_t i = sp.i0; i < sp.i1; i++) {
-                const Eigen::Vector3d wr = Am * (s.m[i] - bm);
-                const double e = d.v[REC_G0][i] - cm.dot(Eigen::Vector4d(wr[0], wr[1], wr[2], 1.0));
-                sum += e * e;
+        // The refits by sums over each span: x = T z, z = (m, 1, f) (T from
+        // the triad's A, b, H), so a refit's normal equations are
+        // T (sum over its spans of w z z^T) T^T and a turn's sum of squares
+        // y.y - 2 v . (z y) + v^T (z z^T) v with v = T^T c: each refit is a
+        // pass over the spans, not over their samples.
+        struct ZSum {
+            Mat7 zw = Mat7::Zero(), zz = Mat7::Zero();  // sums of w z z^T (the fit's weights) and z z^T
+            Vec7 zwy = Vec7::Zero(), zy = Vec7::Zero();
+            double yy = 0;
+        };
+        std::vector<ZSum> zs(spans.size());
+        for (size_t k = 0, wi = 0; k < spans.size(); k++)
+            for (size_t i = spans[k].i0; i < spans[k].i1; i++, wi++) {
+                Vec7 zv;
+                zv << s.m[i], 1.0, s.f[i];
+                const double y = d.v[REC_G0][i];
+                const Mat7 zz = zv * zv.transpose();
+                zs[k].zw += wts[wi] * zz;
+                zs[k].zwy += (wts[wi] * y) * zv;
+                zs[k].zz += zz;
+                zs[k].zy += y * zv;
+                zs[k].yy += y * y;
             }
-            return sum;
+        auto t_of = [&](const Eigen::Matrix3d &Am, const Eigen::Vector3d &bm, const Eigen::Matrix3d &Hm) {
+            Mat7 T = Mat7::Zero();
+            T.topLeftCorner<3, 3>() = Am;
+            T.block<3, 1>(0, 3) = -Am * bm;
+            T(3, 3) = 1.0;
+            if (pb.gsens) {
+                T.topRightCorner<3, 3>() = -Am * Hm;
+                T.bottomRightCorner<3, 3>().setIdentity();
+            }
+            return T;
+        };
+        auto turn_ss = [&](size_t k, const Mat7 &T, const Vec7 &cm) {
+            const Vec7 v = T.transpose() * cm;
+            return std::max(0.0, zs[k].yy - 2.0 * v.dot(zs[k].zy) + v.dot(zs[k].zz * v));
         };
         std::vector<double> ss_loo(spans.size(), -1.0);
         double ss_in = 0, n_in = 0;
-        for (const Span &sp : spans)
-            if (sp.turn >= 0) {
-                ss_in += turn_ss(sp, A, out.b, c);
-                n_in += double(sp.i1 - sp.i0);
+        const Mat7 T_fit = t_of(A, out.b, out.H);
+        for (size_t k = 0; k < spans.size(); k++)
+            if (spans[k].turn >= 0) {
+                ss_in += turn_ss(k, T_fit, c);
+                n_in += double(spans[k].i1 - spans[k].i0);
             }
-        // Each refit is a pass over the turns' samples: on a long recording
-        // the poses held out are at most kG0LooPoses, spread evenly (a
-        // one-hour 300-pose file: every 7th; the held-out figure is then
-        // over their turns).
+        // On a long recording the poses held out are at most kG0LooPoses,
+        // spread evenly (a one-hour 300-pose file: every 7th; the held-out
+        // figure is then over their turns).
         constexpr size_t kG0LooPoses = 48;
         const size_t every = (sg.poses.size() + kG0LooPoses - 1) / kG0LooPoses;
         for (size_t p = 0; p < sg.poses.size(); p += every) {
@@ -810,27 +1044,20 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
             bool any = false;
             for (const Span &sp : spans) any = any || (sp.turn >= 0 && touches(sp, int(p)));
             if (!any) continue;
-            const Eigen::Matrix3d Al = a_of(th_loo[p]);
-            const Eigen::Vector3d bl = th_loo[p].segment<3>(9);
-            Eigen::Matrix4d Np = Eigen::Matrix4d::Zero();
-            Eigen::Vector4d rp = Eigen::Vector4d::Zero();
-            size_t wi = 0;
-            for (const Span &sp : spans) {
-                if (touches(sp, int(p))) {
-                    wi += sp.i1 - sp.i0;
-                    continue;
+            const Mat7 T = t_of(a_of(th_loo[p]), th_loo[p].segment<3>(9), h_of(th_loo[p]));
+            Mat7 Zp = Mat7::Zero();
+            Vec7 zp = Vec7::Zero();
+            for (size_t k = 0; k < spans.size(); k++)
+                if (!touches(spans[k], int(p))) {
+                    Zp += zs[k].zw;
+                    zp += zs[k].zwy;
                 }
-                for (size_t i = sp.i0; i < sp.i1; i++, wi++) {
-                    const Eigen::Vector3d wr = Al * (s.m[i] - bl);
-                    const Eigen::Vector4d x(wr[0], wr[1], wr[2], 1.0);
-                    Np += wts[wi] * x * x.transpose();
-                    rp += wts[wi] * x * d.v[REC_G0][i];
-                }
-            }
-            const Eigen::Vector4d cp = Np.ldlt().solve(rp);
+            Mat7 Np = T * Zp * T.transpose();
+            if (!pb.gsens) Np.bottomRightCorner<3, 3>() += Eigen::Matrix3d::Identity();
+            const Vec7 cp = Np.ldlt().solve(T * zp);
             for (size_t k = 0; k < spans.size(); k++)
                 if (spans[k].turn >= 0 && touches(spans[k], int(p)))
-                    ss_loo[k] = std::max(ss_loo[k], turn_ss(spans[k], Al, bl, cp));
+                    ss_loo[k] = std::max(ss_loo[k], turn_ss(k, T, cp));
         }
         double ss_out = 0, n_out = 0;
         size_t n_turns = 0;
@@ -850,6 +1077,10 @@ GyroLsq lsq_gyro(const Data &d, const Segmentation &sg, sins_cal_t &cal, const c
         json_object_set_new(params, "g0_loo_rms_counts", json_real(r_out));
         json_object_set_new(params, "g0_turn_samples", json_integer(json_int_t(n_out)));
     }
+    // what follows (the positions, --eval-stills) uses the calibration as written
+    if (!gsens_report(out, pb.gsens, gs_why, gs_spread, cov.block<9, 9>(kNt, kNt), se.tail<9>(),
+                      d.has(REC_G0) ? s0 : 0.0, k0, cov_k0, opt, cal, params, warnings))
+        out.H.setZero();
     set_k0(cal.gyro);
     return out;
 }
@@ -884,7 +1115,7 @@ void lsq_gyro_eval_stills(const Data &d, const GyroLsq &gy, const sins_cal_t &ca
     if (iv.size() < 2) refuse("--eval-stills %s: %zu intervals (need >= 2 for a turn)", path, iv.size());
     // The fitted triad, the gravity of each interval (the calibrated accel
     // mean over it), the rotation over [end of one, start of the next].
-    const Series s = series_of(d);
+    const Series s = series_of(d, cal.accel);
     const Eigen::Matrix3d A = a_of(gy.K, gy.s);
     std::vector<Eigen::Vector3d> g(iv.size());
     for (size_t k = 0; k < iv.size(); k++) {
@@ -896,7 +1127,8 @@ void lsq_gyro_eval_stills(const Data &d, const GyroLsq &gy, const sins_cal_t &ca
     json_t *errs = json_array();
     double ss = 0, mx = 0;
     for (size_t k = 0; k + 1 < iv.size(); k++) {
-        const Eigen::Matrix3d C = integrate(s, iv[k].second, iv[k + 1].first, A, gy.b, nullptr, nullptr);
+        const Eigen::Matrix3d C =
+            integrate(s, iv[k].second, iv[k + 1].first, A, gy.b, gy.H, nullptr, nullptr, nullptr);
         const double e = angle_between(g[k + 1], C.transpose() * g[k]);
         ss += e * e;
         mx = std::max(mx, e);

@@ -75,8 +75,9 @@ void lsq_positions(const Data &d, const GyroLsq &gy, const LsqOptions &opt, sins
     double sk2 = 0;
     for (long k = -N; k <= N; k++) sk2 += double(k * k);
     const double fa = d.hdr.accel_fs_counts;
-    auto omega = [&](size_t i) {
-        return Eigen::Vector3d(A * (Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]) - gy.b));
+    auto omega = [&](size_t i) {  // with the fitted g-sensitivity (gy.H, zero when none)
+        const Eigen::Vector3d f = correct(qa, Eigen::Vector3d(d.v[REC_AX][i], d.v[REC_AY][i], d.v[REC_AZ][i]));
+        return Eigen::Vector3d(A * (Eigen::Vector3d(d.v[REC_GX][i], d.v[REC_GY][i], d.v[REC_GZ][i]) - gy.b - gy.H * f));
     };
     Eigen::Matrix<double, 9, 9> NN = Eigen::Matrix<double, 9, 9>::Zero();
     Eigen::Matrix<double, 9, 1> rhs = Eigen::Matrix<double, 9, 1>::Zero();

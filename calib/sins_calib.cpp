@@ -1,5 +1,5 @@
 // sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG [--height M]]
-//            [--positions FILE] [--eval-stills FILE] -o CAL.json
+//            [--positions FILE] [--eval-stills FILE] [--no-gsens] -o CAL.json
 //
 // Calibration from a recording with static poses (docs/calibration.md):
 // finds the still periods (segment.cpp), groups them into poses, and
@@ -54,7 +54,7 @@ double rms_of(const std::vector<Pose> &ps, bool after)
 
 #define USAGE                                                                                            \
     "usage: sins-calib REC.csv [--method six-position|lsq] [--g G | --lat DEG [--height M]]\n"             \
-    "                  [--positions FILE] [--eval-stills FILE] -o CAL.json\n"                              \
+    "                  [--positions FILE] [--eval-stills FILE] [--no-gsens] -o CAL.json\n"                 \
     "       sins-calib STILL.csv --method noise [--base CAL.json] -o OUT.json [--plot DIR]\n"             \
     "       sins-calib SWEEP.csv --method thermal --base CAL.json -o OUT.json [--degree N]\n"             \
     "                  [--t-ref C] [--plot DIR]\n"
@@ -166,6 +166,8 @@ int run(const Options &o)
 
         if (method == "six-position" && o.lsq.eval_stills != nullptr)
             refuse("--eval-stills evaluates the gyro triad that lsq fits; six-position fits none");
+        if (method == "six-position" && o.lsq.no_gsens)
+            refuse("--no-gsens: only lsq fits a gyro g-sensitivity; six-position fits none");
         if (method == "six-position") {
             json_array_append_new(warnings, json_string(
                 "six-position assumes a level surface: a tilt of the surface shows up as axis "
@@ -379,6 +381,8 @@ int main(int argc, char **argv)
             o.lsq.positions = argv[++i];
         } else if (a == "--eval-stills" && i + 1 < argc) {
             o.lsq.eval_stills = argv[++i];
+        } else if (a == "--no-gsens") {
+            o.lsq.no_gsens = true;
         } else if ((a.empty() || a[0] != '-' || a == "-") && o.in == nullptr) {
             o.in = argv[i];
         } else {

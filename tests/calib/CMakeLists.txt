@@ -22,6 +22,8 @@ sins_cxx_warnings(test_calib_tool)
 gtest_discover_tests(test_calib_tool DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS check)
 # Issue 23's targets not met this round: each asserted by its own test, an
 # expected failure (prints XFAIL with the figure, tests/CMakeLists.txt).
+# (The Xsens gravity-direction targets are met since the gyro g-sensitivity
+# fit: asserted in RealXsensAgainstImuTkIssue23Targets.)
 function(sins_calib_xfail name gtest)
   add_test(NAME calib.${name}
            COMMAND test_calib_tool --gtest_also_run_disabled_tests --gtest_filter=CalibTool.DISABLED_${gtest})
@@ -29,9 +31,12 @@ function(sins_calib_xfail name gtest)
   sins_expected_failure(calib.${name})
   sins_check(calib.${name})
 endfunction()
-sins_calib_xfail(xsens_gravity_on_imutk_intervals RealXsensGravityOnImuTksIntervalsAt0p9xImuTk)
-sins_calib_xfail(xsens_gravity_on_other_intervals RealXsensGravityOnTheGyroDetectorsIntervalsAt0p9xImuTk)
 sins_calib_xfail(t265_insample_on_imutk_intervals RealT265InSampleOnImuTksIntervalsNoWorseThanToday)
+# Longer than the check tier's ~10 s: the full suite only (make test).
+add_test(NAME calib.gyro_gsens_from_the_poses_within_the_issue_target
+         COMMAND test_calib_tool --gtest_also_run_disabled_tests
+                 --gtest_filter=CalibTool.DISABLED_GyroGSensitivityFromThePosesWithinTheIssueTarget)
+set_tests_properties(calib.gyro_gsens_from_the_poses_within_the_issue_target PROPERTIES TIMEOUT 300)
 
 # Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
 # recording; this writes its scenario.
