@@ -20,6 +20,10 @@ set_tests_properties(fdi.skew_replay PROPERTIES TIMEOUT 600)
 # the parity residual of a tilting sins-sim flight).
 add_executable(test_gsens test_gsens.cpp)
 target_link_libraries(test_gsens PRIVATE sins_simlib sins_core sins_caljson Eigen3::Eigen GTest::gtest_main)
+target_compile_definitions(test_gsens PRIVATE
+    SINS_CALIB_BIN="$<TARGET_FILE:sins-calib>"
+    SINS_SIM_BIN="$<TARGET_FILE:sins-sim>")
+add_dependencies(test_gsens sins-calib sins-sim)
 sins_cxx_warnings(test_gsens)
 gtest_discover_tests(test_gsens DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
