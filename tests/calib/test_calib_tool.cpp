@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -975,6 +976,45 @@ TEST(CalibTool, DISABLED_GyroGSensitivityFromThePosesWithinTheIssueTarget)
     const GyroErr e = gyro_errors(c, t, R);
     e.print(tag.c_str());
     e.expect_targets();
+}
+
+// Poses that cannot determine the g-sensitivity: 14 attitudes tilted 10-35
+// deg from +z (the specific force spreads 0.04 g about z): the triad is
+// fitted, the g-sensitivity is not (held at zero, the reason printed and a
+// warning), and none is written.
+TEST(CalibTool, GyroGSensitivityNotFittedFromAttitudesTooAlike)
+{
+    const std::string tag = "gyro_gs_alike";
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Scenario sc{tag, 65, 4.0, {}};
+    for (int k = 0; k < 14; k++) {
+        const double th = 10.0 + 25.0 * u(rng), ph = 2.0 * kPi * u(rng);
+        sc.poses.push_back(rpy(th * std::cos(ph), th * std::sin(ph), 360.0 * u(rng) - 180.0));
+    }
+    sc.rate_hz = 500;
+    sc.move_s = 2.5;
+    sc.gyro_mis_min_deg = 0.2;
+    sc.gyro_mis_max_deg = 1.5;
+    sc.gsens_min_dpg = 0.02;  // there is one, but these poses cannot tell it
+    sc.gsens_max_dpg = 0.2;
+    (void)simulate(sc);
+    const ToolRun r = calib(tag + ".csv -o " + tag + ".json", tag);
+    ASSERT_EQ(r.rc, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("gyro g-sensitivity: not fitted (the still poses' specific force spreads only"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("hold the board in more distinct attitudes); none written"), std::string::npos) << r.out;
+    EXPECT_FALSE(load(tag + ".json").has_gsens);
+    json_t *root = report_params(tag + ".json");
+    json_t *gs = json_object_get(params_of(root), "gsens");
+    EXPECT_TRUE(json_is_false(json_object_get(gs, "fitted")));
+    EXPECT_LT(json_number_value(json_object_get(gs, "spread_g")), 0.2);
+    char *ws = json_dumps(json_object_get(json_object_get(root, "report"), "warnings"), 0);
+    const std::string w = ws != nullptr ? ws : "";
+    std::free(ws);
+    EXPECT_NE(w.find("gyro g-sensitivity not fitted"), std::string::npos) << w;
+    json_decref(root);
 }
 
 TEST(CalibTool, GyroConvergesFromNominalScales50PercentOff)
