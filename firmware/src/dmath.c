@@ -3,6 +3,11 @@
 
 #include <string.h>
 
+/* 2^63 and 2^52 in decimal (cppcheck 2.10 misreads a hex float after a
+ * unary minus and calls the range tests always false) */
+#define DMATH_2P63 9223372036854775808.0
+#define DMATH_2P52 4503599627370496.0
+
 /* 2^n for -1022 <= n <= 1023, from its bits */
 static double dmath_pow2(int n)
 {
@@ -28,7 +33,7 @@ double dmath_ldexp(double x, int n)
 
 int64_t dmath_llround(double x)
 {
-    if (!(x > -0x1p63 && x < 0x1p63)) {
+    if (!(x > -DMATH_2P63 && x < DMATH_2P63)) {
         return x > 0.0 ? INT64_MAX : INT64_MIN;
     }
     int64_t r = (int64_t)x; /* toward zero */
@@ -45,7 +50,7 @@ int64_t dmath_llround(double x)
 
 double dmath_round(double x)
 {
-    if (!(x > -0x1p52 && x < 0x1p52) || x == 0.0) {
+    if (!(x > -DMATH_2P52 && x < DMATH_2P52) || x == 0.0) {
         return x;
     }
     const double r = (double)dmath_llround(x);
@@ -54,7 +59,7 @@ double dmath_round(double x)
 
 double dmath_floor(double x)
 {
-    if (!(x > -0x1p52 && x < 0x1p52) || x == 0.0) {
+    if (!(x > -DMATH_2P52 && x < DMATH_2P52) || x == 0.0) {
         return x;
     }
     int64_t r = (int64_t)x; /* toward zero */

@@ -28,7 +28,11 @@ import os
 import random
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tempfile
+
+import canlib  # noqa: E402  (the tests' own CAN helpers: the CRC)
 
 BIN = sys.argv[1]
 SRC = sys.argv[2]
@@ -78,20 +82,11 @@ def read_rec(path):
     return meta, cols, rows
 
 
-def crc8(data):
-    c = 0xFF
-    for b in data:
-        c ^= b
-        for _ in range(8):
-            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
-    return c ^ 0xFF
-
-
 def cmd_line(t_s, code, aux, ctr):
     fid = 0x110
     d = bytearray(8)
     d[0], d[1], d[2] = code, (ctr & 15) << 4, aux
-    d[7] = crc8(bytes([fid & 0xFF, fid >> 8]) + bytes(d[:7]))
+    d[7] = canlib.frame_crc(fid, d)
     return "(%d.%06d) can0 %03X#%s" % (int(t_s), round((t_s % 1) * 1e6), fid, d.hex().upper())
 
 
