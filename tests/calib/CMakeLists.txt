@@ -20,7 +20,7 @@ target_compile_definitions(test_calib_tool PRIVATE
 add_dependencies(test_calib_tool sins-calib sins-sim sins-import sins-replay)
 sins_cxx_warnings(test_calib_tool)
 sins_gtest_tiers(test_calib_tool PROPERTIES TIMEOUT 300
-    SLOW "CalibTool.GyroConvergesFromNominalScales50PercentOff:CalibTool.LocalGravityFromLatitudeAndTheCostOfStandardG:CalibTool.LsqWith24RandomPosesIsWithinTargetsInItsFrame:CalibTool.PositionsFromTheTurnsWithin1MmOfTheTruthRelativeToAx:CalibTool.GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame")
+    SLOW "CalibTool.GyroConvergesFromNominalScales50PercentOff:CalibTool.LocalGravityFromLatitudeAndTheCostOfStandardG:CalibTool.LsqWith24RandomPosesIsWithinTargetsInItsFrame:CalibTool.PositionsFromTheTurnsWithin1MmOfTheTruthRelativeToAx:CalibTool.GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame:CalibTool.GyroGSensitivityFromThePosesWithinTheIssueTarget")
 # Issue 23's targets not met this round: each asserted by its own test, an
 # expected failure (prints XFAIL with the figure, tests/CMakeLists.txt).
 # (The Xsens gravity-direction targets are met since the gyro g-sensitivity
@@ -33,11 +33,6 @@ function(sins_calib_xfail name gtest)
   sins_check(calib.${name})
 endfunction()
 sins_calib_xfail(t265_insample_on_imutk_intervals RealT265InSampleOnImuTksIntervalsNoWorseThanToday)
-# Longer than the check tier's ~10 s: the full suite only (make test).
-add_test(NAME calib.gyro_gsens_from_the_poses_within_the_issue_target
-         COMMAND test_calib_tool --gtest_also_run_disabled_tests
-                 --gtest_filter=CalibTool.DISABLED_GyroGSensitivityFromThePosesWithinTheIssueTarget)
-set_tests_properties(calib.gyro_gsens_from_the_poses_within_the_issue_target PROPERTIES TIMEOUT 300)
 
 # Benchmark input: make bench times sins-calib on a one-hour 1 kHz sins-sim
 # recording; this writes its scenario.

@@ -934,7 +934,7 @@ TEST(CalibTool, GyroTriadFromTheTurnsIsWithinTheIssueTargetsInTheAccelFrame)
     }
 }
 
-TEST(CalibTool, DISABLED_GyroGSensitivityFromThePosesWithinTheIssueTarget)
+TEST(CalibTool, GyroGSensitivityFromThePosesWithinTheIssueTarget)
 {
     // issue 23 item 1: the board above with each gyro's g-sensitivity drawn
     // 0.02-0.2 deg/s per g, random sign per gyro and component
